@@ -1,0 +1,161 @@
+/* rn_graph.h — the frame graph (Filament FrameGraph / Granite style), CPU side.
+ *
+ * Each frame the renderer declares passes and the resources they read and write; compiling
+ * orders the passes (topologically, ties broken by declaration order), culls passes whose
+ * outputs nobody reads, derives every barrier and layout transition, and assigns transient
+ * resources to physical slots so that resources with disjoint lifetimes and equal descriptions
+ * share one image. Nothing here touches a VkDevice: only Vulkan's enums and flags are used, so
+ * the compiler is unit-tested without a GPU. rn_graph_vk.c realises a compiled graph.
+ *
+ * Resources are versioned: a handle names one version of a resource. Writing a resource takes
+ * the version being overwritten (or modified) and returns the new version; reads name the
+ * version they need. That makes dependencies explicit, so declaration order does not matter.
+ */
+#ifndef RN_GRAPH_H
+#define RN_GRAPH_H
+
+#include <stdbool.h>
+#include <stdint.h>
+#include <vulkan/vulkan_core.h>
+
+#define RN_GRAPH_MAX_PASSES 64
+#define RN_GRAPH_MAX_RESOURCES 128
+#define RN_GRAPH_MAX_VERSIONS 512
+#define RN_GRAPH_MAX_ACCESSES 16  /* per pass */
+#define RN_GRAPH_MAX_BARRIERS 32  /* per pass */
+#define RN_GRAPH_NONE UINT32_MAX
+
+typedef uint32_t rn_res;   /* a resource version handle; RN_GRAPH_NONE = none */
+
+typedef enum rn_res_kind { RN_RES_IMAGE = 0, RN_RES_BUFFER } rn_res_kind;
+
+typedef struct rn_image_desc {
+    VkFormat format;
+    uint32_t width, height;
+    uint32_t layers;                 /* 0 = 1 */
+    uint32_t mips;                   /* 0 = 1 */
+    VkSampleCountFlagBits samples;   /* 0 = 1 */
+} rn_image_desc;
+
+/* How a pass touches a resource. Each maps to (stage, access, layout, usage) in
+ * rn_access_info(). *_WRITE and *_RW accesses create a new version. */
+typedef enum rn_access {
+    RN_ACCESS_COLOR_WRITE = 0,      /* colour attachment, contents discarded/cleared */
+    RN_ACCESS_COLOR_RW,             /* colour attachment, loaded (blending onto it) */
+    RN_ACCESS_DEPTH_WRITE,          /* depth/stencil attachment written (cleared) */
+    RN_ACCESS_DEPTH_RW,             /* depth/stencil attachment loaded and written */
+    RN_ACCESS_DEPTH_READ,           /* depth/stencil attachment, test only (read-only layout) */
+    RN_ACCESS_SAMPLED_FRAGMENT,     /* sampled in a fragment shader */
+    RN_ACCESS_SAMPLED_COMPUTE,      /* sampled in a compute shader */
+    RN_ACCESS_SAMPLED_VERTEX,       /* sampled in vertex/geometry shaders */
+    RN_ACCESS_STORAGE_READ,         /* storage image/buffer read in compute */
+    RN_ACCESS_STORAGE_WRITE,        /* storage image/buffer written in compute */
+    RN_ACCESS_STORAGE_RW,           /* storage read-modify-write in compute */
+    RN_ACCESS_RESOLVE_DST,          /* MSAA resolve target (colour attachment stage) */
+    RN_ACCESS_TRANSFER_SRC,         /* copied from (readback) */
+    RN_ACCESS_TRANSFER_DST,         /* copied / cleared into */
+    RN_ACCESS_UNIFORM_READ,         /* uniform buffer, any graphics or compute stage */
+    RN_ACCESS_VERTEX_READ,          /* vertex/index buffer */
+    RN_ACCESS_INDIRECT_READ,        /* indirect draw arguments */
+    RN_ACCESS_COUNT
+} rn_access;
+
+typedef struct rn_access_info {
+    VkPipelineStageFlags2 stage;
+    VkAccessFlags2 access;
+    VkImageLayout layout;            /* for images */
+    VkImageUsageFlags image_usage;
+    VkBufferUsageFlags buffer_usage;
+    bool writes;
+    bool depth;                      /* depth/stencil aspect */
+} rn_access_info;
+
+/* Stage/access/layout of an access; for depth accesses `depth` is set and the layout is the
+ * depth/stencil one. */
+rn_access_info rn_access_info_get(rn_access a);
+
+typedef struct rn_barrier {
+    uint32_t resource;               /* resource index (not version) */
+    VkPipelineStageFlags2 src_stage, dst_stage;
+    VkAccessFlags2 src_access, dst_access;
+    VkImageLayout old_layout, new_layout;  /* images; UNDEFINED old = contents discarded */
+} rn_barrier;
+
+typedef void (*rn_graph_record_fn)(void *user, void *cmd);
+
+typedef struct rn_graph_pass {
+    char name[32];
+    rn_graph_record_fn record;
+    void *user;
+    bool side_effect;                /* never culled (e.g. readback copies, timestamps) */
+    uint32_t access_count;
+    struct {
+        uint32_t resource;
+        uint32_t version_in;         /* version read (or RN_GRAPH_NONE) */
+        uint32_t version_out;        /* version produced (or RN_GRAPH_NONE) */
+        rn_access access;
+    } accesses[RN_GRAPH_MAX_ACCESSES];
+    /* compile results */
+    bool culled;
+    uint32_t barrier_count;
+    rn_barrier barriers[RN_GRAPH_MAX_BARRIERS];  /* to place before the pass */
+} rn_graph_pass;
+
+typedef struct rn_graph_resource {
+    char name[32];
+    rn_res_kind kind;
+    rn_image_desc image;
+    uint64_t buffer_size;
+    bool imported;                   /* owned outside the graph; never aliased */
+    VkImageLayout import_layout;     /* layout it is in when the frame starts */
+    VkImageLayout export_layout;     /* layout to leave it in (UNDEFINED = don't care) */
+    void *external;                  /* imported: caller's handle (e.g. rn_image *) */
+    /* compile results */
+    VkImageUsageFlags usage;         /* union over all accesses */
+    VkBufferUsageFlags buffer_usage;
+    uint32_t first_pass, last_pass;  /* in execution order, RN_GRAPH_NONE if unused */
+    uint32_t physical;               /* transient: slot index shared by aliases */
+    bool used;
+} rn_graph_resource;
+
+typedef struct rn_graph {
+    uint32_t pass_count, resource_count, version_count;
+    rn_graph_pass passes[RN_GRAPH_MAX_PASSES];
+    rn_graph_resource resources[RN_GRAPH_MAX_RESOURCES];
+    struct { uint32_t resource; uint32_t writer; bool output; } versions[RN_GRAPH_MAX_VERSIONS];
+    /* compile results */
+    uint32_t order_count;
+    uint32_t order[RN_GRAPH_MAX_PASSES];     /* pass indices in execution order */
+    uint32_t physical_count;                 /* transient slots */
+    uint32_t final_barrier_count;            /* export transitions after the last pass */
+    rn_barrier final_barriers[RN_GRAPH_MAX_RESOURCES];
+    char error[128];                         /* first declaration/compile error */
+} rn_graph;
+
+/* Start a new frame's declarations (the graph object is reused across frames). */
+void rn_graph_reset(rn_graph *g);
+
+/* Declare a transient image/buffer; returns its first (empty) version. */
+rn_res rn_graph_create_image(rn_graph *g, const char *name, const rn_image_desc *d);
+rn_res rn_graph_create_buffer(rn_graph *g, const char *name, uint64_t size);
+/* Declare an imported resource whose current contents are valid (version readable). */
+rn_res rn_graph_import_image(rn_graph *g, const char *name, const rn_image_desc *d, void *external,
+                             VkImageLayout current, VkImageLayout final_layout);
+rn_res rn_graph_import_buffer(rn_graph *g, const char *name, uint64_t size, void *external);
+
+uint32_t rn_graph_add_pass(rn_graph *g, const char *name, rn_graph_record_fn record, void *user);
+void rn_graph_side_effect(rn_graph *g, uint32_t pass);
+/* Pass reads version r. */
+void rn_graph_read(rn_graph *g, uint32_t pass, rn_res r, rn_access a);
+/* Pass writes (or read-modify-writes) version r; returns the new version. */
+rn_res rn_graph_write(rn_graph *g, uint32_t pass, rn_res r, rn_access a);
+/* Mark a version as a frame output: the passes producing it are kept. */
+void rn_graph_output(rn_graph *g, rn_res r);
+
+uint32_t rn_graph_resource_of(const rn_graph *g, rn_res r);
+
+/* Order, cull, derive barriers, assign physical slots. Returns false (with g->error) on a
+ * malformed graph: reading an unwritten transient, a cycle, overflow of a limit. */
+bool rn_graph_compile(rn_graph *g);
+
+#endif

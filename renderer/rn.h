@@ -1,0 +1,74 @@
+/* rn.h — the renderer's public interface: everything that makes pixels, usable without the
+ * server. One rn_renderer owns one Vulkan device; it is not thread-safe and is meant to be driven
+ * by a single render thread (DESIGN.md: the renderer needs no locks). */
+#ifndef RN_H
+#define RN_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "../api/nc_params.h"
+#include "rn_status.h"
+
+#define RN_MAX_PASSES 48
+
+typedef struct rn_renderer rn_renderer;
+
+typedef struct rn_renderer_desc {
+    const char *device;     /* name substring or index; NULL = NOCTURNE_DEVICE env, else best */
+    bool validate;          /* enable VK_LAYER_KHRONOS_validation + debug messenger */
+    rn_log_fn log;          /* NULL = stderr */
+    void *log_user;
+    const char *head_gltf;  /* optional user head mesh (glTF/GLB), NULL = the sculpted bust */
+} rn_renderer_desc;
+
+typedef struct rn_pass_time {
+    char name[32];
+    double gpu_ms;
+} rn_pass_time;
+
+/* One rendered frame, read back to host memory. Only what the request needs is filled; the rest
+ * stays NULL. Buffers belong to the frame: free with rn_frame_release. */
+typedef struct rn_frame {
+    int width, height;
+    uint8_t *rgba8;   /* PNG/JPEG: the final (or debug) view, sRGB 8-bit RGBA, top row first */
+    float *hdr;       /* EXR: linear scene-referred radiance RGBA */
+    float *depth;     /* EXR: camera-space depth in metres (+inf for sky) */
+    float *normal;    /* EXR: world normal xyz */
+    float *albedo;    /* EXR: albedo rgb */
+    float *coc;       /* EXR: signed circle of confusion in pixels (+ behind focus) */
+
+    rn_pass_time passes[RN_MAX_PASSES];
+    int pass_count;
+    double gpu_ms;      /* sum of pass GPU times */
+    double frame_ms;    /* submit to fence, wall clock */
+    double readback_ms; /* copy of mapped readback memory into the frame's buffers */
+    double cpu_ms;      /* recording + graph compile */
+
+    /* Camera of the frame, for EXR attributes and tests. */
+    float world_to_camera[16], world_to_ndc[16]; /* row-major */
+    float cam_pos[3];
+    float fov_deg, focus_m, fstop, focal_length_mm, ev100;
+} rn_frame;
+
+rn_status rn_renderer_create(const rn_renderer_desc *desc, rn_renderer **out);
+void rn_renderer_destroy(rn_renderer *r);
+
+/* Render one frame for p (validated by api/). Reads back only what p->format / p->exr_layers need.
+ * On failure *out is zeroed. Returns RN_ERR_DEVICE_LOST forever once the device is lost. */
+rn_status rn_render(rn_renderer *r, const nc_frame_params *p, rn_frame *out);
+void rn_frame_release(rn_frame *f);
+
+const char *rn_renderer_device_name(const rn_renderer *r);
+const char *rn_renderer_build_id(const rn_renderer *r); /* version + shader hash */
+uint32_t rn_renderer_validation_errors(const rn_renderer *r);
+bool rn_renderer_device_lost(const rn_renderer *r);
+/* Mask (NC_FX_BIT) of effects this renderer actually implements; the others are accepted by the
+ * API and ignored. */
+uint32_t rn_renderer_effects_implemented(const rn_renderer *r);
+
+/* Scene description for /v1/scene as JSON (malloc'd). */
+char *rn_scene_json(rn_renderer *r, nc_scene_id scene);
+
+#endif
