@@ -1,0 +1,24 @@
+# renderer/ — everything that makes pixels. Sub-libraries so CPU-only parts (graph compiler,
+# scene generation, encoders) are testable without Vulkan.
+add_library(rn_status STATIC rn_status.c)
+target_include_directories(rn_status PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
+# Frame-graph compiler: CPU only (uses Vulkan's headers for enums, never a device).
+add_library(rn_graph STATIC core/rn_graph.c)
+target_include_directories(rn_graph PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/core)
+target_link_libraries(rn_graph PUBLIC Vulkan::Headers)
+
+add_subdirectory(capture)
+add_subdirectory(scene)
+
+file(GLOB RN_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/*.c
+     ${CMAKE_CURRENT_SOURCE_DIR}/passes/*.c)
+list(REMOVE_ITEM RN_CORE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/core/rn_graph.c)
+if(RN_CORE_SOURCES)
+  add_library(nc_renderer STATIC ${RN_CORE_SOURCES} /usr/include/volk.c)
+  set_source_files_properties(/usr/include/volk.c PROPERTIES COMPILE_OPTIONS "-w")
+  target_include_directories(nc_renderer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/core
+                             ${CMAKE_CURRENT_SOURCE_DIR}/passes)
+  target_link_libraries(nc_renderer PUBLIC nc_api rn_graph rn_scene rn_capture rn_status nc_shaders
+                        Vulkan::Headers Threads::Threads ${CMAKE_DL_LIBS} m)
+endif()

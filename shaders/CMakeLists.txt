@@ -1,0 +1,28 @@
+# shaders/ — GLSL compiled to SPIR-V by glslangValidator at build time and embedded as C arrays
+# (generated headers in the build tree, never committed). A broken shader fails the build.
+file(GLOB NC_SHADER_SOURCES CONFIGURE_DEPENDS
+     ${CMAKE_CURRENT_SOURCE_DIR}/*.vert ${CMAKE_CURRENT_SOURCE_DIR}/*.frag
+     ${CMAKE_CURRENT_SOURCE_DIR}/*.comp ${CMAKE_CURRENT_SOURCE_DIR}/*.geom
+     ${CMAKE_CURRENT_SOURCE_DIR}/*.tesc ${CMAKE_CURRENT_SOURCE_DIR}/*.tese)
+file(GLOB NC_SHADER_INCLUDES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.glsl)
+set(NC_SPV_DIR ${CMAKE_CURRENT_BINARY_DIR}/spv)
+file(MAKE_DIRECTORY ${NC_SPV_DIR})
+set(NC_SPV_HEADERS "")
+set(NC_SHADER_TABLE "")
+foreach(src ${NC_SHADER_SOURCES})
+  get_filename_component(fname ${src} NAME)
+  string(REPLACE "." "_" var ${fname})
+  set(out ${NC_SPV_DIR}/${fname}.h)
+  add_custom_command(OUTPUT ${out}
+    COMMAND ${GLSLANG} -V --target-env vulkan1.3 -I${CMAKE_CURRENT_SOURCE_DIR} --vn spv_${var} -o ${out} ${src}
+    DEPENDS ${src} ${NC_SHADER_INCLUDES}
+    COMMENT "glslang ${fname}" VERBATIM)
+  list(APPEND NC_SPV_HEADERS ${out})
+  string(APPEND NC_SHADER_TABLE "#include \"${fname}.h\"\n")
+endforeach()
+file(WRITE ${NC_SPV_DIR}/nc_shaders_all.h.in "/* generated: every embedded SPIR-V module */\n#include <stdint.h>\n${NC_SHADER_TABLE}")
+configure_file(${NC_SPV_DIR}/nc_shaders_all.h.in ${NC_SPV_DIR}/nc_shaders_all.h COPYONLY)
+add_custom_target(nc_shaders_spv DEPENDS ${NC_SPV_HEADERS})
+add_library(nc_shaders INTERFACE)
+add_dependencies(nc_shaders nc_shaders_spv)
+target_include_directories(nc_shaders INTERFACE ${NC_SPV_DIR})
