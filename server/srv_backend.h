@@ -1,0 +1,40 @@
+/* srv_backend.h — what the render thread drives: a small function table in front of the
+ * renderer so the queue can be unit-tested without a GPU. Production uses srv_backend_rn (the
+ * real rn_renderer); only the queue's unit test plugs in a deterministic fake. Every function
+ * but frame_release is called on the render thread alone (the renderer is not thread-safe). */
+#ifndef SRV_BACKEND_H
+#define SRV_BACKEND_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "../renderer/rn.h"
+
+typedef struct srv_backend_desc {
+    const char *device;    /* --device: name substring or index, NULL = best */
+    bool validate;         /* --validate: Vulkan validation layers */
+    const char *head_gltf; /* --head FILE */
+    rn_log_fn log;
+    void *log_user;
+} srv_backend_desc;
+
+typedef struct srv_backend {
+    void *impl;
+    rn_status (*render)(void *impl, const nc_frame_params *p, rn_frame *out);
+    /* Frees a frame's host buffers; safe on any thread (encode workers call it). */
+    void (*frame_release)(void *impl, rn_frame *f);
+    const char *(*device_name)(void *impl);
+    const char *(*build_id)(void *impl);
+    char *(*scene_json)(void *impl, nc_scene_id scene); /* malloc'd or NULL */
+    uint32_t (*effects_implemented)(void *impl);
+    bool (*device_lost)(void *impl);
+    void (*destroy)(void *impl);
+} srv_backend;
+
+/* Opens a backend on the calling thread (the render thread) and fills *out. */
+typedef rn_status (*srv_backend_open_fn)(const srv_backend_desc *desc, srv_backend *out);
+
+/* The real renderer (srv_backend_rn.c). */
+rn_status srv_backend_rn_open(const srv_backend_desc *desc, srv_backend *out);
+
+#endif

@@ -1,0 +1,330 @@
+/* srv_frame.c — one frame from request to bytes: content negotiation, ETag / If-None-Match,
+ * parking the connection on the render queue, and (on an encode worker) PNG/JPEG/EXR encoding
+ * with the Server-Timing, ETag and device headers. Also the render thread's startup hook. */
+#include <ctype.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+#include <time.h>
+
+#include "../renderer/capture/rn_capture.h"
+#include "srv.h"
+
+static const char *const format_mime[NC_FORMAT_COUNT] = {"image/png", "image/jpeg", "image/x-exr"};
+static const char *const format_ext[NC_FORMAT_COUNT] = {"png", "jpg", "exr"};
+
+void srv_etag(srv_ctx *ctx, const nc_frame_params *p, char out[24]) {
+    char canon[4096];
+    int n = api_params_canonical(p, canon, sizeof canon);
+    if (n < 0) n = 0, canon[0] = 0;
+    uint64_t h = api_hash64(canon, (size_t)n, 0xcbf29ce484222325ull);
+    const char *b = srv_queue_build_id(ctx->queue), *d = srv_queue_device_name(ctx->queue);
+    h = api_hash64("\n", 1, h);
+    h = api_hash64(b, strlen(b), h);
+    h = api_hash64("\n", 1, h);
+    h = api_hash64(d, strlen(d), h);
+    snprintf(out, 24, "\"%016llx\"", (unsigned long long)h);
+}
+
+/* q-value the Accept header gives mime (most specific matching range wins); -1 = no match. */
+static double accept_q(const char *accept, const char *mime) {
+    const char *slash = strchr(mime, '/');
+    size_t typelen = (size_t)(slash - mime);
+    double best_q = -1;
+    int best_spec = -1;
+    const char *p = accept;
+    while (*p) {
+        while (*p == ' ' || *p == ',') p++;
+        if (!*p) break;
+        const char *end = strchr(p, ',');
+        if (!end) end = p + strlen(p);
+        const char *semi = memchr(p, ';', (size_t)(end - p));
+        const char *rend = semi ? semi : end;
+        while (rend > p && rend[-1] == ' ') rend--;
+        size_t rn = (size_t)(rend - p);
+        int spec = -1;
+        if (rn == 3 && !strncmp(p, "*/*", 3)) spec = 0;
+        else if (rn == typelen + 2 && !strncasecmp(p, mime, typelen) && !strncmp(p + typelen, "/*", 2)) spec = 1;
+        else if (rn == strlen(mime) && !strncasecmp(p, mime, rn)) spec = 2;
+        if (spec >= 0) {
+            double q = 1.0;
+            for (const char *s = semi; s && s < end; s = memchr(s + 1, ';', (size_t)(end - s - 1))) {
+                const char *t = s + 1;
+                while (*t == ' ') t++;
+                if ((t[0] == 'q' || t[0] == 'Q') && t[1] == '=') q = strtod(t + 2, NULL);
+            }
+            if (spec > best_spec) best_spec = spec, best_q = q;
+        }
+        p = end;
+    }
+    return best_q;
+}
+
+bool srv_negotiate(const char *accept, bool explicit_format, nc_format *fmt) {
+    if (!accept || !*accept) return true;
+    if (explicit_format) return accept_q(accept, format_mime[*fmt]) > 0;
+    double best = 0;
+    int pick = -1;
+    for (int f = 0; f < NC_FORMAT_COUNT; f++) {
+        double q = accept_q(accept, format_mime[f]);
+        /* on ties keep the earlier format: png, then jpeg, then exr */
+        if (q > best) best = q, pick = f;
+    }
+    if (pick < 0) return false;
+    *fmt = (nc_format)pick;
+    return true;
+}
+
+static bool etag_matches(const char *inm, const char *etag) {
+    size_t en = strlen(etag);
+    const char *p = inm;
+    while (*p) {
+        while (*p == ' ' || *p == ',') p++;
+        if (!*p) break;
+        if (*p == '*') return true;
+        if (!strncmp(p, "W/", 2)) p += 2; /* If-None-Match uses the weak comparison */
+        if (!strncmp(p, etag, en) && (p[en] == 0 || p[en] == ',' || p[en] == ' ')) return true;
+        while (*p && *p != ',') p++;
+    }
+    return false;
+}
+
+/* A header value must be visible ASCII; device names come from drivers. */
+static void header_safe(const char *in, char *out, size_t cap) {
+    size_t j = 0;
+    for (size_t i = 0; in[i] && j + 1 < cap; i++) {
+        unsigned char c = (unsigned char)in[i];
+        out[j++] = (c >= 0x20 && c < 0x7f) ? (char)c : '_';
+    }
+    out[j] = 0;
+}
+
+void srv_server_timing(const srv_job *job, double encode_ms, char *out, size_t cap) {
+    size_t n = 0;
+    out[0] = 0;
+    for (int i = 0; i < job->frame.pass_count && i < RN_MAX_PASSES; i++) {
+        char name[40];
+        size_t k = 0;
+        for (const char *c = job->frame.passes[i].name; *c && k + 1 < sizeof name; c++)
+            name[k++] = (isalnum((unsigned char)*c) || *c == '_' || *c == '-' || *c == '.') ? *c : '_';
+        name[k] = 0;
+        if (!k) continue;
+        int w = snprintf(out + n, cap - n, "%s%s;dur=%.3f", n ? ", " : "", name, job->frame.passes[i].gpu_ms);
+        if (w < 0 || (size_t)w >= cap - n) return;
+        n += (size_t)w;
+    }
+    snprintf(out + n, cap - n, "%squeue;dur=%.3f, gpu;dur=%.3f, render;dur=%.3f, encode;dur=%.3f", n ? ", " : "",
+             job->t_render_start - job->t_submit, job->frame.gpu_ms, job->t_render_end - job->t_render_start,
+             encode_ms);
+}
+
+rn_status srv_encode(srv_ctx *ctx, const nc_frame_params *p, const rn_frame *f, uint8_t **out, size_t *len) {
+    *out = NULL;
+    *len = 0;
+    switch (p->format) {
+    case NC_FORMAT_PNG:
+        if (!f->rgba8) return RN_ERR_INVALID;
+        return rn_png_encode(f->rgba8, f->width, f->height, ctx->cfg.png_level, out, len);
+    case NC_FORMAT_JPEG:
+        if (!f->rgba8) return RN_ERR_INVALID;
+        return rn_jpeg_encode(f->rgba8, f->width, f->height, p->quality, out, len);
+    case NC_FORMAT_EXR: {
+        char canon[4096];
+        if (api_params_canonical(p, canon, sizeof canon) < 0) canon[0] = 0;
+        char date[32];
+        time_t now = time(NULL);
+        struct tm tm;
+        localtime_r(&now, &tm);
+        strftime(date, sizeof date, "%Y:%m:%d %H:%M:%S", &tm);
+        rn_exr_desc d = {
+            .width = f->width,
+            .height = f->height,
+            .compression = (int)p->exr_compression,
+            .layers = p->exr_layers,
+            .rgba = f->hdr,
+            .depth = f->depth,
+            .normal = f->normal,
+            .albedo = f->albedo,
+            .coc = f->coc,
+            .focus_m = f->focus_m,
+            .aperture_fstop = f->fstop,
+            .focal_length_mm = f->focal_length_mm,
+            .cap_date = date,
+            .params = canon,
+            .build = srv_queue_build_id(ctx->queue),
+            .threads = 2,
+        };
+        memcpy(d.world_to_camera, f->world_to_camera, sizeof d.world_to_camera);
+        memcpy(d.world_to_ndc, f->world_to_ndc, sizeof d.world_to_ndc);
+        return rn_exr_encode(&d, out, len);
+    }
+    default:
+        return RN_ERR_INVALID;
+    }
+}
+
+typedef struct frame_req {
+    srv_req *rq;
+    srv_ctx *ctx;
+    char etag[24];
+    char rid[24];
+    char path[64];
+    const char *cache_control;
+} frame_req;
+
+static struct MHD_Response *render_problem(frame_req *fr, rn_status st, int *status) {
+    api_errors e;
+    api_errors_clear(&e);
+    switch (st) {
+    case RN_ERR_DEVICE_LOST:
+    case RN_ERR_NO_DEVICE: e.status = 503; break;
+    case RN_ERR_INVALID:
+    case RN_ERR_UNSUPPORTED: e.status = 422; break;
+    default: e.status = 500; break;
+    }
+    snprintf(e.title, sizeof e.title, "%s", e.status == 503 ? "Renderer unavailable"
+                                            : e.status == 422 ? "Frame cannot be rendered" : "Render failed");
+    snprintf(e.detail, sizeof e.detail, "the renderer answered %s", rn_status_str(st));
+    *status = e.status;
+    srv_log(fr->ctx, e.status == 500 ? RN_LOG_ERROR : RN_LOG_WARN, fr->rid, "render failed: %s", rn_status_str(st));
+    struct MHD_Response *r = srv_problem_response(&e, fr->path, fr->rid);
+    if (r && e.status == 503) MHD_add_response_header(r, MHD_HTTP_HEADER_RETRY_AFTER, "5");
+    return r;
+}
+
+/* Encode worker: the frame is rendered (or failed); answer the parked request. */
+static void frame_done(srv_job *job) {
+    frame_req *fr = job->user;
+    srv_ctx *ctx = fr->ctx;
+    int status = 200;
+    struct MHD_Response *resp = NULL;
+    double t0 = srv_now_ms();
+    if (job->status != RN_OK) {
+        resp = render_problem(fr, job->status, &status);
+        srv_metrics_frame(ctx->metrics, job, 0, job->params.format, status);
+    } else {
+        uint8_t *bytes = NULL;
+        size_t len = 0;
+        rn_status st = srv_encode(ctx, &job->params, &job->frame, &bytes, &len);
+        double enc_ms = srv_now_ms() - t0;
+        if (st != RN_OK) {
+            resp = render_problem(fr, st, &status);
+        } else {
+            resp = MHD_create_response_from_buffer(len, bytes, MHD_RESPMEM_MUST_FREE);
+            if (!resp) {
+                free(bytes);
+            } else {
+                char timing[2048], dev[160], disp[64];
+                srv_server_timing(job, enc_ms, timing, sizeof timing);
+                header_safe(srv_queue_device_name(ctx->queue), dev, sizeof dev);
+                snprintf(disp, sizeof disp, "inline; filename=\"frame.%s\"", format_ext[job->params.format]);
+                MHD_add_response_header(resp, MHD_HTTP_HEADER_CONTENT_TYPE, format_mime[job->params.format]);
+                MHD_add_response_header(resp, MHD_HTTP_HEADER_ETAG, fr->etag);
+                MHD_add_response_header(resp, MHD_HTTP_HEADER_CACHE_CONTROL, fr->cache_control);
+                MHD_add_response_header(resp, "Server-Timing", timing);
+                MHD_add_response_header(resp, "X-Nocturne-Device", dev);
+                MHD_add_response_header(resp, "Content-Disposition", disp);
+                MHD_add_response_header(resp, MHD_HTTP_HEADER_VARY, "Accept");
+            }
+        }
+        srv_metrics_frame(ctx->metrics, job, enc_ms, job->params.format, status);
+    }
+    if (!resp) { /* out of memory building the answer: a bare 500 */
+        status = 500;
+        resp = MHD_create_response_from_buffer(0, (void *)"", MHD_RESPMEM_PERSISTENT);
+    }
+    srv_req_finish(fr->rq, status, resp);
+    free(fr);
+    srv_job_free(job);
+}
+
+MHD_RESULT_ srv_frame_request(srv_req *rq, nc_frame_params *p, bool explicit_format,
+                              const char *cache_control, srv_session *sess) {
+    (void)sess;
+    srv_ctx *ctx = rq->ctx;
+    if (!srv_negotiate(srv_header(rq, MHD_HTTP_HEADER_ACCEPT), explicit_format, &p->format))
+        return srv_answer_error(rq, 406, "Not acceptable", "Accept",
+                                explicit_format ? "Accept does not admit the requested format"
+                                                : "Accept admits none of image/png, image/jpeg, image/x-exr");
+    if (atomic_load(&ctx->stopping))
+        return srv_answer_error(rq, 503, "Shutting down", NULL, "the server is shutting down");
+    if (!srv_queue_ready(ctx->queue))
+        return srv_answer_error(rq, 503, "Renderer unavailable", NULL, "the device is not ready");
+    frame_req *fr = calloc(1, sizeof *fr);
+    srv_job *job = srv_job_new();
+    if (!fr || !job) {
+        free(fr);
+        free(job);
+        return srv_answer_error(rq, 500, "Internal error", NULL, "out of memory");
+    }
+    fr->rq = rq;
+    fr->ctx = ctx;
+    fr->cache_control = cache_control;
+    snprintf(fr->rid, sizeof fr->rid, "%s", rq->rid);
+    snprintf(fr->path, sizeof fr->path, "%s", rq->path);
+    srv_etag(ctx, p, fr->etag);
+    const char *inm = srv_header(rq, MHD_HTTP_HEADER_IF_NONE_MATCH);
+    if (inm && etag_matches(inm, fr->etag)) {
+        struct MHD_Response *resp = MHD_create_response_from_buffer(0, (void *)"", MHD_RESPMEM_PERSISTENT);
+        char dev[160];
+        header_safe(srv_queue_device_name(ctx->queue), dev, sizeof dev);
+        MHD_add_response_header(resp, MHD_HTTP_HEADER_ETAG, fr->etag);
+        MHD_add_response_header(resp, MHD_HTTP_HEADER_CACHE_CONTROL, cache_control);
+        MHD_add_response_header(resp, "X-Nocturne-Device", dev);
+        MHD_add_response_header(resp, MHD_HTTP_HEADER_VARY, "Accept");
+        free(fr);
+        free(job);
+        return srv_answer(rq, 304, resp);
+    }
+    job->params = *p;
+    job->done = frame_done;
+    job->user = fr;
+    snprintf(job->rid, sizeof job->rid, "%s", rq->rid);
+    /* Park before submitting so a fast worker can never resume a connection not yet suspended. */
+    srv_req_park(rq);
+    int rc = srv_queue_submit(ctx->queue, job);
+    if (rc != SRV_QUEUE_OK) {
+        api_errors e;
+        api_errors_clear(&e);
+        e.status = rc == SRV_QUEUE_FULL ? 429 : 503;
+        snprintf(e.title, sizeof e.title, "%s", rc == SRV_QUEUE_FULL ? "Render queue full" : "Shutting down");
+        snprintf(e.detail, sizeof e.detail, "%s", rc == SRV_QUEUE_FULL ? "the render queue is full; retry later"
+                                                                       : "the server is shutting down");
+        struct MHD_Response *resp = srv_problem_response(&e, rq->path, rq->rid);
+        if (resp) MHD_add_response_header(resp, MHD_HTTP_HEADER_RETRY_AFTER, "1");
+        srv_log(ctx, RN_LOG_WARN, rq->rid, "%d %s", e.status, e.title);
+        srv_metrics_http(ctx->metrics, "queue_full", e.status);
+        free(fr);
+        free(job);
+        srv_req_finish(rq, e.status, resp);
+    }
+    return MHD_YES;
+}
+
+/* Render thread, once: cache /v1/scene and prove the device with a tiny frame (/readyz). */
+bool srv_on_open(srv_queue *q, srv_backend *b, void *user) {
+    (void)q;
+    srv_ctx *ctx = user;
+    for (int s = 0; s < NC_SCENE_COUNT; s++)
+        ctx->scene_json[s] = b->scene_json ? b->scene_json(b->impl, (nc_scene_id)s) : NULL;
+    nc_frame_params p;
+    api_params_defaults(&p);
+    p.width = API_WIDTH_MIN;
+    p.height = API_HEIGHT_MIN;
+    rn_frame f;
+    memset(&f, 0, sizeof f);
+    double t0 = srv_now_ms();
+    rn_status st = b->render(b->impl, &p, &f);
+    bool ok = st == RN_OK && f.rgba8 && f.width == p.width && f.height == p.height;
+    if (st == RN_OK) b->frame_release(b->impl, &f);
+    srv_log(ctx, ok ? RN_LOG_INFO : RN_LOG_ERROR, "render", "test render %dx%d: %s (%.1f ms)", p.width,
+            p.height, ok ? "ok" : rn_status_str(st), srv_now_ms() - t0);
+    ctx->test_render_ok = ok;
+    return ok;
+}
+
+void srv_on_rendered(srv_job *job, void *user) {
+    (void)job;
+    (void)user;
+}

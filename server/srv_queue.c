@@ -1,0 +1,257 @@
+/* srv_queue.c — bounded render queue, the one render thread that owns the backend, and the
+ * encode worker pool. Lock order: q->mu only; callbacks run with no lock held. */
+#include "srv_queue.h"
+
+#include <pthread.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+struct srv_queue {
+    srv_queue_desc desc;
+    srv_backend backend;
+    bool backend_open;
+    rn_status open_status;
+    bool opened_flag; /* render thread finished opening (success or not) */
+    bool ready;
+    char device_name[128];
+    char build_id[128];
+    uint32_t effects;
+
+    pthread_mutex_t mu;
+    pthread_cond_t cv_render;  /* render thread waits for jobs */
+    pthread_cond_t cv_encode;  /* encode workers wait for rendered jobs */
+    pthread_cond_t cv_opened;
+    srv_job *rhead, *rtail;    /* waiting to render */
+    int rcount;
+    srv_job *ehead, *etail;    /* rendered, waiting to encode */
+    bool closed;               /* no new submissions */
+    bool stop_render, stop_encode;
+    uint64_t rendered;
+
+    pthread_t render_thread;
+    pthread_t *encoders;
+    int encoder_count;
+};
+
+double srv_now_ms(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec * 1e3 + (double)ts.tv_nsec / 1e6;
+}
+
+srv_job *srv_job_new(void) { return calloc(1, sizeof(srv_job)); }
+
+void srv_job_free(srv_job *job) {
+    if (!job) return;
+    if (job->queue && job->status == RN_OK && job->queue->backend.frame_release)
+        job->queue->backend.frame_release(job->queue->backend.impl, &job->frame);
+    free(job);
+}
+
+static void push_encode(srv_queue *q, srv_job *job) {
+    pthread_mutex_lock(&q->mu);
+    job->next = NULL;
+    if (q->etail) q->etail->next = job;
+    else q->ehead = job;
+    q->etail = job;
+    pthread_cond_signal(&q->cv_encode);
+    pthread_mutex_unlock(&q->mu);
+}
+
+static void *render_main(void *arg) {
+    srv_queue *q = arg;
+    srv_backend_open_fn open = q->desc.open ? q->desc.open : srv_backend_rn_open;
+    srv_backend b = {0};
+    rn_status st = open(&q->desc.backend, &b);
+    bool ready = false;
+    if (st == RN_OK) {
+        q->backend = b;
+        const char *dn = b.device_name ? b.device_name(b.impl) : NULL;
+        const char *bi = b.build_id ? b.build_id(b.impl) : NULL;
+        snprintf(q->device_name, sizeof q->device_name, "%s", dn ? dn : "");
+        snprintf(q->build_id, sizeof q->build_id, "%s", bi ? bi : "");
+        q->effects = b.effects_implemented ? b.effects_implemented(b.impl) : 0;
+        ready = q->desc.on_open ? q->desc.on_open(q, &q->backend, q->desc.user) : true;
+    }
+    pthread_mutex_lock(&q->mu);
+    q->open_status = st;
+    q->backend_open = st == RN_OK;
+    q->ready = ready;
+    q->opened_flag = true;
+    pthread_cond_broadcast(&q->cv_opened);
+    pthread_mutex_unlock(&q->mu);
+
+    for (;;) {
+        pthread_mutex_lock(&q->mu);
+        while (!q->rhead && !q->stop_render) pthread_cond_wait(&q->cv_render, &q->mu);
+        srv_job *job = q->rhead;
+        if (!job) { /* stop requested and the queue is drained */
+            pthread_mutex_unlock(&q->mu);
+            break;
+        }
+        q->rhead = job->next;
+        if (!q->rhead) q->rtail = NULL;
+        q->rcount--;
+        pthread_mutex_unlock(&q->mu);
+
+        job->t_render_start = srv_now_ms();
+        if (q->backend_open) {
+            job->status = q->backend.render(q->backend.impl, &job->params, &job->frame);
+            if (job->status != RN_OK) memset(&job->frame, 0, sizeof job->frame);
+            if (q->backend.device_lost && q->backend.device_lost(q->backend.impl)) {
+                pthread_mutex_lock(&q->mu);
+                q->ready = false;
+                pthread_mutex_unlock(&q->mu);
+            }
+        } else {
+            job->status = q->open_status;
+        }
+        job->t_render_end = srv_now_ms();
+        pthread_mutex_lock(&q->mu);
+        q->rendered++;
+        pthread_mutex_unlock(&q->mu);
+        if (q->desc.on_rendered) q->desc.on_rendered(job, q->desc.user);
+        push_encode(q, job);
+    }
+    if (q->backend_open && q->backend.destroy) q->backend.destroy(q->backend.impl);
+    return NULL;
+}
+
+static void *encode_main(void *arg) {
+    srv_queue *q = arg;
+    for (;;) {
+        pthread_mutex_lock(&q->mu);
+        while (!q->ehead && !q->stop_encode) pthread_cond_wait(&q->cv_encode, &q->mu);
+        srv_job *job = q->ehead;
+        if (!job) {
+            pthread_mutex_unlock(&q->mu);
+            break;
+        }
+        q->ehead = job->next;
+        if (!q->ehead) q->etail = NULL;
+        pthread_mutex_unlock(&q->mu);
+        job->next = NULL;
+        job->t_done = srv_now_ms();
+        if (job->done) job->done(job);
+        else srv_job_free(job);
+    }
+    return NULL;
+}
+
+srv_queue *srv_queue_create(const srv_queue_desc *desc) {
+    srv_queue *q = calloc(1, sizeof *q);
+    if (!q) return NULL;
+    q->desc = *desc;
+    if (q->desc.capacity <= 0) q->desc.capacity = 16;
+    if (q->desc.encode_threads <= 0) q->desc.encode_threads = 2;
+    pthread_mutex_init(&q->mu, NULL);
+    pthread_cond_init(&q->cv_render, NULL);
+    pthread_cond_init(&q->cv_encode, NULL);
+    pthread_cond_init(&q->cv_opened, NULL);
+    q->encoders = calloc((size_t)q->desc.encode_threads, sizeof(pthread_t));
+    if (!q->encoders) goto fail;
+    for (int i = 0; i < q->desc.encode_threads; i++) {
+        if (pthread_create(&q->encoders[i], NULL, encode_main, q)) goto fail_threads;
+        q->encoder_count++;
+    }
+    if (pthread_create(&q->render_thread, NULL, render_main, q)) goto fail_threads;
+    pthread_mutex_lock(&q->mu);
+    while (!q->opened_flag) pthread_cond_wait(&q->cv_opened, &q->mu);
+    pthread_mutex_unlock(&q->mu);
+    return q;
+
+fail_threads:
+    pthread_mutex_lock(&q->mu);
+    q->stop_encode = true;
+    pthread_cond_broadcast(&q->cv_encode);
+    pthread_mutex_unlock(&q->mu);
+    for (int i = 0; i < q->encoder_count; i++) pthread_join(q->encoders[i], NULL);
+fail:
+    free(q->encoders);
+    pthread_mutex_destroy(&q->mu);
+    pthread_cond_destroy(&q->cv_render);
+    pthread_cond_destroy(&q->cv_encode);
+    pthread_cond_destroy(&q->cv_opened);
+    free(q);
+    return NULL;
+}
+
+void srv_queue_close(srv_queue *q) {
+    pthread_mutex_lock(&q->mu);
+    q->closed = true;
+    pthread_mutex_unlock(&q->mu);
+}
+
+void srv_queue_destroy(srv_queue *q) {
+    if (!q) return;
+    pthread_mutex_lock(&q->mu);
+    q->closed = true;
+    q->stop_render = true;
+    pthread_cond_broadcast(&q->cv_render);
+    pthread_mutex_unlock(&q->mu);
+    pthread_join(q->render_thread, NULL); /* drains accepted jobs first */
+    pthread_mutex_lock(&q->mu);
+    q->stop_encode = true;
+    pthread_cond_broadcast(&q->cv_encode);
+    pthread_mutex_unlock(&q->mu);
+    for (int i = 0; i < q->encoder_count; i++) pthread_join(q->encoders[i], NULL);
+    free(q->encoders);
+    pthread_mutex_destroy(&q->mu);
+    pthread_cond_destroy(&q->cv_render);
+    pthread_cond_destroy(&q->cv_encode);
+    pthread_cond_destroy(&q->cv_opened);
+    free(q);
+}
+
+int srv_queue_submit(srv_queue *q, srv_job *job) {
+    pthread_mutex_lock(&q->mu);
+    if (q->closed) {
+        pthread_mutex_unlock(&q->mu);
+        return SRV_QUEUE_CLOSED;
+    }
+    if (q->rcount >= q->desc.capacity) {
+        pthread_mutex_unlock(&q->mu);
+        return SRV_QUEUE_FULL;
+    }
+    job->queue = q;
+    job->status = RN_OK;
+    job->t_submit = srv_now_ms();
+    job->next = NULL;
+    if (q->rtail) q->rtail->next = job;
+    else q->rhead = job;
+    q->rtail = job;
+    q->rcount++;
+    pthread_cond_signal(&q->cv_render);
+    pthread_mutex_unlock(&q->mu);
+    return SRV_QUEUE_OK;
+}
+
+rn_status srv_queue_open_status(const srv_queue *q) { return q->open_status; }
+
+bool srv_queue_ready(const srv_queue *q) {
+    pthread_mutex_lock((pthread_mutex_t *)&q->mu);
+    bool r = q->ready && !q->closed;
+    pthread_mutex_unlock((pthread_mutex_t *)&q->mu);
+    return r;
+}
+
+int srv_queue_depth(srv_queue *q) {
+    pthread_mutex_lock(&q->mu);
+    int n = q->rcount;
+    pthread_mutex_unlock(&q->mu);
+    return n;
+}
+
+int srv_queue_capacity(const srv_queue *q) { return q->desc.capacity; }
+const char *srv_queue_device_name(const srv_queue *q) { return q->device_name; }
+const char *srv_queue_build_id(const srv_queue *q) { return q->build_id; }
+uint32_t srv_queue_effects_implemented(const srv_queue *q) { return q->effects; }
+
+uint64_t srv_queue_rendered(srv_queue *q) {
+    pthread_mutex_lock(&q->mu);
+    uint64_t n = q->rendered;
+    pthread_mutex_unlock(&q->mu);
+    return n;
+}

@@ -1,0 +1,77 @@
+/* srv_queue.h — the bounded render queue, its single render thread (which owns the backend, and
+ * so the rn_renderer) and the encode workers. Submitters never block: a full queue answers
+ * SRV_QUEUE_FULL at once (the HTTP layer turns it into 429 + Retry-After). A rendered frame is
+ * handed to an encode worker, so encoding frame N overlaps rendering frame N+1. */
+#ifndef SRV_QUEUE_H
+#define SRV_QUEUE_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "srv_backend.h"
+
+typedef struct srv_queue srv_queue;
+typedef struct srv_job srv_job;
+
+/* Called on an encode worker once the job was rendered (or failed: job->status != RN_OK, then
+ * job->frame is zeroed). The callee owns the job from then on and frees it with srv_job_free
+ * (which also releases the frame). */
+typedef void (*srv_job_done_fn)(srv_job *job);
+
+struct srv_job {
+    nc_frame_params params;
+    char rid[24];          /* request id, for logs */
+    srv_job_done_fn done;
+    void *user;
+
+    /* filled by the queue */
+    srv_queue *queue;
+    rn_status status;
+    rn_frame frame;
+    double t_submit, t_render_start, t_render_end, t_done; /* srv_now_ms() clock */
+    srv_job *next;
+};
+
+typedef struct srv_queue_desc {
+    srv_backend_open_fn open;     /* NULL = srv_backend_rn_open */
+    srv_backend_desc backend;
+    int capacity;                 /* jobs waiting to render; 0 = 16 */
+    int encode_threads;           /* 0 = 2 */
+    /* Run once on the render thread right after the backend opened (e.g. test render, scene
+     * JSON cache). Its return value becomes srv_queue_ready(). NULL = ready when opened. */
+    bool (*on_open)(srv_queue *q, srv_backend *b, void *user);
+    /* Called on the render thread after every render (metrics). May be NULL. */
+    void (*on_rendered)(srv_job *job, void *user);
+    void *user;
+} srv_queue_desc;
+
+enum { SRV_QUEUE_OK = 0, SRV_QUEUE_FULL = 1, SRV_QUEUE_CLOSED = 2 };
+
+/* Starts the render thread and the encode workers, and waits until the backend is open (or
+ * failed). Returns NULL only when threads or memory cannot be had; a backend that failed to open
+ * gives a queue whose srv_queue_open_status() says why and which refuses nothing but renders
+ * nothing (jobs complete with that status). */
+srv_queue *srv_queue_create(const srv_queue_desc *desc);
+/* Finishes every job already accepted, then stops the threads and destroys the backend. */
+void srv_queue_destroy(srv_queue *q);
+
+/* Any thread. Takes ownership of job on SRV_QUEUE_OK only. */
+int srv_queue_submit(srv_queue *q, srv_job *job);
+/* Refuse new work from now on (shutdown); accepted jobs still finish. */
+void srv_queue_close(srv_queue *q);
+
+srv_job *srv_job_new(void);
+void srv_job_free(srv_job *job);
+
+rn_status srv_queue_open_status(const srv_queue *q);
+bool srv_queue_ready(const srv_queue *q); /* opened, on_open succeeded, device not lost */
+int srv_queue_depth(srv_queue *q);        /* jobs waiting to render */
+int srv_queue_capacity(const srv_queue *q);
+const char *srv_queue_device_name(const srv_queue *q); /* "" until open */
+const char *srv_queue_build_id(const srv_queue *q);
+uint32_t srv_queue_effects_implemented(const srv_queue *q);
+uint64_t srv_queue_rendered(srv_queue *q);  /* frames rendered so far */
+
+double srv_now_ms(void); /* CLOCK_MONOTONIC in milliseconds */
+
+#endif
