@@ -110,4 +110,11 @@ typedef struct rn_scene {
 rn_status rn_scene_build(nc_scene_id id, rn_scene *out);
 void rn_scene_free(rn_scene *s);
 
+/* The /v1/scene JSON body (scene name, bounds, presets, lights, materials; for the calibration
+ * scene the spheres' centres, radius and radiance). Returns a malloc'd string the caller frees
+ * with free() (cJSON's default allocator), or NULL on allocation failure.
+ * Texture indices in rn_material (albedo_tex, normal_tex, emissive_tex) are layers within
+ * their array: the n-th texture with srgb == true is sRGB layer n, likewise for linear. */
+char *rn_scene_to_json(const rn_scene *s);
+
 #endif

@@ -1,0 +1,254 @@
+/* rn_scene.c — the scene module's entry points (build/free), the growable builder the
+ * generators append to, and the deterministic noise they share. The renderer calls
+ * rn_scene_build once at startup and uploads the result; nothing here touches Vulkan. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "rn_scene_int.h"
+
+static bool grow(void **p, uint32_t *cap, uint32_t need, size_t elem) {
+    if (need <= *cap) return true;
+    uint32_t nc = *cap ? *cap : 64;
+    while (nc < need) nc = nc > 0x7fffffffu ? need : nc * 2;
+    void *q = realloc(*p, (size_t)nc * elem);
+    if (!q) return false;
+    *p = q;
+    *cap = nc;
+    return true;
+}
+
+bool rn_sb_reserve(rn_sb *b, uint32_t add_vertices, uint32_t add_indices) {
+    if (b->oom) return false;
+    rn_scene *s = b->s;
+    if (!grow((void **)&s->vertices, &b->cap_v, s->vertex_count + add_vertices, sizeof(rn_vertex)) ||
+        !grow((void **)&s->indices, &b->cap_i, s->index_count + add_indices, sizeof(uint32_t))) {
+        b->oom = true;
+        return false;
+    }
+    return true;
+}
+
+void rn_sb_mesh_begin(rn_sb *b) {
+    b->cur_first_index = b->s->index_count;
+    b->cur_vertex_offset = b->s->vertex_count;
+    b->mesh_open = true;
+}
+
+uint32_t rn_sb_mesh_end(rn_sb *b, const char *name, uint32_t material, bool cast_shadow) {
+    rn_scene *s = b->s;
+    b->mesh_open = false;
+    if (b->oom) return UINT32_MAX;
+    if (s->index_count == b->cur_first_index) return UINT32_MAX; /* empty: no mesh */
+    if (!grow((void **)&s->meshes, &b->cap_mesh, s->mesh_count + 1, sizeof(rn_mesh))) {
+        b->oom = true;
+        return UINT32_MAX;
+    }
+    rn_mesh *m = &s->meshes[s->mesh_count];
+    memset(m, 0, sizeof *m);
+    snprintf(m->name, sizeof m->name, "%s", name);
+    m->first_index = b->cur_first_index;
+    m->index_count = s->index_count - b->cur_first_index;
+    m->vertex_offset = (int32_t)b->cur_vertex_offset;
+    m->material = material;
+    m->cast_shadow = cast_shadow;
+    for (int k = 0; k < 3; k++) {
+        m->bounds_min[k] = INFINITY;
+        m->bounds_max[k] = -INFINITY;
+    }
+    for (uint32_t i = b->cur_vertex_offset; i < s->vertex_count; i++)
+        for (int k = 0; k < 3; k++) {
+            float v = s->vertices[i].pos[k];
+            if (v < m->bounds_min[k]) m->bounds_min[k] = v;
+            if (v > m->bounds_max[k]) m->bounds_max[k] = v;
+        }
+    return s->mesh_count++;
+}
+
+uint32_t rn_sb_vertex(rn_sb *b, const rn_vertex *v) {
+    if (!rn_sb_reserve(b, 1, 0)) return UINT32_MAX;
+    rn_scene *s = b->s;
+    s->vertices[s->vertex_count] = *v;
+    return s->vertex_count++ - b->cur_vertex_offset;
+}
+
+void rn_sb_tri(rn_sb *b, uint32_t a, uint32_t c, uint32_t d) {
+    if (!rn_sb_reserve(b, 0, 3)) return;
+    rn_scene *s = b->s;
+    s->indices[s->index_count++] = a;
+    s->indices[s->index_count++] = c;
+    s->indices[s->index_count++] = d;
+}
+
+uint32_t rn_sb_material(rn_sb *b, const rn_material *m) {
+    rn_scene *s = b->s;
+    if (b->oom) return 0;
+    if (!grow((void **)&s->materials, &b->cap_mat, s->material_count + 1, sizeof(rn_material))) {
+        b->oom = true;
+        return 0;
+    }
+    s->materials[s->material_count] = *m;
+    return s->material_count++;
+}
+
+void rn_sb_light(rn_sb *b, const rn_light *l) {
+    rn_scene *s = b->s;
+    if (b->oom) return;
+    if (!grow((void **)&s->lights, &b->cap_light, s->light_count + 1, sizeof(rn_light))) {
+        b->oom = true;
+        return;
+    }
+    s->lights[s->light_count++] = *l;
+}
+
+int32_t rn_sb_texture(rn_sb *b, const char *name, bool srgb, uint8_t **pixels) {
+    rn_scene *s = b->s;
+    *pixels = NULL;
+    if (b->oom) return -1;
+    if (!grow((void **)&s->textures, &b->cap_tex, s->texture_count + 1, sizeof(rn_texture))) {
+        b->oom = true;
+        return -1;
+    }
+    uint8_t *px = calloc((size_t)s->tex_size * s->tex_size, 4);
+    if (!px) {
+        b->oom = true;
+        return -1;
+    }
+    rn_texture *t = &s->textures[s->texture_count];
+    memset(t, 0, sizeof *t);
+    snprintf(t->name, sizeof t->name, "%s", name);
+    t->srgb = srgb;
+    t->rgba = px;
+    int32_t layer = 0;
+    for (uint32_t i = 0; i < s->texture_count; i++)
+        if (s->textures[i].srgb == srgb) layer++;
+    s->texture_count++;
+    *pixels = px;
+    return layer;
+}
+
+/* ---- noise ---- */
+
+static inline float fade(float t) { return t * t * t * (t * (t * 6.0f - 15.0f) + 10.0f); }
+static inline int wrapi(int i, int per) {
+    int m = i % per;
+    return m < 0 ? m + per : m;
+}
+
+float rn_vnoise2(float x, float y, int per, uint32_t seed) {
+    float fx = floorf(x), fy = floorf(y);
+    int ix = (int)fx, iy = (int)fy;
+    float tx = fade(x - fx), ty = fade(y - fy);
+    int x0 = wrapi(ix, per), x1 = wrapi(ix + 1, per), y0 = wrapi(iy, per), y1 = wrapi(iy + 1, per);
+    float a = rn_hash01(rn_hash3i(x0, y0, (int)seed)), c = rn_hash01(rn_hash3i(x1, y0, (int)seed));
+    float d = rn_hash01(rn_hash3i(x0, y1, (int)seed)), e = rn_hash01(rn_hash3i(x1, y1, (int)seed));
+    return rn_mixf(rn_mixf(a, c, tx), rn_mixf(d, e, tx), ty);
+}
+
+float rn_fbm2(float x, float y, int per, int oct, uint32_t seed) {
+    float sum = 0.0f, amp = 0.5f, norm = 0.0f;
+    for (int o = 0; o < oct; o++) {
+        sum += amp * rn_vnoise2(x, y, per, seed + (uint32_t)o * 101u);
+        norm += amp;
+        amp *= 0.5f;
+        x *= 2.0f;
+        y *= 2.0f;
+        per *= 2;
+    }
+    return sum / norm;
+}
+
+void rn_worley2(float x, float y, int per, uint32_t seed, float jitter, float *f1, float *f2,
+                uint32_t *id, float *cx, float *cy) {
+    int ix = (int)floorf(x), iy = (int)floorf(y);
+    float b1 = 1e9f, b2 = 1e9f, bx = 0, by = 0;
+    uint32_t bid = 0;
+    for (int j = -1; j <= 1; j++)
+        for (int i = -1; i <= 1; i++) {
+            int gx = ix + i, gy = iy + j;
+            uint32_t h = rn_hash3i(wrapi(gx, per), wrapi(gy, per), (int)seed);
+            float px = (float)gx + 0.5f + jitter * (rn_hash01(h) - 0.5f);
+            float py = (float)gy + 0.5f + jitter * (rn_hash01(rn_hash_u32(h)) - 0.5f);
+            float dx = px - x, dy = py - y, d = sqrtf(dx * dx + dy * dy);
+            if (d < b1) {
+                b2 = b1;
+                b1 = d;
+                bid = h;
+                bx = px;
+                by = py;
+            } else if (d < b2) {
+                b2 = d;
+            }
+        }
+    *f1 = b1;
+    *f2 = b2;
+    if (id) *id = bid;
+    if (cx) *cx = bx;
+    if (cy) *cy = by;
+}
+
+void rn_tangent_from(const float n[3], const float t[3], const float bitan_hint[3], float out[4]) {
+    float tt[3] = {t[0], t[1], t[2]};
+    float d = rn_dot3(n, tt);
+    for (int k = 0; k < 3; k++) tt[k] -= n[k] * d;
+    if (rn_len3(tt) < 1e-6f) { /* degenerate: any perpendicular */
+        float a[3] = {fabsf(n[0]) < 0.9f ? 1.0f : 0.0f, fabsf(n[0]) < 0.9f ? 0.0f : 1.0f, 0.0f};
+        rn_cross3(a, n, tt);
+    }
+    rn_norm3(tt);
+    float bt[3];
+    rn_cross3(n, tt, bt);
+    out[0] = tt[0];
+    out[1] = tt[1];
+    out[2] = tt[2];
+    out[3] = (bitan_hint && rn_dot3(bt, bitan_hint) < 0.0f) ? -1.0f : 1.0f;
+}
+
+/* ---- build / free ---- */
+
+void rn_scene_free(rn_scene *s) {
+    if (!s) return;
+    for (uint32_t i = 0; i < s->texture_count; i++) free(s->textures[i].rgba);
+    free(s->textures);
+    free(s->vertices);
+    free(s->indices);
+    free(s->meshes);
+    free(s->materials);
+    free(s->lights);
+    memset(s, 0, sizeof *s);
+}
+
+static void compute_bounds(rn_scene *s) {
+    for (int k = 0; k < 3; k++) {
+        s->bounds_min[k] = s->vertex_count ? INFINITY : 0.0f;
+        s->bounds_max[k] = s->vertex_count ? -INFINITY : 0.0f;
+    }
+    for (uint32_t i = 0; i < s->vertex_count; i++)
+        for (int k = 0; k < 3; k++) {
+            float v = s->vertices[i].pos[k];
+            if (v < s->bounds_min[k]) s->bounds_min[k] = v;
+            if (v > s->bounds_max[k]) s->bounds_max[k] = v;
+        }
+}
+
+rn_status rn_scene_build(nc_scene_id id, rn_scene *out) {
+    if (!out || (int)id < 0 || id >= NC_SCENE_COUNT) return RN_ERR_INVALID;
+    memset(out, 0, sizeof *out);
+    out->id = id;
+    out->tex_size = RN_SCENE_TEX_SIZE;
+    rn_sb b = {.s = out};
+    if (id == NC_SCENE_CALIBRATION) {
+        rn_scene_calibration(&b);
+    } else {
+        rn_tex_ids t;
+        if (!rn_scene_textures(&b, &t)) goto fail;
+        rn_scene_street(&b, &t);
+        rn_scene_bust(&b, &t);
+    }
+    if (b.oom) goto fail;
+    compute_bounds(out);
+    return RN_OK;
+fail:
+    rn_scene_free(out);
+    return RN_ERR_NO_MEMORY;
+}
