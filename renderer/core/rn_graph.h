@@ -57,6 +57,7 @@ typedef enum rn_access {
     RN_ACCESS_UNIFORM_READ,         /* uniform buffer, any graphics or compute stage */
     RN_ACCESS_VERTEX_READ,          /* vertex/index buffer */
     RN_ACCESS_INDIRECT_READ,        /* indirect draw arguments */
+    RN_ACCESS_STORAGE_READ_FRAGMENT, /* storage buffer/image read in a fragment shader */
     RN_ACCESS_COUNT
 } rn_access;
 
@@ -127,6 +128,11 @@ typedef struct rn_graph {
     uint32_t order_count;
     uint32_t order[RN_GRAPH_MAX_PASSES];     /* pass indices in execution order */
     uint32_t physical_count;                 /* transient slots */
+    /* Per physical slot: the union of its aliases' usage (create the image/buffer with these),
+     * and the first resource placed in it, whose description is the slot's. */
+    VkImageUsageFlags physical_usage[RN_GRAPH_MAX_RESOURCES];
+    VkBufferUsageFlags physical_buffer_usage[RN_GRAPH_MAX_RESOURCES];
+    uint32_t physical_resource[RN_GRAPH_MAX_RESOURCES];
     uint32_t final_barrier_count;            /* export transitions after the last pass */
     rn_barrier final_barriers[RN_GRAPH_MAX_RESOURCES];
     char error[128];                         /* first declaration/compile error */
