@@ -121,6 +121,7 @@ int nc_cmd_serve(int argc, char **argv) {
 
     srv_log(ctx, RN_LOG_INFO, NULL, "nocturne %s starting the renderer", NC_VERSION);
     srv_queue_desc qd = {
+        .open = srv_backend_rn_open,
         .backend = {.device = c->device, .validate = c->validate, .head_gltf = c->head_gltf,
                     .log = renderer_log, .log_user = ctx},
         .capacity = c->queue_capacity,

@@ -62,9 +62,8 @@ static void push_encode(srv_queue *q, srv_job *job) {
 
 static void *render_main(void *arg) {
     srv_queue *q = arg;
-    srv_backend_open_fn open = q->desc.open ? q->desc.open : srv_backend_rn_open;
     srv_backend b = {0};
-    rn_status st = open(&q->desc.backend, &b);
+    rn_status st = q->desc.open ? q->desc.open(&q->desc.backend, &b) : RN_ERR_INVALID;
     bool ready = false;
     if (st == RN_OK) {
         q->backend = b;

@@ -33,7 +33,7 @@ struct srv_job {
 };
 
 typedef struct srv_queue_desc {
-    srv_backend_open_fn open;     /* NULL = srv_backend_rn_open */
+    srv_backend_open_fn open;     /* srv_backend_rn_open in production */
     srv_backend_desc backend;
     int capacity;                 /* jobs waiting to render; 0 = 16 */
     int encode_threads;           /* 0 = 2 */

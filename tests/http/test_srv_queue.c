@@ -1,0 +1,228 @@
+/* test_srv_queue.c — unit test of the render queue (server/srv_queue.c) with a deterministic
+ * fake backend whose render time is controlled by the test: FIFO order, one render at a time on
+ * one thread, the bound (SRV_QUEUE_FULL), encode overlapping the next render, failure statuses
+ * passed through, close refusing new work while accepted work finishes. No GPU, no HTTP. */
+#include <pthread.h>
+#include <stdatomic.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "nc_test.h"
+#include "srv_queue.h"
+
+typedef struct fake {
+    int delay_ms;
+    atomic_int in_render;  /* renders running now: must never exceed 1 */
+    atomic_int max_in_render;
+    pthread_t render_thread;
+    atomic_int thread_mismatch;
+    atomic_int renders;
+    atomic_int fail_next;
+} fake;
+
+static fake g_fake; /* the fake backend's state; only this test's backend uses it */
+
+static void sleep_ms(int ms) {
+    struct timespec ts = {ms / 1000, (long)(ms % 1000) * 1000000L};
+    nanosleep(&ts, NULL);
+}
+
+static rn_status f_render(void *impl, const nc_frame_params *p, rn_frame *out) {
+    fake *f = impl;
+    if (!pthread_equal(pthread_self(), f->render_thread)) atomic_fetch_add(&f->thread_mismatch, 1);
+    int now = atomic_fetch_add(&f->in_render, 1) + 1;
+    if (now > atomic_load(&f->max_in_render)) atomic_store(&f->max_in_render, now);
+    sleep_ms(f->delay_ms);
+    atomic_fetch_sub(&f->in_render, 1);
+    atomic_fetch_add(&f->renders, 1);
+    if (atomic_exchange(&f->fail_next, 0)) return RN_ERR_VULKAN;
+    memset(out, 0, sizeof *out);
+    out->width = p->width;
+    out->height = p->height;
+    out->rgba8 = calloc((size_t)p->width * (size_t)p->height, 4);
+    out->pass_count = 1;
+    snprintf(out->passes[0].name, sizeof out->passes[0].name, "fake");
+    out->passes[0].gpu_ms = f->delay_ms;
+    out->rgba8[0] = (uint8_t)p->seed; /* lets the test check which params were rendered */
+    return out->rgba8 ? RN_OK : RN_ERR_NO_MEMORY;
+}
+static void f_release(void *impl, rn_frame *fr) {
+    (void)impl;
+    free(fr->rgba8);
+    memset(fr, 0, sizeof *fr);
+}
+static const char *f_name(void *impl) { (void)impl; return "fake device"; }
+static const char *f_build(void *impl) { (void)impl; return "fake-build"; }
+static char *f_scene(void *impl, nc_scene_id s) { (void)impl; (void)s; return NULL; }
+static uint32_t f_fx(void *impl) { (void)impl; return 0x3; }
+static bool f_lost(void *impl) { (void)impl; return false; }
+static void f_destroy(void *impl) { (void)impl; }
+
+static rn_status f_open(const srv_backend_desc *d, srv_backend *out) {
+    (void)d;
+    g_fake.render_thread = pthread_self();
+    *out = (srv_backend){&g_fake, f_render, f_release, f_name, f_build, f_scene, f_fx, f_lost, f_destroy};
+    return RN_OK;
+}
+static rn_status f_open_fail(const srv_backend_desc *d, srv_backend *out) {
+    (void)d;
+    (void)out;
+    return RN_ERR_NO_DEVICE;
+}
+
+typedef struct done_log {
+    pthread_mutex_t mu;
+    int n;
+    int seeds[256];
+    rn_status status[256];
+    double t_done[256], t_render_end[256];
+    int encode_ms;
+} done_log;
+static done_log g_log = {.mu = PTHREAD_MUTEX_INITIALIZER};
+
+static void on_done(srv_job *job) {
+    if (g_log.encode_ms) sleep_ms(g_log.encode_ms); /* an "encode" */
+    pthread_mutex_lock(&g_log.mu);
+    int i = g_log.n++;
+    g_log.seeds[i] = job->status == RN_OK ? job->frame.rgba8[0] : -1;
+    g_log.status[i] = job->status;
+    g_log.t_render_end[i] = job->t_render_end;
+    g_log.t_done[i] = srv_now_ms();
+    pthread_mutex_unlock(&g_log.mu);
+    srv_job_free(job);
+}
+
+static srv_job *mk_job(int seed) {
+    srv_job *j = srv_job_new();
+    api_params_defaults(&j->params);
+    j->params.width = 16;
+    j->params.height = 16;
+    j->params.seed = (uint32_t)seed;
+    j->done = on_done;
+    return j;
+}
+
+static void wait_done(int n) {
+    for (int i = 0; i < 2000; i++) {
+        pthread_mutex_lock(&g_log.mu);
+        int k = g_log.n;
+        pthread_mutex_unlock(&g_log.mu);
+        if (k >= n) return;
+        sleep_ms(5);
+    }
+}
+
+static void reset(int delay, int encode_ms) {
+    memset(&g_fake, 0, sizeof g_fake);
+    g_fake.delay_ms = delay;
+    pthread_mutex_lock(&g_log.mu);
+    g_log.n = 0;
+    g_log.encode_ms = encode_ms;
+    pthread_mutex_unlock(&g_log.mu);
+}
+
+static void test_fifo_single_thread(void) {
+    reset(5, 0);
+    srv_queue *q = srv_queue_create(&(srv_queue_desc){.open = f_open, .capacity = 64, .encode_threads = 1});
+    NC_REQUIRE(q);
+    NC_CHECK(srv_queue_ready(q));
+    NC_CHECK(!strcmp(srv_queue_device_name(q), "fake device"));
+    NC_CHECK(srv_queue_effects_implemented(q) == 0x3);
+    for (int i = 0; i < 20; i++) NC_CHECK(srv_queue_submit(q, mk_job(i)) == SRV_QUEUE_OK);
+    wait_done(20);
+    NC_CHECK(g_log.n == 20);
+    for (int i = 0; i < g_log.n; i++) NC_CHECKF(g_log.seeds[i] == i, "job %d got seed %d", i, g_log.seeds[i]);
+    NC_CHECK(atomic_load(&g_fake.max_in_render) == 1);
+    NC_CHECK(atomic_load(&g_fake.thread_mismatch) == 0);
+    NC_CHECK(srv_queue_rendered(q) == 20);
+    srv_queue_destroy(q);
+}
+
+static void test_bound(void) {
+    reset(50, 0);
+    srv_queue *q = srv_queue_create(&(srv_queue_desc){.open = f_open, .capacity = 3});
+    NC_REQUIRE(q);
+    int ok = 0, full = 0;
+    for (int i = 0; i < 10; i++) {
+        srv_job *j = mk_job(i);
+        int rc = srv_queue_submit(q, j);
+        if (rc == SRV_QUEUE_OK) ok++;
+        else if (rc == SRV_QUEUE_FULL) full++, srv_job_free(j);
+    }
+    /* one job may already be rendering (not counted), three wait: 3 or 4 accepted */
+    NC_CHECKF(ok >= 3 && ok <= 4, "accepted %d", ok);
+    NC_CHECK(full == 10 - ok);
+    NC_CHECK(srv_queue_depth(q) <= 3);
+    wait_done(ok);
+    NC_CHECK(g_log.n == ok);
+    NC_CHECK(srv_queue_depth(q) == 0);
+    NC_CHECK(srv_queue_submit(q, mk_job(99)) == SRV_QUEUE_OK); /* room again */
+    wait_done(ok + 1);
+    srv_queue_destroy(q);
+}
+
+/* With encode as slow as render, N frames take about N*render, not N*(render+encode). */
+static void test_encode_overlaps_render(void) {
+    reset(40, 40);
+    srv_queue *q = srv_queue_create(&(srv_queue_desc){.open = f_open, .capacity = 16, .encode_threads = 2});
+    NC_REQUIRE(q);
+    double t0 = srv_now_ms();
+    for (int i = 0; i < 8; i++) NC_CHECK(srv_queue_submit(q, mk_job(i)) == SRV_QUEUE_OK);
+    wait_done(8);
+    double dt = srv_now_ms() - t0;
+    NC_CHECK(g_log.n == 8);
+    /* serial would be 8*80 = 640 ms; overlapped about 8*40+40 = 360 ms */
+    NC_CHECKF(dt < 560, "8 frames took %.0f ms: encoding did not overlap rendering", dt);
+    srv_queue_destroy(q);
+}
+
+static void test_failure_passes_through(void) {
+    reset(1, 0);
+    srv_queue *q = srv_queue_create(&(srv_queue_desc){.open = f_open});
+    NC_REQUIRE(q);
+    atomic_store(&g_fake.fail_next, 1);
+    NC_CHECK(srv_queue_submit(q, mk_job(1)) == SRV_QUEUE_OK);
+    NC_CHECK(srv_queue_submit(q, mk_job(2)) == SRV_QUEUE_OK);
+    wait_done(2);
+    NC_CHECK(g_log.n == 2);
+    NC_CHECK(g_log.status[0] == RN_ERR_VULKAN && g_log.seeds[0] == -1);
+    NC_CHECK(g_log.status[1] == RN_OK && g_log.seeds[1] == 2);
+    srv_queue_destroy(q);
+}
+
+static void test_close_drains(void) {
+    reset(20, 0);
+    srv_queue *q = srv_queue_create(&(srv_queue_desc){.open = f_open});
+    NC_REQUIRE(q);
+    for (int i = 0; i < 5; i++) NC_CHECK(srv_queue_submit(q, mk_job(i)) == SRV_QUEUE_OK);
+    srv_queue_close(q);
+    NC_CHECK(!srv_queue_ready(q));
+    srv_job *j = mk_job(7);
+    NC_CHECK(srv_queue_submit(q, j) == SRV_QUEUE_CLOSED);
+    srv_job_free(j);
+    srv_queue_destroy(q); /* returns after the five accepted jobs were rendered and handed on */
+    NC_CHECK(g_log.n == 5);
+}
+
+static void test_open_failure(void) {
+    reset(1, 0);
+    srv_queue *q = srv_queue_create(&(srv_queue_desc){.open = f_open_fail});
+    NC_REQUIRE(q);
+    NC_CHECK(srv_queue_open_status(q) == RN_ERR_NO_DEVICE);
+    NC_CHECK(!srv_queue_ready(q));
+    NC_CHECK(srv_queue_submit(q, mk_job(1)) == SRV_QUEUE_OK);
+    wait_done(1);
+    NC_CHECK(g_log.n == 1 && g_log.status[0] == RN_ERR_NO_DEVICE);
+    srv_queue_destroy(q);
+}
+
+int main(void) {
+    NC_RUN(test_fifo_single_thread);
+    NC_RUN(test_bound);
+    NC_RUN(test_encode_overlaps_render);
+    NC_RUN(test_failure_passes_through);
+    NC_RUN(test_close_drains);
+    NC_RUN(test_open_failure);
+    return nc_test_finish();
+}
