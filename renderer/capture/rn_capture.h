@@ -10,10 +10,26 @@
 
 #include "../rn_status.h"
 
+/* Size limits of every encoder and decoder here: a header claiming more is rejected before
+ * anything is allocated for its pixels. */
+enum { RN_IMAGE_MAX_SIDE = 16384, RN_IMAGE_MAX_PIXELS = 64 * 1024 * 1024 };
+
 /* PNG of 8-bit RGBA pixels (rows top to bottom, stride w*4), written as 8-bit RGB (alpha
  * dropped when every alpha is 255, else RGBA). level: zlib level 0..9; live frames use 1 with the
  * SUB filter (see DESIGN.md's encode costs). *out is malloc'd; caller frees. */
 rn_status rn_png_encode(const uint8_t *rgba, int w, int h, int level, uint8_t **out, size_t *out_size);
+
+/* PNG encoder knobs beyond the level, for benchmarks and offline captures; zero fields mean the
+ * live-frame defaults rn_png_encode uses. */
+enum { RN_PNG_FILTER_SUB = 0, RN_PNG_FILTER_NONE, RN_PNG_FILTER_ADAPTIVE }; /* adaptive: all five */
+enum { RN_PNG_STRATEGY_AUTO = 0, RN_PNG_STRATEGY_DEFAULT, RN_PNG_STRATEGY_RLE, RN_PNG_STRATEGY_HUFFMAN };
+typedef struct rn_png_opts {
+    int level;    /* zlib level 0..9 */
+    int filter;   /* RN_PNG_FILTER_* */
+    int strategy; /* RN_PNG_STRATEGY_*; AUTO picks the faster one measured for the filter */
+} rn_png_opts;
+rn_status rn_png_encode_ex(const uint8_t *rgba, int w, int h, const rn_png_opts *opts, uint8_t **out,
+                           size_t *out_size);
 
 /* JPEG (4:2:0, baseline) of 8-bit RGBA pixels at quality 1..100. *out from malloc. */
 rn_status rn_jpeg_encode(const uint8_t *rgba, int w, int h, int quality, uint8_t **out, size_t *out_size);
