@@ -139,7 +139,8 @@ float rn_vnoise2(float x, float y, int per, uint32_t seed) {
     float fx = floorf(x), fy = floorf(y);
     int ix = (int)fx, iy = (int)fy;
     float tx = fade(x - fx), ty = fade(y - fy);
-    int x0 = wrapi(ix, per), x1 = wrapi(ix + 1, per), y0 = wrapi(iy, per), y1 = wrapi(iy + 1, per);
+    int x0 = wrapi(ix, per), y0 = wrapi(iy, per);
+    int x1 = x0 + 1 == per ? 0 : x0 + 1, y1 = y0 + 1 == per ? 0 : y0 + 1;
     float a = rn_hash01(rn_hash3i(x0, y0, (int)seed)), c = rn_hash01(rn_hash3i(x1, y0, (int)seed));
     float d = rn_hash01(rn_hash3i(x0, y1, (int)seed)), e = rn_hash01(rn_hash3i(x1, y1, (int)seed));
     return rn_mixf(rn_mixf(a, c, tx), rn_mixf(d, e, tx), ty);
@@ -163,10 +164,14 @@ void rn_worley2(float x, float y, int per, uint32_t seed, float jitter, float *f
     int ix = (int)floorf(x), iy = (int)floorf(y);
     float b1 = 1e9f, b2 = 1e9f, bx = 0, by = 0;
     uint32_t bid = 0;
+    int bx0 = wrapi(ix, per), by0 = wrapi(iy, per);
     for (int j = -1; j <= 1; j++)
         for (int i = -1; i <= 1; i++) {
             int gx = ix + i, gy = iy + j;
-            uint32_t h = rn_hash3i(wrapi(gx, per), wrapi(gy, per), (int)seed);
+            int wx = bx0 + i, wy = by0 + j;
+            wx = wx < 0 ? wx + per : wx >= per ? wx - per : wx;
+            wy = wy < 0 ? wy + per : wy >= per ? wy - per : wy;
+            uint32_t h = rn_hash3i(wx, wy, (int)seed);
             float px = (float)gx + 0.5f + jitter * (rn_hash01(h) - 0.5f);
             float py = (float)gy + 0.5f + jitter * (rn_hash01(rn_hash_u32(h)) - 0.5f);
             float dx = px - x, dy = py - y, d = sqrtf(dx * dx + dy * dy);

@@ -55,20 +55,18 @@ static float head_sdf(const float pw[3], const void *user) {
     float q[3] = {pw[0], pw[1] - HEAD_Y, pw[2]};
     float ax = fabsf(q[0]);
     /* cranium and facial mass */
-    float d = ellipsoid(q, 0.0f, 0.026f, -0.006f, 0.074f, 0.092f, 0.098f);
+    float d = ellipsoid(q, 0.0f, 0.026f, -0.002f, 0.074f, 0.092f, 0.094f);
     d = smin(d, ellipsoid(q, 0.0f, -0.036f, 0.028f, 0.061f, 0.078f, 0.071f), 0.03f);
     /* neck */
     if (q[1] < 0.0f) {
         float a[3] = {0.0f, -0.075f, -0.022f}, b[3] = {0.0f, -0.32f, -0.03f};
         d = smin(d, capsule(q, a, b, 0.051f), 0.035f);
     }
-    /* use mirror symmetry: features at +x are evaluated at |x| */
-    float qs[3] = {ax, q[1], q[2]};
-    const float *qq = q;
-    q[0] = qs[0];
+    /* mirror symmetry: paired features are evaluated at |x| */
+    q[0] = ax;
     ADD_ELL(d, 0.02f, 0.0f, -0.079f, 0.028f, 0.054f, 0.036f, 0.062f);        /* jaw */
     ADD_ELL(d, 0.025f, 0.034f, -0.084f, 0.02f, 0.02f, 0.02f, 0.04f);          /* jaw angle */
-    ADD_ELL(d, 0.016f, 0.0f, -0.104f, 0.071f, 0.022f, 0.017f, 0.02f);         /* chin */
+    ADD_ELL(d, 0.018f, 0.0f, -0.104f, 0.076f, 0.024f, 0.019f, 0.021f);         /* chin */
     ADD_ELL(d, 0.016f, 0.043f, -0.013f, 0.063f, 0.02f, 0.013f, 0.021f);       /* cheekbone */
     ADD_ELL(d, 0.02f, 0.0f, -0.062f, 0.074f, 0.034f, 0.028f, 0.028f);         /* muzzle */
     /* brow ridge */
@@ -99,12 +97,10 @@ static float head_sdf(const float pw[3], const void *user) {
     }
     /* lips and the line between them */
     if (sphere_lb(q, 0.0f, -0.069f, 0.092f, 0.032f) < d + 0.006f) {
-        d = smin(d, ellipsoid(q, 0.0f, -0.0625f, 0.0935f, 0.0235f, 0.0066f, 0.0105f), 0.0045f);
-        d = smin(d, ellipsoid(q, 0.0f, -0.0757f, 0.0905f, 0.0205f, 0.0074f, 0.011f), 0.0045f);
+        d = smin(d, ellipsoid(q, 0.0f, -0.0625f, 0.0945f, 0.0235f, 0.0072f, 0.011f), 0.0045f);
+        d = smin(d, ellipsoid(q, 0.0f, -0.0757f, 0.092f, 0.0205f, 0.008f, 0.0115f), 0.0045f);
         float line = ellipsoid(q, 0.0f, -0.0688f, 0.1f, 0.0245f, 0.0014f, 0.0155f);
         d = smax(d, -line, 0.0018f);
-        /* chin dimple above the chin ball */
-        d = smax(d, -ellipsoid(q, 0.0f, -0.0875f, 0.0955f, 0.014f, 0.004f, 0.004f), 0.004f);
     }
     /* ears: a flattened disc with a concha carved out and a rim (helix) left standing */
     if (sphere_lb(q, 0.077f, -0.008f, -0.008f, 0.04f) < d + 0.008f) {
@@ -113,14 +109,11 @@ static float head_sdf(const float pw[3], const void *user) {
         float c = 0.966f, s = 0.259f, y0 = e[1] + 0.008f, z0 = e[2] + 0.008f;
         e[1] = c * y0 - s * z0 - 0.008f;
         e[2] = s * y0 + c * z0 - 0.008f;
-        const float *qsave = q;
-        (void)qsave;
         float ear = ellipsoid(e, 0.077f, -0.008f, -0.012f, 0.011f, 0.031f, 0.019f);
         ear = smax(ear, -ellipsoid(e, 0.087f, -0.006f, -0.010f, 0.007f, 0.022f, 0.013f), 0.002f);
         ear = smax(ear, -ellipsoid(e, 0.0855f, -0.016f, -0.006f, 0.0055f, 0.009f, 0.0065f), 0.002f);
         d = smin(d, ear, 0.005f);
     }
-    (void)qq;
     return d;
 }
 
@@ -237,7 +230,7 @@ void rn_scene_bust(rn_sb *b, const rn_tex_ids *t) {
 
     rn_sdf_desc hd = {.sdf = head_sdf, .uv = head_uv, .user = NULL,
                       .lo = {-0.105f, 1.325f, -0.12f}, .hi = {0.105f, 1.765f, 0.14f},
-                      .cell = 0.0022f, .u_wrap = 1.0f};
+                      .cell = 0.0026f, .u_wrap = 1.0f};
     rn_sb_mesh_begin(b);
     rn_sdf_mesh(b, &hd);
     rn_sb_mesh_end(b, "head", m_skin, true);
@@ -254,7 +247,7 @@ void rn_scene_bust(rn_sb *b, const rn_tex_ids *t) {
 
     rn_sdf_desc cd = {.sdf = coat_sdf, .uv = coat_uv, .user = NULL,
                       .lo = {-0.33f, -0.01f, -0.23f}, .hi = {0.33f, 1.53f, 0.21f},
-                      .cell = 0.0075f, .u_wrap = 1.2f};
+                      .cell = 0.009f, .u_wrap = 1.2f};
     rn_sb_mesh_begin(b);
     rn_sdf_mesh(b, &cd);
     rn_sb_mesh_end(b, "coat", m_coat, true);

@@ -97,8 +97,9 @@ static inline uint32_t rn_hash_u32(uint32_t x) {
     return x;
 }
 static inline uint32_t rn_hash3i(int x, int y, int z) {
-    return rn_hash_u32((uint32_t)x * 0x8da6b343u ^ rn_hash_u32((uint32_t)y * 0xd8163841u ^
-                                                               rn_hash_u32((uint32_t)z + 0x9e3779b9u)));
+    /* one mixing round over a linear combination: cheap enough for per-texel noise */
+    return rn_hash_u32((uint32_t)x * 0x8da6b343u + (uint32_t)y * 0xd8163841u +
+                       (uint32_t)z * 0xcb1ab31fu + 0x9e3779b9u);
 }
 static inline float rn_hash01(uint32_t h) { return (float)(h >> 8) * (1.0f / 16777216.0f); }
 

@@ -51,7 +51,7 @@ static void tex_cobble(const texctx *c, uint8_t *alb, uint8_t *nrm) {
             float stone = rn_smoothstepf(0.02f, 0.32f, edge);
             float rnd = rn_hash01(id);
             float grain = rn_vnoise2(fx * 8.0f, fy * 8.0f, per * 8, 5u);
-            float dip = rn_fbm2((float)x * 3.0f / n, (float)y * 3.0f / n, 3, 3, 9u); /* large scale */
+            float dip = rn_fbm2((float)x * 3.0f / n, (float)y * 3.0f / n, 3, 2, 9u); /* large scale */
             float hh = stone * (0.62f + 0.25f * rnd) + 0.06f * grain - 0.35f * (dip - 0.5f);
             hh = rn_clampf(hh * 0.85f + 0.1f, 0.0f, 1.0f);
             c->h[(size_t)y * n + x] = hh;
@@ -78,7 +78,7 @@ static void tex_asphalt(const texctx *c, uint8_t *alb, uint8_t *nrm) {
             uint32_t hsh = rn_hash3i(x, y, 77);
             float fine = rn_hash01(hsh);
             float mid = rn_vnoise2(u * 64.0f, v * 64.0f, 64, 3u);
-            float dip = rn_fbm2(u * 4.0f, v * 4.0f, 4, 4, 11u);
+            float dip = rn_fbm2(u * 4.0f, v * 4.0f, 4, 3, 11u);
             float hh = 0.5f + 0.05f * (fine - 0.5f) + 0.08f * (mid - 0.5f) + 0.55f * (dip - 0.5f);
             c->h[(size_t)y * n + x] = rn_clampf(hh, 0.0f, 1.0f);
             c->aux[(size_t)y * n + x] = rn_smoothstepf(0.42f, 0.36f, hh);
@@ -102,11 +102,11 @@ static void tex_brick(const texctx *c, uint8_t *alb, uint8_t *nrm) {
             float ex = fminf(lx, bw - lx), ey = fminf(ly, bh - ly), e = fminf(ex, ey);
             float brick = rn_smoothstepf(mortar * 0.5f, mortar * 1.5f, e);
             uint32_t id = rn_hash3i(col & 3, row, 31);
-            float rnd = rn_hash01(id), nz = rn_fbm2(u * 32.0f, v * 32.0f, 32, 3, 8u);
+            float rnd = rn_hash01(id), nz = rn_vnoise2(u * 48.0f, v * 48.0f, 48, 8u);
             c->h[(size_t)y * n + x] = brick * (0.7f + 0.1f * nz) + 0.1f * nz;
             float r = (0.36f + 0.12f * rnd) * (0.8f + 0.4f * nz), g = r * (0.45f + 0.08f * rnd),
                   b = r * (0.33f + 0.05f * rnd);
-            float grime = rn_fbm2(u * 3.0f, v * 3.0f, 3, 3, 21u);
+            float grime = rn_fbm2(u * 3.0f, v * 3.0f, 3, 2, 21u);
             float m = 0.45f + 0.1f * nz;
             r = rn_mixf(m, r, brick) * (0.7f + 0.5f * grime);
             g = rn_mixf(m * 0.95f, g, brick) * (0.7f + 0.5f * grime);
@@ -122,8 +122,8 @@ static void tex_plaster(const texctx *c, uint8_t *alb, uint8_t *nrm) {
     for (int y = 0; y < n; y++)
         for (int x = 0; x < n; x++) {
             float u = (float)x / n, v = (float)y / n;
-            float f = rn_fbm2(u * 16.0f, v * 16.0f, 16, 4, 41u);
-            float stain = rn_fbm2(u * 2.0f, v * 2.0f, 2, 3, 43u);
+            float f = rn_fbm2(u * 16.0f, v * 16.0f, 16, 3, 41u);
+            float stain = rn_fbm2(u * 2.0f, v * 2.0f, 2, 2, 43u);
             float streak = rn_vnoise2(u * 24.0f, v * 1.5f, 24, 47u);
             c->h[(size_t)y * n + x] = f;
             float k = (0.72f + 0.2f * f) * (0.75f + 0.35f * stain) * (0.9f + 0.15f * streak);
@@ -255,7 +255,7 @@ static void tex_skin(const texctx *c, uint8_t *alb, uint8_t *nrm) {
             float u = ((float)x + 0.5f) / n, v = ((float)y + 0.5f) / n;
             float ang = (u - 0.5f) * 6.2831853f, yl = v * 0.45f - 0.28f; /* head-local height */
             float aa = fabsf(ang);
-            float blot = rn_fbm2(u * 24.0f, v * 24.0f, 24, 3, 61u);
+            float blot = rn_fbm2(u * 24.0f, v * 24.0f, 24, 2, 61u);
             float pore = rn_hash01(rn_hash3i(x, y, 63));
             float r = 0.80f, g = 0.58f, b = 0.47f;
             float k = 0.94f + 0.1f * (blot - 0.5f);
@@ -356,8 +356,8 @@ static void tex_metal(const texctx *c, uint8_t *alb, uint8_t *nrm) {
     for (int y = 0; y < n; y++)
         for (int x = 0; x < n; x++) {
             float u = (float)x / n, v = (float)y / n;
-            float f = rn_fbm2(u * 8.0f, v * 8.0f, 8, 3, 91u);
-            float chip = rn_smoothstepf(0.72f, 0.76f, rn_fbm2(u * 16.0f, v * 16.0f, 16, 2, 93u));
+            float f = rn_fbm2(u * 8.0f, v * 8.0f, 8, 2, 91u);
+            float chip = rn_smoothstepf(0.72f, 0.76f, rn_vnoise2(u * 16.0f, v * 16.0f, 16, 93u));
             c->h[(size_t)y * n + x] = 0.5f + 0.2f * f - 0.2f * chip;
             float r = rn_mixf(0.10f, 0.30f, chip) * (0.85f + 0.3f * f);
             float g = rn_mixf(0.13f, 0.22f, chip) * (0.85f + 0.3f * f);
