@@ -308,13 +308,13 @@ int srv_http_start(srv_ctx *ctx) {
     }
     ctx->daemon = MHD_start_daemon(
         flags, (uint16_t)ctx->cfg.port, NULL, NULL, access_cb, ctx,
+        MHD_OPTION_EXTERNAL_LOGGER, mhd_log, ctx,
         MHD_OPTION_SOCK_ADDR, (struct sockaddr *)&ss,
         MHD_OPTION_THREAD_POOL_SIZE, (unsigned)ctx->cfg.http_threads,
         MHD_OPTION_CONNECTION_LIMIT, (unsigned)ctx->cfg.max_connections,
         MHD_OPTION_CONNECTION_TIMEOUT, (unsigned)ctx->cfg.timeout_s,
         MHD_OPTION_URI_LOG_CALLBACK, uri_log_cb, ctx,
         MHD_OPTION_NOTIFY_COMPLETED, completed_cb, ctx,
-        MHD_OPTION_EXTERNAL_LOGGER, mhd_log, ctx,
         MHD_OPTION_LISTEN_BACKLOG_SIZE, 128u,
         MHD_OPTION_END);
     if (!ctx->daemon) {

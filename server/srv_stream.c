@@ -6,16 +6,20 @@
  * threads and parks the connection when it has nothing to send. Each part is followed at once by
  * the next boundary, so browsers (Chrome) show it without waiting for the next frame.
  * Lock order: st->mu, then the sessions lock. */
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <linux/sockios.h>
+#include <sys/ioctl.h>
 #include <sys/socket.h>
 
 #include "../renderer/capture/rn_capture.h"
 #include "srv.h"
 
 #define BOUNDARY "nocturneframe"
+#define UNSENT_MAX (32 * 1024) /* kernel send queue above which a stream waits for its reader */
 static const char preamble[] = "--" BOUNDARY "\r\n";
 
 typedef struct srv_stream srv_stream;
@@ -27,6 +31,8 @@ struct srv_stream {
     char *overrides;      /* the stream's query (e.g. width/height), applied on each render */
     int refs;             /* connection + in-flight render */
     bool closed, parked, inflight, failed, preamble_sent;
+    bool gone;            /* the peer closed its end while the connection was parked */
+    int fd;
     bool have_rendered;
     uint64_t rendered_version;
     double last_render_ms;
@@ -59,7 +65,7 @@ static void stream_free(srv_stream *s) {
 
 /* Caller holds st->mu. */
 static bool stream_ending(srv_stream *s) {
-    return s->st->stop || s->failed || srv_session_deleted(s->st->ctx->sessions, s->sess);
+    return s->st->stop || s->failed || s->gone || srv_session_deleted(s->st->ctx->sessions, s->sess);
 }
 
 static ssize_t stream_read(void *cls, uint64_t pos, char *buf, size_t max) {
@@ -202,6 +208,12 @@ static void *scheduler_main(void *arg) {
         double wake = now + 250;
         for (srv_stream *s = st->head; s; s = s->next) {
             if (s->closed) continue;
+            /* MHD does not watch a parked socket, so notice a reader that went away here. */
+            if (s->parked && s->fd >= 0) {
+                char c;
+                ssize_t r = recv(s->fd, &c, 1, MSG_PEEK | MSG_DONTWAIT);
+                if (r == 0 || (r < 0 && errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR)) s->gone = true;
+            }
             if (stream_ending(s)) {
                 if (s->parked) {
                     s->parked = false;
@@ -210,6 +222,12 @@ static void *scheduler_main(void *arg) {
                 continue;
             }
             if (s->inflight || s->latest) continue;
+            /* Bytes the reader has not taken yet: a reader that stops reading gets no renders. */
+            int unsent = 0;
+            if (s->fd >= 0 && ioctl(s->fd, SIOCOUTQ, &unsent) == 0 && unsent > UNSENT_MAX) {
+                if (now + 50 < wake) wake = now + 50;
+                continue;
+            }
             nc_frame_params p;
             uint64_t version;
             srv_session_snapshot(ctx->sessions, s->sess, &p, &version, true);
@@ -334,6 +352,7 @@ MHD_RESULT_ srv_stream_start(srv_req *rq, srv_session *sess) {
     s->st = st;
     s->conn = rq->conn;
     s->refs = 1;
+    s->fd = -1;
     snprintf(s->rid, sizeof s->rid, "%s", rq->rid);
     if (rq->query_len) s->overrides = strdup(rq->query);
     /* the stream holds its own session reference */
@@ -359,7 +378,9 @@ MHD_RESULT_ srv_stream_start(srv_req *rq, srv_session *sess) {
     pthread_mutex_unlock(&st->mu);
     /* A small send buffer, so a reader that stops reading stops the renders for it quickly. */
     const union MHD_ConnectionInfo *ci = MHD_get_connection_info(rq->conn, MHD_CONNECTION_INFO_CONNECTION_FD);
+    s->fd = -1;
     if (ci) {
+        s->fd = ci->connect_fd;
         int sz = 256 * 1024;
         setsockopt(ci->connect_fd, SOL_SOCKET, SO_SNDBUF, &sz, sizeof sz);
     }
