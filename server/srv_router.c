@@ -82,6 +82,16 @@ static bool json_names_format(const char *body, size_t len) {
     return r;
 }
 
+/* A malformed body names no parameter in api/'s answer; name the body itself. */
+static MHD_RESULT_ body_problem(srv_req *rq, api_errors *e) {
+    if (e->count == 0 && e->count < API_MAX_INVALID) {
+        snprintf(e->params[0].name, sizeof e->params[0].name, "body");
+        snprintf(e->params[0].reason, sizeof e->params[0].reason, "%.150s", e->detail);
+        e->count = 1;
+    }
+    return srv_answer_problem(rq, e, NULL, 0);
+}
+
 static bool query_names(srv_req *rq, const char *name) {
     return MHD_lookup_connection_value(rq->conn, MHD_GET_ARGUMENT_KIND, name) != NULL;
 }
@@ -104,7 +114,7 @@ static MHD_RESULT_ frame_post(srv_req *rq) {
     api_params_defaults(&p);
     api_errors_clear(&e);
     const char *body = rq->body ? rq->body : "";
-    if (!api_params_parse_json(body, rq->body_len, &p, &e)) return srv_answer_problem(rq, &e, NULL, 0);
+    if (!api_params_parse_json(body, rq->body_len, &p, &e)) return body_problem(rq, &e);
     return srv_frame_request(rq, &p, json_names_format(body, rq->body_len), "public, max-age=300", NULL);
 }
 
@@ -241,7 +251,7 @@ static MHD_RESULT_ sessions_post(srv_req *rq) {
         if (!srv_content_type_is(rq, "application/json"))
             return srv_answer_error(rq, 415, "Unsupported media type", "Content-Type",
                                     "the body must be application/json");
-        if (!api_params_parse_json(rq->body, rq->body_len, &p, &e)) return srv_answer_problem(rq, &e, NULL, 0);
+        if (!api_params_parse_json(rq->body, rq->body_len, &p, &e)) return body_problem(rq, &e);
     }
     srv_session *s = srv_sessions_add(ctx->sessions, &p);
     if (!s) return srv_answer_error(rq, 429, "Too many sessions", "sessions", "the session table is full");
@@ -326,7 +336,7 @@ static MHD_RESULT_ session_route(srv_req *rq, const char *rest) {
             api_errors_clear(&e);
             uint64_t version;
             if (!srv_session_patch(ctx->sessions, s, rq->body ? rq->body : "", rq->body_len, &e, &version)) {
-                r = srv_answer_problem(rq, &e, NULL, 0);
+                r = body_problem(rq, &e);
             } else {
                 srv_streams_kick(ctx->streams);
                 r = answer_json(rq, 200, session_doc(ctx, s));
