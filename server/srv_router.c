@@ -207,7 +207,7 @@ static MHD_RESULT_ viewer_get(srv_req *rq) {
     MHD_add_response_header(resp, MHD_HTTP_HEADER_CONTENT_TYPE, "text/html; charset=utf-8");
     MHD_add_response_header(resp, MHD_HTTP_HEADER_CACHE_CONTROL, "no-cache");
     MHD_add_response_header(resp, "Content-Security-Policy",
-                            "default-src 'self'; img-src 'self' blob:; style-src 'self' 'unsafe-inline'; "
+                            "default-src 'self'; img-src 'self' blob: data:; style-src 'self' 'unsafe-inline'; "
                             "script-src 'self' 'unsafe-inline'");
     const char *tok = MHD_lookup_connection_value(rq->conn, MHD_GET_ARGUMENT_KIND, "token");
     if (tok && rq->ctx->cfg.token && token_equal(tok, strlen(tok), rq->ctx->cfg.token)) {

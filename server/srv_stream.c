@@ -20,7 +20,11 @@
 
 #define BOUNDARY "nocturneframe"
 #define UNSENT_MAX (32 * 1024) /* kernel send queue above which a stream waits for its reader */
-static const char preamble[] = "--" BOUNDARY "\r\n";
+/* Each part's headers (complete, so without a length) go out right after the previous part's
+ * data ("advance headers"): Chrome shows a part only once the next part's header block has
+ * arrived. Readers therefore find a part's end by the next delimiter, as RFC 2046 intends. */
+#define PART_HEAD "--" BOUNDARY "\r\nContent-Type: image/jpeg\r\n\r\n"
+static const char preamble[] = PART_HEAD;
 
 typedef struct srv_stream srv_stream;
 struct srv_stream {
@@ -36,7 +40,7 @@ struct srv_stream {
     bool have_rendered;
     uint64_t rendered_version;
     double last_render_ms;
-    char *latest;         /* complete part (headers + JPEG + next boundary) not yet started */
+    char *latest;         /* complete part (JPEG + next delimiter and headers) not yet started */
     size_t latest_len;
     char *cur;            /* part being written */
     size_t cur_len, cur_off;
@@ -151,17 +155,12 @@ static void stream_done(srv_job *job) {
                                       job->params.quality, &jpg, &len);
         double enc_ms = srv_now_ms() - t0;
         if (es == RN_OK) {
-            char hdr[256];
-            int hn = snprintf(hdr, sizeof hdr,
-                              "Content-Type: image/jpeg\r\nContent-Length: %zu\r\nX-Nocturne-Time: %.4f\r\n\r\n",
-                              len, job->params.time_s);
-            static const char trailer[] = "\r\n--" BOUNDARY "\r\n";
-            part_len = (size_t)hn + len + sizeof trailer - 1;
+            static const char trailer[] = "\r\n" PART_HEAD;
+            part_len = len + sizeof trailer - 1;
             part = malloc(part_len);
             if (part) {
-                memcpy(part, hdr, (size_t)hn);
-                memcpy(part + hn, jpg, len);
-                memcpy(part + hn + len, trailer, sizeof trailer - 1);
+                memcpy(part, jpg, len);
+                memcpy(part + len, trailer, sizeof trailer - 1);
             }
             char timing[1024];
             srv_server_timing(job, enc_ms, timing, sizeof timing);

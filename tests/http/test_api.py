@@ -11,6 +11,8 @@ import sys
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "clients", "python"))
+from nocturne import iter_parts  # noqa: E402
 from harness import Checks, Server, Skip, SKIP, exr_channels, exr_header, exr_size, jpeg_size, png_decode  # noqa
 
 BIN = sys.argv[1] if len(sys.argv) > 1 else "nocturne"
@@ -172,25 +174,13 @@ def read_parts(path, n, timeout=60):
     T.check(r.status == 200, "stream status %d" % r.status)
     ct = r.getheader("Content-Type", "")
     T.check(ct.startswith("multipart/x-mixed-replace") and "boundary=" in ct, "stream content-type %r" % ct)
+    it = iter_parts(r, ct.split("boundary=", 1)[1].encode())
     parts = []
-    while len(parts) < n:
-        line = r.readline()
-        if not line:
+    for p in it:
+        parts.append(p)
+        if len(parts) >= n:
             break
-        if not line.startswith(b"--"):
-            continue
-        length = None
-        while True:
-            hl = r.readline()
-            if hl in (b"\r\n", b"\n", b""):
-                break
-            k, _, v = hl.decode().partition(":")
-            if k.lower() == "content-length":
-                length = int(v)
-        if length is None:
-            break
-        parts.append(r.read(length))
-    return c, r, parts
+    return c, it, parts
 
 
 def t_sessions():
@@ -222,15 +212,8 @@ def t_sessions():
     c, r, parts = read_parts("/v1/sessions/%s/stream" % sid, 1)
     T.check(len(parts) == 1 and jpeg_size(parts[0]) == (64, 36), "first stream part")
     S.request("PATCH", "/v1/sessions/" + sid, body={"lens": {"focus_distance": 0.4}})
-    more = []
-    while len(more) < 1:
-        line = r.readline()
-        if not line:
-            break
-        if line.startswith(b"Content-Length:"):
-            n = int(line.split(b":")[1])
-            r.readline()
-            more.append(r.read(n))
+    more = [next(r, None)]
+    more = [m for m in more if m]
     T.check(len(more) == 1 and more[0] != parts[0], "a patch produces a new, different stream part")
     c.close()
     st, h, b = S.request("DELETE", "/v1/sessions/" + sid)
@@ -250,16 +233,11 @@ def t_stream_animate():
     T.check(dt > 0.25, "parts are paced by fps (%.2fs for 4 at 10 fps)" % dt)
     c.close()
     # deleting the session ends its stream
-    c, r, parts = read_parts("/v1/sessions/%s/stream" % sid, 1)
+    c, it, parts = read_parts("/v1/sessions/%s/stream" % sid, 1)
     S.request("DELETE", "/v1/sessions/" + sid)
-    deadline = time.time() + 10
-    ended = False
-    while time.time() < deadline:
-        chunk = r.read(65536) if not r.isclosed() else b""
-        if not chunk:
-            ended = True
-            break
-    T.check(ended, "the stream ends when its session is deleted")
+    t0 = time.time()
+    rest = list(it)  # ends when the server ends the stream
+    T.check(time.time() - t0 < 15 and len(rest) < 200, "the stream ends when its session is deleted")
     c.close()
 
 

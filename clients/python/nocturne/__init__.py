@@ -15,7 +15,7 @@ import json
 import os
 import urllib.parse
 
-__all__ = ["Client", "NocturneError", "Response", "frange"]
+__all__ = ["Client", "NocturneError", "Response", "frange", "iter_parts"]
 
 
 class NocturneError(Exception):
@@ -65,6 +65,49 @@ def _query(params):
             v = ",".join(str(x) for x in v)
         items.append((k, str(v)))
     return urllib.parse.urlencode(items)
+
+
+def iter_parts(resp, boundary):
+    """The bodies of a multipart/x-mixed-replace answer, each as soon as the next delimiter line
+    arrives (the server sends it right after each part). Parts carry no length: their end is
+    the next delimiter (RFC 2046)."""
+    delim = b"--" + boundary
+    buf = b""
+    pos = 0
+
+    def more():
+        chunk = resp.read1(65536) if hasattr(resp, "read1") else resp.read(65536)
+        return chunk
+
+    while True:  # find the first delimiter
+        i = buf.find(delim)
+        if i >= 0:
+            buf = buf[i:]
+            break
+        c = more()
+        if not c:
+            return
+        buf = buf[-len(delim):] + c
+    while True:
+        end = buf.find(b"\r\n\r\n")  # end of this part's headers
+        while end < 0:
+            c = more()
+            if not c:
+                return
+            buf += c
+            end = buf.find(b"\r\n\r\n")
+        start = end + 4
+        pos = start
+        nxt = buf.find(b"\r\n" + delim, pos)
+        while nxt < 0:
+            c = more()
+            if not c:
+                return
+            pos = max(start, len(buf) - len(delim) - 2)
+            buf += c
+            nxt = buf.find(b"\r\n" + delim, pos)
+        yield buf[start:nxt]
+        buf = buf[nxt + 2:]
 
 
 def frange(start, stop, steps):
@@ -207,31 +250,12 @@ class Client:
             boundary = ctype.split("boundary=", 1)[1].strip().strip('"') if "boundary=" in ctype else None
             if not ctype.startswith("multipart/x-mixed-replace") or not boundary:
                 raise NocturneError(r.status, None, {"content-type": ctype})
-            delim = b"--" + boundary.encode()
             got = 0
-            while count is None or got < count:
-                line = r.readline()
-                if not line:
-                    return
-                if line.strip() != delim:
-                    continue
-                length = None
-                while True:
-                    hl = r.readline()
-                    if not hl:
-                        return
-                    if hl in (b"\r\n", b"\n"):
-                        break
-                    name, _, value = hl.decode("latin-1").partition(":")
-                    if name.strip().lower() == "content-length":
-                        length = int(value.strip())
-                if length is None:
-                    raise ValueError("stream part without Content-Length")
-                data = r.read(length)
-                if len(data) != length:
-                    return
+            for part in iter_parts(r, boundary.encode()):
+                yield part
                 got += 1
-                yield data
+                if count is not None and got >= count:
+                    return
         finally:
             conn.close()
 

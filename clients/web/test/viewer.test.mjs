@@ -1,0 +1,94 @@
+// viewer.test.mjs — drives the web viewer of a running nocturne server in headless Debian
+// chromium through playwright-core: the page loads and creates a session, the MJPEG stream shows
+// frames, moving the focus slider PATCHes the session, and the next stream frame differs.
+// usage: node viewer.test.mjs http://127.0.0.1:PORT      (prints "N passed, N failed")
+import { chromium } from "playwright-core";
+import { mkdtempSync, rmSync } from "node:fs";
+import { tmpdir } from "node:os";
+import { join } from "node:path";
+
+const base = process.argv[2];
+if (!base || !/^http:\/\/127\.0\.0\.1:\d+$/.test(base)) {
+  console.error("usage: node viewer.test.mjs http://127.0.0.1:PORT");
+  process.exit(2);
+}
+let passed = 0, failed = 0;
+function check(cond, msg) {
+  if (cond) { passed++; console.error("ok   " + msg); } else { failed++; console.error("FAIL " + msg); }
+  return cond;
+}
+const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+
+const profile = mkdtempSync(join(tmpdir(), "nocturne-chromium-"));
+const context = await chromium.launchPersistentContext(profile, {
+  executablePath: process.env.CHROMIUM || "/usr/bin/chromium",
+  headless: true,
+  viewport: { width: 1100, height: 520 },
+  args: ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking",
+         "--disable-component-update", "--disable-sync"],
+});
+try {
+  const page = context.pages()[0] || (await context.newPage());
+  const consoleErrors = [];
+  page.on("console", (m) => { if (m.type() === "error") consoleErrors.push(m.text()); });
+  page.on("pageerror", (e) => consoleErrors.push(String(e)));
+  const patches = [];
+  page.on("request", (r) => { if (r.method() === "PATCH") patches.push(r); });
+
+  const resp = await page.goto(base + "/", { waitUntil: "domcontentloaded" });
+  check(resp && resp.status() === 200, "viewer page loads (" + (resp && resp.status()) + ")");
+  await page.waitForFunction(() => document.body.dataset.session, null, { timeout: 60000 });
+  const sid = await page.evaluate(() => document.body.dataset.session);
+  check(/^[0-9a-f]{32}$/.test(sid), "the page created a session " + sid);
+  const effects = await page.locator("#effects input[type=checkbox]").count();
+  check(effects >= 13, "a checkbox per effect (" + effects + ")");
+  check((await page.locator("#preset option").count()) >= 1, "preset picker filled from /v1/scene");
+
+  // The stream shows a frame: the <img> gets the stream's size.
+  await page.waitForFunction(() => {
+    const i = document.getElementById("stream");
+    return i.naturalWidth === 640 && i.naturalHeight === 360;
+  }, null, { timeout: 120000 });
+  check(true, "the stream shows frames (640x360)");
+  const img = page.locator("#stream");
+  await sleep(300);
+  const before = await img.screenshot();
+
+  // Move the focus slider with the mouse, far from where it starts.
+  const box = await page.locator("#focus").boundingBox();
+  const startPos = await page.$eval("#focus", (e) => +e.value);
+  const x = startPos > 500 ? box.x + box.width * 0.04 : box.x + box.width * 0.96;
+  const patchResp = page.waitForResponse((r) => r.request().method() === "PATCH" && r.url().includes(sid),
+                                         { timeout: 30000 });
+  await page.mouse.click(x, box.y + box.height / 2);
+  const pr = await patchResp;
+  check(pr.status() === 200, "moving the focus slider PATCHes the session (" + pr.status() + ")");
+  const body = patches.length ? patches[0].postData() : "";
+  check(/focus_distance/.test(body || ""), "the patch carries lens.focus_distance: " + body);
+  check(patches.length && /merge-patch\+json/.test(patches[0].headers()["content-type"] || ""),
+        "sent as application/merge-patch+json");
+  const version = await page.evaluate(() => +document.body.dataset.version);
+  check(version >= 2, "session version bumped (" + version + ")");
+
+  // The next stream frame differs.
+  let differs = false;
+  for (let i = 0; i < 120 && !differs; i++) {
+    await sleep(250);
+    const after = await img.screenshot();
+    differs = !after.equals(before);
+  }
+  check(differs, "the next stream frame differs after the focus change");
+
+  // Timings table shows the passes.
+  await page.waitForFunction(() => document.querySelectorAll("#timings tr").length > 2, null, { timeout: 30000 });
+  const rows = await page.$$eval("#timings tr", (trs) => trs.map((t) => t.dataset.pass));
+  check(rows.includes("gpu") && rows.length > 3, "per-pass timings shown: " + rows.join(","));
+  check(consoleErrors.length === 0, "no console errors: " + consoleErrors.join(" | "));
+} catch (e) {
+  check(false, "viewer test raised: " + (e && e.stack ? e.stack : e));
+} finally {
+  await context.close();
+  rmSync(profile, { recursive: true, force: true });
+}
+console.log(passed + " passed, " + failed + " failed");
+process.exit(failed ? 1 : 0);
