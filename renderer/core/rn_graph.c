@@ -88,6 +88,13 @@ rn_access_info rn_access_info_get(rn_access a) {
         i.buffer_usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
         i.writes = a != RN_ACCESS_STORAGE_READ;
         break;
+    case RN_ACCESS_STORAGE_READ_FRAGMENT:
+        i.stage = VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT;
+        i.access = VK_ACCESS_2_SHADER_STORAGE_READ_BIT;
+        i.layout = VK_IMAGE_LAYOUT_GENERAL;
+        i.image_usage = VK_IMAGE_USAGE_STORAGE_BIT;
+        i.buffer_usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
+        break;
     case RN_ACCESS_TRANSFER_SRC:
         /* ALL_TRANSFER covers copies, blits, resolves and clears alike. */
         i.stage = VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT;
@@ -134,6 +141,7 @@ static bool access_fits_kind(rn_access a, rn_res_kind kind) {
     case RN_ACCESS_STORAGE_READ:
     case RN_ACCESS_STORAGE_WRITE:
     case RN_ACCESS_STORAGE_RW:
+    case RN_ACCESS_STORAGE_READ_FRAGMENT:
     case RN_ACCESS_TRANSFER_SRC:
     case RN_ACCESS_TRANSFER_DST:
         return true;

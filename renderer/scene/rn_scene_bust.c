@@ -230,7 +230,7 @@ void rn_scene_bust(rn_sb *b, const rn_tex_ids *t) {
 
     rn_sdf_desc hd = {.sdf = head_sdf, .uv = head_uv, .user = NULL,
                       .lo = {-0.105f, 1.325f, -0.12f}, .hi = {0.105f, 1.765f, 0.14f},
-                      .cell = 0.0026f, .u_wrap = 1.0f};
+                      .cell = 0.0042f, .u_wrap = 1.0f};
     rn_sb_mesh_begin(b);
     rn_sdf_mesh(b, &hd);
     rn_sb_mesh_end(b, "head", m_skin, true);

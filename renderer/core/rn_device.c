@@ -1,0 +1,360 @@
+/* rn_device.c — Vulkan instance, validation messenger, physical-device selection and the
+ * logical device. Selection prefers a discrete GPU, then an integrated one, then anything else
+ * (lavapipe); `--device` / NOCTURNE_DEVICE choose by index or name substring. */
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "rn_internal.h"
+
+static void default_log(void *user, rn_log_level level, const char *msg) {
+    (void)user;
+    static const char *const names[] = {"debug", "info", "warn", "error"};
+    fprintf(stderr, "nocturne %s: %s\n", names[level & 3], msg);
+}
+
+void rn_logf(const rn_log *log, rn_log_level level, const char *fmt, ...) {
+    char buf[1024];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(buf, sizeof buf, fmt, ap);
+    va_end(ap);
+    if (log && log->fn)
+        log->fn(log->user, level, buf);
+    else
+        default_log(NULL, level, buf);
+}
+
+const char *rn_vk_result_str(VkResult r) {
+    switch (r) {
+#define C(x) \
+    case x:  \
+        return #x
+        C(VK_SUCCESS);
+        C(VK_NOT_READY);
+        C(VK_TIMEOUT);
+        C(VK_INCOMPLETE);
+        C(VK_ERROR_OUT_OF_HOST_MEMORY);
+        C(VK_ERROR_OUT_OF_DEVICE_MEMORY);
+        C(VK_ERROR_INITIALIZATION_FAILED);
+        C(VK_ERROR_DEVICE_LOST);
+        C(VK_ERROR_MEMORY_MAP_FAILED);
+        C(VK_ERROR_LAYER_NOT_PRESENT);
+        C(VK_ERROR_EXTENSION_NOT_PRESENT);
+        C(VK_ERROR_FEATURE_NOT_PRESENT);
+        C(VK_ERROR_INCOMPATIBLE_DRIVER);
+        C(VK_ERROR_TOO_MANY_OBJECTS);
+        C(VK_ERROR_FORMAT_NOT_SUPPORTED);
+        C(VK_ERROR_FRAGMENTED_POOL);
+        C(VK_ERROR_OUT_OF_POOL_MEMORY);
+#undef C
+    default:
+        return "VK_ERROR_(other)";
+    }
+}
+
+rn_status rn_vk_fail(rn_ctx *ctx, VkResult r, const char *call, const char *file, int line) {
+    rn_logf(&ctx->log, RN_LOG_ERROR, "%s failed at %s:%d: %s (%d)", call, file, line,
+            rn_vk_result_str(r), (int)r);
+    if (r == VK_ERROR_DEVICE_LOST) ctx->device_lost = true;
+    return ctx->device_lost ? RN_ERR_DEVICE_LOST
+           : (r == VK_ERROR_OUT_OF_HOST_MEMORY || r == VK_ERROR_OUT_OF_DEVICE_MEMORY)
+               ? RN_ERR_NO_MEMORY
+               : RN_ERR_VULKAN;
+}
+
+void rn_name(rn_ctx *ctx, VkObjectType type, uint64_t handle, const char *fmt, ...) {
+    if (!ctx->debug_utils || !handle || !vkSetDebugUtilsObjectNameEXT) return;
+    char buf[128];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(buf, sizeof buf, fmt, ap);
+    va_end(ap);
+    VkDebugUtilsObjectNameInfoEXT ni = {
+        .sType = VK_STRUCTURE_TYPE_DEBUG_UTILS_OBJECT_NAME_INFO_EXT,
+        .objectType = type,
+        .objectHandle = handle,
+        .pObjectName = buf,
+    };
+    vkSetDebugUtilsObjectNameEXT(ctx->device, &ni);
+}
+
+static VKAPI_ATTR VkBool32 VKAPI_CALL debug_cb(VkDebugUtilsMessageSeverityFlagBitsEXT sev,
+                                               VkDebugUtilsMessageTypeFlagsEXT type,
+                                               const VkDebugUtilsMessengerCallbackDataEXT *data,
+                                               void *user) {
+    rn_ctx *ctx = user;
+    (void)type;
+    if (sev & VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT) {
+        ctx->validation_errors++;
+        rn_logf(&ctx->log, RN_LOG_ERROR, "validation: %s", data->pMessage);
+    } else if (sev & VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT) {
+        ctx->validation_warnings++;
+        rn_logf(&ctx->log, RN_LOG_WARN, "validation: %s", data->pMessage);
+    }
+    return VK_FALSE;
+}
+
+static bool has_layer(const char *name) {
+    uint32_t n = 0;
+    vkEnumerateInstanceLayerProperties(&n, NULL);
+    VkLayerProperties *props = calloc(n ? n : 1, sizeof *props);
+    if (!props) return false;
+    vkEnumerateInstanceLayerProperties(&n, props);
+    bool found = false;
+    for (uint32_t i = 0; i < n; i++) found |= !strcmp(props[i].layerName, name);
+    free(props);
+    return found;
+}
+
+static bool has_instance_ext(const char *name) {
+    uint32_t n = 0;
+    vkEnumerateInstanceExtensionProperties(NULL, &n, NULL);
+    VkExtensionProperties *props = calloc(n ? n : 1, sizeof *props);
+    if (!props) return false;
+    vkEnumerateInstanceExtensionProperties(NULL, &n, props);
+    bool found = false;
+    for (uint32_t i = 0; i < n; i++) found |= !strcmp(props[i].extensionName, name);
+    free(props);
+    return found;
+}
+
+static int device_rank(VkPhysicalDeviceType t) {
+    switch (t) {
+    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU:
+        return 4;
+    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU:
+        return 3;
+    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU:
+        return 2;
+    case VK_PHYSICAL_DEVICE_TYPE_CPU:
+        return 1;
+    default:
+        return 0;
+    }
+}
+
+static bool device_usable(VkPhysicalDevice pd, uint32_t *family) {
+    VkPhysicalDeviceProperties p;
+    vkGetPhysicalDeviceProperties(pd, &p);
+    if (p.apiVersion < VK_API_VERSION_1_3) return false;
+    uint32_t n = 0;
+    vkGetPhysicalDeviceQueueFamilyProperties(pd, &n, NULL);
+    VkQueueFamilyProperties q[16];
+    if (n > 16) n = 16;
+    vkGetPhysicalDeviceQueueFamilyProperties(pd, &n, q);
+    for (uint32_t i = 0; i < n; i++)
+        if ((q[i].queueFlags & VK_QUEUE_GRAPHICS_BIT) && (q[i].queueFlags & VK_QUEUE_COMPUTE_BIT) &&
+            q[i].timestampValidBits) {
+            *family = i;
+            return true;
+        }
+    return false;
+}
+
+static rn_status pick_device(rn_ctx *ctx, const char *want) {
+    uint32_t n = 0;
+    RN_VK(ctx, vkEnumeratePhysicalDevices(ctx->instance, &n, NULL));
+    if (!n) {
+        rn_logf(&ctx->log, RN_LOG_ERROR, "no Vulkan physical device");
+        return RN_ERR_NO_DEVICE;
+    }
+    VkPhysicalDevice devs[16];
+    if (n > 16) n = 16;
+    RN_VK(ctx, vkEnumeratePhysicalDevices(ctx->instance, &n, devs));
+    int best = -1, best_rank = -1;
+    uint32_t best_family = 0;
+    char *end = NULL;
+    long want_index = want && *want ? strtol(want, &end, 10) : -1;
+    bool by_index = want && *want && end && *end == '\0';
+    for (uint32_t i = 0; i < n; i++) {
+        VkPhysicalDeviceProperties p;
+        vkGetPhysicalDeviceProperties(devs[i], &p);
+        uint32_t fam;
+        bool ok = device_usable(devs[i], &fam);
+        rn_logf(&ctx->log, RN_LOG_DEBUG, "device %u: %s (type %d)%s", i, p.deviceName,
+                (int)p.deviceType, ok ? "" : " [unusable: needs Vulkan 1.3 graphics+compute]");
+        if (!ok) continue;
+        if (want && *want) {
+            bool match = by_index ? (long)i == want_index : strstr(p.deviceName, want) != NULL;
+            if (!match) continue;
+        }
+        int rank = device_rank(p.deviceType);
+        if (rank > best_rank) {
+            best = (int)i;
+            best_rank = rank;
+            best_family = fam;
+        }
+    }
+    if (best < 0) {
+        rn_logf(&ctx->log, RN_LOG_ERROR, "no usable Vulkan device%s%s", want && *want ? " matching " : "",
+                want && *want ? want : "");
+        return RN_ERR_NO_DEVICE;
+    }
+    ctx->phys = devs[best];
+    ctx->queue_family = best_family;
+    vkGetPhysicalDeviceProperties(ctx->phys, &ctx->props);
+    vkGetPhysicalDeviceMemoryProperties(ctx->phys, &ctx->mem_props);
+    snprintf(ctx->device_name, sizeof ctx->device_name, "%s", ctx->props.deviceName);
+    ctx->color_samples = ctx->props.limits.framebufferColorSampleCounts &
+                         ctx->props.limits.framebufferDepthSampleCounts;
+    rn_logf(&ctx->log, RN_LOG_INFO, "device: %s (index %d, driver %u.%u.%u)", ctx->device_name, best,
+            VK_API_VERSION_MAJOR(ctx->props.driverVersion), VK_API_VERSION_MINOR(ctx->props.driverVersion),
+            VK_API_VERSION_PATCH(ctx->props.driverVersion));
+    return RN_OK;
+}
+
+rn_status rn_ctx_create(rn_ctx *ctx, const rn_renderer_desc *desc) {
+    rn_status st = RN_OK;
+    ctx->log.fn = desc->log;
+    ctx->log.user = desc->log_user;
+    if (volkInitialize() != VK_SUCCESS) {
+        rn_logf(&ctx->log, RN_LOG_ERROR, "no Vulkan loader (libvulkan.so.1)");
+        return RN_ERR_NO_DEVICE;
+    }
+    const char *layers[1];
+    uint32_t layer_count = 0;
+    if (desc->validate) {
+        if (has_layer("VK_LAYER_KHRONOS_validation"))
+            layers[layer_count++] = "VK_LAYER_KHRONOS_validation";
+        else {
+            rn_logf(&ctx->log, RN_LOG_ERROR, "--validate: VK_LAYER_KHRONOS_validation not installed");
+            return RN_ERR_UNSUPPORTED;
+        }
+    }
+    const char *exts[2];
+    uint32_t ext_count = 0;
+    ctx->debug_utils = has_instance_ext(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
+    if (ctx->debug_utils) exts[ext_count++] = VK_EXT_DEBUG_UTILS_EXTENSION_NAME;
+
+    VkApplicationInfo app = {
+        .sType = VK_STRUCTURE_TYPE_APPLICATION_INFO,
+        .pApplicationName = "nocturne",
+        .applicationVersion = 1,
+        .pEngineName = "nocturne",
+        .apiVersion = VK_API_VERSION_1_3,
+    };
+    VkDebugUtilsMessengerCreateInfoEXT mci = {
+        .sType = VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT,
+        .messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT |
+                           VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT,
+        .messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT |
+                       VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
+                       VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT,
+        .pfnUserCallback = debug_cb,
+        .pUserData = ctx,
+    };
+    VkInstanceCreateInfo ici = {
+        .sType = VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO,
+        .pNext = desc->validate && ctx->debug_utils ? &mci : NULL,
+        .pApplicationInfo = &app,
+        .enabledLayerCount = layer_count,
+        .ppEnabledLayerNames = layers,
+        .enabledExtensionCount = ext_count,
+        .ppEnabledExtensionNames = exts,
+    };
+    VkResult vr = vkCreateInstance(&ici, NULL, &ctx->instance);
+    if (vr != VK_SUCCESS) {
+        rn_logf(&ctx->log, RN_LOG_ERROR, "vkCreateInstance: %s", rn_vk_result_str(vr));
+        return vr == VK_ERROR_INCOMPATIBLE_DRIVER ? RN_ERR_NO_DEVICE : RN_ERR_VULKAN;
+    }
+    volkLoadInstance(ctx->instance);
+    if (desc->validate && ctx->debug_utils)
+        RN_VK_GOTO(ctx, vkCreateDebugUtilsMessengerEXT(ctx->instance, &mci, NULL, &ctx->messenger), st);
+
+    const char *want = desc->device;
+    if (!want || !*want) want = getenv("NOCTURNE_DEVICE");
+    if ((st = pick_device(ctx, want)) != RN_OK) goto fail;
+
+    VkPhysicalDeviceFeatures avail;
+    vkGetPhysicalDeviceFeatures(ctx->phys, &avail);
+    if (!avail.geometryShader || !avail.sampleRateShading || !avail.depthClamp) {
+        rn_logf(&ctx->log, RN_LOG_ERROR, "device lacks geometry shaders / sample shading / depth clamp");
+        st = RN_ERR_UNSUPPORTED;
+        goto fail;
+    }
+    float prio = 1.f;
+    VkDeviceQueueCreateInfo qci = {
+        .sType = VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO,
+        .queueFamilyIndex = ctx->queue_family,
+        .queueCount = 1,
+        .pQueuePriorities = &prio,
+    };
+    VkPhysicalDeviceVulkan13Features f13 = {
+        .sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES,
+        .dynamicRendering = VK_TRUE,
+        .synchronization2 = VK_TRUE,
+    };
+    VkPhysicalDeviceVulkan12Features f12 = {
+        .sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES,
+        .pNext = &f13,
+        .hostQueryReset = VK_TRUE,
+        .scalarBlockLayout = VK_FALSE,
+    };
+    VkPhysicalDeviceFeatures2 f2 = {
+        .sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2,
+        .pNext = &f12,
+        .features =
+            {
+                .geometryShader = VK_TRUE,
+                .tessellationShader = avail.tessellationShader,
+                .sampleRateShading = VK_TRUE,
+                .depthClamp = VK_TRUE,
+                .independentBlend = avail.independentBlend,
+                .multiViewport = avail.multiViewport,
+                .samplerAnisotropy = avail.samplerAnisotropy,
+                .pipelineStatisticsQuery = avail.pipelineStatisticsQuery,
+                .fragmentStoresAndAtomics = avail.fragmentStoresAndAtomics,
+                .shaderStorageImageMultisample = avail.shaderStorageImageMultisample,
+                .fillModeNonSolid = avail.fillModeNonSolid,
+                .depthBiasClamp = avail.depthBiasClamp,
+                .imageCubeArray = avail.imageCubeArray,
+                .shaderImageGatherExtended = avail.shaderImageGatherExtended,
+            },
+    };
+    const char *dev_exts[] = {VK_KHR_PUSH_DESCRIPTOR_EXTENSION_NAME};
+    VkDeviceCreateInfo dci = {
+        .sType = VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO,
+        .pNext = &f2,
+        .queueCreateInfoCount = 1,
+        .pQueueCreateInfos = &qci,
+        .enabledExtensionCount = 1,
+        .ppEnabledExtensionNames = dev_exts,
+    };
+    RN_VK_GOTO(ctx, vkCreateDevice(ctx->phys, &dci, NULL, &ctx->device), st);
+    vkGetDeviceQueue(ctx->device, ctx->queue_family, 0, &ctx->queue);
+    RN_NAME(ctx, VK_OBJECT_TYPE_DEVICE, ctx->device, "nocturne device");
+    RN_NAME(ctx, VK_OBJECT_TYPE_QUEUE, ctx->queue, "nocturne queue");
+
+    VkCommandPoolCreateInfo pci = {
+        .sType = VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO,
+        .flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT,
+        .queueFamilyIndex = ctx->queue_family,
+    };
+    RN_VK_GOTO(ctx, vkCreateCommandPool(ctx->device, &pci, NULL, &ctx->cmd_pool), st);
+    RN_NAME(ctx, VK_OBJECT_TYPE_COMMAND_POOL, ctx->cmd_pool, "command pool");
+    VkFenceCreateInfo fci = {.sType = VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+    RN_VK_GOTO(ctx, vkCreateFence(ctx->device, &fci, NULL, &ctx->fence), st);
+    RN_NAME(ctx, VK_OBJECT_TYPE_FENCE, ctx->fence, "frame fence");
+    return RN_OK;
+fail:
+    rn_ctx_destroy(ctx);
+    return st;
+}
+
+void rn_ctx_destroy(rn_ctx *ctx) {
+    if (!ctx) return;
+    if (ctx->device) {
+        vkDeviceWaitIdle(ctx->device);
+        rn_allocator_destroy(ctx);
+        if (ctx->fence) vkDestroyFence(ctx->device, ctx->fence, NULL);
+        if (ctx->cmd_pool) vkDestroyCommandPool(ctx->device, ctx->cmd_pool, NULL);
+        vkDestroyDevice(ctx->device, NULL);
+    }
+    if (ctx->messenger) vkDestroyDebugUtilsMessengerEXT(ctx->instance, ctx->messenger, NULL);
+    if (ctx->instance) vkDestroyInstance(ctx->instance, NULL);
+    ctx->device = VK_NULL_HANDLE;
+    ctx->instance = VK_NULL_HANDLE;
+    ctx->messenger = VK_NULL_HANDLE;
+}

@@ -1,0 +1,105 @@
+/* pass_shadow.c — frame step 2: depth-only shadow maps for the harsh lights (spot lamps),
+ * one layer of a D32 array per shadowed light, casters culled per light frustum. */
+#include "rn_pass_util.h"
+#include "nc_shaders_all.h"
+
+typedef struct shadow_state {
+    rn_pipeline pipe;
+    rn_frame_ctx *fc;
+    rn_res out;
+} shadow_state;
+
+static rn_status create(rn_renderer *r, void **state) {
+    shadow_state *s = calloc(1, sizeof *s);
+    if (!s) return RN_ERR_NO_MEMORY;
+    rn_pipeline_desc d = {
+        .name = "shadow",
+        .vs = RN_SPV(spv_shadow_vert),
+        .push_size = 64,
+        .vertex_input = true,
+        .cull = VK_CULL_MODE_NONE,
+        .depth_test = true,
+        .depth_write = true,
+        .depth_compare = VK_COMPARE_OP_LESS_OR_EQUAL,
+        .depth_bias = true,
+        .depth_clamp = true,
+        .depth_format = RN_SHADOW_FORMAT,
+    };
+    rn_status st = rn_pipeline_create(r, &d, &s->pipe);
+    if (st != RN_OK) {
+        free(s);
+        return st;
+    }
+    *state = s;
+    return RN_OK;
+}
+
+static void record(void *user, void *cmdp) {
+    shadow_state *s = user;
+    VkCommandBuffer cmd = cmdp;
+    rn_frame_ctx *fc = s->fc;
+    rn_renderer *r = fc->r;
+    rn_gpu_scene *sc = &r->scenes[fc->params->scene];
+    rn_image *img = rn_graph_vk_image(r, s->out);
+    uint32_t layers = img->desc.layers;
+    for (uint32_t l = 0; l < layers; l++) {
+        VkRenderingAttachmentInfo da = {
+            .sType = VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO,
+            .imageView = layers > 1 ? img->layer_views[l] : img->view,
+            .imageLayout = VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL,
+            .loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR,
+            .storeOp = VK_ATTACHMENT_STORE_OP_STORE,
+            .clearValue = {.depthStencil = {1.f, 0}},
+        };
+        VkRenderingInfo ri = {
+            .sType = VK_STRUCTURE_TYPE_RENDERING_INFO,
+            .renderArea = {{0, 0}, {img->desc.width, img->desc.height}},
+            .layerCount = 1,
+            .pDepthAttachment = &da,
+        };
+        vkCmdBeginRendering(cmd, &ri);
+        if (l < fc->shadow_count) {
+            rn_set_viewport(cmd, 0, 0, (float)img->desc.width, (float)img->desc.height);
+            vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, s->pipe.pipeline);
+            vkCmdSetDepthBias(cmd, 1.25f, 0.f, 1.75f);
+            VkDeviceSize off = 0;
+            vkCmdBindVertexBuffers(cmd, 0, 1, &sc->vertices.buffer, &off);
+            vkCmdBindIndexBuffer(cmd, sc->indices.buffer, 0, VK_INDEX_TYPE_UINT32);
+            const rn_mat4 *m = &fc->shadow_mats[l];
+            vkCmdPushConstants(cmd, s->pipe.layout, VK_SHADER_STAGE_ALL, 0, 64, m->m);
+            for (uint32_t i = 0; i < sc->cpu.mesh_count; i++) {
+                const rn_mesh *mesh = &sc->cpu.meshes[i];
+                if (!mesh->cast_shadow || !mesh->index_count) continue;
+                if (rn_aabb_outside(m, mesh->bounds_min, mesh->bounds_max, true)) continue;
+                vkCmdDrawIndexed(cmd, mesh->index_count, 1, mesh->first_index, mesh->vertex_offset, 0);
+            }
+        }
+        vkCmdEndRendering(cmd);
+    }
+}
+
+static void declare(void *state, rn_frame_ctx *fc) {
+    shadow_state *s = state;
+    s->fc = fc;
+    bool on = (fc->effects & NC_FX_BIT(NC_FX_SHADOWS)) && fc->shadow_count > 0;
+    rn_image_desc d = {
+        .format = RN_SHADOW_FORMAT,
+        .width = on ? fc->shadow_size : 16,
+        .height = on ? fc->shadow_size : 16,
+        .layers = on ? fc->shadow_count : 1,
+    };
+    if (!on) fc->shadow_count = 0;
+    rn_graph *g = fc->graph;
+    rn_res img = rn_graph_create_image(g, "shadow maps", &d);
+    uint32_t p = rn_graph_add_pass(g, "shadow", record, s);
+    s->out = fc->bb.shadow = rn_graph_write(g, p, img, RN_ACCESS_DEPTH_WRITE);
+}
+
+static void destroy(rn_renderer *r, void *state) {
+    shadow_state *s = state;
+    if (!s) return;
+    rn_pipeline_destroy(&r->ctx, &s->pipe);
+    free(s);
+}
+
+const rn_pass_desc rn_pass_shadow = {"shadow", create, declare, destroy};

@@ -1,0 +1,50 @@
+/* rn_pass_util.h — small helpers shared by the pass files: descriptor writes for the frame
+ * uniform block and for sampled images (choosing the view and layout the frame graph uses). */
+#ifndef RN_PASS_UTIL_H
+#define RN_PASS_UTIL_H
+
+#include <stdlib.h>
+
+#include "rn_internal.h"
+
+static inline rn_write rn_write_frame(const rn_frame_ctx *fc) {
+    return (rn_write){.binding = 0, .type = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, .buffer = fc->frame_ubo,
+                      .offset = fc->frame_ubo_offset, .range = sizeof(rn_gpu_frame)};
+}
+
+static inline rn_write rn_write_sampled(uint32_t binding, const rn_image *img, VkSampler s) {
+    bool depth = rn_format_is_depth(img->desc.format);
+    return (rn_write){.binding = binding, .type = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER,
+                      .view = depth && img->depth_view ? img->depth_view : img->view,
+                      .layout = depth ? VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL
+                                      : VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
+                      .sampler = s};
+}
+
+static inline rn_write rn_write_storage_image(uint32_t binding, const rn_image *img) {
+    return (rn_write){.binding = binding, .type = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, .view = img->view,
+                      .layout = VK_IMAGE_LAYOUT_GENERAL};
+}
+
+static inline rn_write rn_write_buffer(uint32_t binding, VkDescriptorType type, const rn_buffer *b) {
+    return (rn_write){.binding = binding, .type = type, .buffer = b->buffer, .offset = 0, .range = VK_WHOLE_SIZE};
+}
+
+#define RN_B_UBO {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_SHADER_STAGE_ALL, 1}
+#define RN_B_TEX(stage) {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, (stage), 1}
+#define RN_B_SSBO(stage) {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, (stage), 1}
+#define RN_B_STORAGE_IMG(stage) {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, (stage), 1}
+
+#define RN_GBUF_ALBEDO_FORMAT VK_FORMAT_R8G8B8A8_SRGB
+#define RN_GBUF_SPEC_FORMAT VK_FORMAT_R8G8B8A8_UNORM
+#define RN_GBUF_NORMAL_FORMAT VK_FORMAT_R16G16B16A16_SFLOAT
+#define RN_GBUF_EMISSIVE_FORMAT VK_FORMAT_R16G16B16A16_SFLOAT
+#define RN_DEPTH_FORMAT VK_FORMAT_D32_SFLOAT_S8_UINT
+#define RN_HDR_FORMAT VK_FORMAT_R16G16B16A16_SFLOAT
+#define RN_LDR_FORMAT VK_FORMAT_R8G8B8A8_UNORM
+#define RN_SHADOW_FORMAT VK_FORMAT_D32_SFLOAT
+
+/* Frustum test of an axis-aligned box against a view-projection (true = certainly outside). */
+bool rn_aabb_outside(const rn_mat4 *vp, const float mn[3], const float mx[3], bool test_far);
+
+#endif

@@ -1,0 +1,15 @@
+// accumulate.comp — adds one jittered sub-frame into the RGBA32F accumulation image, weighted
+// 1/N, in a fixed order (sequential sub-frames): the mean of N frames, deterministically.
+#version 450
+#extension GL_GOOGLE_include_directive : require
+#include "common.glsl"
+layout(local_size_x = 8, local_size_y = 8) in;
+layout(set = 0, binding = 1) uniform sampler2D u_hdr;
+layout(rgba32f, set = 0, binding = 2) uniform image2D u_accum;
+void main() {
+    ivec2 p = ivec2(gl_GlobalInvocationID.xy);
+    if (p.x >= int(frame.resolution.x) || p.y >= int(frame.resolution.y)) return;
+    vec4 c = texelFetch(u_hdr, p, 0) / frame.jitter.w;
+    if (frame.jitter.z > 0.5) c += imageLoad(u_accum, p);
+    imageStore(u_accum, p, c);
+}

@@ -1,0 +1,8 @@
+// fullscreen.vert — one triangle covering the viewport; uv 0..1 with (0,0) top-left.
+#version 450
+layout(location = 0) out vec2 v_uv;
+void main() {
+    vec2 p = vec2((gl_VertexIndex << 1) & 2, gl_VertexIndex & 2);
+    v_uv = p;
+    gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0);
+}

@@ -1,0 +1,70 @@
+// gbuffer.frag — writes the G-buffer: albedo + SSS mask, specular colour + power, the diffuse
+// normal and the separate specular normal of the two-layer wet material, emissive + water
+// coverage. The wet model: a porous base darkens and gets glossier with wetness; standing water
+// (the puddle mask in the normal texture's alpha, deepened where the height map is low) replaces
+// the base's specular with a flat water layer (F0 0.02, very high power) while the diffuse
+// normal keeps the surface's relief.
+#version 450
+#extension GL_GOOGLE_include_directive : require
+#include "common.glsl"
+#include "scene.glsl"
+layout(location = 0) in vec3 v_pos;
+layout(location = 1) in vec3 v_normal;
+layout(location = 2) in vec4 v_tangent;
+layout(location = 3) in vec2 v_uv;
+layout(location = 0) out vec4 o_albedo;   // RGBA8 sRGB: albedo, a = SSS mask
+layout(location = 1) out vec4 o_spec;     // RGBA8: sqrt(F0), a = encoded power
+layout(location = 2) out vec4 o_normal;   // RGBA16F: oct(diffuse N), oct(specular N)
+layout(location = 3) out vec4 o_emissive; // RGBA16F: emissive radiance, a = water coverage
+layout(push_constant) uniform Push { uint material; } pc;
+
+void main() {
+    Material m = materials[pc.material];
+    uint flags = uint(m.tex.w);
+    vec2 uv = v_uv * m.emissive.a;
+    vec3 albedo = m.albedo.rgb;
+    if (m.tex.x >= 0) albedo *= texture(tex_srgb, vec3(uv, float(m.tex.x))).rgb;
+    vec3 n_geo = normalize(v_normal);
+    if (!gl_FrontFacing) n_geo = -n_geo;
+    vec3 n = n_geo;
+    float height = 0.5, puddle = 0.0;
+    if (m.tex.y >= 0) {
+        vec4 t = texture(tex_linear, vec3(uv, float(m.tex.y)));
+        vec2 nxy = t.rg * 2.0 - 1.0;
+        vec3 nt = vec3(nxy, sqrt(max(1.0 - dot(nxy, nxy), 0.0)));
+        vec3 T = normalize(v_tangent.xyz - n_geo * dot(n_geo, v_tangent.xyz));
+        vec3 B = cross(n_geo, T) * (v_tangent.w < 0.0 ? -1.0 : 1.0);
+        n = normalize(T * nt.x + B * nt.y + n_geo * nt.z);
+        height = t.b;
+        puddle = t.a;
+    }
+    vec3 f0 = m.spec.rgb;
+    float power = m.spec.a;
+    vec3 n_spec = n;
+    float water = 0.0;
+    if ((flags & MAT_WET) != 0u && fx(FX_WET)) {
+        float wet = clamp(m.albedo.a + puddle, 0.0, 1.0);
+        // standing water where the puddle mask is set, thicker in low areas
+        water = smoothstep(0.15, 0.6, puddle * (1.2 - height));
+        // porous darkening (wet surfaces absorb more: multiple scattering in the water film)
+        albedo *= mix(1.0, 0.35, wet);
+        power = mix(power, max(power, 256.0), wet);
+        f0 = mix(f0, max(f0, vec3(0.02)), wet);
+        // water layer: flat surface, sharp highlight
+        n_spec = normalize(mix(n, n_geo, max(water, 0.5 * wet)));
+        power = mix(power, 3000.0, water);
+        f0 = mix(f0, vec3(0.02), water);
+        albedo *= mix(1.0, 0.6, water);
+    }
+    vec3 emissive = m.emissive.rgb;
+    if ((flags & MAT_EMISSIVE) != 0u) {
+        if (m.tex.z >= 0) emissive *= texture(tex_srgb, vec3(uv, float(m.tex.z))).rgb;
+    } else {
+        emissive = vec3(0.0);
+    }
+    if ((flags & MAT_UNLIT) != 0u) { albedo = vec3(0.0); f0 = vec3(0.0); }
+    o_albedo = vec4(albedo, (flags & MAT_SKIN) != 0u ? 1.0 : 0.0);
+    o_spec = vec4(sqrt(clamp(f0, 0.0, 1.0)), spec_power_encode(power));
+    o_normal = vec4(oct_encode(n), oct_encode(n_spec));
+    o_emissive = vec4(emissive, water);
+}

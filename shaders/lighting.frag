@@ -1,0 +1,72 @@
+// lighting.frag — deferred lighting, once per pixel: every spot/point light with filtered
+// shadows, diffuse on the diffuse normal and specular on the specular normal (two-layer wet
+// material), the environment (sky) as image-based light, emissive, and the sky itself where no
+// surface was drawn.
+#version 450
+#extension GL_GOOGLE_include_directive : require
+#include "common.glsl"
+#include "lighting.glsl"
+layout(location = 0) in vec2 v_uv;
+layout(location = 0) out vec4 o_color;
+layout(set = 0, binding = 1) uniform sampler2D g_albedo;
+layout(set = 0, binding = 2) uniform sampler2D g_spec;
+layout(set = 0, binding = 3) uniform sampler2D g_normal;
+layout(set = 0, binding = 4) uniform sampler2D g_emissive;
+layout(set = 0, binding = 5) uniform sampler2D g_depth;
+layout(set = 0, binding = 6) uniform sampler2DArrayShadow g_shadow;
+
+void main() {
+    ivec2 pix = ivec2(gl_FragCoord.xy);
+    float d = texelFetch(g_depth, pix, 0).r;
+    vec2 uv = (vec2(pix) + 0.5) * frame.resolution.zw;
+    vec3 p_far = world_from_depth(uv, 1e-7);
+    vec3 view_dir = normalize(p_far - frame.cam_pos.xyz);
+    if (d <= 0.0) {
+        o_color = vec4(sky_radiance(view_dir, true), 1.0);
+        return;
+    }
+    vec4 ga = texelFetch(g_albedo, pix, 0);
+    vec4 gs = texelFetch(g_spec, pix, 0);
+    vec4 gn = texelFetch(g_normal, pix, 0);
+    vec4 ge = texelFetch(g_emissive, pix, 0);
+    vec3 albedo = ga.rgb;
+    vec3 f0 = gs.rgb * gs.rgb;
+    float power = spec_power_decode(gs.a);
+    vec3 nd = oct_decode(gn.xy);
+    vec3 ns = oct_decode(gn.zw);
+    vec3 p = world_from_depth(uv, d);
+    vec3 v = -view_dir;
+
+    vec3 diffuse = vec3(0.0), specular = vec3(0.0);
+    uint count = frame.flags.z;
+    for (uint i = 0u; i < count; i++) {
+        Light L = frame.lights[i];
+        vec3 l;
+        float e = light_illuminance(L, p, l);
+        if (e <= 0.0) continue;
+        float ndl = dot(nd, l), nsl = dot(ns, l);
+        if (ndl <= 0.0 && nsl <= 0.0) continue;
+        float sh = 1.0;
+        if (L.cone.z >= 0.0 && fx(FX_SHADOWS))
+            sh = shadow_factor(g_shadow, int(L.cone.z), L.shadow_mat, p, nd, l, uvec2(pix));
+        vec3 E = L.color.rgb * e * sh;
+        diffuse += E * max(ndl, 0.0);
+        specular += E * max(nsl, 0.0) * spec_blinn(ns, v, l, f0, power);
+    }
+    vec3 color = albedo / PI * diffuse + specular;
+    // environment lighting: uniform ambient fill plus, with ibl, the sky as irradiance and as a
+    // glossy reflection (Fresnel-weighted, roughness from the specular power)
+    vec3 amb = frame.ambient.rgb;
+    if (fx(FX_IBL)) {
+        vec3 irr = mix(frame.sky_horizon.rgb * 0.6, frame.sky_zenith.rgb, clamp(nd.y * 0.5 + 0.5, 0.0, 1.0));
+        amb += irr;
+        vec3 r = reflect(-v, ns);
+        float nv = max(dot(ns, v), 0.0);
+        vec3 F = f0 + (max(vec3(1.0 - min(power / 4096.0, 0.9)), f0) - f0) * pow(1.0 - nv, 5.0);
+        vec3 env = sky_radiance(normalize(vec3(r.x, max(r.y, -0.2), r.z)), false);
+        color += F * env;
+    }
+    color += albedo * amb;
+    color += ge.rgb;
+    o_color = vec4(color, 1.0);
+}
