@@ -285,6 +285,8 @@ rn_status rn_ctx_create(rn_ctx *ctx, const rn_renderer_desc *desc) {
         .sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES,
         .dynamicRendering = VK_TRUE,
         .synchronization2 = VK_TRUE,
+        /* SPIR-V 1.6 (vulkan1.3 target) declares compute sizes with LocalSizeId */
+        .maintenance4 = VK_TRUE,
     };
     VkPhysicalDeviceVulkan12Features f12 = {
         .sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES,

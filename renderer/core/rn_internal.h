@@ -178,6 +178,7 @@ typedef struct rn_pipeline_desc {
     uint32_t push_size;           /* push-constant bytes (all stages) */
     /* graphics */
     bool vertex_input;            /* rn_vertex stream at binding 0 */
+    bool position_only;           /* with vertex_input: only location 0 (position) */
     VkPrimitiveTopology topology; /* 0 = triangle list */
     uint32_t patch_points;
     VkCullModeFlags cull;

@@ -102,7 +102,7 @@ rn_status rn_pipeline_create(rn_renderer *r, const rn_pipeline_desc *d, rn_pipel
         .sType = VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO,
         .vertexBindingDescriptionCount = d->vertex_input ? 1 : 0,
         .pVertexBindingDescriptions = &vb,
-        .vertexAttributeDescriptionCount = d->vertex_input ? 4 : 0,
+        .vertexAttributeDescriptionCount = d->vertex_input ? (d->position_only ? 1 : 4) : 0,
         .pVertexAttributeDescriptions = va,
     };
     VkPipelineInputAssemblyStateCreateInfo ia = {

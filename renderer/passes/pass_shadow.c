@@ -17,6 +17,7 @@ static rn_status create(rn_renderer *r, void **state) {
         .vs = RN_SPV(spv_shadow_vert),
         .push_size = 64,
         .vertex_input = true,
+        .position_only = true,
         .cull = VK_CULL_MODE_NONE,
         .depth_test = true,
         .depth_write = true,
