@@ -68,6 +68,12 @@ bool rn_renderer_device_lost(const rn_renderer *r);
  * API and ignored. */
 uint32_t rn_renderer_effects_implemented(const rn_renderer *r);
 
+/* Encode a rendered frame as p->format (PNG level 1 / JPEG at p->quality / EXR with p's layers,
+ * compression and the frame's camera attributes). *out from malloc; encode_ms may be NULL.
+ * Thread-safe with respect to the renderer (reads only the build id). */
+rn_status rn_frame_encode(const rn_renderer *r, const nc_frame_params *p, const rn_frame *f, uint8_t **out,
+                          size_t *size, double *encode_ms);
+
 /* Scene description for /v1/scene as JSON (malloc'd). */
 char *rn_scene_json(rn_renderer *r, nc_scene_id scene);
 
