@@ -10,6 +10,7 @@
 
 #include "rn_internal.h"
 #include "rn_pass_util.h"
+#include "nc_shaders_all.h"
 
 #define RN_SHADOW_SIZE 1024
 
@@ -21,11 +22,15 @@ static double now_ms(void) {
 
 static rn_status make_sampler(rn_ctx *ctx, VkFilter filter, VkSamplerAddressMode mode, bool compare, bool aniso,
                               const char *name, VkSampler *out) {
+    /* On a software rasteriser trilinear filtering doubles the texel fetches of the G-buffer
+     * pass; bilinear from the nearest mip keeps the minification quality that matters. */
+    bool cpu_device = ctx->props.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU;
     VkSamplerCreateInfo ci = {
         .sType = VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO,
         .magFilter = filter,
         .minFilter = filter,
-        .mipmapMode = filter == VK_FILTER_LINEAR ? VK_SAMPLER_MIPMAP_MODE_LINEAR : VK_SAMPLER_MIPMAP_MODE_NEAREST,
+        .mipmapMode = filter == VK_FILTER_LINEAR && !cpu_device ? VK_SAMPLER_MIPMAP_MODE_LINEAR
+                                                             : VK_SAMPLER_MIPMAP_MODE_NEAREST,
         .addressModeU = mode,
         .addressModeV = mode,
         .addressModeW = mode,
@@ -117,7 +122,10 @@ rn_status rn_renderer_create(const rn_renderer_desc *desc, rn_renderer **out) {
     RN_VK_GOTO(ctx, vkAllocateCommandBuffers(ctx->device, &ai, &r->cmd), st);
     RN_NAME(ctx, VK_OBJECT_TYPE_COMMAND_BUFFER, r->cmd, "frame commands");
     r->implemented = NC_FX_BIT(NC_FX_SHADOWS) | NC_FX_BIT(NC_FX_IBL) | NC_FX_BIT(NC_FX_WET) | NC_FX_BIT(NC_FX_TONEMAP);
-    snprintf(r->build_id, sizeof r->build_id, "nocturne-%s-%s", NC_VERSION, __DATE__);
+    /* build id: version + a hash of every embedded shader, so ETags change when pixels can */
+    uint64_t h = api_hash64(NC_VERSION, strlen(NC_VERSION), 0);
+    for (size_t i = 0; i < nc_shader_count; i++) h = api_hash64(nc_shader_table[i].code, nc_shader_table[i].size, h);
+    snprintf(r->build_id, sizeof r->build_id, "nocturne-%s-%016llx", NC_VERSION, (unsigned long long)h);
     *out = r;
     return RN_OK;
 fail:
