@@ -14,6 +14,7 @@ layout(set = 0, binding = 3) uniform sampler2D g_normal;
 layout(set = 0, binding = 4) uniform sampler2D g_emissive;
 layout(set = 0, binding = 5) uniform sampler2D g_depth;
 layout(set = 0, binding = 6) uniform sampler2DArrayShadow g_shadow;
+layout(std430, set = 0, binding = 7) readonly buffer Tiles { uint tile_mask[]; };
 
 void main() {
     ivec2 pix = ivec2(gl_FragCoord.xy);
@@ -38,8 +39,12 @@ void main() {
     vec3 v = -view_dir;
 
     vec3 diffuse = vec3(0.0), specular = vec3(0.0);
-    uint count = frame.flags.z;
-    for (uint i = 0u; i < count; i++) {
+    // only the lights the tile's culling kept (light_cull.comp)
+    uint tiles_x = (uint(frame.resolution.x) + 15u) / 16u;
+    uint mask = tile_mask[(uint(pix.y) / 16u) * tiles_x + uint(pix.x) / 16u];
+    while (mask != 0u) {
+        int i = findLSB(mask);
+        mask &= mask - 1u;
         Light L = frame.lights[i];
         vec3 l;
         float e = light_illuminance(L, p, l);

@@ -277,6 +277,7 @@ typedef struct rn_blackboard {
     rn_res ldr;                 /* final 8-bit output */
     rn_res readback;            /* readback buffer (imported) */
     rn_res depth_resolved, normal_resolved, albedo_resolved; /* 1x versions for readback */
+    rn_res light_tiles;         /* per-tile light masks */
 } rn_blackboard;
 
 /* Per-frame state handed to every pass. */

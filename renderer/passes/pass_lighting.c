@@ -7,7 +7,7 @@
 typedef struct lighting_state {
     rn_pipeline pipe;
     rn_frame_ctx *fc;
-    rn_res in[6], out;
+    rn_res in[6], tiles, out;
 } lighting_state;
 
 static rn_status create(rn_renderer *r, void **state) {
@@ -19,8 +19,9 @@ static rn_status create(rn_renderer *r, void **state) {
         .fs = RN_SPV(spv_lighting_frag),
         .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
                      RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
-                     RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT)},
-        .binding_count = 7,
+                     RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
+                     RN_B_SSBO(VK_SHADER_STAGE_FRAGMENT_BIT)},
+        .binding_count = 8,
         .color_formats = {RN_HDR_FORMAT},
         .color_count = 1,
     };
@@ -41,10 +42,11 @@ static void record(void *user, void *cmdp) {
     rn_attach c = {.res = s->out, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE};
     rn_begin_rendering(r, cmd, &c, 1, NULL, false, fc->width, fc->height);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, s->pipe.pipeline);
-    rn_write w[7] = {rn_write_frame(fc)};
+    rn_write w[8] = {rn_write_frame(fc)};
     for (int i = 0; i < 5; i++) w[1 + i] = rn_write_sampled(1 + i, rn_graph_vk_image(r, s->in[i]), r->samp_nearest_clamp);
     w[6] = rn_write_sampled(6, rn_graph_vk_image(r, s->in[5]), r->samp_shadow);
-    rn_push_descriptors(cmd, &s->pipe, w, 7);
+    w[7] = rn_write_buffer(7, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, rn_graph_vk_buffer(r, s->tiles));
+    rn_push_descriptors(cmd, &s->pipe, w, 8);
     vkCmdDraw(cmd, 3, 1, 0, 0);
     vkCmdEndRendering(cmd);
 }
@@ -59,6 +61,8 @@ static void declare(void *state, rn_frame_ctx *fc) {
         s->in[i] = ins[i];
         rn_graph_read(g, p, ins[i], RN_ACCESS_SAMPLED_FRAGMENT);
     }
+    s->tiles = fc->bb.light_tiles;
+    rn_graph_read(g, p, fc->bb.light_tiles, RN_ACCESS_STORAGE_READ_FRAGMENT);
     rn_image_desc d = {.format = RN_HDR_FORMAT, .width = fc->width, .height = fc->height};
     rn_res hdr = rn_graph_create_image(g, "hdr", &d);
     s->out = fc->bb.hdr = rn_graph_write(g, p, hdr, RN_ACCESS_COLOR_WRITE);

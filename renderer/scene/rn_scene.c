@@ -127,12 +127,20 @@ int32_t rn_sb_texture(rn_sb *b, const char *name, bool srgb, uint8_t **pixels) {
     return layer;
 }
 
-/* ---- noise ---- */
+/* ---- noise ----
+ * Lattice values come from rn_hash3i of the wrapped lattice coordinate, so every noise is
+ * tileable over `per` cells and needs no tables or global state. The row variants walk a
+ * texture row left to right and hash each lattice column once instead of once per texel:
+ * textures are made of rows, and per-texel hashing was most of the scene's build time. */
 
 static inline float fade(float t) { return t * t * t * (t * (t * 6.0f - 15.0f) + 10.0f); }
 static inline int wrapi(int i, int per) {
+    if ((unsigned)i < (unsigned)per) return i; /* the common case: no division */
     int m = i % per;
     return m < 0 ? m + per : m;
+}
+static inline float lattice(int x, int y, uint32_t seed) {
+    return rn_hash01(rn_hash3i(x, y, (int)seed));
 }
 
 float rn_vnoise2(float x, float y, int per, uint32_t seed) {
@@ -141,9 +149,9 @@ float rn_vnoise2(float x, float y, int per, uint32_t seed) {
     float tx = fade(x - fx), ty = fade(y - fy);
     int x0 = wrapi(ix, per), y0 = wrapi(iy, per);
     int x1 = x0 + 1 == per ? 0 : x0 + 1, y1 = y0 + 1 == per ? 0 : y0 + 1;
-    float a = rn_hash01(rn_hash3i(x0, y0, (int)seed)), c = rn_hash01(rn_hash3i(x1, y0, (int)seed));
-    float d = rn_hash01(rn_hash3i(x0, y1, (int)seed)), e = rn_hash01(rn_hash3i(x1, y1, (int)seed));
-    return rn_mixf(rn_mixf(a, c, tx), rn_mixf(d, e, tx), ty);
+    float c0 = rn_mixf(lattice(x0, y0, seed), lattice(x0, y1, seed), ty);
+    float c1 = rn_mixf(lattice(x1, y0, seed), lattice(x1, y1, seed), ty);
+    return rn_mixf(c0, c1, tx);
 }
 
 float rn_fbm2(float x, float y, int per, int oct, uint32_t seed) {
@@ -159,37 +167,113 @@ float rn_fbm2(float x, float y, int per, int oct, uint32_t seed) {
     return sum / norm;
 }
 
-void rn_worley2(float x, float y, int per, uint32_t seed, float jitter, float *f1, float *f2,
-                uint32_t *id, float *cx, float *cy) {
-    int ix = (int)floorf(x), iy = (int)floorf(y);
-    float b1 = 1e9f, b2 = 1e9f, bx = 0, by = 0;
+void rn_vnoise2_row_add(float x0, float dx, float y, int per, uint32_t seed, float amp, int count,
+                        float *out) {
+    float fy = floorf(y);
+    float ty = fade(y - fy);
+    int y0 = wrapi((int)fy, per), y1 = y0 + 1 == per ? 0 : y0 + 1;
+    int cur = INT32_MIN; /* lattice column whose pair (c0, c1) is cached */
+    float c0 = 0.0f, c1 = 0.0f;
+    for (int i = 0; i < count; i++) {
+        float x = x0 + (float)i * dx, fx = floorf(x);
+        int ix = (int)fx;
+        if (ix != cur) {
+            int xa = wrapi(ix, per), xb = xa + 1 == per ? 0 : xa + 1;
+            if (ix == cur + 1) c0 = c1; /* walked one column right: reuse the shared column */
+            else c0 = rn_mixf(lattice(xa, y0, seed), lattice(xa, y1, seed), ty);
+            c1 = rn_mixf(lattice(xb, y0, seed), lattice(xb, y1, seed), ty);
+            cur = ix;
+        }
+        out[i] += amp * rn_mixf(c0, c1, fade(x - fx));
+    }
+}
+
+void rn_fbm2_row(float x0, float dx, float y, int per, int oct, uint32_t seed, int count, float *out) {
+    float amp = 0.5f, norm = 0.0f;
+    for (int i = 0; i < count; i++) out[i] = 0.0f;
+    for (int o = 0; o < oct; o++) {
+        rn_vnoise2_row_add(x0, dx, y, per, seed + (uint32_t)o * 101u, amp, count, out);
+        norm += amp;
+        amp *= 0.5f;
+        x0 *= 2.0f;
+        dx *= 2.0f;
+        y *= 2.0f;
+        per *= 2;
+    }
+    float inv = 1.0f / norm;
+    for (int i = 0; i < count; i++) out[i] *= inv;
+}
+
+/* feature point of lattice cell (gx, gy) (unwrapped; hashed at its wrapped coordinate) */
+static inline void feature(int gx, int gy, int per, uint32_t seed, float jitter, float *px, float *py,
+                           uint32_t *h) {
+    uint32_t hh = rn_hash3i(wrapi(gx, per), wrapi(gy, per), (int)seed);
+    *px = (float)gx + 0.5f + jitter * (rn_hash01(hh) - 0.5f);
+    *py = (float)gy + 0.5f + jitter * (rn_hash01(rn_hash_u32(hh)) - 0.5f);
+    *h = hh;
+}
+
+/* nearest and second-nearest of the 3x3 cells' feature points (squared distances) */
+static inline void worley_pick(const float fp[3][3][2], const uint32_t fh[3][3], float x, float y,
+                               float *f1, float *f2, uint32_t *id, float *cx, float *cy) {
+    float b1 = 1e18f, b2 = 1e18f, bx = 0.0f, by = 0.0f;
     uint32_t bid = 0;
-    int bx0 = wrapi(ix, per), by0 = wrapi(iy, per);
-    for (int j = -1; j <= 1; j++)
-        for (int i = -1; i <= 1; i++) {
-            int gx = ix + i, gy = iy + j;
-            int wx = bx0 + i, wy = by0 + j;
-            wx = wx < 0 ? wx + per : wx >= per ? wx - per : wx;
-            wy = wy < 0 ? wy + per : wy >= per ? wy - per : wy;
-            uint32_t h = rn_hash3i(wx, wy, (int)seed);
-            float px = (float)gx + 0.5f + jitter * (rn_hash01(h) - 0.5f);
-            float py = (float)gy + 0.5f + jitter * (rn_hash01(rn_hash_u32(h)) - 0.5f);
-            float dx = px - x, dy = py - y, d = sqrtf(dx * dx + dy * dy);
+    for (int j = 0; j < 3; j++)
+        for (int i = 0; i < 3; i++) {
+            float dx = fp[j][i][0] - x, dy = fp[j][i][1] - y, d = dx * dx + dy * dy;
             if (d < b1) {
                 b2 = b1;
                 b1 = d;
-                bid = h;
-                bx = px;
-                by = py;
+                bid = fh[j][i];
+                bx = fp[j][i][0];
+                by = fp[j][i][1];
             } else if (d < b2) {
                 b2 = d;
             }
         }
-    *f1 = b1;
-    *f2 = b2;
+    *f1 = sqrtf(b1);
+    *f2 = sqrtf(b2);
     if (id) *id = bid;
     if (cx) *cx = bx;
     if (cy) *cy = by;
+}
+
+void rn_worley2(float x, float y, int per, uint32_t seed, float jitter, float *f1, float *f2,
+                uint32_t *id, float *cx, float *cy) {
+    int ix = (int)floorf(x), iy = (int)floorf(y);
+    float fp[3][3][2];
+    uint32_t fh[3][3];
+    for (int j = 0; j < 3; j++)
+        for (int i = 0; i < 3; i++)
+            feature(ix + i - 1, iy + j - 1, per, seed, jitter, &fp[j][i][0], &fp[j][i][1], &fh[j][i]);
+    worley_pick(fp, fh, x, y, f1, f2, id, cx, cy);
+}
+
+void rn_worley2_row(float x0, float dx, float y, int per, uint32_t seed, float jitter, int count,
+                    float *f1, float *f2, uint32_t *id) {
+    int iy = (int)floorf(y), cur = INT32_MIN;
+    float fp[3][3][2];
+    uint32_t fh[3][3];
+    for (int k = 0; k < count; k++) {
+        float x = x0 + (float)k * dx;
+        int ix = (int)floorf(x);
+        if (ix != cur) {
+            /* slide the 3x3 window: one new column per lattice step to the right */
+            int keep = ix == cur + 1 ? 2 : 0;
+            for (int j = 0; j < 3; j++) {
+                for (int i = 0; i < keep; i++) {
+                    fp[j][i][0] = fp[j][i + 1][0];
+                    fp[j][i][1] = fp[j][i + 1][1];
+                    fh[j][i] = fh[j][i + 1];
+                }
+                for (int i = keep; i < 3; i++)
+                    feature(ix + i - 1, iy + j - 1, per, seed, jitter, &fp[j][i][0], &fp[j][i][1],
+                            &fh[j][i]);
+            }
+            cur = ix;
+        }
+        worley_pick(fp, fh, x, y, &f1[k], &f2[k], id ? &id[k] : NULL, NULL, NULL);
+    }
 }
 
 void rn_tangent_from(const float n[3], const float t[3], const float bitan_hint[3], float out[4]) {

@@ -110,6 +110,14 @@ float rn_fbm2(float x, float y, int per, int oct, uint32_t seed);
 /* Tileable Worley: f1, f2 distances and the id of the nearest feature point, in cell units. */
 void rn_worley2(float x, float y, int per, uint32_t seed, float jitter, float *f1, float *f2,
                 uint32_t *id, float *cx, float *cy);
+/* Row forms for texture generation: sample i is at (x0 + i*dx, y), i < count; each lattice
+ * column is hashed once per row, not once per sample. rn_vnoise2_row_add adds amp * noise to
+ * out[i]; rn_fbm2_row overwrites out[i]; rn_worley2_row writes f1/f2 (and id when not NULL). */
+void rn_vnoise2_row_add(float x0, float dx, float y, int per, uint32_t seed, float amp, int count,
+                        float *out);
+void rn_fbm2_row(float x0, float dx, float y, int per, int oct, uint32_t seed, int count, float *out);
+void rn_worley2_row(float x0, float dx, float y, int per, uint32_t seed, float jitter, int count,
+                    float *f1, float *f2, uint32_t *id);
 
 /* ---- vectors ---- */
 static inline void rn_v3set(float o[3], float x, float y, float z) {

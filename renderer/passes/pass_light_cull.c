@@ -1,0 +1,61 @@
+/* pass_light_cull.c — frame step 5a: tiled light culling (light_cull.comp) from the depth
+ * buffer into a per-16x16-tile light mask the deferred lighting pass loops over. */
+#include "rn_pass_util.h"
+#include "nc_shaders_all.h"
+
+typedef struct cull_state {
+    rn_pipeline pipe;
+    rn_frame_ctx *fc;
+    rn_res depth, out;
+} cull_state;
+
+static rn_status create(rn_renderer *r, void **state) {
+    cull_state *s = calloc(1, sizeof *s);
+    if (!s) return RN_ERR_NO_MEMORY;
+    rn_pipeline_desc d = {
+        .name = "light cull",
+        .cs = RN_SPV(spv_light_cull_comp),
+        .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_COMPUTE_BIT), RN_B_SSBO(VK_SHADER_STAGE_COMPUTE_BIT)},
+        .binding_count = 3,
+    };
+    rn_status st = rn_pipeline_create(r, &d, &s->pipe);
+    if (st != RN_OK) {
+        free(s);
+        return st;
+    }
+    *state = s;
+    return RN_OK;
+}
+
+static void record(void *user, void *cmdp) {
+    cull_state *s = user;
+    VkCommandBuffer cmd = cmdp;
+    rn_frame_ctx *fc = s->fc;
+    rn_renderer *r = fc->r;
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, s->pipe.pipeline);
+    rn_write w[3] = {rn_write_frame(fc), rn_write_sampled(1, rn_graph_vk_image(r, s->depth), r->samp_nearest_clamp),
+                     rn_write_buffer(2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, rn_graph_vk_buffer(r, s->out))};
+    rn_push_descriptors(cmd, &s->pipe, w, 3);
+    vkCmdDispatch(cmd, (fc->width + 15) / 16, (fc->height + 15) / 16, 1);
+}
+
+static void declare(void *state, rn_frame_ctx *fc) {
+    cull_state *s = state;
+    s->fc = fc;
+    rn_graph *g = fc->graph;
+    uint32_t p = rn_graph_add_pass(g, "light cull", record, s);
+    s->depth = fc->bb.depth_resolved;
+    rn_graph_read(g, p, fc->bb.depth_resolved, RN_ACCESS_SAMPLED_COMPUTE);
+    uint64_t tiles = (uint64_t)((fc->width + 15) / 16) * ((fc->height + 15) / 16);
+    rn_res buf = rn_graph_create_buffer(g, "light tiles", tiles * 4);
+    s->out = fc->bb.light_tiles = rn_graph_write(g, p, buf, RN_ACCESS_STORAGE_WRITE);
+}
+
+static void destroy(rn_renderer *r, void *state) {
+    cull_state *s = state;
+    if (!s) return;
+    rn_pipeline_destroy(&r->ctx, &s->pipe);
+    free(s);
+}
+
+const rn_pass_desc rn_pass_light_cull = {"light cull", create, declare, destroy};
