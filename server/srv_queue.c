@@ -64,7 +64,6 @@ static void *render_main(void *arg) {
     srv_queue *q = arg;
     srv_backend b = {0};
     rn_status st = q->desc.open ? q->desc.open(&q->desc.backend, &b) : RN_ERR_INVALID;
-    bool ready = false;
     if (st == RN_OK) {
         q->backend = b;
         const char *dn = b.device_name ? b.device_name(b.impl) : NULL;
@@ -72,15 +71,21 @@ static void *render_main(void *arg) {
         snprintf(q->device_name, sizeof q->device_name, "%s", dn ? dn : "");
         snprintf(q->build_id, sizeof q->build_id, "%s", bi ? bi : "");
         q->effects = b.effects_implemented ? b.effects_implemented(b.impl) : 0;
-        ready = q->desc.on_open ? q->desc.on_open(q, &q->backend, q->desc.user) : true;
     }
+    /* Creators stop waiting once the backend is open; the (possibly slow) first-render hook
+     * runs after, and readiness follows it. Jobs submitted meanwhile wait in the queue. */
     pthread_mutex_lock(&q->mu);
     q->open_status = st;
     q->backend_open = st == RN_OK;
-    q->ready = ready;
     q->opened_flag = true;
     pthread_cond_broadcast(&q->cv_opened);
     pthread_mutex_unlock(&q->mu);
+    if (st == RN_OK) {
+        bool ready = q->desc.on_open ? q->desc.on_open(q, &q->backend, q->desc.user) : true;
+        pthread_mutex_lock(&q->mu);
+        q->ready = ready;
+        pthread_mutex_unlock(&q->mu);
+    }
 
     for (;;) {
         pthread_mutex_lock(&q->mu);

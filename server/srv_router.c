@@ -145,7 +145,8 @@ static MHD_RESULT_ scene_get(srv_req *rq) {
         if (!amp) break;
         q = amp + 1;
     }
-    const char *js = rq->ctx->scene_json[scene];
+    /* ready is published under the queue lock after the render thread cached the scenes */
+    const char *js = srv_queue_ready(rq->ctx->queue) ? rq->ctx->scene_json[scene] : NULL;
     if (!js) return srv_answer_error(rq, 503, "Renderer not ready", NULL, "the scene is not available yet");
     struct MHD_Response *resp =
         MHD_create_response_from_buffer(strlen(js), (void *)js, MHD_RESPMEM_PERSISTENT);

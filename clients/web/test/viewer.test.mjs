@@ -70,14 +70,33 @@ try {
   const version = await page.evaluate(() => +document.body.dataset.version);
   check(version >= 2, "session version bumped (" + version + ")");
 
-  // The next stream frame differs.
-  let differs = false;
-  for (let i = 0; i < 120 && !differs; i++) {
-    await sleep(250);
-    const after = await img.screenshot();
-    differs = !after.equals(before);
+  // The next stream frame differs. Focus changes pixels only where the renderer implements
+  // depth of field; elsewhere the exposure slider proves the same path (patch -> new part).
+  const fx = await (await page.request.get(base + "/v1/effects")).json();
+  const dof = fx.effects.some((e) => e.name === "dof" && e.implemented);
+  const waitDiffers = async (ref) => {
+    for (let i = 0; i < 240; i++) {
+      await sleep(250);
+      const shot = await img.screenshot();
+      if (!shot.equals(ref)) return true;
+    }
+    return false;
+  };
+  if (dof) {
+    check(await waitDiffers(before), "the next stream frame differs after the focus change");
+  } else {
+    console.error("note: this renderer does not implement dof; checking the stream with the EV100 slider");
+    await sleep(1500); // the focus-only part (identical pixels) has arrived by now
+    const ref = await img.screenshot();
+    const evBox = await page.locator("#ev100").boundingBox();
+    const evPos = await page.$eval("#ev100", (e) => +e.value);
+    const evResp = page.waitForResponse((r) => r.request().method() === "PATCH" && r.url().includes(sid),
+                                        { timeout: 30000 });
+    await page.mouse.click(evPos > 500 ? evBox.x + evBox.width * 0.1 : evBox.x + evBox.width * 0.9,
+                           evBox.y + evBox.height / 2);
+    check((await evResp).status() === 200, "moving the EV100 slider PATCHes the session");
+    check(await waitDiffers(ref), "the next stream frame differs after the slider change");
   }
-  check(differs, "the next stream frame differs after the focus change");
 
   // Timings table shows the passes.
   await page.waitForFunction(() => document.querySelectorAll("#timings tr").length > 2, null, { timeout: 30000 });
