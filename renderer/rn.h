@@ -46,6 +46,12 @@ typedef struct rn_frame {
     double readback_ms; /* copy of mapped readback memory into the frame's buffers */
     double cpu_ms;      /* recording + graph compile */
 
+    /* MSAA lighting statistics (pipeline-statistics queries): fragment-shader invocations of
+     * pass 1 (once per non-edge pixel) and pass 2 (per sample of edge pixels); in the
+     * all-samples reference mode everything is counted in [1]. Zero with msaa off. */
+    uint64_t lighting_invocations[2];
+    int samples;        /* G-buffer sample count used */
+
     /* Camera of the frame, for EXR attributes and tests. */
     float world_to_camera[16], world_to_ndc[16]; /* row-major */
     float cam_pos[3];
@@ -64,6 +70,10 @@ const char *rn_renderer_device_name(const rn_renderer *r);
 const char *rn_renderer_build_id(const rn_renderer *r); /* version + shader hash */
 uint32_t rn_renderer_validation_errors(const rn_renderer *r);
 bool rn_renderer_device_lost(const rn_renderer *r);
+/* Test/bench knob: shade every sample of every pixel (the MSAA reference) instead of per pixel
+ * on non-edges and per sample on edges. */
+void rn_renderer_set_msaa_reference(rn_renderer *r, bool on);
+
 /* Mask (NC_FX_BIT) of effects this renderer actually implements; the others are accepted by the
  * API and ignored. */
 uint32_t rn_renderer_effects_implemented(const rn_renderer *r);

@@ -15,7 +15,7 @@ layout(location = 3) in vec2 v_uv;
 layout(location = 0) out vec4 o_albedo;   // RGBA8 sRGB: albedo, a = SSS mask
 layout(location = 1) out vec4 o_spec;     // RGBA8: sqrt(F0), a = encoded power
 layout(location = 2) out vec4 o_normal;   // RGBA16F: oct(diffuse N), oct(specular N)
-layout(location = 3) out vec4 o_emissive; // RGBA16F: emissive radiance, a = water coverage
+layout(location = 3) out vec4 o_emissive; // the HDR scene colour: emissive radiance (lights add on top)
 layout(push_constant) uniform Push { uint material; } pc;
 
 void main() {
@@ -66,5 +66,5 @@ void main() {
     o_albedo = vec4(albedo, (flags & MAT_SKIN) != 0u ? 1.0 : 0.0);
     o_spec = vec4(sqrt(clamp(f0, 0.0, 1.0)), spec_power_encode(power));
     o_normal = vec4(oct_encode(n), oct_encode(n_spec));
-    o_emissive = vec4(emissive, water);
+    o_emissive = vec4(emissive, 1.0);
 }

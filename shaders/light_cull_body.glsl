@@ -4,11 +4,16 @@
 // (cone test after Wronski 2017). The lighting pass then loops only over the tile's mask, so a
 // pixel pays for the lamps that can light it, not for every lamp in view. Integer atomics on
 // positive float bits keep the reduction order-independent, so the result is deterministic.
-#version 450
-#extension GL_GOOGLE_include_directive : require
+// Included by light_cull.comp (1x depth) and light_cull_ms.comp (every sample of 4x depth).
 #include "common.glsl"
 layout(local_size_x = 16, local_size_y = 16) in;
+#ifdef MSAA
+layout(set = 0, binding = 1) uniform sampler2DMS u_depth;
+#define NSAMPLES 4
+#else
 layout(set = 0, binding = 1) uniform sampler2D u_depth;
+#define NSAMPLES 1
+#endif
 layout(std430, set = 0, binding = 2) writeonly buffer Tiles { uint tile_mask[]; };
 shared uint s_zmin, s_zmax, s_mask;
 
@@ -19,11 +24,18 @@ void main() {
     barrier();
     ivec2 size = ivec2(frame.resolution.xy);
     if (all(lessThan(pix, size))) {
-        float d = texelFetch(u_depth, pix, 0).r;
-        if (d > 0.0) {
-            float z = linear_depth(d);
-            atomicMin(s_zmin, floatBitsToUint(z));
-            atomicMax(s_zmax, floatBitsToUint(z));
+        float lo = 3.4e38, hi = 0.0;
+        for (int k = 0; k < NSAMPLES; k++) {
+            float d = texelFetch(u_depth, pix, k).r;
+            if (d > 0.0) {
+                float z = linear_depth(d);
+                lo = min(lo, z);
+                hi = max(hi, z);
+            }
+        }
+        if (hi > 0.0) {
+            atomicMin(s_zmin, floatBitsToUint(lo));
+            atomicMax(s_zmax, floatBitsToUint(hi));
         }
     }
     barrier();

@@ -1,35 +1,51 @@
-// lighting.frag — deferred lighting, once per pixel: every spot/point light with filtered
-// shadows, diffuse on the diffuse normal and specular on the specular normal (two-layer wet
-// material), the environment (sky) as image-based light, emissive, and the sky itself where no
-// surface was drawn.
-#version 450
-#extension GL_GOOGLE_include_directive : require
+// lighting_body.glsl — deferred lighting of one G-buffer sample: every light of the pixel's
+// tile with filtered shadows, diffuse on the diffuse normal and specular on the specular normal
+// (two-layer wet material), the environment (sky) as image-based light, and the sky itself where
+// no surface was drawn; added (blend ONE, ONE) onto the emissive the G-buffer pass wrote. Included by the three variants:
+//   lighting.frag            single-sampled G-buffer
+//   lighting_ms.frag         4x G-buffer, once per pixel (sample 0) — stencil clear (non-edges)
+//   lighting_ms_sample.frag  4x G-buffer, per sample (gl_SampleID) — stencil set (edges)
 #include "common.glsl"
 #include "lighting.glsl"
 layout(location = 0) in vec2 v_uv;
 layout(location = 0) out vec4 o_color;
+#ifdef MSAA
+layout(set = 0, binding = 1) uniform sampler2DMS g_albedo;
+layout(set = 0, binding = 2) uniform sampler2DMS g_spec;
+layout(set = 0, binding = 3) uniform sampler2DMS g_normal;
+layout(set = 0, binding = 4) uniform sampler2DMS g_depth;
+#ifdef PER_SAMPLE
+#define GB(t) texelFetch(t, pix, gl_SampleID)
+#else
+#define GB(t) texelFetch(t, pix, 0)
+#endif
+#else
 layout(set = 0, binding = 1) uniform sampler2D g_albedo;
 layout(set = 0, binding = 2) uniform sampler2D g_spec;
 layout(set = 0, binding = 3) uniform sampler2D g_normal;
-layout(set = 0, binding = 4) uniform sampler2D g_emissive;
-layout(set = 0, binding = 5) uniform sampler2D g_depth;
-layout(set = 0, binding = 6) uniform sampler2DArrayShadow g_shadow;
-layout(std430, set = 0, binding = 7) readonly buffer Tiles { uint tile_mask[]; };
+layout(set = 0, binding = 4) uniform sampler2D g_depth;
+#define GB(t) texelFetch(t, pix, 0)
+#endif
+layout(set = 0, binding = 5) uniform sampler2DArrayShadow g_shadow;
+layout(std430, set = 0, binding = 6) readonly buffer Tiles { uint tile_mask[]; };
 
 void main() {
     ivec2 pix = ivec2(gl_FragCoord.xy);
-    float d = texelFetch(g_depth, pix, 0).r;
+    float d = GB(g_depth).r;
+#ifdef PER_SAMPLE
+    vec2 uv = (vec2(pix) + gl_SamplePosition) * frame.resolution.zw;
+#else
     vec2 uv = (vec2(pix) + 0.5) * frame.resolution.zw;
+#endif
     vec3 p_far = world_from_depth(uv, 1e-7);
     vec3 view_dir = normalize(p_far - frame.cam_pos.xyz);
     if (d <= 0.0) {
         o_color = vec4(sky_radiance(view_dir, true), 1.0);
         return;
     }
-    vec4 ga = texelFetch(g_albedo, pix, 0);
-    vec4 gs = texelFetch(g_spec, pix, 0);
-    vec4 gn = texelFetch(g_normal, pix, 0);
-    vec4 ge = texelFetch(g_emissive, pix, 0);
+    vec4 ga = GB(g_albedo);
+    vec4 gs = GB(g_spec);
+    vec4 gn = GB(g_normal);
     vec3 albedo = ga.rgb;
     vec3 f0 = gs.rgb * gs.rgb;
     float power = spec_power_decode(gs.a);
@@ -72,6 +88,5 @@ void main() {
         color += F * env;
     }
     color += albedo * amb;
-    color += ge.rgb;
     o_color = vec4(color, 1.0);
 }

@@ -207,6 +207,8 @@ rn_status rn_graph_vk_execute(rn_renderer *r, VkCommandBuffer cmd) {
         RN_NAME(&r->ctx, VK_OBJECT_TYPE_QUERY_POOL, r->timestamps, "pass timestamps");
     }
     vkCmdResetQueryPool(cmd, r->timestamps, 0, r->ts_capacity);
+    if (r->stats) vkCmdResetQueryPool(cmd, r->stats, 0, 2);
+    r->stats_used[0] = r->stats_used[1] = false;
     for (uint32_t k = 0; k < g->order_count; k++) {
         rn_graph_pass *p = &g->passes[g->order[k]];
         emit_barriers(r, cmd, p->barriers, p->barrier_count);

@@ -136,6 +136,7 @@ typedef struct rn_buffer {
 
 bool rn_format_is_depth(VkFormat f);
 bool rn_format_has_stencil(VkFormat f);
+bool rn_format_has_depth(VkFormat f);
 rn_status rn_image_create(rn_ctx *ctx, const rn_image_desc *d, VkImageUsageFlags usage,
                           const char *name, rn_image *out);
 void rn_image_destroy(rn_ctx *ctx, rn_image *img);
@@ -270,7 +271,7 @@ typedef struct rn_gpu_scene {
 /* Resources of the frame being built, shared between passes (the blackboard). */
 typedef struct rn_blackboard {
     rn_res shadow;              /* D32 array, one layer per shadowed light */
-    rn_res gb_albedo, gb_spec, gb_normal, gb_emissive, depth;
+    rn_res gb_albedo, gb_spec, gb_normal, depth;
     rn_res hdr;                 /* lit scene, RGBA16F */
     rn_res accum;               /* accumulation over sub-frames (imported) */
     rn_res exposure;            /* auto-exposure buffer */
@@ -278,6 +279,7 @@ typedef struct rn_blackboard {
     rn_res readback;            /* readback buffer (imported) */
     rn_res depth_resolved, normal_resolved, albedo_resolved; /* 1x versions for readback */
     rn_res light_tiles;         /* per-tile light masks */
+    rn_res edges;               /* 4x S8 stencil: 1 on edge pixels */
 } rn_blackboard;
 
 /* Per-frame state handed to every pass. */
@@ -392,7 +394,9 @@ struct rn_renderer {
 
     VkCommandBuffer cmd;
     VkQueryPool timestamps;
-    VkQueryPool stats;
+    VkQueryPool stats;          /* 2 pipeline-statistics queries: MSAA lighting pass 1, pass 2 */
+    bool stats_used[2];
+    bool msaa_reference;
     uint32_t ts_capacity;
 
     /* per-pass timing of the last executed graph */

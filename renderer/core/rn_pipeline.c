@@ -184,7 +184,7 @@ rn_status rn_pipeline_create(rn_renderer *r, const rn_pipeline_desc *d, rn_pipel
         .sType = VK_STRUCTURE_TYPE_PIPELINE_RENDERING_CREATE_INFO,
         .colorAttachmentCount = d->color_count,
         .pColorAttachmentFormats = d->color_formats,
-        .depthAttachmentFormat = d->depth_format,
+        .depthAttachmentFormat = rn_format_has_depth(d->depth_format) ? d->depth_format : VK_FORMAT_UNDEFINED,
         .stencilAttachmentFormat = has_stencil ? d->depth_format : VK_FORMAT_UNDEFINED,
     };
     VkGraphicsPipelineCreateInfo gci = {
@@ -275,9 +275,11 @@ void rn_begin_rendering(rn_renderer *r, VkCommandBuffer cmd, const rn_attach *co
     }
     VkRenderingAttachmentInfo da = {0}, sa = {0};
     bool stencil = false;
+    bool has_depth = false;
     if (depth) {
         rn_image *img = rn_graph_vk_image(r, depth->res);
         stencil = rn_format_has_stencil(img->desc.format);
+        has_depth = rn_format_has_depth(img->desc.format);
         da = (VkRenderingAttachmentInfo){
             .sType = VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO,
             .imageView = img->view,
@@ -295,7 +297,7 @@ void rn_begin_rendering(rn_renderer *r, VkCommandBuffer cmd, const rn_attach *co
         .layerCount = 1,
         .colorAttachmentCount = n,
         .pColorAttachments = ca,
-        .pDepthAttachment = depth ? &da : NULL,
+        .pDepthAttachment = has_depth ? &da : NULL,
         .pStencilAttachment = stencil ? &sa : NULL,
     };
     vkCmdBeginRendering(cmd, &ri);

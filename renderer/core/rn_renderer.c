@@ -121,7 +121,22 @@ rn_status rn_renderer_create(const rn_renderer_desc *desc, rn_renderer **out) {
     };
     RN_VK_GOTO(ctx, vkAllocateCommandBuffers(ctx->device, &ai, &r->cmd), st);
     RN_NAME(ctx, VK_OBJECT_TYPE_COMMAND_BUFFER, r->cmd, "frame commands");
-    r->implemented = NC_FX_BIT(NC_FX_SHADOWS) | NC_FX_BIT(NC_FX_IBL) | NC_FX_BIT(NC_FX_WET) | NC_FX_BIT(NC_FX_TONEMAP);
+    if (ctx->color_samples & VK_SAMPLE_COUNT_4_BIT) {
+        VkPhysicalDeviceFeatures feats;
+        vkGetPhysicalDeviceFeatures(ctx->phys, &feats);
+        if (feats.pipelineStatisticsQuery) {
+            VkQueryPoolCreateInfo qi = {
+                .sType = VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO,
+                .queryType = VK_QUERY_TYPE_PIPELINE_STATISTICS,
+                .queryCount = 2,
+                .pipelineStatistics = VK_QUERY_PIPELINE_STATISTIC_FRAGMENT_SHADER_INVOCATIONS_BIT,
+            };
+            RN_VK_GOTO(ctx, vkCreateQueryPool(ctx->device, &qi, NULL, &r->stats), st);
+            RN_NAME(ctx, VK_OBJECT_TYPE_QUERY_POOL, r->stats, "msaa lighting statistics");
+        }
+        r->implemented |= NC_FX_BIT(NC_FX_MSAA);
+    }
+    r->implemented |= NC_FX_BIT(NC_FX_SHADOWS) | NC_FX_BIT(NC_FX_IBL) | NC_FX_BIT(NC_FX_WET) | NC_FX_BIT(NC_FX_TONEMAP);
     /* build id: version + a hash of every embedded shader, so ETags change when pixels can */
     uint64_t h = api_hash64(NC_VERSION, strlen(NC_VERSION), 0);
     for (size_t i = 0; i < nc_shader_count; i++) h = api_hash64(nc_shader_table[i].code, nc_shader_table[i].size, h);
@@ -160,6 +175,9 @@ const char *rn_renderer_build_id(const rn_renderer *r) { return r ? r->build_id 
 uint32_t rn_renderer_validation_errors(const rn_renderer *r) { return r ? r->ctx.validation_errors : 0; }
 bool rn_renderer_device_lost(const rn_renderer *r) { return r && r->ctx.device_lost; }
 uint32_t rn_renderer_effects_implemented(const rn_renderer *r) { return r ? r->implemented : 0; }
+void rn_renderer_set_msaa_reference(rn_renderer *r, bool on) {
+    if (r) r->msaa_reference = on;
+}
 
 char *rn_scene_json(rn_renderer *r, nc_scene_id scene) {
     if (!r || (unsigned)scene >= NC_SCENE_COUNT) return NULL;
@@ -249,7 +267,7 @@ static void fill_frame_ubo(rn_renderer *r, rn_frame_ctx *fc, uint32_t sub) {
 static rn_status ensure_readback(rn_renderer *r, VkDeviceSize size) {
     if (r->readback.buffer && r->readback.size >= size) return RN_OK;
     rn_buffer_destroy(&r->ctx, &r->readback);
-    VkDeviceSize cap = size + size / 4;
+    VkDeviceSize cap = size;
     return rn_buffer_create(&r->ctx, cap, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                             VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT |
                                 VK_MEMORY_PROPERTY_HOST_CACHED_BIT,
@@ -403,8 +421,13 @@ rn_status rn_render(rn_renderer *r, const nc_frame_params *p, rn_frame *out) {
         p->height > API_HEIGHT_MAX || (long)p->width * p->height > API_PIXELS_MAX || (unsigned)p->scene >= NC_SCENE_COUNT ||
         p->accumulate < API_ACCUM_MIN || p->accumulate > API_ACCUM_MAX)
         return RN_ERR_INVALID;
+    bool msaa = (p->effects & r->implemented & NC_FX_BIT(NC_FX_MSAA)) != 0;
+    if (p->view == NC_VIEW_EDGES && !msaa) {
+        rn_logf(&r->ctx.log, RN_LOG_WARN, "view 'edges' shows the MSAA edge mask: it needs the msaa effect");
+        return RN_ERR_UNSUPPORTED;
+    }
     if (p->view != NC_VIEW_FINAL && p->view != NC_VIEW_ALBEDO && p->view != NC_VIEW_NORMAL &&
-        p->view != NC_VIEW_DEPTH && p->view != NC_VIEW_SHADOW) {
+        p->view != NC_VIEW_DEPTH && p->view != NC_VIEW_SHADOW && p->view != NC_VIEW_EDGES) {
         rn_logf(&r->ctx.log, RN_LOG_WARN, "view '%s' is not implemented", nc_view_names[p->view]);
         return RN_ERR_UNSUPPORTED;
     }
@@ -416,7 +439,7 @@ rn_status rn_render(rn_renderer *r, const nc_frame_params *p, rn_frame *out) {
         .params = p,
         .width = (uint32_t)p->width,
         .height = (uint32_t)p->height,
-        .samples = VK_SAMPLE_COUNT_1_BIT,
+        .samples = msaa ? VK_SAMPLE_COUNT_4_BIT : VK_SAMPLE_COUNT_1_BIT,
         .effects = p->effects & r->implemented,
         .sub_frames = (uint32_t)p->accumulate,
         .graph = &r->graph,
@@ -427,6 +450,7 @@ rn_status rn_render(rn_renderer *r, const nc_frame_params *p, rn_frame *out) {
     if (fc.sub_frames > 1 && (st = ensure_accum(r, fc.width, fc.height)) != RN_OK) return st;
     r->last_time_count = 0;
     double cpu_ms = 0, gpu_wall = 0;
+    uint64_t invocations[2] = {0, 0};
     for (uint32_t sub = 0; sub < fc.sub_frames; sub++) {
         double c0 = now_ms();
         fc.sub_frame = sub;
@@ -440,7 +464,9 @@ rn_status rn_render(rn_renderer *r, const nc_frame_params *p, rn_frame *out) {
         }
         /* the readback buffer's size is only known after the readback pass declares; size it for
          * the largest case (RGBA32F + 3 more images) up front */
-        VkDeviceSize need = (VkDeviceSize)fc.width * fc.height * (16 + 4 + 8 + 4) + 4096;
+        VkDeviceSize px = (VkDeviceSize)fc.width * fc.height;
+        VkDeviceSize need = p->format != NC_FORMAT_EXR ? px * 4 + 256
+                                                       : px * ((fc.sub_frames > 1 ? 16 : 8) + 4 + 8 + 4) + 1024;
         if ((st = ensure_readback(r, need)) != RN_OK) return st;
         fc.bb.readback = rn_graph_import_buffer(g, "readback", r->readback.size, &r->readback);
         fill_frame_ubo(r, &fc, sub);
@@ -471,6 +497,13 @@ rn_status rn_render(rn_renderer *r, const nc_frame_params *p, rn_frame *out) {
                 now_ms() - s0);
         if (fc.sub_frames > 1) r->accum_layout = VK_IMAGE_LAYOUT_GENERAL;
         RN_TRY(rn_graph_vk_collect_times(r));
+        for (uint32_t q = 0; q < 2; q++) {
+            if (!r->stats || !r->stats_used[q]) continue;
+            uint64_t v = 0;
+            RN_VK(ctx, vkGetQueryPoolResults(ctx->device, r->stats, q, 1, sizeof v, &v, sizeof v,
+                                             VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
+            invocations[q] += v;
+        }
     }
     double rb0 = now_ms();
     out->width = p->width;
@@ -488,6 +521,9 @@ rn_status rn_render(rn_renderer *r, const nc_frame_params *p, rn_frame *out) {
         out->gpu_ms += r->last_times[i].gpu_ms;
     }
     out->frame_ms = gpu_wall;
+    out->lighting_invocations[0] = invocations[0];
+    out->lighting_invocations[1] = invocations[1];
+    out->samples = (int)fc.samples;
     out->cpu_ms = cpu_ms;
     /* camera for EXR attributes: OpenEXR's matrices are row-vector (p * M), i.e. the transpose
      * of our column-major column-vector matrices, which is the same memory layout read

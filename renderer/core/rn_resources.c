@@ -167,12 +167,14 @@ void rn_allocator_destroy(rn_ctx *ctx) {
 
 bool rn_format_is_depth(VkFormat f) {
     return f == VK_FORMAT_D32_SFLOAT || f == VK_FORMAT_D32_SFLOAT_S8_UINT ||
-           f == VK_FORMAT_D24_UNORM_S8_UINT || f == VK_FORMAT_D16_UNORM;
+           f == VK_FORMAT_D24_UNORM_S8_UINT || f == VK_FORMAT_D16_UNORM || f == VK_FORMAT_S8_UINT;
 }
 
 bool rn_format_has_stencil(VkFormat f) {
-    return f == VK_FORMAT_D32_SFLOAT_S8_UINT || f == VK_FORMAT_D24_UNORM_S8_UINT;
+    return f == VK_FORMAT_D32_SFLOAT_S8_UINT || f == VK_FORMAT_D24_UNORM_S8_UINT || f == VK_FORMAT_S8_UINT;
 }
+
+bool rn_format_has_depth(VkFormat f) { return rn_format_is_depth(f) && f != VK_FORMAT_S8_UINT; }
 
 rn_status rn_image_create(rn_ctx *ctx, const rn_image_desc *d, VkImageUsageFlags usage,
                           const char *name, rn_image *out) {
@@ -185,7 +187,8 @@ rn_status rn_image_create(rn_ctx *ctx, const rn_image_desc *d, VkImageUsageFlags
     if (!out->desc.samples) out->desc.samples = VK_SAMPLE_COUNT_1_BIT;
     out->usage = usage;
     bool depth = rn_format_is_depth(d->format);
-    out->aspect = depth ? VK_IMAGE_ASPECT_DEPTH_BIT | (rn_format_has_stencil(d->format) ? VK_IMAGE_ASPECT_STENCIL_BIT : 0)
+    out->aspect = depth ? (rn_format_has_depth(d->format) ? VK_IMAGE_ASPECT_DEPTH_BIT : 0) |
+                              (rn_format_has_stencil(d->format) ? VK_IMAGE_ASPECT_STENCIL_BIT : 0)
                         : VK_IMAGE_ASPECT_COLOR_BIT;
     VkImageCreateInfo ici = {
         .sType = VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO,
@@ -216,7 +219,7 @@ rn_status rn_image_create(rn_ctx *ctx, const rn_image_desc *d, VkImageUsageFlags
                  VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT)) {
         RN_VK_GOTO(ctx, vkCreateImageView(ctx->device, &vci, NULL, &out->view), st);
         RN_NAME(ctx, VK_OBJECT_TYPE_IMAGE_VIEW, out->view, "%s view", name);
-        if (depth && (usage & VK_IMAGE_USAGE_SAMPLED_BIT)) {
+        if (depth && rn_format_has_depth(d->format) && (usage & VK_IMAGE_USAGE_SAMPLED_BIT)) {
             vci.subresourceRange.aspectMask = VK_IMAGE_ASPECT_DEPTH_BIT;
             RN_VK_GOTO(ctx, vkCreateImageView(ctx->device, &vci, NULL, &out->depth_view), st);
             RN_NAME(ctx, VK_OBJECT_TYPE_IMAGE_VIEW, out->depth_view, "%s depth view", name);

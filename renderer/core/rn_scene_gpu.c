@@ -207,6 +207,11 @@ rn_status rn_gpu_scene_load(rn_renderer *r, nc_scene_id id) {
     if (st == RN_OK) st = upload_array(r, s, true, &g->tex_srgb);
     if (st == RN_OK) st = upload_array(r, s, false, &g->tex_linear);
     if (st != RN_OK) return st;
+    /* the pixels live on the device now; keep the CPU scene's geometry and materials only */
+    for (uint32_t i = 0; i < s->texture_count; i++) {
+        free(s->textures[i].rgba);
+        s->textures[i].rgba = NULL;
+    }
 
     VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1}, {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 2}};
     VkDescriptorPoolCreateInfo pci = {

@@ -57,7 +57,7 @@ static void declare(void *state, rn_frame_ctx *fc) {
     if (fc->sub_frame + 1 < fc->sub_frames || !handles(fc->params->view)) return;
     rn_graph *g = fc->graph;
     uint32_t p = rn_graph_add_pass(g, "debug view", record, s);
-    rn_res ins[4] = {fc->bb.gb_albedo, fc->bb.gb_normal, fc->bb.depth, fc->bb.shadow};
+    rn_res ins[4] = {fc->bb.albedo_resolved, fc->bb.normal_resolved, fc->bb.depth_resolved, fc->bb.shadow};
     for (int i = 0; i < 4; i++) {
         s->in[i] = ins[i];
         rn_graph_read(g, p, ins[i], RN_ACCESS_SAMPLED_FRAGMENT);

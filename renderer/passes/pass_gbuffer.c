@@ -1,6 +1,6 @@
 /* pass_gbuffer.c — frame step 3: the G-buffer in Samaritan's fat layout (albedo + SSS mask,
- * specular colour + power, diffuse and specular normals, emissive + water coverage) and
- * depth/stencil, at the frame's sample count (1 now, 4 with MSAA). */
+ * specular colour + power, diffuse and specular normals) and depth/stencil, at the frame's sample
+ * count (4 with msaa, else 1); emissive surfaces write straight into the HDR scene colour. */
 #include "rn_pass_util.h"
 #include "nc_shaders_all.h"
 
@@ -28,7 +28,7 @@ static rn_status create(rn_renderer *r, void **state) {
             .depth_test = true,
             .depth_write = true,
             .depth_compare = VK_COMPARE_OP_GREATER_OR_EQUAL,
-            .color_formats = {RN_GBUF_ALBEDO_FORMAT, RN_GBUF_SPEC_FORMAT, RN_GBUF_NORMAL_FORMAT, RN_GBUF_EMISSIVE_FORMAT},
+            .color_formats = {RN_GBUF_ALBEDO_FORMAT, RN_GBUF_SPEC_FORMAT, RN_GBUF_NORMAL_FORMAT, RN_HDR_FORMAT},
             .color_count = 4,
             .depth_format = RN_DEPTH_FORMAT,
             .samples = i ? VK_SAMPLE_COUNT_4_BIT : VK_SAMPLE_COUNT_1_BIT,
@@ -101,10 +101,10 @@ static void declare(void *state, rn_frame_ctx *fc) {
     s->fc = fc;
     rn_graph *g = fc->graph;
     rn_image_desc d = {.width = fc->width, .height = fc->height, .samples = fc->samples};
-    static const VkFormat fmts[5] = {RN_GBUF_ALBEDO_FORMAT, RN_GBUF_SPEC_FORMAT, RN_GBUF_NORMAL_FORMAT,
-                                     RN_GBUF_EMISSIVE_FORMAT, RN_DEPTH_FORMAT};
-    static const char *const names[5] = {"gbuffer albedo", "gbuffer specular", "gbuffer normals",
-                                         "gbuffer emissive", "depth"};
+    static const VkFormat fmts[5] = {RN_GBUF_ALBEDO_FORMAT, RN_GBUF_SPEC_FORMAT, RN_GBUF_NORMAL_FORMAT, RN_HDR_FORMAT,
+                                     RN_DEPTH_FORMAT};
+    const char *names[5] = {"gbuffer albedo", "gbuffer specular", "gbuffer normals",
+                            fc->samples == VK_SAMPLE_COUNT_1_BIT ? "hdr" : "hdr 4x", "depth"};
     uint32_t p = rn_graph_add_pass(g, "gbuffer", record, s);
     for (int i = 0; i < 5; i++) {
         d.format = fmts[i];
@@ -114,7 +114,7 @@ static void declare(void *state, rn_frame_ctx *fc) {
     fc->bb.gb_albedo = s->out[0];
     fc->bb.gb_spec = s->out[1];
     fc->bb.gb_normal = s->out[2];
-    fc->bb.gb_emissive = s->out[3];
+    fc->bb.hdr = s->out[3]; /* emissive; lighting adds onto it */
     fc->bb.depth = s->out[4];
     /* single-sampled: the G-buffer itself is what readback and the 1x passes use */
     fc->bb.depth_resolved = fc->bb.depth;

@@ -4,7 +4,7 @@
 #include "nc_shaders_all.h"
 
 typedef struct cull_state {
-    rn_pipeline pipe;
+    rn_pipeline pipe, pipe_ms;
     rn_frame_ctx *fc;
     rn_res depth, out;
 } cull_state;
@@ -19,7 +19,13 @@ static rn_status create(rn_renderer *r, void **state) {
         .binding_count = 3,
     };
     rn_status st = rn_pipeline_create(r, &d, &s->pipe);
+    if (st == RN_OK && (r->ctx.color_samples & VK_SAMPLE_COUNT_4_BIT)) {
+        d.name = "light cull 4x";
+        d.cs = RN_SPV(spv_light_cull_ms_comp);
+        st = rn_pipeline_create(r, &d, &s->pipe_ms);
+    }
     if (st != RN_OK) {
+        rn_pipeline_destroy(&r->ctx, &s->pipe);
         free(s);
         return st;
     }
@@ -32,10 +38,11 @@ static void record(void *user, void *cmdp) {
     VkCommandBuffer cmd = cmdp;
     rn_frame_ctx *fc = s->fc;
     rn_renderer *r = fc->r;
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, s->pipe.pipeline);
+    const rn_pipeline *p = fc->samples == VK_SAMPLE_COUNT_1_BIT ? &s->pipe : &s->pipe_ms;
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p->pipeline);
     rn_write w[3] = {rn_write_frame(fc), rn_write_sampled(1, rn_graph_vk_image(r, s->depth), r->samp_nearest_clamp),
                      rn_write_buffer(2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, rn_graph_vk_buffer(r, s->out))};
-    rn_push_descriptors(cmd, &s->pipe, w, 3);
+    rn_push_descriptors(cmd, p, w, 3);
     vkCmdDispatch(cmd, (fc->width + 15) / 16, (fc->height + 15) / 16, 1);
 }
 
@@ -44,8 +51,9 @@ static void declare(void *state, rn_frame_ctx *fc) {
     s->fc = fc;
     rn_graph *g = fc->graph;
     uint32_t p = rn_graph_add_pass(g, "light cull", record, s);
-    s->depth = fc->bb.depth_resolved;
-    rn_graph_read(g, p, fc->bb.depth_resolved, RN_ACCESS_SAMPLED_COMPUTE);
+    /* every sample's depth, so a tile's range covers both sides of its silhouettes */
+    s->depth = fc->bb.depth;
+    rn_graph_read(g, p, fc->bb.depth, RN_ACCESS_SAMPLED_COMPUTE);
     uint64_t tiles = (uint64_t)((fc->width + 15) / 16) * ((fc->height + 15) / 16);
     rn_res buf = rn_graph_create_buffer(g, "light tiles", tiles * 4);
     s->out = fc->bb.light_tiles = rn_graph_write(g, p, buf, RN_ACCESS_STORAGE_WRITE);
@@ -55,6 +63,7 @@ static void destroy(rn_renderer *r, void *state) {
     cull_state *s = state;
     if (!s) return;
     rn_pipeline_destroy(&r->ctx, &s->pipe);
+    rn_pipeline_destroy(&r->ctx, &s->pipe_ms);
     free(s);
 }
 

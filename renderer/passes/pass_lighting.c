@@ -1,77 +1,143 @@
 /* pass_lighting.c — frame step 5: deferred lighting of the G-buffer into the HDR target (lights
- * with filtered shadows, the two-layer wet specular, environment, emissive, sky). With the
- * debug views albedo/normal/depth/shadow this pass has no reader and the graph culls it. */
+ * of each tile with filtered shadows, the two-layer wet specular, environment, emissive, sky).
+ * With msaa off: one full-screen pass. With msaa on, Samaritan's two passes over the 4x target:
+ *   "lighting"        stencil == 0: shaded once per pixel, the result written to every sample
+ *   "lighting edges"  stencil == 1: shaded per sample (sample-rate shading via gl_SampleID)
+ * and, for tests and the bench, a reference that shades every sample of every pixel. Pipeline-
+ * statistics queries count each pass's fragment-shader invocations. With the debug views
+ * albedo/normal/depth/shadow nobody reads the result and the graph culls these passes. */
 #include "rn_pass_util.h"
 #include "nc_shaders_all.h"
 
+enum { PIPE_1X = 0, PIPE_PIXEL, PIPE_SAMPLE, PIPE_REFERENCE, PIPE_COUNT };
+
 typedef struct lighting_state {
-    rn_pipeline pipe;
+    rn_pipeline pipe[PIPE_COUNT];
     rn_frame_ctx *fc;
-    rn_res in[6], tiles, out;
+    rn_res in[5], tiles, edges, out;
+    bool has_edges;
 } lighting_state;
 
 static rn_status create(rn_renderer *r, void **state) {
     lighting_state *s = calloc(1, sizeof *s);
     if (!s) return RN_ERR_NO_MEMORY;
-    rn_pipeline_desc d = {
-        .name = "lighting",
-        .vs = RN_SPV(spv_fullscreen_vert),
-        .fs = RN_SPV(spv_lighting_frag),
-        .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
-                     RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
-                     RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
-                     RN_B_SSBO(VK_SHADER_STAGE_FRAGMENT_BIT)},
-        .binding_count = 8,
-        .color_formats = {RN_HDR_FORMAT},
-        .color_count = 1,
-    };
-    rn_status st = rn_pipeline_create(r, &d, &s->pipe);
-    if (st != RN_OK) {
-        free(s);
-        return st;
+    rn_status st = RN_OK;
+    VkStencilOpState test = {VK_STENCIL_OP_KEEP, VK_STENCIL_OP_KEEP, VK_STENCIL_OP_KEEP, VK_COMPARE_OP_EQUAL, 0xff, 0, 0};
+    for (int i = 0; i < PIPE_COUNT; i++) {
+        bool ms = i != PIPE_1X;
+        if (ms && !(r->ctx.color_samples & VK_SAMPLE_COUNT_4_BIT)) break;
+        rn_pipeline_desc d = {
+            .name = i == PIPE_1X ? "lighting" : i == PIPE_PIXEL ? "lighting 4x per pixel"
+                                             : i == PIPE_SAMPLE ? "lighting 4x per sample" : "lighting 4x reference",
+            .vs = RN_SPV(spv_fullscreen_vert),
+            .fs = i == PIPE_1X ? RN_SPV(spv_lighting_frag) : i == PIPE_PIXEL ? RN_SPV(spv_lighting_ms_frag)
+                                                                             : RN_SPV(spv_lighting_ms_sample_frag),
+            .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
+                         RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
+                         RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_SSBO(VK_SHADER_STAGE_FRAGMENT_BIT)},
+            .binding_count = 7,
+            .blend = RN_BLEND_ADD,
+            .color_formats = {RN_HDR_FORMAT},
+            .color_count = 1,
+            .samples = ms ? VK_SAMPLE_COUNT_4_BIT : VK_SAMPLE_COUNT_1_BIT,
+            .sample_shading = i == PIPE_SAMPLE || i == PIPE_REFERENCE,
+            .depth_format = i == PIPE_PIXEL || i == PIPE_SAMPLE ? VK_FORMAT_S8_UINT : VK_FORMAT_UNDEFINED,
+            .stencil_test = i == PIPE_PIXEL || i == PIPE_SAMPLE,
+            .stencil = test,
+        };
+        if ((st = rn_pipeline_create(r, &d, &s->pipe[i])) != RN_OK) goto fail;
     }
     *state = s;
     return RN_OK;
+fail:
+    for (int i = 0; i < PIPE_COUNT; i++) rn_pipeline_destroy(&r->ctx, &s->pipe[i]);
+    free(s);
+    return st;
 }
 
-static void record(void *user, void *cmdp) {
+static void bind_inputs(lighting_state *s, VkCommandBuffer cmd, const rn_pipeline *p) {
+    rn_frame_ctx *fc = s->fc;
+    rn_renderer *r = fc->r;
+    rn_write w[7] = {rn_write_frame(fc)};
+    for (int i = 0; i < 4; i++) w[1 + i] = rn_write_sampled(1 + i, rn_graph_vk_image(r, s->in[i]), r->samp_nearest_clamp);
+    w[5] = rn_write_sampled(5, rn_graph_vk_image(r, s->in[4]), r->samp_shadow);
+    w[6] = rn_write_buffer(6, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, rn_graph_vk_buffer(r, s->tiles));
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->pipeline);
+    rn_push_descriptors(cmd, p, w, 7);
+}
+
+static void draw_counted(rn_renderer *r, VkCommandBuffer cmd, uint32_t query) {
+    if (r->stats) {
+        vkCmdBeginQuery(cmd, r->stats, query, 0);
+        r->stats_used[query] = true;
+    }
+    vkCmdDraw(cmd, 3, 1, 0, 0);
+    if (r->stats) vkCmdEndQuery(cmd, r->stats, query);
+}
+
+static void record_1x(void *user, void *cmdp) {
     lighting_state *s = user;
     VkCommandBuffer cmd = cmdp;
     rn_frame_ctx *fc = s->fc;
-    rn_renderer *r = fc->r;
-    rn_attach c = {.res = s->out, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE};
-    rn_begin_rendering(r, cmd, &c, 1, NULL, false, fc->width, fc->height);
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, s->pipe.pipeline);
-    rn_write w[8] = {rn_write_frame(fc)};
-    for (int i = 0; i < 5; i++) w[1 + i] = rn_write_sampled(1 + i, rn_graph_vk_image(r, s->in[i]), r->samp_nearest_clamp);
-    w[6] = rn_write_sampled(6, rn_graph_vk_image(r, s->in[5]), r->samp_shadow);
-    w[7] = rn_write_buffer(7, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, rn_graph_vk_buffer(r, s->tiles));
-    rn_push_descriptors(cmd, &s->pipe, w, 8);
+    rn_attach c = {.res = s->out, .load = VK_ATTACHMENT_LOAD_OP_LOAD};
+    rn_begin_rendering(fc->r, cmd, &c, 1, NULL, false, fc->width, fc->height);
+    bind_inputs(s, cmd, &s->pipe[PIPE_1X]);
     vkCmdDraw(cmd, 3, 1, 0, 0);
     vkCmdEndRendering(cmd);
 }
+
+static void record_pass(lighting_state *s, VkCommandBuffer cmd, int pipe, uint32_t stencil_ref) {
+    rn_frame_ctx *fc = s->fc;
+    rn_attach c = {.res = s->out, .load = VK_ATTACHMENT_LOAD_OP_LOAD};
+    rn_attach st = {.res = s->edges, .load = VK_ATTACHMENT_LOAD_OP_LOAD};
+    bool stencil = pipe == PIPE_PIXEL || pipe == PIPE_SAMPLE;
+    rn_begin_rendering(fc->r, cmd, &c, 1, stencil ? &st : NULL, true, fc->width, fc->height);
+    bind_inputs(s, cmd, &s->pipe[pipe]);
+    if (stencil) vkCmdSetStencilReference(cmd, VK_STENCIL_FACE_FRONT_AND_BACK, stencil_ref);
+    draw_counted(fc->r, cmd, pipe == PIPE_PIXEL ? 0 : 1);
+    vkCmdEndRendering(cmd);
+}
+
+static void record_pixel(void *user, void *cmd) { record_pass(user, cmd, PIPE_PIXEL, 0); }
+static void record_sample(void *user, void *cmd) { record_pass(user, cmd, PIPE_SAMPLE, 1); }
+static void record_reference(void *user, void *cmd) { record_pass(user, cmd, PIPE_REFERENCE, 0); }
 
 static void declare(void *state, rn_frame_ctx *fc) {
     lighting_state *s = state;
     s->fc = fc;
     rn_graph *g = fc->graph;
-    uint32_t p = rn_graph_add_pass(g, "lighting", record, s);
-    rn_res ins[6] = {fc->bb.gb_albedo, fc->bb.gb_spec, fc->bb.gb_normal, fc->bb.gb_emissive, fc->bb.depth, fc->bb.shadow};
-    for (int i = 0; i < 6; i++) {
-        s->in[i] = ins[i];
-        rn_graph_read(g, p, ins[i], RN_ACCESS_SAMPLED_FRAGMENT);
-    }
+    rn_res ins[5] = {fc->bb.gb_albedo, fc->bb.gb_spec, fc->bb.gb_normal, fc->bb.depth, fc->bb.shadow};
+    for (int i = 0; i < 5; i++) s->in[i] = ins[i];
     s->tiles = fc->bb.light_tiles;
-    rn_graph_read(g, p, fc->bb.light_tiles, RN_ACCESS_STORAGE_READ_FRAGMENT);
-    rn_image_desc d = {.format = RN_HDR_FORMAT, .width = fc->width, .height = fc->height};
-    rn_res hdr = rn_graph_create_image(g, "hdr", &d);
-    s->out = fc->bb.hdr = rn_graph_write(g, p, hdr, RN_ACCESS_COLOR_WRITE);
+    rn_res hdr = fc->bb.hdr; /* holds the emissive the G-buffer pass wrote */
+    bool ms = fc->samples != VK_SAMPLE_COUNT_1_BIT;
+    bool reference = ms && fc->r->msaa_reference;
+    typedef struct step { const char *name; rn_graph_record_fn fn; rn_access access; } step;
+    step steps[2];
+    int n = 0;
+    if (!ms) {
+        steps[n++] = (step){"lighting", record_1x, RN_ACCESS_COLOR_RW};
+    } else if (reference) {
+        steps[n++] = (step){"lighting all samples", record_reference, RN_ACCESS_COLOR_RW};
+    } else {
+        s->edges = fc->bb.edges;
+        steps[n++] = (step){"lighting", record_pixel, RN_ACCESS_COLOR_RW};
+        steps[n++] = (step){"lighting edges", record_sample, RN_ACCESS_COLOR_RW};
+    }
+    for (int k = 0; k < n; k++) {
+        uint32_t p = rn_graph_add_pass(g, steps[k].name, steps[k].fn, s);
+        for (int i = 0; i < 5; i++) rn_graph_read(g, p, ins[i], RN_ACCESS_SAMPLED_FRAGMENT);
+        rn_graph_read(g, p, fc->bb.light_tiles, RN_ACCESS_STORAGE_READ_FRAGMENT);
+        if (ms && !reference) rn_graph_read(g, p, fc->bb.edges, RN_ACCESS_DEPTH_READ);
+        hdr = rn_graph_write(g, p, hdr, steps[k].access);
+    }
+    s->out = fc->bb.hdr = hdr;
 }
 
 static void destroy(rn_renderer *r, void *state) {
     lighting_state *s = state;
     if (!s) return;
-    rn_pipeline_destroy(&r->ctx, &s->pipe);
+    for (int i = 0; i < PIPE_COUNT; i++) rn_pipeline_destroy(&r->ctx, &s->pipe[i]);
     free(s);
 }
 

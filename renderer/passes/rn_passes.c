@@ -2,14 +2,17 @@
  * line here plus its file and shaders; the frame graph culls what a request doesn't need. */
 #include "rn_internal.h"
 
-extern const rn_pass_desc rn_pass_shadow, rn_pass_light_cull, rn_pass_gbuffer, rn_pass_lighting, rn_pass_accumulate,
+extern const rn_pass_desc rn_pass_shadow, rn_pass_light_cull, rn_pass_resolve_gbuffer, rn_pass_edges, rn_pass_resolve_hdr, rn_pass_gbuffer, rn_pass_lighting, rn_pass_accumulate,
     rn_pass_exposure, rn_pass_tonemap, rn_pass_debug_view, rn_pass_readback;
 
 const rn_pass_desc *const rn_pass_list[] = {
     &rn_pass_shadow,     /* 2. shadow maps */
     &rn_pass_gbuffer,    /* 3. G-buffer */
+    &rn_pass_resolve_gbuffer, /* 3b. 1x copies of the 4x G-buffer */
+    &rn_pass_edges,      /* 4. MSAA edge stencil */
     &rn_pass_light_cull, /* 5a. tiled light culling */
     &rn_pass_lighting,   /* 5. deferred lighting */
+    &rn_pass_resolve_hdr, /* 8. resolve to 1x HDR */
     &rn_pass_accumulate, /* accumulate=N sub-frames */
     &rn_pass_exposure,   /* ev100=auto metering */
     &rn_pass_tonemap,    /* 12. filmic tonemap */

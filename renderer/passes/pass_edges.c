@@ -1,0 +1,123 @@
+/* pass_edges.c — frame step 4 (msaa on): Samaritan's "clear stencil, set stencil write" step:
+ * a full-screen pass over the 4x G-buffer discards every pixel whose samples see one surface and
+ * writes stencil 1 (all samples) for the rest, so lighting can shade per pixel where the stencil
+ * is clear and per sample where it is set. Also `view=edges`. */
+#include "rn_pass_util.h"
+#include "nc_shaders_all.h"
+
+#define RN_EDGE_FORMAT VK_FORMAT_S8_UINT
+
+typedef struct edges_state {
+    rn_pipeline mark, view;
+    rn_frame_ctx *fc;
+    rn_res depth, normal, albedo, out, ldr;
+} edges_state;
+
+static rn_status create(rn_renderer *r, void **state) {
+    edges_state *s = calloc(1, sizeof *s);
+    if (!s) return RN_ERR_NO_MEMORY;
+    rn_status st = RN_OK;
+    if (!(r->ctx.color_samples & VK_SAMPLE_COUNT_4_BIT)) {
+        *state = s; /* no 4x on this device: msaa stays off */
+        return RN_OK;
+    }
+    rn_pipeline_desc d = {
+        .name = "edges",
+        .vs = RN_SPV(spv_fullscreen_vert),
+        .fs = RN_SPV(spv_edges_frag),
+        .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT)},
+        .binding_count = 3,
+        .depth_format = RN_EDGE_FORMAT,
+        .samples = VK_SAMPLE_COUNT_4_BIT,
+        .stencil_test = true,
+        .stencil = {VK_STENCIL_OP_KEEP, VK_STENCIL_OP_REPLACE, VK_STENCIL_OP_KEEP, VK_COMPARE_OP_ALWAYS, 0xff, 0xff, 1},
+    };
+    if ((st = rn_pipeline_create(r, &d, &s->mark)) != RN_OK) goto fail;
+    rn_pipeline_desc v = {
+        .name = "edges view",
+        .vs = RN_SPV(spv_fullscreen_vert),
+        .fs = RN_SPV(spv_edges_view_frag),
+        .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
+                     RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT)},
+        .binding_count = 4,
+        .color_formats = {RN_LDR_FORMAT},
+        .color_count = 1,
+    };
+    if ((st = rn_pipeline_create(r, &v, &s->view)) != RN_OK) goto fail;
+    *state = s;
+    return RN_OK;
+fail:
+    rn_pipeline_destroy(&r->ctx, &s->mark);
+    rn_pipeline_destroy(&r->ctx, &s->view);
+    free(s);
+    return st;
+}
+
+static void record_mark(void *user, void *cmdp) {
+    edges_state *s = user;
+    VkCommandBuffer cmd = cmdp;
+    rn_frame_ctx *fc = s->fc;
+    rn_renderer *r = fc->r;
+    rn_attach st = {.res = s->out, .load = VK_ATTACHMENT_LOAD_OP_CLEAR, .clear = {.depthStencil = {0.f, 0}}};
+    rn_begin_rendering(r, cmd, NULL, 0, &st, false, fc->width, fc->height);
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, s->mark.pipeline);
+    vkCmdSetStencilReference(cmd, VK_STENCIL_FACE_FRONT_AND_BACK, 1);
+    rn_write w[3] = {rn_write_frame(fc), rn_write_sampled(1, rn_graph_vk_image(r, s->depth), r->samp_nearest_clamp),
+                     rn_write_sampled(2, rn_graph_vk_image(r, s->normal), r->samp_nearest_clamp)};
+    rn_push_descriptors(cmd, &s->mark, w, 3);
+    vkCmdDraw(cmd, 3, 1, 0, 0);
+    vkCmdEndRendering(cmd);
+}
+
+static void record_view(void *user, void *cmdp) {
+    edges_state *s = user;
+    VkCommandBuffer cmd = cmdp;
+    rn_frame_ctx *fc = s->fc;
+    rn_renderer *r = fc->r;
+    rn_attach c = {.res = s->ldr, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE};
+    rn_begin_rendering(r, cmd, &c, 1, NULL, false, fc->width, fc->height);
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, s->view.pipeline);
+    rn_write w[4] = {rn_write_frame(fc), rn_write_sampled(1, rn_graph_vk_image(r, s->depth), r->samp_nearest_clamp),
+                     rn_write_sampled(2, rn_graph_vk_image(r, s->normal), r->samp_nearest_clamp),
+                     rn_write_sampled(3, rn_graph_vk_image(r, s->albedo), r->samp_nearest_clamp)};
+    rn_push_descriptors(cmd, &s->view, w, 4);
+    vkCmdDraw(cmd, 3, 1, 0, 0);
+    vkCmdEndRendering(cmd);
+}
+
+static void declare(void *state, rn_frame_ctx *fc) {
+    edges_state *s = state;
+    s->fc = fc;
+    if (fc->samples == VK_SAMPLE_COUNT_1_BIT) return;
+    rn_graph *g = fc->graph;
+    s->depth = fc->bb.depth;
+    s->normal = fc->bb.gb_normal;
+    s->albedo = fc->bb.gb_albedo;
+    if (!fc->r->msaa_reference) {
+        uint32_t p = rn_graph_add_pass(g, "edges", record_mark, s);
+        rn_graph_read(g, p, fc->bb.depth, RN_ACCESS_SAMPLED_FRAGMENT);
+        rn_graph_read(g, p, fc->bb.gb_normal, RN_ACCESS_SAMPLED_FRAGMENT);
+        rn_image_desc d = {.format = RN_EDGE_FORMAT, .width = fc->width, .height = fc->height, .samples = fc->samples};
+        rn_res st = rn_graph_create_image(g, "edge stencil", &d);
+        s->out = fc->bb.edges = rn_graph_write(g, p, st, RN_ACCESS_DEPTH_WRITE);
+    }
+    if (fc->params->view == NC_VIEW_EDGES && fc->sub_frame + 1 == fc->sub_frames) {
+        uint32_t p = rn_graph_add_pass(g, "edges view", record_view, s);
+        rn_graph_read(g, p, fc->bb.depth, RN_ACCESS_SAMPLED_FRAGMENT);
+        rn_graph_read(g, p, fc->bb.gb_normal, RN_ACCESS_SAMPLED_FRAGMENT);
+        rn_graph_read(g, p, fc->bb.gb_albedo, RN_ACCESS_SAMPLED_FRAGMENT);
+        rn_image_desc d = {.format = RN_LDR_FORMAT, .width = fc->width, .height = fc->height};
+        rn_res ldr = rn_graph_create_image(g, "ldr", &d);
+        s->ldr = fc->bb.ldr = rn_graph_write(g, p, ldr, RN_ACCESS_COLOR_WRITE);
+    }
+}
+
+static void destroy(rn_renderer *r, void *state) {
+    edges_state *s = state;
+    if (!s) return;
+    rn_pipeline_destroy(&r->ctx, &s->mark);
+    rn_pipeline_destroy(&r->ctx, &s->view);
+    free(s);
+}
+
+const rn_pass_desc rn_pass_edges = {"edges", create, declare, destroy};

@@ -1,0 +1,98 @@
+// dof.glsl — bokeh depth of field (frame step 10), shared by its passes: the thin-lens circle
+// of confusion of API.md, the half-resolution texel it works on, and the 1-or-4 scatter
+// heuristic per 2x2 half-resolution block (used by the scatter geometry shader and by the
+// `coc` debug view, so the view shows exactly what the scatter does).
+#ifndef NC_DOF_GLSL
+#define NC_DOF_GLSL
+
+// Signed circle-of-confusion diameter in full-resolution pixels (+ behind the focus plane,
+// - in front) for a view-axis distance in metres; mirrors rn_camera_coc_px() on the CPU.
+float dof_coc_px(float depth_m) {
+    float f = frame.lens.z;                       // mm
+    float S = max(frame.lens.x * 1000.0, f * 1.0001);
+    float d = min(depth_m, 1e9) * 1000.0;
+    float c_mm = f * f / (frame.lens.y * (S - f)) * abs(d - S) / d;
+    float px = c_mm * frame.lens.w;
+    return d >= S ? px : -px;
+}
+
+// Pixels whose |CoC| is under this are in focus: they scatter nothing and are composited
+// sharp from the full-resolution image.
+#define DOF_IN_FOCUS_PX 1.0
+
+#define DOF_LAYER_NONE (-1)
+#define DOF_LAYER_FG 0
+#define DOF_LAYER_BG 1
+
+// One half-resolution texel as the prepare pass wrote it: rgb = the light of the full-res
+// samples it carries divided by 4 (so upsampling preserves energy), cov = their share of the
+// 2x2 footprint, coc / z = their (luminance-weighted) CoC and view depth.
+struct DofTexel {
+    vec3 rgb;
+    float cov;
+    float coc;
+    float z;
+    int layer;
+};
+
+DofTexel dof_texel(sampler2D colour, sampler2D cocz, ivec2 p) {
+    vec4 c = texelFetch(colour, p, 0);
+    vec2 k = texelFetch(cocz, p, 0).xy;
+    DofTexel t;
+    t.rgb = c.rgb;
+    t.cov = c.a;
+    t.coc = k.x;
+    t.z = k.y;
+    t.layer = abs(k.x) < DOF_IN_FOCUS_PX ? DOF_LAYER_NONE : (k.x < 0.0 ? DOF_LAYER_FG : DOF_LAYER_BG);
+    return t;
+}
+
+// Scatter mode of a 2x2 block: 0 = nothing (all in focus), 1 = one merged quad, 2 = one quad
+// per out-of-focus texel. Merging needs one layer and similar CoC; then either a blur so wide
+// that the block's 4x4 full-res pixels are far below it, or a block flat in colour and depth.
+#define DOF_MODE_NONE 0
+#define DOF_MODE_ONE 1
+#define DOF_MODE_FOUR 2
+#define DOF_MERGE_WIDE_PX 14.0   // |CoC| (full-res px) above which colour detail never splits
+#define DOF_MERGE_COC_REL 0.15   // allowed CoC spread, relative
+#define DOF_MERGE_LUM_REL 0.12   // allowed luminance contrast (max-min)/(max+min)
+#define DOF_MERGE_CHROMA 0.08    // allowed chromaticity difference
+#define DOF_MERGE_Z_REL 0.08     // allowed relative depth spread
+
+int dof_block_mode(DofTexel t[4]) {
+    bool any = false, all = true, one_layer = true;
+    for (int i = 0; i < 4; i++) {
+        any = any || t[i].layer != DOF_LAYER_NONE;
+        all = all && t[i].layer != DOF_LAYER_NONE;
+        one_layer = one_layer && t[i].layer == t[0].layer;
+    }
+    if (!any) return DOF_MODE_NONE;
+    if (!all || !one_layer) return DOF_MODE_FOUR;
+    float cmin = 1e30, cmax = 0.0, lmin = 1e30, lmax = 0.0, zmin = 1e30, zmax = 0.0, covmin = 1.0;
+    vec3 chroma[4];
+    for (int i = 0; i < 4; i++) {
+        float a = abs(t[i].coc);
+        cmin = min(cmin, a);
+        cmax = max(cmax, a);
+        float l = luminance(t[i].rgb);
+        lmin = min(lmin, l);
+        lmax = max(lmax, l);
+        zmin = min(zmin, t[i].z);
+        zmax = max(zmax, t[i].z);
+        covmin = min(covmin, t[i].cov);
+        chroma[i] = t[i].rgb / max(t[i].rgb.r + t[i].rgb.g + t[i].rgb.b, 1e-6);
+    }
+    if (cmax - cmin > DOF_MERGE_COC_REL * cmax + 0.5) return DOF_MODE_FOUR;
+    if (cmin >= DOF_MERGE_WIDE_PX) return DOF_MODE_ONE;
+    if (covmin < 0.99) return DOF_MODE_FOUR;          // a depth edge inside a texel
+    if (lmax - lmin > DOF_MERGE_LUM_REL * (lmax + lmin) + 1e-5) return DOF_MODE_FOUR;
+    if (zmax - zmin > DOF_MERGE_Z_REL * zmin) return DOF_MODE_FOUR;
+    float dc = 0.0;
+    for (int i = 1; i < 4; i++) {
+        vec3 d = abs(chroma[i] - chroma[0]);
+        dc = max(dc, max(d.r, max(d.g, d.b)));
+    }
+    return dc > DOF_MERGE_CHROMA ? DOF_MODE_FOUR : DOF_MODE_ONE;
+}
+
+#endif

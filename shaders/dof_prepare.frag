@@ -1,0 +1,51 @@
+// dof_prepare.frag — DoF step 1: the half-resolution input of the scatter. Each half-res texel
+// carries the full-res samples of its 2x2 footprint that share one layer: the foreground ones if
+// any (they occlude), else the background ones; in-focus samples stay with the sharp
+// full-resolution image. rgb = their light / 4 (energy-preserving under the later upsampling),
+// a = their share of the footprint; CoC and depth are luminance-weighted so a tiny bright
+// source (a lamp, a calibration sphere) keeps its own CoC against a dark surround.
+// The naive bench mode runs it at full resolution (scale 1): one texel per pixel.
+#version 450
+#extension GL_GOOGLE_include_directive : require
+#include "common.glsl"
+#include "dof.glsl"
+layout(location = 0) in vec2 v_uv;
+layout(location = 0) out vec4 o_colour;
+layout(location = 1) out vec2 o_cocz;
+layout(set = 0, binding = 1) uniform sampler2D u_hdr;
+layout(set = 0, binding = 2) uniform sampler2D u_depth;
+layout(push_constant) uniform Push { ivec4 size; vec4 misc; } pc;  // size.z = scale
+
+void main() {
+    ivec2 hp = ivec2(gl_FragCoord.xy);
+    ivec2 fmax = ivec2(frame.resolution.xy) - 1;
+    int scale = pc.size.z;
+    vec3 c[4];
+    float k[4], z[4];
+    int n = scale * scale;
+    for (int i = 0; i < n; i++) {
+        ivec2 p = min(hp * scale + ivec2(i & 1, i >> 1), fmax);
+        c[i] = texelFetch(u_hdr, p, 0).rgb;
+        z[i] = linear_depth(texelFetch(u_depth, p, 0).r);
+        k[i] = dof_coc_px(z[i]);
+    }
+    bool fg = false, bg = false;
+    for (int i = 0; i < n; i++) {
+        fg = fg || k[i] <= -DOF_IN_FOCUS_PX;
+        bg = bg || k[i] >= DOF_IN_FOCUS_PX;
+    }
+    vec3 rgb = vec3(0.0);
+    float cnt = 0.0, wsum = 0.0, ksum = 0.0, zsum = 0.0;
+    for (int i = 0; i < n; i++) {
+        bool take = fg ? k[i] <= -DOF_IN_FOCUS_PX : bg ? k[i] >= DOF_IN_FOCUS_PX : true;
+        if (!take) continue;
+        float w = luminance(c[i]) + 1e-4;
+        rgb += c[i];
+        cnt += 1.0;
+        wsum += w;
+        ksum += w * k[i];
+        zsum += w * min(z[i], 60000.0);
+    }
+    o_colour = vec4(rgb / float(n), cnt / float(n));
+    o_cocz = vec2(ksum / wsum, zsum / wsum);
+}
