@@ -4,4 +4,4 @@ file(GLOB RN_SCENE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c)
 add_library(rn_scene STATIC ${RN_SCENE_SOURCES})
 target_include_directories(rn_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/..
                            ${PROJECT_SOURCE_DIR})
-target_link_libraries(rn_scene PUBLIC rn_status PkgConfig::CJSON m)
+target_link_libraries(rn_scene PUBLIC rn_status PkgConfig::CJSON Threads::Threads m)

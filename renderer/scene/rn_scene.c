@@ -175,8 +175,10 @@ void rn_vnoise2_row_add(float x0, float dx, float y, int per, uint32_t seed, flo
     int cur = INT32_MIN; /* lattice column whose pair (c0, c1) is cached */
     float c0 = 0.0f, c1 = 0.0f;
     for (int i = 0; i < count; i++) {
-        float x = x0 + (float)i * dx, fx = floorf(x);
-        int ix = (int)fx;
+        float x = x0 + (float)i * dx;
+        int ix = (int)x; /* floor without the libm call: truncation, corrected below zero */
+        if ((float)ix > x) ix--;
+        float fx = (float)ix;
         if (ix != cur) {
             int xa = wrapi(ix, per), xb = xa + 1 == per ? 0 : xa + 1;
             if (ix == cur + 1) c0 = c1; /* walked one column right: reuse the shared column */
@@ -329,10 +331,14 @@ rn_status rn_scene_build(nc_scene_id id, rn_scene *out) {
     if (id == NC_SCENE_CALIBRATION) {
         rn_scene_calibration(&b);
     } else {
+        /* texture pixels on a second thread while this one builds the geometry */
         rn_tex_ids t;
-        if (!rn_scene_textures(&b, &t)) goto fail;
-        rn_scene_street(&b, &t);
-        rn_scene_bust(&b, &t);
+        rn_tex_work *w = rn_scene_textures_begin(&b, &t);
+        if (!b.oom) {
+            rn_scene_street(&b, &t);
+            rn_scene_bust(&b, &t);
+        }
+        if (!rn_scene_textures_end(&b, w)) goto fail;
     }
     if (b.oom) goto fail;
     compute_bounds(out);

@@ -15,8 +15,8 @@
 
 /* ---- SDF toolkit ---- */
 static inline float smin(float a, float b, float k) {
-    float h = fmaxf(k - fabsf(a - b), 0.0f) / k;
-    return fminf(a, b) - h * h * k * 0.25f;
+    float h = rn_maxf(k - fabsf(a - b), 0.0f) / k;
+    return rn_minf(a, b) - h * h * k * 0.25f;
 }
 static inline float smax(float a, float b, float k) { return -smin(-a, -b, k); }
 
@@ -24,7 +24,7 @@ static float ellipsoid(const float p[3], float cx, float cy, float cz, float rx,
     float x = p[0] - cx, y = p[1] - cy, z = p[2] - cz;
     float k0 = sqrtf(x * x / (rx * rx) + y * y / (ry * ry) + z * z / (rz * rz));
     float k1 = sqrtf(x * x / (rx * rx * rx * rx) + y * y / (ry * ry * ry * ry) + z * z / (rz * rz * rz * rz));
-    return k1 > 1e-12f ? k0 * (k0 - 1.0f) / k1 : -fminf(rx, fminf(ry, rz));
+    return k1 > 1e-12f ? k0 * (k0 - 1.0f) / k1 : -rn_minf(rx, rn_minf(ry, rz));
 }
 static float capsule(const float p[3], const float a[3], const float b[3], float r) {
     float pa[3] = {p[0] - a[0], p[1] - a[1], p[2] - a[2]}, ba[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
@@ -41,12 +41,12 @@ static inline float sphere_lb(const float p[3], float cx, float cy, float cz, fl
 /* Blend a feature in only where it can matter (smin changes nothing when the gap exceeds k). */
 #define ADD_ELL(d, k, cx, cy, cz, rx, ry, rz)                                                      \
     do {                                                                                           \
-        float r_ = fmaxf(rx, fmaxf(ry, rz));                                                       \
+        float r_ = rn_maxf(rx, rn_maxf(ry, rz));                                                       \
         if (sphere_lb(q, cx, cy, cz, r_) < (d) + (k)) (d) = smin((d), ellipsoid(q, cx, cy, cz, rx, ry, rz), k); \
     } while (0)
 #define SUB_ELL(d, k, cx, cy, cz, rx, ry, rz)                                                      \
     do {                                                                                           \
-        float r_ = fmaxf(rx, fmaxf(ry, rz));                                                       \
+        float r_ = rn_maxf(rx, rn_maxf(ry, rz));                                                       \
         if (sphere_lb(q, cx, cy, cz, r_) < -(d) + (k)) (d) = smax((d), -ellipsoid(q, cx, cy, cz, rx, ry, rz), k); \
     } while (0)
 
@@ -130,7 +130,7 @@ static void head_uv(const float p[3], const float n[3], float uv[2], float t[4],
 /* ---- the figure in the coat (world coordinates) ---- */
 static float ellipse_cyl(const float p[3], float cx, float cz, float rx, float rz) {
     float x = (p[0] - cx) / rx, z = (p[2] - cz) / rz;
-    return (sqrtf(x * x + z * z) - 1.0f) * fminf(rx, rz);
+    return (sqrtf(x * x + z * z) - 1.0f) * rn_minf(rx, rz);
 }
 
 static float coat_sdf(const float p[3], const void *user) {
@@ -154,16 +154,16 @@ static float coat_sdf(const float p[3], const void *user) {
     /* arms, hands in the pockets */
     {
         float a[3] = {0.205f, 1.36f, -0.035f}, b[3] = {0.235f, 1.08f, -0.045f}, c[3] = {0.205f, 0.84f, 0.035f};
-        float arm = fminf(capsule(q, a, b, 0.056f), capsule(q, b, c, 0.05f));
+        float arm = rn_minf(capsule(q, a, b, 0.056f), capsule(q, b, c, 0.05f));
         d = smin(d, arm, 0.02f);
     }
     /* stand-up collar: a flared ring around the neck, open at the front */
     {
         float rx = q[0], rz = q[2] + 0.03f, rho = sqrtf(rx * rx + rz * rz);
-        float rr = 0.068f + 0.22f * fmaxf(q[1] - 1.40f, 0.0f);
-        float ring = fmaxf(fabsf(rho - rr) - 0.007f, fabsf(q[1] - 1.455f) - 0.055f);
-        float slot = fmaxf(q[0] - 0.012f - 0.5f * fmaxf(q[1] - 1.40f, 0.0f), 0.02f - q[2]);
-        ring = fmaxf(ring, -slot);
+        float rr = 0.068f + 0.22f * rn_maxf(q[1] - 1.40f, 0.0f);
+        float ring = rn_maxf(fabsf(rho - rr) - 0.007f, fabsf(q[1] - 1.455f) - 0.055f);
+        float slot = rn_maxf(q[0] - 0.012f - 0.5f * rn_maxf(q[1] - 1.40f, 0.0f), 0.02f - q[2]);
+        ring = rn_maxf(ring, -slot);
         d = smin(d, ring, 0.008f);
         /* opening for the neck */
         d = smax(d, -(rho - (rr - 0.007f)) + (q[1] < 1.35f ? 1.0f : 0.0f), 0.004f);
@@ -171,7 +171,7 @@ static float coat_sdf(const float p[3], const void *user) {
     /* trousers and shoes below the hem */
     {
         float a[3] = {0.09f, 0.07f, -0.03f}, b[3] = {0.095f, 0.5f, -0.03f};
-        d = fminf(d, capsule(q, a, b, 0.058f));
+        d = rn_minf(d, capsule(q, a, b, 0.058f));
         d = smin(d, ellipsoid(q, 0.09f, 0.04f, 0.02f, 0.052f, 0.042f, 0.12f), 0.02f);
         d = smax(d, -q[1] + 0.001f, 0.002f); /* flat soles on the ground */
     }

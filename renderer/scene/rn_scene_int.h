@@ -78,6 +78,14 @@ typedef struct rn_tex_ids {
         metal_alb, metal_nrm;
 } rn_tex_ids;
 bool rn_scene_textures(rn_sb *b, rn_tex_ids *t);
+/* The same in two halves, so geometry can be generated meanwhile: _begin allocates every layer
+ * (filling *t) and starts a second thread on the pixels; _end generates on the calling thread
+ * whatever is left, joins, and frees the work. Between the two the caller may append geometry
+ * to b but must not add textures. _end returns false (b->oom set) on allocation failure; always
+ * call it, also when _begin returned NULL. rn_scene_textures = _begin + _end. */
+typedef struct rn_tex_work rn_tex_work;
+rn_tex_work *rn_scene_textures_begin(rn_sb *b, rn_tex_ids *t);
+bool rn_scene_textures_end(rn_sb *b, rn_tex_work *w);
 void rn_scene_street(rn_sb *b, const rn_tex_ids *t);
 void rn_scene_bust(rn_sb *b, const rn_tex_ids *t);
 void rn_scene_calibration(rn_sb *b);
@@ -143,6 +151,10 @@ static inline void rn_norm3(float a[3]) {
         a[2] /= l;
     }
 }
+/* fminf/fmaxf are library calls at -O2 on x86-64 (NaN rules); the SDFs call them millions of
+ * times, and their inputs are never NaN */
+static inline float rn_minf(float a, float c) { return a < c ? a : c; }
+static inline float rn_maxf(float a, float c) { return a > c ? a : c; }
 static inline float rn_clampf(float x, float lo, float hi) { return x < lo ? lo : x > hi ? hi : x; }
 static inline float rn_mixf(float a, float c, float t) { return a + (c - a) * t; }
 static inline float rn_smoothstepf(float e0, float e1, float x) {

@@ -187,17 +187,26 @@ bool rn_sdf_mesh(rn_sb *b, const rn_sdf_desc *d) {
                     acc[2] += (float)((a >> 2) & 1) + ((float)((z >> 2) & 1) - (float)((a >> 2) & 1)) * t;
                     ne++;
                 }
-                float p[3] = {d->lo[0] + ((float)i + acc[0] / (float)ne) * h,
-                              d->lo[1] + ((float)j + acc[1] / (float)ne) * h,
-                              d->lo[2] + ((float)k + acc[2] / (float)ne) * h};
-                /* one Newton step onto the surface, kept inside the cell's neighbourhood */
+                float l[3] = {acc[0] / (float)ne, acc[1] / (float)ne, acc[2] / (float)ne};
+                float p[3] = {d->lo[0] + ((float)i + l[0]) * h, d->lo[1] + ((float)j + l[1]) * h,
+                              d->lo[2] + ((float)k + l[2]) * h};
+                /* one Newton step onto the surface, kept inside the cell's neighbourhood. The
+                 * gradient is the trilinear interpolant's (free: the corner values are at hand);
+                 * only the value at p is evaluated exactly. */
                 float gr[3];
-                gradient(d, p, h * 0.35f, gr);
+                {
+                    float x0 = 1.0f - l[0], y0 = 1.0f - l[1], z0 = 1.0f - l[2];
+                    gr[0] = ((c[1] - c[0]) * y0 * z0 + (c[3] - c[2]) * l[1] * z0 +
+                             (c[5] - c[4]) * y0 * l[2] + (c[7] - c[6]) * l[1] * l[2]) / h;
+                    gr[1] = ((c[2] - c[0]) * x0 * z0 + (c[3] - c[1]) * l[0] * z0 +
+                             (c[6] - c[4]) * x0 * l[2] + (c[7] - c[5]) * l[0] * l[2]) / h;
+                    gr[2] = ((c[4] - c[0]) * x0 * y0 + (c[5] - c[1]) * l[0] * y0 +
+                             (c[6] - c[2]) * x0 * l[1] + (c[7] - c[3]) * l[0] * l[1]) / h;
+                }
                 float gl2 = rn_dot3(gr, gr);
-                if (gl2 > 1e-12f) {
+                if (gl2 > 0.04f) { /* |grad| > 0.2: a usable direction (the SDFs are ~1-Lipschitz) */
                     float v = d->sdf(p, d->user), s = v / gl2;
-                    float step = sqrtf(s * s * gl2);
-                    if (step < h) {
+                    if (fabsf(s) * sqrtf(gl2) < 0.5f * h) {
                         for (int q = 0; q < 3; q++) p[q] -= gr[q] * s;
                     }
                 }

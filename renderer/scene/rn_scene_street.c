@@ -347,7 +347,8 @@ static void neon_sign(rn_sb *b, const street_mats *M) {
                     0.0f, 1.0f, 1.0f, 0.0f);
     rn_sb_mesh_end(b, "neon_sign", M->neon, false);
     rn_sb_mesh_begin(b);
-    rn_geom_box(b, (float[3]){x0 - 0.08f, y0 - 0.08f, -7.0f}, (float[3]){x1 + 0.08f, y1 + 0.08f, z - 0.005f},
+    /* the board's face stays 2 cm behind the sign so the two layers never compete for depth */
+    rn_geom_box(b, (float[3]){x0 - 0.08f, y0 - 0.08f, -7.0f}, (float[3]){x1 + 0.08f, y1 + 0.08f, z - 0.02f},
                 1.0f, 0x10);
     /* two brackets */
     rn_geom_box(b, (float[3]){x0 + 0.3f, y1 + 0.08f, -7.0f}, (float[3]){x0 + 0.36f, y1 + 0.4f, z - 0.01f}, 1.0f, 0x10);

@@ -33,8 +33,9 @@ static void test_build_and_time(void) {
     for (uint32_t i = 0; i < street.mesh_count; i++)
         if (street.meshes[i].index_count / 3 > 2000)
             printf("  mesh %-20s %7u triangles\n", street.meshes[i].name, street.meshes[i].index_count / 3);
+    /* the head's surface-nets cell is 4.2 mm (25-40k triangles), the rest of the scene ~35k */
     uint32_t tris = street.index_count / 3;
-    NC_CHECKF(tris >= 100000 && tris <= 250000, "%u triangles", tris);
+    NC_CHECKF(tris >= 50000 && tris <= 250000, "%u triangles", tris);
 }
 
 static void test_invalid_id(void) {
@@ -219,7 +220,8 @@ static void test_lights_presets(void) {
     NC_CHECK(c->pos[2] > 0.5f && c->pos[2] < 1.0f);
     NC_CHECK(c->focus_m > 0.6f && c->focus_m < 1.0f);
     NC_CHECKF(head->bounds_max[1] > 1.70f && head->bounds_max[1] < 1.80f, "top of head %.3f", head->bounds_max[1]);
-    NC_CHECKF(head->index_count / 3 >= 20000, "head has only %u triangles", head->index_count / 3);
+    NC_CHECKF(head->index_count / 3 >= 25000 && head->index_count / 3 <= 40000, "head has %u triangles",
+              head->index_count / 3);
     /* head is the densest mesh: triangles per bounding-box area */
     NC_CHECK(find_mesh(&street, "eye_l") && find_mesh(&street, "eye_r") && find_mesh(&street, "coat"));
     NC_CHECK(street.has_sky && street.sky_horizon[0] > street.sky_zenith[0]);
