@@ -37,7 +37,6 @@ typedef struct srv_config {
     int encode_threads;
     int max_sessions;
     int max_streams;
-    int png_level;
 } srv_config;
 
 typedef struct srv_ctx srv_ctx;

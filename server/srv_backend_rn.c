@@ -15,6 +15,9 @@ static char *b_scene_json(void *impl, nc_scene_id s) { return rn_scene_json(impl
 static uint32_t b_effects(void *impl) { return rn_renderer_effects_implemented(impl); }
 static bool b_device_lost(void *impl) { return rn_renderer_device_lost(impl); }
 static void b_destroy(void *impl) { rn_renderer_destroy(impl); }
+static rn_status b_encode(void *impl, const nc_frame_params *p, const rn_frame *f, uint8_t **out, size_t *len) {
+    return rn_frame_encode(impl, p, f, out, len, NULL);
+}
 
 rn_status srv_backend_rn_open(const srv_backend_desc *desc, srv_backend *out) {
     rn_renderer_desc rd = {
@@ -37,6 +40,7 @@ rn_status srv_backend_rn_open(const srv_backend_desc *desc, srv_backend *out) {
         .effects_implemented = b_effects,
         .device_lost = b_device_lost,
         .destroy = b_destroy,
+        .encode = b_encode,
     };
     return RN_OK;
 }

@@ -1,14 +1,12 @@
 /* srv_frame.c — one frame from request to bytes: content negotiation, ETag / If-None-Match,
  * parking the connection on the render queue, and (on an encode worker) PNG/JPEG/EXR encoding
- * with the Server-Timing, ETag and device headers. Also the render thread's startup hook. */
+ * (the renderer's rn_frame_encode) with the Server-Timing, ETag and device headers. Also the render thread's startup hook. */
 #include <ctype.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
-#include <time.h>
 
-#include "../renderer/capture/rn_capture.h"
 #include "srv.h"
 
 static const char *const format_mime[NC_FORMAT_COUNT] = {"image/png", "image/jpeg", "image/x-exr"};
@@ -120,48 +118,8 @@ void srv_server_timing(const srv_job *job, double encode_ms, char *out, size_t c
 }
 
 rn_status srv_encode(srv_ctx *ctx, const nc_frame_params *p, const rn_frame *f, uint8_t **out, size_t *len) {
-    *out = NULL;
-    *len = 0;
-    switch (p->format) {
-    case NC_FORMAT_PNG:
-        if (!f->rgba8) return RN_ERR_INVALID;
-        return rn_png_encode(f->rgba8, f->width, f->height, ctx->cfg.png_level, out, len);
-    case NC_FORMAT_JPEG:
-        if (!f->rgba8) return RN_ERR_INVALID;
-        return rn_jpeg_encode(f->rgba8, f->width, f->height, p->quality, out, len);
-    case NC_FORMAT_EXR: {
-        char canon[4096];
-        if (api_params_canonical(p, canon, sizeof canon) < 0) canon[0] = 0;
-        char date[32];
-        time_t now = time(NULL);
-        struct tm tm;
-        localtime_r(&now, &tm);
-        strftime(date, sizeof date, "%Y:%m:%d %H:%M:%S", &tm);
-        rn_exr_desc d = {
-            .width = f->width,
-            .height = f->height,
-            .compression = (int)p->exr_compression,
-            .layers = p->exr_layers,
-            .rgba = f->hdr,
-            .depth = f->depth,
-            .normal = f->normal,
-            .albedo = f->albedo,
-            .coc = f->coc,
-            .focus_m = f->focus_m,
-            .aperture_fstop = f->fstop,
-            .focal_length_mm = f->focal_length_mm,
-            .cap_date = date,
-            .params = canon,
-            .build = srv_queue_build_id(ctx->queue),
-            .threads = 2,
-        };
-        memcpy(d.world_to_camera, f->world_to_camera, sizeof d.world_to_camera);
-        memcpy(d.world_to_ndc, f->world_to_ndc, sizeof d.world_to_ndc);
-        return rn_exr_encode(&d, out, len);
-    }
-    default:
-        return RN_ERR_INVALID;
-    }
+    if ((p->format == NC_FORMAT_PNG || p->format == NC_FORMAT_JPEG) && !f->rgba8) return RN_ERR_INVALID;
+    return srv_queue_encode(ctx->queue, p, f, out, len);
 }
 
 typedef struct frame_req {

@@ -18,7 +18,7 @@ static void serve_usage(FILE *f) {
             "usage: nocturne serve [--listen ADDR] [--port N] [--token T] [--allow-origin LIST]\n"
             "                      [--device D] [--validate] [--head FILE] [--max-connections N]\n"
             "                      [--timeout S] [--threads N] [--queue N] [--encode-threads N]\n"
-            "                      [--max-sessions N] [--max-streams N] [--png-level 0..9]\n"
+            "                      [--max-sessions N] [--max-streams N]\n"
             "  --listen ADDR        address to bind (default 127.0.0.1)\n"
             "  --port N             port (default 8080; 0 picks a free one and logs it)\n"
             "  --token T            require `Authorization: Bearer T` (or NOCTURNE_TOKEN) on all but /livez\n"
@@ -57,7 +57,6 @@ int nc_cmd_serve(int argc, char **argv) {
         .encode_threads = 2,
         .max_sessions = 256,
         .max_streams = 64,
-        .png_level = 1,
     };
     int rc = 1;
     for (int i = 1; i < argc; i++) {
@@ -87,7 +86,6 @@ int nc_cmd_serve(int argc, char **argv) {
         else if (!strcmp(a, "--encode-threads")) ok = int_opt(a, v, 1, 64, &c->encode_threads);
         else if (!strcmp(a, "--max-sessions")) ok = int_opt(a, v, 1, 100000, &c->max_sessions);
         else if (!strcmp(a, "--max-streams")) ok = int_opt(a, v, 1, 10000, &c->max_streams);
-        else if (!strcmp(a, "--png-level")) ok = int_opt(a, v, 0, 9, &c->png_level);
         else {
             fprintf(stderr, "nocturne serve: unknown option '%s'\n", a);
             ok = false;

@@ -259,3 +259,11 @@ uint64_t srv_queue_rendered(srv_queue *q) {
     pthread_mutex_unlock(&q->mu);
     return n;
 }
+
+rn_status srv_queue_encode(const srv_queue *q, const nc_frame_params *p, const rn_frame *f, uint8_t **out,
+                           size_t *len) {
+    *out = NULL;
+    *len = 0;
+    if (!q->backend_open || !q->backend.encode) return RN_ERR_UNSUPPORTED;
+    return q->backend.encode(q->backend.impl, p, f, out, len);
+}

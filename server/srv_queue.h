@@ -71,6 +71,9 @@ const char *srv_queue_device_name(const srv_queue *q); /* "" until open */
 const char *srv_queue_build_id(const srv_queue *q);
 uint32_t srv_queue_effects_implemented(const srv_queue *q);
 uint64_t srv_queue_rendered(srv_queue *q);  /* frames rendered so far */
+/* Any thread (encode workers): the backend's encoder. RN_ERR_UNSUPPORTED without one. */
+rn_status srv_queue_encode(const srv_queue *q, const nc_frame_params *p, const rn_frame *f, uint8_t **out,
+                           size_t *len);
 
 double srv_now_ms(void); /* CLOCK_MONOTONIC in milliseconds */
 

@@ -15,11 +15,10 @@
 #include <sys/ioctl.h>
 #include <sys/socket.h>
 
-#include "../renderer/capture/rn_capture.h"
 #include "srv.h"
 
 #define BOUNDARY "nocturneframe"
-#define UNSENT_MAX (32 * 1024) /* kernel send queue above which a stream waits for its reader */
+#define UNSENT_MAX 1024 /* bytes still in the kernel send queue: the reader has not taken its last part */
 /* Each part's headers (complete, so without a length) go out right after the previous part's
  * data ("advance headers"): Chrome shows a part only once the next part's header block has
  * arrived. Readers therefore find a part's end by the next delimiter, as RFC 2046 intends. */
@@ -151,8 +150,7 @@ static void stream_done(srv_job *job) {
     if (job->status == RN_OK) {
         uint8_t *jpg = NULL;
         size_t len = 0;
-        rn_status es = rn_jpeg_encode(job->frame.rgba8, job->frame.width, job->frame.height,
-                                      job->params.quality, &jpg, &len);
+        rn_status es = srv_encode(ctx, &job->params, &job->frame, &jpg, &len); /* params.format is JPEG */
         double enc_ms = srv_now_ms() - t0;
         if (es == RN_OK) {
             static const char trailer[] = "\r\n" PART_HEAD;

@@ -252,12 +252,12 @@ def t_stream_animate():
 
 def t_stream_nobody_reads():
     """A stream whose reader stops reading costs at most a couple of renders, never stalls others."""
-    st, h, b = S.request("POST", "/v1/sessions", body={"width": 64, "height": 64, "animate": True, "fps": 30})
+    st, h, b = S.request("POST", "/v1/sessions", body={"width": 96, "height": 64, "animate": True, "fps": 30})
     sid = json.loads(b)["id"]
     s = socket.create_connection(("127.0.0.1", S.port))
     s.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)
     s.sendall(("GET /v1/sessions/%s/stream HTTP/1.1\r\nHost: x\r\n\r\n" % sid).encode())
-    time.sleep(1.5)
+    time.sleep(3.0)
     r0 = metric("nocturne_frames_rendered_total")
     time.sleep(2.0)
     r1 = metric("nocturne_frames_rendered_total")

@@ -62,7 +62,9 @@ static void f_destroy(void *impl) { (void)impl; }
 static rn_status f_open(const srv_backend_desc *d, srv_backend *out) {
     (void)d;
     g_fake.render_thread = pthread_self();
-    *out = (srv_backend){&g_fake, f_render, f_release, f_name, f_build, f_scene, f_fx, f_lost, f_destroy};
+    *out = (srv_backend){.impl = &g_fake, .render = f_render, .frame_release = f_release, .device_name = f_name,
+                        .build_id = f_build, .scene_json = f_scene, .effects_implemented = f_fx,
+                        .device_lost = f_lost, .destroy = f_destroy};
     return RN_OK;
 }
 static rn_status f_open_fail(const srv_backend_desc *d, srv_backend *out) {
@@ -122,11 +124,39 @@ static void reset(int delay, int encode_ms) {
     pthread_mutex_unlock(&g_log.mu);
 }
 
+static bool wait_ready(srv_queue *q) {
+    for (int i = 0; i < 200 && !srv_queue_ready(q); i++) sleep_ms(5);
+    return srv_queue_ready(q);
+}
+
+static atomic_int g_hook_release;
+static bool slow_hook(srv_queue *q, srv_backend *b, void *user) {
+    (void)q, (void)b, (void)user;
+    while (!atomic_load(&g_hook_release)) sleep_ms(2);
+    return true;
+}
+
+/* The creator does not wait for the first-render hook; readiness follows it. */
+static void test_ready_after_hook(void) {
+    reset(1, 0);
+    atomic_store(&g_hook_release, 0);
+    srv_queue *q = srv_queue_create(&(srv_queue_desc){.open = f_open, .on_open = slow_hook});
+    NC_REQUIRE(q);
+    NC_CHECK(srv_queue_open_status(q) == RN_OK);
+    NC_CHECK(!srv_queue_ready(q));
+    NC_CHECK(srv_queue_submit(q, mk_job(3)) == SRV_QUEUE_OK); /* waits in the queue meanwhile */
+    atomic_store(&g_hook_release, 1);
+    NC_CHECK(wait_ready(q));
+    wait_done(1);
+    NC_CHECK(g_log.n == 1 && g_log.seeds[0] == 3);
+    srv_queue_destroy(q);
+}
+
 static void test_fifo_single_thread(void) {
     reset(5, 0);
     srv_queue *q = srv_queue_create(&(srv_queue_desc){.open = f_open, .capacity = 64, .encode_threads = 1});
     NC_REQUIRE(q);
-    NC_CHECK(srv_queue_ready(q));
+    NC_CHECK(wait_ready(q));
     NC_CHECK(!strcmp(srv_queue_device_name(q), "fake device"));
     NC_CHECK(srv_queue_effects_implemented(q) == 0x3);
     for (int i = 0; i < 20; i++) NC_CHECK(srv_queue_submit(q, mk_job(i)) == SRV_QUEUE_OK);
@@ -219,6 +249,7 @@ static void test_open_failure(void) {
 
 int main(void) {
     NC_RUN(test_fifo_single_thread);
+    NC_RUN(test_ready_after_hook);
     NC_RUN(test_bound);
     NC_RUN(test_encode_overlaps_render);
     NC_RUN(test_failure_passes_through);
