@@ -1,0 +1,6 @@
+# tests/bench/render.cmake — renderer benchmark (1280x720 closeup and street: per-pass GPU time,
+# frame, readback, encodes, peak RSS); built, never run by CTest (timings are noisy).
+if(TARGET nc_renderer)
+  add_executable(bench_render ${CMAKE_CURRENT_LIST_DIR}/bench_render.c)
+  target_link_libraries(bench_render PRIVATE nc_renderer m)
+endif()

@@ -1,0 +1,151 @@
+/* test_render_determinism.c — DESIGN.md's determinism contract: the same parameters give the
+ * same bytes, within a process (also after other frames were rendered in between, so no state
+ * leaks from one request into the next), across processes (the `nocturne render` CLI run twice,
+ * and against this process's own encoding), and with accumulate=N (jittered sub-frames averaged
+ * in a fixed order). accumulate=4 differs from accumulate=1 only slightly (anti-aliasing), and
+ * the seed changes the frame. */
+#include <sys/stat.h>
+#include <sys/wait.h>
+
+#include "rt_common.h"
+
+#define Q "preset=closeup&width=192&height=108"
+
+static bool encode_png(const nc_frame_params *p, const rn_frame *f, uint8_t **bytes, size_t *size) {
+    nc_frame_params q = *p;
+    q.format = NC_FORMAT_PNG;
+    rn_status st = rn_frame_encode(rt_r, &q, f, bytes, size, NULL);
+    NC_CHECKF(st == RN_OK, "encode: %s", rn_status_str(st));
+    return st == RN_OK;
+}
+
+static void test_same_params_twice(void) {
+    rn_frame a, b, other;
+    nc_frame_params p;
+    NC_REQUIRE(rt_render_q(&a, &p, Q));
+    /* something else in between: another scene, size, view and exposure */
+    NC_REQUIRE(rt_render_q(&other, NULL, "preset=street&width=160&height=90&ev100=0&view=normal"));
+    NC_REQUIRE(rt_render_q(&b, NULL, Q));
+    NC_CHECK(rt_same_rgba(&a, &b));
+    NC_CHECK(!rt_same_rgba(&a, &other));
+    if (!rt_same_rgba(&a, &b)) {
+        nc_img_diff d = nc_image_compare(a.rgba8, b.rgba8, a.width, a.height, 0);
+        fprintf(stderr, "  %ld pixels differ, max %d\n", d.failing, d.max_diff);
+    }
+    uint8_t *pa = NULL, *pb = NULL;
+    size_t na = 0, nb = 0;
+    if (encode_png(&p, &a, &pa, &na) && encode_png(&p, &b, &pb, &nb))
+        NC_CHECKF(na == nb && memcmp(pa, pb, na) == 0, "PNG bytes differ (%zu vs %zu bytes)", na,
+                  nb);
+    /* the frame reports the same camera both times */
+    NC_CHECK(memcmp(a.world_to_ndc, b.world_to_ndc, sizeof a.world_to_ndc) == 0);
+    free(pa);
+    free(pb);
+    rn_frame_release(&a);
+    rn_frame_release(&b);
+    rn_frame_release(&other);
+}
+
+#ifdef RT_NOCTURNE
+/* Run `nocturne render ARGS -o path --validate --quiet`; returns its exit status. */
+static int run_cli(const char *args, const char *path) {
+    char cmd[2048];
+    snprintf(cmd, sizeof cmd, "'%s' render %s -o '%s' --validate --quiet", RT_NOCTURNE, args, path);
+    int rc = system(cmd);
+    return rc == -1 ? -1 : WIFEXITED(rc) ? WEXITSTATUS(rc) : 128;
+}
+
+static void test_across_processes(void) {
+    const char *dir = RT_OUT_DIR;
+    mkdir(dir, 0777);
+    char f1[1024], f2[1024];
+    snprintf(f1, sizeof f1, "%s/determinism_cli_1.png", dir);
+    snprintf(f2, sizeof f2, "%s/determinism_cli_2.png", dir);
+    remove(f1);
+    remove(f2);
+    const char *args = "preset=street width=160 height=90 seed=7";
+    int rc1 = run_cli(args, f1), rc2 = run_cli(args, f2);
+    if (rc1 == NC_SKIP && rc2 == NC_SKIP) {
+        NC_CHECKF(false, "the CLI found no device although this process did");
+        return;
+    }
+    /* exit 3 = the CLI saw validation errors */
+    NC_CHECKF(rc1 == 0 && rc2 == 0, "nocturne render exit status %d, %d", rc1, rc2);
+    uint8_t *d1 = NULL, *d2 = NULL, *mine = NULL;
+    size_t n1 = 0, n2 = 0, nm = 0;
+    NC_REQUIRE(rt_read_file(f1, &d1, &n1));
+    if (!rt_read_file(f2, &d2, &n2)) {
+        free(d1);
+        NC_REQUIRE(false);
+    }
+    NC_CHECKF(n1 == n2 && memcmp(d1, d2, n1) == 0,
+              "two CLI runs wrote different files (%zu vs %zu bytes)", n1, n2);
+    /* and the same bytes as this process renders and encodes for the same parameters */
+    rn_frame f;
+    nc_frame_params p;
+    if (rt_render_q(&f, &p, "preset=street&width=160&height=90&seed=7") &&
+        encode_png(&p, &f, &mine, &nm))
+        NC_CHECKF(nm == n1 && memcmp(mine, d1, n1) == 0,
+                  "CLI file differs from the in-process PNG (%zu vs %zu bytes)", n1, nm);
+    uint8_t *px = NULL;
+    int w = 0, h = 0;
+    NC_CHECK(rn_png_decode(d1, n1, &px, &w, &h) == RN_OK && w == 160 && h == 90);
+    free(px);
+    free(d1);
+    free(d2);
+    free(mine);
+    rn_frame_release(&f);
+}
+#endif
+
+/* accumulate=4: jittered sub-frames averaged. Deterministic, close to accumulate=1 (only edges
+ * and sub-pixel detail move), yet not identical. */
+static void test_accumulate(void) {
+    rn_frame one, four, four_again;
+    NC_REQUIRE(rt_render_q(&one, NULL, Q));
+    NC_REQUIRE(rt_render_q(&four, NULL, Q "&accumulate=4"));
+    NC_REQUIRE(rt_render_q(&four_again, NULL, Q "&accumulate=4"));
+    NC_CHECK(rt_same_rgba(&four, &four_again));
+    nc_img_diff d = nc_image_compare(one.rgba8, four.rgba8, one.width, one.height, 0);
+    nc_img_diff d8 = nc_image_compare(one.rgba8, four.rgba8, one.width, one.height, 24);
+    double m1 = rt_mean_lum(&one), m4 = rt_mean_lum(&four);
+    printf("accumulate 4 vs 1: %.1f%% pixels differ, %.2f%% by more than 24, max %d, PSNR %.1f dB, "
+           "mean lum %.4f vs %.4f\n",
+           100 * d.fail_fraction, 100 * d8.fail_fraction, d.max_diff, d.psnr, m4, m1);
+    NC_CHECKF(d.failing > 0, "accumulate=4 is identical to accumulate=1: no jitter");
+    NC_CHECKF(d.psnr > 25.0, "accumulate=4 differs too much: PSNR %.1f dB", d.psnr);
+    NC_CHECKF(d8.fail_fraction < 0.10, "%.1f%% of pixels moved by more than 24",
+              100 * d8.fail_fraction);
+    /* averaging jittered samples preserves overall brightness */
+    NC_CHECKF(fabs(m4 - m1) < 0.05 * m1, "mean luminance %.4f vs %.4f", m4, m1);
+    rn_frame_release(&one);
+    rn_frame_release(&four);
+    rn_frame_release(&four_again);
+}
+
+/* The seed drives every random choice (dither, jitter): a different seed changes the frame,
+ * though only slightly. */
+static void test_seed(void) {
+    rn_frame a, b;
+    NC_REQUIRE(rt_render_q(&a, NULL, Q "&seed=1"));
+    NC_REQUIRE(rt_render_q(&b, NULL, Q "&seed=2"));
+    nc_img_diff d = nc_image_compare(a.rgba8, b.rgba8, a.width, a.height, 0);
+    NC_CHECKF(d.failing > 0, "seed 1 and 2 give identical frames");
+    NC_CHECKF(d.psnr > 30.0, "seed changed the picture itself: PSNR %.1f dB", d.psnr);
+    rn_frame_release(&a);
+    rn_frame_release(&b);
+}
+
+int main(void) {
+    rt_begin();
+    RT_RUN(test_same_params_twice);
+#ifdef RT_NOCTURNE
+    RT_RUN(test_across_processes);
+#else
+    fprintf(stderr, "nocturne executable not built: cross-process determinism not checked\n");
+    nc_test_failed_++;
+#endif
+    RT_RUN(test_accumulate);
+    RT_RUN(test_seed);
+    return rt_end();
+}
