@@ -147,11 +147,7 @@ MHD_RESULT_ srv_answer_error(srv_req *rq, int status, const char *title, const c
         snprintf(e.params[0].reason, sizeof e.params[0].reason, "%s", reason ? reason : title);
         e.count = 1;
     }
-    const char *allow = NULL;
-    int retry = 0;
-    if (status == 429 || status == 503) retry = 1;
-    (void)allow;
-    return srv_answer_problem(rq, &e, NULL, retry);
+    return srv_answer_problem(rq, &e, NULL, status == 429 || status == 503 ? 1 : 0);
 }
 
 void srv_req_park(srv_req *rq) {

@@ -161,7 +161,11 @@ static char *json_id(const buf *b) {
 }
 
 static bool one(CURL *c, int kind, unsigned *seed) {
-    int w = 16 + (int)(rand_r(seed) % 80), h = 16 + (int)(rand_r(seed) % 48);
+    /* a few sizes only: the warm-up round meets each, so the renderer's per-size resources exist
+     * before RSS is measured and growth after it means a leak */
+    static const int sizes[4][2] = {{32, 24}, {48, 32}, {64, 36}, {80, 48}};
+    int si = (int)(rand_r(seed) % 4);
+    int w = sizes[si][0], h = sizes[si][1];
     char path[512], body[512];
     buf b = {0};
     bool ok = false;
