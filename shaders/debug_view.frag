@@ -1,6 +1,6 @@
 // debug_view.frag — the `view=` debug outputs of the G-buffer stage: albedo, normal (world,
-// n*0.5+0.5 of the diffuse normal), depth (log scale, near white), shadow (the sum of every
-// shadowed light's visibility times its cone, so the lamps' pools and the bust's shadow show).
+// n*0.5+0.5 of the diffuse normal), depth (log scale, near white), shadow (the illuminance-
+// weighted share of the shadowed lamps' light that is not blocked).
 #version 450
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
@@ -32,7 +32,7 @@ void main() {
             vec2 uv = (vec2(pix) + 0.5) * frame.resolution.zw;
             vec3 p = world_from_depth(uv, d);
             vec3 n = oct_decode(texelFetch(g_normal, pix, 0).xy);
-            float lit = 0.0;
+            float lit = 0.0, total = 0.0;
             for (uint i = 0u; i < frame.flags.z; i++) {
                 Light L = frame.lights[i];
                 if (L.cone.z < 0.0) continue;
@@ -41,9 +41,13 @@ void main() {
                 if (e <= 0.0 || dot(n, l) <= 0.0) continue;
                 float sh = fx(FX_SHADOWS) ? shadow_factor(g_shadow, int(L.cone.z), L.shadow_mat, p, n, l, uvec2(pix)) : 1.0;
                 float cone = L.dir_type.w < 0.5 ? smoothstep(L.cone.x, L.cone.y, dot(-l, L.dir_type.xyz)) : 1.0;
-                lit += sh * cone;
+                lit += sh * cone * e;
+                total += cone * e;
             }
-            c = vec3(clamp(lit, 0.0, 1.0));
+            // the share of the shadowed lamps' light that arrives: 1 fully lit, 0 in every
+            // lamp's shadow (weighted by illuminance, so the key light's shadow shows even where
+            // a weaker rim light still reaches)
+            c = vec3(total > 0.0 ? lit / total : 1.0);
         }
     }
     o_color = vec4(c, 1.0);

@@ -22,14 +22,21 @@ void main() {
     Material m = materials[pc.material];
     uint flags = uint(m.tex.w);
     vec2 uv = v_uv * m.emissive.a;
+    // Derivatives of the interpolant itself, scaled afterwards: helper invocations (the 2x2 quad
+    // lanes outside the triangle) need not see the material buffer's values (llvmpipe's masked
+    // loads give them zeros), so dFdx(uv) with the scale folded in was garbage along every
+    // triangle edge (wrong mips: speckled skin, dotted diagonals on emissive quads). The lookups
+    // below also sit in branches on material data, where implicit derivatives are undefined.
+    float uv_scale = m.emissive.a;
+    vec2 duv_dx = dFdx(v_uv) * uv_scale, duv_dy = dFdy(v_uv) * uv_scale;
     vec3 albedo = m.albedo.rgb;
-    if (m.tex.x >= 0) albedo *= texture(tex_srgb, vec3(uv, float(m.tex.x))).rgb;
+    if (m.tex.x >= 0) albedo *= textureGrad(tex_srgb, vec3(uv, float(m.tex.x)), duv_dx, duv_dy).rgb;
     vec3 n_geo = normalize(v_normal);
     if (!gl_FrontFacing) n_geo = -n_geo;
     vec3 n = n_geo;
     float height = 0.5, puddle = 0.0;
     if (m.tex.y >= 0) {
-        vec4 t = texture(tex_linear, vec3(uv, float(m.tex.y)));
+        vec4 t = textureGrad(tex_linear, vec3(uv, float(m.tex.y)), duv_dx, duv_dy);
         vec2 nxy = t.rg * 2.0 - 1.0;
         vec3 nt = vec3(nxy, sqrt(max(1.0 - dot(nxy, nxy), 0.0)));
         vec3 T = normalize(v_tangent.xyz - n_geo * dot(n_geo, v_tangent.xyz));
@@ -58,7 +65,7 @@ void main() {
     }
     vec3 emissive = m.emissive.rgb;
     if ((flags & MAT_EMISSIVE) != 0u) {
-        if (m.tex.z >= 0) emissive *= texture(tex_srgb, vec3(uv, float(m.tex.z))).rgb;
+        if (m.tex.z >= 0) emissive *= textureGrad(tex_srgb, vec3(uv, float(m.tex.z)), duv_dx, duv_dy).rgb;
     } else {
         emissive = vec3(0.0);
     }

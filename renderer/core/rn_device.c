@@ -10,6 +10,9 @@
 
 static void default_log(void *user, rn_log_level level, const char *msg) {
     (void)user;
+    const char *env = getenv("NOCTURNE_LOG");
+    rn_log_level min = env && !strcmp(env, "debug") ? RN_LOG_DEBUG : RN_LOG_INFO;
+    if (level < min) return;
     static const char *const names[] = {"debug", "info", "warn", "error"};
     fprintf(stderr, "nocturne %s: %s\n", names[level & 3], msg);
 }

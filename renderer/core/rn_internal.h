@@ -122,6 +122,7 @@ typedef struct rn_image {
     VkImageView view;             /* whole image (2D, 2D array for layers > 1) */
     VkImageView layer_views[RN_IMAGE_MAX_LAYER_VIEWS];
     VkImageView depth_view;       /* depth-only aspect view of a depth/stencil image */
+    VkImageView array_view;       /* 2D-array view of a sampled single-layer image (shaders that index layers) */
     rn_alloc mem;
     rn_image_desc desc;
     VkImageUsageFlags usage;

@@ -22,15 +22,12 @@ static double now_ms(void) {
 
 static rn_status make_sampler(rn_ctx *ctx, VkFilter filter, VkSamplerAddressMode mode, bool compare, bool aniso,
                               const char *name, VkSampler *out) {
-    /* On a software rasteriser trilinear filtering doubles the texel fetches of the G-buffer
-     * pass; bilinear from the nearest mip keeps the minification quality that matters. */
-    bool cpu_device = ctx->props.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU;
+
     VkSamplerCreateInfo ci = {
         .sType = VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO,
         .magFilter = filter,
         .minFilter = filter,
-        .mipmapMode = filter == VK_FILTER_LINEAR && !cpu_device ? VK_SAMPLER_MIPMAP_MODE_LINEAR
-                                                             : VK_SAMPLER_MIPMAP_MODE_NEAREST,
+        .mipmapMode = filter == VK_FILTER_LINEAR ? VK_SAMPLER_MIPMAP_MODE_LINEAR : VK_SAMPLER_MIPMAP_MODE_NEAREST,
         .addressModeU = mode,
         .addressModeV = mode,
         .addressModeW = mode,
@@ -137,6 +134,7 @@ rn_status rn_renderer_create(const rn_renderer_desc *desc, rn_renderer **out) {
         r->implemented |= NC_FX_BIT(NC_FX_MSAA);
     }
     r->implemented |= NC_FX_BIT(NC_FX_SHADOWS) | NC_FX_BIT(NC_FX_IBL) | NC_FX_BIT(NC_FX_WET) | NC_FX_BIT(NC_FX_TONEMAP);
+    r->implemented |= NC_FX_BIT(NC_FX_DOF);
     /* build id: version + a hash of every embedded shader, so ETags change when pixels can */
     uint64_t h = api_hash64(NC_VERSION, strlen(NC_VERSION), 0);
     for (size_t i = 0; i < nc_shader_count; i++) h = api_hash64(nc_shader_table[i].code, nc_shader_table[i].size, h);
@@ -427,7 +425,7 @@ rn_status rn_render(rn_renderer *r, const nc_frame_params *p, rn_frame *out) {
         return RN_ERR_UNSUPPORTED;
     }
     if (p->view != NC_VIEW_FINAL && p->view != NC_VIEW_ALBEDO && p->view != NC_VIEW_NORMAL &&
-        p->view != NC_VIEW_DEPTH && p->view != NC_VIEW_SHADOW && p->view != NC_VIEW_EDGES) {
+        p->view != NC_VIEW_DEPTH && p->view != NC_VIEW_SHADOW && p->view != NC_VIEW_COC && p->view != NC_VIEW_EDGES) {
         rn_logf(&r->ctx.log, RN_LOG_WARN, "view '%s' is not implemented", nc_view_names[p->view]);
         return RN_ERR_UNSUPPORTED;
     }

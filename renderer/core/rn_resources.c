@@ -224,6 +224,13 @@ rn_status rn_image_create(rn_ctx *ctx, const rn_image_desc *d, VkImageUsageFlags
             RN_VK_GOTO(ctx, vkCreateImageView(ctx->device, &vci, NULL, &out->depth_view), st);
             RN_NAME(ctx, VK_OBJECT_TYPE_IMAGE_VIEW, out->depth_view, "%s depth view", name);
         }
+        if (out->desc.layers == 1 && (usage & VK_IMAGE_USAGE_SAMPLED_BIT) && out->desc.samples == VK_SAMPLE_COUNT_1_BIT &&
+            (!depth || rn_format_has_depth(d->format))) {
+            vci.viewType = VK_IMAGE_VIEW_TYPE_2D_ARRAY;
+            vci.subresourceRange.aspectMask = depth ? VK_IMAGE_ASPECT_DEPTH_BIT : VK_IMAGE_ASPECT_COLOR_BIT;
+            RN_VK_GOTO(ctx, vkCreateImageView(ctx->device, &vci, NULL, &out->array_view), st);
+            RN_NAME(ctx, VK_OBJECT_TYPE_IMAGE_VIEW, out->array_view, "%s array view", name);
+        }
         if (out->desc.layers > 1) {
             for (uint32_t l = 0; l < out->desc.layers && l < RN_IMAGE_MAX_LAYER_VIEWS; l++) {
                 vci.viewType = VK_IMAGE_VIEW_TYPE_2D;
@@ -244,6 +251,7 @@ void rn_image_destroy(rn_ctx *ctx, rn_image *img) {
     for (uint32_t l = 0; l < RN_IMAGE_MAX_LAYER_VIEWS; l++)
         if (img->layer_views[l]) vkDestroyImageView(ctx->device, img->layer_views[l], NULL);
     if (img->depth_view) vkDestroyImageView(ctx->device, img->depth_view, NULL);
+    if (img->array_view) vkDestroyImageView(ctx->device, img->array_view, NULL);
     if (img->view) vkDestroyImageView(ctx->device, img->view, NULL);
     if (img->image) vkDestroyImage(ctx->device, img->image, NULL);
     rn_mem_free(ctx, &img->mem);

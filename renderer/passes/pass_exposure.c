@@ -48,6 +48,9 @@ static void declare(void *state, rn_frame_ctx *fc) {
     s->in = fc->bb.hdr;
     rn_graph_read(g, p, fc->bb.hdr, RN_ACCESS_SAMPLED_COMPUTE);
     s->out = fc->bb.exposure = rn_graph_write(g, p, fc->bb.exposure, RN_ACCESS_STORAGE_WRITE);
+    /* the metered EV100 is reported with every frame (and written into EXR captures), so it is
+     * an output even when no tonemapped view reads it */
+    rn_graph_output(g, s->out);
 }
 
 static void destroy(rn_renderer *r, void *state) {

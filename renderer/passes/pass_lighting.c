@@ -60,7 +60,7 @@ static void bind_inputs(lighting_state *s, VkCommandBuffer cmd, const rn_pipelin
     rn_renderer *r = fc->r;
     rn_write w[7] = {rn_write_frame(fc)};
     for (int i = 0; i < 4; i++) w[1 + i] = rn_write_sampled(1 + i, rn_graph_vk_image(r, s->in[i]), r->samp_nearest_clamp);
-    w[5] = rn_write_sampled(5, rn_graph_vk_image(r, s->in[4]), r->samp_shadow);
+    w[5] = rn_write_sampled_array(5, rn_graph_vk_image(r, s->in[4]), r->samp_shadow);
     w[6] = rn_write_buffer(6, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, rn_graph_vk_buffer(r, s->tiles));
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->pipeline);
     rn_push_descriptors(cmd, p, w, 7);

@@ -21,6 +21,14 @@ static inline rn_write rn_write_sampled(uint32_t binding, const rn_image *img, V
                       .sampler = s};
 }
 
+/* A sampled image bound to a sampler2DArray*: the whole view when it has layers, else its
+ * one-layer array view. */
+static inline rn_write rn_write_sampled_array(uint32_t binding, const rn_image *img, VkSampler s) {
+    rn_write w = rn_write_sampled(binding, img, s);
+    if (img->desc.layers <= 1 && img->array_view) w.view = img->array_view;
+    return w;
+}
+
 static inline rn_write rn_write_storage_image(uint32_t binding, const rn_image *img) {
     return (rn_write){.binding = binding, .type = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, .view = img->view,
                       .layout = VK_IMAGE_LAYOUT_GENERAL};
