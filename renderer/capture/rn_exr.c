@@ -12,6 +12,8 @@
 #include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
+
+#define RN_EXR_ZIP_LEVEL 1
 #include <time.h>
 
 #include "rn_capture_int.h"
@@ -278,6 +280,13 @@ rn_status rn_exr_encode(const rn_exr_desc *d, uint8_t **out, size_t *out_size) {
     if (!rv)
         rv = exr_initialize_required_attr_simple(ctx, part, d->width, d->height,
                                                  exr_compression_of(d->compression));
+    /* zlib level: the renderer's float data (noisy mantissas) makes the default level 6 spend
+     * most of its time for a few percent of size; level RN_EXR_ZIP_LEVEL keeps captures
+     * lossless and several times faster */
+    if (!rv && (d->compression == RN_EXR_ZIP || d->compression == RN_EXR_ZIPS)) {
+        const char *lv = getenv("NOCTURNE_EXR_ZIP_LEVEL");
+        rv = exr_set_zip_compression_level(ctx, part, lv ? atoi(lv) : RN_EXR_ZIP_LEVEL);
+    }
     for (int c = 0; !rv && c < nchans; c++)
         rv = exr_add_channel(ctx, part, chans[c].name, chans[c].type, EXR_PERCEPTUALLY_LOGARITHMIC,
                              1, 1);

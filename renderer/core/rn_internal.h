@@ -400,6 +400,9 @@ struct rn_renderer {
     bool msaa_reference;
     uint32_t ts_capacity;
 
+    float *half_lut;           /* 65536 entries: half -> float, for EXR readback */
+    float srgb_lut[256];       /* 8-bit sRGB -> linear */
+
     /* per-pass timing of the last executed graph */
     rn_pass_time last_times[RN_MAX_PASSES];
     uint32_t last_time_count;

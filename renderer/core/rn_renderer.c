@@ -43,6 +43,23 @@ static rn_status make_sampler(rn_ctx *ctx, VkFilter filter, VkSamplerAddressMode
     return RN_OK;
 }
 
+static float half_to_float(uint16_t h) {
+    uint32_t s = (h >> 15) & 1, e = (h >> 10) & 31, m = h & 1023;
+    float v;
+    if (e == 0)
+        v = ldexpf((float)m, -24);
+    else if (e == 31)
+        v = m ? NAN : INFINITY;
+    else
+        v = ldexpf((float)(m | 1024), (int)e - 25);
+    return s ? -v : v;
+}
+
+static float srgb_to_linear(uint8_t c) {
+    float x = c / 255.f;
+    return x <= 0.04045f ? x / 12.92f : powf((x + 0.055f) / 1.055f, 2.4f);
+}
+
 static rn_status create_scene_layout(rn_renderer *r) {
     VkDescriptorSetLayoutBinding b[3] = {
         {0, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_ALL, NULL},
@@ -97,6 +114,13 @@ rn_status rn_renderer_create(const rn_renderer_desc *desc, rn_renderer **out) {
         goto fail;
     memset(r->exposure_buf.mem.mapped, 0, 256);
     if ((st = create_scene_layout(r)) != RN_OK) goto fail;
+    r->half_lut = malloc(65536 * sizeof(float));
+    if (!r->half_lut) {
+        st = RN_ERR_NO_MEMORY;
+        goto fail;
+    }
+    for (uint32_t i = 0; i < 65536; i++) r->half_lut[i] = half_to_float((uint16_t)i);
+    for (int i = 0; i < 256; i++) r->srgb_lut[i] = srgb_to_linear((uint8_t)i);
     double tl = now_ms();
     if ((st = rn_gpu_scene_load(r, NC_SCENE_STREET)) != RN_OK) goto fail;
     rn_logf(&ctx->log, RN_LOG_DEBUG, "street scene: %.1f ms", now_ms() - tl);
@@ -165,6 +189,7 @@ void rn_renderer_destroy(rn_renderer *r) {
         if (r->cmd) vkFreeCommandBuffers(ctx->device, ctx->cmd_pool, 1, &r->cmd);
     }
     rn_ctx_destroy(ctx);
+    free(r->half_lut);
     free(r);
 }
 
@@ -282,23 +307,6 @@ static rn_status ensure_accum(rn_renderer *r, uint32_t w, uint32_t h) {
                            "accumulation", &r->accum);
 }
 
-static float half_to_float(uint16_t h) {
-    uint32_t s = (h >> 15) & 1, e = (h >> 10) & 31, m = h & 1023;
-    float v;
-    if (e == 0)
-        v = ldexpf((float)m, -24);
-    else if (e == 31)
-        v = m ? NAN : INFINITY;
-    else
-        v = ldexpf((float)(m | 1024), (int)e - 25);
-    return s ? -v : v;
-}
-
-static float srgb_to_linear(uint8_t c) {
-    float x = c / 255.f;
-    return x <= 0.04045f ? x / 12.92f : powf((x + 0.055f) / 1.055f, 2.4f);
-}
-
 static void oct_decode(float x, float y, float n[3]) {
     float z = 1.f - fabsf(x) - fabsf(y);
     if (z < 0) {
@@ -332,7 +340,7 @@ static rn_status convert_readback(rn_renderer *r, const rn_frame_ctx *fc, rn_fra
                 memcpy(f->hdr, src, npx * 16);
             } else {
                 const uint16_t *h = (const uint16_t *)src;
-                for (size_t k = 0; k < npx * 4; k++) f->hdr[k] = half_to_float(h[k]);
+                for (size_t k = 0; k < npx * 4; k++) f->hdr[k] = r->half_lut[h[k]];
             }
             for (size_t k = 0; k < npx; k++) f->hdr[k * 4 + 3] = 1.f;
         } else if (rn_format_is_depth(fmt)) {
@@ -353,12 +361,12 @@ static rn_status convert_readback(rn_renderer *r, const rn_frame_ctx *fc, rn_fra
             const uint16_t *h = (const uint16_t *)src;
             f->normal = malloc(npx * 3 * sizeof(float));
             if (!f->normal) return RN_ERR_NO_MEMORY;
-            for (size_t k = 0; k < npx; k++) oct_decode(half_to_float(h[k * 4]), half_to_float(h[k * 4 + 1]), &f->normal[k * 3]);
+            for (size_t k = 0; k < npx; k++) oct_decode(r->half_lut[h[k * 4]], r->half_lut[h[k * 4 + 1]], &f->normal[k * 3]);
         } else if (fmt == RN_GBUF_ALBEDO_FORMAT) {
             f->albedo = malloc(npx * 3 * sizeof(float));
             if (!f->albedo) return RN_ERR_NO_MEMORY;
             for (size_t k = 0; k < npx; k++)
-                for (int c = 0; c < 3; c++) f->albedo[k * 3 + c] = srgb_to_linear(src[k * 4 + c]);
+                for (int c = 0; c < 3; c++) f->albedo[k * 3 + c] = r->srgb_lut[src[k * 4 + c]];
         }
     }
     /* sky pixels: no surface, so no normal or albedo */
