@@ -30,7 +30,11 @@ rn_status rn_frame_encode(const rn_renderer *r, const nc_frame_params *p, const 
     double t0 = now_ms();
     rn_status st;
     if (p->format == NC_FORMAT_PNG) {
-        st = rn_png_encode(f->rgba8, f->width, f->height, 1, out, size);
+        /* level 1, SUB filter, Huffman only: on rendered frames (film-grain dither, shading
+         * noise) LZ77 matching finds little, so this is both the fastest and the smallest of the
+         * fast settings (measured on closeup/street: 19-24 ms vs 28-32 ms for RLE/default) */
+        rn_png_opts o = {.level = 1, .filter = RN_PNG_FILTER_SUB, .strategy = RN_PNG_STRATEGY_HUFFMAN};
+        st = rn_png_encode_ex(f->rgba8, f->width, f->height, &o, out, size);
     } else if (p->format == NC_FORMAT_JPEG) {
         st = rn_jpeg_encode(f->rgba8, f->width, f->height, p->quality, out, size);
     } else {
