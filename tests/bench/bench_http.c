@@ -196,14 +196,17 @@ static void run_stream(void) {
     snprintf(id, sizeof id, "%.32s", k + 6);
     curl_easy_reset(c);
     snprintf(url, sizeof url, "%s/v1/sessions/%s/stream", g_url, id);
+    double r_sum0 = metric("nocturne_render_seconds_sum"), r_n0 = metric("nocturne_render_seconds_count");
     stream_count sc = {.t_end = now_s() + g_seconds + 5};
     curl_easy_setopt(c, CURLOPT_URL, url);
     curl_easy_setopt(c, CURLOPT_WRITEFUNCTION, on_stream);
     curl_easy_setopt(c, CURLOPT_WRITEDATA, &sc);
     curl_easy_perform(c);
     double dt = now_s() - sc.t_first;
-    printf("stream 640x360 closeup animate: %d parts in %.1f s after the first: %.2f fps\n", sc.parts_after_first, dt,
-           dt > 0 ? sc.parts_after_first / dt : 0);
+    double r_sum = metric("nocturne_render_seconds_sum") - r_sum0, r_n = metric("nocturne_render_seconds_count") - r_n0;
+    double fps = dt > 0 ? sc.parts_after_first / dt : 0, render_only = r_sum > 0 ? r_n / r_sum : 0;
+    printf("stream 640x360 closeup animate: %d parts in %.1f s after the first: %.2f fps  render-only %.2f "
+           "frames/s  ratio %.2f\n", sc.parts_after_first, dt, fps, render_only, render_only > 0 ? fps / render_only : 0);
     curl_easy_reset(c);
     snprintf(url, sizeof url, "%s/v1/sessions/%s", g_url, id);
     curl_easy_setopt(c, CURLOPT_URL, url);
