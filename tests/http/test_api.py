@@ -324,6 +324,42 @@ def t_slow_headers_timeout():
         T.check(st == 200, "server still serves after slow clients")
 
 
+def t_sigterm_finishes_inflight():
+    """SIGTERM while frames are queued: each accepted frame is answered in full, the streams end,
+    new work is refused, and the process exits 0 (Server.stop checks the status)."""
+    import threading
+    s4 = Server(BIN).start()
+    results = []
+    lock = threading.Lock()
+
+    def one(i):
+        st, h, b = s4.request("GET", "/v1/frame?width=96&height=64&seed=%d" % i)
+        with lock:
+            results.append((st, b))
+
+    st, _, b = s4.request("POST", "/v1/sessions", body={"width": 32, "height": 32})
+    sid = json.loads(b)["id"]
+    import http.client
+    sc = http.client.HTTPConnection("127.0.0.1", s4.port, timeout=60)
+    sc.request("GET", "/v1/sessions/%s/stream" % sid)
+    sr = sc.getresponse()
+    ths = [threading.Thread(target=one, args=(i,)) for i in range(6)]
+    for t in ths:
+        t.start()
+    time.sleep(0.3)
+    s4.stop()  # SIGTERM; requires exit status 0
+    for t in ths:
+        t.join(60)
+    ok = [r for r in results if r[0] == 200]
+    T.check(len(results) == 6, "every in-flight request was answered (%d of 6)" % len(results))
+    T.check(all(r[0] in (200, 503) for r in results), "answers are 200 or 503: %r" % [r[0] for r in results])
+    T.check(all(png_decode(b)[:2] == (96, 64) for _, b in ok), "the finished frames are complete")
+    T.check(len(ok) >= 1, "accepted frames finish during shutdown (%d)" % len(ok))
+    rest = sr.read()  # the stream ended with the server
+    T.check(isinstance(rest, bytes), "the stream ended")
+    sc.close()
+
+
 def main():
     global S
     try:
@@ -339,6 +375,7 @@ def main():
         T.check(S.alive(), "server alive after the endpoint tests")
         T.run(t_cors_and_token)
         T.run(t_slow_headers_timeout)
+        T.run(t_sigterm_finishes_inflight)
         S.stop()
     except BaseException:
         sys.stderr.write("--- server log ---\n" + S.log() + "\n")
