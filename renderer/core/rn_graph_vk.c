@@ -218,7 +218,7 @@ rn_status rn_graph_vk_execute(rn_renderer *r, VkCommandBuffer cmd) {
         }
         vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, r->timestamps, 2 * k);
         if (p->record) p->record(p->user, cmd);
-        vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_BOTTOM_OF_PIPE_BIT, r->timestamps, 2 * k + 1);
+        vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, r->timestamps, 2 * k + 1);
         if (r->ctx.debug_utils && vkCmdEndDebugUtilsLabelEXT) vkCmdEndDebugUtilsLabelEXT(cmd);
     }
     emit_barriers(r, cmd, g->final_barriers, g->final_barrier_count);
