@@ -48,16 +48,18 @@ DofTexel dof_texel(sampler2D colour, sampler2D cocz, ivec2 p) {
 }
 
 // Scatter mode of a 2x2 block: 0 = nothing (all in focus), 1 = one merged quad, 2 = one quad
-// per out-of-focus texel. Merging needs one layer and similar CoC; then either a blur so wide
-// that the block's 4x4 full-res pixels are far below it, or a block flat in colour and depth.
+// per out-of-focus texel. Merging needs one layer and similar CoC; then how much colour, depth
+// and coverage detail may be merged away grows with the blur: the block is 4x4 full-res pixels,
+// nothing of it survives a bokeh several times wider, while a blur of a few pixels must keep it.
 #define DOF_MODE_NONE 0
 #define DOF_MODE_ONE 1
 #define DOF_MODE_FOUR 2
-#define DOF_MERGE_WIDE_PX 14.0   // |CoC| (full-res px) above which colour detail never splits
-#define DOF_MERGE_COC_REL 0.15   // allowed CoC spread, relative
-#define DOF_MERGE_LUM_REL 0.12   // allowed luminance contrast (max-min)/(max+min)
-#define DOF_MERGE_CHROMA 0.08    // allowed chromaticity difference
-#define DOF_MERGE_Z_REL 0.08     // allowed relative depth spread
+#define DOF_MERGE_NARROW_PX 3.0  // |CoC| (full-res px) up to which the detail tolerance is tightest
+#define DOF_MERGE_WIDE_PX 14.0   // |CoC| from which any detail merges
+#define DOF_MERGE_COC_REL 0.15   // allowed CoC spread, relative (+ 0.5 px)
+#define DOF_MERGE_LUM_REL 0.12   // allowed luminance contrast (max-min)/(max+min) when narrow
+#define DOF_MERGE_CHROMA 0.08    // allowed chromaticity difference when narrow
+#define DOF_MERGE_Z_REL 0.08     // allowed relative depth spread when narrow
 
 int dof_block_mode(DofTexel t[4]) {
     bool any = false, all = true, one_layer = true;
@@ -83,16 +85,26 @@ int dof_block_mode(DofTexel t[4]) {
         chroma[i] = t[i].rgb / max(t[i].rgb.r + t[i].rgb.g + t[i].rgb.b, 1e-6);
     }
     if (cmax - cmin > DOF_MERGE_COC_REL * cmax + 0.5) return DOF_MODE_FOUR;
-    if (cmin >= DOF_MERGE_WIDE_PX) return DOF_MODE_ONE;
-    if (covmin < 0.99) return DOF_MODE_FOUR;          // a depth edge inside a texel
-    if (lmax - lmin > DOF_MERGE_LUM_REL * (lmax + lmin) + 1e-5) return DOF_MODE_FOUR;
-    if (zmax - zmin > DOF_MERGE_Z_REL * zmin) return DOF_MODE_FOUR;
+    float s = clamp((cmin - DOF_MERGE_NARROW_PX) / (DOF_MERGE_WIDE_PX - DOF_MERGE_NARROW_PX), 0.0, 1.0);
+    if (s >= 1.0) return DOF_MODE_ONE;
+    float loose = s * s;                              // 0 narrow .. 1 wide
+    if (covmin < 0.99 - 0.75 * loose) return DOF_MODE_FOUR;   // a depth edge inside a texel
+    if (lmax - lmin > mix(DOF_MERGE_LUM_REL, 1.0, loose) * (lmax + lmin) + 1e-5) return DOF_MODE_FOUR;
+    if (zmax - zmin > mix(DOF_MERGE_Z_REL, 1.0, loose) * zmin) return DOF_MODE_FOUR;
     float dc = 0.0;
     for (int i = 1; i < 4; i++) {
         vec3 d = abs(chroma[i] - chroma[0]);
         dc = max(dc, max(d.r, max(d.g, d.b)));
     }
-    return dc > DOF_MERGE_CHROMA ? DOF_MODE_FOUR : DOF_MODE_ONE;
+    return dc > mix(DOF_MERGE_CHROMA, 1.0, loose) ? DOF_MODE_FOUR : DOF_MODE_ONE;
+}
+
+// The 2x2 block b of texels (out-of-range texels count as in focus).
+void dof_block(sampler2D colour, sampler2D cocz, ivec2 b, ivec2 n, out DofTexel t[4]) {
+    for (int i = 0; i < 4; i++) {
+        ivec2 q = 2 * b + ivec2(i & 1, i >> 1);
+        t[i] = all(lessThan(q, n)) ? dof_texel(colour, cocz, q) : DofTexel(vec3(0.0), 0.0, 0.0, 0.0, DOF_LAYER_NONE);
+    }
 }
 
 #endif

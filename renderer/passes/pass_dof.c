@@ -1,0 +1,532 @@
+/* pass_dof.c — frame step 10: bokeh depth of field as the Samaritan talk builds it, on the HDR
+ * image before exposure and tonemap (after accumulate, on the last sub-frame only).
+ *
+ *   dof prepare  half-resolution colour + signed thin-lens CoC/depth from bb.hdr and
+ *                bb.depth_resolved (dof_prepare.frag)
+ *   dof scatter  one point per 2x2 half-res block; the geometry shader emits nothing, one merged
+ *                quad or one quad per texel (dof.glsl heuristic), bokeh-textured, additively
+ *                into a double-width target whose halves are two viewports: foreground (0) and
+ *                background (1), chosen with gl_ViewportIndex
+ *   dof resolve  full resolution: each layer's rgb/a, composited background / sharp in-focus
+ *                pixel / foreground by accumulated opacity into a new bb.hdr
+ *   dof coc view `view=coc` (dof_coc_view.frag) instead of the tonemapped frame
+ *
+ * The bokeh texture (circle, hexagon, octagon, blades:N; optional rotation) is generated on the
+ * CPU with 4x4 supersampling and a full mip chain whenever the requested shape changes.
+ * NOCTURNE_DOF_NAIVE=1 (read once at create) selects the bench reference: the prepare pass at
+ * full resolution and one quad per pixel, no heuristic. NOCTURNE_DOF_BOKEH_ROTATION=DEG rotates
+ * the aperture clockwise (the API has no parameter for it yet). */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "rn_pass_util.h"
+#include "nc_shaders_all.h"
+
+#define DOF_LAYER_FORMAT VK_FORMAT_R32G32B32A32_SFLOAT
+#define DOF_HALF_COLOUR_FORMAT VK_FORMAT_R16G16B16A16_SFLOAT
+#define DOF_HALF_COCZ_FORMAT VK_FORMAT_R16G16_SFLOAT
+#define DOF_BLOCK_FORMAT VK_FORMAT_R32G32B32A32_SFLOAT
+#define DOF_BLOCK_SUM_FORMAT VK_FORMAT_R16G16B16A16_SFLOAT
+#define DOF_BOKEH_SIZE 128
+#define DOF_BOKEH_MIPS 8
+#define DOF_BOKEH_MARGIN 2 /* texels of black around the shape, each side */
+
+typedef struct dof_push {
+    int32_t size[4]; /* texels x, y; full-res pixels per texel; mode flag */
+    float misc[4];   /* 1 / mean bokeh texel, shape share of the texture width */
+} dof_push;
+
+typedef struct dof_state {
+    rn_pipeline prepare, classify, scatter, resolve, coc_view;
+    VkSampler samp_bokeh;
+    rn_image bokeh;
+    int bokeh_blades;          /* shape of the current texture; -1 = none yet */
+    float bokeh_rotation_deg;
+    float bokeh_mean;          /* mean texel value of level 0 (the shape's share of the area) */
+    int naive;                 /* bench references: 1 = one full-res quad per pixel, 4 = never merge */
+    rn_frame_ctx *fc;
+    uint32_t scale, hw, hh;    /* full-res pixels per texel, texels of one layer */
+    rn_res in_hdr, in_depth, half_colour, half_cocz, block, block_sum, layers, out;
+    rn_res view_out;
+} dof_state;
+
+/* ---- the aperture ---- */
+
+/* Inside test of the aperture with circumradius 1 at (x, y), y pointing down the image: a
+ * regular polygon of `blades` sides with its first vertex straight up, rotated clockwise by
+ * rot (radians); blades = 0 is the circle. */
+static bool aperture_inside(int blades, float rot, float x, float y) {
+    if (blades < 3) return x * x + y * y <= 1.f;
+    float apothem = cosf((float)M_PI / (float)blades);
+    for (int k = 0; k < blades; k++) {
+        float a = rot + (2.f * (float)k + 1.f) * (float)M_PI / (float)blades; /* edge normal */
+        if (x * sinf(a) - y * cosf(a) > apothem) return false;
+    }
+    return true;
+}
+
+/* (Re)generate the bokeh texture for blades/rotation: level 0 by 4x4 supersampling, then box
+ * mips, uploaded once and left in SHADER_READ_ONLY_OPTIMAL. Called from declare, before the
+ * frame is recorded; the one-shot submit waits for completion. */
+static rn_status bokeh_make(rn_renderer *r, dof_state *s, int blades, float rot_deg) {
+    rn_ctx *ctx = &r->ctx;
+    size_t total = 0;
+    for (int m = 0; m < DOF_BOKEH_MIPS; m++) total += (size_t)(DOF_BOKEH_SIZE >> m) * (DOF_BOKEH_SIZE >> m);
+    rn_buffer staging = {0};
+    rn_image img = {0};
+    VkCommandBuffer cmd = VK_NULL_HANDLE;
+    rn_status st = rn_buffer_create(ctx, total, VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
+                                    VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT,
+                                    "dof bokeh staging", &staging);
+    if (st != RN_OK) return st;
+    uint8_t *px = staging.mem.mapped;
+    const int n = DOF_BOKEH_SIZE;
+    const float rot = rot_deg * (float)M_PI / 180.f;
+    const float radius_tex = 0.5f * (float)(n - 2 * DOF_BOKEH_MARGIN); /* circumradius in texels */
+    double sum = 0;
+    for (int y = 0; y < n; y++)
+        for (int x = 0; x < n; x++) {
+            int hit = 0;
+            for (int j = 0; j < 4; j++)
+                for (int i = 0; i < 4; i++) {
+                    float sx = ((float)x + ((float)i + 0.5f) / 4.f - 0.5f * (float)n) / radius_tex;
+                    float sy = ((float)y + ((float)j + 0.5f) / 4.f - 0.5f * (float)n) / radius_tex;
+                    hit += aperture_inside(blades, rot, sx, sy);
+                }
+            px[y * n + x] = (uint8_t)((hit * 255 + 8) / 16);
+            sum += px[y * n + x] / 255.0;
+        }
+    size_t off = 0;
+    VkBufferImageCopy copies[DOF_BOKEH_MIPS];
+    for (int m = 0; m < DOF_BOKEH_MIPS; m++) {
+        int w = n >> m;
+        copies[m] = (VkBufferImageCopy){.bufferOffset = off,
+                                        .imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, (uint32_t)m, 0, 1},
+                                        .imageExtent = {(uint32_t)w, (uint32_t)w, 1}};
+        if (m) {
+            const uint8_t *src = px + off - (size_t)(2 * w) * (2 * w);
+            for (int y = 0; y < w; y++)
+                for (int x = 0; x < w; x++) {
+                    int v = src[(2 * y) * 2 * w + 2 * x] + src[(2 * y) * 2 * w + 2 * x + 1] +
+                            src[(2 * y + 1) * 2 * w + 2 * x] + src[(2 * y + 1) * 2 * w + 2 * x + 1];
+                    px[off + (size_t)y * w + x] = (uint8_t)((v + 2) / 4);
+                }
+        }
+        off += (size_t)w * w;
+    }
+    rn_image_desc d = {.format = VK_FORMAT_R8_UNORM, .width = n, .height = n, .mips = DOF_BOKEH_MIPS};
+    if ((st = rn_image_create(ctx, &d, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT, "dof bokeh",
+                              &img)) != RN_OK)
+        goto fail;
+    if ((st = rn_cmd_begin_once(ctx, &cmd)) != RN_OK) goto fail;
+    rn_cmd_image_barrier(cmd, &img, VK_PIPELINE_STAGE_2_NONE, 0, VK_IMAGE_LAYOUT_UNDEFINED, VK_PIPELINE_STAGE_2_COPY_BIT,
+                         VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
+    vkCmdCopyBufferToImage(cmd, staging.buffer, img.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, DOF_BOKEH_MIPS, copies);
+    rn_cmd_image_barrier(cmd, &img, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                         VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT,
+                         VK_ACCESS_2_SHADER_SAMPLED_READ_BIT, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
+    st = rn_cmd_end_once(ctx, cmd);
+    if (st != RN_OK) goto fail;
+    rn_image_destroy(ctx, &s->bokeh);
+    s->bokeh = img;
+    s->bokeh_blades = blades;
+    s->bokeh_rotation_deg = rot_deg;
+    s->bokeh_mean = (float)(sum / ((double)n * n));
+    rn_buffer_destroy(ctx, &staging);
+    return RN_OK;
+fail:
+    rn_image_destroy(ctx, &img);
+    rn_buffer_destroy(ctx, &staging);
+    return st;
+}
+
+/* ---- the scatter pipeline: two viewports, which rn_pipeline_desc cannot express ---- */
+
+static rn_status scatter_pipeline(rn_renderer *r, rn_pipeline *out) {
+    rn_ctx *ctx = &r->ctx;
+    rn_status st = RN_OK;
+    memset(out, 0, sizeof *out);
+    VkShaderModule mods[3] = {0};
+    const rn_shader_code code[3] = {RN_SPV(spv_dof_scatter_vert), RN_SPV(spv_dof_scatter_geom),
+                                    RN_SPV(spv_dof_scatter_frag)};
+    const VkShaderStageFlagBits stage_bits[3] = {VK_SHADER_STAGE_VERTEX_BIT, VK_SHADER_STAGE_GEOMETRY_BIT,
+                                                 VK_SHADER_STAGE_FRAGMENT_BIT};
+    VkPipelineShaderStageCreateInfo stages[3];
+    VkDescriptorSetLayoutBinding binds[6] = {
+        {0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, VK_SHADER_STAGE_ALL, NULL},
+        {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_GEOMETRY_BIT, NULL},
+        {2, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_GEOMETRY_BIT, NULL},
+        {3, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, NULL},
+        {4, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_GEOMETRY_BIT, NULL},
+        {5, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_GEOMETRY_BIT, NULL},
+    };
+    VkDescriptorSetLayoutCreateInfo sli = {
+        .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO,
+        .flags = VK_DESCRIPTOR_SET_LAYOUT_CREATE_PUSH_DESCRIPTOR_BIT_KHR,
+        .bindingCount = 6,
+        .pBindings = binds,
+    };
+    RN_VK_GOTO(ctx, vkCreateDescriptorSetLayout(ctx->device, &sli, NULL, &out->set_layout), st);
+    RN_NAME(ctx, VK_OBJECT_TYPE_DESCRIPTOR_SET_LAYOUT, out->set_layout, "dof scatter set0");
+    VkPushConstantRange pcr = {.stageFlags = VK_SHADER_STAGE_ALL, .offset = 0, .size = sizeof(dof_push)};
+    VkPipelineLayoutCreateInfo pli = {
+        .sType = VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO,
+        .setLayoutCount = 1,
+        .pSetLayouts = &out->set_layout,
+        .pushConstantRangeCount = 1,
+        .pPushConstantRanges = &pcr,
+    };
+    RN_VK_GOTO(ctx, vkCreatePipelineLayout(ctx->device, &pli, NULL, &out->layout), st);
+    RN_NAME(ctx, VK_OBJECT_TYPE_PIPELINE_LAYOUT, out->layout, "dof scatter layout");
+    static const char *const stage_names[3] = {"vert", "geom", "frag"};
+    for (int i = 0; i < 3; i++) {
+        VkShaderModuleCreateInfo mi = {
+            .sType = VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO, .codeSize = code[i].size, .pCode = code[i].code};
+        RN_VK_GOTO(ctx, vkCreateShaderModule(ctx->device, &mi, NULL, &mods[i]), st);
+        RN_NAME(ctx, VK_OBJECT_TYPE_SHADER_MODULE, mods[i], "dof scatter.%s", stage_names[i]);
+        stages[i] = (VkPipelineShaderStageCreateInfo){.sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO,
+                                                      .stage = stage_bits[i],
+                                                      .module = mods[i],
+                                                      .pName = "main"};
+    }
+    VkPipelineVertexInputStateCreateInfo vi = {.sType = VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
+    VkPipelineInputAssemblyStateCreateInfo ia = {.sType = VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO,
+                                                 .topology = VK_PRIMITIVE_TOPOLOGY_POINT_LIST};
+    VkPipelineViewportStateCreateInfo vps = {
+        .sType = VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO, .viewportCount = 2, .scissorCount = 2};
+    VkPipelineRasterizationStateCreateInfo rs = {.sType = VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO,
+                                                 .polygonMode = VK_POLYGON_MODE_FILL,
+                                                 .cullMode = VK_CULL_MODE_NONE,
+                                                 .frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE,
+                                                 .lineWidth = 1.f};
+    VkPipelineMultisampleStateCreateInfo ms = {.sType = VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO,
+                                               .rasterizationSamples = VK_SAMPLE_COUNT_1_BIT};
+    VkPipelineDepthStencilStateCreateInfo ds = {.sType = VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
+    VkPipelineColorBlendAttachmentState cba = {
+        .blendEnable = VK_TRUE,
+        .srcColorBlendFactor = VK_BLEND_FACTOR_ONE,
+        .dstColorBlendFactor = VK_BLEND_FACTOR_ONE,
+        .colorBlendOp = VK_BLEND_OP_ADD,
+        .srcAlphaBlendFactor = VK_BLEND_FACTOR_ONE,
+        .dstAlphaBlendFactor = VK_BLEND_FACTOR_ONE,
+        .alphaBlendOp = VK_BLEND_OP_ADD,
+        .colorWriteMask = 0xf,
+    };
+    VkPipelineColorBlendStateCreateInfo cb = {
+        .sType = VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO, .attachmentCount = 1, .pAttachments = &cba};
+    VkDynamicState dyn[] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR};
+    VkPipelineDynamicStateCreateInfo dys = {
+        .sType = VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO, .dynamicStateCount = 2, .pDynamicStates = dyn};
+    VkFormat fmt = DOF_LAYER_FORMAT;
+    VkPipelineRenderingCreateInfo pri = {
+        .sType = VK_STRUCTURE_TYPE_PIPELINE_RENDERING_CREATE_INFO, .colorAttachmentCount = 1, .pColorAttachmentFormats = &fmt};
+    VkGraphicsPipelineCreateInfo gci = {
+        .sType = VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO,
+        .pNext = &pri,
+        .stageCount = 3,
+        .pStages = stages,
+        .pVertexInputState = &vi,
+        .pInputAssemblyState = &ia,
+        .pViewportState = &vps,
+        .pRasterizationState = &rs,
+        .pMultisampleState = &ms,
+        .pDepthStencilState = &ds,
+        .pColorBlendState = &cb,
+        .pDynamicState = &dys,
+        .layout = out->layout,
+    };
+    RN_VK_GOTO(ctx, vkCreateGraphicsPipelines(ctx->device, VK_NULL_HANDLE, 1, &gci, NULL, &out->pipeline), st);
+    RN_NAME(ctx, VK_OBJECT_TYPE_PIPELINE, out->pipeline, "dof scatter");
+    out->bind_point = VK_PIPELINE_BIND_POINT_GRAPHICS;
+fail:
+    for (int i = 0; i < 3; i++)
+        if (mods[i]) vkDestroyShaderModule(ctx->device, mods[i], NULL);
+    if (st != RN_OK) rn_pipeline_destroy(ctx, out);
+    return st;
+}
+
+static void destroy(rn_renderer *r, void *state);
+
+static rn_status create(rn_renderer *r, void **state) {
+    dof_state *s = calloc(1, sizeof *s);
+    if (!s) return RN_ERR_NO_MEMORY;
+    s->bokeh_blades = -1;
+    const char *e = getenv("NOCTURNE_DOF_NAIVE");
+    s->naive = !e || !*e ? 0 : atoi(e) == 4 ? 4 : atoi(e) != 0 ? 1 : 0;
+    e = getenv("NOCTURNE_DOF_BOKEH_ROTATION");
+    s->bokeh_rotation_deg = e ? (float)atof(e) : 0.f;
+    if (!isfinite(s->bokeh_rotation_deg)) s->bokeh_rotation_deg = 0.f;
+    rn_status st;
+    VkPhysicalDeviceFeatures feats;
+    vkGetPhysicalDeviceFeatures(r->ctx.phys, &feats);
+    if (!feats.multiViewport) {
+        /* gl_ViewportIndex from the geometry shader needs it; every Vulkan 1.3 desktop driver
+         * and lavapipe have it */
+        rn_logf(&r->ctx.log, RN_LOG_ERROR, "dof: device lacks multiViewport");
+        st = RN_ERR_UNSUPPORTED;
+        goto fail;
+    }
+    rn_pipeline_desc pd = {
+        .name = "dof prepare",
+        .vs = RN_SPV(spv_fullscreen_vert),
+        .fs = RN_SPV(spv_dof_prepare_frag),
+        .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT)},
+        .binding_count = 3,
+        .push_size = sizeof(dof_push),
+        .color_formats = {DOF_HALF_COLOUR_FORMAT, DOF_HALF_COCZ_FORMAT},
+        .color_count = 2,
+    };
+    if ((st = rn_pipeline_create(r, &pd, &s->prepare)) != RN_OK) goto fail;
+    rn_pipeline_desc cd = {
+        .name = "dof classify",
+        .vs = RN_SPV(spv_fullscreen_vert),
+        .fs = RN_SPV(spv_dof_classify_frag),
+        .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT)},
+        .binding_count = 3,
+        .push_size = sizeof(dof_push),
+        .color_formats = {DOF_BLOCK_FORMAT, DOF_BLOCK_SUM_FORMAT},
+        .color_count = 2,
+    };
+    if ((st = rn_pipeline_create(r, &cd, &s->classify)) != RN_OK) goto fail;
+    rn_pipeline_desc rd = {
+        .name = "dof resolve",
+        .vs = RN_SPV(spv_fullscreen_vert),
+        .fs = RN_SPV(spv_dof_resolve_frag),
+        .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
+                     RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT)},
+        .binding_count = 4,
+        .push_size = sizeof(dof_push),
+        .color_formats = {RN_HDR_FORMAT},
+        .color_count = 1,
+    };
+    if ((st = rn_pipeline_create(r, &rd, &s->resolve)) != RN_OK) goto fail;
+    rn_pipeline_desc vd = {
+        .name = "dof coc view",
+        .vs = RN_SPV(spv_fullscreen_vert),
+        .fs = RN_SPV(spv_dof_coc_view_frag),
+        .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
+                     RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT)},
+        .binding_count = 5,
+        .push_size = sizeof(dof_push),
+        .color_formats = {RN_LDR_FORMAT},
+        .color_count = 1,
+    };
+    if ((st = rn_pipeline_create(r, &vd, &s->coc_view)) != RN_OK) goto fail;
+    if ((st = scatter_pipeline(r, &s->scatter)) != RN_OK) goto fail;
+    VkSamplerCreateInfo sci = {
+        .sType = VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO,
+        .magFilter = VK_FILTER_LINEAR,
+        .minFilter = VK_FILTER_LINEAR,
+        /* the nearest mip keeps a small quad's sum true to the texture's mean at half the
+         * fetches of trilinear */
+        .mipmapMode = VK_SAMPLER_MIPMAP_MODE_NEAREST,
+        .addressModeU = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE,
+        .addressModeV = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE,
+        .addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE,
+        .maxLod = VK_LOD_CLAMP_NONE,
+    };
+    RN_VK_GOTO(&r->ctx, vkCreateSampler(r->ctx.device, &sci, NULL, &s->samp_bokeh), st);
+    RN_NAME(&r->ctx, VK_OBJECT_TYPE_SAMPLER, s->samp_bokeh, "dof bokeh sampler");
+    *state = s;
+    return RN_OK;
+fail:
+    destroy(r, s);
+    return st;
+}
+
+static dof_push push_for(const dof_state *s, int32_t mode) {
+    return (dof_push){
+        .size = {(int32_t)s->hw, (int32_t)s->hh, (int32_t)s->scale, mode},
+        .misc = {s->bokeh_mean > 0 ? 1.f / s->bokeh_mean : 0.f,
+                 (float)(DOF_BOKEH_SIZE - 2 * DOF_BOKEH_MARGIN) / (float)DOF_BOKEH_SIZE, 0.f, 0.f},
+    };
+}
+
+static void record_prepare(void *user, void *cmdp) {
+    dof_state *s = user;
+    VkCommandBuffer cmd = cmdp;
+    rn_frame_ctx *fc = s->fc;
+    rn_renderer *r = fc->r;
+    rn_attach c[2] = {{.res = s->half_colour, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE},
+                      {.res = s->half_cocz, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE}};
+    rn_begin_rendering(r, cmd, c, 2, NULL, false, s->hw, s->hh);
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, s->prepare.pipeline);
+    rn_write w[3] = {rn_write_frame(fc), rn_write_sampled(1, rn_graph_vk_image(r, s->in_hdr), r->samp_nearest_clamp),
+                     rn_write_sampled(2, rn_graph_vk_image(r, s->in_depth), r->samp_nearest_clamp)};
+    rn_push_descriptors(cmd, &s->prepare, w, 3);
+    dof_push pc = push_for(s, 0);
+    vkCmdPushConstants(cmd, s->prepare.layout, VK_SHADER_STAGE_ALL, 0, sizeof pc, &pc);
+    vkCmdDraw(cmd, 3, 1, 0, 0);
+    vkCmdEndRendering(cmd);
+}
+
+static void record_classify(void *user, void *cmdp) {
+    dof_state *s = user;
+    VkCommandBuffer cmd = cmdp;
+    rn_frame_ctx *fc = s->fc;
+    rn_renderer *r = fc->r;
+    rn_attach c[2] = {{.res = s->block, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE},
+                      {.res = s->block_sum, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE}};
+    rn_begin_rendering(r, cmd, c, 2, NULL, false, (s->hw + 1) / 2, (s->hh + 1) / 2);
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, s->classify.pipeline);
+    rn_write w[3] = {rn_write_frame(fc), rn_write_sampled(1, rn_graph_vk_image(r, s->half_colour), r->samp_nearest_clamp),
+                     rn_write_sampled(2, rn_graph_vk_image(r, s->half_cocz), r->samp_nearest_clamp)};
+    rn_push_descriptors(cmd, &s->classify, w, 3);
+    dof_push pc = push_for(s, s->naive == 4 ? 1 : 0);
+    vkCmdPushConstants(cmd, s->classify.layout, VK_SHADER_STAGE_ALL, 0, sizeof pc, &pc);
+    vkCmdDraw(cmd, 3, 1, 0, 0);
+    vkCmdEndRendering(cmd);
+}
+
+static void record_scatter(void *user, void *cmdp) {
+    dof_state *s = user;
+    VkCommandBuffer cmd = cmdp;
+    rn_frame_ctx *fc = s->fc;
+    rn_renderer *r = fc->r;
+    rn_attach c = {.res = s->layers, .load = VK_ATTACHMENT_LOAD_OP_CLEAR};
+    rn_begin_rendering(r, cmd, &c, 1, NULL, false, 2 * s->hw, s->hh);
+    VkViewport vp[2] = {{0.f, 0.f, (float)s->hw, (float)s->hh, 0.f, 1.f},
+                        {(float)s->hw, 0.f, (float)s->hw, (float)s->hh, 0.f, 1.f}};
+    VkRect2D sc[2] = {{{0, 0}, {s->hw, s->hh}}, {{(int32_t)s->hw, 0}, {s->hw, s->hh}}};
+    vkCmdSetViewport(cmd, 0, 2, vp);
+    vkCmdSetScissor(cmd, 0, 2, sc);
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, s->scatter.pipeline);
+    rn_write w[6] = {rn_write_frame(fc),
+                     rn_write_sampled(1, rn_graph_vk_image(r, s->half_colour), r->samp_nearest_clamp),
+                     rn_write_sampled(2, rn_graph_vk_image(r, s->half_cocz), r->samp_nearest_clamp),
+                     rn_write_sampled(3, &s->bokeh, s->samp_bokeh),
+                     rn_write_sampled(4, rn_graph_vk_image(r, s->block), r->samp_nearest_clamp),
+                     rn_write_sampled(5, rn_graph_vk_image(r, s->block_sum), r->samp_nearest_clamp)};
+    rn_push_descriptors(cmd, &s->scatter, w, 6);
+    dof_push pc = push_for(s, s->naive == 1 ? 1 : 0);
+    vkCmdPushConstants(cmd, s->scatter.layout, VK_SHADER_STAGE_ALL, 0, sizeof pc, &pc);
+    uint32_t points = s->naive == 1 ? s->hw * s->hh : ((s->hw + 1) / 2) * ((s->hh + 1) / 2);
+    vkCmdDraw(cmd, points, 1, 0, 0);
+    vkCmdEndRendering(cmd);
+}
+
+static void record_resolve(void *user, void *cmdp) {
+    dof_state *s = user;
+    VkCommandBuffer cmd = cmdp;
+    rn_frame_ctx *fc = s->fc;
+    rn_renderer *r = fc->r;
+    rn_attach c = {.res = s->out, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE};
+    rn_begin_rendering(r, cmd, &c, 1, NULL, false, fc->width, fc->height);
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, s->resolve.pipeline);
+    rn_write w[4] = {rn_write_frame(fc), rn_write_sampled(1, rn_graph_vk_image(r, s->in_hdr), r->samp_nearest_clamp),
+                     rn_write_sampled(2, rn_graph_vk_image(r, s->in_depth), r->samp_nearest_clamp),
+                     rn_write_sampled(3, rn_graph_vk_image(r, s->layers), r->samp_linear_clamp)};
+    rn_push_descriptors(cmd, &s->resolve, w, 4);
+    dof_push pc = push_for(s, 0);
+    vkCmdPushConstants(cmd, s->resolve.layout, VK_SHADER_STAGE_ALL, 0, sizeof pc, &pc);
+    vkCmdDraw(cmd, 3, 1, 0, 0);
+    vkCmdEndRendering(cmd);
+}
+
+static void record_coc_view(void *user, void *cmdp) {
+    dof_state *s = user;
+    VkCommandBuffer cmd = cmdp;
+    rn_frame_ctx *fc = s->fc;
+    rn_renderer *r = fc->r;
+    rn_attach c = {.res = s->view_out, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE};
+    rn_begin_rendering(r, cmd, &c, 1, NULL, false, fc->width, fc->height);
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, s->coc_view.pipeline);
+    rn_write w[5] = {rn_write_frame(fc), rn_write_sampled(1, rn_graph_vk_image(r, s->in_depth), r->samp_nearest_clamp),
+                     rn_write_sampled(2, rn_graph_vk_image(r, s->half_colour), r->samp_nearest_clamp),
+                     rn_write_sampled(3, rn_graph_vk_image(r, s->half_cocz), r->samp_nearest_clamp),
+                     rn_write_sampled(4, rn_graph_vk_image(r, s->block), r->samp_nearest_clamp)};
+    rn_push_descriptors(cmd, &s->coc_view, w, 5);
+    bool on = (fc->effects & NC_FX_BIT(NC_FX_DOF)) != 0;
+    dof_push pc = push_for(s, !on ? 0 : s->naive == 1 ? 2 : 1);
+    vkCmdPushConstants(cmd, s->coc_view.layout, VK_SHADER_STAGE_ALL, 0, sizeof pc, &pc);
+    vkCmdDraw(cmd, 3, 1, 0, 0);
+    vkCmdEndRendering(cmd);
+}
+
+static void declare_prepare(dof_state *s, rn_frame_ctx *fc) {
+    rn_graph *g = fc->graph;
+    s->scale = s->naive ? 1 : 2;
+    s->hw = (fc->width + s->scale - 1) / s->scale;
+    s->hh = (fc->height + s->scale - 1) / s->scale;
+    uint32_t p = rn_graph_add_pass(g, "dof prepare", record_prepare, s);
+    s->in_hdr = fc->bb.hdr;
+    s->in_depth = fc->bb.depth_resolved;
+    rn_graph_read(g, p, s->in_hdr, RN_ACCESS_SAMPLED_FRAGMENT);
+    rn_graph_read(g, p, s->in_depth, RN_ACCESS_SAMPLED_FRAGMENT);
+    rn_image_desc d = {.format = DOF_HALF_COLOUR_FORMAT, .width = s->hw, .height = s->hh};
+    s->half_colour = rn_graph_write(g, p, rn_graph_create_image(g, "dof half colour", &d), RN_ACCESS_COLOR_WRITE);
+    d.format = DOF_HALF_COCZ_FORMAT;
+    s->half_cocz = rn_graph_write(g, p, rn_graph_create_image(g, "dof half coc", &d), RN_ACCESS_COLOR_WRITE);
+
+    p = rn_graph_add_pass(g, "dof classify", record_classify, s);
+    rn_graph_read(g, p, s->half_colour, RN_ACCESS_SAMPLED_FRAGMENT);
+    rn_graph_read(g, p, s->half_cocz, RN_ACCESS_SAMPLED_FRAGMENT);
+    rn_image_desc bd = {.format = DOF_BLOCK_FORMAT, .width = (s->hw + 1) / 2, .height = (s->hh + 1) / 2};
+    s->block = rn_graph_write(g, p, rn_graph_create_image(g, "dof blocks", &bd), RN_ACCESS_COLOR_WRITE);
+    bd.format = DOF_BLOCK_SUM_FORMAT;
+    s->block_sum = rn_graph_write(g, p, rn_graph_create_image(g, "dof block sums", &bd), RN_ACCESS_COLOR_WRITE);
+}
+
+static void declare(void *state, rn_frame_ctx *fc) {
+    dof_state *s = state;
+    s->fc = fc;
+    if (fc->sub_frame + 1 < fc->sub_frames) return;
+    const nc_frame_params *prm = fc->params;
+    bool on = (fc->effects & NC_FX_BIT(NC_FX_DOF)) != 0;
+    bool view = prm->view == NC_VIEW_COC;
+    if (!on && !view) return;
+    rn_graph *g = fc->graph;
+    if (on) {
+        int blades = prm->bokeh == NC_BOKEH_CIRCLE ? 0 : prm->bokeh_blades;
+        if (blades != s->bokeh_blades || !s->bokeh.image) {
+            rn_status st = bokeh_make(fc->r, s, blades, s->bokeh_rotation_deg);
+            if (st != RN_OK) {
+                /* the frame goes on without DoF rather than fail; the log says why */
+                rn_logf(&fc->r->ctx.log, RN_LOG_ERROR, "dof: bokeh texture: %s", rn_status_str(st));
+                if (!view) return;
+                on = false;
+            }
+        }
+    }
+    declare_prepare(s, fc);
+    if (view) {
+        uint32_t p = rn_graph_add_pass(g, "dof coc view", record_coc_view, s);
+        rn_graph_read(g, p, s->in_depth, RN_ACCESS_SAMPLED_FRAGMENT);
+        rn_graph_read(g, p, s->half_colour, RN_ACCESS_SAMPLED_FRAGMENT);
+        rn_graph_read(g, p, s->half_cocz, RN_ACCESS_SAMPLED_FRAGMENT);
+        rn_graph_read(g, p, s->block, RN_ACCESS_SAMPLED_FRAGMENT);
+        rn_image_desc d = {.format = RN_LDR_FORMAT, .width = fc->width, .height = fc->height};
+        s->view_out = fc->bb.ldr = rn_graph_write(g, p, rn_graph_create_image(g, "ldr", &d), RN_ACCESS_COLOR_WRITE);
+        if (!on) return;
+    }
+    uint32_t p = rn_graph_add_pass(g, "dof scatter", record_scatter, s);
+    rn_graph_read(g, p, s->half_colour, RN_ACCESS_SAMPLED_VERTEX);
+    rn_graph_read(g, p, s->half_cocz, RN_ACCESS_SAMPLED_VERTEX);
+    rn_graph_read(g, p, s->block, RN_ACCESS_SAMPLED_VERTEX);
+    rn_graph_read(g, p, s->block_sum, RN_ACCESS_SAMPLED_VERTEX);
+    rn_image_desc ld = {.format = DOF_LAYER_FORMAT, .width = 2 * s->hw, .height = s->hh};
+    s->layers = rn_graph_write(g, p, rn_graph_create_image(g, "dof layers", &ld), RN_ACCESS_COLOR_WRITE);
+
+    p = rn_graph_add_pass(g, "dof resolve", record_resolve, s);
+    rn_graph_read(g, p, s->in_hdr, RN_ACCESS_SAMPLED_FRAGMENT);
+    rn_graph_read(g, p, s->in_depth, RN_ACCESS_SAMPLED_FRAGMENT);
+    rn_graph_read(g, p, s->layers, RN_ACCESS_SAMPLED_FRAGMENT);
+    rn_image_desc od = {.format = RN_HDR_FORMAT, .width = fc->width, .height = fc->height};
+    s->out = fc->bb.hdr = rn_graph_write(g, p, rn_graph_create_image(g, "hdr dof", &od), RN_ACCESS_COLOR_WRITE);
+}
+
+static void destroy(rn_renderer *r, void *state) {
+    dof_state *s = state;
+    if (!s) return;
+    rn_pipeline_destroy(&r->ctx, &s->prepare);
+    rn_pipeline_destroy(&r->ctx, &s->classify);
+    rn_pipeline_destroy(&r->ctx, &s->scatter);
+    rn_pipeline_destroy(&r->ctx, &s->resolve);
+    rn_pipeline_destroy(&r->ctx, &s->coc_view);
+    rn_image_destroy(&r->ctx, &s->bokeh);
+    if (s->samp_bokeh) vkDestroySampler(r->ctx.device, s->samp_bokeh, NULL);
+    free(s);
+}
+
+const rn_pass_desc rn_pass_dof = {"dof", create, declare, destroy};

@@ -1,0 +1,39 @@
+// dof_resolve.frag — DoF step 3 at full resolution: reconstruct each layer (rgb / a, opacity
+// min(a, 1)) from the half-resolution sums, then composite back to front: the background
+// layer where the pixel itself is behind the focus range (falling back to the sharp pixel where
+// few bokehs landed), the sharp pixel where it is in focus — so blurred background never covers
+// a sharp object — and the foreground layer over everything, so foreground blur spills over
+// sharp background. Where a layer has a < 1 the composite adds exactly the scattered light.
+#version 450
+#extension GL_GOOGLE_include_directive : require
+#include "common.glsl"
+#include "dof.glsl"
+layout(location = 0) in vec2 v_uv;
+layout(location = 0) out vec4 o_color;
+layout(set = 0, binding = 1) uniform sampler2D u_hdr;
+layout(set = 0, binding = 2) uniform sampler2D u_depth;
+layout(set = 0, binding = 3) uniform sampler2D u_layers;  // fg | bg, side by side
+layout(push_constant) uniform Push { ivec4 size; vec4 misc; } pc;  // size.xy = one layer's texels, z = scale
+
+vec4 layer(vec2 t, int index) {
+    vec2 n = vec2(pc.size.xy);
+    t = clamp(t, vec2(0.5), n - 0.5);   // never filter across into the other layer
+    return texture(u_layers, vec2((t.x + float(index) * n.x) / (2.0 * n.x), t.y / n.y));
+}
+
+void main() {
+    ivec2 p = ivec2(gl_FragCoord.xy);
+    vec3 sharp = texelFetch(u_hdr, p, 0).rgb;
+    float coc = dof_coc_px(linear_depth(texelFetch(u_depth, p, 0).r));
+    vec2 t = (vec2(p) + 0.5) / float(pc.size.z);
+    vec4 f = layer(t, DOF_LAYER_FG);
+    vec3 c = sharp;
+    if (coc >= DOF_IN_FOCUS_PX || coc <= -DOF_IN_FOCUS_PX) {
+        vec4 b = layer(t, DOF_LAYER_BG);
+        float ab = min(b.a, 1.0);
+        c = sharp * (1.0 - ab) + b.rgb * (ab / max(b.a, 1e-6));
+    }
+    float af = min(f.a, 1.0);
+    c = c * (1.0 - af) + f.rgb * (af / max(f.a, 1e-6));
+    o_color = vec4(c, 1.0);
+}

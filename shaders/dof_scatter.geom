@@ -1,0 +1,67 @@
+// dof_scatter.geom — DoF step 2b, the talk's scatter: per 2x2 half-resolution block, nothing
+// when every texel is in focus, else one merged quad or one quad per out-of-focus texel, as
+// dof_classify.frag decided. Each quad is as wide as the CoC, goes to the foreground
+// (viewport 0) or background (viewport 1) half of one double-width target, and carries
+// rgb = light, a = coverage, both divided by the bokeh's integral so one quad adds exactly its
+// texel's light. Naive bench mode (size.w = 1): one quad per full-resolution pixel, no
+// heuristic, no culling.
+#version 450
+#extension GL_GOOGLE_include_directive : require
+#include "common.glsl"
+#include "dof.glsl"
+layout(points) in;
+layout(triangle_strip, max_vertices = 16) out;
+layout(location = 0) flat in int v_id[];
+layout(location = 0) out vec2 g_uv;
+layout(location = 1) flat out vec4 g_weight;
+layout(set = 0, binding = 1) uniform sampler2D u_colour;
+layout(set = 0, binding = 2) uniform sampler2D u_cocz;
+layout(set = 0, binding = 4) uniform sampler2D u_block;
+layout(set = 0, binding = 5) uniform sampler2D u_sum;
+// size.xy = input texels, z = full-res pixels per texel, w = naive; misc.x = 1 / mean bokeh
+// texel, misc.y = share of the texture's width the shape spans
+layout(push_constant) uniform Push { ivec4 size; vec4 misc; } pc;
+
+void quad(vec2 centre, float coc_px, vec3 rgb, float cov) {
+    // diameter in texels; at least one so that a small CoC still lands on a texel centre
+    float d = max(abs(coc_px) / float(pc.size.z), 1.0);
+    float side = d / pc.misc.y;
+    float inv = pc.misc.x / (side * side);
+    vec2 scale = 2.0 / vec2(pc.size.xy);
+    vec4 w = vec4(rgb * inv, cov * inv);
+    int layer = coc_px < 0.0 ? DOF_LAYER_FG : DOF_LAYER_BG;
+    for (int i = 0; i < 4; i++) {
+        vec2 corner = vec2(i & 1, i >> 1);
+        gl_Position = vec4((centre + (corner - 0.5) * side) * scale - 1.0, 0.0, 1.0);
+        gl_ViewportIndex = layer;
+        g_uv = corner;
+        g_weight = w;
+        EmitVertex();
+    }
+    EndPrimitive();
+}
+
+void main() {
+    ivec2 n = pc.size.xy;
+    if (pc.size.w != 0) {
+        ivec2 p = ivec2(v_id[0] % n.x, v_id[0] / n.x);
+        DofTexel t = dof_texel(u_colour, u_cocz, p);
+        quad(vec2(p) + 0.5, t.coc, t.rgb, t.cov);
+        return;
+    }
+    int bw = (n.x + 1) / 2;
+    ivec2 b = ivec2(v_id[0] % bw, v_id[0] / bw);
+    vec4 k = texelFetch(u_block, b, 0);
+    if (k.x < 0.5) return;
+    if (k.x < 1.5) {
+        vec4 s = texelFetch(u_sum, b, 0);
+        quad(k.yz, k.w, s.rgb, s.a);
+        return;
+    }
+    for (int i = 0; i < 4; i++) {
+        ivec2 p = 2 * b + ivec2(i & 1, i >> 1);
+        if (any(greaterThanEqual(p, n))) continue;
+        DofTexel t = dof_texel(u_colour, u_cocz, p);
+        if (t.layer != DOF_LAYER_NONE) quad(vec2(p) + 0.5, t.coc, t.rgb, t.cov);
+    }
+}
