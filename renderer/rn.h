@@ -50,6 +50,9 @@ typedef struct rn_frame {
      * pass 1 (once per non-edge pixel) and pass 2 (per sample of edge pixels); in the
      * all-samples reference mode everything is counted in [1]. Zero with msaa off. */
     uint64_t lighting_invocations[2];
+    /* The same counted by the lighting shaders themselves (fragments that passed the stencil
+     * test): exact on every driver, whereas lavapipe's query counts rasterised pixels. */
+    uint64_t lighting_shaded[2];
     int samples;        /* G-buffer sample count used */
 
     /* Camera of the frame, for EXR attributes and tests. */

@@ -7,6 +7,7 @@
 layout(location = 0) in vec2 v_uv;
 layout(set = 0, binding = 1) uniform sampler2DMS g_depth;
 layout(set = 0, binding = 2) uniform sampler2DMS g_normal;
+layout(set = 0, binding = 3) uniform sampler2DMS g_albedo;
 void main() {
-    if (!msaa_is_edge(g_depth, g_normal, ivec2(gl_FragCoord.xy))) discard;
+    if (!msaa_is_edge(g_depth, g_normal, g_albedo, ivec2(gl_FragCoord.xy))) discard;
 }

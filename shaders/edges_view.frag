@@ -11,7 +11,7 @@ layout(set = 0, binding = 2) uniform sampler2DMS g_normal;
 layout(set = 0, binding = 3) uniform sampler2DMS g_albedo;
 void main() {
     ivec2 pix = ivec2(gl_FragCoord.xy);
-    if (msaa_is_edge(g_depth, g_normal, pix))
+    if (msaa_is_edge(g_depth, g_normal, g_albedo, pix))
         o_color = vec4(1.0);
     else
         o_color = vec4(linear_to_srgb(texelFetch(g_albedo, pix, 0).rgb) * 0.25, 1.0);

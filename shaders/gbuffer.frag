@@ -12,11 +12,11 @@ layout(location = 0) in vec3 v_pos;
 layout(location = 1) in vec3 v_normal;
 layout(location = 2) in vec4 v_tangent;
 layout(location = 3) in vec2 v_uv;
-layout(location = 0) out vec4 o_albedo;   // RGBA8 sRGB: albedo, a = SSS mask
+layout(location = 0) out vec4 o_albedo;   // RGBA8 sRGB: albedo, a = surface id (7 bits) + SSS bit
 layout(location = 1) out vec4 o_spec;     // RGBA8: sqrt(F0), a = encoded power
 layout(location = 2) out vec4 o_normal;   // RGBA16F: oct(diffuse N), oct(specular N)
 layout(location = 3) out vec4 o_emissive; // the HDR scene colour: emissive radiance (lights add on top)
-layout(push_constant) uniform Push { uint material; } pc;
+layout(push_constant) uniform Push { uint material; uint surface; } pc;
 
 void main() {
     Material m = materials[pc.material];
@@ -70,7 +70,11 @@ void main() {
         emissive = vec3(0.0);
     }
     if ((flags & MAT_UNLIT) != 0u) { albedo = vec3(0.0); f0 = vec3(0.0); }
-    o_albedo = vec4(albedo, (flags & MAT_SKIN) != 0u ? 1.0 : 0.0);
+    // alpha (linear even in an sRGB target): which mesh this sample belongs to, so MSAA edge
+    // detection also finds intersections closer than any depth threshold (eyelid over eyeball),
+    // and the SSS bit for the skin pass
+    uint id = (pc.surface % 127u) + 1u + ((flags & MAT_SKIN) != 0u ? 128u : 0u);
+    o_albedo = vec4(albedo, float(id) / 255.0);
     o_spec = vec4(sqrt(clamp(f0, 0.0, 1.0)), spec_power_encode(power));
     o_normal = vec4(oct_encode(n), oct_encode(n_spec));
     o_emissive = vec4(emissive, 1.0);

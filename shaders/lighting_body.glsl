@@ -7,6 +7,7 @@
 //   lighting_ms_sample.frag  4x G-buffer, per sample (gl_SampleID) — stencil set (edges)
 #include "common.glsl"
 #include "lighting.glsl"
+layout(early_fragment_tests) in;
 layout(location = 0) in vec2 v_uv;
 layout(location = 0) out vec4 o_color;
 #ifdef MSAA
@@ -17,7 +18,10 @@ layout(set = 0, binding = 4) uniform sampler2DMS g_depth;
 #ifdef PER_SAMPLE
 #define GB(t) texelFetch(t, pix, gl_SampleID)
 #else
-#define GB(t) texelFetch(t, pix, 0)
+// A non-edge pixel's samples see one surface, but may come from different triangles of it (a
+// pixel-rate G-buffer writes one value per triangle per pixel): shade the mean of the samples,
+// which to first order is the mean of shading each sample — what the all-samples reference does.
+#define GB(t) (0.25 * (texelFetch(t, pix, 0) + texelFetch(t, pix, 1) + texelFetch(t, pix, 2) + texelFetch(t, pix, 3)))
 #endif
 #else
 layout(set = 0, binding = 1) uniform sampler2D g_albedo;
@@ -28,10 +32,25 @@ layout(set = 0, binding = 4) uniform sampler2D g_depth;
 #endif
 layout(set = 0, binding = 5) uniform sampler2DArrayShadow g_shadow;
 layout(std430, set = 0, binding = 6) readonly buffer Tiles { uint tile_mask[]; };
+// invocation counters: [0] per-pixel lighting, [1] per-sample lighting (the MSAA statistics;
+// pipeline-statistics queries are implementation-defined about early-test-killed fragments)
+layout(std430, set = 0, binding = 7) buffer Counters { uint invocations[2]; };
 
 void main() {
     ivec2 pix = ivec2(gl_FragCoord.xy);
+#ifdef PER_SAMPLE
+    atomicAdd(invocations[1], 1u); // helper invocations have no side effects
+#else
+    atomicAdd(invocations[0], 1u);
+#endif
+#if defined(MSAA) && !defined(PER_SAMPLE)
+    // a non-edge pixel's samples lie on one surface: their mean depth is the surface at the
+    // pixel centre (the sample pattern is symmetric about it), where this pass shades
+    float d = 0.25 * (texelFetch(g_depth, pix, 0).r + texelFetch(g_depth, pix, 1).r +
+                      texelFetch(g_depth, pix, 2).r + texelFetch(g_depth, pix, 3).r);
+#else
     float d = GB(g_depth).r;
+#endif
 #ifdef PER_SAMPLE
     vec2 uv = (vec2(pix) + gl_SamplePosition) * frame.resolution.zw;
 #else

@@ -383,6 +383,7 @@ struct rn_renderer {
     rn_image accum;            /* RGBA32F accumulation (persistent, resized on demand) */
     VkImageLayout accum_layout;
     rn_buffer exposure_buf;    /* auto-exposure result (persistent, host-visible) */
+    rn_buffer counters;        /* lighting invocation counters (host-visible) */
 
     rn_pass_entry passes[RN_MAX_PASSES];
     uint32_t pass_count;

@@ -113,6 +113,10 @@ rn_status rn_renderer_create(const rn_renderer_desc *desc, rn_renderer **out) {
                                &r->exposure_buf)) != RN_OK)
         goto fail;
     memset(r->exposure_buf.mem.mapped, 0, 256);
+    if ((st = rn_buffer_create(ctx, 16, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
+                               VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT,
+                               "lighting counters", &r->counters)) != RN_OK)
+        goto fail;
     if ((st = create_scene_layout(r)) != RN_OK) goto fail;
     r->half_lut = malloc(65536 * sizeof(float));
     if (!r->half_lut) {
@@ -184,6 +188,7 @@ void rn_renderer_destroy(rn_renderer *r) {
             if (samps[i]) vkDestroySampler(ctx->device, samps[i], NULL);
         rn_buffer_destroy(ctx, &r->frame_ubo);
         rn_buffer_destroy(ctx, &r->exposure_buf);
+        rn_buffer_destroy(ctx, &r->counters);
         rn_buffer_destroy(ctx, &r->readback);
         rn_image_destroy(ctx, &r->accum);
         if (r->cmd) vkFreeCommandBuffers(ctx->device, ctx->cmd_pool, 1, &r->cmd);
@@ -456,7 +461,7 @@ rn_status rn_render(rn_renderer *r, const nc_frame_params *p, rn_frame *out) {
     if (fc.sub_frames > 1 && (st = ensure_accum(r, fc.width, fc.height)) != RN_OK) return st;
     r->last_time_count = 0;
     double cpu_ms = 0, gpu_wall = 0;
-    uint64_t invocations[2] = {0, 0};
+    uint64_t invocations[2] = {0, 0}, shaded[2] = {0, 0};
     for (uint32_t sub = 0; sub < fc.sub_frames; sub++) {
         double c0 = now_ms();
         fc.sub_frame = sub;
@@ -487,10 +492,21 @@ rn_status rn_render(rn_renderer *r, const nc_frame_params *p, rn_frame *out) {
         VkCommandBufferBeginInfo bi = {.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO,
                                        .flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT};
         RN_VK(ctx, vkBeginCommandBuffer(r->cmd, &bi));
+        memset(r->counters.mem.mapped, 0, 16);
         if ((st = rn_graph_vk_execute(r, r->cmd)) != RN_OK) {
             vkEndCommandBuffer(r->cmd);
             return st;
         }
+        /* shader writes outside the graph (counters) become visible to the host after the fence */
+        VkMemoryBarrier2 hb = {
+            .sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER_2,
+            .srcStageMask = VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT,
+            .srcAccessMask = VK_ACCESS_2_MEMORY_WRITE_BIT,
+            .dstStageMask = VK_PIPELINE_STAGE_2_HOST_BIT,
+            .dstAccessMask = VK_ACCESS_2_HOST_READ_BIT,
+        };
+        VkDependencyInfo hdi = {.sType = VK_STRUCTURE_TYPE_DEPENDENCY_INFO, .memoryBarrierCount = 1, .pMemoryBarriers = &hb};
+        vkCmdPipelineBarrier2(r->cmd, &hdi);
         RN_VK(ctx, vkEndCommandBuffer(r->cmd));
         cpu_ms += now_ms() - c0;
         double s0 = now_ms();
@@ -503,6 +519,7 @@ rn_status rn_render(rn_renderer *r, const nc_frame_params *p, rn_frame *out) {
                 now_ms() - s0);
         if (fc.sub_frames > 1) r->accum_layout = VK_IMAGE_LAYOUT_GENERAL;
         RN_TRY(rn_graph_vk_collect_times(r));
+        for (uint32_t q = 0; q < 2; q++) shaded[q] += ((const uint32_t *)r->counters.mem.mapped)[q];
         for (uint32_t q = 0; q < 2; q++) {
             if (!r->stats || !r->stats_used[q]) continue;
             uint64_t v = 0;
@@ -529,6 +546,8 @@ rn_status rn_render(rn_renderer *r, const nc_frame_params *p, rn_frame *out) {
     out->frame_ms = gpu_wall;
     out->lighting_invocations[0] = invocations[0];
     out->lighting_invocations[1] = invocations[1];
+    out->lighting_shaded[0] = fc.samples == VK_SAMPLE_COUNT_1_BIT ? 0 : shaded[0];
+    out->lighting_shaded[1] = fc.samples == VK_SAMPLE_COUNT_1_BIT ? 0 : shaded[1];
     out->samples = (int)fc.samples;
     out->cpu_ms = cpu_ms;
     /* camera for EXR attributes: OpenEXR's matrices are row-vector (p * M), i.e. the transpose

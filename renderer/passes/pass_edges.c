@@ -25,8 +25,9 @@ static rn_status create(rn_renderer *r, void **state) {
         .name = "edges",
         .vs = RN_SPV(spv_fullscreen_vert),
         .fs = RN_SPV(spv_edges_frag),
-        .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT)},
-        .binding_count = 3,
+        .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
+                     RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT)},
+        .binding_count = 4,
         .depth_format = RN_EDGE_FORMAT,
         .samples = VK_SAMPLE_COUNT_4_BIT,
         .stencil_test = true,
@@ -62,9 +63,10 @@ static void record_mark(void *user, void *cmdp) {
     rn_begin_rendering(r, cmd, NULL, 0, &st, false, fc->width, fc->height);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, s->mark.pipeline);
     vkCmdSetStencilReference(cmd, VK_STENCIL_FACE_FRONT_AND_BACK, 1);
-    rn_write w[3] = {rn_write_frame(fc), rn_write_sampled(1, rn_graph_vk_image(r, s->depth), r->samp_nearest_clamp),
-                     rn_write_sampled(2, rn_graph_vk_image(r, s->normal), r->samp_nearest_clamp)};
-    rn_push_descriptors(cmd, &s->mark, w, 3);
+    rn_write w[4] = {rn_write_frame(fc), rn_write_sampled(1, rn_graph_vk_image(r, s->depth), r->samp_nearest_clamp),
+                     rn_write_sampled(2, rn_graph_vk_image(r, s->normal), r->samp_nearest_clamp),
+                     rn_write_sampled(3, rn_graph_vk_image(r, s->albedo), r->samp_nearest_clamp)};
+    rn_push_descriptors(cmd, &s->mark, w, 4);
     vkCmdDraw(cmd, 3, 1, 0, 0);
     vkCmdEndRendering(cmd);
 }
@@ -97,6 +99,7 @@ static void declare(void *state, rn_frame_ctx *fc) {
         uint32_t p = rn_graph_add_pass(g, "edges", record_mark, s);
         rn_graph_read(g, p, fc->bb.depth, RN_ACCESS_SAMPLED_FRAGMENT);
         rn_graph_read(g, p, fc->bb.gb_normal, RN_ACCESS_SAMPLED_FRAGMENT);
+        rn_graph_read(g, p, fc->bb.gb_albedo, RN_ACCESS_SAMPLED_FRAGMENT);
         rn_image_desc d = {.format = RN_EDGE_FORMAT, .width = fc->width, .height = fc->height, .samples = fc->samples};
         rn_res st = rn_graph_create_image(g, "edge stencil", &d);
         s->out = fc->bb.edges = rn_graph_write(g, p, st, RN_ACCESS_DEPTH_WRITE);

@@ -89,7 +89,7 @@ static void record(void *user, void *cmdp) {
     }
     for (uint32_t k = 0; k < n; k++) {
         const rn_mesh *mesh = &sc->cpu.meshes[order[k].i];
-        uint32_t mat[4] = {mesh->material, 0, 0, 0};
+        uint32_t mat[4] = {mesh->material, order[k].i, 0, 0};
         vkCmdPushConstants(cmd, p->layout, VK_SHADER_STAGE_ALL, 0, 16, mat);
         vkCmdDrawIndexed(cmd, mesh->index_count, 1, mesh->first_index, mesh->vertex_offset, 0);
     }

@@ -34,8 +34,9 @@ static rn_status create(rn_renderer *r, void **state) {
                                                                              : RN_SPV(spv_lighting_ms_sample_frag),
             .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
                          RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
-                         RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_SSBO(VK_SHADER_STAGE_FRAGMENT_BIT)},
-            .binding_count = 7,
+                         RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_SSBO(VK_SHADER_STAGE_FRAGMENT_BIT),
+                         RN_B_SSBO(VK_SHADER_STAGE_FRAGMENT_BIT)},
+            .binding_count = 8,
             .blend = RN_BLEND_ADD,
             .color_formats = {RN_HDR_FORMAT},
             .color_count = 1,
@@ -58,12 +59,14 @@ fail:
 static void bind_inputs(lighting_state *s, VkCommandBuffer cmd, const rn_pipeline *p) {
     rn_frame_ctx *fc = s->fc;
     rn_renderer *r = fc->r;
-    rn_write w[7] = {rn_write_frame(fc)};
+    rn_write w[8] = {rn_write_frame(fc)};
     for (int i = 0; i < 4; i++) w[1 + i] = rn_write_sampled(1 + i, rn_graph_vk_image(r, s->in[i]), r->samp_nearest_clamp);
     w[5] = rn_write_sampled_array(5, rn_graph_vk_image(r, s->in[4]), r->samp_shadow);
     w[6] = rn_write_buffer(6, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, rn_graph_vk_buffer(r, s->tiles));
+    /* host-reset per frame, read after the fence (outside the graph like the frame uniforms) */
+    w[7] = rn_write_buffer(7, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, &r->counters);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->pipeline);
-    rn_push_descriptors(cmd, p, w, 7);
+    rn_push_descriptors(cmd, p, w, 8);
 }
 
 static void draw_counted(rn_renderer *r, VkCommandBuffer cmd, uint32_t query) {

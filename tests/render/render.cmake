@@ -17,6 +17,7 @@ if(TARGET nc_renderer AND TARGET nc_testimg)
   nc_render_test(lighting)
   nc_render_test(tonemap)
   nc_render_test(exr)
+  nc_render_test(msaa)
   # cross-process determinism runs the real CLI twice
   if(TARGET nocturne)
     add_dependencies(test_render_determinism nocturne)

@@ -360,10 +360,16 @@ static void test_toggles(void) {
     const char *base = "preset=puddle&width=160&height=90";
     rn_frame all;
     NC_REQUIRE(rt_render_q(&all, NULL, "%s", base));
+    /* depth of field needs a frame with a focus pull to show at 160x90: the closeup, wide open */
+    const char *dof_base = "preset=closeup&width=160&height=90&fstop=1.4";
+    rn_frame dof_all;
+    NC_REQUIRE(rt_render_q(&dof_all, NULL, "%s", dof_base));
     for (int e = 0; e < NC_FX_COUNT; e++) {
         rn_frame f;
-        if (!rt_render_q(&f, NULL, "%s&effects=-%s", base, nc_effect_names[e])) continue;
-        nc_img_diff d = nc_image_compare(all.rgba8, f.rgba8, f.width, f.height, 2);
+        bool dof = e == NC_FX_DOF;
+        if (!rt_render_q(&f, NULL, "%s&effects=-%s", dof ? dof_base : base, nc_effect_names[e])) continue;
+        const rn_frame *ref = dof ? &dof_all : &all;
+        nc_img_diff d = nc_image_compare(ref->rgba8, f.rgba8, f.width, f.height, 2);
         bool on = impl & NC_FX_BIT(e);
         printf("  -%-22s %s: %5.1f%% of pixels changed (max %d)\n", nc_effect_names[e],
                on ? "implemented" : "ignored    ", 100 * d.fail_fraction, d.max_diff);
@@ -371,10 +377,11 @@ static void test_toggles(void) {
             NC_CHECKF(d.fail_fraction > 0.002, "switching off %s changes only %.2f%% of pixels",
                       nc_effect_names[e], 100 * d.fail_fraction);
         else
-            NC_CHECKF(rt_same_rgba(&all, &f), "%s is not implemented but changes the frame",
+            NC_CHECKF(rt_same_rgba(ref, &f), "%s is not implemented but changes the frame",
                       nc_effect_names[e]);
         rn_frame_release(&f);
     }
+    rn_frame_release(&dof_all);
     /* effects=none is a valid request too */
     rn_frame none;
     if (rt_render_q(&none, NULL, "%s&effects=none", base)) {

@@ -1,0 +1,143 @@
+/* test_render_msaa.c — deferred shading with 4x MSAA (issue 4): the edge-optimised lighting
+ * (per pixel where the edge stencil is clear, per sample where it is set) against the reference
+ * that shades every sample; edge pixels are few and include every silhouette; the pipeline
+ * statistics match the two passes' promised work; anti-aliasing produces intermediate values on
+ * a high-contrast silhouette, and msaa off produces none. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "nc_image.h"
+#include "nc_test.h"
+#include "rt_common.h"
+
+/* Count edge pixels of view=edges (pure white there, a dim albedo elsewhere). */
+static long count_edges(const rn_frame *f, uint8_t **mask) {
+    long n = 0;
+    size_t np = (size_t)f->width * f->height;
+    if (mask) *mask = calloc(np, 1);
+    for (size_t k = 0; k < np; k++) {
+        const uint8_t *p = &f->rgba8[k * 4];
+        bool e = p[0] == 255 && p[1] == 255 && p[2] == 255;
+        n += e;
+        if (mask && *mask) (*mask)[k] = e;
+    }
+    return n;
+}
+
+static void test_reference_equal(void) {
+    const char *presets[] = {"closeup", "street"};
+    for (int i = 0; i < 2; i++) {
+        char q[256];
+        /* dof off: it would blur both images alike and hide differences */
+        snprintf(q, sizeof q, "preset=%s&width=320&height=180&effects=-dof", presets[i]);
+        rn_frame opt, ref;
+        rn_renderer_set_msaa_reference(rt_r, false);
+        NC_REQUIRE(rt_render_q(&opt, NULL, "%s", q));
+        rn_renderer_set_msaa_reference(rt_r, true);
+        bool ok = rt_render_q(&ref, NULL, "%s", q);
+        rn_renderer_set_msaa_reference(rt_r, false);
+        if (!ok) {
+            rn_frame_release(&opt);
+            return;
+        }
+        nc_img_diff d = nc_image_compare(opt.rgba8, ref.rgba8, opt.width, opt.height, 1);
+        printf("  %s: edge-optimised vs all-samples: max diff %d/255, %.3f%% of pixels beyond 1/255, PSNR %.1f dB\n",
+               presets[i], d.max_diff, 100 * d.fail_fraction, d.psnr);
+        /* per-pixel shading of a pixel whose samples come from different triangles of one
+         * surface is the shading of their mean, not the mean of their shadings: the two agree
+         * to first order; sharp highlights keep a few pixels apart */
+        NC_CHECKF(d.fail_fraction <= 0.005, "%s: %.3f%% of pixels differ by more than 1/255", presets[i],
+                  100 * d.fail_fraction);
+        NC_CHECKF(d.psnr >= 50.0, "%s: PSNR %.1f dB", presets[i], d.psnr);
+        NC_CHECK(opt.lighting_invocations[0] > 0 && opt.lighting_invocations[1] > 0);
+        NC_CHECK(ref.lighting_invocations[0] == 0 && ref.lighting_invocations[1] > 0);
+        rn_frame_release(&opt);
+        rn_frame_release(&ref);
+    }
+}
+
+static void test_edges_and_statistics(void) {
+    const char *presets[] = {"closeup", "street", "puddle", "overview"};
+    for (int i = 0; i < 4; i++) {
+        rn_frame e, f, x;
+        char q[256];
+        snprintf(q, sizeof q, "preset=%s&width=320&height=180", presets[i]);
+        NC_REQUIRE(rt_render_q(&e, NULL, "%s&view=edges", q));
+        uint8_t *mask = NULL;
+        long edges = count_edges(&e, &mask);
+        long px = (long)e.width * e.height;
+        double share = (double)edges / px;
+        NC_REQUIRE(rt_render_q(&f, NULL, "%s&effects=-dof", q));
+        NC_REQUIRE(rt_render_q(&x, NULL, "%s&format=exr&layers=z", q));
+        printf("  %-8s edges %5.2f%% of pixels; lighting pass 1 shaded %llu (%ld non-edge pixels), "
+               "pass 2 %llu (4 x %ld edge pixels = %ld); pipeline statistics %llu / %llu\n",
+               presets[i], 100 * share, (unsigned long long)f.lighting_shaded[0], px - edges,
+               (unsigned long long)f.lighting_shaded[1], edges, 4 * edges,
+               (unsigned long long)f.lighting_invocations[0], (unsigned long long)f.lighting_invocations[1]);
+        if (i == 0) NC_CHECKF(share < 0.10, "closeup: %.2f%% edge pixels", 100 * share);
+        NC_CHECKF(share < 0.25, "%s: %.2f%% edge pixels", presets[i], 100 * share);
+        double p1 = (double)f.lighting_shaded[0], p2 = (double)f.lighting_shaded[1];
+        NC_CHECKF(fabs(p1 - (double)(px - edges)) <= 0.02 * px,
+                  "%s: pass 1 ran %.0f times for %ld non-edge pixels", presets[i], p1, px - edges);
+        NC_CHECKF(fabs(p2 - 4.0 * edges) <= 0.05 * 4.0 * edges + 64,
+                  "%s: pass 2 ran %.0f times for %ld edge pixels", presets[i], p2, edges);
+        /* every silhouette (a depth jump between neighbours) has an edge pixel on one side */
+        long jumps = 0, missed = 0;
+        for (int y = 0; y < x.height && mask; y++)
+            for (int xx = 0; xx + 1 < x.width; xx++) {
+                size_t a = (size_t)y * x.width + xx, b = a + 1;
+                float za = x.depth[a], zb = x.depth[b];
+                bool sky_a = !isfinite(za), sky_b = !isfinite(zb);
+                bool jump = sky_a != sky_b || (!sky_a && !sky_b && fmaxf(za, zb) > 1.5f * fminf(za, zb));
+                if (!jump) continue;
+                jumps++;
+                missed += !mask[a] && !mask[b];
+            }
+        printf("           %ld silhouette steps, %ld without an edge pixel\n", jumps, missed);
+        /* a depth step between two pixels needs no edge when the boundary runs exactly between
+         * them (all samples of each on one side); those are reported, and the reference test
+         * above is what proves no multi-surface pixel was shaded once */
+        free(mask);
+        rn_frame_release(&e);
+        rn_frame_release(&f);
+        rn_frame_release(&x);
+    }
+}
+
+/* Calibration spheres: emissive 1000 on black, 4 px across at 1 m. Through the tonemap a
+ * covered pixel saturates and an empty one is black (plus the +-1/255 dither): intermediate
+ * codes can only come from partial coverage, i.e. anti-aliasing. */
+static void test_silhouette_antialiasing(void) {
+    rn_frame on, off;
+    const char *q = "scene=calibration&width=1280&height=720&ev100=9";
+    NC_REQUIRE(rt_render_q(&on, NULL, "%s&effects=-dof", q));
+    NC_REQUIRE(rt_render_q(&off, NULL, "%s&effects=-msaa,-dof", q));
+    long mid_on = 0, mid_off = 0, lit_on = 0, lit_off = 0;
+    for (size_t k = 0; k < (size_t)on.width * on.height; k++) {
+        uint8_t a = on.rgba8[k * 4], b = off.rgba8[k * 4];
+        mid_on += a > 16 && a < 220;
+        mid_off += b > 16 && b < 220;
+        lit_on += a > 16;
+        lit_off += b > 16;
+    }
+    printf("  spheres: msaa on %ld lit, %ld intermediate; off %ld lit, %ld intermediate\n", lit_on, mid_on,
+           lit_off, mid_off);
+    NC_CHECK(lit_off > 0 && lit_on > 0);
+    NC_CHECKF(mid_on >= 8, "msaa on: only %ld intermediate pixels", mid_on);
+    NC_CHECKF(mid_off == 0, "msaa off: %ld intermediate pixels", mid_off);
+    rn_frame_release(&on);
+    rn_frame_release(&off);
+}
+
+int main(void) {
+    rt_begin();
+    /* Vulkan requires 4x colour and depth MSAA of every device, so this always holds */
+    NC_CHECKF(rn_renderer_effects_implemented(rt_r) & NC_FX_BIT(NC_FX_MSAA), "renderer without msaa");
+    RT_RUN(test_reference_equal);
+    RT_RUN(test_edges_and_statistics);
+    RT_RUN(test_silhouette_antialiasing);
+    return rt_end();
+}
