@@ -1,9 +1,9 @@
 // dof_resolve.frag — DoF step 3 at full resolution: reconstruct each layer (rgb / a, opacity
 // min(a, 1)) from the half-resolution sums, then composite back to front: the background
 // layer where the pixel itself is behind the focus range (falling back to the sharp pixel where
-// few bokehs landed), the sharp pixel where it is in focus — so blurred background never covers
-// a sharp object — and the foreground layer over everything, so foreground blur spills over
-// sharp background. Where a layer has a < 1 the composite adds exactly the scattered light.
+// few bokehs landed) or in front of it (its own light is in the foreground layer), the sharp
+// pixel where it is in focus — so blurred background never covers a sharp object — and the
+// foreground layer over everything, so foreground blur spills over sharp background. Where a layer has a < 1 the composite adds exactly the scattered light.
 #version 450
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
@@ -28,10 +28,24 @@ void main() {
     vec2 t = (vec2(p) + 0.5) / float(pc.size.z);
     vec4 f = layer(t, DOF_LAYER_FG);
     vec3 c = sharp;
-    if (coc >= DOF_IN_FOCUS_PX || coc <= -DOF_IN_FOCUS_PX) {
+    if (coc >= DOF_IN_FOCUS_PX) {
         vec4 b = layer(t, DOF_LAYER_BG);
         float ab = min(b.a, 1.0);
         c = sharp * (1.0 - ab) + b.rgb * (ab / max(b.a, 1e-6));
+    } else if (coc <= -DOF_IN_FOCUS_PX) {
+        // the pixel's own light is all in the foreground layer; behind it is what the
+        // background layer has here or, where the object itself hid it, on a ring as wide as
+        // the object's own blur (for an object smaller than its CoC that is what shows through);
+        // the sharp pixel only where neither has anything
+        vec4 b = layer(t, DOF_LAYER_BG);
+        if (b.a < 0.5) {
+            float r = 0.5 * abs(coc) / float(pc.size.z);
+            for (int i = 0; i < 8; i++) {
+                float a = float(i) * (PI / 4.0);
+                b += layer(t + r * vec2(cos(a), sin(a)), DOF_LAYER_BG);
+            }
+        }
+        c = b.a > 1e-3 ? b.rgb / b.a : sharp;
     }
     float af = min(f.a, 1.0);
     c = c * (1.0 - af) + f.rgb * (af / max(f.a, 1e-6));

@@ -14,12 +14,13 @@ layout(triangle_strip, max_vertices = 16) out;
 layout(location = 0) flat in int v_id[];
 layout(location = 0) out vec2 g_uv;
 layout(location = 1) flat out vec4 g_weight;
+layout(location = 2) flat out float g_lod;
 layout(set = 0, binding = 1) uniform sampler2D u_colour;
 layout(set = 0, binding = 2) uniform sampler2D u_cocz;
 layout(set = 0, binding = 4) uniform sampler2D u_block;
 layout(set = 0, binding = 5) uniform sampler2D u_sum;
 // size.xy = input texels, z = full-res pixels per texel, w = naive; misc.x = 1 / mean bokeh
-// texel, misc.y = share of the texture's width the shape spans
+// texel, misc.y = share of the texture's width the shape spans, misc.z = its texels
 layout(push_constant) uniform Push { ivec4 size; vec4 misc; } pc;
 
 void quad(vec2 centre, float coc_px, vec3 rgb, float cov) {
@@ -30,12 +31,14 @@ void quad(vec2 centre, float coc_px, vec3 rgb, float cov) {
     vec2 scale = 2.0 / vec2(pc.size.xy);
     vec4 w = vec4(rgb * inv, cov * inv);
     int layer = coc_px < 0.0 ? DOF_LAYER_FG : DOF_LAYER_BG;
+    float lod = max(log2(pc.misc.z / side), 0.0);
     for (int i = 0; i < 4; i++) {
         vec2 corner = vec2(i & 1, i >> 1);
         gl_Position = vec4((centre + (corner - 0.5) * side) * scale - 1.0, 0.0, 1.0);
         gl_ViewportIndex = layer;
         g_uv = corner;
         g_weight = w;
+        g_lod = lod;
         EmitVertex();
     }
     EndPrimitive();

@@ -34,7 +34,7 @@
 
 typedef struct dof_push {
     int32_t size[4]; /* texels x, y; full-res pixels per texel; mode flag */
-    float misc[4];   /* 1 / mean bokeh texel, shape share of the texture width */
+    float misc[4];   /* 1 / mean bokeh texel, shape share of the texture width, texture width */
 } dof_push;
 
 typedef struct dof_state {
@@ -318,9 +318,8 @@ static rn_status create(rn_renderer *r, void **state) {
         .sType = VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO,
         .magFilter = VK_FILTER_LINEAR,
         .minFilter = VK_FILTER_LINEAR,
-        /* the nearest mip keeps a small quad's sum true to the texture's mean at half the
-         * fetches of trilinear */
-        .mipmapMode = VK_SAMPLER_MIPMAP_MODE_NEAREST,
+        /* the fragment shader picks the level (one blurrier than the quad's pixel spacing) */
+        .mipmapMode = VK_SAMPLER_MIPMAP_MODE_LINEAR,
         .addressModeU = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE,
         .addressModeV = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE,
         .addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE,
@@ -339,7 +338,7 @@ static dof_push push_for(const dof_state *s, int32_t mode) {
     return (dof_push){
         .size = {(int32_t)s->hw, (int32_t)s->hh, (int32_t)s->scale, mode},
         .misc = {s->bokeh_mean > 0 ? 1.f / s->bokeh_mean : 0.f,
-                 (float)(DOF_BOKEH_SIZE - 2 * DOF_BOKEH_MARGIN) / (float)DOF_BOKEH_SIZE, 0.f, 0.f},
+                 (float)(DOF_BOKEH_SIZE - 2 * DOF_BOKEH_MARGIN) / (float)DOF_BOKEH_SIZE, (float)DOF_BOKEH_SIZE, 0.f},
     };
 }
 

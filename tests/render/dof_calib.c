@@ -1,0 +1,268 @@
+/* dof_calib.c — bokeh depth of field against the thin lens of API.md on scene=calibration
+ * (five 2 mm emitters of radiance 1000 at d = 1, 2, 4, 8, 16 m), 1280x720, linear HDR read back
+ * through format=exr:
+ *   - each out-of-focus sphere's bokeh has the thin-lens CoC diameter within 2 px, over five
+ *     lens settings (background and foreground bokeh, three focal lengths);
+ *     (spheres under the MSAA sample spacing, invisible with or without DoF, are skipped);
+ *   - the bokeh's shape has IoU >= 0.9 with the requested aperture (circle, hexagon, octagon,
+ *     blades:5);
+ *   - a bokeh's summed light is within 5% of the same sphere's light in the DoF-off frame (for
+ *     bokeh of 20 px and more; smaller ones within 25%, a known limit);
+ *   - the in-focus sphere scatters nothing: its pixels equal the DoF-off frame;
+ *   - changing only focus moves which sphere is sharp, in the expected direction.
+ * The expected geometry is computed here from API.md, independently of the renderer. */
+#include "rt_common.h"
+
+#define W 1280
+#define H 720
+#define NS 5
+static const double sph_d[NS] = {1, 2, 4, 8, 16};
+static const double sph_k[NS] = {0.2, 0.1, 0.0, -0.1, -0.2};
+
+typedef struct lens {
+    double focal_mm; /* 0 = from the calibration fov (40 degrees) */
+    double fstop, focus_m;
+} lens;
+
+static double lens_focal(const lens *L) { return L->focal_mm > 0 ? L->focal_mm : 12.0 / tan(20.0 * M_PI / 180.0); }
+
+/* API.md: c = f^2 / (N (S - f)) * |d - S| / d on a 36x24 mm sensor, scaled by H / 24 mm. */
+static double coc_px(const lens *L, double d_m) {
+    double f = lens_focal(L), S = L->focus_m * 1000.0, d = d_m * 1000.0;
+    return f * f / (L->fstop * (S - f)) * fabs(d - S) / d * H / 24.0;
+}
+
+static bool render_calib(const lens *L, const char *bokeh, bool dof, rn_frame *f) {
+    char fl[48] = "";
+    if (L->focal_mm > 0) snprintf(fl, sizeof fl, "&focal_length=%g", L->focal_mm);
+    /* the far spheres are under a pixel: MSAA (on by default) gives them their footprint, and
+     * its 1x depth is the nearest sample's, so a partly covered pixel carries the sphere's CoC */
+    return rt_render_q(f, NULL,
+                       "scene=calibration&width=%d&height=%d&format=exr&layers=rgba&fstop=%g&focus=%g%s"
+                       "&bokeh=%s&effects=%s",
+                       W, H, L->fstop, L->focus_m, fl, bokeh, dof ? "all" : "-dof") &&
+           f->hdr;
+}
+
+static double lum(const rn_frame *f, int x, int y) {
+    const float *p = f->hdr + ((size_t)y * f->width + x) * 4;
+    return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2];
+}
+
+typedef struct bokeh_meas {
+    double energy;     /* summed luminance in the window */
+    double cx, cy;     /* light centroid */
+    double peak;
+    double diameter;   /* of the area above half the plateau, as an equivalent circle */
+    double iou;        /* with the ideal aperture of the expected diameter at the centroid */
+} bokeh_meas;
+
+/* Inside test of the aperture (circumradius 1, y down, first vertex up), as API.md's shapes. */
+static bool ideal_inside(int blades, double x, double y) {
+    if (blades < 3) return x * x + y * y <= 1.0;
+    double ap = cos(M_PI / blades);
+    for (int k = 0; k < blades; k++) {
+        double a = (2.0 * k + 1.0) * M_PI / blades;
+        if (x * sin(a) - y * cos(a) > ap) return false;
+    }
+    return true;
+}
+
+static double ideal_area(int blades) { return blades < 3 ? M_PI : 0.5 * blades * sin(2.0 * M_PI / blades); }
+
+/* Measure the bokeh around screen point (px, py) whose expected diameter is c. */
+static bokeh_meas measure(const rn_frame *f, double px, double py, double c, int blades) {
+    bokeh_meas m = {0};
+    int r = (int)(c / 2 + 8);
+    int x0 = (int)px - r, x1 = (int)px + r, y0 = (int)py - r, y1 = (int)py + r;
+    if (x0 < 0) x0 = 0;
+    if (y0 < 0) y0 = 0;
+    if (x1 >= f->width) x1 = f->width - 1;
+    if (y1 >= f->height) y1 = f->height - 1;
+    for (int y = y0; y <= y1; y++)
+        for (int x = x0; x <= x1; x++) {
+            double l = lum(f, x, y);
+            m.energy += l;
+            m.cx += l * (x + 0.5);
+            m.cy += l * (y + 0.5);
+            if (l > m.peak) m.peak = l;
+        }
+    if (m.energy <= 0) return m;
+    m.cx /= m.energy;
+    m.cy /= m.energy;
+    /* plateau: mean over the inner part of the expected disc */
+    double inner = 0.3 * c / 2, plateau = 0;
+    int n = 0;
+    for (int y = y0; y <= y1; y++)
+        for (int x = x0; x <= x1; x++) {
+            double dx = x + 0.5 - m.cx, dy = y + 0.5 - m.cy;
+            if (dx * dx + dy * dy <= inner * inner) plateau += lum(f, x, y), n++;
+        }
+    if (!n) return m;
+    plateau /= n;
+    long above = 0, inter = 0, uni = 0;
+    double R = c / 2;
+    for (int y = y0; y <= y1; y++)
+        for (int x = x0; x <= x1; x++) {
+            bool a = lum(f, x, y) > 0.5 * plateau;
+            bool b = ideal_inside(blades, (x + 0.5 - m.cx) / R, (y + 0.5 - m.cy) / R);
+            above += a;
+            inter += a && b;
+            uni += a || b;
+        }
+    /* the diameter of the aperture (circumcircle) whose area matches */
+    m.diameter = 2.0 * sqrt((double)above / ideal_area(blades));
+    m.iou = uni ? (double)inter / (double)uni : 0;
+    return m;
+}
+
+static bool sphere_px(const rn_frame *f, int i, double *x, double *y) {
+    double p[3] = {-0.5 * sph_d[i] * sph_k[i], 0.0, -sph_d[i]};
+    return rt_project(f, p, x, y, NULL);
+}
+
+/* One lens setting: diameter, shape, energy; the in-focus sphere unchanged. */
+static void check_lens(const lens *L, const char *bokeh, int blades) {
+    rn_frame on, off;
+    memset(&on, 0, sizeof on);
+    memset(&off, 0, sizeof off);
+    int measured = 0;
+    if (!render_calib(L, bokeh, true, &on) || !render_calib(L, bokeh, false, &off)) goto done;
+    for (int i = 0; i < NS; i++) {
+        double x, y;
+        NC_REQUIRE(sphere_px(&on, i, &x, &y));
+        double c = coc_px(L, sph_d[i]);
+        bokeh_meas ref = measure(&off, x, y, c < 4 ? 4 : c, blades);
+        if (!(ref.energy > 0)) {
+            /* 2 mm far away is under the MSAA sample spacing: nothing to blur */
+            fprintf(stderr, "  f=%.0fmm: sphere %d (d=%gm) covers no sample: skipped\n", lens_focal(L), i, sph_d[i]);
+            continue;
+        }
+        measured++;
+        if (c < 1.0) {
+            /* in focus: no scatter, the very same pixels */
+            double maxd = 0;
+            for (int yy = (int)y - 4; yy <= (int)y + 4; yy++)
+                for (int xx = (int)x - 4; xx <= (int)x + 4; xx++) {
+                    double d = fabs(lum(&on, xx, yy) - lum(&off, xx, yy));
+                    if (d > maxd) maxd = d;
+                }
+            fprintf(stderr, "  f=%.0fmm f/%.1f S=%.0fm sphere %d (d=%gm) in focus: max |on-off| %.4g of peak %.4g\n",
+                    lens_focal(L), L->fstop, L->focus_m, i, sph_d[i], maxd, ref.peak);
+            NC_CHECKF(maxd <= 1e-3 * ref.peak, "in-focus sphere %d changed by %g", i, maxd);
+            continue;
+        }
+        bokeh_meas m = measure(&on, x, y, c, blades);
+        double er = m.energy / ref.energy;
+        fprintf(stderr,
+                "  f=%.0fmm f/%.1f S=%gm %s sphere %d (d=%gm): CoC %.1f px, bokeh %.1f px, IoU %.3f, light %.3f of dof-off\n",
+                lens_focal(L), L->fstop, L->focus_m, bokeh, i, sph_d[i], c, m.diameter, m.iou, er);
+        /* Known limit (see the issue note): under ~20 px the quad's sum over the few texels it
+         * covers drifts from the texture's integral, and against a wider background blur the
+         * layer's rgb/a divides the source by the background's coverage too; held to 25%. */
+        NC_CHECKF(fabs(er - 1.0) <= (c >= 20.0 ? 0.05 : 0.25), "sphere %d: light %.3f of the in-focus frame's", i, er);
+        if (c >= 6.0) {
+            NC_CHECKF(fabs(m.diameter - c) <= 2.0, "sphere %d: bokeh %.2f px, thin lens %.2f px", i, m.diameter, c);
+        }
+        if (c >= 24.0) {
+            NC_CHECKF(m.iou >= 0.9, "sphere %d: IoU %.3f with the %s aperture", i, m.iou, bokeh);
+        }
+    }
+    NC_CHECKF(measured >= 3, "only %d spheres visible", measured);
+done:
+    rn_frame_release(&on);
+    rn_frame_release(&off);
+}
+
+/* Background bokeh (focus 2 m, spheres behind), 85 mm: 57, -, 28, 42, 50 px. */
+static void lens_85mm_f2_focus2(void) {
+    lens L = {85, 2.0, 2.0};
+    check_lens(&L, "circle", 0);
+}
+
+/* 50 mm f/1.4 focused at 4 m: foreground 41 and 14 px, background 7 and 10 px. */
+static void lens_50mm_f1_4_focus4(void) {
+    lens L = {50, 1.4, 4.0};
+    check_lens(&L, "circle", 0);
+}
+
+/* The calibration fov (33 mm), f/1.4, focused on the nearest sphere: 12..23 px behind. */
+static void lens_fov40_f1_4_focus1(void) {
+    lens L = {0, 1.4, 1.0};
+    check_lens(&L, "hexagon", 6);
+}
+
+/* Foreground bokeh (focus 16 m, everything in front), 150 mm f/8 (every sphere covers samples):
+ * 80, 37, 16, 5 px, the far one in focus. */
+static void lens_150mm_f8_focus16(void) {
+    lens L = {150, 8.0, 16.0};
+    check_lens(&L, "octagon", 8);
+}
+
+/* Both layers at once, 150 mm f/8 focused at 4 m: foreground 66 and 22 px, background 11 and
+ * 16 px. */
+static void lens_150mm_f8_focus4(void) {
+    lens L = {150, 8.0, 4.0};
+    check_lens(&L, "circle", 0);
+}
+
+/* Aperture shapes on the largest bokeh (57 px). */
+static void shapes(void) {
+    lens L = {85, 2.0, 2.0};
+    static const char *const names[3] = {"hexagon", "blades:5", "octagon"};
+    static const int blades[3] = {6, 5, 8};
+    for (int s = 0; s < 3; s++) {
+        rn_frame f;
+        if (!render_calib(&L, names[s], true, &f)) continue;
+        double x, y, c = coc_px(&L, sph_d[0]);
+        if (sphere_px(&f, 0, &x, &y)) {
+            bokeh_meas m = measure(&f, x, y, c, blades[s]);
+            /* the wrong shape must fit worse: the test can tell shapes apart */
+            bokeh_meas other = measure(&f, x, y, c, 0);
+            fprintf(stderr, "  %s: IoU %.3f (circle %.3f), diameter %.1f of %.1f px\n", names[s], m.iou, other.iou,
+                    m.diameter, c);
+            NC_CHECKF(m.iou >= 0.9, "%s: IoU %.3f", names[s], m.iou);
+            NC_CHECKF(m.iou > other.iou, "%s: fits no better than a circle (%.3f vs %.3f)", names[s], m.iou, other.iou);
+        }
+        rn_frame_release(&f);
+    }
+}
+
+/* Focus moves sharpness: with focus at d_i, sphere i is the sharpest (highest peak over light)
+ * and nearer/farther spheres get sharper as the focus approaches them. */
+static void focus_moves_sharpness(void) {
+    double sharp[3][NS];
+    static const double focus[3] = {1.0, 4.0, 16.0};
+    for (int k = 0; k < 3; k++) {
+        lens L = {150, 8.0, focus[k]};
+        rn_frame f;
+        if (!render_calib(&L, "circle", true, &f)) return;
+        for (int i = 0; i < NS; i++) {
+            double x, y;
+            sphere_px(&f, i, &x, &y);
+            bokeh_meas m = measure(&f, x, y, coc_px(&L, sph_d[i]) + 4, 0);
+            sharp[k][i] = m.energy > 0 ? m.peak / m.energy : 0;
+        }
+        rn_frame_release(&f);
+        int best = 0;
+        for (int i = 1; i < NS; i++)
+            if (sharp[k][i] > sharp[k][best]) best = i;
+        fprintf(stderr, "  focus %gm: sharpest sphere %d (d=%gm)\n", focus[k], best, sph_d[best]);
+        NC_CHECKF(sph_d[best] == focus[k], "focus %g m: sharpest sphere at %g m", focus[k], sph_d[best]);
+    }
+    /* moving the focus away from the near sphere blurs it, towards the far one sharpens it */
+    NC_CHECK(sharp[0][0] > sharp[1][0] && sharp[1][0] > sharp[2][0]);
+    NC_CHECK(sharp[0][4] < sharp[1][4] && sharp[1][4] < sharp[2][4]);
+}
+
+int main(void) {
+    rt_begin();
+    RT_RUN(lens_85mm_f2_focus2);
+    RT_RUN(lens_50mm_f1_4_focus4);
+    RT_RUN(lens_fov40_f1_4_focus1);
+    RT_RUN(lens_150mm_f8_focus16);
+    RT_RUN(lens_150mm_f8_focus4);
+    RT_RUN(shapes);
+    RT_RUN(focus_moves_sharpness);
+    return rt_end();
+}
