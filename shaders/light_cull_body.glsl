@@ -9,6 +9,9 @@
 layout(local_size_x = 16, local_size_y = 16) in;
 #ifdef MSAA
 layout(set = 0, binding = 1) uniform sampler2DMS u_depth;
+layout(set = 0, binding = 3) uniform sampler2DMS u_normal;
+layout(set = 0, binding = 4) uniform sampler2DMS u_albedo;
+#include "msaa.glsl"
 #define NSAMPLES 4
 #else
 layout(set = 0, binding = 1) uniform sampler2D u_depth;
@@ -37,6 +40,10 @@ void main() {
             atomicMin(s_zmin, floatBitsToUint(lo));
             atomicMax(s_zmax, floatBitsToUint(hi));
         }
+#ifdef MSAA
+        // bit 31: the tile holds MSAA edge pixels, so the per-sample lighting pass draws it
+        if (msaa_is_edge(u_depth, u_normal, u_albedo, pix)) atomicOr(s_mask, 0x80000000u);
+#endif
     }
     barrier();
     uint count = frame.flags.z;

@@ -5,6 +5,8 @@
 //   lighting.frag            single-sampled G-buffer
 //   lighting_ms.frag         4x G-buffer, once per pixel (sample 0) — stencil clear (non-edges)
 //   lighting_ms_sample.frag  4x G-buffer, per sample (gl_SampleID) — stencil set (edges)
+#extension GL_KHR_shader_subgroup_basic : require
+#extension GL_KHR_shader_subgroup_arithmetic : require
 #include "common.glsl"
 #include "lighting.glsl"
 layout(early_fragment_tests) in;
@@ -38,11 +40,15 @@ layout(std430, set = 0, binding = 7) buffer Counters { uint invocations[2]; };
 
 void main() {
     ivec2 pix = ivec2(gl_FragCoord.xy);
+    {
+        // one atomic per subgroup, not per invocation (helper invocations have no side effects)
+        uint n = subgroupAdd(1u);
 #ifdef PER_SAMPLE
-    atomicAdd(invocations[1], 1u); // helper invocations have no side effects
+        if (subgroupElect()) atomicAdd(invocations[1], n);
 #else
-    atomicAdd(invocations[0], 1u);
+        if (subgroupElect()) atomicAdd(invocations[0], n);
 #endif
+    }
 #if defined(MSAA) && !defined(PER_SAMPLE)
     // a non-edge pixel's samples lie on one surface: their mean depth is the surface at the
     // pixel centre (the sample pattern is symmetric about it), where this pass shades
@@ -76,7 +82,7 @@ void main() {
     vec3 diffuse = vec3(0.0), specular = vec3(0.0);
     // only the lights the tile's culling kept (light_cull.comp)
     uint tiles_x = (uint(frame.resolution.x) + 15u) / 16u;
-    uint mask = tile_mask[(uint(pix.y) / 16u) * tiles_x + uint(pix.x) / 16u];
+    uint mask = tile_mask[(uint(pix.y) / 16u) * tiles_x + uint(pix.x) / 16u] & 0xffffu;
     while (mask != 0u) {
         int i = findLSB(mask);
         mask &= mask - 1u;

@@ -57,7 +57,7 @@ typedef enum rn_access {
     RN_ACCESS_UNIFORM_READ,         /* uniform buffer, any graphics or compute stage */
     RN_ACCESS_VERTEX_READ,          /* vertex/index buffer */
     RN_ACCESS_INDIRECT_READ,        /* indirect draw arguments */
-    RN_ACCESS_STORAGE_READ_FRAGMENT, /* storage buffer/image read in a fragment shader */
+    RN_ACCESS_STORAGE_READ_FRAGMENT, /* storage buffer/image read in vertex/fragment shaders */
     RN_ACCESS_COUNT
 } rn_access;
 

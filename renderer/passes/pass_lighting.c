@@ -29,12 +29,14 @@ static rn_status create(rn_renderer *r, void **state) {
         rn_pipeline_desc d = {
             .name = i == PIPE_1X ? "lighting" : i == PIPE_PIXEL ? "lighting 4x per pixel"
                                              : i == PIPE_SAMPLE ? "lighting 4x per sample" : "lighting 4x reference",
-            .vs = RN_SPV(spv_fullscreen_vert),
+            /* pass 2 rasterises only the edge tiles */
+            .vs = i == PIPE_SAMPLE ? RN_SPV(spv_lighting_tiles_vert) : RN_SPV(spv_fullscreen_vert),
             .fs = i == PIPE_1X ? RN_SPV(spv_lighting_frag) : i == PIPE_PIXEL ? RN_SPV(spv_lighting_ms_frag)
                                                                              : RN_SPV(spv_lighting_ms_sample_frag),
             .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
                          RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
-                         RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_SSBO(VK_SHADER_STAGE_FRAGMENT_BIT),
+                         RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
+                         RN_B_SSBO(VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT),
                          RN_B_SSBO(VK_SHADER_STAGE_FRAGMENT_BIT)},
             .binding_count = 8,
             .blend = RN_BLEND_ADD,
@@ -69,15 +71,6 @@ static void bind_inputs(lighting_state *s, VkCommandBuffer cmd, const rn_pipelin
     rn_push_descriptors(cmd, p, w, 8);
 }
 
-static void draw_counted(rn_renderer *r, VkCommandBuffer cmd, uint32_t query) {
-    if (r->stats) {
-        vkCmdBeginQuery(cmd, r->stats, query, 0);
-        r->stats_used[query] = true;
-    }
-    vkCmdDraw(cmd, 3, 1, 0, 0);
-    if (r->stats) vkCmdEndQuery(cmd, r->stats, query);
-}
-
 static void record_1x(void *user, void *cmdp) {
     lighting_state *s = user;
     VkCommandBuffer cmd = cmdp;
@@ -97,7 +90,19 @@ static void record_pass(lighting_state *s, VkCommandBuffer cmd, int pipe, uint32
     rn_begin_rendering(fc->r, cmd, &c, 1, stencil ? &st : NULL, true, fc->width, fc->height);
     bind_inputs(s, cmd, &s->pipe[pipe]);
     if (stencil) vkCmdSetStencilReference(cmd, VK_STENCIL_FACE_FRONT_AND_BACK, stencil_ref);
-    draw_counted(fc->r, cmd, pipe == PIPE_PIXEL ? 0 : 1);
+    uint32_t query = pipe == PIPE_PIXEL ? 0 : 1;
+    rn_renderer *r = fc->r;
+    if (r->stats) {
+        vkCmdBeginQuery(cmd, r->stats, query, 0);
+        r->stats_used[query] = true;
+    }
+    if (pipe == PIPE_SAMPLE) {
+        uint32_t tiles = ((fc->width + 15) / 16) * ((fc->height + 15) / 16);
+        vkCmdDraw(cmd, 6, tiles, 0, 0);
+    } else {
+        vkCmdDraw(cmd, 3, 1, 0, 0);
+    }
+    if (r->stats) vkCmdEndQuery(cmd, r->stats, query);
     vkCmdEndRendering(cmd);
 }
 
