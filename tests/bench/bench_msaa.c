@@ -1,0 +1,108 @@
+/* bench_msaa.c — deferred MSAA costs (issue 4) at 1280x720 on closeup and street, depth of field
+ * off so only the anti-aliasing differs: lighting time for the edge-optimised 4x path (pass 1 +
+ * pass 2), the all-samples 4x reference and 1x; the whole frame at 4x and 1x; edge share.
+ * Prints medians and minima of N warm runs (argv[1], default 5). Not a test: timings are noisy on
+ * a shared machine; compare the ratios within one run. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "renderer/rn.h"
+
+static double now_ms(void) {
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
+}
+
+static int cmp(const void *a, const void *b) {
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+typedef struct sample { double lighting, frame; long edges; } sample;
+
+static double pass_ms(const rn_frame *f, const char *prefix) {
+    double t = 0;
+    for (int i = 0; i < f->pass_count; i++)
+        if (!strncmp(f->passes[i].name, prefix, strlen(prefix))) t += f->passes[i].gpu_ms;
+    return t;
+}
+
+static void run(rn_renderer *r, const char *query, bool reference, int n, double *light_med, double *light_min,
+                double *frame_med, double *frame_min) {
+    nc_frame_params p;
+    api_params_defaults(&p);
+    api_errors e;
+    memset(&e, 0, sizeof e);
+    if (!api_params_parse_query(query, strlen(query), &p, &e)) {
+        fprintf(stderr, "bad query %s\n", query);
+        exit(1);
+    }
+    rn_renderer_set_msaa_reference(r, reference);
+    double *lt = calloc(n, sizeof *lt), *ft = calloc(n, sizeof *ft);
+    for (int i = -1; i < n; i++) { /* one warm-up: lavapipe compiles shader variants lazily */
+        rn_frame f;
+        double t0 = now_ms();
+        if (rn_render(r, &p, &f) != RN_OK) exit(1);
+        double t = now_ms() - t0;
+        if (i >= 0) {
+            lt[i] = pass_ms(&f, "lighting");
+            ft[i] = t;
+        }
+        rn_frame_release(&f);
+    }
+    rn_renderer_set_msaa_reference(r, false);
+    qsort(lt, n, sizeof *lt, cmp);
+    qsort(ft, n, sizeof *ft, cmp);
+    *light_med = lt[n / 2], *light_min = lt[0], *frame_med = ft[n / 2], *frame_min = ft[0];
+    free(lt);
+    free(ft);
+}
+
+static double edge_share(rn_renderer *r, const char *preset) {
+    char q[128];
+    snprintf(q, sizeof q, "preset=%s&view=edges", preset);
+    nc_frame_params p;
+    api_params_defaults(&p);
+    api_errors e;
+    memset(&e, 0, sizeof e);
+    api_params_parse_query(q, strlen(q), &p, &e);
+    rn_frame f;
+    if (rn_render(r, &p, &f) != RN_OK) return -1;
+    long n = 0;
+    for (long k = 0; k < (long)f.width * f.height; k++)
+        n += f.rgba8[k * 4] == 255 && f.rgba8[k * 4 + 1] == 255 && f.rgba8[k * 4 + 2] == 255;
+    double s = (double)n / ((double)f.width * f.height);
+    rn_frame_release(&f);
+    return s;
+}
+
+int main(int argc, char **argv) {
+    int n = argc > 1 ? atoi(argv[1]) : 5;
+    if (n < 1) n = 1;
+    rn_renderer *r;
+    rn_renderer_desc d = {0};
+    if (rn_renderer_create(&d, &r) != RN_OK) return 1;
+    printf("device: %s; 1280x720, dof off, %d warm runs (median / min, ms)\n\n", rn_renderer_device_name(r), n);
+    const char *presets[] = {"closeup", "street"};
+    for (int i = 0; i < 2; i++) {
+        char q4[128], q1[128];
+        snprintf(q4, sizeof q4, "preset=%s&effects=-dof", presets[i]);
+        snprintf(q1, sizeof q1, "preset=%s&effects=-dof,-msaa", presets[i]);
+        double lo, lon, fo, fon, lr, lrn, fr, frn, l1, l1n, f1, f1n;
+        run(r, q4, false, n, &lo, &lon, &fo, &fon);
+        run(r, q4, true, n, &lr, &lrn, &fr, &frn);
+        run(r, q1, false, n, &l1, &l1n, &f1, &f1n);
+        printf("%s: edge pixels %.2f%%\n", presets[i], 100 * edge_share(r, presets[i]));
+        printf("  %-28s %9s %9s\n", "", "lighting", "frame");
+        printf("  %-28s %4.0f/%4.0f %4.0f/%4.0f\n", "4x edge-optimised", lo, lon, fo, fon);
+        printf("  %-28s %4.0f/%4.0f %4.0f/%4.0f\n", "4x all samples (reference)", lr, lrn, fr, frn);
+        printf("  %-28s %4.0f/%4.0f %4.0f/%4.0f\n", "1x", l1, l1n, f1, f1n);
+        printf("  ratios (medians): edge-optimised / all-samples lighting %.2f (target <= 0.40); "
+               "4x / 1x frame %.2f (target <= 1.50)\n\n", lo / lr, fo / f1);
+    }
+    rn_renderer_destroy(r);
+    return 0;
+}
