@@ -166,7 +166,7 @@ static float coat_sdf(const float p[3], const void *user) {
         ring = rn_maxf(ring, -slot);
         d = smin(d, ring, 0.008f);
         /* opening for the neck */
-        d = smax(d, -(rho - (rr - 0.007f)) + (q[1] < 1.35f ? 1.0f : 0.0f), 0.004f);
+        d = smax(d, -(rho - (rr - 0.007f)) - 10.0f * rn_maxf(1.36f - q[1], 0.0f), 0.004f);
     }
     /* trousers and shoes below the hem */
     {
