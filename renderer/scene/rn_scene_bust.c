@@ -247,7 +247,7 @@ void rn_scene_bust(rn_sb *b, const rn_tex_ids *t) {
 
     rn_sdf_desc cd = {.sdf = coat_sdf, .uv = coat_uv, .user = NULL,
                       .lo = {-0.33f, -0.01f, -0.23f}, .hi = {0.33f, 1.53f, 0.21f},
-                      .cell = 0.009f, .u_wrap = 1.2f};
+                      .cell = 0.011f, .u_wrap = 1.2f};
     rn_sb_mesh_begin(b);
     rn_sdf_mesh(b, &cd);
     rn_sb_mesh_end(b, "coat", m_coat, true);

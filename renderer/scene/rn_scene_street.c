@@ -438,7 +438,7 @@ static void presets(rn_scene *s) {
     p[NC_PRESET_PUDDLE] = (rn_camera_preset){"puddle", {-1.0f, 0.3f, 3.4f}, {-4.5f, 1.2f, -7.0f},
                                              50.0f, 4.0f, 2.0f};
     p[NC_PRESET_OVERVIEW] = (rn_camera_preset){"overview", {-22.0f, 16.0f, 2.0f}, {4.0f, 0.0f, -0.5f},
-                                               50.0f, 27.0f, 2.5f};
+                                               50.0f, 27.0f, 1.0f};
     s->preset_count = NC_PRESET_COUNT;
 }
 
