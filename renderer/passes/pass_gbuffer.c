@@ -71,6 +71,8 @@ static void record(void *user, void *cmdp) {
     for (uint32_t i = 0; i < sc->cpu.mesh_count && n < MAX_DRAWS; i++) {
         const rn_mesh *mesh = &sc->cpu.meshes[i];
         if (!mesh->index_count) continue;
+        /* after-DoF materials (lens flares) are drawn by pass_after_dof.c, not into the G-buffer */
+        if (sc->cpu.materials[mesh->material].flags & RN_MAT_AFTER_DOF) continue;
         if (rn_aabb_outside(&fc->cam.view_proj, mesh->bounds_min, mesh->bounds_max, false)) continue;
         float d2 = 0;
         const float cp[3] = {fc->cam.pos.x, fc->cam.pos.y, fc->cam.pos.z};

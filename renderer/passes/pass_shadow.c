@@ -71,6 +71,7 @@ static void record(void *user, void *cmdp) {
             for (uint32_t i = 0; i < sc->cpu.mesh_count; i++) {
                 const rn_mesh *mesh = &sc->cpu.meshes[i];
                 if (!mesh->cast_shadow || !mesh->index_count) continue;
+                if (sc->cpu.materials[mesh->material].flags & RN_MAT_AFTER_DOF) continue; /* flares */
                 if (rn_aabb_outside(m, mesh->bounds_min, mesh->bounds_max, true)) continue;
                 vkCmdDrawIndexed(cmd, mesh->index_count, 1, mesh->first_index, mesh->vertex_offset, 0);
             }

@@ -4,7 +4,7 @@
 
 extern const rn_pass_desc rn_pass_shadow, rn_pass_light_cull, rn_pass_resolve_gbuffer, rn_pass_edges, rn_pass_resolve_hdr, rn_pass_gbuffer, rn_pass_lighting, rn_pass_accumulate,
     rn_pass_exposure, rn_pass_tonemap, rn_pass_debug_view, rn_pass_readback;
-extern const rn_pass_desc rn_pass_dof;
+extern const rn_pass_desc rn_pass_dof, rn_pass_after_dof;
 
 const rn_pass_desc *const rn_pass_list[] = {
     &rn_pass_shadow,     /* 2. shadow maps */
@@ -16,6 +16,7 @@ const rn_pass_desc *const rn_pass_list[] = {
     &rn_pass_resolve_hdr, /* 8. resolve to 1x HDR */
     &rn_pass_accumulate, /* accumulate=N sub-frames */
     &rn_pass_dof,        /* 10. bokeh depth of field (HDR, last sub-frame) */
+    &rn_pass_after_dof,  /* 11. translucency composed after DoF (lens flares) */
     &rn_pass_exposure,   /* ev100=auto metering */
     &rn_pass_tonemap,    /* 12. filmic tonemap */
     &rn_pass_debug_view, /* view= debug outputs */

@@ -9,7 +9,7 @@
 
 typedef struct street_mats {
     uint32_t cobble, asphalt, sidewalk, kerb, brick, plaster, trim, window, shop, door, neon,
-        neon_board, lamp_metal, lamp_glass_warm, lamp_glass_white;
+        neon_board, lamp_metal, lamp_glass_warm, lamp_glass_white, lamp_flare_warm, lamp_flare_white;
 } street_mats;
 
 static rn_material mat(const char *name, uint32_t flags, float alb, float f0, float power) {
@@ -95,6 +95,14 @@ static void make_materials(rn_sb *b, const rn_tex_ids *t, street_mats *M) {
     m = mat("lamp_glass_white", RN_MAT_EMISSIVE, 0.1f, 0.04f, 512.0f);
     rn_v3set(m.emissive, 24000.0f, 21600.0f, 18700.0f);
     M->lamp_glass_white = rn_sb_material(b, &m);
+    /* the lamps' lens glow: composed after depth of field (the talk's shader-graph node), so it
+     * stays sharp however far out of focus the lamp is; radiance at the sprite's centre */
+    m = mat("lamp_flare_sodium", RN_MAT_EMISSIVE | RN_MAT_UNLIT | RN_MAT_AFTER_DOF, 0.0f, 0.0f, 1.0f);
+    rn_v3set(m.emissive, 300.0f, 180.0f, 84.0f);
+    M->lamp_flare_warm = rn_sb_material(b, &m);
+    m = mat("lamp_flare_white", RN_MAT_EMISSIVE | RN_MAT_UNLIT | RN_MAT_AFTER_DOF, 0.0f, 0.0f, 1.0f);
+    rn_v3set(m.emissive, 300.0f, 270.0f, 234.0f);
+    M->lamp_flare_white = rn_sb_material(b, &m);
 }
 
 /* ---- ground ---- */
@@ -365,6 +373,21 @@ static void neon_sign(rn_sb *b, const street_mats *M) {
 }
 
 /* ---- street lamps ---- */
+
+/* A camera-facing sprite for pass_after_dof.c: all four corners sit at the centre c and uv holds
+ * each corner's offset in metres (half extents rx, ry); the vertex shader turns them toward the
+ * eye. A sprite much wider than tall is drawn as a horizontal streak, else as a round glow. */
+static void flare_sprite(rn_sb *b, const float c[3], float rx, float ry) {
+    uint32_t v[4];
+    for (int k = 0; k < 4; k++) {
+        rn_vertex x = {.pos = {c[0], c[1], c[2]}, .normal = {0, 0, 1}, .tangent = {1, 0, 0, 1},
+                       .uv = {(k & 1) ? rx : -rx, (k & 2) ? ry : -ry}};
+        v[k] = rn_sb_vertex(b, &x);
+    }
+    rn_sb_tri(b, v[0], v[1], v[3]);
+    rn_sb_tri(b, v[0], v[3], v[2]);
+}
+
 typedef struct lamp_desc {
     float x, zside; /* pole on the sidewalk at z = zside * 5.7, arm toward the road */
     float aim[3];   /* where the cone points */
@@ -403,6 +426,17 @@ static void lamps(rn_sb *b, const street_mats *M) {
         }
         rn_sb_mesh_end(b, pass == 0 ? "lamp_glass_sodium" : "lamp_glass_white",
                        pass == 0 ? M->lamp_glass_warm : M->lamp_glass_white, false);
+    }
+    for (int pass = 0; pass < 2; pass++) {
+        rn_sb_mesh_begin(b);
+        for (int i = 0; i < 5; i++) {
+            if (L[i].sodium != (pass == 0)) continue;
+            float c[3] = {L[i].x, pole_h - 0.21f, L[i].zside * (5.7f - arm)};
+            flare_sprite(b, c, 1.1f, 1.1f);
+            flare_sprite(b, c, 2.6f, 0.09f);
+        }
+        rn_sb_mesh_end(b, pass == 0 ? "lamp_flare_sodium" : "lamp_flare_white",
+                       pass == 0 ? M->lamp_flare_warm : M->lamp_flare_white, false);
     }
     for (int i = 0; i < 5; i++) {
         float za = L[i].zside * (5.7f - arm);

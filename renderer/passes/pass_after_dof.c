@@ -1,0 +1,151 @@
+/* pass_after_dof.c — frame step 11: translucency composed after depth of field. Meshes whose
+ * material has RN_MAT_AFTER_DOF (the street lamps' lens glows and streaks) are skipped by the
+ * G-buffer and shadow passes and drawn here instead, as camera-facing sprites added onto the HDR
+ * colour after DoF (and accumulation) and before exposure and tonemap, so they stay sharp at any
+ * focus: the talk's shader-graph node that keeps lens flares and chosen particles out of the
+ * blur. Depth-tested, read-only, against the 1x scene depth so that whatever stands in front of
+ * a flare (the bust) hides it. Last sub-frame only, like DoF: the sprites are not jittered and
+ * add once onto the accumulated mean.
+ *
+ * NOCTURNE_AFTER_DOF=0 (read once at create) leaves the after-DoF materials out altogether: the
+ * reference the render tests subtract to measure exactly what they add. */
+#include <stdio.h>
+#include <string.h>
+
+#include "rn_pass_util.h"
+#include "nc_shaders_all.h"
+
+typedef struct after_dof_state {
+    rn_pipeline pipe;
+    bool disabled;           /* NOCTURNE_AFTER_DOF=0 */
+    rn_frame_ctx *fc;
+    rn_res copy_src, copy_dst; /* the blit that makes a colour-attachable copy of bb.hdr */
+    rn_res hdr, depth;
+} after_dof_state;
+
+static rn_status create(rn_renderer *r, void **state) {
+    after_dof_state *s = calloc(1, sizeof *s);
+    if (!s) return RN_ERR_NO_MEMORY;
+    const char *e = getenv("NOCTURNE_AFTER_DOF");
+    s->disabled = e && strcmp(e, "0") == 0;
+    rn_pipeline_desc d = {
+        .name = "after dof",
+        .vs = RN_SPV(spv_after_dof_vert),
+        .fs = RN_SPV(spv_after_dof_frag),
+        .bindings = {RN_B_UBO},
+        .binding_count = 1,
+        .use_scene_set = true,
+        .push_size = 16,
+        .vertex_input = true,
+        .cull = VK_CULL_MODE_NONE,
+        .depth_test = true,
+        .depth_write = false,
+        .depth_compare = VK_COMPARE_OP_GREATER_OR_EQUAL, /* reverse Z */
+        .color_formats = {RN_HDR_FORMAT},
+        .color_count = 1,
+        .depth_format = RN_DEPTH_FORMAT,
+        .blend = RN_BLEND_ADD,
+    };
+    rn_status st = rn_pipeline_create(r, &d, &s->pipe);
+    if (st != RN_OK) {
+        free(s);
+        return st;
+    }
+    *state = s;
+    return RN_OK;
+}
+
+static bool after_dof_mesh(const rn_scene *sc, const rn_mesh *m) {
+    return m->index_count && m->material < sc->material_count &&
+           (sc->materials[m->material].flags & RN_MAT_AFTER_DOF);
+}
+
+/* bb.hdr is the imported RGBA32F accumulation when DoF is off and accumulate > 1: a storage
+ * image that cannot be a colour attachment, so it is first blitted (exact, nearest) into an
+ * RGBA16F image the sprites can blend onto. */
+static void record_copy(void *user, void *cmdp) {
+    after_dof_state *s = user;
+    VkCommandBuffer cmd = cmdp;
+    rn_frame_ctx *fc = s->fc;
+    rn_renderer *r = fc->r;
+    rn_image *src = rn_graph_vk_image(r, s->copy_src), *dst = rn_graph_vk_image(r, s->copy_dst);
+    VkImageBlit2 region = {
+        .sType = VK_STRUCTURE_TYPE_IMAGE_BLIT_2,
+        .srcSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1},
+        .srcOffsets = {{0, 0, 0}, {(int32_t)fc->width, (int32_t)fc->height, 1}},
+        .dstSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1},
+        .dstOffsets = {{0, 0, 0}, {(int32_t)fc->width, (int32_t)fc->height, 1}},
+    };
+    VkBlitImageInfo2 bi = {
+        .sType = VK_STRUCTURE_TYPE_BLIT_IMAGE_INFO_2,
+        .srcImage = src->image,
+        .srcImageLayout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+        .dstImage = dst->image,
+        .dstImageLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+        .regionCount = 1,
+        .pRegions = &region,
+        .filter = VK_FILTER_NEAREST,
+    };
+    vkCmdBlitImage2(cmd, &bi);
+}
+
+static void record(void *user, void *cmdp) {
+    after_dof_state *s = user;
+    VkCommandBuffer cmd = cmdp;
+    rn_frame_ctx *fc = s->fc;
+    rn_renderer *r = fc->r;
+    rn_gpu_scene *sc = &r->scenes[fc->params->scene];
+    rn_attach c = {.res = s->hdr, .load = VK_ATTACHMENT_LOAD_OP_LOAD};
+    rn_attach depth = {.res = s->depth, .load = VK_ATTACHMENT_LOAD_OP_LOAD};
+    rn_begin_rendering(r, cmd, &c, 1, &depth, true, fc->width, fc->height);
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, s->pipe.pipeline);
+    rn_write w[1] = {rn_write_frame(fc)};
+    rn_push_descriptors(cmd, &s->pipe, w, 1);
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, s->pipe.layout, 1, 1, &sc->set, 0, NULL);
+    VkDeviceSize off = 0;
+    vkCmdBindVertexBuffers(cmd, 0, 1, &sc->vertices.buffer, &off);
+    vkCmdBindIndexBuffer(cmd, sc->indices.buffer, 0, VK_INDEX_TYPE_UINT32);
+    /* a handful of sprites: no culling (their bounds are their centres; the quads are not) and no
+     * sorting (additive blending commutes) */
+    for (uint32_t i = 0; i < sc->cpu.mesh_count; i++) {
+        const rn_mesh *mesh = &sc->cpu.meshes[i];
+        if (!after_dof_mesh(&sc->cpu, mesh)) continue;
+        uint32_t pc[4] = {mesh->material, i, 0, 0};
+        vkCmdPushConstants(cmd, s->pipe.layout, VK_SHADER_STAGE_ALL, 0, 16, pc);
+        vkCmdDrawIndexed(cmd, mesh->index_count, 1, mesh->first_index, mesh->vertex_offset, 0);
+    }
+    vkCmdEndRendering(cmd);
+}
+
+static void declare(void *state, rn_frame_ctx *fc) {
+    after_dof_state *s = state;
+    s->fc = fc;
+    if (s->disabled || fc->sub_frame + 1 < fc->sub_frames) return;
+    const rn_scene *sc = &fc->r->scenes[fc->params->scene].cpu;
+    bool any = false;
+    for (uint32_t i = 0; i < sc->mesh_count && !any; i++) any = after_dof_mesh(sc, &sc->meshes[i]);
+    if (!any) return; /* scenes without such materials keep their frames bit for bit */
+    rn_graph *g = fc->graph;
+    const rn_graph_resource *hr = &g->resources[rn_graph_resource_of(g, fc->bb.hdr)];
+    if (hr->imported || hr->image.format != RN_HDR_FORMAT) {
+        uint32_t cp = rn_graph_add_pass(g, "after dof copy", record_copy, s);
+        s->copy_src = fc->bb.hdr;
+        rn_graph_read(g, cp, fc->bb.hdr, RN_ACCESS_TRANSFER_SRC);
+        rn_image_desc d = {.format = RN_HDR_FORMAT, .width = fc->width, .height = fc->height};
+        s->copy_dst = fc->bb.hdr =
+            rn_graph_write(g, cp, rn_graph_create_image(g, "hdr after dof", &d), RN_ACCESS_TRANSFER_DST);
+    }
+    uint32_t p = rn_graph_add_pass(g, "after dof", record, s);
+    s->depth = fc->bb.depth_resolved;
+    rn_graph_read(g, p, s->depth, RN_ACCESS_DEPTH_READ);
+    s->hdr = fc->bb.hdr = rn_graph_write(g, p, fc->bb.hdr, RN_ACCESS_COLOR_RW);
+}
+
+static void destroy(rn_renderer *r, void *state) {
+    after_dof_state *s = state;
+    if (!s) return;
+    rn_pipeline_destroy(&r->ctx, &s->pipe);
+    free(s);
+}
+
+const rn_pass_desc rn_pass_after_dof = {"after_dof", create, declare, destroy};
