@@ -9,6 +9,7 @@
 #include "scene.glsl"
 layout(location = 0) in vec2 v_p;
 layout(location = 1) flat in vec2 v_ext;
+layout(location = 2) flat in float v_vis;  // how much of the source the camera sees
 layout(location = 0) out vec4 o_color;
 layout(push_constant) uniform Push { uint material; } pc;
 
@@ -36,5 +37,5 @@ void main() {
     vec3 c = e * k;
     if (m.tex.z >= 0) c = e * texture(tex_srgb, vec3(v_p * 0.5 + 0.5, float(m.tex.z))).rgb;
     // alpha 0: additive blending leaves the scene's alpha (coverage) as it is
-    o_color = vec4(c, 0.0);
+    o_color = vec4(c * v_vis, 0.0);
 }

@@ -32,18 +32,15 @@ static rn_status create(rn_renderer *r, void **state) {
         .name = "after dof",
         .vs = RN_SPV(spv_after_dof_vert),
         .fs = RN_SPV(spv_after_dof_frag),
-        .bindings = {RN_B_UBO},
-        .binding_count = 1,
+        .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_VERTEX_BIT)},
+        .binding_count = 2,
         .use_scene_set = true,
         .push_size = 16,
         .vertex_input = true,
         .cull = VK_CULL_MODE_NONE,
-        .depth_test = true,
-        .depth_write = false,
-        .depth_compare = VK_COMPARE_OP_GREATER_OR_EQUAL, /* reverse Z */
+        /* no depth test: a flare shows over everything, faded by its source's visibility */
         .color_formats = {RN_HDR_FORMAT},
         .color_count = 1,
-        .depth_format = RN_DEPTH_FORMAT,
         .blend = RN_BLEND_ADD,
     };
     rn_status st = rn_pipeline_create(r, &d, &s->pipe);
@@ -96,11 +93,10 @@ static void record(void *user, void *cmdp) {
     rn_renderer *r = fc->r;
     rn_gpu_scene *sc = &r->scenes[fc->params->scene];
     rn_attach c = {.res = s->hdr, .load = VK_ATTACHMENT_LOAD_OP_LOAD};
-    rn_attach depth = {.res = s->depth, .load = VK_ATTACHMENT_LOAD_OP_LOAD};
-    rn_begin_rendering(r, cmd, &c, 1, &depth, true, fc->width, fc->height);
+    rn_begin_rendering(r, cmd, &c, 1, NULL, false, fc->width, fc->height);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, s->pipe.pipeline);
-    rn_write w[1] = {rn_write_frame(fc)};
-    rn_push_descriptors(cmd, &s->pipe, w, 1);
+    rn_write w[2] = {rn_write_frame(fc), rn_write_sampled(1, rn_graph_vk_image(r, s->depth), r->samp_nearest_clamp)};
+    rn_push_descriptors(cmd, &s->pipe, w, 2);
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, s->pipe.layout, 1, 1, &sc->set, 0, NULL);
     VkDeviceSize off = 0;
     vkCmdBindVertexBuffers(cmd, 0, 1, &sc->vertices.buffer, &off);
@@ -137,7 +133,7 @@ static void declare(void *state, rn_frame_ctx *fc) {
     }
     uint32_t p = rn_graph_add_pass(g, "after dof", record, s);
     s->depth = fc->bb.depth_resolved;
-    rn_graph_read(g, p, s->depth, RN_ACCESS_DEPTH_READ);
+    rn_graph_read(g, p, s->depth, RN_ACCESS_SAMPLED_VERTEX);
     s->hdr = fc->bb.hdr = rn_graph_write(g, p, fc->bb.hdr, RN_ACCESS_COLOR_RW);
 }
 
