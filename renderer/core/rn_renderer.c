@@ -82,6 +82,12 @@ rn_status rn_renderer_create(const rn_renderer_desc *desc, rn_renderer **out) {
     *out = NULL;
     rn_renderer_desc dd = {0};
     if (!desc) desc = &dd;
+    if (desc->head_gltf && *desc->head_gltf) {
+        /* DESIGN.md's glTF head import (assimp) has not landed: refuse rather than ignore */
+        rn_logf(&(rn_log){desc->log, desc->log_user}, RN_LOG_ERROR,
+                "--head %s: importing a glTF head is not implemented yet", desc->head_gltf);
+        return RN_ERR_UNSUPPORTED;
+    }
     rn_renderer *r = calloc(1, sizeof *r);
     if (!r) return RN_ERR_NO_MEMORY;
     rn_status st = rn_ctx_create(&r->ctx, desc);
