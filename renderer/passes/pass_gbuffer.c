@@ -70,7 +70,7 @@ static void record(void *user, void *cmdp) {
     uint32_t n = 0;
     for (uint32_t i = 0; i < sc->cpu.mesh_count && n < MAX_DRAWS; i++) {
         const rn_mesh *mesh = &sc->cpu.meshes[i];
-        if (!mesh->index_count) continue;
+        if (!mesh->index_count || mesh->shadow_only) continue;
         /* after-DoF materials (lens flares) are drawn by pass_after_dof.c, not into the G-buffer */
         if (sc->cpu.materials[mesh->material].flags & RN_MAT_AFTER_DOF) continue;
         if (rn_aabb_outside(&fc->cam.view_proj, mesh->bounds_min, mesh->bounds_max, false)) continue;

@@ -55,6 +55,9 @@ typedef struct rn_mesh {
     uint32_t material;
     float bounds_min[3], bounds_max[3];
     bool cast_shadow;
+    /* a coarse stand-in drawn only into shadow maps (its detailed mesh casts no shadow): a
+     * shadow's outline needs a fraction of the triangles the G-buffer does */
+    bool shadow_only;
 } rn_mesh;
 
 typedef enum rn_light_type { RN_LIGHT_SPOT = 0, RN_LIGHT_POINT } rn_light_type;

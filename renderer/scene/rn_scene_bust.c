@@ -178,6 +178,12 @@ static float coat_sdf(const float p[3], const void *user) {
     return d;
 }
 
+/* Shadow stand-ins sit a little inside the real surfaces: a coarser surface that bulged
+ * outside its detailed mesh would shadow that mesh's own skin (acne); a few millimetres inside,
+ * the outline still matches to within a shadow-map texel. */
+static float head_shadow_sdf(const float p[3], const void *user) { return head_sdf(p, user) + 0.005f; }
+static float coat_shadow_sdf(const float p[3], const void *user) { return coat_sdf(p, user) + 0.012f; }
+
 static void coat_uv(const float p[3], const float n[3], float uv[2], float t[4], const void *user) {
     (void)user;
     float x = p[0], z = p[2] + 0.03f;
@@ -233,7 +239,15 @@ void rn_scene_bust(rn_sb *b, const rn_tex_ids *t) {
                       .cell = 0.0042f, .u_wrap = 1.0f};
     rn_sb_mesh_begin(b);
     rn_sdf_mesh(b, &hd);
-    rn_sb_mesh_end(b, "head", m_skin, true);
+    rn_sb_mesh_end(b, "head", m_skin, false);
+    /* shadow stand-in of the head: the same surface at 2.5x the cell */
+    rn_sdf_desc hs = hd;
+    hs.cell = 0.0105f;
+    hs.sdf = head_shadow_sdf;
+    rn_sb_mesh_begin(b);
+    rn_sdf_mesh(b, &hs);
+    uint32_t hsi = rn_sb_mesh_end(b, "head_shadow", m_skin, true);
+    if (hsi != UINT32_MAX) b->s->meshes[hsi].shadow_only = true;
 
     for (int s = -1; s <= 1; s += 2) {
         float c[3] = {(float)s * EYE_X, HEAD_Y, EYE_Z};
@@ -247,8 +261,15 @@ void rn_scene_bust(rn_sb *b, const rn_tex_ids *t) {
 
     rn_sdf_desc cd = {.sdf = coat_sdf, .uv = coat_uv, .user = NULL,
                       .lo = {-0.33f, -0.01f, -0.23f}, .hi = {0.33f, 1.53f, 0.21f},
-                      .cell = 0.011f, .u_wrap = 1.2f};
+                      .cell = 0.0125f, .u_wrap = 1.2f};
     rn_sb_mesh_begin(b);
     rn_sdf_mesh(b, &cd);
-    rn_sb_mesh_end(b, "coat", m_coat, true);
+    rn_sb_mesh_end(b, "coat", m_coat, false);
+    rn_sdf_desc cs = cd;
+    cs.cell = 0.03f;
+    cs.sdf = coat_shadow_sdf;
+    rn_sb_mesh_begin(b);
+    rn_sdf_mesh(b, &cs);
+    uint32_t csi = rn_sb_mesh_end(b, "coat_shadow", m_coat, true);
+    if (csi != UINT32_MAX) b->s->meshes[csi].shadow_only = true;
 }

@@ -105,6 +105,8 @@ static void check_meshes(const rn_scene *s) {
             fn[0] = e1[1] * e2[2] - e1[2] * e2[1];
             fn[1] = e1[2] * e2[0] - e1[0] * e2[2];
             fn[2] = e1[0] * e2[1] - e1[1] * e2[0];
+            /* shadow stand-ins are never shaded (and shadows are drawn without culling) */
+            if (me->shadow_only) continue;
             if (fn[0] * ns[0] + fn[1] * ns[1] + fn[2] * ns[2] < 0.0f) flipped++;
             tris++;
         }
