@@ -41,8 +41,12 @@ void main() {
             atomicMax(s_zmax, floatBitsToUint(hi));
         }
 #ifdef MSAA
-        // bit 31: the tile holds MSAA edge pixels, so the per-sample lighting pass draws it
-        if (msaa_is_edge(u_depth, u_normal, u_albedo, pix)) atomicOr(s_mask, 0x80000000u);
+        // bits 28..31: which 8x8 quarter of the tile holds MSAA edge pixels, so the per-sample
+        // lighting pass rasterises only those quarters
+        if (msaa_is_edge(u_depth, u_normal, u_albedo, pix)) {
+            uvec2 q = gl_LocalInvocationID.xy / 8u;
+            atomicOr(s_mask, 1u << (28u + q.x + 2u * q.y));
+        }
 #endif
     }
     barrier();

@@ -97,8 +97,8 @@ static void record_pass(lighting_state *s, VkCommandBuffer cmd, int pipe, uint32
         r->stats_used[query] = true;
     }
     if (pipe == PIPE_SAMPLE) {
-        uint32_t tiles = ((fc->width + 15) / 16) * ((fc->height + 15) / 16);
-        vkCmdDraw(cmd, 6, tiles, 0, 0);
+        uint32_t blocks = ((fc->width + 7) / 8) * ((fc->height + 7) / 8);
+        vkCmdDraw(cmd, 6, blocks, 0, 0);
     } else {
         vkCmdDraw(cmd, 3, 1, 0, 0);
     }
