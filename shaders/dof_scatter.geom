@@ -1,7 +1,7 @@
 // dof_scatter.geom — DoF step 2b, the talk's scatter: per 2x2 half-resolution block, nothing
 // when every texel is in focus, else one merged quad or one quad per out-of-focus texel, as
-// dof_classify.frag decided. Each quad is as wide as the CoC, goes to the foreground
-// (viewport 0) or background (viewport 1) half of one double-width target, and carries
+// dof_classify.frag decided. Each quad is as wide as the CoC, goes to the foreground (left)
+// or background (right) half of one double-width target, clipped to that half, and carries
 // rgb = light, a = coverage, both divided by the bokeh's integral so one quad adds exactly its
 // texel's light. Naive bench mode (size.w = 1): one quad per full-resolution pixel, no
 // heuristic, no culling.
@@ -28,15 +28,24 @@ void quad(vec2 centre, float coc_px, vec3 rgb, float cov) {
     float d = max(abs(coc_px) / float(pc.size.z), 1.0);
     float side = d / pc.misc.y;
     float inv = pc.misc.x / (side * side);
-    vec2 scale = 2.0 / vec2(pc.size.xy);
-    vec4 w = vec4(rgb * inv, cov * inv);
+    // both layers share one viewport over the double-width target: the quad is clipped to its
+    // layer's half here (exactly, uv with it), so nothing bleeds into the other half and the
+    // rasteriser gets no viewport index to route
+    vec2 n = vec2(pc.size.xy);
+    vec2 lo = centre - 0.5 * side, hi = centre + 0.5 * side;
+    vec2 clo = max(lo, vec2(0.0)), chi = min(hi, n);
+    if (any(greaterThanEqual(clo, chi))) return;
+    vec2 uv_lo = (clo - lo) / side, uv_hi = (chi - lo) / side;
     int layer = coc_px < 0.0 ? DOF_LAYER_FG : DOF_LAYER_BG;
+    float x0 = float(layer) * n.x;
+    vec2 scale = 2.0 / vec2(2.0 * n.x, n.y);
+    vec4 w = vec4(rgb * inv, cov * inv);
     float lod = max(log2(pc.misc.z / side), 0.0);
     for (int i = 0; i < 4; i++) {
-        vec2 corner = vec2(i & 1, i >> 1);
-        gl_Position = vec4((centre + (corner - 0.5) * side) * scale - 1.0, 0.0, 1.0);
-        gl_ViewportIndex = layer;
-        g_uv = corner;
+        bvec2 corner = bvec2((i & 1) != 0, (i >> 1) != 0);
+        vec2 q = mix(clo, chi, corner);
+        gl_Position = vec4(vec2(q.x + x0, q.y) * scale - 1.0, 0.0, 1.0);
+        g_uv = mix(uv_lo, uv_hi, corner);
         g_weight = w;
         g_lod = lod;
         EmitVertex();

@@ -5,8 +5,10 @@
  *                bb.depth_resolved (dof_prepare.frag)
  *   dof scatter  one point per 2x2 half-res block; the geometry shader emits nothing, one merged
  *                quad or one quad per texel (dof.glsl heuristic), bokeh-textured, additively
- *                into a double-width target whose halves are two viewports: foreground (0) and
- *                background (1), chosen with gl_ViewportIndex
+ *                into a double-width target whose halves are the two layers' viewports:
+ *                foreground (left) and background (right); one Vulkan viewport spans both and
+ *                the geometry shader offsets and clips each quad to its half (cheaper on a
+ *                software rasteriser than routing by gl_ViewportIndex)
  *   dof resolve  full resolution: each layer's rgb/a, composited background / sharp in-focus
  *                pixel / foreground by accumulated opacity into a new bb.hdr
  *   dof coc view `view=coc` (dof_coc_view.frag) instead of the tonemapped frame
@@ -141,7 +143,7 @@ fail:
     return st;
 }
 
-/* ---- the scatter pipeline: two viewports, which rn_pipeline_desc cannot express ---- */
+/* ---- the scatter pipeline: points in, a geometry shader, which rn_pipeline_desc cannot express ---- */
 
 static rn_status scatter_pipeline(rn_renderer *r, rn_pipeline *out) {
     rn_ctx *ctx = &r->ctx;
@@ -194,7 +196,7 @@ static rn_status scatter_pipeline(rn_renderer *r, rn_pipeline *out) {
     VkPipelineInputAssemblyStateCreateInfo ia = {.sType = VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO,
                                                  .topology = VK_PRIMITIVE_TOPOLOGY_POINT_LIST};
     VkPipelineViewportStateCreateInfo vps = {
-        .sType = VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO, .viewportCount = 2, .scissorCount = 2};
+        .sType = VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO, .viewportCount = 1, .scissorCount = 1};
     VkPipelineRasterizationStateCreateInfo rs = {.sType = VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO,
                                                  .polygonMode = VK_POLYGON_MODE_FILL,
                                                  .cullMode = VK_CULL_MODE_NONE,
@@ -258,15 +260,6 @@ static rn_status create(rn_renderer *r, void **state) {
     s->bokeh_rotation_deg = e ? (float)atof(e) : 0.f;
     if (!isfinite(s->bokeh_rotation_deg)) s->bokeh_rotation_deg = 0.f;
     rn_status st;
-    VkPhysicalDeviceFeatures feats;
-    vkGetPhysicalDeviceFeatures(r->ctx.phys, &feats);
-    if (!feats.multiViewport) {
-        /* gl_ViewportIndex from the geometry shader needs it; every Vulkan 1.3 desktop driver
-         * and lavapipe have it */
-        rn_logf(&r->ctx.log, RN_LOG_ERROR, "dof: device lacks multiViewport");
-        st = RN_ERR_UNSUPPORTED;
-        goto fail;
-    }
     rn_pipeline_desc pd = {
         .name = "dof prepare",
         .vs = RN_SPV(spv_fullscreen_vert),
@@ -385,11 +378,10 @@ static void record_scatter(void *user, void *cmdp) {
     rn_renderer *r = fc->r;
     rn_attach c = {.res = s->layers, .load = VK_ATTACHMENT_LOAD_OP_CLEAR};
     rn_begin_rendering(r, cmd, &c, 1, NULL, false, 2 * s->hw, s->hh);
-    VkViewport vp[2] = {{0.f, 0.f, (float)s->hw, (float)s->hh, 0.f, 1.f},
-                        {(float)s->hw, 0.f, (float)s->hw, (float)s->hh, 0.f, 1.f}};
-    VkRect2D sc[2] = {{{0, 0}, {s->hw, s->hh}}, {{(int32_t)s->hw, 0}, {s->hw, s->hh}}};
-    vkCmdSetViewport(cmd, 0, 2, vp);
-    vkCmdSetScissor(cmd, 0, 2, sc);
+    VkViewport vp = {0.f, 0.f, (float)(2 * s->hw), (float)s->hh, 0.f, 1.f};
+    VkRect2D sc = {{0, 0}, {2 * s->hw, s->hh}};
+    vkCmdSetViewport(cmd, 0, 1, &vp);
+    vkCmdSetScissor(cmd, 0, 1, &sc);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, s->scatter.pipeline);
     rn_write w[6] = {rn_write_frame(fc),
                      rn_write_sampled(1, rn_graph_vk_image(r, s->half_colour), r->samp_nearest_clamp),

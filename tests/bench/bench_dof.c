@@ -2,7 +2,8 @@
  * half-resolution 1-or-4 scatter beside the naive reference (NOCTURNE_DOF_NAIVE=1: one
  * full-resolution quad per pixel). Prints the sum of the dof passes' GPU time (best of N, every
  * configuration measured in the same run, so compare ratios), the scatter alone, and the
- * ratio. Usage: bench_dof [reps=3] [width height] [--no-naive]. Built, never run by CTest. */
+ * ratio, then each heuristic case's passes. Usage: bench_dof [reps=3] [width height] [--no-naive]
+ * [--only PRESET:FSTOP] (--only measures one case, heuristic only). Built, never run by CTest. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -16,11 +17,11 @@ static void quiet(void *u, rn_log_level l, const char *m) {
 }
 
 typedef struct timing {
-    double dof, scatter;
+    double dof, scatter, prepare, classify, resolve;
 } timing;
 
 static timing measure(rn_renderer *r, const char *q, int reps) {
-    timing best = {1e30, 1e30};
+    timing best = {1e30, 1e30, 0, 0, 0};
     nc_frame_params p;
     api_params_defaults(&p);
     api_errors e;
@@ -36,10 +37,13 @@ static timing measure(rn_renderer *r, const char *q, int reps) {
             fprintf(stderr, "render %s: %s\n", q, rn_status_str(st));
             exit(1);
         }
-        timing t = {0, 0};
+        timing t = {0, 0, 0, 0, 0};
         for (int k = 0; k < f.pass_count; k++) {
             if (!strncmp(f.passes[k].name, "dof", 3)) t.dof += f.passes[k].gpu_ms;
             if (!strcmp(f.passes[k].name, "dof scatter")) t.scatter = f.passes[k].gpu_ms;
+            if (!strcmp(f.passes[k].name, "dof prepare")) t.prepare = f.passes[k].gpu_ms;
+            if (!strcmp(f.passes[k].name, "dof classify")) t.classify = f.passes[k].gpu_ms;
+            if (!strcmp(f.passes[k].name, "dof resolve")) t.resolve = f.passes[k].gpu_ms;
         }
         if (t.dof < best.dof) best = t;
         rn_frame_release(&f);
@@ -51,8 +55,10 @@ int main(int argc, char **argv) {
     int reps = 3, w = 1280, h = 720;
     bool naive = true;
     int pos = 0;
+    const char *only = NULL;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--no-naive")) naive = false;
+        else if (!strcmp(argv[i], "--only") && i + 1 < argc) only = argv[++i], naive = false;
         else if (pos == 0) reps = atoi(argv[i]), pos++;
         else if (pos == 1) w = atoi(argv[i]), pos++;
         else if (pos == 2) h = atoi(argv[i]), pos++;
@@ -60,6 +66,7 @@ int main(int argc, char **argv) {
     static const char *const presets[2] = {"closeup", "street"};
     static const char *const fstops[2] = {"1.4", "8"};
     timing t[2][2][2];
+    memset(t, 0, sizeof t);
     for (int mode = 0; mode < (naive ? 2 : 1); mode++) {
         if (mode) setenv("NOCTURNE_DOF_NAIVE", "1", 1);
         else unsetenv("NOCTURNE_DOF_NAIVE");
@@ -74,6 +81,8 @@ int main(int argc, char **argv) {
         for (int a = 0; a < 2; a++)
             for (int b = 0; b < 2; b++) {
                 char q[256];
+                snprintf(q, sizeof q, "%s:%s", presets[a], fstops[b]);
+                if (only && strcmp(only, q)) continue;
                 snprintf(q, sizeof q, "width=%d&height=%d&preset=%s&fstop=%s&ev100=auto", w, h, presets[a], fstops[b]);
                 /* naive f/1.4 costs seconds a frame: one repetition is plenty */
                 t[mode][a][b] = measure(r, q, mode ? 1 : reps);
@@ -90,5 +99,11 @@ int main(int argc, char **argv) {
             else
                 printf("%-8s f/%-4s %10.1f %10.1f\n", presets[a], fstops[b], t[0][a][b].dof, t[0][a][b].scatter);
         }
+    printf("heuristic passes, GPU ms (of the best repetition)\n");
+    printf("%-8s %-6s %10s %10s %10s %10s\n", "preset", "fstop", "prepare", "classify", "scatter", "resolve");
+    for (int a = 0; a < 2; a++)
+        for (int b = 0; b < 2; b++)
+            printf("%-8s f/%-4s %10.1f %10.1f %10.1f %10.1f\n", presets[a], fstops[b], t[0][a][b].prepare,
+                   t[0][a][b].classify, t[0][a][b].scatter, t[0][a][b].resolve);
     return 0;
 }
