@@ -40,7 +40,11 @@ void quad(vec2 centre, float coc_px, vec3 rgb, float cov) {
     float x0 = float(layer) * n.x;
     vec2 scale = 2.0 / vec2(2.0 * n.x, n.y);
     vec4 w = vec4(rgb * inv, cov * inv);
-    float lod = max(log2(pc.misc.z / side), 0.0);
+    // the bokeh's mip level: the coarsest whose texels are no larger than the quad's texel
+    // spacing (one level, the sampler does not blend two): its bilinear taps at the covered
+    // texels sum to the integral within the calibration test's tolerance, and small bokehs
+    // keep their shape (a coarser level widens them)
+    float lod = max(floor(log2(pc.misc.z / side)), 0.0);
     for (int i = 0; i < 4; i++) {
         bvec2 corner = bvec2((i & 1) != 0, (i >> 1) != 0);
         vec2 q = mix(clo, chi, corner);

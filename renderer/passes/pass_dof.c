@@ -311,8 +311,10 @@ static rn_status create(rn_renderer *r, void **state) {
         .sType = VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO,
         .magFilter = VK_FILTER_LINEAR,
         .minFilter = VK_FILTER_LINEAR,
-        /* the fragment shader picks the level (one blurrier than the quad's pixel spacing) */
-        .mipmapMode = VK_SAMPLER_MIPMAP_MODE_LINEAR,
+        /* the geometry shader picks the level (the coarsest no coarser than the quad's texel
+         * spacing); one level, not a blend of two: bilinear taps of one level cost a software
+         * rasteriser about a fifth of the scatter less */
+        .mipmapMode = VK_SAMPLER_MIPMAP_MODE_NEAREST,
         .addressModeU = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE,
         .addressModeV = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE,
         .addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE,
