@@ -73,6 +73,11 @@ const char *rn_renderer_device_name(const rn_renderer *r);
 const char *rn_renderer_build_id(const rn_renderer *r); /* version + shader hash */
 uint32_t rn_renderer_validation_errors(const rn_renderer *r);
 bool rn_renderer_device_lost(const rn_renderer *r);
+/* Why p's view cannot be rendered by this renderer (e.g. "view 'sss' is not implemented yet"),
+ * or NULL when it can; rn_render answers RN_ERR_UNSUPPORTED exactly when this is non-NULL.
+ * Pure: safe from any thread. */
+const char *rn_view_unsupported(const nc_frame_params *p);
+
 /* Test/bench knob: shade every sample of every pixel (the MSAA reference) instead of per pixel
  * on non-edges and per sample on edges. */
 void rn_renderer_set_msaa_reference(rn_renderer *r, bool on);

@@ -131,9 +131,11 @@ typedef struct frame_req {
     const char *cache_control;
 } frame_req;
 
-static struct MHD_Response *render_problem(frame_req *fr, rn_status st, int *status) {
+static struct MHD_Response *render_problem(frame_req *fr, rn_status st, const nc_frame_params *p, int *status) {
     api_errors e;
     api_errors_clear(&e);
+    const char *why = st == RN_ERR_UNSUPPORTED ? rn_view_unsupported(p) : NULL;
+    if (why) api_errors_add(&e, 422, "view", "%s", why);
     switch (st) {
     case RN_ERR_DEVICE_LOST:
     case RN_ERR_NO_DEVICE: e.status = 503; break;
@@ -143,7 +145,10 @@ static struct MHD_Response *render_problem(frame_req *fr, rn_status st, int *sta
     }
     snprintf(e.title, sizeof e.title, "%s", e.status == 503 ? "Renderer unavailable"
                                             : e.status == 422 ? "Frame cannot be rendered" : "Render failed");
-    snprintf(e.detail, sizeof e.detail, "the renderer answered %s", rn_status_str(st));
+    if (why)
+        snprintf(e.detail, sizeof e.detail, "%s", why);
+    else
+        snprintf(e.detail, sizeof e.detail, "the renderer answered %s", rn_status_str(st));
     *status = e.status;
     srv_log(fr->ctx, e.status == 500 ? RN_LOG_ERROR : RN_LOG_WARN, fr->rid, "render failed: %s", rn_status_str(st));
     struct MHD_Response *r = srv_problem_response(&e, fr->path, fr->rid);
@@ -159,7 +164,7 @@ static void frame_done(srv_job *job) {
     struct MHD_Response *resp = NULL;
     double t0 = srv_now_ms();
     if (job->status != RN_OK) {
-        resp = render_problem(fr, job->status, &status);
+        resp = render_problem(fr, job->status, &job->params, &status);
         srv_metrics_frame(ctx->metrics, job, 0, job->params.format, status);
     } else {
         uint8_t *bytes = NULL;
@@ -167,7 +172,7 @@ static void frame_done(srv_job *job) {
         rn_status st = srv_encode(ctx, &job->params, &job->frame, &bytes, &len);
         double enc_ms = srv_now_ms() - t0;
         if (st != RN_OK) {
-            resp = render_problem(fr, st, &status);
+            resp = render_problem(fr, st, &job->params, &status);
         } else {
             resp = MHD_create_response_from_buffer(len, bytes, MHD_RESPMEM_MUST_FREE);
             if (!resp) {

@@ -209,6 +209,28 @@ const char *rn_renderer_build_id(const rn_renderer *r) { return r ? r->build_id 
 uint32_t rn_renderer_validation_errors(const rn_renderer *r) { return r ? r->ctx.validation_errors : 0; }
 bool rn_renderer_device_lost(const rn_renderer *r) { return r && r->ctx.device_lost; }
 uint32_t rn_renderer_effects_implemented(const rn_renderer *r) { return r ? r->implemented : 0; }
+const char *rn_view_unsupported(const nc_frame_params *p) {
+    switch (p->view) {
+    case NC_VIEW_FINAL:
+    case NC_VIEW_ALBEDO:
+    case NC_VIEW_NORMAL:
+    case NC_VIEW_DEPTH:
+    case NC_VIEW_SHADOW:
+    case NC_VIEW_COC:
+        return NULL;
+    case NC_VIEW_EDGES:
+        /* every Vulkan device has 4x MSAA, so only the request can switch it off */
+        return (p->effects & NC_FX_BIT(NC_FX_MSAA)) ? NULL
+                                                   : "view 'edges' shows the MSAA edge mask: it needs the msaa effect";
+    case NC_VIEW_SSS:
+        return "view 'sss' is not implemented yet (no subsurface scattering pass)";
+    case NC_VIEW_REFLECTIONS:
+        return "view 'reflections' is not implemented yet (no reflection passes)";
+    default:
+        return "unknown view";
+    }
+}
+
 void rn_renderer_set_msaa_reference(rn_renderer *r, bool on) {
     if (r) r->msaa_reference = on;
 }
@@ -439,13 +461,9 @@ rn_status rn_render(rn_renderer *r, const nc_frame_params *p, rn_frame *out) {
         p->accumulate < API_ACCUM_MIN || p->accumulate > API_ACCUM_MAX)
         return RN_ERR_INVALID;
     bool msaa = (p->effects & r->implemented & NC_FX_BIT(NC_FX_MSAA)) != 0;
-    if (p->view == NC_VIEW_EDGES && !msaa) {
-        rn_logf(&r->ctx.log, RN_LOG_WARN, "view 'edges' shows the MSAA edge mask: it needs the msaa effect");
-        return RN_ERR_UNSUPPORTED;
-    }
-    if (p->view != NC_VIEW_FINAL && p->view != NC_VIEW_ALBEDO && p->view != NC_VIEW_NORMAL &&
-        p->view != NC_VIEW_DEPTH && p->view != NC_VIEW_SHADOW && p->view != NC_VIEW_COC && p->view != NC_VIEW_EDGES) {
-        rn_logf(&r->ctx.log, RN_LOG_WARN, "view '%s' is not implemented", nc_view_names[p->view]);
+    const char *why = rn_view_unsupported(p);
+    if (why) {
+        rn_logf(&r->ctx.log, RN_LOG_WARN, "%s", why);
         return RN_ERR_UNSUPPORTED;
     }
     rn_status st = rn_gpu_scene_load(r, p->scene);

@@ -55,6 +55,19 @@ def t_frame_png():
     T.check(st2 == 200 and b2 == b and h2.get("etag") == h.get("etag"), "same request gives the same bytes/ETag")
 
 
+def t_unsupported_view():
+    # a valid view the renderer cannot produce: 422 naming `view`, and the server goes on
+    for q, word in (("view=sss", "sss"), ("view=edges&effects=-msaa", "msaa")):
+        st, h, b = get("/v1/frame?width=32&height=32&" + q)
+        T.check(st == 422, "%s: status %d" % (q, st))
+        doc = json.loads(b)
+        names = [p["name"] for p in doc.get("invalid_params", [])]
+        T.check(names == ["view"], "%s: invalid_params %r" % (q, names))
+        T.check(word in doc.get("detail", ""), "%s: detail %r" % (q, doc.get("detail")))
+    st, _, _ = get("/v1/frame?width=32&height=32&view=depth")
+    T.check(st == 200, "a supported view still renders: %d" % st)
+
+
 def implemented(name):
     _, _, b = get("/v1/effects")
     return any(e["name"] == name and e.get("implemented") for e in json.loads(b)["effects"])
@@ -370,7 +383,7 @@ def main():
     try:
         for fn in (t_livez_readyz, t_frame_png, t_frame_differs_with_params, t_etag_304, t_negotiation, t_frame_post,
                    t_exr_capture, t_scene_effects_openapi, t_metrics, t_sessions, t_stream_animate,
-                   t_stream_nobody_reads, t_cors_off):
+                   t_stream_nobody_reads, t_cors_off, t_unsupported_view):
             T.run(fn)
         T.check(S.alive(), "server alive after the endpoint tests")
         T.run(t_cors_and_token)
