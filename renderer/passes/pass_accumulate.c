@@ -10,21 +10,13 @@ typedef struct accum_state {
 } accum_state;
 
 static rn_status create(rn_renderer *r, void **state) {
-    accum_state *s = calloc(1, sizeof *s);
-    if (!s) return RN_ERR_NO_MEMORY;
     rn_pipeline_desc d = {
         .name = "accumulate",
         .cs = RN_SPV(spv_accumulate_comp),
         .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_COMPUTE_BIT), RN_B_STORAGE_IMG(VK_SHADER_STAGE_COMPUTE_BIT)},
         .binding_count = 3,
     };
-    rn_status st = rn_pipeline_create(r, &d, &s->pipe);
-    if (st != RN_OK) {
-        free(s);
-        return st;
-    }
-    *state = s;
-    return RN_OK;
+    return rn_pass_state_with_pipeline(r, sizeof(accum_state), &d, state);
 }
 
 static void record(void *user, void *cmdp) {
@@ -55,11 +47,6 @@ static void declare(void *state, rn_frame_ctx *fc) {
         fc->bb.hdr = s->out;          /* last: everything after reads the mean */
 }
 
-static void destroy(rn_renderer *r, void *state) {
-    accum_state *s = state;
-    if (!s) return;
-    rn_pipeline_destroy(&r->ctx, &s->pipe);
-    free(s);
-}
+static void destroy(rn_renderer *r, void *state) { rn_pass_state_destroy(r, state); }
 
 const rn_pass_desc rn_pass_accumulate = {"accumulate", create, declare, destroy};

@@ -10,21 +10,13 @@ typedef struct exposure_state {
 } exposure_state;
 
 static rn_status create(rn_renderer *r, void **state) {
-    exposure_state *s = calloc(1, sizeof *s);
-    if (!s) return RN_ERR_NO_MEMORY;
     rn_pipeline_desc d = {
         .name = "exposure",
         .cs = RN_SPV(spv_exposure_comp),
         .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_COMPUTE_BIT), RN_B_SSBO(VK_SHADER_STAGE_COMPUTE_BIT)},
         .binding_count = 3,
     };
-    rn_status st = rn_pipeline_create(r, &d, &s->pipe);
-    if (st != RN_OK) {
-        free(s);
-        return st;
-    }
-    *state = s;
-    return RN_OK;
+    return rn_pass_state_with_pipeline(r, sizeof(exposure_state), &d, state);
 }
 
 static void record(void *user, void *cmdp) {
@@ -53,11 +45,6 @@ static void declare(void *state, rn_frame_ctx *fc) {
     rn_graph_output(g, s->out);
 }
 
-static void destroy(rn_renderer *r, void *state) {
-    exposure_state *s = state;
-    if (!s) return;
-    rn_pipeline_destroy(&r->ctx, &s->pipe);
-    free(s);
-}
+static void destroy(rn_renderer *r, void *state) { rn_pass_state_destroy(r, state); }
 
 const rn_pass_desc rn_pass_exposure = {"exposure", create, declare, destroy};

@@ -11,8 +11,6 @@ typedef struct rg_state {
 } rg_state;
 
 static rn_status create(rn_renderer *r, void **state) {
-    rg_state *s = calloc(1, sizeof *s);
-    if (!s) return RN_ERR_NO_MEMORY;
     rn_pipeline_desc d = {
         .name = "gbuffer resolve",
         .vs = RN_SPV(spv_fullscreen_vert),
@@ -27,13 +25,7 @@ static rn_status create(rn_renderer *r, void **state) {
         .depth_write = true,
         .depth_compare = VK_COMPARE_OP_ALWAYS,
     };
-    rn_status st = rn_pipeline_create(r, &d, &s->pipe);
-    if (st != RN_OK) {
-        free(s);
-        return st;
-    }
-    *state = s;
-    return RN_OK;
+    return rn_pass_state_with_pipeline(r, sizeof(rg_state), &d, state);
 }
 
 static void record(void *user, void *cmdp) {
@@ -74,11 +66,6 @@ static void declare(void *state, rn_frame_ctx *fc) {
     fc->bb.depth_resolved = s->out[2];
 }
 
-static void destroy(rn_renderer *r, void *state) {
-    rg_state *s = state;
-    if (!s) return;
-    rn_pipeline_destroy(&r->ctx, &s->pipe);
-    free(s);
-}
+static void destroy(rn_renderer *r, void *state) { rn_pass_state_destroy(r, state); }
 
 const rn_pass_desc rn_pass_resolve_gbuffer = {"gbuffer resolve", create, declare, destroy};

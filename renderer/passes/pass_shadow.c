@@ -10,8 +10,6 @@ typedef struct shadow_state {
 } shadow_state;
 
 static rn_status create(rn_renderer *r, void **state) {
-    shadow_state *s = calloc(1, sizeof *s);
-    if (!s) return RN_ERR_NO_MEMORY;
     rn_pipeline_desc d = {
         .name = "shadow",
         .vs = RN_SPV(spv_shadow_vert),
@@ -26,13 +24,7 @@ static rn_status create(rn_renderer *r, void **state) {
         .depth_clamp = true,
         .depth_format = RN_SHADOW_FORMAT,
     };
-    rn_status st = rn_pipeline_create(r, &d, &s->pipe);
-    if (st != RN_OK) {
-        free(s);
-        return st;
-    }
-    *state = s;
-    return RN_OK;
+    return rn_pass_state_with_pipeline(r, sizeof(shadow_state), &d, state);
 }
 
 static void record(void *user, void *cmdp) {
@@ -97,11 +89,6 @@ static void declare(void *state, rn_frame_ctx *fc) {
     s->out = fc->bb.shadow = rn_graph_write(g, p, img, RN_ACCESS_DEPTH_WRITE);
 }
 
-static void destroy(rn_renderer *r, void *state) {
-    shadow_state *s = state;
-    if (!s) return;
-    rn_pipeline_destroy(&r->ctx, &s->pipe);
-    free(s);
-}
+static void destroy(rn_renderer *r, void *state) { rn_pass_state_destroy(r, state); }
 
 const rn_pass_desc rn_pass_shadow = {"shadow", create, declare, destroy};

@@ -10,8 +10,6 @@ typedef struct tonemap_state {
 } tonemap_state;
 
 static rn_status create(rn_renderer *r, void **state) {
-    tonemap_state *s = calloc(1, sizeof *s);
-    if (!s) return RN_ERR_NO_MEMORY;
     rn_pipeline_desc d = {
         .name = "tonemap",
         .vs = RN_SPV(spv_fullscreen_vert),
@@ -21,13 +19,7 @@ static rn_status create(rn_renderer *r, void **state) {
         .color_formats = {RN_LDR_FORMAT},
         .color_count = 1,
     };
-    rn_status st = rn_pipeline_create(r, &d, &s->pipe);
-    if (st != RN_OK) {
-        free(s);
-        return st;
-    }
-    *state = s;
-    return RN_OK;
+    return rn_pass_state_with_pipeline(r, sizeof(tonemap_state), &d, state);
 }
 
 static void record(void *user, void *cmdp) {
@@ -60,11 +52,6 @@ static void declare(void *state, rn_frame_ctx *fc) {
     s->out = fc->bb.ldr = rn_graph_write(g, p, ldr, RN_ACCESS_COLOR_WRITE);
 }
 
-static void destroy(rn_renderer *r, void *state) {
-    tonemap_state *s = state;
-    if (!s) return;
-    rn_pipeline_destroy(&r->ctx, &s->pipe);
-    free(s);
-}
+static void destroy(rn_renderer *r, void *state) { rn_pass_state_destroy(r, state); }
 
 const rn_pass_desc rn_pass_tonemap = {"tonemap", create, declare, destroy};

@@ -51,6 +51,28 @@ static inline rn_write rn_write_buffer(uint32_t binding, VkDescriptorType type, 
 #define RN_LDR_FORMAT VK_FORMAT_R8G8B8A8_UNORM
 #define RN_SHADOW_FORMAT VK_FORMAT_D32_SFLOAT
 
+/* Most passes own one pipeline, the first member of their state: allocate the state (size
+ * bytes, zeroed), create the pipeline into it, hand it out; on failure nothing is left behind. */
+static inline rn_status rn_pass_state_with_pipeline(rn_renderer *r, size_t size, const rn_pipeline_desc *d,
+                                                    void **state) {
+    rn_pipeline *s = calloc(1, size);
+    if (!s) return RN_ERR_NO_MEMORY;
+    rn_status st = rn_pipeline_create(r, d, s);
+    if (st != RN_OK) {
+        free(s);
+        return st;
+    }
+    *state = s;
+    return RN_OK;
+}
+
+/* The matching destroy (NULL is a no-op). */
+static inline void rn_pass_state_destroy(rn_renderer *r, void *state) {
+    if (!state) return;
+    rn_pipeline_destroy(&r->ctx, state);
+    free(state);
+}
+
 /* Frustum test of an axis-aligned box against a view-projection (true = certainly outside). */
 bool rn_aabb_outside(const rn_mat4 *vp, const float mn[3], const float mx[3], bool test_far);
 
