@@ -73,6 +73,17 @@ const char *rn_renderer_device_name(const rn_renderer *r);
 const char *rn_renderer_build_id(const rn_renderer *r); /* version + shader hash */
 uint32_t rn_renderer_validation_errors(const rn_renderer *r);
 bool rn_renderer_device_lost(const rn_renderer *r);
+/* Device memory as the renderer's sub-allocator sees it, for tests and /metrics: VkDeviceMemory
+ * blocks held (every image and buffer is a sub-range of one), bytes reserved in them and bytes
+ * in use, and how many transient images/buffers the frame graph has created so far (frames of
+ * a size already seen reuse theirs, so this stops growing). */
+typedef struct rn_memory_stats {
+    uint32_t device_blocks;
+    uint64_t bytes_reserved, bytes_live;
+    uint64_t transients_created;
+} rn_memory_stats;
+void rn_renderer_memory_stats(const rn_renderer *r, rn_memory_stats *out);
+
 /* Why p's view cannot be rendered by this renderer (e.g. "view 'sss' is not implemented yet"),
  * or NULL when it can; rn_render answers RN_ERR_UNSUPPORTED exactly when this is non-NULL.
  * Pure: safe from any thread. */

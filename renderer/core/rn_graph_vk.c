@@ -106,6 +106,7 @@ static rn_status bind_slots(rn_renderer *r) {
             }
             tr->in_use = true;
             r->transient_bytes += tr->bytes;
+            r->transients_created++;
             found = free_idx;
         }
         r->transients[found].claimed = true;

@@ -393,6 +393,7 @@ struct rn_renderer {
     uint32_t slot_to_transient[RN_GRAPH_MAX_RESOURCES];
     uint64_t frame_index;
     VkDeviceSize transient_bytes;
+    uint64_t transients_created;
 
     VkCommandBuffer cmd;
     VkQueryPool timestamps;

@@ -209,6 +209,16 @@ const char *rn_renderer_build_id(const rn_renderer *r) { return r ? r->build_id 
 uint32_t rn_renderer_validation_errors(const rn_renderer *r) { return r ? r->ctx.validation_errors : 0; }
 bool rn_renderer_device_lost(const rn_renderer *r) { return r && r->ctx.device_lost; }
 uint32_t rn_renderer_effects_implemented(const rn_renderer *r) { return r ? r->implemented : 0; }
+void rn_renderer_memory_stats(const rn_renderer *r, rn_memory_stats *out) {
+    memset(out, 0, sizeof *out);
+    if (!r) return;
+    const rn_allocator *A = &r->ctx.alloc;
+    for (uint32_t i = 0; i < A->block_count; i++) out->device_blocks += A->blocks[i].memory != VK_NULL_HANDLE;
+    out->bytes_reserved = A->bytes_reserved;
+    out->bytes_live = A->bytes_live;
+    out->transients_created = r->transients_created;
+}
+
 const char *rn_view_unsupported(const nc_frame_params *p) {
     switch (p->view) {
     case NC_VIEW_FINAL:

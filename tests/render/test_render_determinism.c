@@ -136,6 +136,43 @@ static void test_seed(void) {
     rn_frame_release(&b);
 }
 
+/* The renderer's memory contract: no device allocation per resource per frame (images and
+ * buffers are sub-ranges of a few large blocks), and the frame graph's transient images are
+ * created once per frame size and reused by later frames of that size. */
+static void test_memory_reuse(void) {
+    rn_frame f;
+    rn_memory_stats a, b, c;
+    NC_REQUIRE(rt_render_q(&f, NULL, "preset=street&width=200&height=120"));
+    rn_frame_release(&f);
+    NC_REQUIRE(rt_render_q(&f, NULL, "preset=street&width=120&height=200&format=exr"));
+    rn_frame_release(&f);
+    rn_renderer_memory_stats(rt_r, &a);
+    for (int i = 0; i < 3; i++) {
+        NC_REQUIRE(rt_render_q(&f, NULL, "preset=street&width=200&height=120&fstop=%d", 2 + i));
+        rn_frame_release(&f);
+        NC_REQUIRE(rt_render_q(&f, NULL, "preset=street&width=120&height=200&format=exr"));
+        rn_frame_release(&f);
+    }
+    rn_renderer_memory_stats(rt_r, &b);
+    printf("  device memory: %u blocks, %.1f MB reserved, %.1f MB live; transients created %llu -> %llu\n",
+           b.device_blocks, b.bytes_reserved / 1048576.0, b.bytes_live / 1048576.0,
+           (unsigned long long)a.transients_created, (unsigned long long)b.transients_created);
+    NC_CHECKF(b.transients_created == a.transients_created, "repeated frame sizes created %llu new transients",
+              (unsigned long long)(b.transients_created - a.transients_created));
+    /* (older sizes from earlier tests may be evicted meanwhile, so these can only shrink) */
+    NC_CHECKF(b.device_blocks <= a.device_blocks, "device blocks %u -> %u over repeated frames", a.device_blocks,
+              b.device_blocks);
+    NC_CHECKF(b.bytes_live <= a.bytes_live, "live bytes %llu -> %llu over repeated frames",
+              (unsigned long long)a.bytes_live, (unsigned long long)b.bytes_live);
+    /* far fewer device allocations than resources: dozens of images and buffers share them */
+    NC_CHECKF(b.device_blocks <= 16, "%u device memory blocks", b.device_blocks);
+    /* a new size allocates its own transients */
+    NC_REQUIRE(rt_render_q(&f, NULL, "preset=street&width=96&height=64"));
+    rn_frame_release(&f);
+    rn_renderer_memory_stats(rt_r, &c);
+    NC_CHECKF(c.transients_created > b.transients_created, "a new frame size reused old transients");
+}
+
 int main(void) {
     rt_begin();
     RT_RUN(test_same_params_twice);
@@ -147,5 +184,6 @@ int main(void) {
 #endif
     RT_RUN(test_accumulate);
     RT_RUN(test_seed);
+    RT_RUN(test_memory_reuse);
     return rt_end();
 }
