@@ -16,7 +16,7 @@ struct Light {
 };
 
 layout(std140, set = 0, binding = 0) uniform Frame {
-    mat4 view, proj, view_proj, inv_view_proj, prev_unused;
+    mat4 view, proj, view_proj, inv_view_proj;
     vec4 cam_pos;      // xyz, w = time
     vec4 resolution;   // w, h, 1/w, 1/h
     vec4 jitter;       // xy pixel jitter, z sub-frame, w sub-frames

@@ -9,12 +9,6 @@
 #include "../capture/rn_capture.h"
 #include "rn_internal.h"
 
-static double now_ms(void) {
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
-
 static const char *suffix_format(const char *path) {
     const char *dot = strrchr(path, '.');
     if (!dot) return NULL;
@@ -27,7 +21,7 @@ static const char *suffix_format(const char *path) {
 /* Encode a rendered frame as p->format; used by the CLI, tests and benches. *out from malloc. */
 rn_status rn_frame_encode(const rn_renderer *r, const nc_frame_params *p, const rn_frame *f, uint8_t **out,
                           size_t *size, double *encode_ms) {
-    double t0 = now_ms();
+    double t0 = rn_now_ms();
     rn_status st;
     if (p->format == NC_FORMAT_PNG) {
         /* level 1, SUB filter, Huffman only: on rendered frames (film-grain dither, shading
@@ -61,7 +55,7 @@ rn_status rn_frame_encode(const rn_renderer *r, const nc_frame_params *p, const 
         memcpy(d.world_to_ndc, f->world_to_ndc, 64);
         st = rn_exr_encode(&d, out, size);
     }
-    if (encode_ms) *encode_ms = now_ms() - t0;
+    if (encode_ms) *encode_ms = rn_now_ms() - t0;
     return st;
 }
 
@@ -124,9 +118,9 @@ int nc_cmd_render(int argc, char **argv) {
         return st == RN_ERR_NO_DEVICE ? 77 : 1;
     }
     rn_frame f;
-    double t0 = now_ms();
+    double t0 = rn_now_ms();
     st = rn_render(r, &p, &f);
-    double render_ms = now_ms() - t0;
+    double render_ms = rn_now_ms() - t0;
     int rc = 0;
     if (st != RN_OK) {
         fprintf(stderr, "nocturne render: %s\n", rn_status_str(st));

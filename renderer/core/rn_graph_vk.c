@@ -22,24 +22,6 @@ static void transient_free(rn_renderer *r, rn_transient *t) {
     memset(t, 0, sizeof *t);
 }
 
-static VkImageUsageFlags slot_usage(const rn_graph *g, uint32_t slot) {
-    VkImageUsageFlags u = 0;
-    for (uint32_t i = 0; i < g->resource_count; i++) {
-        const rn_graph_resource *res = &g->resources[i];
-        if (!res->imported && res->used && res->physical == slot) u |= res->usage;
-    }
-    return u;
-}
-
-static VkBufferUsageFlags slot_buffer_usage(const rn_graph *g, uint32_t slot) {
-    VkBufferUsageFlags u = 0;
-    for (uint32_t i = 0; i < g->resource_count; i++) {
-        const rn_graph_resource *res = &g->resources[i];
-        if (!res->imported && res->used && res->physical == slot) u |= res->buffer_usage;
-    }
-    return u;
-}
-
 static rn_status bind_slots(rn_renderer *r) {
     rn_graph *g = &r->graph;
     r->frame_index++;
@@ -51,8 +33,9 @@ static rn_status bind_slots(rn_renderer *r) {
         if (res->imported || !res->used) continue;
         uint32_t slot = res->physical;
         if (slot >= RN_GRAPH_MAX_RESOURCES || r->slot_to_transient[slot] != UINT32_MAX) continue;
-        VkImageUsageFlags usage = res->kind == RN_RES_IMAGE ? slot_usage(g, slot) : 0;
-        VkBufferUsageFlags busage = res->kind == RN_RES_BUFFER ? slot_buffer_usage(g, slot) : 0;
+        /* the compiler already unioned the usage of every alias sharing the slot */
+        VkImageUsageFlags usage = res->kind == RN_RES_IMAGE ? g->physical_usage[slot] : 0;
+        VkBufferUsageFlags busage = res->kind == RN_RES_BUFFER ? g->physical_buffer_usage[slot] : 0;
         uint32_t found = UINT32_MAX, free_idx = UINT32_MAX;
         for (uint32_t t = 0; t < RN_MAX_TRANSIENTS; t++) {
             rn_transient *tr = &r->transients[t];

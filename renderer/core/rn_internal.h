@@ -7,12 +7,20 @@
 #include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <time.h>
 #include <volk.h>
 
 #include "../rn.h"
 #include "../scene/rn_scene.h"
 #include "rn_graph.h"
 #include "rn_math.h"
+
+/* Monotonic wall clock in milliseconds (CPU-side timings of a frame). */
+static inline double rn_now_ms(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec * 1e3 + (double)ts.tv_nsec * 1e-6;
+}
 
 /* ---- logging ---- */
 
@@ -181,7 +189,8 @@ typedef struct rn_pipeline_desc {
     /* graphics */
     bool vertex_input;            /* rn_vertex stream at binding 0 */
     bool position_only;           /* with vertex_input: only location 0 (position) */
-    VkPrimitiveTopology topology; /* 0 = triangle list */
+    bool topology_given;          /* else a triangle list (POINT_LIST is 0: zero can't mean default) */
+    VkPrimitiveTopology topology;
     uint32_t patch_points;
     VkCullModeFlags cull;
     bool depth_test, depth_write;
@@ -238,7 +247,7 @@ typedef struct rn_gpu_light {
 } rn_gpu_light;
 
 typedef struct rn_gpu_frame {
-    float view[16], proj[16], view_proj[16], inv_view_proj[16], prev_unused[16];
+    float view[16], proj[16], view_proj[16], inv_view_proj[16];
     float cam_pos[4];         /* xyz, w = time */
     float resolution[4];      /* w, h, 1/w, 1/h */
     float jitter[4];          /* xy pixel jitter, z frame index, w accumulate count */
@@ -339,13 +348,16 @@ typedef struct rn_attach {
     rn_res res;
     VkAttachmentLoadOp load;
     VkClearValue clear;
-    bool has_resolve;
-    rn_res resolve;             /* MSAA resolve target when has_resolve */
 } rn_attach;
 void rn_begin_rendering(struct rn_renderer *r, VkCommandBuffer cmd, const rn_attach *colors,
                         uint32_t n, const rn_attach *depth, bool depth_read_only,
                         uint32_t width, uint32_t height);
 void rn_set_viewport(VkCommandBuffer cmd, float x, float y, float w, float h);
+/* The full-screen passes' whole record step: begin rendering into colors (and depth), bind p,
+ * push set 0 = w, draw the full-screen triangle (fullscreen.vert), end. */
+void rn_draw_fullscreen(struct rn_renderer *r, VkCommandBuffer cmd, const rn_pipeline *p, const rn_attach *colors,
+                        uint32_t n, const rn_attach *depth, const rn_write *w, uint32_t nw, uint32_t width,
+                        uint32_t height);
 
 /* ---- the renderer ---- */
 

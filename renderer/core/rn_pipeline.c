@@ -107,7 +107,7 @@ rn_status rn_pipeline_create(rn_renderer *r, const rn_pipeline_desc *d, rn_pipel
     };
     VkPipelineInputAssemblyStateCreateInfo ia = {
         .sType = VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO,
-        .topology = d->topology ? d->topology : VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST,
+        .topology = d->topology_given ? d->topology : VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST,
     };
     VkPipelineTessellationStateCreateInfo ts = {
         .sType = VK_STRUCTURE_TYPE_PIPELINE_TESSELLATION_STATE_CREATE_INFO,
@@ -266,12 +266,6 @@ void rn_begin_rendering(rn_renderer *r, VkCommandBuffer cmd, const rn_attach *co
             .storeOp = VK_ATTACHMENT_STORE_OP_STORE,
             .clearValue = colors[i].clear,
         };
-        if (colors[i].has_resolve) {
-            rn_image *res = rn_graph_vk_image(r, colors[i].resolve);
-            ca[i].resolveMode = VK_RESOLVE_MODE_AVERAGE_BIT;
-            ca[i].resolveImageView = res->view;
-            ca[i].resolveImageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
-        }
     }
     VkRenderingAttachmentInfo da = {0}, sa = {0};
     bool stencil = false;
@@ -302,4 +296,13 @@ void rn_begin_rendering(rn_renderer *r, VkCommandBuffer cmd, const rn_attach *co
     };
     vkCmdBeginRendering(cmd, &ri);
     rn_set_viewport(cmd, 0, 0, (float)width, (float)height);
+}
+
+void rn_draw_fullscreen(rn_renderer *r, VkCommandBuffer cmd, const rn_pipeline *p, const rn_attach *colors, uint32_t n,
+                        const rn_attach *depth, const rn_write *w, uint32_t nw, uint32_t width, uint32_t height) {
+    rn_begin_rendering(r, cmd, colors, n, depth, false, width, height);
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->pipeline);
+    rn_push_descriptors(cmd, p, w, nw);
+    vkCmdDraw(cmd, 3, 1, 0, 0);
+    vkCmdEndRendering(cmd);
 }

@@ -14,12 +14,6 @@
 
 #define RN_SHADOW_SIZE 1024
 
-static double now_ms(void) {
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
-
 static rn_status make_sampler(rn_ctx *ctx, VkFilter filter, VkSamplerAddressMode mode, bool compare, bool aniso,
                               const char *name, VkSampler *out) {
 
@@ -131,10 +125,10 @@ rn_status rn_renderer_create(const rn_renderer_desc *desc, rn_renderer **out) {
     }
     for (uint32_t i = 0; i < 65536; i++) r->half_lut[i] = half_to_float((uint16_t)i);
     for (int i = 0; i < 256; i++) r->srgb_lut[i] = srgb_to_linear((uint8_t)i);
-    double tl = now_ms();
+    double tl = rn_now_ms();
     if ((st = rn_gpu_scene_load(r, NC_SCENE_STREET)) != RN_OK) goto fail;
-    rn_logf(&ctx->log, RN_LOG_DEBUG, "street scene: %.1f ms", now_ms() - tl);
-    tl = now_ms();
+    rn_logf(&ctx->log, RN_LOG_DEBUG, "street scene: %.1f ms", rn_now_ms() - tl);
+    tl = rn_now_ms();
     for (uint32_t i = 0; rn_pass_list[i]; i++) {
         r->passes[i].desc = rn_pass_list[i];
         if ((st = rn_pass_list[i]->create(r, &r->passes[i].state)) != RN_OK) {
@@ -143,7 +137,7 @@ rn_status rn_renderer_create(const rn_renderer_desc *desc, rn_renderer **out) {
         }
         r->pass_count = i + 1;
     }
-    rn_logf(&ctx->log, RN_LOG_DEBUG, "pipelines: %.1f ms", now_ms() - tl);
+    rn_logf(&ctx->log, RN_LOG_DEBUG, "pipelines: %.1f ms", rn_now_ms() - tl);
     VkCommandBufferAllocateInfo ai = {
         .sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO,
         .commandPool = ctx->cmd_pool,
@@ -466,10 +460,15 @@ rn_status rn_render(rn_renderer *r, const nc_frame_params *p, rn_frame *out) {
     memset(out, 0, sizeof *out);
     if (!r || !p) return RN_ERR_INVALID;
     if (r->ctx.device_lost) return RN_ERR_DEVICE_LOST;
-    if (p->width < API_WIDTH_MIN || p->width > API_WIDTH_MAX || p->height < API_HEIGHT_MIN ||
-        p->height > API_HEIGHT_MAX || (long)p->width * p->height > API_PIXELS_MAX || (unsigned)p->scene >= NC_SCENE_COUNT ||
-        p->accumulate < API_ACCUM_MIN || p->accumulate > API_ACCUM_MAX)
+    /* the API's own validation, so a caller that builds params by hand gets the same limits
+     * (every range, every enum, finite numbers) as a request */
+    api_errors e;
+    api_errors_clear(&e);
+    if (!api_params_validate(p, &e)) {
+        rn_logf(&r->ctx.log, RN_LOG_WARN, "invalid parameters: %s (%s)", e.count ? e.params[0].name : "?",
+                e.count ? e.params[0].reason : e.detail);
         return RN_ERR_INVALID;
+    }
     bool msaa = (p->effects & r->implemented & NC_FX_BIT(NC_FX_MSAA)) != 0;
     const char *why = rn_view_unsupported(p);
     if (why) {
@@ -497,7 +496,7 @@ rn_status rn_render(rn_renderer *r, const nc_frame_params *p, rn_frame *out) {
     double cpu_ms = 0, gpu_wall = 0;
     uint64_t invocations[2] = {0, 0}, shaded[2] = {0, 0};
     for (uint32_t sub = 0; sub < fc.sub_frames; sub++) {
-        double c0 = now_ms();
+        double c0 = rn_now_ms();
         fc.sub_frame = sub;
         memset(&fc.bb, 0xff, sizeof fc.bb);
         rn_graph *g = &r->graph;
@@ -542,15 +541,15 @@ rn_status rn_render(rn_renderer *r, const nc_frame_params *p, rn_frame *out) {
         VkDependencyInfo hdi = {.sType = VK_STRUCTURE_TYPE_DEPENDENCY_INFO, .memoryBarrierCount = 1, .pMemoryBarriers = &hb};
         vkCmdPipelineBarrier2(r->cmd, &hdi);
         RN_VK(ctx, vkEndCommandBuffer(r->cmd));
-        cpu_ms += now_ms() - c0;
-        double s0 = now_ms();
+        cpu_ms += rn_now_ms() - c0;
+        double s0 = rn_now_ms();
         VkSubmitInfo si = {.sType = VK_STRUCTURE_TYPE_SUBMIT_INFO, .commandBufferCount = 1, .pCommandBuffers = &r->cmd};
         RN_VK(ctx, vkResetFences(ctx->device, 1, &ctx->fence));
         RN_VK(ctx, vkQueueSubmit(ctx->queue, 1, &si, ctx->fence));
         RN_VK(ctx, vkWaitForFences(ctx->device, 1, &ctx->fence, VK_TRUE, UINT64_MAX));
-        gpu_wall += now_ms() - s0;
-        rn_logf(&ctx->log, RN_LOG_DEBUG, "sub-frame %u: record %.1f ms, execute %.1f ms", sub, now_ms() - c0 - (now_ms() - s0),
-                now_ms() - s0);
+        gpu_wall += rn_now_ms() - s0;
+        rn_logf(&ctx->log, RN_LOG_DEBUG, "sub-frame %u: record %.1f ms, execute %.1f ms", sub, rn_now_ms() - c0 - (rn_now_ms() - s0),
+                rn_now_ms() - s0);
         if (fc.sub_frames > 1) r->accum_layout = VK_IMAGE_LAYOUT_GENERAL;
         RN_TRY(rn_graph_vk_collect_times(r));
         for (uint32_t q = 0; q < 2; q++) shaded[q] += ((const uint32_t *)r->counters.mem.mapped)[q];
@@ -562,7 +561,7 @@ rn_status rn_render(rn_renderer *r, const nc_frame_params *p, rn_frame *out) {
             invocations[q] += v;
         }
     }
-    double rb0 = now_ms();
+    double rb0 = rn_now_ms();
     out->width = p->width;
     out->height = p->height;
     st = convert_readback(r, &fc, out);
@@ -570,7 +569,7 @@ rn_status rn_render(rn_renderer *r, const nc_frame_params *p, rn_frame *out) {
         rn_frame_release(out);
         return st;
     }
-    out->readback_ms = now_ms() - rb0;
+    out->readback_ms = rn_now_ms() - rb0;
     rn_graph_vk_trim(r);
     out->pass_count = (int)r->last_time_count;
     for (uint32_t i = 0; i < r->last_time_count; i++) {

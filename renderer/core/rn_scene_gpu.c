@@ -76,6 +76,8 @@ static rn_status upload_array(rn_renderer *r, const rn_scene *s, bool srgb, rn_i
             .subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, mips, 0, 1},
         };
         RN_VK(ctx, vkCreateImageView(ctx->device, &vci, NULL, &out->view));
+        RN_NAME(ctx, VK_OBJECT_TYPE_IMAGE_VIEW, out->view, "%s array view",
+                srgb ? "scene textures (sRGB)" : "scene textures (linear)");
     }
     VkDeviceSize layer_bytes = (VkDeviceSize)size * size * 4;
     rn_buffer staging;
@@ -164,12 +166,23 @@ done:
     return st;
 }
 
+static rn_status gpu_scene_upload(rn_renderer *r, rn_gpu_scene *g, nc_scene_id id);
+
 rn_status rn_gpu_scene_load(rn_renderer *r, nc_scene_id id) {
-    rn_ctx *ctx = &r->ctx;
     rn_gpu_scene *g = &r->scenes[id];
     if (g->uploaded) return RN_OK;
     rn_status st = rn_scene_build(id, &g->cpu);
     if (st != RN_OK) return st;
+    st = gpu_scene_upload(r, g, id);
+    /* a half-made upload is torn down, so a later request builds it afresh instead of leaking
+     * (or reusing) the first attempt's buffers */
+    if (st != RN_OK) rn_gpu_scene_destroy(r, g);
+    return st;
+}
+
+static rn_status gpu_scene_upload(rn_renderer *r, rn_gpu_scene *g, nc_scene_id id) {
+    rn_ctx *ctx = &r->ctx;
+    rn_status st = RN_OK;
     rn_scene *s = &g->cpu;
     /* a material's texture index is its layer within its own array (sRGB or linear) */
     gpu_material *mats = calloc(s->material_count ? s->material_count : 1, sizeof *mats);

@@ -29,14 +29,10 @@ static void record(void *user, void *cmdp) {
     rn_frame_ctx *fc = s->fc;
     rn_renderer *r = fc->r;
     rn_attach c = {.res = s->out, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE};
-    rn_begin_rendering(r, cmd, &c, 1, NULL, false, fc->width, fc->height);
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, s->pipe.pipeline);
     rn_write w[5] = {rn_write_frame(fc)};
     for (int i = 0; i < 3; i++) w[1 + i] = rn_write_sampled(1 + i, rn_graph_vk_image(r, s->in[i]), r->samp_nearest_clamp);
     w[4] = rn_write_sampled_array(4, rn_graph_vk_image(r, s->in[3]), r->samp_shadow);
-    rn_push_descriptors(cmd, &s->pipe, w, 5);
-    vkCmdDraw(cmd, 3, 1, 0, 0);
-    vkCmdEndRendering(cmd);
+    rn_draw_fullscreen(r, cmd, &s->pipe, &c, 1, NULL, w, 5, fc->width, fc->height);
 }
 
 static bool handles(nc_view v) {

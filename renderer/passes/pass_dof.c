@@ -143,109 +143,28 @@ fail:
     return st;
 }
 
-/* ---- the scatter pipeline: points in, a geometry shader, which rn_pipeline_desc cannot express ---- */
+/* ---- the scatter pipeline: one point per 2x2 block in, the geometry shader emits 0, 1 or 4
+ * bokeh quads, additive into the layer target ---- */
 
 static rn_status scatter_pipeline(rn_renderer *r, rn_pipeline *out) {
-    rn_ctx *ctx = &r->ctx;
-    rn_status st = RN_OK;
-    memset(out, 0, sizeof *out);
-    VkShaderModule mods[3] = {0};
-    const rn_shader_code code[3] = {RN_SPV(spv_dof_scatter_vert), RN_SPV(spv_dof_scatter_geom),
-                                    RN_SPV(spv_dof_scatter_frag)};
-    const VkShaderStageFlagBits stage_bits[3] = {VK_SHADER_STAGE_VERTEX_BIT, VK_SHADER_STAGE_GEOMETRY_BIT,
-                                                 VK_SHADER_STAGE_FRAGMENT_BIT};
-    VkPipelineShaderStageCreateInfo stages[3];
-    VkDescriptorSetLayoutBinding binds[6] = {
-        {0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, VK_SHADER_STAGE_ALL, NULL},
-        {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_GEOMETRY_BIT, NULL},
-        {2, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_GEOMETRY_BIT, NULL},
-        {3, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, NULL},
-        {4, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_GEOMETRY_BIT, NULL},
-        {5, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_GEOMETRY_BIT, NULL},
+    rn_pipeline_desc d = {
+        .name = "dof scatter",
+        .vs = RN_SPV(spv_dof_scatter_vert),
+        .gs = RN_SPV(spv_dof_scatter_geom),
+        .fs = RN_SPV(spv_dof_scatter_frag),
+        .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_GEOMETRY_BIT), RN_B_TEX(VK_SHADER_STAGE_GEOMETRY_BIT),
+                     RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_GEOMETRY_BIT),
+                     RN_B_TEX(VK_SHADER_STAGE_GEOMETRY_BIT)},
+        .binding_count = 6,
+        .push_size = sizeof(dof_push),
+        .topology_given = true,
+        .topology = VK_PRIMITIVE_TOPOLOGY_POINT_LIST,
+        .cull = VK_CULL_MODE_NONE,
+        .color_formats = {DOF_LAYER_FORMAT},
+        .color_count = 1,
+        .blend = RN_BLEND_ADD,
     };
-    VkDescriptorSetLayoutCreateInfo sli = {
-        .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO,
-        .flags = VK_DESCRIPTOR_SET_LAYOUT_CREATE_PUSH_DESCRIPTOR_BIT_KHR,
-        .bindingCount = 6,
-        .pBindings = binds,
-    };
-    RN_VK_GOTO(ctx, vkCreateDescriptorSetLayout(ctx->device, &sli, NULL, &out->set_layout), st);
-    RN_NAME(ctx, VK_OBJECT_TYPE_DESCRIPTOR_SET_LAYOUT, out->set_layout, "dof scatter set0");
-    VkPushConstantRange pcr = {.stageFlags = VK_SHADER_STAGE_ALL, .offset = 0, .size = sizeof(dof_push)};
-    VkPipelineLayoutCreateInfo pli = {
-        .sType = VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO,
-        .setLayoutCount = 1,
-        .pSetLayouts = &out->set_layout,
-        .pushConstantRangeCount = 1,
-        .pPushConstantRanges = &pcr,
-    };
-    RN_VK_GOTO(ctx, vkCreatePipelineLayout(ctx->device, &pli, NULL, &out->layout), st);
-    RN_NAME(ctx, VK_OBJECT_TYPE_PIPELINE_LAYOUT, out->layout, "dof scatter layout");
-    static const char *const stage_names[3] = {"vert", "geom", "frag"};
-    for (int i = 0; i < 3; i++) {
-        VkShaderModuleCreateInfo mi = {
-            .sType = VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO, .codeSize = code[i].size, .pCode = code[i].code};
-        RN_VK_GOTO(ctx, vkCreateShaderModule(ctx->device, &mi, NULL, &mods[i]), st);
-        RN_NAME(ctx, VK_OBJECT_TYPE_SHADER_MODULE, mods[i], "dof scatter.%s", stage_names[i]);
-        stages[i] = (VkPipelineShaderStageCreateInfo){.sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO,
-                                                      .stage = stage_bits[i],
-                                                      .module = mods[i],
-                                                      .pName = "main"};
-    }
-    VkPipelineVertexInputStateCreateInfo vi = {.sType = VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
-    VkPipelineInputAssemblyStateCreateInfo ia = {.sType = VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO,
-                                                 .topology = VK_PRIMITIVE_TOPOLOGY_POINT_LIST};
-    VkPipelineViewportStateCreateInfo vps = {
-        .sType = VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO, .viewportCount = 1, .scissorCount = 1};
-    VkPipelineRasterizationStateCreateInfo rs = {.sType = VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO,
-                                                 .polygonMode = VK_POLYGON_MODE_FILL,
-                                                 .cullMode = VK_CULL_MODE_NONE,
-                                                 .frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE,
-                                                 .lineWidth = 1.f};
-    VkPipelineMultisampleStateCreateInfo ms = {.sType = VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO,
-                                               .rasterizationSamples = VK_SAMPLE_COUNT_1_BIT};
-    VkPipelineDepthStencilStateCreateInfo ds = {.sType = VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
-    VkPipelineColorBlendAttachmentState cba = {
-        .blendEnable = VK_TRUE,
-        .srcColorBlendFactor = VK_BLEND_FACTOR_ONE,
-        .dstColorBlendFactor = VK_BLEND_FACTOR_ONE,
-        .colorBlendOp = VK_BLEND_OP_ADD,
-        .srcAlphaBlendFactor = VK_BLEND_FACTOR_ONE,
-        .dstAlphaBlendFactor = VK_BLEND_FACTOR_ONE,
-        .alphaBlendOp = VK_BLEND_OP_ADD,
-        .colorWriteMask = 0xf,
-    };
-    VkPipelineColorBlendStateCreateInfo cb = {
-        .sType = VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO, .attachmentCount = 1, .pAttachments = &cba};
-    VkDynamicState dyn[] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR};
-    VkPipelineDynamicStateCreateInfo dys = {
-        .sType = VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO, .dynamicStateCount = 2, .pDynamicStates = dyn};
-    VkFormat fmt = DOF_LAYER_FORMAT;
-    VkPipelineRenderingCreateInfo pri = {
-        .sType = VK_STRUCTURE_TYPE_PIPELINE_RENDERING_CREATE_INFO, .colorAttachmentCount = 1, .pColorAttachmentFormats = &fmt};
-    VkGraphicsPipelineCreateInfo gci = {
-        .sType = VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO,
-        .pNext = &pri,
-        .stageCount = 3,
-        .pStages = stages,
-        .pVertexInputState = &vi,
-        .pInputAssemblyState = &ia,
-        .pViewportState = &vps,
-        .pRasterizationState = &rs,
-        .pMultisampleState = &ms,
-        .pDepthStencilState = &ds,
-        .pColorBlendState = &cb,
-        .pDynamicState = &dys,
-        .layout = out->layout,
-    };
-    RN_VK_GOTO(ctx, vkCreateGraphicsPipelines(ctx->device, VK_NULL_HANDLE, 1, &gci, NULL, &out->pipeline), st);
-    RN_NAME(ctx, VK_OBJECT_TYPE_PIPELINE, out->pipeline, "dof scatter");
-    out->bind_point = VK_PIPELINE_BIND_POINT_GRAPHICS;
-fail:
-    for (int i = 0; i < 3; i++)
-        if (mods[i]) vkDestroyShaderModule(ctx->device, mods[i], NULL);
-    if (st != RN_OK) rn_pipeline_destroy(ctx, out);
-    return st;
+    return rn_pipeline_create(r, &d, out);
 }
 
 static void destroy(rn_renderer *r, void *state);

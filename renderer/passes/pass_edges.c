@@ -77,14 +77,10 @@ static void record_view(void *user, void *cmdp) {
     rn_frame_ctx *fc = s->fc;
     rn_renderer *r = fc->r;
     rn_attach c = {.res = s->ldr, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE};
-    rn_begin_rendering(r, cmd, &c, 1, NULL, false, fc->width, fc->height);
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, s->view.pipeline);
     rn_write w[4] = {rn_write_frame(fc), rn_write_sampled(1, rn_graph_vk_image(r, s->depth), r->samp_nearest_clamp),
                      rn_write_sampled(2, rn_graph_vk_image(r, s->normal), r->samp_nearest_clamp),
                      rn_write_sampled(3, rn_graph_vk_image(r, s->albedo), r->samp_nearest_clamp)};
-    rn_push_descriptors(cmd, &s->view, w, 4);
-    vkCmdDraw(cmd, 3, 1, 0, 0);
-    vkCmdEndRendering(cmd);
+    rn_draw_fullscreen(r, cmd, &s->view, &c, 1, NULL, w, 4, fc->width, fc->height);
 }
 
 static void declare(void *state, rn_frame_ctx *fc) {

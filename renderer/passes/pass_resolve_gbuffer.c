@@ -36,13 +36,9 @@ static void record(void *user, void *cmdp) {
     rn_attach c[2] = {{.res = s->out[0], .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE},
                       {.res = s->out[1], .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE}};
     rn_attach d = {.res = s->out[2], .load = VK_ATTACHMENT_LOAD_OP_CLEAR, .clear = {.depthStencil = {0.f, 0}}};
-    rn_begin_rendering(r, cmd, c, 2, &d, false, fc->width, fc->height);
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, s->pipe.pipeline);
     rn_write w[4] = {rn_write_frame(fc)};
     for (int i = 0; i < 3; i++) w[1 + i] = rn_write_sampled(1 + i, rn_graph_vk_image(r, s->in[i]), r->samp_nearest_clamp);
-    rn_push_descriptors(cmd, &s->pipe, w, 4);
-    vkCmdDraw(cmd, 3, 1, 0, 0);
-    vkCmdEndRendering(cmd);
+    rn_draw_fullscreen(r, cmd, &s->pipe, c, 2, &d, w, 4, fc->width, fc->height);
 }
 
 static void declare(void *state, rn_frame_ctx *fc) {

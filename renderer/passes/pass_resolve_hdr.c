@@ -28,12 +28,8 @@ static void record(void *user, void *cmdp) {
     rn_frame_ctx *fc = s->fc;
     rn_renderer *r = fc->r;
     rn_attach c = {.res = s->out, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE};
-    rn_begin_rendering(r, cmd, &c, 1, NULL, false, fc->width, fc->height);
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, s->pipe.pipeline);
     rn_write w[2] = {rn_write_frame(fc), rn_write_sampled(1, rn_graph_vk_image(r, s->in), r->samp_nearest_clamp)};
-    rn_push_descriptors(cmd, &s->pipe, w, 2);
-    vkCmdDraw(cmd, 3, 1, 0, 0);
-    vkCmdEndRendering(cmd);
+    rn_draw_fullscreen(r, cmd, &s->pipe, &c, 1, NULL, w, 2, fc->width, fc->height);
 }
 
 static void declare(void *state, rn_frame_ctx *fc) {
