@@ -24,7 +24,7 @@ static rn_status create(rn_renderer *r, void **state) {
             .use_scene_set = true,
             .push_size = 16,
             .vertex_input = true,
-            .cull = VK_CULL_MODE_NONE,
+            .cull = getenv("NC_CULL") ? (VkCullModeFlags)atoi(getenv("NC_CULL")) : VK_CULL_MODE_BACK_BIT,
             .depth_test = true,
             .depth_write = true,
             .depth_compare = VK_COMPARE_OP_GREATER_OR_EQUAL,

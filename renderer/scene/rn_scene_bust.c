@@ -157,15 +157,10 @@ static float coat_sdf(const float p[3], const void *user) {
         float arm = rn_minf(capsule(q, a, b, 0.056f), capsule(q, b, c, 0.05f));
         d = smin(d, arm, 0.02f);
     }
-    /* stand-up collar: a flared ring around the neck, open at the front */
+    /* opening for the neck (the stand-up collar around it is its own finer mesh: collar_sdf) */
     {
         float rx = q[0], rz = q[2] + 0.03f, rho = sqrtf(rx * rx + rz * rz);
         float rr = 0.068f + 0.22f * rn_maxf(q[1] - 1.40f, 0.0f);
-        float ring = rn_maxf(fabsf(rho - rr) - 0.007f, fabsf(q[1] - 1.455f) - 0.055f);
-        float slot = rn_maxf(q[0] - 0.012f - 0.5f * rn_maxf(q[1] - 1.40f, 0.0f), 0.02f - q[2]);
-        ring = rn_maxf(ring, -slot);
-        d = smin(d, ring, 0.008f);
-        /* opening for the neck */
         d = smax(d, -(rho - (rr - 0.007f)) - 10.0f * rn_maxf(1.36f - q[1], 0.0f), 0.004f);
     }
     /* trousers and shoes below the hem */
@@ -176,6 +171,19 @@ static float coat_sdf(const float p[3], const void *user) {
         d = smax(d, -q[1] + 0.001f, 0.002f); /* flat soles on the ground */
     }
     return d;
+}
+
+/* The stand-up collar: a flared ring around the neck, open at the front, 14 mm thick. At the
+ * coat's 12.5 mm cells a wall that thin polygonises into a ragged, leaky surface (both sides fall
+ * into one cell), so it is meshed on its own at the head's cell size and intersects the coat. */
+static float collar_sdf(const float p[3], const void *user) {
+    (void)user;
+    float q[3] = {fabsf(p[0]), p[1], p[2]};
+    float rx = q[0], rz = q[2] + 0.03f, rho = sqrtf(rx * rx + rz * rz);
+    float rr = 0.068f + 0.22f * rn_maxf(q[1] - 1.40f, 0.0f);
+    float ring = rn_maxf(fabsf(rho - rr) - 0.007f, fabsf(q[1] - 1.455f) - 0.055f);
+    float slot = rn_maxf(q[0] - 0.012f - 0.5f * rn_maxf(q[1] - 1.40f, 0.0f), 0.02f - q[2]);
+    return rn_maxf(ring, -slot);
 }
 
 /* Shadow stand-ins sit a little inside the real surfaces: a coarser surface that bulged
@@ -265,6 +273,12 @@ void rn_scene_bust(rn_sb *b, const rn_tex_ids *t) {
     rn_sb_mesh_begin(b);
     rn_sdf_mesh(b, &cd);
     rn_sb_mesh_end(b, "coat", m_coat, false);
+    rn_sdf_desc cl = {.sdf = collar_sdf, .uv = coat_uv, .user = NULL,
+                      .lo = {-0.11f, 1.39f, -0.14f}, .hi = {0.11f, 1.52f, 0.08f},
+                      .cell = 0.0042f, .u_wrap = 1.2f};
+    rn_sb_mesh_begin(b);
+    rn_sdf_mesh(b, &cl);
+    rn_sb_mesh_end(b, "collar", m_coat, true);
     rn_sdf_desc cs = cd;
     cs.cell = 0.03f;
     cs.sdf = coat_shadow_sdf;

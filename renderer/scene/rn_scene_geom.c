@@ -66,8 +66,8 @@ void rn_geom_box(rn_sb *b, const float lo[3], const float hi[3], float uv_per_m,
     float dx = hi[0] - lo[0], dy = hi[1] - lo[1], dz = hi[2] - lo[2];
     /* each face: origin, u edge, v edge, chosen so u x v points outward */
     const float f[6][9] = {
-        {lo[0], lo[1], hi[2], 0, 0, -dz, 0, dy, 0},  /* -x */
-        {hi[0], lo[1], lo[2], 0, 0, dz, 0, dy, 0},   /* +x */
+        {lo[0], lo[1], lo[2], 0, 0, dz, 0, dy, 0},   /* -x */
+        {hi[0], lo[1], hi[2], 0, 0, -dz, 0, dy, 0},  /* +x */
         {lo[0], lo[1], lo[2], dx, 0, 0, 0, 0, dz},   /* -y */
         {lo[0], hi[1], hi[2], dx, 0, 0, 0, 0, -dz},  /* +y */
         {hi[0], lo[1], lo[2], -dx, 0, 0, 0, dy, 0},  /* -z */

@@ -119,8 +119,8 @@ static void ground(rn_sb *b, const street_mats *M) {
                  1.0f, (float[2]){-40, 2.5f});
     rn_sb_mesh_end(b, "road_asphalt", M->asphalt, true);
     rn_sb_mesh_begin(b);
-    rn_geom_box(b, (float[3]){-40, 0, 4.0f}, (float[3]){40, 0.15f, 4.25f}, 1.0f, 0x1 | 0x2 | 0x4 | 0x10);
-    rn_geom_box(b, (float[3]){-40, 0, -4.25f}, (float[3]){40, 0.15f, -4.0f}, 1.0f, 0x1 | 0x2 | 0x4 | 0x20);
+    rn_geom_box(b, (float[3]){-40, 0, 4.0f}, (float[3]){40, 0.15f, 4.25f}, 1.0f, 0x1 | 0x2 | 0x4 | 0x20);
+    rn_geom_box(b, (float[3]){-40, 0, -4.25f}, (float[3]){40, 0.15f, -4.0f}, 1.0f, 0x1 | 0x2 | 0x4 | 0x10);
     rn_sb_mesh_end(b, "kerbs", M->kerb, true);
     rn_sb_mesh_begin(b);
     rn_geom_quad(b, (float[3]){-40, 0.15f, 7.0f}, (float[3]){80, 0, 0}, (float[3]){0, 0, -2.75f}, 40, 2,
