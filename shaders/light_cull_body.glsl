@@ -9,9 +9,6 @@
 layout(local_size_x = 16, local_size_y = 16) in;
 #ifdef MSAA
 layout(set = 0, binding = 1) uniform sampler2DMS u_depth;
-layout(set = 0, binding = 3) uniform sampler2DMS u_normal;
-layout(set = 0, binding = 4) uniform sampler2DMS u_albedo;
-#include "msaa.glsl"
 #define NSAMPLES 4
 #else
 layout(set = 0, binding = 1) uniform sampler2D u_depth;
@@ -40,14 +37,6 @@ void main() {
             atomicMin(s_zmin, floatBitsToUint(lo));
             atomicMax(s_zmax, floatBitsToUint(hi));
         }
-#ifdef MSAA
-        // bits 28..31: which 8x8 quarter of the tile holds MSAA edge pixels, so the per-sample
-        // lighting pass rasterises only those quarters
-        if (msaa_is_edge(u_depth, u_normal, u_albedo, pix)) {
-            uvec2 q = gl_LocalInvocationID.xy / 8u;
-            atomicOr(s_mask, 1u << (28u + q.x + 2u * q.y));
-        }
-#endif
     }
     barrier();
     uint count = frame.flags.z;

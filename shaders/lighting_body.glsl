@@ -1,23 +1,29 @@
 // lighting_body.glsl — deferred lighting of one G-buffer sample: every light of the pixel's
 // tile with filtered shadows, diffuse on the diffuse normal and specular on the specular normal
 // (two-layer wet material), the environment (sky) as image-based light, and the sky itself where
-// no surface was drawn; added (blend ONE, ONE) onto the emissive the G-buffer pass wrote. Included by the three variants:
+// no surface was drawn; added onto the emissive the G-buffer pass wrote. Included by:
 //   lighting.frag            single-sampled G-buffer
-//   lighting_ms.frag         4x G-buffer, once per pixel (sample 0) — stencil clear (non-edges)
-//   lighting_ms_sample.frag  4x G-buffer, per sample (gl_SampleID) — stencil set (edges)
+//   lighting_ms.frag         4x G-buffer, once per pixel (mean of the samples) — stencil clear
+//   lighting_ms_sample.frag  4x G-buffer, per sample (gl_SampleID) — the all-samples reference
+//   lighting_edges.comp      4x G-buffer, per sample of each pixel of the edge list (LIGHTING_COMPUTE)
+// The first three are fragment shaders blending (ONE, ONE); the compute variant adds in place.
 #extension GL_KHR_shader_subgroup_basic : require
 #extension GL_KHR_shader_subgroup_arithmetic : require
 #include "common.glsl"
 #include "lighting.glsl"
+#ifndef LIGHTING_COMPUTE
 layout(early_fragment_tests) in;
 layout(location = 0) in vec2 v_uv;
 layout(location = 0) out vec4 o_color;
+#endif
 #ifdef MSAA
 layout(set = 0, binding = 1) uniform sampler2DMS g_albedo;
 layout(set = 0, binding = 2) uniform sampler2DMS g_spec;
 layout(set = 0, binding = 3) uniform sampler2DMS g_normal;
 layout(set = 0, binding = 4) uniform sampler2DMS g_depth;
-#ifdef PER_SAMPLE
+#if defined(LIGHTING_COMPUTE)
+#define GB(t) texelFetch(t, pix, sample_index)
+#elif defined(PER_SAMPLE)
 #define GB(t) texelFetch(t, pix, gl_SampleID)
 #else
 // A non-edge pixel's samples see one surface, but may come from different triangles of it (a
@@ -38,39 +44,14 @@ layout(std430, set = 0, binding = 6) readonly buffer Tiles { uint tile_mask[]; }
 // pipeline-statistics queries are implementation-defined about early-test-killed fragments)
 layout(std430, set = 0, binding = 7) buffer Counters { uint invocations[2]; };
 
-void main() {
-    ivec2 pix = ivec2(gl_FragCoord.xy);
-    {
-        // one atomic per subgroup, not per invocation (helper invocations have no side effects)
-        uint n = subgroupAdd(1u);
-#ifdef PER_SAMPLE
-        if (subgroupElect()) atomicAdd(invocations[1], n);
-#else
-        if (subgroupElect()) atomicAdd(invocations[0], n);
-#endif
-    }
-#if defined(MSAA) && !defined(PER_SAMPLE)
-    // a non-edge pixel's samples lie on one surface: their mean depth is the surface at the
-    // pixel centre (the sample pattern is symmetric about it), where this pass shades
-    float d = 0.25 * (texelFetch(g_depth, pix, 0).r + texelFetch(g_depth, pix, 1).r +
-                      texelFetch(g_depth, pix, 2).r + texelFetch(g_depth, pix, 3).r);
-#else
-    float d = GB(g_depth).r;
-#endif
-#ifdef PER_SAMPLE
-    vec2 uv = (vec2(pix) + gl_SamplePosition) * frame.resolution.zw;
-#else
-    vec2 uv = (vec2(pix) + 0.5) * frame.resolution.zw;
-#endif
+// The radiance leaving one G-buffer sample toward the camera: ga/gs/gn its albedo, specular and
+// normals, d its depth (0: no surface, the sky), uv its position on the screen.
+vec3 shade_gbuffer(ivec2 pix, vec2 uv, float d, vec4 ga, vec4 gs, vec4 gn) {
     vec3 p_far = world_from_depth(uv, 1e-7);
     vec3 view_dir = normalize(p_far - frame.cam_pos.xyz);
     if (d <= 0.0) {
-        o_color = vec4(sky_radiance(view_dir, true), 1.0);
-        return;
+        return sky_radiance(view_dir, true);
     }
-    vec4 ga = GB(g_albedo);
-    vec4 gs = GB(g_spec);
-    vec4 gn = GB(g_normal);
     vec3 albedo = ga.rgb;
     vec3 f0 = gs.rgb * gs.rgb;
     float power = spec_power_decode(gs.a);
@@ -113,5 +94,34 @@ void main() {
         color += F * env;
     }
     color += albedo * amb;
-    o_color = vec4(color, 1.0);
+    return color;
 }
+
+#ifndef LIGHTING_COMPUTE
+void main() {
+    ivec2 pix = ivec2(gl_FragCoord.xy);
+    {
+        // one atomic per subgroup, not per invocation (helper invocations have no side effects)
+        uint n = subgroupAdd(1u);
+#ifdef PER_SAMPLE
+        if (subgroupElect()) atomicAdd(invocations[1], n);
+#else
+        if (subgroupElect()) atomicAdd(invocations[0], n);
+#endif
+    }
+#if defined(MSAA) && !defined(PER_SAMPLE)
+    // a non-edge pixel's samples lie on one surface: their mean depth is the surface at the
+    // pixel centre (the sample pattern is symmetric about it), where this pass shades
+    float d = 0.25 * (texelFetch(g_depth, pix, 0).r + texelFetch(g_depth, pix, 1).r +
+                      texelFetch(g_depth, pix, 2).r + texelFetch(g_depth, pix, 3).r);
+#else
+    float d = GB(g_depth).r;
+#endif
+#ifdef PER_SAMPLE
+    vec2 uv = (vec2(pix) + gl_SamplePosition) * frame.resolution.zw;
+#else
+    vec2 uv = (vec2(pix) + 0.5) * frame.resolution.zw;
+#endif
+    o_color = vec4(shade_gbuffer(pix, uv, d, GB(g_albedo), GB(g_spec), GB(g_normal)), 1.0);
+}
+#endif

@@ -290,6 +290,7 @@ typedef struct rn_blackboard {
     rn_res depth_resolved, normal_resolved, albedo_resolved; /* 1x versions for readback */
     rn_res light_tiles;         /* per-tile light masks */
     rn_res edges;               /* 4x S8 stencil: 1 on edge pixels */
+    rn_res edge_list;           /* edge pixel count, VkDispatchIndirectCommand, then x | y << 16 each */
 } rn_blackboard;
 
 /* Per-frame state handed to every pass. */

@@ -154,7 +154,9 @@ rn_status rn_renderer_create(const rn_renderer_desc *desc, rn_renderer **out) {
                 .sType = VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO,
                 .queryType = VK_QUERY_TYPE_PIPELINE_STATISTICS,
                 .queryCount = 2,
-                .pipelineStatistics = VK_QUERY_PIPELINE_STATISTIC_FRAGMENT_SHADER_INVOCATIONS_BIT,
+                /* pass 1 is a fragment pass, pass 2 a compute dispatch */
+                .pipelineStatistics = VK_QUERY_PIPELINE_STATISTIC_FRAGMENT_SHADER_INVOCATIONS_BIT |
+                                      VK_QUERY_PIPELINE_STATISTIC_COMPUTE_SHADER_INVOCATIONS_BIT,
             };
             RN_VK_GOTO(ctx, vkCreateQueryPool(ctx->device, &qi, NULL, &r->stats), st);
             RN_NAME(ctx, VK_OBJECT_TYPE_QUERY_POOL, r->stats, "msaa lighting statistics");
@@ -555,10 +557,10 @@ rn_status rn_render(rn_renderer *r, const nc_frame_params *p, rn_frame *out) {
         for (uint32_t q = 0; q < 2; q++) shaded[q] += ((const uint32_t *)r->counters.mem.mapped)[q];
         for (uint32_t q = 0; q < 2; q++) {
             if (!r->stats || !r->stats_used[q]) continue;
-            uint64_t v = 0;
-            RN_VK(ctx, vkGetQueryPoolResults(ctx->device, r->stats, q, 1, sizeof v, &v, sizeof v,
+            uint64_t v[2] = {0, 0}; /* fragment, compute invocations (bit order) */
+            RN_VK(ctx, vkGetQueryPoolResults(ctx->device, r->stats, q, 1, sizeof v, v, sizeof v,
                                              VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
-            invocations[q] += v;
+            invocations[q] += v[0] + v[1];
         }
     }
     double rb0 = rn_now_ms();

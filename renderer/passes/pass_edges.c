@@ -1,16 +1,18 @@
 /* pass_edges.c — frame step 4 (msaa on): Samaritan's "clear stencil, set stencil write" step:
  * a full-screen pass over the 4x G-buffer discards every pixel whose samples see one surface and
  * writes stencil 1 (all samples) for the rest, so lighting can shade per pixel where the stencil
- * is clear and per sample where it is set. Also `view=edges`. */
+ * is clear and per sample where it is set; a compute pass then compacts the stencilled pixels
+ * into the edge list (fc->bb.edge_list: their count, a VkDispatchIndirectCommand, then the
+ * pixels), over which the per-sample pass shades each sample. Also `view=edges`. */
 #include "rn_pass_util.h"
 #include "nc_shaders_all.h"
 
 #define RN_EDGE_FORMAT VK_FORMAT_S8_UINT
 
 typedef struct edges_state {
-    rn_pipeline mark, view;
+    rn_pipeline mark, list_pipe, view;
     rn_frame_ctx *fc;
-    rn_res depth, normal, albedo, out, ldr;
+    rn_res depth, normal, albedo, out, ldr, list;
 } edges_state;
 
 static rn_status create(rn_renderer *r, void **state) {
@@ -34,6 +36,13 @@ static rn_status create(rn_renderer *r, void **state) {
         .stencil = {VK_STENCIL_OP_KEEP, VK_STENCIL_OP_REPLACE, VK_STENCIL_OP_KEEP, VK_COMPARE_OP_ALWAYS, 0xff, 0xff, 1},
     };
     if ((st = rn_pipeline_create(r, &d, &s->mark)) != RN_OK) goto fail;
+    rn_pipeline_desc l = {
+        .name = "edge list",
+        .cs = RN_SPV(spv_edge_list_comp),
+        .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_COMPUTE_BIT), RN_B_SSBO(VK_SHADER_STAGE_COMPUTE_BIT)},
+        .binding_count = 3,
+    };
+    if ((st = rn_pipeline_create(r, &l, &s->list_pipe)) != RN_OK) goto fail;
     rn_pipeline_desc v = {
         .name = "edges view",
         .vs = RN_SPV(spv_fullscreen_vert),
@@ -49,9 +58,18 @@ static rn_status create(rn_renderer *r, void **state) {
     return RN_OK;
 fail:
     rn_pipeline_destroy(&r->ctx, &s->mark);
+    rn_pipeline_destroy(&r->ctx, &s->list_pipe);
     rn_pipeline_destroy(&r->ctx, &s->view);
     free(s);
     return st;
+}
+
+/* An empty list: length 0, a dispatch of 0 x 1 x 1 groups. */
+static void record_reset(void *user, void *cmdp) {
+    edges_state *s = user;
+    const uint32_t cmd0[4] = {0, 0, 1, 1};
+    const rn_buffer *b = rn_graph_vk_buffer(s->fc->r, s->list);
+    vkCmdUpdateBuffer(cmdp, b->buffer, 0, sizeof cmd0, cmd0);
 }
 
 static void record_mark(void *user, void *cmdp) {
@@ -69,6 +87,18 @@ static void record_mark(void *user, void *cmdp) {
     rn_push_descriptors(cmd, &s->mark, w, 4);
     vkCmdDraw(cmd, 3, 1, 0, 0);
     vkCmdEndRendering(cmd);
+}
+
+static void record_list(void *user, void *cmdp) {
+    edges_state *s = user;
+    VkCommandBuffer cmd = cmdp;
+    rn_frame_ctx *fc = s->fc;
+    rn_renderer *r = fc->r;
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, s->list_pipe.pipeline);
+    rn_write w[3] = {rn_write_frame(fc), rn_write_sampled(1, rn_graph_vk_image(r, s->out), r->samp_nearest_clamp),
+                     rn_write_buffer(2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, rn_graph_vk_buffer(r, s->list))};
+    rn_push_descriptors(cmd, &s->list_pipe, w, 3);
+    vkCmdDispatch(cmd, (fc->width + 7) / 8, (fc->height + 7) / 8, 1);
 }
 
 static void record_view(void *user, void *cmdp) {
@@ -99,6 +129,13 @@ static void declare(void *state, rn_frame_ctx *fc) {
         rn_image_desc d = {.format = RN_EDGE_FORMAT, .width = fc->width, .height = fc->height, .samples = fc->samples};
         rn_res st = rn_graph_create_image(g, "edge stencil", &d);
         s->out = fc->bb.edges = rn_graph_write(g, p, st, RN_ACCESS_DEPTH_WRITE);
+        /* worst case every pixel is an edge */
+        rn_res list = rn_graph_create_buffer(g, "edge list", 16 + 4 * (uint64_t)fc->width * fc->height);
+        uint32_t r0 = rn_graph_add_pass(g, "edge list reset", record_reset, s);
+        list = rn_graph_write(g, r0, list, RN_ACCESS_TRANSFER_DST);
+        uint32_t pl = rn_graph_add_pass(g, "edge list", record_list, s);
+        rn_graph_read(g, pl, fc->bb.edges, RN_ACCESS_SAMPLED_COMPUTE);
+        s->list = fc->bb.edge_list = rn_graph_write(g, pl, list, RN_ACCESS_STORAGE_RW);
     }
     if (fc->params->view == NC_VIEW_EDGES && fc->sub_frame + 1 == fc->sub_frames) {
         uint32_t p = rn_graph_add_pass(g, "edges view", record_view, s);
@@ -115,6 +152,7 @@ static void destroy(rn_renderer *r, void *state) {
     edges_state *s = state;
     if (!s) return;
     rn_pipeline_destroy(&r->ctx, &s->mark);
+    rn_pipeline_destroy(&r->ctx, &s->list_pipe);
     rn_pipeline_destroy(&r->ctx, &s->view);
     free(s);
 }

@@ -6,7 +6,7 @@
 typedef struct cull_state {
     rn_pipeline pipe, pipe_ms;
     rn_frame_ctx *fc;
-    rn_res depth, normal, albedo, out;
+    rn_res depth, out;
 } cull_state;
 
 static rn_status create(rn_renderer *r, void **state) {
@@ -22,9 +22,6 @@ static rn_status create(rn_renderer *r, void **state) {
     if (st == RN_OK && (r->ctx.color_samples & VK_SAMPLE_COUNT_4_BIT)) {
         d.name = "light cull 4x";
         d.cs = RN_SPV(spv_light_cull_ms_comp);
-        d.bindings[3] = (rn_binding)RN_B_TEX(VK_SHADER_STAGE_COMPUTE_BIT);
-        d.bindings[4] = (rn_binding)RN_B_TEX(VK_SHADER_STAGE_COMPUTE_BIT);
-        d.binding_count = 5;
         st = rn_pipeline_create(r, &d, &s->pipe_ms);
     }
     if (st != RN_OK) {
@@ -43,15 +40,9 @@ static void record(void *user, void *cmdp) {
     rn_renderer *r = fc->r;
     const rn_pipeline *p = fc->samples == VK_SAMPLE_COUNT_1_BIT ? &s->pipe : &s->pipe_ms;
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p->pipeline);
-    rn_write w[5] = {rn_write_frame(fc), rn_write_sampled(1, rn_graph_vk_image(r, s->depth), r->samp_nearest_clamp),
+    rn_write w[3] = {rn_write_frame(fc), rn_write_sampled(1, rn_graph_vk_image(r, s->depth), r->samp_nearest_clamp),
                      rn_write_buffer(2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, rn_graph_vk_buffer(r, s->out))};
-    uint32_t n = 3;
-    if (fc->samples != VK_SAMPLE_COUNT_1_BIT) {
-        w[3] = rn_write_sampled(3, rn_graph_vk_image(r, s->normal), r->samp_nearest_clamp);
-        w[4] = rn_write_sampled(4, rn_graph_vk_image(r, s->albedo), r->samp_nearest_clamp);
-        n = 5;
-    }
-    rn_push_descriptors(cmd, p, w, n);
+    rn_push_descriptors(cmd, p, w, 3);
     vkCmdDispatch(cmd, (fc->width + 15) / 16, (fc->height + 15) / 16, 1);
 }
 
@@ -63,13 +54,6 @@ static void declare(void *state, rn_frame_ctx *fc) {
     /* every sample's depth, so a tile's range covers both sides of its silhouettes */
     s->depth = fc->bb.depth;
     rn_graph_read(g, p, fc->bb.depth, RN_ACCESS_SAMPLED_COMPUTE);
-    if (fc->samples != VK_SAMPLE_COUNT_1_BIT) {
-        /* 4x: also flags the tiles holding edge pixels (bit 31) for the per-sample pass */
-        s->normal = fc->bb.gb_normal;
-        s->albedo = fc->bb.gb_albedo;
-        rn_graph_read(g, p, fc->bb.gb_normal, RN_ACCESS_SAMPLED_COMPUTE);
-        rn_graph_read(g, p, fc->bb.gb_albedo, RN_ACCESS_SAMPLED_COMPUTE);
-    }
     uint64_t tiles = (uint64_t)((fc->width + 15) / 16) * ((fc->height + 15) / 16);
     rn_res buf = rn_graph_create_buffer(g, "light tiles", tiles * 4);
     s->out = fc->bb.light_tiles = rn_graph_write(g, p, buf, RN_ACCESS_STORAGE_WRITE);

@@ -1,0 +1,37 @@
+// lighting_edges.comp — MSAA lighting pass 2: every sample of every edge pixel, one invocation
+// per sample over the edge list the edge pass appended (Lauritzen 2010's compacted per-sample
+// shading), each adding its sample's lighting onto that sample of the 4x HDR target exactly as
+// the fragment passes' (ONE, ONE) blend does. A stencil-masked sample-rate draw would do the
+// same work on a GPU; a software rasteriser pays for per-sample shading over every pixel it
+// rasterises, edge or not, and for every primitive, so a pixel list shaded 4 samples to a lane
+// quad keeps the SIMD lanes full. Samples sit at the standard 4x locations.
+#version 450
+#extension GL_GOOGLE_include_directive : require
+#define MSAA 1
+#define LIGHTING_COMPUTE 1
+layout(local_size_x = 64) in;
+#include "lighting_body.glsl"
+layout(std430, set = 0, binding = 8) readonly buffer EdgeList {
+    uint count;                       // edge pixels
+    uint groups_x, groups_y, groups_z; // this dispatch: ceil(count / 16) x 1 x 1
+    uint pixels[];                    // x | y << 16
+};
+layout(set = 0, binding = 9, rgba16f) uniform image2DMS u_hdr;
+
+const vec2 SAMPLE_POS[4] = vec2[](vec2(0.375, 0.125), vec2(0.875, 0.375), vec2(0.125, 0.625), vec2(0.625, 0.875));
+
+void main() {
+    uint lane = gl_GlobalInvocationID.x;
+    if ((lane >> 2) >= count) return;
+    int sample_index = int(lane & 3u);
+    {
+        uint n = subgroupAdd(1u);
+        if (subgroupElect()) atomicAdd(invocations[1], n);
+    }
+    uint packed = pixels[lane >> 2];
+    ivec2 pix = ivec2(int(packed & 0xffffu), int(packed >> 16));
+    vec2 uv = (vec2(pix) + SAMPLE_POS[sample_index]) * frame.resolution.zw;
+    vec3 c = shade_gbuffer(pix, uv, GB(g_depth).r, GB(g_albedo), GB(g_spec), GB(g_normal));
+    vec4 dst = imageLoad(u_hdr, pix, sample_index);
+    imageStore(u_hdr, pix, sample_index, dst + vec4(c, 1.0));
+}
