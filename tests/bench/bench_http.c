@@ -251,14 +251,15 @@ static pid_t start_server(const char *bin) {
 }
 
 int main(int argc, char **argv) {
-    const char *server = NULL;
+    const char *server = NULL, *only = NULL;
     for (int i = 1; i + 1 < argc; i += 2) {
         if (!strcmp(argv[i], "--server")) server = argv[i + 1];
         else if (!strcmp(argv[i], "--url")) snprintf(g_url, sizeof g_url, "%s", argv[i + 1]);
         else if (!strcmp(argv[i], "--seconds")) g_seconds = atof(argv[i + 1]);
+        else if (!strcmp(argv[i], "--only")) only = argv[i + 1];
     }
     if (!server && !g_url[0]) {
-        fprintf(stderr, "usage: bench_http --server PATH/nocturne | --url URL [--seconds S]\n");
+        fprintf(stderr, "usage: bench_http --server PATH/nocturne | --url URL [--seconds S] [--only load|stream]\n");
         return 2;
     }
     curl_global_init(CURL_GLOBAL_DEFAULT);
@@ -270,9 +271,10 @@ int main(int argc, char **argv) {
     for (int i = 0; i < 600 && metric("nocturne_ready") != 1; i++) usleep(200 * 1000);
     static const int sizes[2][2] = {{320, 180}, {1280, 720}};
     static const int conns[3] = {1, 8, 32};
-    for (int s = 0; s < 2; s++)
-        for (int c = 0; c < 3; c++) run_load(sizes[s][0], sizes[s][1], conns[c]);
-    run_stream();
+    if (!only || !strcmp(only, "load"))
+        for (int s = 0; s < 2; s++)
+            for (int c = 0; c < 3; c++) run_load(sizes[s][0], sizes[s][1], conns[c]);
+    if (!only || !strcmp(only, "stream")) run_stream();
     if (pid > 0) {
         kill(pid, SIGTERM);
         int st = 0;
