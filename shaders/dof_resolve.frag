@@ -18,7 +18,7 @@ layout(push_constant) uniform Push { ivec4 size; vec4 misc; } pc;  // size.xy = 
 vec4 layer(vec2 t, int index) {
     vec2 n = vec2(pc.size.xy);
     t = clamp(t, vec2(0.5), n - 0.5);   // never filter across into the other layer
-    return texture(u_layers, vec2((t.x + float(index) * n.x) / (2.0 * n.x), t.y / n.y));
+    return textureLod(u_layers, vec2((t.x + float(index) * n.x) / (2.0 * n.x), t.y / n.y), 0.0);
 }
 
 void main() {

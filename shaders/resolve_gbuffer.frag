@@ -1,7 +1,7 @@
-// resolve_gbuffer.frag — single-sampled copies of the 4x G-buffer for the passes that work at
-// 1x (debug views, depth of field, readback): sample 0's albedo and normals (averaging normals
-// or encoded values across different surfaces would invent a surface) and the nearest sample's
-// depth (reverse Z: the largest value), so a silhouette pixel belongs to the foreground object.
+// resolve_gbuffer.frag — single-sampled albedo and normals from the 4x G-buffer for debug views
+// and readback: those of the nearest sample (reverse Z: the largest depth), the one whose depth
+// resolve_depth.frag keeps (averaging normals or encoded values across different surfaces would
+// invent a surface).
 #version 450
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
@@ -21,5 +21,4 @@ void main() {
     }
     o_albedo = texelFetch(g_albedo, pix, best);
     o_normal = texelFetch(g_normal, pix, best);
-    gl_FragDepth = dmax;
 }
