@@ -17,6 +17,10 @@ if(TARGET nocturne)
     add_test(NAME http_${t} COMMAND ${NC_PYTHON3} ${NC_HTTP_DIR}/test_${t}.py $<TARGET_FILE:nocturne>)
     set_tests_properties(http_${t} PROPERTIES LABELS http TIMEOUT 600 SKIP_RETURN_CODE 77 RUN_SERIAL ON)
   endforeach()
+  # The viewer in Debian's firefox-esr over WebDriver BiDi (puppeteer-core); about 10 s here. Skips
+  # (77) only where /usr/bin/firefox-esr is absent; tools/test-deps.sh installs it.
+  add_test(NAME http_web_firefox COMMAND ${NC_PYTHON3} ${NC_HTTP_DIR}/test_web_firefox.py $<TARGET_FILE:nocturne>)
+  set_tests_properties(http_web_firefox PROPERTIES LABELS http TIMEOUT 150 SKIP_RETURN_CODE 77 RUN_SERIAL ON)
   if(CURL_FOUND)
     add_executable(test_http_concurrency ${NC_HTTP_DIR}/test_concurrency.c)
     target_link_libraries(test_http_concurrency PRIVATE rn_capture nc_testlib PkgConfig::CURL Threads::Threads)

@@ -1,0 +1,134 @@
+// viewer.firefox.test.mjs — the same checks as viewer.test.mjs, in headless Debian firefox-esr
+// driven by puppeteer-core over WebDriver BiDi (no browser download: executablePath only): the
+// page loads and creates a session, the MJPEG stream (multipart/x-mixed-replace in an <img>)
+// shows decoded frames, moving the focus slider PATCHes the session, and the next stream frame
+// differs.
+// usage: node viewer.firefox.test.mjs http://127.0.0.1:PORT      (prints "N passed, N failed")
+import puppeteer from "puppeteer-core";
+import { createHash } from "node:crypto";
+
+const base = process.argv[2];
+if (!base || !/^http:\/\/127\.0\.0\.1:\d+$/.test(base)) {
+  console.error("usage: node viewer.firefox.test.mjs http://127.0.0.1:PORT");
+  process.exit(2);
+}
+let passed = 0, failed = 0;
+function check(cond, msg) {
+  if (cond) { passed++; console.error("ok   " + msg); } else { failed++; console.error("FAIL " + msg); }
+  return cond;
+}
+const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+const digest = (buf) => createHash("sha256").update(buf).digest("hex");
+
+const browser = await puppeteer.launch({
+  browser: "firefox",
+  protocol: "webDriverBiDi",
+  executablePath: process.env.FIREFOX || "/usr/bin/firefox-esr",
+  headless: true,
+  defaultViewport: { width: 1100, height: 520 },
+  // Nothing outside 127.0.0.1 is reachable (nor wanted): keep Firefox's own traffic off.
+  extraPrefsFirefox: {
+    "network.captive-portal-service.enabled": false,
+    "network.connectivity-service.enabled": false,
+    "browser.safebrowsing.malware.enabled": false,
+    "browser.safebrowsing.phishing.enabled": false,
+    "browser.safebrowsing.downloads.enabled": false,
+    "app.normandy.enabled": false,
+    "network.dns.disablePrefetch": true,
+    "network.http.speculative-parallel-limit": 0,
+  },
+});
+try {
+  const version = await browser.version();
+  console.error("note: " + version + " via puppeteer-core (WebDriver BiDi)");
+  const page = (await browser.pages())[0] || (await browser.newPage());
+  const consoleErrors = [];
+  page.on("console", (m) => { if (m.type() === "error") consoleErrors.push(m.text()); });
+  page.on("pageerror", (e) => consoleErrors.push(String(e)));
+  const patches = [];
+  page.on("request", (r) => { if (r.method() === "PATCH") patches.push(r); });
+
+  const resp = await page.goto(base + "/", { waitUntil: "domcontentloaded" });
+  check(resp && resp.status() === 200, "viewer page loads (" + (resp && resp.status()) + ")");
+  await page.waitForFunction(() => document.body.dataset.session, { timeout: 60000 });
+  const sid = await page.evaluate(() => document.body.dataset.session);
+  check(/^[0-9a-f]{32}$/.test(sid), "the page created a session " + sid);
+  const effects = await page.$$eval("#effects input[type=checkbox]", (l) => l.length);
+  check(effects >= 13, "a checkbox per effect (" + effects + ")");
+  check((await page.$$eval("#preset option", (l) => l.length)) >= 1, "preset picker filled from /v1/scene");
+
+  // The stream shows a frame: the <img> gets the stream's size, i.e. Firefox decoded a part.
+  await page.waitForFunction(() => {
+    const i = document.getElementById("stream");
+    return i.naturalWidth === 640 && i.naturalHeight === 360;
+  }, { timeout: 60000 });
+  check(true, "the stream shows frames (640x360)");
+  const img = await page.$("#stream");
+  await sleep(300);
+  const shot = async () => Buffer.from(await img.screenshot());
+  const before = await shot();
+  await sleep(500);
+  // At rest (no animation) the shown frame holds still, so a change below is the patch's doing.
+  check((await shot()).equals(before), "the shown frame is steady before any change (" + before.length + " B png)");
+
+  // Move the focus slider with the mouse, far from where it starts.
+  const box = await (await page.$("#focus")).boundingBox();
+  const startPos = await page.$eval("#focus", (e) => +e.value);
+  const x = startPos > 500 ? box.x + box.width * 0.04 : box.x + box.width * 0.96;
+  const isPatch = (r) => r.request().method() === "PATCH" && r.url().includes(sid);
+  const patchResp = page.waitForResponse(isPatch, { timeout: 30000 });
+  await page.mouse.click(x, box.y + box.height / 2);
+  const pr = await patchResp;
+  check(pr.status() === 200, "moving the focus slider PATCHes the session (" + pr.status() + ")");
+  // Over BiDi the request body is fetched from the browser (postData() is CDP-only).
+  const body = patches.length ? await patches[0].fetchPostData() : "";
+  check(/focus_distance/.test(body || ""), "the patch carries lens.focus_distance: " + body);
+  check(patches.length && /merge-patch\+json/.test(patches[0].headers()["content-type"] || ""),
+        "sent as application/merge-patch+json");
+  const ver = await page.evaluate(() => +document.body.dataset.version);
+  check(ver >= 2, "session version bumped (" + ver + ")");
+
+  // The next stream frame differs. Focus changes pixels only where the renderer implements
+  // depth of field; elsewhere the exposure slider proves the same path (patch -> new part).
+  const fx = await (await fetch(base + "/v1/effects")).json();
+  const dof = fx.effects.some((e) => e.name === "dof" && e.implemented);
+  const waitDiffers = async (ref) => {
+    for (let i = 0; i < 240; i++) {
+      await sleep(250);
+      const s = await shot();
+      if (!s.equals(ref)) {
+        const w = await page.$eval("#stream", (e) => e.naturalWidth);
+        console.error("note: frame " + digest(ref).slice(0, 12) + " -> " + digest(s).slice(0, 12) + " after " +
+                      (i + 1) * 250 + " ms (naturalWidth " + w + ")");
+        return true;
+      }
+    }
+    return false;
+  };
+  if (dof) {
+    check(await waitDiffers(before), "the next stream frame differs after the focus change");
+  } else {
+    console.error("note: this renderer does not implement dof; checking the stream with the EV100 slider");
+    await sleep(1500); // the focus-only part (identical pixels) has arrived by now
+    const ref = await shot();
+    const evBox = await (await page.$("#ev100")).boundingBox();
+    const evPos = await page.$eval("#ev100", (e) => +e.value);
+    const evResp = page.waitForResponse(isPatch, { timeout: 30000 });
+    await page.mouse.click(evPos > 500 ? evBox.x + evBox.width * 0.1 : evBox.x + evBox.width * 0.9,
+                           evBox.y + evBox.height / 2);
+    check((await evResp).status() === 200, "moving the EV100 slider PATCHes the session");
+    check(await waitDiffers(ref), "the next stream frame differs after the slider change");
+  }
+
+  // Timings table shows the passes.
+  await page.waitForFunction(() => document.querySelectorAll("#timings tr").length > 2, { timeout: 30000 });
+  const rows = await page.$$eval("#timings tr", (trs) => trs.map((t) => t.dataset.pass));
+  check(rows.includes("gpu") && rows.length > 3, "per-pass timings shown: " + rows.join(","));
+  check(consoleErrors.length === 0, "no console errors: " + consoleErrors.join(" | "));
+} catch (e) {
+  check(false, "viewer test raised: " + (e && e.stack ? e.stack : e));
+} finally {
+  await browser.close();
+}
+console.log(passed + " passed, " + failed + " failed");
+process.exit(failed ? 1 : 0);
