@@ -22,6 +22,9 @@
 #define API_FOCAL_MAX 600.0
 #define API_BLADES_MIN 3
 #define API_BLADES_MAX 16
+#define API_BOKEH_ROTATION_MIN 0.0     /* degrees, clockwise on the image */
+#define API_BOKEH_ROTATION_MAX 360.0
+#define API_BOKEH_ROTATION_DEFAULT 0.0
 #define API_EV100_MIN (-10.0)
 #define API_EV100_MAX 20.0
 #define API_TIME_MIN 0.0

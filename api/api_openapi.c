@@ -109,6 +109,8 @@ static cJSON *frame_query_params(void) {
              API_SENSOR_W_MM, API_SENSOR_H_MM);
     qparam(l, "focal_length", d, num_schema("number", API_FOCAL_MIN, API_FOCAL_MAX, 0, false));
     qparam(l, "bokeh", "aperture shape", bokeh_schema());
+    qparam(l, "bokeh_rotation", "aperture rotation, degrees clockwise; no effect on circle",
+           num_schema("number", API_BOKEH_ROTATION_MIN, API_BOKEH_ROTATION_MAX, API_BOKEH_ROTATION_DEFAULT, true));
     qparam(l, "ev100", "exposure value or auto", ev100_schema());
     qparam(l, "effects",
            "comma list of all, none, +name, -name (bare name = +name), applied in order from all on",
@@ -156,6 +158,8 @@ static cJSON *frame_params_schema(void) {
     cJSON_AddItemToObject(lp, "f_stop", num_schema("number", API_FSTOP_MIN, API_FSTOP_MAX, API_FSTOP_DEFAULT, true));
     cJSON_AddItemToObject(lp, "focal_length_mm", num_schema("number", API_FOCAL_MIN, API_FOCAL_MAX, 0, false));
     cJSON_AddItemToObject(lp, "bokeh", bokeh_schema());
+    cJSON_AddItemToObject(lp, "bokeh_rotation", num_schema("number", API_BOKEH_ROTATION_MIN, API_BOKEH_ROTATION_MAX,
+                                                           API_BOKEH_ROTATION_DEFAULT, true));
     cJSON_AddItemToObject(pr, "lens", lens);
     cJSON *ex = closed_object(), *ep = cJSON_AddObjectToObject(ex, "properties");
     cJSON_AddItemToObject(ep, "ev100", ev100_schema());

@@ -39,6 +39,7 @@ typedef enum fid {
     F_LAYERS,
     F_ANIMATE,
     F_FPS,
+    F_BOKEH_ROT,
     F_COUNT
 } fid;
 
@@ -79,6 +80,8 @@ static const field fields[F_COUNT] = {
     [F_LAYERS] = {"layers", "output.layers", K_LAYERS, 0, 0, NULL, 0},
     [F_ANIMATE] = {"animate", "animate", K_BOOL, 0, 0, NULL, 0},
     [F_FPS] = {"fps", "fps", K_INT, API_FPS_MIN, API_FPS_MAX, NULL, 0},
+    [F_BOKEH_ROT] = {"bokeh_rotation", "lens.bokeh_rotation", K_NUM, API_BOKEH_ROTATION_MIN,
+                     API_BOKEH_ROTATION_MAX, NULL, 0},
 };
 
 static const char *const json_sections[] = {"camera", "lens", "exposure", "output"};
@@ -242,6 +245,7 @@ static void copy_field(nc_frame_params *dst, const nc_frame_params *src, fid f) 
     case F_LAYERS: dst->exr_layers = src->exr_layers; break;
     case F_ANIMATE: dst->animate = src->animate; break;
     case F_FPS: dst->fps = src->fps; break;
+    case F_BOKEH_ROT: dst->bokeh_rotation_deg = src->bokeh_rotation_deg; break;
     case F_COUNT: break;
     }
 }
@@ -284,6 +288,7 @@ static bool field_equal(const nc_frame_params *a, const nc_frame_params *b, fid 
     case F_LAYERS: return a->exr_layers == b->exr_layers;
     case F_ANIMATE: return a->animate == b->animate;
     case F_FPS: return a->fps == b->fps;
+    case F_BOKEH_ROT: return a->bokeh_rotation_deg == b->bokeh_rotation_deg;
     case F_COUNT: break;
     }
     return true;
@@ -304,6 +309,7 @@ void api_params_defaults(nc_frame_params *p) {
     p->fstop = API_FSTOP_DEFAULT;
     p->bokeh = NC_BOKEH_HEXAGON;
     p->bokeh_blades = 6;
+    p->bokeh_rotation_deg = API_BOKEH_ROTATION_DEFAULT;
     p->effects = NC_FX_ALL;
     p->time_s = 0;
     p->seed = 0;
@@ -355,6 +361,7 @@ static void store_num(pctx *c, fid f, double v) {
     case F_FOCUS: p->has_focus = true, p->focus_m = v; break;
     case F_FSTOP: p->fstop = v; break;
     case F_FOCAL: p->has_focal_length = true, p->focal_length_mm = v; break;
+    case F_BOKEH_ROT: p->bokeh_rotation_deg = v; break;
     case F_EV100: p->has_ev100 = true, p->ev100_auto = false, p->ev100 = v; break;
     case F_TIME: p->time_s = v; break;
     default: break;
@@ -670,6 +677,7 @@ static void validate_ctx(pctx *c) {
         break;
     default: VFAIL(c, F_BOKEH, "not a bokeh shape"); break;
     }
+    check_num(c, F_BOKEH_ROT, true, p->bokeh_rotation_deg);
     if (p->ev100_auto && !p->has_ev100) VFAIL(c, F_EV100, "auto is set but has_ev100 is not");
     check_num(c, F_EV100, p->has_ev100 && !p->ev100_auto, p->ev100);
     if (p->effects & ~NC_FX_ALL) VFAIL(c, F_EFFECTS, "unknown effect bits");
@@ -1173,6 +1181,7 @@ static void value_str(const nc_frame_params *p, fid f, char *buf, size_t cap) {
     }
     case F_ANIMATE: snprintf(buf, cap, "%s", p->animate ? "true" : "false"); break;
     case F_FPS: snprintf(buf, cap, "%d", (int)p->fps); break;
+    case F_BOKEH_ROT: fmt_num(p->bokeh_rotation_deg, buf, cap); break;
     case F_COUNT: buf[0] = '\0'; break;
     }
 }
@@ -1240,6 +1249,7 @@ char *api_params_to_json(const nc_frame_params *p) {
     cJSON_AddItemToObject(lens, "focal_length_mm", num_or_null(p->has_focal_length, p->focal_length_mm));
     bokeh_str(p, buf, sizeof buf);
     cJSON_AddStringToObject(lens, "bokeh", buf);
+    cJSON_AddItemToObject(lens, "bokeh_rotation", num(p->bokeh_rotation_deg));
     cJSON_AddItemToObject(root, "exposure", expo);
     if (p->has_ev100 && p->ev100_auto) cJSON_AddStringToObject(expo, "ev100", "auto");
     else cJSON_AddItemToObject(expo, "ev100", num_or_null(p->has_ev100, p->ev100));

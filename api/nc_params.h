@@ -99,6 +99,7 @@ typedef struct nc_frame_params {
     double focal_length_mm;   /* lens.focal_length_mm; when set it defines the fov */
     nc_bokeh_shape bokeh;
     int32_t bokeh_blades;     /* 3..16 for NC_BOKEH_BLADES; 6 hexagon, 8 octagon, 0 circle */
+    double bokeh_rotation_deg; /* lens.bokeh_rotation: aperture turned clockwise; no effect on a circle */
     bool ev100_auto;
     double ev100;
 

@@ -13,11 +13,11 @@
  *                pixel / foreground by accumulated opacity into a new bb.hdr
  *   dof coc view `view=coc` (dof_coc_view.frag) instead of the tonemapped frame
  *
- * The bokeh texture (circle, hexagon, octagon, blades:N; optional rotation) is generated on the
- * CPU with 4x4 supersampling and a full mip chain whenever the requested shape changes.
+ * The bokeh texture (circle, hexagon, octagon, blades:N; optional rotation, lens.bokeh_rotation
+ * degrees clockwise) is generated on the CPU with 4x4 supersampling and a full mip chain whenever
+ * the requested shape or rotation changes (a circle's rotation is ignored).
  * NOCTURNE_DOF_NAIVE=1 (read once at create) selects the bench reference: the prepare pass at
- * full resolution and one quad per pixel, no heuristic. NOCTURNE_DOF_BOKEH_ROTATION=DEG rotates
- * the aperture clockwise (the API has no parameter for it yet). */
+ * full resolution and one quad per pixel, no heuristic. */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -44,7 +44,7 @@ typedef struct dof_state {
     VkSampler samp_bokeh;
     rn_image bokeh;
     int bokeh_blades;          /* shape of the current texture; -1 = none yet */
-    float bokeh_rotation_deg;
+    float bokeh_rotation_deg;  /* its rotation, degrees clockwise (0 for the circle) */
     float bokeh_mean;          /* mean texel value of level 0 (the shape's share of the area) */
     int naive;                 /* bench references: 1 = one full-res quad per pixel, 4 = never merge */
     rn_frame_ctx *fc;
@@ -175,9 +175,6 @@ static rn_status create(rn_renderer *r, void **state) {
     s->bokeh_blades = -1;
     const char *e = getenv("NOCTURNE_DOF_NAIVE");
     s->naive = !e || !*e ? 0 : atoi(e) == 4 ? 4 : atoi(e) != 0 ? 1 : 0;
-    e = getenv("NOCTURNE_DOF_BOKEH_ROTATION");
-    s->bokeh_rotation_deg = e ? (float)atof(e) : 0.f;
-    if (!isfinite(s->bokeh_rotation_deg)) s->bokeh_rotation_deg = 0.f;
     rn_status st;
     rn_pipeline_desc pd = {
         .name = "dof prepare",
@@ -391,8 +388,9 @@ static void declare(void *state, rn_frame_ctx *fc) {
     rn_graph *g = fc->graph;
     if (on) {
         int blades = prm->bokeh == NC_BOKEH_CIRCLE ? 0 : prm->bokeh_blades;
-        if (blades != s->bokeh_blades || !s->bokeh.image) {
-            rn_status st = bokeh_make(fc->r, s, blades, s->bokeh_rotation_deg);
+        float rot = blades ? (float)prm->bokeh_rotation_deg : 0.f; /* a circle looks the same turned */
+        if (blades != s->bokeh_blades || rot != s->bokeh_rotation_deg || !s->bokeh.image) {
+            rn_status st = bokeh_make(fc->r, s, blades, rot);
             if (st != RN_OK) {
                 /* the frame goes on without DoF rather than fail; the log says why */
                 rn_logf(&fc->r->ctx.log, RN_LOG_ERROR, "dof: bokeh texture: %s", rn_status_str(st));

@@ -21,7 +21,9 @@ static inline bool nc_params_same(const nc_frame_params *a, const nc_frame_param
               a->has_ev100 == b->has_ev100 && nc_dbl_same(a->fov_deg, b->fov_deg) &&
               nc_dbl_same(a->focus_m, b->focus_m) && nc_dbl_same(a->fstop, b->fstop) &&
               nc_dbl_same(a->focal_length_mm, b->focal_length_mm) && a->bokeh == b->bokeh &&
-              a->bokeh_blades == b->bokeh_blades && a->ev100_auto == b->ev100_auto &&
+              a->bokeh_blades == b->bokeh_blades &&
+              nc_dbl_same(a->bokeh_rotation_deg, b->bokeh_rotation_deg) &&
+              a->ev100_auto == b->ev100_auto &&
               nc_dbl_same(a->ev100, b->ev100) && a->effects == b->effects &&
               nc_dbl_same(a->time_s, b->time_s) && a->seed == b->seed &&
               a->accumulate == b->accumulate && a->view == b->view && a->format == b->format &&

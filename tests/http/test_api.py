@@ -84,6 +84,39 @@ def t_frame_differs_with_params():
         T.check(b1 != b2, "different focus -> different pixels (dof)")
 
 
+def t_bokeh_rotation():
+    # the rotation is part of the canonical params: its own ETag, the same for the same angle
+    # however it is spelled or sent, the default's for 0; bad values name the parameter
+    q = "/v1/frame?width=64&height=48&fstop=1.4&focus=0.5"
+    _, h0, _ = get(q)
+    _, hz, _ = get(q + "&bokeh_rotation=0")
+    _, h30, b30 = get(q + "&bokeh_rotation=30")
+    _, h30b, b30b = get(q + "&bokeh_rotation=3e1")
+    T.check(hz.get("etag") == h0.get("etag"), "bokeh_rotation=0 shares the default's ETag")
+    T.check(h30.get("etag") not in (None, h0.get("etag")), "bokeh_rotation=30 has its own ETag")
+    T.check(h30b.get("etag") == h30.get("etag") and b30b == b30, "30 and 3e1: same ETag and bytes")
+    body = {"width": 64, "height": 48, "lens": {"f_stop": 1.4, "focus_distance": 0.5, "bokeh_rotation": 30}}
+    st, hp, _ = S.request("POST", "/v1/frame", body=body)
+    T.check(st == 200 and hp.get("etag") == h30.get("etag"), "POST lens.bokeh_rotation shares the GET ETag (%d)" % st)
+    for bad in ("361", "-1", "nan"):
+        st, h, b = get("/v1/frame?width=32&height=32&bokeh_rotation=" + bad)
+        names = [p["name"] for p in json.loads(b).get("invalid_params", [])] if b else []
+        T.check(st == 400 and h.get("content-type") == "application/problem+json" and names == ["bokeh_rotation"],
+                "bokeh_rotation=%s: %d %r" % (bad, st, names))
+    st, h, b = S.request("POST", "/v1/sessions", body={"width": 48, "height": 32})
+    sid = json.loads(b)["id"]
+    patch = {"Content-Type": "application/merge-patch+json"}
+    st, h, b = S.request("PATCH", "/v1/sessions/" + sid, body=json.dumps({"lens": {"bokeh_rotation": 22.5}}).encode(),
+                         headers=patch)
+    doc = json.loads(b)
+    T.check(st == 200 and doc["params"]["lens"]["bokeh_rotation"] == 22.5, "PATCH lens.bokeh_rotation %d %r" % (st, doc))
+    st, h, b = S.request("PATCH", "/v1/sessions/" + sid, body=json.dumps({"lens": {"bokeh_rotation": "22.5"}}).encode(),
+                         headers=patch)
+    names = [p["name"] for p in json.loads(b).get("invalid_params", [])]
+    T.check(st == 422 and names == ["lens.bokeh_rotation"], "PATCH with a string: %d %r" % (st, names))
+    S.request("DELETE", "/v1/sessions/" + sid)
+
+
 def t_etag_304():
     st, h, b = get("/v1/frame?width=32&height=32&seed=7")
     et = h.get("etag")
@@ -381,9 +414,9 @@ def main():
         print("skip: %s" % e)
         return SKIP
     try:
-        for fn in (t_livez_readyz, t_frame_png, t_frame_differs_with_params, t_etag_304, t_negotiation, t_frame_post,
-                   t_exr_capture, t_scene_effects_openapi, t_metrics, t_sessions, t_stream_animate,
-                   t_stream_nobody_reads, t_cors_off, t_unsupported_view):
+        for fn in (t_livez_readyz, t_frame_png, t_frame_differs_with_params, t_bokeh_rotation, t_etag_304,
+                   t_negotiation, t_frame_post, t_exr_capture, t_scene_effects_openapi, t_metrics, t_sessions,
+                   t_stream_animate, t_stream_nobody_reads, t_cors_off, t_unsupported_view):
             T.run(fn)
         T.check(S.alive(), "server alive after the endpoint tests")
         T.run(t_cors_and_token)

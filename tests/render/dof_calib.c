@@ -5,7 +5,7 @@
  *     lens settings (background and foreground bokeh, three focal lengths);
  *     (spheres under the MSAA sample spacing, invisible with or without DoF, are skipped);
  *   - the bokeh's shape has IoU >= 0.9 with the requested aperture (circle, hexagon, octagon,
- *     blades:5);
+ *     blades:5), and with the aperture turned clockwise by bokeh_rotation (not the upright one);
  *   - a bokeh's summed light is within 5% of the same sphere's light in the DoF-off frame (for
  *     bokeh of 20 px and more; smaller ones within 25%, a known limit);
  *   - the in-focus sphere scatters nothing: its pixels equal the DoF-off frame;
@@ -57,12 +57,13 @@ typedef struct bokeh_meas {
     double iou;        /* with the ideal aperture of the expected diameter at the centroid */
 } bokeh_meas;
 
-/* Inside test of the aperture (circumradius 1, y down, first vertex up), as API.md's shapes. */
-static bool ideal_inside(int blades, double x, double y) {
+/* Inside test of the aperture (circumradius 1, y down, first vertex up, then turned clockwise
+ * by rot radians), as API.md's shapes. */
+static bool ideal_inside(int blades, double rot, double x, double y) {
     if (blades < 3) return x * x + y * y <= 1.0;
     double ap = cos(M_PI / blades);
     for (int k = 0; k < blades; k++) {
-        double a = (2.0 * k + 1.0) * M_PI / blades;
+        double a = rot + (2.0 * k + 1.0) * M_PI / blades;
         if (x * sin(a) - y * cos(a) > ap) return false;
     }
     return true;
@@ -70,8 +71,9 @@ static bool ideal_inside(int blades, double x, double y) {
 
 static double ideal_area(int blades) { return blades < 3 ? M_PI : 0.5 * blades * sin(2.0 * M_PI / blades); }
 
-/* Measure the bokeh around screen point (px, py) whose expected diameter is c. */
-static bokeh_meas measure(const rn_frame *f, double px, double py, double c, int blades) {
+/* Measure the bokeh around screen point (px, py) whose expected diameter is c, against the
+ * aperture turned clockwise by rot_deg. */
+static bokeh_meas measure_rot(const rn_frame *f, double px, double py, double c, int blades, double rot_deg) {
     bokeh_meas m = {0};
     int r = (int)(c / 2 + 8);
     int x0 = (int)px - r, x1 = (int)px + r, y0 = (int)py - r, y1 = (int)py + r;
@@ -105,7 +107,7 @@ static bokeh_meas measure(const rn_frame *f, double px, double py, double c, int
     for (int y = y0; y <= y1; y++)
         for (int x = x0; x <= x1; x++) {
             bool a = lum(f, x, y) > 0.5 * plateau;
-            bool b = ideal_inside(blades, (x + 0.5 - m.cx) / R, (y + 0.5 - m.cy) / R);
+            bool b = ideal_inside(blades, rot_deg * M_PI / 180.0, (x + 0.5 - m.cx) / R, (y + 0.5 - m.cy) / R);
             above += a;
             inter += a && b;
             uni += a || b;
@@ -114,6 +116,10 @@ static bokeh_meas measure(const rn_frame *f, double px, double py, double c, int
     m.diameter = 2.0 * sqrt((double)above / ideal_area(blades));
     m.iou = uni ? (double)inter / (double)uni : 0;
     return m;
+}
+
+static bokeh_meas measure(const rn_frame *f, double px, double py, double c, int blades) {
+    return measure_rot(f, px, py, c, blades, 0);
 }
 
 static bool sphere_px(const rn_frame *f, int i, double *x, double *y) {
@@ -228,6 +234,54 @@ static void shapes(void) {
     }
 }
 
+static bool same_hdr(const rn_frame *a, const rn_frame *b) {
+    return a->hdr && b->hdr && a->width == b->width && a->height == b->height &&
+           memcmp(a->hdr, b->hdr, (size_t)a->width * a->height * 4 * sizeof(float)) == 0;
+}
+
+/* bokeh_rotation turns the aperture clockwise, on the largest bokeh (57 px). A hexagon turned
+ * 30 degrees (half its 60-degree symmetry: as far from upright as it gets) must fit the turned
+ * ideal and clearly not the upright one; turned 15, it must fit +15 and clearly not -15 (the
+ * direction). bokeh_rotation=0 is the default bit for bit, also once the texture was regenerated
+ * for other angles in between; a circle is unchanged by any rotation. The bit-exact checks run
+ * at 320x180, where the near sphere's bokeh is still 14 px. */
+static void rotation(void) {
+    lens L = {85, 2.0, 2.0};
+    const char *small =
+        "scene=calibration&width=320&height=180&format=exr&layers=rgba&fstop=2&focus=2&focal_length=85";
+    rn_frame def, turned, zero, circle, circle_turned, f;
+    memset(&def, 0, sizeof def), memset(&turned, 0, sizeof turned), memset(&zero, 0, sizeof zero);
+    memset(&circle, 0, sizeof circle), memset(&circle_turned, 0, sizeof circle_turned), memset(&f, 0, sizeof f);
+    if (!rt_render_q(&def, NULL, "%s", small) || !rt_render_q(&turned, NULL, "%s&bokeh_rotation=30", small))
+        goto done;
+    NC_CHECKF(!same_hdr(&def, &turned), "bokeh_rotation=30 changed nothing at 320x180");
+    static const double rot[2] = {30, 15}, wrong[2] = {0, -15};
+    for (int k = 0; k < 2; k++) {
+        char bokeh[48];
+        snprintf(bokeh, sizeof bokeh, "hexagon&bokeh_rotation=%g", rot[k]);
+        double x, y, c = coc_px(&L, sph_d[0]);
+        if (!render_calib(&L, bokeh, true, &f)) goto done;
+        NC_CHECK(sphere_px(&f, 0, &x, &y));
+        bokeh_meas m = measure_rot(&f, x, y, c, 6, rot[k]);
+        bokeh_meas o = measure_rot(&f, x, y, c, 6, wrong[k]);
+        fprintf(stderr, "  hexagon turned %g: IoU %.3f (turned %g: %.3f), diameter %.1f of %.1f px\n", rot[k], m.iou,
+                wrong[k], o.iou, m.diameter, c);
+        NC_CHECKF(m.iou >= 0.9, "turned %g: IoU %.3f", rot[k], m.iou);
+        /* ideal hexagons 30 degrees apart overlap at IoU 0.866 at most */
+        NC_CHECKF(o.iou <= m.iou - 0.05, "turned %g fits %g as well (%.3f vs %.3f)", rot[k], wrong[k], o.iou, m.iou);
+        rn_frame_release(&f);
+    }
+    if (!rt_render_q(&zero, NULL, "%s&bokeh_rotation=0", small)) goto done;
+    NC_CHECKF(same_hdr(&def, &zero), "bokeh_rotation=0 differs from the default");
+    if (!rt_render_q(&circle, NULL, "%s&bokeh=circle", small) ||
+        !rt_render_q(&circle_turned, NULL, "%s&bokeh=circle&bokeh_rotation=45", small))
+        goto done;
+    NC_CHECKF(same_hdr(&circle, &circle_turned), "a turned circle differs");
+done:
+    rn_frame_release(&def), rn_frame_release(&turned), rn_frame_release(&zero);
+    rn_frame_release(&circle), rn_frame_release(&circle_turned), rn_frame_release(&f);
+}
+
 /* Focus moves sharpness: with focus at d_i, sphere i is the sharpest (highest peak over light)
  * and nearer/farther spheres get sharper as the focus approaches them. */
 static void focus_moves_sharpness(void) {
@@ -263,6 +317,7 @@ int main(void) {
     RT_RUN(lens_150mm_f8_focus16);
     RT_RUN(lens_150mm_f8_focus4);
     RT_RUN(shapes);
+    RT_RUN(rotation);
     RT_RUN(focus_moves_sharpness);
     return rt_end();
 }

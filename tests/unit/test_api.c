@@ -84,6 +84,7 @@ static void test_defaults(void) {
     NC_CHECK(!p.has_cam_pos && !p.has_cam_target && !p.has_fov && !p.has_focus);
     NC_CHECK(!p.has_focal_length && !p.has_ev100 && !p.ev100_auto);
     NC_CHECK(p.fstop == 2.8 && p.bokeh == NC_BOKEH_HEXAGON && p.bokeh_blades == 6);
+    NC_CHECK(p.bokeh_rotation_deg == API_BOKEH_ROTATION_DEFAULT && p.bokeh_rotation_deg == 0);
     NC_CHECK(p.effects == NC_FX_ALL && p.effects == 0x1fff);
     NC_CHECK(p.time_s == 0 && p.seed == 0 && p.accumulate == 1);
     NC_CHECK(p.view == NC_VIEW_FINAL && p.format == NC_FORMAT_PNG && p.quality == 85);
@@ -201,6 +202,7 @@ static void test_bounds(void) {
         {"fov", "5", "120", "4.999", "120.0001"},
         {"focus", "0.05", "10000", "0.0499", "10000.01"},
         {"fstop", "0.7", "64", "0.69", "64.5"},
+        {"bokeh_rotation", "0", "360", "-1", "361"},
         {"focal_length", "4", "600", "3.9", "601"},
         {"ev100", "-10", "20", "-10.5", "20.01"},
         {"time", "0", "86400", "-0.001", "86400.5"},
@@ -299,6 +301,24 @@ static void test_bokeh_ev_bool(void) {
     REJECT("bokeh=blades:x", "bokeh", NULL);
     REJECT("bokeh=square", "bokeh", "circle");
     REJECT("bokeh=Circle", "bokeh", NULL);
+    ACCEPT("bokeh_rotation=30");
+    NC_CHECK(P.bokeh_rotation_deg == 30 && P.bokeh == NC_BOKEH_HEXAGON); /* the shape is its own parameter */
+    ACCEPT("bokeh=blades:5&bokeh_rotation=12.5");
+    NC_CHECK(P.bokeh == NC_BOKEH_BLADES && P.bokeh_blades == 5 && P.bokeh_rotation_deg == 12.5);
+    ACCEPT("bokeh_rotation=-0");
+    NC_CHECK(P.bokeh_rotation_deg == 0 && !signbit(P.bokeh_rotation_deg));
+    ACCEPT("bokeh=circle&bokeh_rotation=45"); /* accepted, though a circle looks the same */
+    NC_CHECK(P.bokeh == NC_BOKEH_CIRCLE && P.bokeh_rotation_deg == 45);
+    REJECT("bokeh_rotation=-1", "bokeh_rotation", "between 0 and 360");
+    REJECT("bokeh_rotation=361", "bokeh_rotation", "between 0 and 360");
+    REJECT("bokeh_rotation=360.00000000000006", "bokeh_rotation", "between");
+    REJECT("bokeh_rotation=NaN", "bokeh_rotation", "not a number");
+    REJECT("bokeh_rotation=nan", "bokeh_rotation", "not a number");
+    REJECT("bokeh_rotation=inf", "bokeh_rotation", NULL);
+    REJECT("bokeh_rotation=1e999", "bokeh_rotation", "finite");
+    REJECT("bokeh_rotation=30deg", "bokeh_rotation", "not a number");
+    REJECT("bokeh_rotation=", "bokeh_rotation", "empty");
+    REJECT("bokeh_rotation=1&bokeh_rotation=2", "bokeh_rotation", "twice");
     REJECT("ev100=Auto", "ev100", "auto");
     REJECT("ev100=-10.01", "ev100", "between");
     ACCEPT("ev100=-10");
@@ -478,6 +498,15 @@ static void test_cross_field(void) {
     p.bokeh = NC_BOKEH_OCTAGON; /* blades left at 6 */
     api_errors_clear(&E);
     NC_CHECK(!api_params_validate(&p, &E) && named("bokeh", NULL));
+    const double bad_rot[] = {NAN, -NAN, INFINITY, -INFINITY, -1, 361, -1e-300};
+    for (size_t i = 0; i < sizeof bad_rot / sizeof bad_rot[0]; i++) {
+        api_params_defaults(&p);
+        p.bokeh_rotation_deg = bad_rot[i];
+        api_errors_clear(&E);
+        NC_CHECKF(!api_params_validate(&p, &E) && E.count == 1 && named("bokeh_rotation", "between") &&
+                      E.status == 400,
+                  "bokeh_rotation %g validated", bad_rot[i]);
+    }
     api_params_defaults(&p);
     p.view = (nc_view)NC_VIEW_COUNT, p.exr_layers = 0, p.fstop = NAN, p.effects = 1u << 20;
     p.has_fov = true, p.fov_deg = INFINITY, p.quality = 0, p.ev100_auto = true;
@@ -513,6 +542,14 @@ static void test_args(void) {
     api_params_defaults(&P);
     api_errors_clear(&E);
     NC_CHECK(!api_params_parse_args(1, lv, &P, &E) && named("seed", "longer"));
+    char *rot[] = {"bokeh=octagon", "bokeh_rotation=22.5"};
+    api_params_defaults(&P);
+    api_errors_clear(&E);
+    NC_CHECK(api_params_parse_args(2, rot, &P, &E) && P.bokeh == NC_BOKEH_OCTAGON && P.bokeh_rotation_deg == 22.5);
+    char *badrot[] = {"bokeh_rotation=400"};
+    api_params_defaults(&P);
+    api_errors_clear(&E);
+    NC_CHECK(!api_params_parse_args(1, badrot, &P, &E) && E.count == 1 && named("bokeh_rotation", "between"));
 }
 
 /* ---------------------------------------------------------------- JSON */
@@ -522,7 +559,7 @@ static void test_json_valid(void) {
     NC_CHECK(P.width == 1280);
     JACCEPT(" {\"width\": 640, \"height\": 360, \"scene\": \"calibration\",\n"
             " \"camera\": {\"preset\": \"street\", \"position\": [1, 2, 3], \"target\": [0, 0, -1], \"fov\": 30},\n"
-            " \"lens\": {\"focus_distance\": 4, \"f_stop\": 1.8, \"bokeh\": \"blades:7\"},\n"
+            " \"lens\": {\"focus_distance\": 4, \"f_stop\": 1.8, \"bokeh\": \"blades:7\", \"bokeh_rotation\": 7.5},\n"
             " \"exposure\": {\"ev100\": \"auto\"}, \"effects\": {\"dof\": false, \"rain\": true},\n"
             " \"time\": 3.5, \"seed\": 4294967295, \"accumulate\": 8,\n"
             " \"output\": {\"view\": \"depth\", \"format\": \"exr\", \"quality\": 90, \"exr_compression\": \"piz\",\n"
@@ -531,6 +568,7 @@ static void test_json_valid(void) {
     NC_CHECK(P.preset == NC_PRESET_STREET && P.has_cam_pos && P.cam_pos[1] == 2 && P.cam_target[2] == -1);
     NC_CHECK(P.has_fov && P.fov_deg == 30 && P.has_focus && P.focus_m == 4 && P.fstop == 1.8);
     NC_CHECK(P.bokeh == NC_BOKEH_BLADES && P.bokeh_blades == 7 && P.has_ev100 && P.ev100_auto);
+    NC_CHECK(P.bokeh_rotation_deg == 7.5);
     NC_CHECK(P.effects == (NC_FX_ALL & ~NC_FX_BIT(NC_FX_DOF)) && P.time_s == 3.5 && P.seed == 4294967295u);
     NC_CHECK(P.accumulate == 8 && P.view == NC_VIEW_DEPTH && P.format == NC_FORMAT_EXR && P.quality == 90);
     NC_CHECK(P.exr_compression == NC_EXR_PIZ && P.exr_layers == (NC_LAYER_RGBA | NC_LAYER_Z));
@@ -622,6 +660,14 @@ static void test_json_422(void) {
     JREJECT("{\"lens\": {\"f_stop\": null, \"fstop\": 2}}", 422, "lens.fstop", "unknown");
     JREJECT("{\"lens\": {\"bokeh\": 6}}", 422, "lens.bokeh", "string");
     JREJECT("{\"lens\": {\"bokeh\": \"blades:99\"}}", 422, "lens.bokeh", NULL);
+    JREJECT("{\"lens\": {\"bokeh_rotation\": \"30\"}}", 422, "lens.bokeh_rotation", "number");
+    JREJECT("{\"lens\": {\"bokeh_rotation\": true}}", 422, "lens.bokeh_rotation", "number");
+    JREJECT("{\"lens\": {\"bokeh_rotation\": [30]}}", 422, "lens.bokeh_rotation", "number");
+    JREJECT("{\"lens\": {\"bokeh_rotation\": -1}}", 422, "lens.bokeh_rotation", "between 0 and 360");
+    JREJECT("{\"lens\": {\"bokeh_rotation\": 361}}", 422, "lens.bokeh_rotation", "between 0 and 360");
+    JREJECT("{\"lens\": {\"bokeh_rotation\": 1e999}}", 422, "lens.bokeh_rotation", "finite");
+    JREJECT("{\"lens\": {\"bokeh_rotation\": NaN}}", 400, NULL, NULL); /* not JSON at all */
+    JREJECT("{\"bokeh_rotation\": 30}", 422, "bokeh_rotation", "unknown"); /* it lives under lens */
     JREJECT("{\"exposure\": {\"ev100\": \"bright\"}}", 422, "exposure.ev100", "auto");
     JREJECT("{\"exposure\": {\"ev100\": 21}}", 422, "exposure.ev100", "between");
     JREJECT("{\"effects\": {\"foo\": true}}", 422, "effects.foo", "unknown");
@@ -708,6 +754,38 @@ static void test_merge_patch(void) {
     before = p;
     api_errors_clear(&E);
     NC_CHECK(api_params_merge_patch(&p, s, strlen(s), &E) && nc_params_same(&p, &before));
+    /* lens.bokeh_rotation merges into the lens like f_stop, null restores 0. */
+    s = "{\"lens\": {\"bokeh\": \"octagon\", \"f_stop\": 4}}";
+    api_errors_clear(&E);
+    NC_REQUIRE(api_params_merge_patch(&p, s, strlen(s), &E));
+    s = "{\"lens\": {\"bokeh_rotation\": 22.5}}";
+    api_errors_clear(&E);
+    NC_REQUIRE(api_params_merge_patch(&p, s, strlen(s), &E));
+    NC_CHECK(p.bokeh_rotation_deg == 22.5 && p.bokeh == NC_BOKEH_OCTAGON && p.fstop == 4);
+    s = "{\"lens\": {\"bokeh\": \"blades:5\"}}"; /* a new shape keeps the rotation */
+    api_errors_clear(&E);
+    NC_REQUIRE(api_params_merge_patch(&p, s, strlen(s), &E));
+    NC_CHECK(p.bokeh_rotation_deg == 22.5 && p.bokeh_blades == 5);
+    before = p;
+    s = "{\"lens\": {\"bokeh_rotation\": 90, \"f_stop\": \"wide\"}}";
+    api_errors_clear(&E);
+    NC_CHECK(!api_params_merge_patch(&p, s, strlen(s), &E) && named("lens.f_stop", NULL));
+    NC_CHECK(nc_params_same(&p, &before)); /* all or nothing */
+    s = "{\"lens\": {\"bokeh_rotation\": 400}}";
+    api_errors_clear(&E);
+    NC_CHECK(!api_params_merge_patch(&p, s, strlen(s), &E) && E.status == 422 &&
+             named("lens.bokeh_rotation", "between") && nc_params_same(&p, &before));
+    s = "{\"lens\": {\"bokeh_rotation\": null}}";
+    api_errors_clear(&E);
+    NC_REQUIRE(api_params_merge_patch(&p, s, strlen(s), &E));
+    NC_CHECK(p.bokeh_rotation_deg == 0 && !signbit(p.bokeh_rotation_deg) && p.bokeh_blades == 5 && p.fstop == 4);
+    s = "{\"lens\": {\"bokeh_rotation\": 45}}";
+    api_errors_clear(&E);
+    NC_REQUIRE(api_params_merge_patch(&p, s, strlen(s), &E) && p.bokeh_rotation_deg == 45);
+    s = "{\"lens\": null}";
+    api_errors_clear(&E);
+    NC_REQUIRE(api_params_merge_patch(&p, s, strlen(s), &E));
+    NC_CHECK(p.bokeh_rotation_deg == 0 && p.bokeh == NC_BOKEH_HEXAGON && p.fstop == API_FSTOP_DEFAULT);
 }
 
 /* ---------------------------------------------------------------- canonical and to_json */
@@ -750,6 +828,7 @@ static void random_params(nc_frame_params *p) {
     case 2: p->bokeh = NC_BOKEH_BLADES, p->bokeh_blades = API_BLADES_MIN + (int32_t)(rnd() % 14); break;
     default: break;
     }
+    if (rnd() & 1) p->bokeh_rotation_deg = rnd_in(API_BOKEH_ROTATION_MIN, API_BOKEH_ROTATION_MAX);
     switch (rnd() % 3) {
     case 0: p->has_ev100 = true, p->ev100_auto = true; break;
     case 1: p->has_ev100 = true, p->ev100 = rnd_in(API_EV100_MIN, API_EV100_MAX); break;
@@ -782,8 +861,15 @@ static void test_canonical_examples(void) {
     ACCEPT("ev100=auto&bokeh=blades:5&layers=Z,rgba&animate=0&seed=7");
     NC_CHECK(api_params_canonical(&P, c, sizeof c) > 0);
     NC_CHECKF(strcmp(c, "bokeh=blades:5&ev100=auto&seed=7&layers=rgba,z") == 0, "got %s", c);
-    ACCEPT("fstop=2.8&width=1280&bokeh=hexagon"); /* explicit defaults vanish */
+    ACCEPT("fstop=2.8&width=1280&bokeh=hexagon&bokeh_rotation=0"); /* explicit defaults vanish */
     NC_CHECK(api_params_canonical(&P, c, sizeof c) == 0);
+    ACCEPT("bokeh_rotation=30&bokeh=octagon&fstop=2");
+    NC_CHECK(api_params_canonical(&P, c, sizeof c) > 0);
+    NC_CHECKF(strcmp(c, "fstop=2&bokeh=octagon&bokeh_rotation=30") == 0, "got %s", c);
+    ACCEPT("bokeh_rotation=-0.0");
+    NC_CHECK(api_params_canonical(&P, c, sizeof c) == 0);
+    ACCEPT("bokeh_rotation=360");
+    NC_CHECK(api_params_canonical(&P, c, sizeof c) > 0 && strcmp(c, "bokeh_rotation=360") == 0);
     /* Order and spelling of the request don't matter. */
     char c2[1024];
     ACCEPT("height=100&width=200&fov=30.0&effects=-dof");
@@ -791,6 +877,19 @@ static void test_canonical_examples(void) {
     ACCEPT("effects=all,-dof&fov=3e1&width=0200&height=100");
     api_params_canonical(&P, c2, sizeof c2);
     NC_CHECKF(strcmp(c, c2) == 0, "%s vs %s", c, c2);
+    /* The canonical form feeds the ETag: the same rotation however spelled (query, CLI, JSON)
+     * gives the same string, a different one a different string. */
+    ACCEPT("bokeh_rotation=15&bokeh=blades:5");
+    api_params_canonical(&P, c, sizeof c);
+    ACCEPT("bokeh=blades:5&bokeh_rotation=1.5e1");
+    api_params_canonical(&P, c2, sizeof c2);
+    NC_CHECKF(strcmp(c, c2) == 0, "%s vs %s", c, c2);
+    JACCEPT("{\"lens\": {\"bokeh_rotation\": 15.0, \"bokeh\": \"blades:5\"}}");
+    api_params_canonical(&P, c2, sizeof c2);
+    NC_CHECKF(strcmp(c, c2) == 0, "%s vs %s", c, c2);
+    ACCEPT("bokeh=blades:5&bokeh_rotation=15.000001");
+    api_params_canonical(&P, c2, sizeof c2);
+    NC_CHECKF(strcmp(c, c2) != 0 && api_hash64(c, strlen(c), 0) != api_hash64(c2, strlen(c2), 0), "%s vs %s", c, c2);
     /* Too small a buffer. */
     ACCEPT("width=640");
     NC_CHECK(api_params_canonical(&P, c, 9) == -1);
@@ -842,6 +941,10 @@ static void test_roundtrip_random(void) {
     char c[256];
     x = d, x.fstop = nextafter(2.8, 3);
     NC_CHECK(api_params_canonical(&x, c, sizeof c) > 0 && strcmp(c, "fstop=2.8000000000000003") == 0);
+    x = d, x.bokeh_rotation_deg = nextafter(0, 1);
+    NC_CHECK(api_params_canonical(&x, c, sizeof c) > 0 && strcmp(c, "bokeh_rotation=5e-324") == 0);
+    x = d, x.bokeh_rotation_deg = nextafter(360, 0);
+    NC_CHECK(api_params_canonical(&x, c, sizeof c) > 0 && strcmp(c, "bokeh_rotation=359.99999999999994") == 0);
     x = d, x.effects = NC_FX_ALL & ~1u;
     NC_CHECK(api_params_canonical(&x, c, sizeof c) > 0 && strcmp(c, "effects=-tessellation") == 0);
     /* The longest canonical form stays far below what servers allocate (4096) for it. */
@@ -851,6 +954,7 @@ static void test_roundtrip_random(void) {
     for (int i = 0; i < 3; i++) x.cam_pos[i] = -1.2345678901234567e-300, x.cam_target[i] = -2.2250738585072014e-308;
     x.fov_deg = 5.000000000000001, x.focus_m = 0.050000000000000003, x.fstop = 0.70000000000000007;
     x.bokeh = NC_BOKEH_BLADES, x.bokeh_blades = 16, x.ev100 = -9.9999999999999982;
+    x.bokeh_rotation_deg = 359.99999999999994;
     x.effects = 0x0aaa, x.time_s = 86399.999999999985, x.seed = 4294967295u, x.accumulate = 256;
     x.view = NC_VIEW_REFLECTIONS, x.format = NC_FORMAT_JPEG, x.quality = 100, x.exr_compression = NC_EXR_ZIPS;
     x.exr_layers = NC_LAYER_RGBA | NC_LAYER_Z | NC_LAYER_N | NC_LAYER_ALBEDO, x.animate = true, x.fps = 60;
@@ -879,6 +983,8 @@ static void test_to_json_shape(void) {
     cJSON *lens = cJSON_GetObjectItem(d, "lens");
     NC_CHECK(cJSON_GetNumberValue(cJSON_GetObjectItem(lens, "f_stop")) == 2.8);
     NC_CHECK(strcmp(cJSON_GetStringValue(cJSON_GetObjectItem(lens, "bokeh")), "hexagon") == 0);
+    NC_CHECK(cJSON_IsNumber(cJSON_GetObjectItem(lens, "bokeh_rotation")) &&
+             cJSON_GetNumberValue(cJSON_GetObjectItem(lens, "bokeh_rotation")) == 0);
     NC_CHECK(cJSON_GetArraySize(cJSON_GetObjectItem(d, "effects")) == NC_FX_COUNT);
     NC_CHECK(cJSON_IsTrue(cJSON_GetObjectItem(cJSON_GetObjectItem(d, "effects"), "dof")));
     NC_CHECK(cJSON_GetArraySize(cJSON_GetObjectItem(cJSON_GetObjectItem(d, "output"), "layers")) == 5);
@@ -889,6 +995,11 @@ static void test_to_json_shape(void) {
     js = api_params_to_json(&p);
     NC_REQUIRE(js);
     NC_CHECK(strstr(js, "\"seed\":4294967295") && strstr(js, "\"ev100\":\"auto\""));
+    free(js);
+    p.bokeh_rotation_deg = 22.5;
+    js = api_params_to_json(&p);
+    NC_REQUIRE(js);
+    NC_CHECK(strstr(js, "\"bokeh\":\"hexagon\",\"bokeh_rotation\":22.5"));
     free(js);
 }
 
@@ -994,7 +1105,8 @@ static void test_openapi(void) {
     cJSON *params = cJSON_GetObjectItem(cJSON_GetObjectItem(cJSON_GetObjectItem(paths, "/v1/frame"), "get"),
                                         "parameters");
     const char *names[] = {"width", "height", "scene", "preset", "cam_pos", "cam_target", "fov", "focus",
-                           "fstop", "focal_length", "bokeh", "ev100", "effects", "time", "seed", "accumulate",
+                           "fstop", "focal_length", "bokeh", "bokeh_rotation", "ev100", "effects", "time", "seed",
+                           "accumulate",
                            "view", "format", "quality", "animate", "fps", "exr_compression", "layers"};
     for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
         cJSON *p = find_param(params, names[i]);
@@ -1012,6 +1124,11 @@ static void test_openapi(void) {
     cJSON *fs = cJSON_GetObjectItem(find_param(params, "fstop"), "schema");
     NC_CHECK(cJSON_GetNumberValue(cJSON_GetObjectItem(fs, "minimum")) == API_FSTOP_MIN);
     NC_CHECK(cJSON_GetNumberValue(cJSON_GetObjectItem(fs, "maximum")) == API_FSTOP_MAX);
+    cJSON *br = cJSON_GetObjectItem(find_param(params, "bokeh_rotation"), "schema");
+    NC_CHECK(strcmp(cJSON_GetStringValue(cJSON_GetObjectItem(br, "type")), "number") == 0);
+    NC_CHECK(cJSON_GetNumberValue(cJSON_GetObjectItem(br, "minimum")) == API_BOKEH_ROTATION_MIN);
+    NC_CHECK(cJSON_GetNumberValue(cJSON_GetObjectItem(br, "maximum")) == API_BOKEH_ROTATION_MAX);
+    NC_CHECK(cJSON_GetNumberValue(cJSON_GetObjectItem(br, "default")) == API_BOKEH_ROTATION_DEFAULT);
     cJSON *sd = cJSON_GetObjectItem(find_param(params, "seed"), "schema");
     NC_CHECK(cJSON_GetNumberValue(cJSON_GetObjectItem(sd, "maximum")) == 4294967295.0);
     cJSON *sc = cJSON_GetObjectItem(cJSON_GetObjectItem(find_param(params, "scene"), "schema"), "enum");
@@ -1023,6 +1140,12 @@ static void test_openapi(void) {
                             "effects"),
         "properties");
     for (int i = 0; i < NC_FX_COUNT; i++) NC_CHECK(cJSON_GetObjectItem(fx, nc_effect_names[i]));
+    cJSON *lr = cJSON_GetObjectItem(
+        cJSON_GetObjectItem(
+            cJSON_GetObjectItem(cJSON_GetObjectItem(cJSON_GetObjectItem(schemas, "FrameParams"), "properties"), "lens"),
+            "properties"),
+        "bokeh_rotation");
+    NC_CHECK(cJSON_GetNumberValue(cJSON_GetObjectItem(lr, "maximum")) == API_BOKEH_ROTATION_MAX);
     /* Every $ref resolves. */
     const char *r = t;
     int refs = 0;
