@@ -67,6 +67,10 @@ try {
   check(/focus_distance/.test(body || ""), "the patch carries lens.focus_distance: " + body);
   check(patches.length && /merge-patch\+json/.test(patches[0].headers()["content-type"] || ""),
         "sent as application/merge-patch+json");
+  // The page sets data-version once it has read the PATCH's body, which may be after the
+  // response event: wait for it rather than read it at once.
+  await page.waitForFunction(() => +document.body.dataset.version >= 2, null, { timeout: 10000 })
+    .catch((e) => console.error("note: waiting for data-version >= 2: " + e.message));
   const version = await page.evaluate(() => +document.body.dataset.version);
   check(version >= 2, "session version bumped (" + version + ")");
 
