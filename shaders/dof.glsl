@@ -26,23 +26,47 @@ float dof_coc_px(float depth_m) {
 
 // One half-resolution texel as the prepare pass wrote it: rgb = the light of the full-res
 // samples it carries divided by 4 (so upsampling preserves energy), cov = their share of the
-// 2x2 footprint, coc / z = their (luminance-weighted) CoC and view depth.
+// 2x2 footprint, coc / z = their (luminance-weighted) CoC and view depth, norm = the factor
+// that makes this texel's own quad add exactly its light (dof_quad_side()).
 struct DofTexel {
     vec3 rgb;
     float cov;
     float coc;
     float z;
+    float norm;
     int layer;
 };
 
+// A bokeh quad's side in texels for a CoC in full-res pixels, `scale` full-res pixels per
+// texel and the shape spanning `share` of the texture's width; up to DOF_NORM_MAX_SIDE texels
+// rounded to 1 / DOF_NORM_STEPS, the steps of the quad normalisation table (pass_dof.c
+// bokeh_norm_table: the same constants), whose entry `index` is then exact for that side.
+#define DOF_NORM_STEPS 16.0
+#define DOF_NORM_MAX_SIDE 32.0
+#define DOF_NORM_ROW_CENTRED 10   // the table row of a quad centred on a texel: phase (1/2, 1/2)
+// the table row of a quad centred at c (texels), c on the quarter-texel grid
+int dof_norm_row(vec2 c) {
+    ivec2 ph = ivec2(fract(c) * 4.0 + 0.5) & 3;
+    return ph.y * 4 + ph.x;
+}
+float dof_quad_side(float coc_px, float scale, float share, out int index) {
+    float side = max(abs(coc_px) / scale, 1.0) / share;
+    index = -1;
+    if (side > DOF_NORM_MAX_SIDE) return side;
+    float i = floor((side - 1.0) * DOF_NORM_STEPS + 0.5);
+    index = int(i);
+    return 1.0 + i / DOF_NORM_STEPS;
+}
+
 DofTexel dof_texel(sampler2D colour, sampler2D cocz, ivec2 p) {
     vec4 c = texelFetch(colour, p, 0);
-    vec2 k = texelFetch(cocz, p, 0).xy;
+    vec3 k = texelFetch(cocz, p, 0).xyz;
     DofTexel t;
     t.rgb = c.rgb;
     t.cov = c.a;
     t.coc = k.x;
     t.z = k.y;
+    t.norm = k.z;
     t.layer = abs(k.x) < DOF_IN_FOCUS_PX ? DOF_LAYER_NONE : (k.x < 0.0 ? DOF_LAYER_FG : DOF_LAYER_BG);
     return t;
 }
@@ -103,7 +127,7 @@ int dof_block_mode(DofTexel t[4]) {
 void dof_block(sampler2D colour, sampler2D cocz, ivec2 b, ivec2 n, out DofTexel t[4]) {
     for (int i = 0; i < 4; i++) {
         ivec2 q = 2 * b + ivec2(i & 1, i >> 1);
-        t[i] = all(lessThan(q, n)) ? dof_texel(colour, cocz, q) : DofTexel(vec3(0.0), 0.0, 0.0, 0.0, DOF_LAYER_NONE);
+        t[i] = all(lessThan(q, n)) ? dof_texel(colour, cocz, q) : DofTexel(vec3(0.0), 0.0, 0.0, 0.0, 1.0, DOF_LAYER_NONE);
     }
 }
 

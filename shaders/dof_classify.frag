@@ -11,6 +11,7 @@ layout(location = 0) out vec4 o_block;  // mode, centre x, y (texels), CoC (full
 layout(location = 1) out vec4 o_sum;    // merged rgb, coverage
 layout(set = 0, binding = 1) uniform sampler2D u_colour;
 layout(set = 0, binding = 2) uniform sampler2D u_cocz;
+layout(set = 0, binding = 3) uniform sampler2D u_norm;  // pass_dof.c bokeh_norm_table
 layout(push_constant) uniform Push { ivec4 size; vec4 misc; } pc;  // size.xy = texels, w = 1: never merge
 
 void main() {
@@ -34,6 +35,13 @@ void main() {
         coc += w * t[i].coc;
         ws += w;
     }
-    o_block = vec4(float(mode), c / ws, coc / ws);
-    o_sum = vec4(rgb, cov);
+    // the centre snapped to a quarter texel, where the normalisation table makes the quad's
+    // fragments sum to exactly the block's light
+    vec2 centre = floor(c / ws * 4.0 + 0.5) * 0.25;
+    coc /= ws;
+    int index;
+    dof_quad_side(coc, float(pc.size.z), pc.misc.y, index);
+    float norm = index >= 0 ? texelFetch(u_norm, ivec2(index, dof_norm_row(centre)), 0).r : 1.0;
+    o_block = vec4(float(mode), centre, coc);
+    o_sum = vec4(rgb, cov) * norm;
 }

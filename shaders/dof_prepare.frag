@@ -11,9 +11,10 @@
 #include "dof.glsl"
 layout(location = 0) in vec2 v_uv;
 layout(location = 0) out vec4 o_colour;
-layout(location = 1) out vec2 o_cocz;
+layout(location = 1) out vec4 o_cocz;  // coc, z, quad normalisation
 layout(set = 0, binding = 1) uniform sampler2D u_hdr;
 layout(set = 0, binding = 2) uniform sampler2D u_depth;
+layout(set = 0, binding = 3) uniform sampler2D u_norm;  // pass_dof.c bokeh_norm_table
 layout(push_constant) uniform Push { ivec4 size; vec4 misc; } pc;  // size.z = scale
 
 void main() {
@@ -46,6 +47,23 @@ void main() {
         ksum += w * k[i];
         zsum += w * min(z[i], 60000.0);
     }
-    o_colour = vec4(rgb / float(n), cnt / float(n));
-    o_cocz = vec2(ksum / wsum, zsum / wsum);
+    // coverage: only the taken samples whose CoC is the texel's (the luminance-weighted one).
+    // A tiny bright source against a dark surround with another CoC (a lamp before the sky)
+    // sets the texel's CoC; its dark neighbours' coverage would otherwise be scattered with the
+    // source's smaller, taller kernel and, where it overlaps their own blur, make the layer's
+    // coverage exceed 1, so that rgb / a dims the source (16 % for an 11 px bokeh against a
+    // 22 px sky). Their light (if any) still goes with the texel.
+    float kc = ksum / wsum, similar = 0.0;
+    for (int i = 0; i < n; i++) {
+        bool take = fg ? k[i] <= -DOF_IN_FOCUS_PX : bg ? k[i] >= DOF_IN_FOCUS_PX : true;
+        if (take && abs(k[i] - kc) <= max(0.25 * abs(kc), 1.0)) similar += 1.0;
+    }
+    o_colour = vec4(rgb / float(n), similar / float(n));
+    // the normalisation of this texel's own quad, for the CoC the scatter will read back
+    // (rounded to half, as the target stores it)
+    float kh = unpackHalf2x16(packHalf2x16(vec2(kc, 0.0))).x;
+    int index;
+    dof_quad_side(kh, float(scale), pc.misc.y, index);
+    float norm = index >= 0 ? texelFetch(u_norm, ivec2(index, DOF_NORM_ROW_CENTRED), 0).r : 1.0;
+    o_cocz = vec4(kc, zsum / wsum, norm, 0.0);
 }

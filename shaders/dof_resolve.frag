@@ -29,9 +29,11 @@ void main() {
     vec4 f = layer(t, DOF_LAYER_FG);
     vec3 c = sharp;
     if (coc >= DOF_IN_FOCUS_PX) {
+        // this pixel's own light is in the layer: the layer's normalised colour, falling back
+        // to the sharp pixel only where almost no bokeh landed (adding sharp * (1 - a) where
+        // the coverage is a little under 1 would count the pixel's light twice)
         vec4 b = layer(t, DOF_LAYER_BG);
-        float ab = min(b.a, 1.0);
-        c = sharp * (1.0 - ab) + b.rgb * (ab / max(b.a, 1e-6));
+        c = mix(sharp, b.rgb / max(b.a, 1e-6), smoothstep(0.0, 0.25, b.a));
     } else if (coc <= -DOF_IN_FOCUS_PX) {
         // the pixel's own light is all in the foreground layer; behind it is what the
         // background layer has here or, where the object itself hid it, on a ring as wide as

@@ -23,11 +23,13 @@ layout(set = 0, binding = 5) uniform sampler2D u_sum;
 // texel, misc.y = share of the texture's width the shape spans, misc.z = its texels
 layout(push_constant) uniform Push { ivec4 size; vec4 misc; } pc;
 
-void quad(vec2 centre, float coc_px, vec3 rgb, float cov) {
-    // diameter in texels; at least one so that a small CoC still lands on a texel centre
-    float d = max(abs(coc_px) / float(pc.size.z), 1.0);
-    float side = d / pc.misc.y;
-    float inv = pc.misc.x / (side * side);
+// norm: 1 for a merged block's quad, else its texel's entry of the normalisation table, exact
+// for a quad centred on its texel (dof_quad_side)
+void quad(vec2 centre, float coc_px, vec3 rgb, float cov, float norm) {
+    // diameter in texels at least one, so that a small CoC still lands on a texel centre
+    int index;
+    float side = dof_quad_side(coc_px, float(pc.size.z), pc.misc.y, index);
+    float inv = pc.misc.x / (side * side) * norm;
     // both layers share one viewport over the double-width target: the quad is clipped to its
     // layer's half here (exactly, uv with it), so nothing bleeds into the other half and the
     // rasteriser gets no viewport index to route
@@ -62,7 +64,7 @@ void main() {
     if (pc.size.w != 0) {
         ivec2 p = ivec2(v_id[0] % n.x, v_id[0] / n.x);
         DofTexel t = dof_texel(u_colour, u_cocz, p);
-        quad(vec2(p) + 0.5, t.coc, t.rgb, t.cov);
+        quad(vec2(p) + 0.5, t.coc, t.rgb, t.cov, t.norm);
         return;
     }
     int bw = (n.x + 1) / 2;
@@ -71,13 +73,13 @@ void main() {
     if (k.x < 0.5) return;
     if (k.x < 1.5) {
         vec4 s = texelFetch(u_sum, b, 0);
-        quad(k.yz, k.w, s.rgb, s.a);
+        quad(k.yz, k.w, s.rgb, s.a, 1.0);
         return;
     }
     for (int i = 0; i < 4; i++) {
         ivec2 p = 2 * b + ivec2(i & 1, i >> 1);
         if (any(greaterThanEqual(p, n))) continue;
         DofTexel t = dof_texel(u_colour, u_cocz, p);
-        if (t.layer != DOF_LAYER_NONE) quad(vec2(p) + 0.5, t.coc, t.rgb, t.cov);
+        if (t.layer != DOF_LAYER_NONE) quad(vec2(p) + 0.5, t.coc, t.rgb, t.cov, t.norm);
     }
 }

@@ -27,12 +27,20 @@
 
 #define DOF_LAYER_FORMAT VK_FORMAT_R32G32B32A32_SFLOAT
 #define DOF_HALF_COLOUR_FORMAT VK_FORMAT_R16G16B16A16_SFLOAT
-#define DOF_HALF_COCZ_FORMAT VK_FORMAT_R16G16_SFLOAT
+#define DOF_HALF_COCZ_FORMAT VK_FORMAT_R16G16B16A16_SFLOAT /* coc, z, quad normalisation */
 #define DOF_BLOCK_FORMAT VK_FORMAT_R32G32B32A32_SFLOAT
 #define DOF_BLOCK_SUM_FORMAT VK_FORMAT_R16G16B16A16_SFLOAT
 #define DOF_BOKEH_SIZE 128
 #define DOF_BOKEH_MIPS 8
 #define DOF_BOKEH_MARGIN 2 /* texels of black around the shape, each side */
+/* The quad normalisation table (dof.glsl DOF_NORM_*, bokeh_norm_table): for a quad of side
+ * 1 + i / DOF_NORM_STEPS texels, i < DOF_NORM_COUNT, and a quarter-texel phase of its centre,
+ * the factor that makes the texels it rasterises, each sampling the shape once at the geometry
+ * shader's mip level, sum to exactly its light. */
+#define DOF_NORM_STEPS 16
+#define DOF_NORM_MAX_SIDE 32
+#define DOF_NORM_COUNT ((DOF_NORM_MAX_SIDE - 1) * DOF_NORM_STEPS + 1)
+#define DOF_NORM_ROWS 16 /* 4 x 4 quarter-texel phases of the quad's centre */
 
 typedef struct dof_push {
     int32_t size[4]; /* texels x, y; full-res pixels per texel; mode flag */
@@ -43,6 +51,7 @@ typedef struct dof_state {
     rn_pipeline prepare, classify, scatter, resolve, coc_view;
     VkSampler samp_bokeh;
     rn_image bokeh;
+    rn_image bokeh_norm;       /* DOF_NORM_COUNT x DOF_NORM_ROWS R32F: the quad normalisation table */
     int bokeh_blades;          /* shape of the current texture; -1 = none yet */
     float bokeh_rotation_deg;  /* its rotation, degrees clockwise (0 for the circle) */
     float bokeh_mean;          /* mean texel value of level 0 (the shape's share of the area) */
@@ -68,6 +77,55 @@ static bool aperture_inside(int blades, float rot, float x, float y) {
     return true;
 }
 
+/* The quad normalisation table. A quad of side s (texels) whose centre lies a fraction phi of
+ * a texel past a texel corner on an axis rasterises the texels whose centres are offset
+ * o = k + 1/2 - phi from it with -s/2 <= o < s/2 (top-left rule), and each reads the shape
+ * bilinearly at uv = (o + s/2) / s at the level the geometry shader picks,
+ * max(floor(log2(N / s)), 0), weighted by 1 / (mean * s^2). Under ~20 texels that sum drifts
+ * from the shape's integral by 10 % and more with s and phi (few taps of a level up to twice as
+ * wide as the quad), so entry (i, row) — side 1 + i / DOF_NORM_STEPS, row = 4 * phi_y index +
+ * phi_x index for phi in {0, 1/4, 1/2, 3/4} — holds mean * s^2 / (the actual sum), computed
+ * here for exactly those taps: the sum is wx^T M wy, with M the level and w the per-texel
+ * bilinear weights the taps put on one axis. Texel-centred quads (one per texel) use
+ * phi = 1/2; merged blocks' quads snap their centre to the nearest quarter texel. */
+static void bokeh_norm_table(const uint8_t *levels, float mean, float *out) {
+    const int n = DOF_BOKEH_SIZE;
+    static float wgt[4][DOF_BOKEH_SIZE], rowsum[4][DOF_BOKEH_SIZE];
+    for (int i = 0; i < DOF_NORM_COUNT; i++) {
+        float side = 1.f + (float)i / (float)DOF_NORM_STEPS;
+        int lod = (int)fmaxf(floorf(log2f((float)n / side)), 0.f);
+        if (lod >= DOF_BOKEH_MIPS) lod = DOF_BOKEH_MIPS - 1;
+        int w = n >> lod;
+        const uint8_t *m = levels;
+        for (int l = 0; l < lod; l++) m += (size_t)(n >> l) * (n >> l);
+        memset(wgt, 0, sizeof wgt);
+        for (int ph = 0; ph < 4; ph++) {
+            float phi = 0.25f * (float)ph;
+            for (int k = (int)ceilf(-0.5f * side - 0.5f + phi); (float)k + 0.5f - phi < 0.5f * side; k++) {
+                float o = (float)k + 0.5f - phi;
+                float t = (o + 0.5f * side) / side * (float)w - 0.5f;
+                float t0 = floorf(t), f = t - t0;
+                int a = (int)t0, b = a + 1;
+                a = a < 0 ? 0 : a >= w ? w - 1 : a;
+                b = b < 0 ? 0 : b >= w ? w - 1 : b;
+                wgt[ph][a] += 1.f - f;
+                wgt[ph][b] += f;
+            }
+            for (int y = 0; y < w; y++) {
+                double r = 0;
+                for (int x = 0; x < w; x++) r += (double)wgt[ph][x] * m[y * w + x];
+                rowsum[ph][y] = (float)(r / 255.0);
+            }
+        }
+        for (int py = 0; py < 4; py++)
+            for (int px = 0; px < 4; px++) {
+                double sum = 0;
+                for (int y = 0; y < w; y++) sum += (double)wgt[py][y] * rowsum[px][y];
+                out[(py * 4 + px) * DOF_NORM_COUNT + i] = sum > 0 ? (float)((double)mean * side * side / sum) : 1.f;
+            }
+    }
+}
+
 /* (Re)generate the bokeh texture for blades/rotation: level 0 by 4x4 supersampling, then box
  * mips, uploaded once and left in SHADER_READ_ONLY_OPTIMAL. Called from declare, before the
  * frame is recorded; the one-shot submit waits for completion. */
@@ -75,8 +133,10 @@ static rn_status bokeh_make(rn_renderer *r, dof_state *s, int blades, float rot_
     rn_ctx *ctx = &r->ctx;
     size_t total = 0;
     for (int m = 0; m < DOF_BOKEH_MIPS; m++) total += (size_t)(DOF_BOKEH_SIZE >> m) * (DOF_BOKEH_SIZE >> m);
+    const size_t norm_off = (total + 15) & ~(size_t)15;
+    total = norm_off + DOF_NORM_COUNT * DOF_NORM_ROWS * sizeof(float);
     rn_buffer staging = {0};
-    rn_image img = {0};
+    rn_image img = {0}, norm = {0};
     VkCommandBuffer cmd = VK_NULL_HANDLE;
     rn_status st = rn_buffer_create(ctx, total, VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
                                     VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT,
@@ -117,9 +177,14 @@ static rn_status bokeh_make(rn_renderer *r, dof_state *s, int blades, float rot_
         }
         off += (size_t)w * w;
     }
+    bokeh_norm_table(px, (float)(sum / ((double)n * n)), (float *)((uint8_t *)staging.mem.mapped + norm_off));
     rn_image_desc d = {.format = VK_FORMAT_R8_UNORM, .width = n, .height = n, .mips = DOF_BOKEH_MIPS};
     if ((st = rn_image_create(ctx, &d, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT, "dof bokeh",
                               &img)) != RN_OK)
+        goto fail;
+    rn_image_desc nd = {.format = VK_FORMAT_R32_SFLOAT, .width = DOF_NORM_COUNT, .height = DOF_NORM_ROWS};
+    if ((st = rn_image_create(ctx, &nd, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
+                              "dof quad normalisation", &norm)) != RN_OK)
         goto fail;
     if ((st = rn_cmd_begin_once(ctx, &cmd)) != RN_OK) goto fail;
     rn_cmd_image_barrier(cmd, &img, VK_PIPELINE_STAGE_2_NONE, 0, VK_IMAGE_LAYOUT_UNDEFINED, VK_PIPELINE_STAGE_2_COPY_BIT,
@@ -128,10 +193,22 @@ static rn_status bokeh_make(rn_renderer *r, dof_state *s, int blades, float rot_
     rn_cmd_image_barrier(cmd, &img, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
                          VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT,
                          VK_ACCESS_2_SHADER_SAMPLED_READ_BIT, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
+    VkBufferImageCopy nc = {.bufferOffset = norm_off,
+                            .imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1},
+                            .imageExtent = {DOF_NORM_COUNT, DOF_NORM_ROWS, 1}};
+    rn_cmd_image_barrier(cmd, &norm, VK_PIPELINE_STAGE_2_NONE, 0, VK_IMAGE_LAYOUT_UNDEFINED,
+                         VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                         VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
+    vkCmdCopyBufferToImage(cmd, staging.buffer, norm.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &nc);
+    rn_cmd_image_barrier(cmd, &norm, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                         VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT,
+                         VK_ACCESS_2_SHADER_SAMPLED_READ_BIT, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
     st = rn_cmd_end_once(ctx, cmd);
     if (st != RN_OK) goto fail;
     rn_image_destroy(ctx, &s->bokeh);
+    rn_image_destroy(ctx, &s->bokeh_norm);
     s->bokeh = img;
+    s->bokeh_norm = norm;
     s->bokeh_blades = blades;
     s->bokeh_rotation_deg = rot_deg;
     s->bokeh_mean = (float)(sum / ((double)n * n));
@@ -139,6 +216,7 @@ static rn_status bokeh_make(rn_renderer *r, dof_state *s, int blades, float rot_
     return RN_OK;
 fail:
     rn_image_destroy(ctx, &img);
+    rn_image_destroy(ctx, &norm);
     rn_buffer_destroy(ctx, &staging);
     return st;
 }
@@ -180,8 +258,9 @@ static rn_status create(rn_renderer *r, void **state) {
         .name = "dof prepare",
         .vs = RN_SPV(spv_fullscreen_vert),
         .fs = RN_SPV(spv_dof_prepare_frag),
-        .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT)},
-        .binding_count = 3,
+        .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
+                     RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT)},
+        .binding_count = 4,
         .push_size = sizeof(dof_push),
         .color_formats = {DOF_HALF_COLOUR_FORMAT, DOF_HALF_COCZ_FORMAT},
         .color_count = 2,
@@ -191,8 +270,9 @@ static rn_status create(rn_renderer *r, void **state) {
         .name = "dof classify",
         .vs = RN_SPV(spv_fullscreen_vert),
         .fs = RN_SPV(spv_dof_classify_frag),
-        .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT)},
-        .binding_count = 3,
+        .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
+                     RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT)},
+        .binding_count = 4,
         .push_size = sizeof(dof_push),
         .color_formats = {DOF_BLOCK_FORMAT, DOF_BLOCK_SUM_FORMAT},
         .color_count = 2,
@@ -262,9 +342,10 @@ static void record_prepare(void *user, void *cmdp) {
                       {.res = s->half_cocz, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE}};
     rn_begin_rendering(r, cmd, c, 2, NULL, false, s->hw, s->hh);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, s->prepare.pipeline);
-    rn_write w[3] = {rn_write_frame(fc), rn_write_sampled(1, rn_graph_vk_image(r, s->in_hdr), r->samp_nearest_clamp),
-                     rn_write_sampled(2, rn_graph_vk_image(r, s->in_depth), r->samp_nearest_clamp)};
-    rn_push_descriptors(cmd, &s->prepare, w, 3);
+    rn_write w[4] = {rn_write_frame(fc), rn_write_sampled(1, rn_graph_vk_image(r, s->in_hdr), r->samp_nearest_clamp),
+                     rn_write_sampled(2, rn_graph_vk_image(r, s->in_depth), r->samp_nearest_clamp),
+                     rn_write_sampled(3, &s->bokeh_norm, r->samp_nearest_clamp)};
+    rn_push_descriptors(cmd, &s->prepare, w, 4);
     dof_push pc = push_for(s, 0);
     vkCmdPushConstants(cmd, s->prepare.layout, VK_SHADER_STAGE_ALL, 0, sizeof pc, &pc);
     vkCmdDraw(cmd, 3, 1, 0, 0);
@@ -280,9 +361,10 @@ static void record_classify(void *user, void *cmdp) {
                       {.res = s->block_sum, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE}};
     rn_begin_rendering(r, cmd, c, 2, NULL, false, (s->hw + 1) / 2, (s->hh + 1) / 2);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, s->classify.pipeline);
-    rn_write w[3] = {rn_write_frame(fc), rn_write_sampled(1, rn_graph_vk_image(r, s->half_colour), r->samp_nearest_clamp),
-                     rn_write_sampled(2, rn_graph_vk_image(r, s->half_cocz), r->samp_nearest_clamp)};
-    rn_push_descriptors(cmd, &s->classify, w, 3);
+    rn_write w[4] = {rn_write_frame(fc), rn_write_sampled(1, rn_graph_vk_image(r, s->half_colour), r->samp_nearest_clamp),
+                     rn_write_sampled(2, rn_graph_vk_image(r, s->half_cocz), r->samp_nearest_clamp),
+                     rn_write_sampled(3, &s->bokeh_norm, r->samp_nearest_clamp)};
+    rn_push_descriptors(cmd, &s->classify, w, 4);
     dof_push pc = push_for(s, s->naive == 4 ? 1 : 0);
     vkCmdPushConstants(cmd, s->classify.layout, VK_SHADER_STAGE_ALL, 0, sizeof pc, &pc);
     vkCmdDraw(cmd, 3, 1, 0, 0);
@@ -435,6 +517,7 @@ static void destroy(rn_renderer *r, void *state) {
     rn_pipeline_destroy(&r->ctx, &s->resolve);
     rn_pipeline_destroy(&r->ctx, &s->coc_view);
     rn_image_destroy(&r->ctx, &s->bokeh);
+    rn_image_destroy(&r->ctx, &s->bokeh_norm);
     if (s->samp_bokeh) vkDestroySampler(r->ctx.device, s->samp_bokeh, NULL);
     free(s);
 }

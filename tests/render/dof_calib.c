@@ -163,10 +163,9 @@ static void check_lens(const lens *L, const char *bokeh, int blades) {
         fprintf(stderr,
                 "  f=%.0fmm f/%.1f S=%gm %s sphere %d (d=%gm): CoC %.1f px, bokeh %.1f px, IoU %.3f, light %.3f of dof-off\n",
                 lens_focal(L), L->fstop, L->focus_m, bokeh, i, sph_d[i], c, m.diameter, m.iou, er);
-        /* Known limit (see the issue note): under ~20 px the quad's sum over the few texels it
-         * covers drifts from the texture's integral, and against a wider background blur the
-         * layer's rgb/a divides the source by the background's coverage too; held to 25%. */
-        NC_CHECKF(fabs(er - 1.0) <= (c >= 20.0 ? 0.05 : 0.25), "sphere %d: light %.3f of the in-focus frame's", i, er);
+        /* every size: small quads integrate the shape's summed-area table exactly, and a
+         * sphere's texel takes only its own samples' coverage (dof_prepare.frag) */
+        NC_CHECKF(fabs(er - 1.0) <= 0.05, "sphere %d: light %.3f of the in-focus frame's", i, er);
         if (c >= 6.0) {
             NC_CHECKF(fabs(m.diameter - c) <= 2.0, "sphere %d: bokeh %.2f px, thin lens %.2f px", i, m.diameter, c);
         }

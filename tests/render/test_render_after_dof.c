@@ -81,9 +81,10 @@ static void test_flare_unchanged_by_dof(void) {
             glow_px++;
             glow_sum += lum3((float[3]){(float)g_off[0], (float)g_off[1], (float)g_off[2]});
             for (int ch = 0; ch < 3; ch++) {
-                /* each frame's sum is rounded to half once: at most one ulp (2^-10 relative)
-                 * each, as a blend unit need not round to nearest */
-                double tol = (fabs(a_on.hdr[i * 4 + ch]) + fabs(a_off.hdr[i * 4 + ch])) * (1.0 / 1024.0) + 1e-6;
+                /* each lamp's glow is two sprites (halo and streak) blended one after the
+                 * other, so each frame's sum is rounded to half up to twice: at most two ulps
+                 * (2^-10 relative) each, as a blend unit need not round to nearest */
+                double tol = (fabs(a_on.hdr[i * 4 + ch]) + fabs(a_off.hdr[i * 4 + ch])) * (2.0 / 1024.0) + 1e-6;
                 double d = fabs(g_on[ch] - g_off[ch]);
                 if (d > tol) bad++;
                 if (d / tol > worst) worst = d / tol;
