@@ -79,7 +79,7 @@ DofTexel dof_texel(sampler2D colour, sampler2D cocz, ivec2 p) {
 #define DOF_MODE_ONE 1
 #define DOF_MODE_FOUR 2
 #define DOF_MERGE_NARROW_PX 3.0  // |CoC| (full-res px) up to which the detail tolerance is tightest
-#define DOF_MERGE_WIDE_PX 14.0   // |CoC| from which any detail merges
+#define DOF_MERGE_WIDE_PX 8.0   // |CoC| from which any detail merges
 #define DOF_MERGE_COC_REL 0.15   // allowed CoC spread, relative (+ 0.5 px)
 #define DOF_MERGE_LUM_REL 0.12   // allowed luminance contrast (max-min)/(max+min) when narrow
 #define DOF_MERGE_CHROMA 0.08    // allowed chromaticity difference when narrow

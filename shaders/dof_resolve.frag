@@ -40,12 +40,12 @@ void main() {
         // the object's own blur (for an object smaller than its CoC that is what shows through);
         // the sharp pixel only where neither has anything
         vec4 b = layer(t, DOF_LAYER_BG);
+        // (four taps, diagonal: a software rasteriser runs this for every pixel, foreground
+        // or not, and eight cost the resolve half its time)
         if (b.a < 0.5) {
-            float r = 0.5 * abs(coc) / float(pc.size.z);
-            for (int i = 0; i < 8; i++) {
-                float a = float(i) * (PI / 4.0);
-                b += layer(t + r * vec2(cos(a), sin(a)), DOF_LAYER_BG);
-            }
+            float r = 0.5 * 0.70710678 * abs(coc) / float(pc.size.z);
+            b += layer(t + vec2(r, r), DOF_LAYER_BG) + layer(t + vec2(-r, r), DOF_LAYER_BG) +
+                 layer(t + vec2(r, -r), DOF_LAYER_BG) + layer(t + vec2(-r, -r), DOF_LAYER_BG);
         }
         c = b.a > 1e-3 ? b.rgb / b.a : sharp;
     }

@@ -224,11 +224,11 @@ fail:
 /* ---- the scatter pipeline: one point per 2x2 block in, the geometry shader emits 0, 1 or 4
  * bokeh quads, additive into the layer target ---- */
 
-static rn_status scatter_pipeline(rn_renderer *r, rn_pipeline *out) {
+static rn_status scatter_pipeline(rn_renderer *r, bool naive, rn_pipeline *out) {
     rn_pipeline_desc d = {
-        .name = "dof scatter",
+        .name = naive ? "dof scatter naive" : "dof scatter",
         .vs = RN_SPV(spv_dof_scatter_vert),
-        .gs = RN_SPV(spv_dof_scatter_geom),
+        .gs = naive ? RN_SPV(spv_dof_scatter_naive_geom) : RN_SPV(spv_dof_scatter_geom),
         .fs = RN_SPV(spv_dof_scatter_frag),
         .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_GEOMETRY_BIT), RN_B_TEX(VK_SHADER_STAGE_GEOMETRY_BIT),
                      RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_GEOMETRY_BIT),
@@ -302,7 +302,7 @@ static rn_status create(rn_renderer *r, void **state) {
         .color_count = 1,
     };
     if ((st = rn_pipeline_create(r, &vd, &s->coc_view)) != RN_OK) goto fail;
-    if ((st = scatter_pipeline(r, &s->scatter)) != RN_OK) goto fail;
+    if ((st = scatter_pipeline(r, s->naive == 1, &s->scatter)) != RN_OK) goto fail;
     VkSamplerCreateInfo sci = {
         .sType = VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO,
         .magFilter = VK_FILTER_LINEAR,
