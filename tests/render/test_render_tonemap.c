@@ -53,6 +53,11 @@ static void test_ev_sweep(void) {
 /* A bright exposure of the close-up (lamp-lit face and window glow well above 1 after
  * exposure): tonemap off clips, tonemap on compresses. HDR radiance from an EXR render of the
  * same view tells which pixels are highlights and how they are ordered. */
+static int cmp_yc(const void *a, const void *b) {
+    double x = *(const double *)a, y = *(const double *)b; /* y is the first member */
+    return x < y ? -1 : x > y;
+}
+
 static void test_highlights(void) {
     const char *q = "preset=closeup&width=160&height=90&ev100=-1";
     rn_frame on, off, hdr;
@@ -64,8 +69,11 @@ static void test_highlights(void) {
     double exposure = 1.0 / (1.2 * pow(2.0, -1.0));
     size_t npx = (size_t)on.width * on.height;
     long hi = 0, off_white = 0, on_white = 0;
-    double sum_lo = 0, sum_hi = 0;
+    double sum_lo = 0, sum_hi = 0, y_lo = 0, y_hi = 0;
     long n_lo = 0, n_hi = 0;
+    typedef struct { double y, code; } yc;
+    yc *hl = calloc(npx, sizeof *hl);
+    NC_REQUIRE(hl);
     /* highlights: every channel above 1 after exposure, so they clip without the tonemap. The
      * filmic curve itself saturates far up (about 10x over), so compression is asked of the
      * moderate highlights: brightest channel at most 3x over white. */
@@ -79,21 +87,28 @@ static void test_highlights(void) {
         off_white += a[0] >= 254 && a[1] >= 254 && a[2] >= 254;
         on_white += b[0] >= 254 && b[1] >= 254 && b[2] >= 254;
         double y = nc_luminance(c[0], c[1], c[2]) * exposure, code = rt_pixel_lum_code(b);
-        /* ordering: the brighter highlights stay brighter after compression */
-        if (y < 1.4)
-            sum_lo += code, n_lo++;
-        else if (y > 1.8)
-            sum_hi += code, n_hi++;
+        hl[hi - 1] = (yc){y, code};
     }
+    /* ordering: the brighter highlights stay brighter after compression — the dimmest and the
+     * brightest third of them (by luminance, not fixed bands: how many fall in a band moves
+     * with the scene) */
+    qsort(hl, (size_t)hi, sizeof *hl, cmp_yc);
+    for (long k = 0; k < hi / 3; k++) {
+        sum_lo += hl[k].code, y_lo += hl[k].y, n_lo++;
+        sum_hi += hl[hi - 1 - k].code, y_hi += hl[hi - 1 - k].y, n_hi++;
+    }
+    free(hl);
     printf("  %ld highlight pixels: %ld white without tonemap, %ld with; tonemapped mean code %.1f "
-           "(<1.4) vs %.1f (>1.8)\n",
-           hi, off_white, on_white, n_lo ? sum_lo / n_lo : 0, n_hi ? sum_hi / n_hi : 0);
+           "(dimmest third, luminance %.2f) vs %.1f (brightest third, %.2f)\n",
+           hi, off_white, on_white, n_lo ? sum_lo / n_lo : 0, n_lo ? y_lo / n_lo : 0, n_hi ? sum_hi / n_hi : 0,
+           n_hi ? y_hi / n_hi : 0);
     NC_CHECKF(hi >= 30, "only %ld highlight pixels at this exposure", hi);
     NC_CHECKF(off_white >= hi * 95 / 100, "tonemap off: %ld of %ld highlights clipped", off_white,
               hi);
     NC_CHECKF(on_white <= hi / 100, "tonemap on: %ld of %ld highlights still white", on_white, hi);
-    NC_CHECKF(n_lo >= 10 && n_hi >= 10, "highlight bands: %ld and %ld pixels", n_lo, n_hi);
-    if (n_lo >= 10 && n_hi >= 10) NC_CHECK(sum_hi / n_hi > sum_lo / n_lo + 2.0);
+    NC_CHECKF(n_lo >= 10 && y_hi > 1.2 * y_lo, "highlight thirds: %ld pixels, luminance %.2f vs %.2f", n_lo,
+              n_lo ? y_lo / n_lo : 0, n_hi ? y_hi / n_hi : 0);
+    if (n_lo >= 10) NC_CHECK(sum_hi / n_hi > sum_lo / n_lo + 2.0);
     /* the tonemap also lifts nothing into clipping that was not a highlight */
     long extra = 0;
     for (size_t k = 0; k < npx; k++) {
