@@ -44,9 +44,10 @@ layout(std430, set = 0, binding = 6) readonly buffer Tiles { uint tile_mask[]; }
 // pipeline-statistics queries are implementation-defined about early-test-killed fragments)
 layout(std430, set = 0, binding = 7) buffer Counters { uint invocations[2]; };
 
-// The radiance leaving one G-buffer sample toward the camera: ga/gs/gn its albedo, specular and
-// normals, d its depth (0: no surface, the sky), uv its position on the screen.
-vec3 shade_gbuffer(ivec2 pix, vec2 uv, float d, vec4 ga, vec4 gs, vec4 gn) {
+// The radiance leaving one G-buffer sample toward the camera: ga/gs its albedo and specular,
+// nd/ns its diffuse and specular normals, d its depth (0: no surface, the sky), uv its position
+// on the screen.
+vec3 shade_gbuffer(ivec2 pix, vec2 uv, float d, vec4 ga, vec4 gs, vec3 nd, vec3 ns) {
     vec3 p_far = world_from_depth(uv, 1e-7);
     vec3 view_dir = normalize(p_far - frame.cam_pos.xyz);
     if (d <= 0.0) {
@@ -55,8 +56,6 @@ vec3 shade_gbuffer(ivec2 pix, vec2 uv, float d, vec4 ga, vec4 gs, vec4 gn) {
     vec3 albedo = ga.rgb;
     vec3 f0 = gs.rgb * gs.rgb;
     float power = spec_power_decode(gs.a);
-    vec3 nd = oct_decode(gn.xy);
-    vec3 ns = oct_decode(gn.zw);
     vec3 p = world_from_depth(uv, d);
     vec3 v = -view_dir;
 
@@ -122,6 +121,22 @@ void main() {
 #else
     vec2 uv = (vec2(pix) + 0.5) * frame.resolution.zw;
 #endif
-    o_color = vec4(shade_gbuffer(pix, uv, d, GB(g_albedo), GB(g_spec), GB(g_normal)), 1.0);
+#if defined(MSAA) && !defined(PER_SAMPLE)
+    // the mean albedo and normals (their octahedral codes' mean: the samples of a non-edge pixel
+    // differ by little, except where they straddle a fold of the map — there the codes jump and
+    // their mean is no normal, so those pixels take sample 0's); specular colour and power are
+    // one material's and the same on every sample of a non-edge pixel: sample 0's
+    vec4 n0 = texelFetch(g_normal, pix, 0), n1 = texelFetch(g_normal, pix, 1);
+    vec4 n2 = texelFetch(g_normal, pix, 2), n3 = texelFetch(g_normal, pix, 3);
+    vec4 spread = max(max(abs(n1 - n0), abs(n2 - n0)), abs(n3 - n0));
+    vec4 gn = 0.25 * (n0 + n1 + n2 + n3);
+    gn.xy = max(spread.x, spread.y) > 0.75 ? n0.xy : gn.xy;
+    gn.zw = max(spread.z, spread.w) > 0.75 ? n0.zw : gn.zw;
+    o_color = vec4(shade_gbuffer(pix, uv, d, GB(g_albedo), texelFetch(g_spec, pix, 0), oct_decode(gn.xy),
+                                 oct_decode(gn.zw)), 1.0);
+#else
+    vec4 gn = GB(g_normal);
+    o_color = vec4(shade_gbuffer(pix, uv, d, GB(g_albedo), GB(g_spec), oct_decode(gn.xy), oct_decode(gn.zw)), 1.0);
+#endif
 }
 #endif

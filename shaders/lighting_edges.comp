@@ -21,17 +21,18 @@ layout(set = 0, binding = 9, rgba16f) uniform image2DMS u_hdr;
 const vec2 SAMPLE_POS[4] = vec2[](vec2(0.375, 0.125), vec2(0.875, 0.375), vec2(0.125, 0.625), vec2(0.625, 0.875));
 
 void main() {
-    uint lane = gl_GlobalInvocationID.x;
-    if ((lane >> 2) >= count) return;
+    uint lane = gl_GlobalInvocationID.x, k = lane >> 2;
+    if (k >= count) return;
     int sample_index = int(lane & 3u);
     {
         uint n = subgroupAdd(1u);
         if (subgroupElect()) atomicAdd(invocations[1], n);
     }
-    uint packed = pixels[lane >> 2];
+    uint packed = pixels[k];
     ivec2 pix = ivec2(int(packed & 0xffffu), int(packed >> 16));
     vec2 uv = (vec2(pix) + SAMPLE_POS[sample_index]) * frame.resolution.zw;
-    vec3 c = shade_gbuffer(pix, uv, GB(g_depth).r, GB(g_albedo), GB(g_spec), GB(g_normal));
+    vec4 gn = GB(g_normal);
+    vec3 c = shade_gbuffer(pix, uv, GB(g_depth).r, GB(g_albedo), GB(g_spec), oct_decode(gn.xy), oct_decode(gn.zw));
     vec4 dst = imageLoad(u_hdr, pix, sample_index);
     imageStore(u_hdr, pix, sample_index, dst + vec4(c, 1.0));
 }
