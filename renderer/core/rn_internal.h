@@ -312,6 +312,8 @@ typedef struct rn_frame_ctx {
     uint32_t shadow_light[RN_MAX_SHADOWS];   /* light index per shadow layer */
     rn_mat4 shadow_mats[RN_MAX_SHADOWS];
     uint32_t shadow_size;
+    bool shadow_cached;        /* the renderer's shadow cache already holds these maps */
+    uint32_t shadow_pass;      /* the graph pass rendering them this frame, else UINT32_MAX */
     /* readback layout, filled by the readback pass */
     uint32_t readback_count;
     rn_res readback_res[4];
@@ -394,6 +396,14 @@ struct rn_renderer {
     rn_buffer frame_ubo;       /* host-visible, one rn_gpu_frame */
     rn_buffer readback;        /* host-visible, grows */
     rn_image accum;            /* RGBA32F accumulation (persistent, resized on demand) */
+    /* Shadow maps kept across frames: they depend on the scene, its (static) casters and the
+     * shadowed lights, not on the camera, so a frame whose shadowed lights are the cached
+     * ones' renders none (nothing in the scenes moves with time; anything that does must
+     * clear shadow_valid). */
+    rn_image shadow_cache;
+    VkImageLayout shadow_layout;
+    bool shadow_valid;
+    uint32_t shadow_scene, shadow_key_count, shadow_key[RN_MAX_SHADOWS];
     VkImageLayout accum_layout;
     rn_buffer exposure_buf;    /* auto-exposure result (persistent, host-visible) */
     rn_buffer counters;        /* lighting invocation counters (host-visible) */

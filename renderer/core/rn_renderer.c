@@ -210,6 +210,7 @@ void rn_renderer_destroy(rn_renderer *r) {
         rn_buffer_destroy(ctx, &r->counters);
         rn_buffer_destroy(ctx, &r->readback);
         rn_image_destroy(ctx, &r->accum);
+        rn_image_destroy(ctx, &r->shadow_cache);
         if (r->cmd) vkFreeCommandBuffers(ctx->device, ctx->cmd_pool, 1, &r->cmd);
     }
     rn_ctx_destroy(ctx);
@@ -363,6 +364,24 @@ static rn_status ensure_accum(rn_renderer *r, uint32_t w, uint32_t h) {
                            "accumulation", &r->accum);
 }
 
+/* The persistent shadow array for `layers` shadowed lights (recreated, and invalid, when the
+ * count changes). */
+static rn_status ensure_shadow_cache(rn_renderer *r, uint32_t layers) {
+    if (r->shadow_cache.image && r->shadow_cache.desc.layers == layers) return RN_OK;
+    rn_image_destroy(&r->ctx, &r->shadow_cache);
+    r->shadow_valid = false;
+    r->shadow_layout = VK_IMAGE_LAYOUT_UNDEFINED;
+    rn_image_desc d = {.format = RN_SHADOW_FORMAT, .width = RN_SHADOW_SIZE, .height = RN_SHADOW_SIZE, .layers = layers};
+    return rn_image_create(&r->ctx, &d, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT,
+                           "shadow maps (cached)", &r->shadow_cache);
+}
+
+static bool shadow_key_matches(const rn_renderer *r, const rn_frame_ctx *fc) {
+    if (!r->shadow_valid || r->shadow_scene != (uint32_t)fc->params->scene || r->shadow_key_count != fc->shadow_count)
+        return false;
+    return !memcmp(r->shadow_key, fc->shadow_light, fc->shadow_count * sizeof fc->shadow_light[0]);
+}
+
 static void oct_decode(float x, float y, float n[3]) {
     float z = 1.f - fabsf(x) - fabsf(y);
     if (z < 0) {
@@ -510,6 +529,10 @@ rn_status rn_render(rn_renderer *r, const nc_frame_params *p, rn_frame *out) {
     rn_camera_setup(&fc.cam, &r->scenes[p->scene].cpu, p, fc.width, fc.height);
     select_lights(r, &fc);
     select_shadows(r, &fc);
+    if ((fc.effects & NC_FX_BIT(NC_FX_SHADOWS)) && fc.shadow_count > 0) {
+        if ((st = ensure_shadow_cache(r, fc.shadow_count)) != RN_OK) return st;
+        fc.shadow_cached = shadow_key_matches(r, &fc);
+    }
     if (fc.sub_frames > 1 && (st = ensure_accum(r, fc.width, fc.height)) != RN_OK) return st;
     r->last_time_count = 0;
     double cpu_ms = 0, gpu_wall = 0;
@@ -570,6 +593,15 @@ rn_status rn_render(rn_renderer *r, const nc_frame_params *p, rn_frame *out) {
         rn_logf(&ctx->log, RN_LOG_DEBUG, "sub-frame %u: record %.1f ms, execute %.1f ms", sub, rn_now_ms() - c0 - (rn_now_ms() - s0),
                 rn_now_ms() - s0);
         if (fc.sub_frames > 1) r->accum_layout = VK_IMAGE_LAYOUT_GENERAL;
+        if (fc.shadow_pass != UINT32_MAX && !g->passes[fc.shadow_pass].culled) {
+            /* rendered (and left sampleable) this sub-frame: the next frames with these lights reuse them */
+            r->shadow_layout = VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL;
+            r->shadow_valid = true;
+            r->shadow_scene = (uint32_t)fc.params->scene;
+            r->shadow_key_count = fc.shadow_count;
+            memcpy(r->shadow_key, fc.shadow_light, fc.shadow_count * sizeof fc.shadow_light[0]);
+            fc.shadow_cached = true;
+        }
         RN_TRY(rn_graph_vk_collect_times(r));
         for (uint32_t q = 0; q < 2; q++) shaded[q] += ((const uint32_t *)r->counters.mem.mapped)[q];
         for (uint32_t q = 0; q < 2; q++) {

@@ -1,5 +1,7 @@
 /* pass_shadow.c — frame step 2: depth-only shadow maps for the harsh lights (spot lamps),
- * one layer of a D32 array per shadowed light, casters culled per light frustum. */
+ * one layer of a D32 array per shadowed light, casters culled per light frustum. The array is
+ * the renderer's, kept across frames: a frame whose shadowed lights are those it already holds
+ * (rn_renderer.c, shadow_key_matches) declares no pass and samples it as it is. */
 #include "rn_pass_util.h"
 #include "nc_shaders_all.h"
 
@@ -84,8 +86,22 @@ static void declare(void *state, rn_frame_ctx *fc) {
     };
     if (!on) fc->shadow_count = 0;
     rn_graph *g = fc->graph;
-    rn_res img = rn_graph_create_image(g, "shadow maps", &d);
+    rn_renderer *r = fc->r;
+    fc->shadow_pass = UINT32_MAX;
+    rn_res img;
+    if (on) {
+        /* the renderer's persistent maps: when they already show these lights, nothing to render */
+        img = rn_graph_import_image(g, "shadow maps", &r->shadow_cache.desc, &r->shadow_cache, r->shadow_layout,
+                                    VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL);
+        if (fc->shadow_cached) {
+            s->out = fc->bb.shadow = img;
+            return;
+        }
+    } else {
+        img = rn_graph_create_image(g, "shadow maps", &d); /* one cleared layer for the sampler */
+    }
     uint32_t p = rn_graph_add_pass(g, "shadow", record, s);
+    if (on) fc->shadow_pass = p;
     s->out = fc->bb.shadow = rn_graph_write(g, p, img, RN_ACCESS_DEPTH_WRITE);
 }
 

@@ -449,8 +449,44 @@ static void test_views(void) {
         rn_frame_release(&v[i]);
 }
 
+static bool has_pass(const rn_frame *f, const char *name) {
+    for (int i = 0; i < f->pass_count; i++)
+        if (!strcmp(f->passes[i].name, name)) return true;
+    return false;
+}
+
+/* Shadow maps are kept across frames: a frame whose shadowed lights are the cached ones renders
+ * no shadow pass and equals the frame that rendered them, bit for bit; other lights (another
+ * view of the street) render theirs, and going back renders the first ones again, identically. */
+static void test_shadow_cache(void) {
+    const char *a = "preset=closeup&width=160&height=90&effects=-dof", *b = "preset=overview&width=160&height=90";
+    rn_frame f0, f1, g, f2;
+    rn_renderer_desc d = {.validate = true, .log = rt_log};
+    rn_renderer *fresh = NULL;
+    NC_REQUIRE(rn_renderer_create(&d, &fresh) == RN_OK); /* a cache of its own, empty */
+    rn_renderer *keep = rt_r;
+    rt_r = fresh;
+    bool ok = rt_render_q(&f0, NULL, "%s", a) && rt_render_q(&f1, NULL, "%s", a) && rt_render_q(&g, NULL, "%s", b) &&
+              rt_render_q(&f2, NULL, "%s", a);
+    rt_r = keep;
+    NC_REQUIRE(ok);
+    printf("  shadow pass: first frame %d, same lights %d, other view %d, back %d\n", has_pass(&f0, "shadow"),
+           has_pass(&f1, "shadow"), has_pass(&g, "shadow"), has_pass(&f2, "shadow"));
+    NC_CHECK(has_pass(&f0, "shadow"));
+    NC_CHECK(!has_pass(&f1, "shadow"));
+    NC_CHECK(rt_same_rgba(&f0, &f1));
+    NC_CHECK(rt_same_rgba(&f0, &f2));
+    rn_frame_release(&f0);
+    rn_frame_release(&f1);
+    rn_frame_release(&g);
+    rn_frame_release(&f2);
+    NC_CHECK(rn_renderer_validation_errors(fresh) == 0);
+    rn_renderer_destroy(fresh);
+}
+
 int main(void) {
     rt_begin();
+    RT_RUN(test_shadow_cache);
     RT_RUN(test_scene_lights);
     RT_RUN(test_cone);
     RT_RUN(test_bust_shadow);
