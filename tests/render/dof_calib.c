@@ -166,10 +166,10 @@ static void check_lens(const lens *L, const char *bokeh, int blades) {
         /* every size: small quads integrate the shape's summed-area table exactly, and a
          * sphere's texel takes only its own samples' coverage (dof_prepare.frag) */
         NC_CHECKF(fabs(er - 1.0) <= 0.05, "sphere %d: light %.3f of the in-focus frame's", i, er);
-        if (c >= 6.0) {
-            NC_CHECKF(fabs(m.diameter - c) <= 2.0, "sphere %d: bokeh %.2f px, thin lens %.2f px", i, m.diameter, c);
-        }
-        if (c >= 24.0) {
+        NC_CHECKF(fabs(m.diameter - c) <= 2.0, "sphere %d: bokeh %.2f px, thin lens %.2f px", i, m.diameter, c);
+        /* the shape from 10 px: a smaller bokeh covers under ~80 pixels, and the ring of pixels
+         * its outline cuts (half in, half out at the half-plateau threshold) is most of them */
+        if (c >= 10.0) {
             NC_CHECKF(m.iou >= 0.9, "sphere %d: IoU %.3f with the %s aperture", i, m.iou, bokeh);
         }
     }
