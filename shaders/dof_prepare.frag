@@ -56,7 +56,11 @@ void main() {
     float kc = ksum / wsum, similar = 0.0;
     for (int i = 0; i < n; i++) {
         bool take = fg ? k[i] <= -DOF_IN_FOCUS_PX : bg ? k[i] >= DOF_IN_FOCUS_PX : true;
-        if (take && abs(k[i] - kc) <= max(0.25 * abs(kc), 1.0)) similar += 1.0;
+        // a sample of another CoC keeps the coverage density its own kernel would have had at
+        // the centre: (kc / k)^2 when that kernel is wider, which the texel's narrower one puts
+        // where the two overlap
+        float r = abs(kc) / max(abs(k[i]), 1e-3);
+        if (take) similar += abs(k[i] - kc) <= max(0.25 * abs(kc), 1.0) ? 1.0 : min(r * r, 1.0);
     }
     o_colour = vec4(rgb / float(n), similar / float(n));
     // the normalisation of this texel's own quad, for the CoC the scatter will read back

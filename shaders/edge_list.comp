@@ -10,6 +10,7 @@
 #extension GL_KHR_shader_subgroup_ballot : require
 #include "common.glsl"
 layout(local_size_x = 8, local_size_y = 8) in;
+const uint DISPATCH_MAX = 65535u;
 layout(set = 0, binding = 1) uniform usampler2DMS u_stencil;
 layout(std430, set = 0, binding = 2) buffer EdgeList {
     uint count;
@@ -28,7 +29,10 @@ void main() {
         // this subgroup's entries [base, base + n) hold these multiples of 16: summed over all
         // subgroups that is ceil(count / 16)
         uint groups = (base + n + 15u) / 16u - (base + 15u) / 16u;
-        if (groups != 0u) atomicAdd(groups_x, groups);
+        // capped at the 65535 groups every device dispatches (more than 1,048,560 edge pixels
+        // are shaded by the groups looping): each subgroup that lifts the sum past the cap
+        // brings it back after its own add, so the last word is min(sum, cap)
+        if (groups != 0u && atomicAdd(groups_x, groups) + groups > DISPATCH_MAX) atomicMin(groups_x, DISPATCH_MAX);
     }
     base = subgroupBroadcastFirst(base);
     if (edge) pixels[base + subgroupBallotExclusiveBitCount(ballot)] = uint(pix.x) | (uint(pix.y) << 16);

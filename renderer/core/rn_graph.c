@@ -96,14 +96,6 @@ rn_access_info rn_access_info_get(rn_access a) {
         i.image_usage = VK_IMAGE_USAGE_STORAGE_BIT;
         i.buffer_usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
         break;
-    case RN_ACCESS_STORAGE_RW_FRAGMENT:
-        i.stage = VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT;
-        i.access = VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT;
-        i.layout = VK_IMAGE_LAYOUT_GENERAL;
-        i.image_usage = VK_IMAGE_USAGE_STORAGE_BIT;
-        i.buffer_usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
-        i.writes = true;
-        break;
     case RN_ACCESS_TRANSFER_SRC:
         /* ALL_TRANSFER covers copies, blits, resolves and clears alike. */
         i.stage = VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT;
@@ -151,7 +143,6 @@ static bool access_fits_kind(rn_access a, rn_res_kind kind) {
     case RN_ACCESS_STORAGE_WRITE:
     case RN_ACCESS_STORAGE_RW:
     case RN_ACCESS_STORAGE_READ_FRAGMENT:
-    case RN_ACCESS_STORAGE_RW_FRAGMENT:
     case RN_ACCESS_TRANSFER_SRC:
     case RN_ACCESS_TRANSFER_DST:
         return true;
@@ -388,8 +379,7 @@ rn_res rn_graph_write(rn_graph *g, uint32_t pass, rn_res r, rn_access a) {
     }
     rn_res out = new_version(g, res, pass);
     if (out == RN_GRAPH_NONE) return RN_GRAPH_NONE;
-    bool rw = a == RN_ACCESS_COLOR_RW || a == RN_ACCESS_DEPTH_RW || a == RN_ACCESS_STORAGE_RW ||
-              a == RN_ACCESS_STORAGE_RW_FRAGMENT;
+    bool rw = a == RN_ACCESS_COLOR_RW || a == RN_ACCESS_DEPTH_RW || a == RN_ACCESS_STORAGE_RW;
     uint32_t i = p->access_count++;
     p->accesses[i].resource = res;
     p->accesses[i].version_in = rw ? r : RN_GRAPH_NONE;

@@ -58,7 +58,6 @@ typedef enum rn_access {
     RN_ACCESS_VERTEX_READ,          /* vertex/index buffer */
     RN_ACCESS_INDIRECT_READ,        /* indirect draw arguments */
     RN_ACCESS_STORAGE_READ_FRAGMENT, /* storage buffer/image read in vertex/fragment shaders */
-    RN_ACCESS_STORAGE_RW_FRAGMENT,  /* storage buffer/image written (atomics) in fragment shaders */
     RN_ACCESS_COUNT
 } rn_access;
 

@@ -83,8 +83,15 @@ static rn_status create_scene_layout(rn_renderer *r) {
  * a time removes that; the process keeps its peak heap, which it reaches again next frame. */
 static void tune_heap(void) {
 #ifdef __GLIBC__
+    /* an environment that tunes malloc itself keeps its settings */
+    if (getenv("GLIBC_TUNABLES") || getenv("MALLOC_TRIM_THRESHOLD_") || getenv("MALLOC_TOP_PAD_") ||
+        getenv("MALLOC_MMAP_THRESHOLD_"))
+        return;
     mallopt(M_TRIM_THRESHOLD, 512 << 20);
     mallopt(M_TOP_PAD, 64 << 20);
+    /* setting the trim threshold freezes glibc's sliding mmap threshold at 128 KiB: blocks up
+     * to 32 MiB (glibc's ceiling) come from the heap too, or each would be mapped anew */
+    mallopt(M_MMAP_THRESHOLD, 32 << 20);
 #endif
 }
 
@@ -525,6 +532,7 @@ rn_status rn_render(rn_renderer *r, const nc_frame_params *p, rn_frame *out) {
         .effects = p->effects & r->implemented,
         .sub_frames = (uint32_t)p->accumulate,
         .graph = &r->graph,
+        .shadow_pass = UINT32_MAX,
     };
     rn_camera_setup(&fc.cam, &r->scenes[p->scene].cpu, p, fc.width, fc.height);
     select_lights(r, &fc);
@@ -587,6 +595,8 @@ rn_status rn_render(rn_renderer *r, const nc_frame_params *p, rn_frame *out) {
         double s0 = rn_now_ms();
         VkSubmitInfo si = {.sType = VK_STRUCTURE_TYPE_SUBMIT_INFO, .commandBufferCount = 1, .pCommandBuffers = &r->cmd};
         RN_VK(ctx, vkResetFences(ctx->device, 1, &ctx->fence));
+        /* maps being rendered over are no longer the old lights' (valid again after the fence) */
+        if (fc.shadow_pass != UINT32_MAX && !g->passes[fc.shadow_pass].culled) r->shadow_valid = false;
         RN_VK(ctx, vkQueueSubmit(ctx->queue, 1, &si, ctx->fence));
         RN_VK(ctx, vkWaitForFences(ctx->device, 1, &ctx->fence, VK_TRUE, UINT64_MAX));
         gpu_wall += rn_now_ms() - s0;

@@ -90,7 +90,7 @@ static bool aperture_inside(int blades, float rot, float x, float y) {
  * phi = 1/2; merged blocks' quads snap their centre to the nearest quarter texel. */
 static void bokeh_norm_table(const uint8_t *levels, float mean, float *out) {
     const int n = DOF_BOKEH_SIZE;
-    static float wgt[4][DOF_BOKEH_SIZE], rowsum[4][DOF_BOKEH_SIZE];
+    float wgt[4][DOF_BOKEH_SIZE], rowsum[4][DOF_BOKEH_SIZE];
     for (int i = 0; i < DOF_NORM_COUNT; i++) {
         float side = 1.f + (float)i / (float)DOF_NORM_STEPS;
         int lod = (int)fmaxf(floorf(log2f((float)n / side)), 0.f);
@@ -468,19 +468,19 @@ static void declare(void *state, rn_frame_ctx *fc) {
     bool view = prm->view == NC_VIEW_COC;
     if (!on && !view) return;
     rn_graph *g = fc->graph;
-    if (on) {
-        int blades = prm->bokeh == NC_BOKEH_CIRCLE ? 0 : prm->bokeh_blades;
-        float rot = blades ? (float)prm->bokeh_rotation_deg : 0.f; /* a circle looks the same turned */
-        if (blades != s->bokeh_blades || rot != s->bokeh_rotation_deg || !s->bokeh.image) {
-            rn_status st = bokeh_make(fc->r, s, blades, rot);
-            if (st != RN_OK) {
-                /* the frame goes on without DoF rather than fail; the log says why */
-                rn_logf(&fc->r->ctx.log, RN_LOG_ERROR, "dof: bokeh texture: %s", rn_status_str(st));
-                if (!view) return;
-                on = false;
-            }
+    /* the shape and its normalisation table, which the prepare pass reads (the coc view too) */
+    int blades = prm->bokeh == NC_BOKEH_CIRCLE ? 0 : prm->bokeh_blades;
+    float rot = blades ? (float)prm->bokeh_rotation_deg : 0.f; /* a circle looks the same turned */
+    if (blades != s->bokeh_blades || rot != s->bokeh_rotation_deg || !s->bokeh.image) {
+        rn_status st = bokeh_make(fc->r, s, blades, rot);
+        if (st != RN_OK) {
+            /* the frame goes on without DoF rather than fail; the log says why */
+            rn_logf(&fc->r->ctx.log, RN_LOG_ERROR, "dof: bokeh texture: %s", rn_status_str(st));
+            if (!s->bokeh_norm.image) return; /* nothing to prepare with */
+            on = false;
         }
     }
+    if (!on && !view) return;
     declare_prepare(s, fc);
     if (view) {
         uint32_t p = rn_graph_add_pass(g, "dof coc view", record_coc_view, s);

@@ -24,7 +24,7 @@ static rn_status create(rn_renderer *r, void **state) {
             .use_scene_set = true,
             .push_size = 16,
             .vertex_input = true,
-            .cull = getenv("NC_CULL") ? (VkCullModeFlags)atoi(getenv("NC_CULL")) : VK_CULL_MODE_BACK_BIT,
+            .cull = VK_CULL_MODE_BACK_BIT, /* every mesh is closed or seen from its front */
             .depth_test = true,
             .depth_write = true,
             .depth_compare = VK_COMPARE_OP_GREATER_OR_EQUAL,

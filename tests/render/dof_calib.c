@@ -127,8 +127,8 @@ static bool sphere_px(const rn_frame *f, int i, double *x, double *y) {
     return rt_project(f, p, x, y, NULL);
 }
 
-/* One lens setting: diameter, shape, energy; the in-focus sphere unchanged. */
-static void check_lens(const lens *L, const char *bokeh, int blades) {
+/* One lens setting: diameter, shape (IoU from iou_min_px), energy; the in-focus sphere unchanged. */
+static void check_lens_iou(const lens *L, const char *bokeh, int blades, double iou_min_px) {
     rn_frame on, off;
     memset(&on, 0, sizeof on);
     memset(&off, 0, sizeof off);
@@ -169,7 +169,7 @@ static void check_lens(const lens *L, const char *bokeh, int blades) {
         NC_CHECKF(fabs(m.diameter - c) <= 2.0, "sphere %d: bokeh %.2f px, thin lens %.2f px", i, m.diameter, c);
         /* the shape from 10 px: a smaller bokeh covers under ~80 pixels, and the ring of pixels
          * its outline cuts (half in, half out at the half-plateau threshold) is most of them */
-        if (c >= 10.0) {
+        if (c >= iou_min_px) {
             NC_CHECKF(m.iou >= 0.9, "sphere %d: IoU %.3f with the %s aperture", i, m.iou, bokeh);
         }
     }
@@ -180,6 +180,8 @@ done:
 }
 
 /* Background bokeh (focus 2 m, spheres behind), 85 mm: 57, -, 28, 42, 50 px. */
+static void check_lens(const lens *L, const char *bokeh, int blades) { check_lens_iou(L, bokeh, blades, 10.0); }
+
 static void lens_85mm_f2_focus2(void) {
     lens L = {85, 2.0, 2.0};
     check_lens(&L, "circle", 0);
@@ -209,6 +211,15 @@ static void lens_150mm_f8_focus16(void) {
 static void lens_150mm_f8_focus4(void) {
     lens L = {150, 8.0, 4.0};
     check_lens(&L, "circle", 0);
+}
+
+/* The shape that fills the least of its square (a triangle: 41 %), so the tallest kernel, for
+ * the light of small bokehs: the lens settings above that hold the smallest. Its IoU from 24 px:
+ * under that its corners are a pixel or two, and a missed corner costs a triangle 0.1 of IoU. */
+static void triangle_aperture(void) {
+    lens a = {150, 8.0, 4.0}, b = {0, 1.4, 1.0};
+    check_lens_iou(&a, "blades:3", 3, 24.0);
+    check_lens_iou(&b, "blades:3", 3, 24.0);
 }
 
 /* Aperture shapes on the largest bokeh (57 px). */
@@ -315,6 +326,7 @@ int main(void) {
     RT_RUN(lens_fov40_f1_4_focus1);
     RT_RUN(lens_150mm_f8_focus16);
     RT_RUN(lens_150mm_f8_focus4);
+    RT_RUN(triangle_aperture);
     RT_RUN(shapes);
     RT_RUN(rotation);
     RT_RUN(focus_moves_sharpness);

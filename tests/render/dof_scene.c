@@ -110,9 +110,31 @@ static void heuristic_closeup(void) {
     }
 }
 
+/* view=coc with dof off on a renderer that has never run DoF: the prepare pass reads the
+ * bokeh normalisation table, which must exist then too (validation on) and the view shows the
+ * frame's CoC. */
+static void coc_view_without_dof(void) {
+    rn_renderer_desc d = {.validate = true, .log = rt_log};
+    rn_renderer *fresh = NULL;
+    NC_REQUIRE(rn_renderer_create(&d, &fresh) == RN_OK);
+    rn_renderer *keep = rt_r;
+    rt_r = fresh;
+    rn_frame v;
+    bool ok = rt_render_q(&v, NULL, "width=160&height=90&preset=closeup&view=coc&effects=-dof");
+    rt_r = keep;
+    NC_CHECK(ok);
+    long lit = 0;
+    for (size_t k = 0; ok && k < (size_t)v.width * v.height; k++) lit += v.rgba8[k * 4] || v.rgba8[k * 4 + 2];
+    NC_CHECKF(lit > 0, "coc view is blank");
+    if (ok) rn_frame_release(&v);
+    NC_CHECKF(rn_renderer_validation_errors(fresh) == 0, "%u validation errors", rn_renderer_validation_errors(fresh));
+    rn_renderer_destroy(fresh);
+}
+
 int main(void) {
     rt_begin();
     RT_RUN(focus_plane_unchanged);
     RT_RUN(heuristic_closeup);
+    RT_RUN(coc_view_without_dof);
     return rt_end();
 }
