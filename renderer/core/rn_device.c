@@ -277,6 +277,20 @@ rn_status rn_ctx_create(rn_ctx *ctx, const rn_renderer_desc *desc) {
         st = RN_ERR_UNSUPPORTED;
         goto fail;
     }
+    {
+        /* 4x MSAA's per-sample pass is a compute shader adding into the 4x HDR target and its edge
+         * list is compacted with subgroup ballots: without those, msaa stays off (1x only) */
+        VkPhysicalDeviceSubgroupProperties sg = {.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_PROPERTIES};
+        VkPhysicalDeviceProperties2 p2 = {.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, .pNext = &sg};
+        vkGetPhysicalDeviceProperties2(ctx->phys, &p2);
+        const VkSubgroupFeatureFlags need = VK_SUBGROUP_FEATURE_BASIC_BIT | VK_SUBGROUP_FEATURE_ARITHMETIC_BIT |
+                                            VK_SUBGROUP_FEATURE_BALLOT_BIT;
+        if (!avail.shaderStorageImageMultisample || !(ctx->props.limits.storageImageSampleCounts & VK_SAMPLE_COUNT_4_BIT) ||
+            (sg.supportedOperations & need) != need || !(sg.supportedStages & VK_SHADER_STAGE_COMPUTE_BIT)) {
+            rn_logf(&ctx->log, RN_LOG_WARN, "device lacks multisampled storage images or compute subgroup ballots: msaa off");
+            ctx->color_samples &= ~(VkSampleCountFlags)VK_SAMPLE_COUNT_4_BIT;
+        }
+    }
     float prio = 1.f;
     VkDeviceQueueCreateInfo qci = {
         .sType = VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO,
