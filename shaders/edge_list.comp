@@ -10,11 +10,15 @@
 #extension GL_KHR_shader_subgroup_ballot : require
 #include "common.glsl"
 layout(local_size_x = 8, local_size_y = 8) in;
-const uint DISPATCH_MAX = 65535u;
+#define EDGE_WINDOWS 9
+// a dispatch covers at most 65535 groups of 16 pixels: the list is split into windows of that
+// many pixels, each with its own dispatch (9 cover the largest frame, 4096 x 2048)
+const uint WINDOW = 65535u * 16u;
 layout(set = 0, binding = 1) uniform usampler2DMS u_stencil;
 layout(std430, set = 0, binding = 2) buffer EdgeList {
     uint count;
-    uint groups_x, groups_y, groups_z;
+    uint pad0, pad1, pad2;
+    uvec4 dispatch[EDGE_WINDOWS];  // per window: VkDispatchIndirectCommand (x, 1, 1) + padding
     uint pixels[];
 };
 void main() {
@@ -26,13 +30,14 @@ void main() {
     uint base = 0u;
     if (subgroupElect()) {
         base = atomicAdd(count, n);
-        // this subgroup's entries [base, base + n) hold these multiples of 16: summed over all
-        // subgroups that is ceil(count / 16)
-        uint groups = (base + n + 15u) / 16u - (base + 15u) / 16u;
-        // capped at the 65535 groups every device dispatches (more than 1,048,560 edge pixels
-        // are shaded by the groups looping): each subgroup that lifts the sum past the cap
-        // brings it back after its own add, so the last word is min(sum, cap)
-        if (groups != 0u && atomicAdd(groups_x, groups) + groups > DISPATCH_MAX) atomicMin(groups_x, DISPATCH_MAX);
+        // this subgroup's entries [base, base + n) hold, in each window they touch, these
+        // multiples of 16 (from the window's start): summed over all subgroups, each window's
+        // dispatch is ceil(its pixels / 16) groups
+        for (uint w = base / WINDOW; w <= (base + n - 1u) / WINDOW && w < EDGE_WINDOWS; w++) {
+            uint lo = max(base, w * WINDOW) - w * WINDOW, hi = min(base + n, (w + 1u) * WINDOW) - w * WINDOW;
+            uint groups = (hi + 15u) / 16u - (lo + 15u) / 16u;
+            if (groups != 0u) atomicAdd(dispatch[w].x, groups);
+        }
     }
     base = subgroupBroadcastFirst(base);
     if (edge) pixels[base + subgroupBallotExclusiveBitCount(ballot)] = uint(pix.x) | (uint(pix.y) << 16);

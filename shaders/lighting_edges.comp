@@ -12,29 +12,29 @@
 layout(local_size_x = 64) in;
 #include "lighting_body.glsl"
 layout(std430, set = 0, binding = 8) readonly buffer EdgeList {
-    uint count;                       // edge pixels
-    uint groups_x, groups_y, groups_z; // this dispatch: min(ceil(count / 16), 65535) x 1 x 1
-    uint pixels[];                    // x | y << 16
+    uint count;              // edge pixels
+    uint pad0, pad1, pad2;
+    uvec4 dispatch[9];       // per window of 65535 x 16 pixels: its dispatch (edge_list.comp)
+    uint pixels[];           // x | y << 16
 };
 layout(set = 0, binding = 9, rgba16f) uniform image2DMS u_hdr;
+layout(push_constant) uniform Push { uint first; } pc;  // this dispatch's window: its first pixel
 
 const vec2 SAMPLE_POS[4] = vec2[](vec2(0.375, 0.125), vec2(0.875, 0.375), vec2(0.125, 0.625), vec2(0.625, 0.875));
 
 void main() {
-    // 16 pixels x 4 samples per group; past 65535 groups (edge_list.comp caps the dispatch)
-    // the groups go round again
-    for (uint k = gl_WorkGroupID.x * 16u + (gl_LocalInvocationIndex >> 2); k < count; k += gl_NumWorkGroups.x * 16u) {
-        int sample_index = int(gl_LocalInvocationIndex & 3u);
-        {
-            uint n = subgroupAdd(1u);
-            if (subgroupElect()) atomicAdd(invocations[1], n);
-        }
-        uint packed = pixels[k];
-        ivec2 pix = ivec2(int(packed & 0xffffu), int(packed >> 16));
-        vec2 uv = (vec2(pix) + SAMPLE_POS[sample_index]) * frame.resolution.zw;
-        vec4 gn = GB(g_normal);
-        vec3 c = shade_gbuffer(pix, uv, GB(g_depth).r, GB(g_albedo), GB(g_spec), oct_decode(gn.xy), oct_decode(gn.zw));
-        vec4 dst = imageLoad(u_hdr, pix, sample_index);
-        imageStore(u_hdr, pix, sample_index, dst + vec4(c, 1.0));
+    uint lane = gl_GlobalInvocationID.x, k = pc.first + (lane >> 2);
+    if (k >= count) return;
+    int sample_index = int(lane & 3u);
+    {
+        uint n = subgroupAdd(1u);
+        if (subgroupElect()) atomicAdd(invocations[1], n);
     }
+    uint packed = pixels[k];
+    ivec2 pix = ivec2(int(packed & 0xffffu), int(packed >> 16));
+    vec2 uv = (vec2(pix) + SAMPLE_POS[sample_index]) * frame.resolution.zw;
+    vec4 gn = GB(g_normal);
+    vec3 c = shade_gbuffer(pix, uv, GB(g_depth).r, GB(g_albedo), GB(g_spec), oct_decode(gn.xy), oct_decode(gn.zw));
+    vec4 dst = imageLoad(u_hdr, pix, sample_index);
+    imageStore(u_hdr, pix, sample_index, dst + vec4(c, 1.0));
 }

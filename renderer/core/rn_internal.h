@@ -236,6 +236,12 @@ void rn_push_descriptors(VkCommandBuffer cmd, const rn_pipeline *p, const rn_wri
 
 #define RN_MAX_LIGHTS 16
 #define RN_MAX_SHADOWS 8
+/* The MSAA edge list (edge_list.comp): a 16-byte count, then RN_EDGE_WINDOWS dispatches of 16
+ * bytes (x, y, z, pad), one per window of RN_EDGE_WINDOW pixels (65535 groups of 16), then the
+ * pixels; 9 windows cover the largest frame. */
+#define RN_EDGE_WINDOWS 9
+#define RN_EDGE_WINDOW (65535u * 16u)
+#define RN_EDGE_LIST_HEADER (16 + 16 * RN_EDGE_WINDOWS)
 
 /* std140 mirror of shaders/common.glsl `Frame`. Keep the two in sync. */
 typedef struct rn_gpu_light {
@@ -290,7 +296,7 @@ typedef struct rn_blackboard {
     rn_res depth_resolved, normal_resolved, albedo_resolved; /* 1x versions for readback */
     rn_res light_tiles;         /* per-tile light masks */
     rn_res edges;               /* 4x S8 stencil: 1 on edge pixels */
-    rn_res edge_list;           /* edge pixel count, VkDispatchIndirectCommand, then x | y << 16 each */
+    rn_res edge_list;           /* edge pixel count, a dispatch per window, then x | y << 16 each */
 } rn_blackboard;
 
 /* Per-frame state handed to every pass. */

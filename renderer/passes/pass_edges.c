@@ -2,8 +2,9 @@
  * a full-screen pass over the 4x G-buffer discards every pixel whose samples see one surface and
  * writes stencil 1 (all samples) for the rest, so lighting can shade per pixel where the stencil
  * is clear and per sample where it is set; a compute pass then compacts the stencilled pixels
- * into the edge list (fc->bb.edge_list: their count, a VkDispatchIndirectCommand, then the
- * pixels), over which the per-sample pass shades each sample. Also `view=edges`. */
+ * into the edge list (fc->bb.edge_list: their count, a VkDispatchIndirectCommand per window of
+ * RN_EDGE_WINDOW pixels, then the pixels), over which the per-sample pass shades each sample.
+ * Also `view=edges`. */
 #include "rn_pass_util.h"
 #include "nc_shaders_all.h"
 
@@ -64,12 +65,13 @@ fail:
     return st;
 }
 
-/* An empty list: length 0, a dispatch of 0 x 1 x 1 groups. */
+/* An empty list: length 0, every window's dispatch 0 x 1 x 1 groups. */
 static void record_reset(void *user, void *cmdp) {
     edges_state *s = user;
-    const uint32_t cmd0[4] = {0, 0, 1, 1};
+    uint32_t head[RN_EDGE_LIST_HEADER / 4] = {0};
+    for (int w = 0; w < RN_EDGE_WINDOWS; w++) head[4 + 4 * w + 1] = head[4 + 4 * w + 2] = 1;
     const rn_buffer *b = rn_graph_vk_buffer(s->fc->r, s->list);
-    vkCmdUpdateBuffer(cmdp, b->buffer, 0, sizeof cmd0, cmd0);
+    vkCmdUpdateBuffer(cmdp, b->buffer, 0, sizeof head, head);
 }
 
 static void record_mark(void *user, void *cmdp) {
@@ -130,7 +132,7 @@ static void declare(void *state, rn_frame_ctx *fc) {
         rn_res st = rn_graph_create_image(g, "edge stencil", &d);
         s->out = fc->bb.edges = rn_graph_write(g, p, st, RN_ACCESS_DEPTH_WRITE);
         /* worst case every pixel is an edge */
-        rn_res list = rn_graph_create_buffer(g, "edge list", 16 + 4 * (uint64_t)fc->width * fc->height);
+        rn_res list = rn_graph_create_buffer(g, "edge list", RN_EDGE_LIST_HEADER + 4 * (uint64_t)fc->width * fc->height);
         uint32_t r0 = rn_graph_add_pass(g, "edge list reset", record_reset, s);
         list = rn_graph_write(g, r0, list, RN_ACCESS_TRANSFER_DST);
         uint32_t pl = rn_graph_add_pass(g, "edge list", record_list, s);

@@ -36,6 +36,7 @@ static rn_status create(rn_renderer *r, void **state) {
                 .bindings = {RN_B_UBO, RN_B_TEX(cs), RN_B_TEX(cs), RN_B_TEX(cs), RN_B_TEX(cs), RN_B_TEX(cs),
                              RN_B_SSBO(cs), RN_B_SSBO(cs), RN_B_SSBO(cs), RN_B_STORAGE_IMG(cs)},
                 .binding_count = 10,
+                .push_size = 4,
             };
             if ((st = rn_pipeline_create(r, &c, &s->pipe[i])) != RN_OK) goto fail;
             continue;
@@ -130,7 +131,13 @@ static void record_sample(void *user, void *cmdp) {
         vkCmdBeginQuery(cmd, r->stats, 1, 0);
         r->stats_used[1] = true;
     }
-    vkCmdDispatchIndirect(cmd, rn_graph_vk_buffer(r, s->list)->buffer, 4);
+    /* one dispatch per window of the list this frame can fill */
+    uint64_t px = (uint64_t)s->fc->width * s->fc->height;
+    for (uint32_t w = 0; w < RN_EDGE_WINDOWS && (uint64_t)w * RN_EDGE_WINDOW < px; w++) {
+        uint32_t first = w * RN_EDGE_WINDOW;
+        vkCmdPushConstants(cmd, s->pipe[PIPE_SAMPLE].layout, VK_SHADER_STAGE_ALL, 0, 4, &first);
+        vkCmdDispatchIndirect(cmd, rn_graph_vk_buffer(r, s->list)->buffer, 16 + 16 * (VkDeviceSize)w);
+    }
     if (r->stats) vkCmdEndQuery(cmd, r->stats, 1);
 }
 
