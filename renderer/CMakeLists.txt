@@ -18,7 +18,7 @@ if(RN_CORE_SOURCES)
   add_library(nc_renderer STATIC ${RN_CORE_SOURCES} /usr/include/volk.c)
   set_source_files_properties(/usr/include/volk.c PROPERTIES COMPILE_OPTIONS "-w")
   target_include_directories(nc_renderer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/core
-                             ${CMAKE_CURRENT_SOURCE_DIR}/passes)
+                             ${CMAKE_CURRENT_SOURCE_DIR}/passes ${PROJECT_SOURCE_DIR}/shaders)
   target_link_libraries(nc_renderer PUBLIC nc_api rn_graph rn_scene rn_capture rn_status nc_shaders
                         Vulkan::Headers Threads::Threads ${CMAKE_DL_LIBS} m)
 endif()

@@ -40,10 +40,11 @@ struct DofTexel {
 // A bokeh quad's side in texels for a CoC in full-res pixels, `scale` full-res pixels per
 // texel and the shape spanning `share` of the texture's width; up to DOF_NORM_MAX_SIDE texels
 // rounded to 1 / DOF_NORM_STEPS, the steps of the quad normalisation table (pass_dof.c
-// bokeh_norm_table: the same constants), whose entry `index` is then exact for that side.
-#define DOF_NORM_STEPS 16.0
-#define DOF_NORM_MAX_SIDE 32.0
-#define DOF_NORM_ROW_CENTRED 10   // the table row of a quad centred on a texel: phase (1/2, 1/2)
+// bokeh_norm_table; constants in gpu_shared.h), whose entry `index` is then exact for that side.
+#include "gpu_shared.h"
+#define DOF_NORM_STEPS float(NC_DOF_NORM_STEPS)
+#define DOF_NORM_MAX_SIDE float(NC_DOF_NORM_MAX_SIDE)
+#define DOF_NORM_ROW_CENTRED NC_DOF_NORM_ROW_CENTRED  // a quad centred on a texel: phase (1/2, 1/2)
 // the table row of a quad centred at c (texels), c on the quarter-texel grid
 int dof_norm_row(vec2 c) {
     ivec2 ph = ivec2(fract(c) * 4.0 + 0.5) & 3;

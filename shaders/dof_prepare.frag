@@ -36,31 +36,27 @@ void main() {
         bg = bg || k[i] >= DOF_IN_FOCUS_PX;
     }
     vec3 rgb = vec3(0.0);
-    float cnt = 0.0, wsum = 0.0, ksum = 0.0, zsum = 0.0;
+    float wsum = 0.0, ksum = 0.0, zsum = 0.0;
+    bool take[4];
     for (int i = 0; i < n; i++) {
-        bool take = fg ? k[i] <= -DOF_IN_FOCUS_PX : bg ? k[i] >= DOF_IN_FOCUS_PX : true;
-        if (!take) continue;
+        take[i] = fg ? k[i] <= -DOF_IN_FOCUS_PX : bg ? k[i] >= DOF_IN_FOCUS_PX : true;
+        if (!take[i]) continue;
         float w = luminance(c[i]) + 1e-4;
         rgb += c[i];
-        cnt += 1.0;
         wsum += w;
         ksum += w * k[i];
         zsum += w * min(z[i], 60000.0);
     }
-    // coverage: only the taken samples whose CoC is the texel's (the luminance-weighted one).
-    // A tiny bright source against a dark surround with another CoC (a lamp before the sky)
-    // sets the texel's CoC; its dark neighbours' coverage would otherwise be scattered with the
-    // source's smaller, taller kernel and, where it overlaps their own blur, make the layer's
-    // coverage exceed 1, so that rgb / a dims the source (16 % for an 11 px bokeh against a
-    // 22 px sky). Their light (if any) still goes with the texel.
+    // Coverage. A tiny bright source against a dark surround with another CoC (a lamp before the
+    // sky) sets the texel's CoC; the surround's samples, scattered with the source's smaller,
+    // taller kernel at full weight, would make the layer's coverage exceed 1 where that overlaps
+    // their own blur, and rgb / a would dim the source (16 % for an 11 px bokeh against a 22 px
+    // sky). So a sample of another CoC keeps only the coverage density its own kernel would have
+    // had at the centre: (kc / k)^2 when that kernel is wider. Its light still goes with the texel.
     float kc = ksum / wsum, similar = 0.0;
     for (int i = 0; i < n; i++) {
-        bool take = fg ? k[i] <= -DOF_IN_FOCUS_PX : bg ? k[i] >= DOF_IN_FOCUS_PX : true;
-        // a sample of another CoC keeps the coverage density its own kernel would have had at
-        // the centre: (kc / k)^2 when that kernel is wider, which the texel's narrower one puts
-        // where the two overlap
         float r = abs(kc) / max(abs(k[i]), 1e-3);
-        if (take) similar += abs(k[i] - kc) <= max(0.25 * abs(kc), 1.0) ? 1.0 : min(r * r, 1.0);
+        if (take[i]) similar += abs(k[i] - kc) <= max(0.25 * abs(kc), 1.0) ? 1.0 : min(r * r, 1.0);
     }
     o_colour = vec4(rgb / float(n), similar / float(n));
     // the normalisation of this texel's own quad, for the CoC the scatter will read back

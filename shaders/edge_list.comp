@@ -10,15 +10,15 @@
 #extension GL_KHR_shader_subgroup_ballot : require
 #include "common.glsl"
 layout(local_size_x = 8, local_size_y = 8) in;
-#define EDGE_WINDOWS 9
+#include "gpu_shared.h"
 // a dispatch covers at most 65535 groups of 16 pixels: the list is split into windows of that
-// many pixels, each with its own dispatch (9 cover the largest frame, 4096 x 2048)
-const uint WINDOW = 65535u * 16u;
+// many pixels, each with its own dispatch (layout in gpu_shared.h)
+const uint WINDOW = uint(NC_EDGE_WINDOW_GROUPS) * uint(NC_EDGE_GROUP_PIXELS);
 layout(set = 0, binding = 1) uniform usampler2DMS u_stencil;
 layout(std430, set = 0, binding = 2) buffer EdgeList {
     uint count;
     uint pad0, pad1, pad2;
-    uvec4 dispatch[EDGE_WINDOWS];  // per window: VkDispatchIndirectCommand (x, 1, 1) + padding
+    uvec4 dispatch[NC_EDGE_WINDOWS];  // per window: VkDispatchIndirectCommand (x, 1, 1) + padding
     uint pixels[];
 };
 void main() {
@@ -33,9 +33,10 @@ void main() {
         // this subgroup's entries [base, base + n) hold, in each window they touch, these
         // multiples of 16 (from the window's start): summed over all subgroups, each window's
         // dispatch is ceil(its pixels / 16) groups
-        for (uint w = base / WINDOW; w <= (base + n - 1u) / WINDOW && w < EDGE_WINDOWS; w++) {
+        for (uint w = base / WINDOW; w <= (base + n - 1u) / WINDOW && w < uint(NC_EDGE_WINDOWS); w++) {
             uint lo = max(base, w * WINDOW) - w * WINDOW, hi = min(base + n, (w + 1u) * WINDOW) - w * WINDOW;
-            uint groups = (hi + 15u) / 16u - (lo + 15u) / 16u;
+            const uint P = uint(NC_EDGE_GROUP_PIXELS);
+            uint groups = (hi + P - 1u) / P - (lo + P - 1u) / P;
             if (groups != 0u) atomicAdd(dispatch[w].x, groups);
         }
     }

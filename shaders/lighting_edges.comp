@@ -11,10 +11,11 @@
 #define LIGHTING_COMPUTE 1
 layout(local_size_x = 64) in;
 #include "lighting_body.glsl"
+#include "gpu_shared.h"
 layout(std430, set = 0, binding = 8) readonly buffer EdgeList {
     uint count;              // edge pixels
     uint pad0, pad1, pad2;
-    uvec4 dispatch[9];       // per window of 65535 x 16 pixels: its dispatch (edge_list.comp)
+    uvec4 dispatch[NC_EDGE_WINDOWS]; // per window: its dispatch (gpu_shared.h, edge_list.comp)
     uint pixels[];           // x | y << 16
 };
 layout(set = 0, binding = 9, rgba16f) uniform image2DMS u_hdr;

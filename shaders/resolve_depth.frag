@@ -2,7 +2,7 @@
 // 1x (depth of field, after-DoF depth tests, readback): the nearest sample (reverse Z: the
 // largest value), so a silhouette pixel belongs to the foreground object.
 #version 450
-layout(set = 0, binding = 3) uniform sampler2DMS g_depth;
+layout(set = 0, binding = 1) uniform sampler2DMS g_depth;
 void main() {
     ivec2 pix = ivec2(gl_FragCoord.xy);
     gl_FragDepth = max(max(texelFetch(g_depth, pix, 0).r, texelFetch(g_depth, pix, 1).r),

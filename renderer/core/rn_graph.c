@@ -89,7 +89,7 @@ rn_access_info rn_access_info_get(rn_access a) {
         i.writes = a != RN_ACCESS_STORAGE_READ;
         break;
     case RN_ACCESS_STORAGE_READ_FRAGMENT:
-        /* graphics shaders: the per-tile draws read the tile masks in the vertex stage too */
+        /* storage read by the vertex or fragment shaders of a draw */
         i.stage = VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT | VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT;
         i.access = VK_ACCESS_2_SHADER_STORAGE_READ_BIT;
         i.layout = VK_IMAGE_LAYOUT_GENERAL;

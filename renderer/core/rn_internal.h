@@ -4,6 +4,7 @@
 #ifndef RN_INTERNAL_H
 #define RN_INTERNAL_H
 
+#include "gpu_shared.h"
 #include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -236,12 +237,9 @@ void rn_push_descriptors(VkCommandBuffer cmd, const rn_pipeline *p, const rn_wri
 
 #define RN_MAX_LIGHTS 16
 #define RN_MAX_SHADOWS 8
-/* The MSAA edge list (edge_list.comp): a 16-byte count, then RN_EDGE_WINDOWS dispatches of 16
- * bytes (x, y, z, pad), one per window of RN_EDGE_WINDOW pixels (65535 groups of 16), then the
- * pixels; 9 windows cover the largest frame. */
-#define RN_EDGE_WINDOWS 9
-#define RN_EDGE_WINDOW (65535u * 16u)
-#define RN_EDGE_LIST_HEADER (16 + 16 * RN_EDGE_WINDOWS)
+/* The MSAA edge list: layout in gpu_shared.h */
+#define RN_EDGE_WINDOW ((uint32_t)NC_EDGE_WINDOW_GROUPS * NC_EDGE_GROUP_PIXELS) /* pixels per window */
+#define RN_EDGE_LIST_HEADER (16 + 16 * NC_EDGE_WINDOWS)
 
 /* std140 mirror of shaders/common.glsl `Frame`. Keep the two in sync. */
 typedef struct rn_gpu_light {
@@ -317,7 +315,6 @@ typedef struct rn_frame_ctx {
     uint32_t shadow_count;
     uint32_t shadow_light[RN_MAX_SHADOWS];   /* light index per shadow layer */
     rn_mat4 shadow_mats[RN_MAX_SHADOWS];
-    uint32_t shadow_size;
     bool shadow_cached;        /* the renderer's shadow cache already holds these maps */
     uint32_t shadow_pass;      /* the graph pass rendering them this frame, else UINT32_MAX */
     /* readback layout, filled by the readback pass */

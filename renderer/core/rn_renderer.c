@@ -490,7 +490,6 @@ static void select_lights(rn_renderer *r, rn_frame_ctx *fc) {
 static void select_shadows(rn_renderer *r, rn_frame_ctx *fc) {
     const rn_scene *s = &r->scenes[fc->params->scene].cpu;
     fc->shadow_count = 0;
-    fc->shadow_size = RN_SHADOW_SIZE;
     for (uint32_t li = 0; li < fc->light_count && fc->shadow_count < RN_MAX_SHADOWS; li++) {
         uint32_t i = fc->light_list[li];
         const rn_light *L = &s->lights[i];
@@ -596,14 +595,15 @@ rn_status rn_render(rn_renderer *r, const nc_frame_params *p, rn_frame *out) {
         VkSubmitInfo si = {.sType = VK_STRUCTURE_TYPE_SUBMIT_INFO, .commandBufferCount = 1, .pCommandBuffers = &r->cmd};
         RN_VK(ctx, vkResetFences(ctx->device, 1, &ctx->fence));
         /* maps being rendered over are no longer the old lights' (valid again after the fence) */
-        if (fc.shadow_pass != UINT32_MAX && !g->passes[fc.shadow_pass].culled) r->shadow_valid = false;
+        bool shadows_rendered = fc.shadow_pass != UINT32_MAX && !g->passes[fc.shadow_pass].culled;
+        if (shadows_rendered) r->shadow_valid = false;
         RN_VK(ctx, vkQueueSubmit(ctx->queue, 1, &si, ctx->fence));
         RN_VK(ctx, vkWaitForFences(ctx->device, 1, &ctx->fence, VK_TRUE, UINT64_MAX));
         gpu_wall += rn_now_ms() - s0;
         rn_logf(&ctx->log, RN_LOG_DEBUG, "sub-frame %u: record %.1f ms, execute %.1f ms", sub, rn_now_ms() - c0 - (rn_now_ms() - s0),
                 rn_now_ms() - s0);
         if (fc.sub_frames > 1) r->accum_layout = VK_IMAGE_LAYOUT_GENERAL;
-        if (fc.shadow_pass != UINT32_MAX && !g->passes[fc.shadow_pass].culled) {
+        if (shadows_rendered) {
             /* rendered (and left sampleable) this sub-frame: the next frames with these lights reuse them */
             r->shadow_layout = VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL;
             r->shadow_valid = true;

@@ -33,14 +33,13 @@
 #define DOF_BOKEH_SIZE 128
 #define DOF_BOKEH_MIPS 8
 #define DOF_BOKEH_MARGIN 2 /* texels of black around the shape, each side */
-/* The quad normalisation table (dof.glsl DOF_NORM_*, bokeh_norm_table): for a quad of side
+/* The quad normalisation table (gpu_shared.h NC_DOF_NORM_*, bokeh_norm_table): for a quad of side
  * 1 + i / DOF_NORM_STEPS texels, i < DOF_NORM_COUNT, and a quarter-texel phase of its centre,
  * the factor that makes the texels it rasterises, each sampling the shape once at the geometry
  * shader's mip level, sum to exactly its light. */
-#define DOF_NORM_STEPS 16
-#define DOF_NORM_MAX_SIDE 32
-#define DOF_NORM_COUNT ((DOF_NORM_MAX_SIDE - 1) * DOF_NORM_STEPS + 1)
-#define DOF_NORM_ROWS 16 /* 4 x 4 quarter-texel phases of the quad's centre */
+#define DOF_NORM_STEPS NC_DOF_NORM_STEPS
+#define DOF_NORM_COUNT ((NC_DOF_NORM_MAX_SIDE - 1) * DOF_NORM_STEPS + 1)
+#define DOF_NORM_ROWS NC_DOF_NORM_ROWS
 
 typedef struct dof_push {
     int32_t size[4]; /* texels x, y; full-res pixels per texel; mode flag */
@@ -474,13 +473,13 @@ static void declare(void *state, rn_frame_ctx *fc) {
     if (blades != s->bokeh_blades || rot != s->bokeh_rotation_deg || !s->bokeh.image) {
         rn_status st = bokeh_make(fc->r, s, blades, rot);
         if (st != RN_OK) {
-            /* the frame goes on without DoF rather than fail; the log says why */
+            /* the frame goes on without DoF rather than fail (the coc view, if asked, with the
+             * previous shape's table); the log says why */
             rn_logf(&fc->r->ctx.log, RN_LOG_ERROR, "dof: bokeh texture: %s", rn_status_str(st));
-            if (!s->bokeh_norm.image) return; /* nothing to prepare with */
+            if (!view || !s->bokeh_norm.image) return;
             on = false;
         }
     }
-    if (!on && !view) return;
     declare_prepare(s, fc);
     if (view) {
         uint32_t p = rn_graph_add_pass(g, "dof coc view", record_coc_view, s);

@@ -69,7 +69,7 @@ fail:
 static void record_reset(void *user, void *cmdp) {
     edges_state *s = user;
     uint32_t head[RN_EDGE_LIST_HEADER / 4] = {0};
-    for (int w = 0; w < RN_EDGE_WINDOWS; w++) head[4 + 4 * w + 1] = head[4 + 4 * w + 2] = 1;
+    for (int w = 0; w < NC_EDGE_WINDOWS; w++) head[4 + 4 * w + 1] = head[4 + 4 * w + 2] = 1;
     const rn_buffer *b = rn_graph_vk_buffer(s->fc->r, s->list);
     vkCmdUpdateBuffer(cmdp, b->buffer, 0, sizeof head, head);
 }

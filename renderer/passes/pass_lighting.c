@@ -17,7 +17,6 @@ typedef struct lighting_state {
     rn_pipeline pipe[PIPE_COUNT];
     rn_frame_ctx *fc;
     rn_res in[5], tiles, edges, list, out;
-    bool has_edges;
 } lighting_state;
 
 static rn_status create(rn_renderer *r, void **state) {
@@ -42,16 +41,14 @@ static rn_status create(rn_renderer *r, void **state) {
             continue;
         }
         rn_pipeline_desc d = {
-            .name = i == PIPE_1X ? "lighting" : i == PIPE_PIXEL ? "lighting 4x per pixel"
-                                             : i == PIPE_SAMPLE ? "lighting 4x per sample" : "lighting 4x reference",
+            .name = i == PIPE_1X ? "lighting" : i == PIPE_PIXEL ? "lighting 4x per pixel" : "lighting 4x reference",
             .vs = RN_SPV(spv_fullscreen_vert),
             .fs = i == PIPE_1X ? RN_SPV(spv_lighting_frag) : i == PIPE_PIXEL ? RN_SPV(spv_lighting_ms_frag)
                                                                              : RN_SPV(spv_lighting_ms_sample_frag),
             .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
                          RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
                          RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
-                         RN_B_SSBO(VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT),
-                         RN_B_SSBO(VK_SHADER_STAGE_FRAGMENT_BIT)},
+                         RN_B_SSBO(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_SSBO(VK_SHADER_STAGE_FRAGMENT_BIT)},
             .binding_count = 8,
             .blend = RN_BLEND_ADD,
             .color_formats = {RN_HDR_FORMAT},
@@ -102,22 +99,30 @@ static void record_1x(void *user, void *cmdp) {
     vkCmdEndRendering(cmd);
 }
 
-static void record_pass(lighting_state *s, VkCommandBuffer cmd, int pipe, uint32_t stencil_ref) {
+/* Pipeline-statistics query q (0: per-pixel pass, 1: per-sample pass) around a pass's work. */
+static void stats_begin(rn_renderer *r, VkCommandBuffer cmd, uint32_t q) {
+    if (!r->stats) return;
+    vkCmdBeginQuery(cmd, r->stats, q, 0);
+    r->stats_used[q] = true;
+}
+
+static void stats_end(rn_renderer *r, VkCommandBuffer cmd, uint32_t q) {
+    if (r->stats) vkCmdEndQuery(cmd, r->stats, q);
+}
+
+/* A full-screen 4x pass: per pixel where the edge stencil is 0, or the all-samples reference. */
+static void record_pass(lighting_state *s, VkCommandBuffer cmd, int pipe) {
     rn_frame_ctx *fc = s->fc;
     rn_attach c = {.res = s->out, .load = VK_ATTACHMENT_LOAD_OP_LOAD};
     rn_attach st = {.res = s->edges, .load = VK_ATTACHMENT_LOAD_OP_LOAD};
     bool stencil = pipe == PIPE_PIXEL;
     rn_begin_rendering(fc->r, cmd, &c, 1, stencil ? &st : NULL, true, fc->width, fc->height);
     bind_inputs(s, cmd, &s->pipe[pipe]);
-    if (stencil) vkCmdSetStencilReference(cmd, VK_STENCIL_FACE_FRONT_AND_BACK, stencil_ref);
-    uint32_t query = pipe == PIPE_PIXEL ? 0 : 1;
-    rn_renderer *r = fc->r;
-    if (r->stats) {
-        vkCmdBeginQuery(cmd, r->stats, query, 0);
-        r->stats_used[query] = true;
-    }
+    if (stencil) vkCmdSetStencilReference(cmd, VK_STENCIL_FACE_FRONT_AND_BACK, 0);
+    uint32_t query = stencil ? 0 : 1;
+    stats_begin(fc->r, cmd, query);
     vkCmdDraw(cmd, 3, 1, 0, 0);
-    if (r->stats) vkCmdEndQuery(cmd, r->stats, query);
+    stats_end(fc->r, cmd, query);
     vkCmdEndRendering(cmd);
 }
 
@@ -127,22 +132,19 @@ static void record_sample(void *user, void *cmdp) {
     VkCommandBuffer cmd = cmdp;
     rn_renderer *r = s->fc->r;
     bind_inputs(s, cmd, &s->pipe[PIPE_SAMPLE]);
-    if (r->stats) {
-        vkCmdBeginQuery(cmd, r->stats, 1, 0);
-        r->stats_used[1] = true;
-    }
+    stats_begin(r, cmd, 1);
     /* one dispatch per window of the list this frame can fill */
     uint64_t px = (uint64_t)s->fc->width * s->fc->height;
-    for (uint32_t w = 0; w < RN_EDGE_WINDOWS && (uint64_t)w * RN_EDGE_WINDOW < px; w++) {
+    for (uint32_t w = 0; w < NC_EDGE_WINDOWS && (uint64_t)w * RN_EDGE_WINDOW < px; w++) {
         uint32_t first = w * RN_EDGE_WINDOW;
         vkCmdPushConstants(cmd, s->pipe[PIPE_SAMPLE].layout, VK_SHADER_STAGE_ALL, 0, 4, &first);
         vkCmdDispatchIndirect(cmd, rn_graph_vk_buffer(r, s->list)->buffer, 16 + 16 * (VkDeviceSize)w);
     }
-    if (r->stats) vkCmdEndQuery(cmd, r->stats, 1);
+    stats_end(r, cmd, 1);
 }
 
-static void record_pixel(void *user, void *cmd) { record_pass(user, cmd, PIPE_PIXEL, 0); }
-static void record_reference(void *user, void *cmd) { record_pass(user, cmd, PIPE_REFERENCE, 0); }
+static void record_pixel(void *user, void *cmd) { record_pass(user, cmd, PIPE_PIXEL); }
+static void record_reference(void *user, void *cmd) { record_pass(user, cmd, PIPE_REFERENCE); }
 
 static void declare(void *state, rn_frame_ctx *fc) {
     lighting_state *s = state;

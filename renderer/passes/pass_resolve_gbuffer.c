@@ -19,9 +19,8 @@ static rn_status create(rn_renderer *r, void **state) {
         .name = "depth resolve",
         .vs = RN_SPV(spv_fullscreen_vert),
         .fs = RN_SPV(spv_resolve_depth_frag),
-        .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
-                     RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT)},
-        .binding_count = 4,
+        .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT)},
+        .binding_count = 2,
         .depth_format = RN_DEPTH_FORMAT,
         .depth_test = true,
         .depth_write = true,
@@ -50,29 +49,22 @@ static rn_status create(rn_renderer *r, void **state) {
     return RN_OK;
 }
 
-static void bind(rg_state *s, rn_write w[4]) {
-    rn_frame_ctx *fc = s->fc;
-    rn_renderer *r = fc->r;
-    w[0] = rn_write_frame(fc);
-    for (int i = 0; i < 3; i++) w[1 + i] = rn_write_sampled(1 + i, rn_graph_vk_image(r, s->in[i]), r->samp_nearest_clamp);
-}
-
 static void record_depth(void *user, void *cmdp) {
     rg_state *s = user;
+    rn_renderer *r = s->fc->r;
     rn_attach d = {.res = s->out[2], .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE};
-    rn_write w[4];
-    bind(s, w);
-    w[1] = w[3]; /* the depth alone (albedo and normals may not even be sampled images) */
-    rn_draw_fullscreen(s->fc->r, cmdp, &s->depth, NULL, 0, &d, w, 2, s->fc->width, s->fc->height);
+    rn_write w[2] = {rn_write_frame(s->fc), rn_write_sampled(1, rn_graph_vk_image(r, s->in[2]), r->samp_nearest_clamp)};
+    rn_draw_fullscreen(r, cmdp, &s->depth, NULL, 0, &d, w, 2, s->fc->width, s->fc->height);
 }
 
 static void record_colour(void *user, void *cmdp) {
     rg_state *s = user;
+    rn_renderer *r = s->fc->r;
     rn_attach c[2] = {{.res = s->out[0], .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE},
                       {.res = s->out[1], .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE}};
-    rn_write w[4];
-    bind(s, w);
-    rn_draw_fullscreen(s->fc->r, cmdp, &s->colour, c, 2, NULL, w, 4, s->fc->width, s->fc->height);
+    rn_write w[4] = {rn_write_frame(s->fc)};
+    for (int i = 0; i < 3; i++) w[1 + i] = rn_write_sampled(1 + i, rn_graph_vk_image(r, s->in[i]), r->samp_nearest_clamp);
+    rn_draw_fullscreen(r, cmdp, &s->colour, c, 2, NULL, w, 4, s->fc->width, s->fc->height);
 }
 
 static void declare(void *state, rn_frame_ctx *fc) {

@@ -78,12 +78,6 @@ static void declare(void *state, rn_frame_ctx *fc) {
     shadow_state *s = state;
     s->fc = fc;
     bool on = (fc->effects & NC_FX_BIT(NC_FX_SHADOWS)) && fc->shadow_count > 0;
-    rn_image_desc d = {
-        .format = RN_SHADOW_FORMAT,
-        .width = on ? fc->shadow_size : 16,
-        .height = on ? fc->shadow_size : 16,
-        .layers = on ? fc->shadow_count : 1,
-    };
     if (!on) fc->shadow_count = 0;
     rn_graph *g = fc->graph;
     rn_renderer *r = fc->r;
@@ -98,7 +92,9 @@ static void declare(void *state, rn_frame_ctx *fc) {
             return;
         }
     } else {
-        img = rn_graph_create_image(g, "shadow maps", &d); /* one cleared layer for the sampler */
+        /* one small cleared layer for the sampler */
+        rn_image_desc d = {.format = RN_SHADOW_FORMAT, .width = 16, .height = 16, .layers = 1};
+        img = rn_graph_create_image(g, "shadow maps", &d);
     }
     uint32_t p = rn_graph_add_pass(g, "shadow", record, s);
     if (on) fc->shadow_pass = p;

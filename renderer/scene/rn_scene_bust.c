@@ -202,6 +202,23 @@ static void coat_uv(const float p[3], const float n[3], float uv[2], float t[4],
     rn_tangent_from(n, td, down, t);
 }
 
+/* One mesh polygonised from d. */
+static uint32_t sdf_mesh(rn_sb *b, const rn_sdf_desc *d, const char *name, uint32_t material, bool cast_shadow) {
+    rn_sb_mesh_begin(b);
+    rn_sdf_mesh(b, d);
+    return rn_sb_mesh_end(b, name, material, cast_shadow);
+}
+
+/* A coarse shadow-only stand-in of d's surface: `sdf` (a little inside it) at `cell`. */
+static void shadow_stand_in(rn_sb *b, const rn_sdf_desc *d, rn_sdf_fn sdf, float cell, const char *name,
+                            uint32_t material) {
+    rn_sdf_desc s = *d;
+    s.sdf = sdf;
+    s.cell = cell;
+    uint32_t i = sdf_mesh(b, &s, name, material, true);
+    if (i != UINT32_MAX) b->s->meshes[i].shadow_only = true;
+}
+
 void rn_scene_bust(rn_sb *b, const rn_tex_ids *t) {
     rn_material skin;
     memset(&skin, 0, sizeof skin);
@@ -245,17 +262,9 @@ void rn_scene_bust(rn_sb *b, const rn_tex_ids *t) {
     rn_sdf_desc hd = {.sdf = head_sdf, .uv = head_uv, .user = NULL,
                       .lo = {-0.105f, 1.325f, -0.12f}, .hi = {0.105f, 1.765f, 0.14f},
                       .cell = 0.0042f, .u_wrap = 1.0f};
-    rn_sb_mesh_begin(b);
-    rn_sdf_mesh(b, &hd);
-    rn_sb_mesh_end(b, "head", m_skin, false);
+    sdf_mesh(b, &hd, "head", m_skin, false);
     /* shadow stand-in of the head: the same surface at 2.5x the cell */
-    rn_sdf_desc hs = hd;
-    hs.cell = 0.0105f;
-    hs.sdf = head_shadow_sdf;
-    rn_sb_mesh_begin(b);
-    rn_sdf_mesh(b, &hs);
-    uint32_t hsi = rn_sb_mesh_end(b, "head_shadow", m_skin, true);
-    if (hsi != UINT32_MAX) b->s->meshes[hsi].shadow_only = true;
+    shadow_stand_in(b, &hd, head_shadow_sdf, 0.0105f, "head_shadow", m_skin);
 
     for (int s = -1; s <= 1; s += 2) {
         float c[3] = {(float)s * EYE_X, HEAD_Y, EYE_Z};
@@ -270,20 +279,10 @@ void rn_scene_bust(rn_sb *b, const rn_tex_ids *t) {
     rn_sdf_desc cd = {.sdf = coat_sdf, .uv = coat_uv, .user = NULL,
                       .lo = {-0.33f, -0.01f, -0.23f}, .hi = {0.33f, 1.53f, 0.21f},
                       .cell = 0.0125f, .u_wrap = 1.2f};
-    rn_sb_mesh_begin(b);
-    rn_sdf_mesh(b, &cd);
-    rn_sb_mesh_end(b, "coat", m_coat, false);
+    sdf_mesh(b, &cd, "coat", m_coat, false);
     rn_sdf_desc cl = {.sdf = collar_sdf, .uv = coat_uv, .user = NULL,
                       .lo = {-0.11f, 1.39f, -0.14f}, .hi = {0.11f, 1.52f, 0.08f},
                       .cell = 0.0042f, .u_wrap = 1.2f};
-    rn_sb_mesh_begin(b);
-    rn_sdf_mesh(b, &cl);
-    rn_sb_mesh_end(b, "collar", m_coat, true);
-    rn_sdf_desc cs = cd;
-    cs.cell = 0.03f;
-    cs.sdf = coat_shadow_sdf;
-    rn_sb_mesh_begin(b);
-    rn_sdf_mesh(b, &cs);
-    uint32_t csi = rn_sb_mesh_end(b, "coat_shadow", m_coat, true);
-    if (csi != UINT32_MAX) b->s->meshes[csi].shadow_only = true;
+    sdf_mesh(b, &cl, "collar", m_coat, true);
+    shadow_stand_in(b, &cd, coat_shadow_sdf, 0.03f, "coat_shadow", m_coat);
 }

@@ -8,26 +8,8 @@
 #include <openexr.h>
 
 #include "rt_common.h"
+#include "nc_exr_mem.h"
 
-typedef struct memsrc {
-    const uint8_t *data;
-    size_t size;
-} memsrc;
-
-static int64_t mem_read(exr_const_context_t ctxt, void *user, void *buffer, uint64_t sz,
-                        uint64_t offset, exr_stream_error_func_ptr_t error_cb) {
-    (void)ctxt, (void)error_cb;
-    const memsrc *m = user;
-    if (offset >= m->size) return 0;
-    uint64_t n = m->size - offset < sz ? m->size - offset : sz;
-    memcpy(buffer, m->data + offset, n);
-    return (int64_t)n;
-}
-
-static int64_t mem_size(exr_const_context_t ctxt, void *user) {
-    (void)ctxt;
-    return (int64_t)((const memsrc *)user)->size;
-}
 
 #define MAXCH 16
 typedef struct exr_image {
@@ -48,13 +30,8 @@ static void exr_image_free(exr_image *im) {
         free(im->planes[c]);
 }
 
-static exr_result_t open_mem(exr_context_t *ctx, memsrc *src) {
-    exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
-    init.user_data = src;
-    init.read_fn = mem_read;
-    init.size_fn = mem_size;
-    init.flags = EXR_CONTEXT_FLAG_STRICT_HEADER;
-    return exr_start_read(ctx, "capture.exr", &init);
+static exr_result_t open_mem(exr_context_t *ctx, nc_exr_mem *src) {
+    return nc_exr_mem_open(ctx, src, EXR_CONTEXT_FLAG_STRICT_HEADER, "capture.exr");
 }
 
 /* Read every channel of part 0 as float planes. */
@@ -140,7 +117,7 @@ static bool attr_string(exr_context_t ctx, const char *name, char *out, size_t c
 }
 
 /* Encode f as p asks and open it; *bytes must be freed by the caller. */
-static bool encode_open(const nc_frame_params *p, const rn_frame *f, uint8_t **bytes, memsrc *src,
+static bool encode_open(const nc_frame_params *p, const rn_frame *f, uint8_t **bytes, nc_exr_mem *src,
                         exr_context_t *ctx) {
     size_t size = 0;
     rn_status st = rn_frame_encode(rt_r, p, f, bytes, &size, NULL);
@@ -159,7 +136,7 @@ static void test_closeup_capture(void) {
     NC_REQUIRE(rt_render_q(&f, &p, "preset=closeup&width=320&height=180&format=exr"));
     NC_CHECK(f.hdr && f.depth && f.normal && f.albedo && f.coc);
     uint8_t *bytes = NULL;
-    memsrc src;
+    nc_exr_mem src;
     exr_context_t ctx = NULL;
     if (!encode_open(&p, &f, &bytes, &src, &ctx)) {
         free(bytes);
@@ -348,7 +325,7 @@ static void test_layer_subset(void) {
         &f, &p, "preset=street&width=160&height=90&format=exr&layers=z,coc&exr_compression=none"));
     NC_CHECK(f.depth && f.coc);
     uint8_t *bytes = NULL;
-    memsrc src;
+    nc_exr_mem src;
     exr_context_t ctx = NULL;
     if (encode_open(&p, &f, &bytes, &src, &ctx)) {
         exr_compression_t comp;

@@ -53,8 +53,10 @@ static void test_ev_sweep(void) {
 /* A bright exposure of the close-up (lamp-lit face and window glow well above 1 after
  * exposure): tonemap off clips, tonemap on compresses. HDR radiance from an EXR render of the
  * same view tells which pixels are highlights and how they are ordered. */
+typedef struct yc { double y, code; } yc; /* a highlight: HDR luminance, tonemapped code */
+
 static int cmp_yc(const void *a, const void *b) {
-    double x = *(const double *)a, y = *(const double *)b; /* y is the first member */
+    double x = ((const yc *)a)->y, y = ((const yc *)b)->y;
     return x < y ? -1 : x > y;
 }
 
@@ -71,7 +73,6 @@ static void test_highlights(void) {
     long hi = 0, off_white = 0, on_white = 0;
     double sum_lo = 0, sum_hi = 0, y_lo = 0, y_hi = 0;
     long n_lo = 0, n_hi = 0;
-    typedef struct { double y, code; } yc;
     yc *hl = calloc(npx, sizeof *hl);
     NC_REQUIRE(hl);
     /* highlights: every channel above 1 after exposure, so they clip without the tonemap. The

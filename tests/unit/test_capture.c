@@ -4,6 +4,8 @@
  * subsets), plus OpenEXR's own exrheader tool on a written file when it is installed. */
 #include <math.h>
 #include <openexr.h>
+
+#include "nc_exr_mem.h"
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -383,25 +385,6 @@ static rn_exr_desc desc_for(const frame *f, int compression, unsigned layers) {
     return d;
 }
 
-typedef struct memsrc {
-    const uint8_t *data;
-    size_t size;
-} memsrc;
-
-static int64_t mem_read(exr_const_context_t ctxt, void *user, void *buffer, uint64_t sz,
-                        uint64_t offset, exr_stream_error_func_ptr_t error_cb) {
-    (void)ctxt, (void)error_cb;
-    const memsrc *m = user;
-    if (offset >= m->size) return 0;
-    uint64_t n = m->size - offset < sz ? m->size - offset : sz;
-    memcpy(buffer, m->data + offset, n);
-    return (int64_t)n;
-}
-
-static int64_t mem_size(exr_const_context_t ctxt, void *user) {
-    (void)ctxt;
-    return (int64_t)((const memsrc *)user)->size;
-}
 
 /* Our own half decoder, so the test does not trust the library's conversion both ways. */
 static float half_to_float(uint16_t h) {
@@ -487,14 +470,10 @@ static void check_string_attr(exr_context_t ctx, const char *name, const char *w
 static int exr_verify(const uint8_t *data, size_t size, const frame *f, const rn_exr_desc *d,
                       exr_compression_t want_comp, const char *want_date) {
     int before = nc_test_failures_;
-    memsrc src = {data, size};
-    exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
-    init.user_data = &src;
-    init.read_fn = mem_read;
-    init.size_fn = mem_size;
-    init.flags = EXR_CONTEXT_FLAG_STRICT_HEADER | EXR_CONTEXT_FLAG_DISABLE_CHUNK_RECONSTRUCTION;
+    nc_exr_mem src = {data, size};
     exr_context_t ctx = NULL;
-    exr_result_t rv = exr_start_read(&ctx, "memory.exr", &init);
+    exr_result_t rv = nc_exr_mem_open(&ctx, &src, EXR_CONTEXT_FLAG_STRICT_HEADER | EXR_CONTEXT_FLAG_DISABLE_CHUNK_RECONSTRUCTION,
+                                      "memory.exr");
     NC_CHECKF(rv == EXR_ERR_SUCCESS, "exr_start_read: %s", exr_get_default_error_message(rv));
     if (rv != EXR_ERR_SUCCESS) return nc_test_failures_ - before;
 
@@ -625,14 +604,10 @@ static exr_compression_t exr_comp_of(int rn) {
 
 /* capDate of a file, copied into dst ("" when missing). */
 static void read_cap_date(const uint8_t *data, size_t size, char *dst, size_t cap) {
-    memsrc src = {data, size};
-    exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
-    init.user_data = &src;
-    init.read_fn = mem_read;
-    init.size_fn = mem_size;
+    nc_exr_mem src = {data, size};
     exr_context_t ctx = NULL;
     dst[0] = '\0';
-    if (exr_start_read(&ctx, "memory.exr", &init) != EXR_ERR_SUCCESS) return;
+    if (nc_exr_mem_open(&ctx, &src, 0, "memory.exr") != EXR_ERR_SUCCESS) return;
     int32_t len = 0;
     const char *str = NULL;
     if (exr_attr_get_string(ctx, 0, "capDate", &len, &str) == EXR_ERR_SUCCESS && str && len >= 0 &&
