@@ -66,6 +66,13 @@ vec3 oct_decode(vec2 p) {
     return normalize(n);
 }
 
+// G-buffer albedo in an 8-bit UNORM target as sqrt(albedo) (gamma 2: finer than sRGB near black).
+// Not an sRGB target: llvmpipe converts linear to sRGB on every sample it writes, which cost the
+// 4x G-buffer more than any other target (-20..30 ms at 1280x720); a square root runs once per
+// fragment, in the shader.
+vec3 albedo_encode(vec3 a) { return sqrt(clamp(a, 0.0, 1.0)); }
+vec3 albedo_decode(vec3 e) { return e * e; }
+
 // Specular power <-> [0,1] (log scale, 1..8192).
 float spec_power_encode(float p) { return clamp(log2(max(p, 1.0)) / 13.0, 0.0, 1.0); }
 float spec_power_decode(float e) { return exp2(e * 13.0); }

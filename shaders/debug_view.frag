@@ -21,7 +21,7 @@ void main() {
     uint view = frame.flags.y;
     vec3 c = vec3(0.0);
     if (view == VIEW_ALBEDO) {
-        c = linear_to_srgb(texelFetch(g_albedo, pix, 0).rgb);
+        c = linear_to_srgb(albedo_decode(texelFetch(g_albedo, pix, 0).rgb));
     } else if (view == VIEW_NORMAL) {
         c = d > 0.0 ? oct_decode(texelFetch(g_normal, pix, 0).xy) * 0.5 + 0.5 : vec3(0.0);
     } else if (view == VIEW_DEPTH) {

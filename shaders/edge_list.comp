@@ -1,8 +1,8 @@
-// edge_list.comp — compacts the MSAA edge pixels (stencil set by edges.frag) into a list for the
-// per-sample lighting pass: its length, the VkDispatchIndirectCommand of that pass (one 64-wide
+// edge_list.comp — compacts the MSAA edge pixels (those lighting pass 1 discarded, so their
+// stencil is still clear) into a list for the per-sample lighting pass: its length, the VkDispatchIndirectCommand of that pass (one 64-wide
 // group per 16 pixels, 4 samples each) and the pixels (x | y << 16). One atomic per subgroup;
 // the order of the list varies between runs, the image does not (each pixel appears once and
-// shades only its own samples). Built here, not by atomics in edges.frag: the fragment shader of
+// shades only its own samples). Built here, not by atomics in pass 1: the fragment shader of
 // a pixel may run more than once (llvmpipe appended pixels twice along the diagonal where it
 // splits the full-screen triangle); a compute invocation is one pixel by construction.
 #version 450
@@ -23,7 +23,7 @@ layout(std430, set = 0, binding = 2) buffer EdgeList {
 };
 void main() {
     ivec2 pix = ivec2(gl_GlobalInvocationID.xy);
-    bool edge = all(lessThan(pix, ivec2(frame.resolution.xy))) && texelFetch(u_stencil, pix, 0).r != 0u;
+    bool edge = all(lessThan(pix, ivec2(frame.resolution.xy))) && texelFetch(u_stencil, pix, 0).r == 0u;
     uvec4 ballot = subgroupBallot(edge);
     uint n = subgroupBallotBitCount(ballot);
     if (n == 0u) return;

@@ -14,5 +14,5 @@ void main() {
     if (msaa_is_edge(g_depth, g_normal, g_albedo, pix))
         o_color = vec4(1.0);
     else
-        o_color = vec4(linear_to_srgb(texelFetch(g_albedo, pix, 0).rgb) * 0.25, 1.0);
+        o_color = vec4(linear_to_srgb(albedo_decode(texelFetch(g_albedo, pix, 0).rgb)) * 0.25, 1.0);
 }

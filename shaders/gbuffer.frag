@@ -1,6 +1,7 @@
 // gbuffer.frag — writes the G-buffer: albedo + SSS mask, specular colour + power, the diffuse
-// normal and the separate specular normal of the two-layer wet material, emissive + water
-// coverage. The wet model: a porous base darkens and gets glossier with wetness; standing water
+// normal and the separate specular normal of the two-layer wet material. Emissive radiance is not
+// here: emissive surfaces add it in a forward pass after lighting (emissive.frag), so the 4x
+// G-buffer has one target less to write for every surface that has none. The wet model: a porous base darkens and gets glossier with wetness; standing water
 // (the puddle mask in the normal texture's alpha, deepened where the height map is low) replaces
 // the base's specular with a flat water layer (F0 0.02, very high power) while the diffuse
 // normal keeps the surface's relief.
@@ -12,10 +13,9 @@ layout(location = 0) in vec3 v_pos;
 layout(location = 1) in vec3 v_normal;
 layout(location = 2) in vec4 v_tangent;
 layout(location = 3) in vec2 v_uv;
-layout(location = 0) out vec4 o_albedo;   // RGBA8 sRGB: albedo, a = surface id (7 bits) + SSS bit
+layout(location = 0) out vec4 o_albedo;   // RGBA8: albedo_encode(albedo), a = surface id (7 bits) + SSS bit
 layout(location = 1) out vec4 o_spec;     // RGBA8: sqrt(F0), a = encoded power
-layout(location = 2) out vec4 o_normal;   // RGBA16F: oct(diffuse N), oct(specular N)
-layout(location = 3) out vec4 o_emissive; // the HDR scene colour: emissive radiance (lights add on top)
+layout(location = 2) out vec4 o_normal;   // RGBA16 SNORM: oct(diffuse N), oct(specular N)
 layout(push_constant) uniform Push { uint material; uint surface; } pc;
 
 void main() {
@@ -63,19 +63,12 @@ void main() {
         f0 = mix(f0, vec3(0.02), water);
         albedo *= mix(1.0, 0.6, water);
     }
-    vec3 emissive = m.emissive.rgb;
-    if ((flags & MAT_EMISSIVE) != 0u) {
-        if (m.tex.z >= 0) emissive *= textureGrad(tex_srgb, vec3(uv, float(m.tex.z)), duv_dx, duv_dy).rgb;
-    } else {
-        emissive = vec3(0.0);
-    }
     if ((flags & MAT_UNLIT) != 0u) { albedo = vec3(0.0); f0 = vec3(0.0); }
     // alpha (linear even in an sRGB target): which mesh this sample belongs to, so MSAA edge
     // detection also finds intersections closer than any depth threshold (eyelid over eyeball),
     // and the SSS bit for the skin pass
     uint id = (pc.surface % 127u) + 1u + ((flags & MAT_SKIN) != 0u ? 128u : 0u);
-    o_albedo = vec4(albedo, float(id) / 255.0);
+    o_albedo = vec4(albedo_encode(albedo), float(id) / 255.0);
     o_spec = vec4(sqrt(clamp(f0, 0.0, 1.0)), spec_power_encode(power));
     o_normal = vec4(oct_encode(n), oct_encode(n_spec));
-    o_emissive = vec4(emissive, 1.0);
 }

@@ -1,4 +1,5 @@
-// gbuffer.vert — static world-space geometry into the G-buffer (Samaritan's fat layout).
+// gbuffer.vert — static world-space geometry into the G-buffer (Samaritan's fat layout), and the
+// emissive forward pass.
 #version 450
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
@@ -15,7 +16,9 @@ void main() {
     v_normal = a_normal;
     v_tangent = a_tangent;
     v_uv = a_uv;
-    vec4 clip = frame.view_proj * vec4(a_pos, 1.0);
+    // precise (no contraction into fused multiply-adds, which compilers choose per pipeline): the
+    // emissive forward pass draws emissive meshes again with a depth test EQUAL against this depth
+    precise vec4 clip = frame.view_proj * vec4(a_pos, 1.0);
     // sub-pixel jitter for accumulate=N (in clip space, so it is exact for any depth)
     clip.xy += frame.jitter.xy * 2.0 * frame.resolution.zw * clip.w;
     gl_Position = clip;

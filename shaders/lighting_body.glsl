@@ -1,18 +1,22 @@
 // lighting_body.glsl — deferred lighting of one G-buffer sample: every light of the pixel's
 // tile with filtered shadows, diffuse on the diffuse normal and specular on the specular normal
 // (two-layer wet material), the environment (sky) as image-based light, and the sky itself where
-// no surface was drawn; added onto the emissive the G-buffer pass wrote. Included by:
+// no surface was drawn (emissive surfaces add theirs in a forward pass afterwards). Included by:
 //   lighting.frag            single-sampled G-buffer
-//   lighting_ms.frag         4x G-buffer, once per pixel (mean of the samples) — stencil clear
+//   lighting_ms.frag         4x G-buffer pass 1: the edge heuristic, then edges are discarded and
+//                            every other pixel is shaded once (mean of its samples), its stencil
+//                            marked
 //   lighting_ms_sample.frag  4x G-buffer, per sample (gl_SampleID) — the all-samples reference
 //   lighting_edges.comp      4x G-buffer, per sample of each pixel of the edge list (LIGHTING_COMPUTE)
-// The first three are fragment shaders blending (ONE, ONE); the compute variant adds in place.
+// The first three are fragment shaders writing their target; the compute variant stores samples.
 #extension GL_KHR_shader_subgroup_basic : require
 #extension GL_KHR_shader_subgroup_arithmetic : require
 #include "common.glsl"
 #include "lighting.glsl"
-#ifndef LIGHTING_COMPUTE
+#if !defined(LIGHTING_COMPUTE) && !(defined(MSAA) && !defined(PER_SAMPLE))
 layout(early_fragment_tests) in;
+#endif
+#ifndef LIGHTING_COMPUTE
 layout(location = 0) in vec2 v_uv;
 layout(location = 0) out vec4 o_color;
 #endif
@@ -26,10 +30,7 @@ layout(set = 0, binding = 4) uniform sampler2DMS g_depth;
 #elif defined(PER_SAMPLE)
 #define GB(t) texelFetch(t, pix, gl_SampleID)
 #else
-// A non-edge pixel's samples see one surface, but may come from different triangles of it (a
-// pixel-rate G-buffer writes one value per triangle per pixel): shade the mean of the samples,
-// which to first order is the mean of shading each sample — what the all-samples reference does.
-#define GB(t) (0.25 * (texelFetch(t, pix, 0) + texelFetch(t, pix, 1) + texelFetch(t, pix, 2) + texelFetch(t, pix, 3)))
+#include "msaa.glsl"
 #endif
 #else
 layout(set = 0, binding = 1) uniform sampler2D g_albedo;
@@ -44,16 +45,15 @@ layout(std430, set = 0, binding = 6) readonly buffer Tiles { uint tile_mask[]; }
 // pipeline-statistics queries are implementation-defined about early-test-killed fragments)
 layout(std430, set = 0, binding = 7) buffer Counters { uint invocations[2]; };
 
-// The radiance leaving one G-buffer sample toward the camera: ga/gs its albedo and specular,
+// The radiance leaving one G-buffer sample toward the camera: albedo (linear) and gs (specular),
 // nd/ns its diffuse and specular normals, d its depth (0: no surface, the sky), uv its position
 // on the screen.
-vec3 shade_gbuffer(ivec2 pix, vec2 uv, float d, vec4 ga, vec4 gs, vec3 nd, vec3 ns) {
+vec3 shade_gbuffer(ivec2 pix, vec2 uv, float d, vec3 albedo, vec4 gs, vec3 nd, vec3 ns) {
     vec3 p_far = world_from_depth(uv, 1e-7);
     vec3 view_dir = normalize(p_far - frame.cam_pos.xyz);
     if (d <= 0.0) {
         return sky_radiance(view_dir, true);
     }
-    vec3 albedo = ga.rgb;
     vec3 f0 = gs.rgb * gs.rgb;
     float power = spec_power_decode(gs.a);
     vec3 p = world_from_depth(uv, d);
@@ -99,6 +99,24 @@ vec3 shade_gbuffer(ivec2 pix, vec2 uv, float d, vec4 ga, vec4 gs, vec3 nd, vec3 
 #ifndef LIGHTING_COMPUTE
 void main() {
     ivec2 pix = ivec2(gl_FragCoord.xy);
+#if defined(MSAA) && !defined(PER_SAMPLE)
+    // Samaritan's pass 1: "if heuristic(depth/normal) do discard, otherwise shade per pixel". A
+    // discarded pixel keeps the stencil clear (pass 2 shades its samples); every other pixel
+    // writes stencil 1 to all its samples.
+    float ds[4], id[4];
+    vec2 nc[4];
+    vec4 gn[4];
+    vec3 albedo = vec3(0.0);
+    for (int k = 0; k < 4; k++) {
+        ds[k] = texelFetch(g_depth, pix, k).r;
+        vec4 ga = texelFetch(g_albedo, pix, k);
+        id[k] = ga.a;
+        albedo += 0.25 * albedo_decode(ga.rgb);
+        gn[k] = texelFetch(g_normal, pix, k);
+        nc[k] = gn[k].xy;
+    }
+    if (msaa_edge_test(ds, id, nc)) discard;
+#endif
     {
         // one atomic per subgroup, not per invocation (helper invocations have no side effects)
         uint n = subgroupAdd(1u);
@@ -108,35 +126,30 @@ void main() {
         if (subgroupElect()) atomicAdd(invocations[0], n);
 #endif
     }
-#if defined(MSAA) && !defined(PER_SAMPLE)
-    // a non-edge pixel's samples lie on one surface: their mean depth is the surface at the
-    // pixel centre (the sample pattern is symmetric about it), where this pass shades
-    float d = 0.25 * (texelFetch(g_depth, pix, 0).r + texelFetch(g_depth, pix, 1).r +
-                      texelFetch(g_depth, pix, 2).r + texelFetch(g_depth, pix, 3).r);
-#else
-    float d = GB(g_depth).r;
-#endif
 #ifdef PER_SAMPLE
     vec2 uv = (vec2(pix) + gl_SamplePosition) * frame.resolution.zw;
 #else
     vec2 uv = (vec2(pix) + 0.5) * frame.resolution.zw;
 #endif
 #if defined(MSAA) && !defined(PER_SAMPLE)
-    // the mean albedo and normals (their octahedral codes' mean: the samples of a non-edge pixel
-    // differ by little, except where they straddle a fold of the map — there the codes jump and
-    // their mean is no normal, so those pixels take sample 0's); specular colour and power are
-    // one material's and the same on every sample of a non-edge pixel: sample 0's
-    vec4 n0 = texelFetch(g_normal, pix, 0), n1 = texelFetch(g_normal, pix, 1);
-    vec4 n2 = texelFetch(g_normal, pix, 2), n3 = texelFetch(g_normal, pix, 3);
-    vec4 spread = max(max(abs(n1 - n0), abs(n2 - n0)), abs(n3 - n0));
-    vec4 gn = 0.25 * (n0 + n1 + n2 + n3);
-    gn.xy = max(spread.x, spread.y) > 0.75 ? n0.xy : gn.xy;
-    gn.zw = max(spread.z, spread.w) > 0.75 ? n0.zw : gn.zw;
-    o_color = vec4(shade_gbuffer(pix, uv, d, GB(g_albedo), texelFetch(g_spec, pix, 0), oct_decode(gn.xy),
-                                 oct_decode(gn.zw)), 1.0);
+    // A non-edge pixel's samples see one surface, but may come from different triangles of it (a
+    // pixel-rate G-buffer writes one value per triangle per pixel): shade the mean of the
+    // samples, which to first order is the mean of shading each sample — what the all-samples
+    // reference does. Their mean depth is the surface at the pixel centre (the sample pattern is
+    // symmetric about it), where this pass shades. The normals: their octahedral codes' mean,
+    // except where the samples straddle a fold of the map — there the codes jump and their mean
+    // is no normal, so those pixels take sample 0's. Specular colour and power are one
+    // material's and the same on every sample of a non-edge pixel: sample 0's.
+    float d = 0.25 * (ds[0] + ds[1] + ds[2] + ds[3]);
+    vec4 spread = max(max(abs(gn[1] - gn[0]), abs(gn[2] - gn[0])), abs(gn[3] - gn[0]));
+    vec4 nm = 0.25 * (gn[0] + gn[1] + gn[2] + gn[3]);
+    nm.xy = max(spread.x, spread.y) > 0.75 ? gn[0].xy : nm.xy;
+    nm.zw = max(spread.z, spread.w) > 0.75 ? gn[0].zw : nm.zw;
+    o_color = vec4(shade_gbuffer(pix, uv, d, albedo, texelFetch(g_spec, pix, 0), oct_decode(nm.xy), oct_decode(nm.zw)), 1.0);
 #else
     vec4 gn = GB(g_normal);
-    o_color = vec4(shade_gbuffer(pix, uv, d, GB(g_albedo), GB(g_spec), oct_decode(gn.xy), oct_decode(gn.zw)), 1.0);
+    o_color = vec4(shade_gbuffer(pix, uv, GB(g_depth).r, albedo_decode(GB(g_albedo).rgb), GB(g_spec), oct_decode(gn.xy),
+                                 oct_decode(gn.zw)), 1.0);
 #endif
 }
 #endif

@@ -1,7 +1,6 @@
 // lighting_edges.comp — MSAA lighting pass 2: every sample of every edge pixel, one invocation
-// per sample over the edge list the edge pass appended (Lauritzen 2010's compacted per-sample
-// shading), each adding its sample's lighting onto that sample of the 4x HDR target exactly as
-// the fragment passes' (ONE, ONE) blend does. A stencil-masked sample-rate draw would do the
+// per sample over the list of the pixels pass 1 discarded (Lauritzen 2010's compacted per-sample
+// shading), each storing its sample's lighting into that sample of the 4x HDR target. A stencil-masked sample-rate draw would do the
 // same work on a GPU; a software rasteriser pays for per-sample shading over every pixel it
 // rasterises, edge or not, and for every primitive, so a pixel list shaded 4 samples to a lane
 // quad keeps the SIMD lanes full. Samples sit at the standard 4x locations.
@@ -35,7 +34,7 @@ void main() {
     ivec2 pix = ivec2(int(packed & 0xffffu), int(packed >> 16));
     vec2 uv = (vec2(pix) + SAMPLE_POS[sample_index]) * frame.resolution.zw;
     vec4 gn = GB(g_normal);
-    vec3 c = shade_gbuffer(pix, uv, GB(g_depth).r, GB(g_albedo), GB(g_spec), oct_decode(gn.xy), oct_decode(gn.zw));
-    vec4 dst = imageLoad(u_hdr, pix, sample_index);
-    imageStore(u_hdr, pix, sample_index, dst + vec4(c, 1.0));
+    vec3 c = shade_gbuffer(pix, uv, GB(g_depth).r, albedo_decode(GB(g_albedo).rgb), GB(g_spec), oct_decode(gn.xy),
+                           oct_decode(gn.zw));
+    imageStore(u_hdr, pix, sample_index, vec4(c, 1.0));
 }

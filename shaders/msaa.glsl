@@ -8,10 +8,11 @@
 #ifndef NC_MSAA_GLSL
 #define NC_MSAA_GLSL
 
-bool msaa_is_edge(sampler2DMS depth, sampler2DMS normal, sampler2DMS albedo, ivec2 pix) {
-    float d0 = texelFetch(depth, pix, 0).r;
-    float id0 = texelFetch(albedo, pix, 0).a;
-    vec3 n0 = oct_decode(texelFetch(normal, pix, 0).xy);
+// d: the 4 samples' depths, id: their surface ids (G-buffer albedo alpha), nc: their diffuse
+// normals' octahedral codes
+bool msaa_edge_test(float d[4], float id[4], vec2 nc[4]) {
+    float d0 = d[0];
+    vec3 n0 = oct_decode(nc[0]);
     float z0 = linear_depth(d0);
     // depth spread a plane through sample 0 may show across the pixel: one pixel's footprint at
     // this distance times the slope tan(theta) of the surface to the view ray (from the normal;
@@ -20,17 +21,26 @@ bool msaa_is_edge(sampler2DMS depth, sampler2DMS normal, sampler2DMS albedo, ive
     vec3 nv = mat3(frame.view) * n0;
     float slope = min(length(nv.xy) / max(abs(nv.z), 1e-3), 8.0);
     float allowed = 0.001 + z0 * (0.002 + px_angle * (0.75 * slope + 0.25));
+    bool edge = false;
     for (int s = 1; s < 4; s++) {
-        float d = texelFetch(depth, pix, s).r;
-        if ((d > 0.0) != (d0 > 0.0)) return true;
+        if ((d[s] > 0.0) != (d0 > 0.0)) edge = true;
         if (d0 <= 0.0) continue;
-        if (texelFetch(albedo, pix, s).a != id0) return true;
-        float z = linear_depth(d);
-        if (abs(z - z0) > allowed) return true;
-        vec3 n = oct_decode(texelFetch(normal, pix, s).xy);
-        if (dot(n, n0) < 0.9) return true;
+        if (id[s] != id[0]) edge = true;
+        if (abs(linear_depth(d[s]) - z0) > allowed) edge = true;
+        if (dot(oct_decode(nc[s]), n0) < 0.9) edge = true;
     }
-    return false;
+    return edge;
+}
+
+bool msaa_is_edge(sampler2DMS depth, sampler2DMS normal, sampler2DMS albedo, ivec2 pix) {
+    float d[4], id[4];
+    vec2 nc[4];
+    for (int s = 0; s < 4; s++) {
+        d[s] = texelFetch(depth, pix, s).r;
+        id[s] = texelFetch(albedo, pix, s).a;
+        nc[s] = texelFetch(normal, pix, s).xy;
+    }
+    return msaa_edge_test(d, id, nc);
 }
 
 #endif

@@ -293,7 +293,7 @@ typedef struct rn_blackboard {
     rn_res readback;            /* readback buffer (imported) */
     rn_res depth_resolved, normal_resolved, albedo_resolved; /* 1x versions for readback */
     rn_res light_tiles;         /* per-tile light masks */
-    rn_res edges;               /* 4x S8 stencil: 1 on edge pixels */
+    rn_res edges;               /* 4x S8: MSAA pass 1's stencil, 0 on edge pixels (else RN_GRAPH_NONE) */
     rn_res edge_list;           /* edge pixel count, a dispatch per window, then x | y << 16 each */
 } rn_blackboard;
 
@@ -328,7 +328,8 @@ typedef struct rn_frame_ctx {
 static inline VkDeviceSize rn_readback_texel_size(VkFormat f) {
     switch (f) {
     case VK_FORMAT_R32G32B32A32_SFLOAT: return 16;
-    case VK_FORMAT_R16G16B16A16_SFLOAT: return 8;
+    case VK_FORMAT_R16G16B16A16_SFLOAT:
+    case VK_FORMAT_R16G16B16A16_SNORM: return 8;
     default: return 4; /* RGBA8, D32 depth aspect */
     }
 }
@@ -429,7 +430,7 @@ struct rn_renderer {
     uint32_t ts_capacity;
 
     float *half_lut;           /* 65536 entries: half -> float, for EXR readback */
-    float srgb_lut[256];       /* 8-bit sRGB -> linear */
+    float albedo_lut[256];     /* 8-bit G-buffer albedo code -> linear (albedo_decode) */
 
     /* per-pass timing of the last executed graph */
     rn_pass_time last_times[RN_MAX_PASSES];

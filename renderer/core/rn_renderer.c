@@ -52,11 +52,6 @@ static float half_to_float(uint16_t h) {
     return s ? -v : v;
 }
 
-static float srgb_to_linear(uint8_t c) {
-    float x = c / 255.f;
-    return x <= 0.04045f ? x / 12.92f : powf((x + 0.055f) / 1.055f, 2.4f);
-}
-
 static rn_status create_scene_layout(rn_renderer *r) {
     VkDescriptorSetLayoutBinding b[3] = {
         {0, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_ALL, NULL},
@@ -148,7 +143,7 @@ rn_status rn_renderer_create(const rn_renderer_desc *desc, rn_renderer **out) {
         goto fail;
     }
     for (uint32_t i = 0; i < 65536; i++) r->half_lut[i] = half_to_float((uint16_t)i);
-    for (int i = 0; i < 256; i++) r->srgb_lut[i] = srgb_to_linear((uint8_t)i);
+    for (int i = 0; i < 256; i++) r->albedo_lut[i] = (float)(i * i) / (255.f * 255.f); /* albedo_decode */
     double tl = rn_now_ms();
     if ((st = rn_gpu_scene_load(r, NC_SCENE_STREET)) != RN_OK) goto fail;
     rn_logf(&ctx->log, RN_LOG_DEBUG, "street scene: %.1f ms", rn_now_ms() - tl);
@@ -440,15 +435,16 @@ static rn_status convert_readback(rn_renderer *r, const rn_frame_ctx *fc, rn_fra
                 f->depth = NULL;
             }
         } else if (fmt == RN_GBUF_NORMAL_FORMAT) {
-            const uint16_t *h = (const uint16_t *)src;
+            const int16_t *h = (const int16_t *)src; /* SNORM16: max(c / 32767, -1) */
             f->normal = malloc(npx * 3 * sizeof(float));
             if (!f->normal) return RN_ERR_NO_MEMORY;
-            for (size_t k = 0; k < npx; k++) oct_decode(r->half_lut[h[k * 4]], r->half_lut[h[k * 4 + 1]], &f->normal[k * 3]);
+            for (size_t k = 0; k < npx; k++)
+                oct_decode(fmaxf(h[k * 4] / 32767.f, -1.f), fmaxf(h[k * 4 + 1] / 32767.f, -1.f), &f->normal[k * 3]);
         } else if (fmt == RN_GBUF_ALBEDO_FORMAT) {
             f->albedo = malloc(npx * 3 * sizeof(float));
             if (!f->albedo) return RN_ERR_NO_MEMORY;
             for (size_t k = 0; k < npx; k++)
-                for (int c = 0; c < 3; c++) f->albedo[k * 3 + c] = r->srgb_lut[src[k * 4 + c]];
+                for (int c = 0; c < 3; c++) f->albedo[k * 3 + c] = r->albedo_lut[src[k * 4 + c]];
         }
     }
     /* sky pixels: no surface, so no normal or albedo */

@@ -1,17 +1,14 @@
-/* pass_edges.c — frame step 4 (msaa on): Samaritan's "clear stencil, set stencil write" step:
- * a full-screen pass over the 4x G-buffer discards every pixel whose samples see one surface and
- * writes stencil 1 (all samples) for the rest, so lighting can shade per pixel where the stencil
- * is clear and per sample where it is set; a compute pass then compacts the stencilled pixels
- * into the edge list (fc->bb.edge_list: their count, a VkDispatchIndirectCommand per window of
- * RN_EDGE_WINDOW pixels, then the pixels), over which the per-sample pass shades each sample.
- * Also `view=edges`. */
+/* pass_edges.c — frame step 5, between the two MSAA lighting passes: pass 1 (pass_lighting.c)
+ * ran Samaritan's edge heuristic, shaded the pixels whose samples see one surface and marked
+ * them in its stencil; the pixels it discarded, stencil still clear, are the edges. A compute
+ * pass compacts them into the edge list (fc->bb.edge_list: their count, a
+ * VkDispatchIndirectCommand per window of RN_EDGE_WINDOW pixels, then the pixels), over which
+ * pass 2 shades each sample. Also `view=edges` (the same heuristic, msaa.glsl). */
 #include "rn_pass_util.h"
 #include "nc_shaders_all.h"
 
-#define RN_EDGE_FORMAT VK_FORMAT_S8_UINT
-
 typedef struct edges_state {
-    rn_pipeline mark, list_pipe, view;
+    rn_pipeline list_pipe, view;
     rn_frame_ctx *fc;
     rn_res depth, normal, albedo, out, ldr, list;
 } edges_state;
@@ -24,19 +21,6 @@ static rn_status create(rn_renderer *r, void **state) {
         *state = s; /* no 4x on this device: msaa stays off */
         return RN_OK;
     }
-    rn_pipeline_desc d = {
-        .name = "edges",
-        .vs = RN_SPV(spv_fullscreen_vert),
-        .fs = RN_SPV(spv_edges_frag),
-        .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
-                     RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT)},
-        .binding_count = 4,
-        .depth_format = RN_EDGE_FORMAT,
-        .samples = VK_SAMPLE_COUNT_4_BIT,
-        .stencil_test = true,
-        .stencil = {VK_STENCIL_OP_KEEP, VK_STENCIL_OP_REPLACE, VK_STENCIL_OP_KEEP, VK_COMPARE_OP_ALWAYS, 0xff, 0xff, 1},
-    };
-    if ((st = rn_pipeline_create(r, &d, &s->mark)) != RN_OK) goto fail;
     rn_pipeline_desc l = {
         .name = "edge list",
         .cs = RN_SPV(spv_edge_list_comp),
@@ -58,7 +42,6 @@ static rn_status create(rn_renderer *r, void **state) {
     *state = s;
     return RN_OK;
 fail:
-    rn_pipeline_destroy(&r->ctx, &s->mark);
     rn_pipeline_destroy(&r->ctx, &s->list_pipe);
     rn_pipeline_destroy(&r->ctx, &s->view);
     free(s);
@@ -72,23 +55,6 @@ static void record_reset(void *user, void *cmdp) {
     for (int w = 0; w < NC_EDGE_WINDOWS; w++) head[4 + 4 * w + 1] = head[4 + 4 * w + 2] = 1;
     const rn_buffer *b = rn_graph_vk_buffer(s->fc->r, s->list);
     vkCmdUpdateBuffer(cmdp, b->buffer, 0, sizeof head, head);
-}
-
-static void record_mark(void *user, void *cmdp) {
-    edges_state *s = user;
-    VkCommandBuffer cmd = cmdp;
-    rn_frame_ctx *fc = s->fc;
-    rn_renderer *r = fc->r;
-    rn_attach st = {.res = s->out, .load = VK_ATTACHMENT_LOAD_OP_CLEAR, .clear = {.depthStencil = {0.f, 0}}};
-    rn_begin_rendering(r, cmd, NULL, 0, &st, false, fc->width, fc->height);
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, s->mark.pipeline);
-    vkCmdSetStencilReference(cmd, VK_STENCIL_FACE_FRONT_AND_BACK, 1);
-    rn_write w[4] = {rn_write_frame(fc), rn_write_sampled(1, rn_graph_vk_image(r, s->depth), r->samp_nearest_clamp),
-                     rn_write_sampled(2, rn_graph_vk_image(r, s->normal), r->samp_nearest_clamp),
-                     rn_write_sampled(3, rn_graph_vk_image(r, s->albedo), r->samp_nearest_clamp)};
-    rn_push_descriptors(cmd, &s->mark, w, 4);
-    vkCmdDraw(cmd, 3, 1, 0, 0);
-    vkCmdEndRendering(cmd);
 }
 
 static void record_list(void *user, void *cmdp) {
@@ -123,14 +89,8 @@ static void declare(void *state, rn_frame_ctx *fc) {
     s->depth = fc->bb.depth;
     s->normal = fc->bb.gb_normal;
     s->albedo = fc->bb.gb_albedo;
-    if (!fc->r->msaa_reference) {
-        uint32_t p = rn_graph_add_pass(g, "edges", record_mark, s);
-        rn_graph_read(g, p, fc->bb.depth, RN_ACCESS_SAMPLED_FRAGMENT);
-        rn_graph_read(g, p, fc->bb.gb_normal, RN_ACCESS_SAMPLED_FRAGMENT);
-        rn_graph_read(g, p, fc->bb.gb_albedo, RN_ACCESS_SAMPLED_FRAGMENT);
-        rn_image_desc d = {.format = RN_EDGE_FORMAT, .width = fc->width, .height = fc->height, .samples = fc->samples};
-        rn_res st = rn_graph_create_image(g, "edge stencil", &d);
-        s->out = fc->bb.edges = rn_graph_write(g, p, st, RN_ACCESS_DEPTH_WRITE);
+    if (fc->bb.edges != RN_GRAPH_NONE) { /* pass 1's stencil: absent in the all-samples reference */
+        s->out = fc->bb.edges;
         /* worst case every pixel is an edge */
         rn_res list = rn_graph_create_buffer(g, "edge list", RN_EDGE_LIST_HEADER + 4 * (uint64_t)fc->width * fc->height);
         uint32_t r0 = rn_graph_add_pass(g, "edge list reset", record_reset, s);
@@ -153,7 +113,6 @@ static void declare(void *state, rn_frame_ctx *fc) {
 static void destroy(rn_renderer *r, void *state) {
     edges_state *s = state;
     if (!s) return;
-    rn_pipeline_destroy(&r->ctx, &s->mark);
     rn_pipeline_destroy(&r->ctx, &s->list_pipe);
     rn_pipeline_destroy(&r->ctx, &s->view);
     free(s);

@@ -1,13 +1,14 @@
 /* pass_gbuffer.c — frame step 3: the G-buffer in Samaritan's fat layout (albedo + SSS mask,
- * specular colour + power, diffuse and specular normals) and depth/stencil, at the frame's sample
- * count (4 with msaa, else 1); emissive surfaces write straight into the HDR scene colour. */
+ * specular colour + power, diffuse and specular normals) and depth, at the frame's sample count
+ * (4 with msaa, else 1). Emissive radiance is added after lighting (pass_emissive.c). Also the
+ * visible meshes in draw order, which that pass shares. */
 #include "rn_pass_util.h"
 #include "nc_shaders_all.h"
 
 typedef struct gbuffer_state {
     rn_pipeline pipe[2];     /* by sample count: [0] = 1x, [1] = 4x */
     rn_frame_ctx *fc;
-    rn_res out[5];
+    rn_res out[4];
 } gbuffer_state;
 
 static rn_status create(rn_renderer *r, void **state) {
@@ -28,8 +29,8 @@ static rn_status create(rn_renderer *r, void **state) {
             .depth_test = true,
             .depth_write = true,
             .depth_compare = VK_COMPARE_OP_GREATER_OR_EQUAL,
-            .color_formats = {RN_GBUF_ALBEDO_FORMAT, RN_GBUF_SPEC_FORMAT, RN_GBUF_NORMAL_FORMAT, RN_HDR_FORMAT},
-            .color_count = 4,
+            .color_formats = {RN_GBUF_ALBEDO_FORMAT, RN_GBUF_SPEC_FORMAT, RN_GBUF_NORMAL_FORMAT},
+            .color_count = 3,
             .depth_format = RN_DEPTH_FORMAT,
             .samples = i ? VK_SAMPLE_COUNT_4_BIT : VK_SAMPLE_COUNT_1_BIT,
         };
@@ -44,35 +45,19 @@ fail:
     return st;
 }
 
-static void record(void *user, void *cmdp) {
-    gbuffer_state *s = user;
-    VkCommandBuffer cmd = cmdp;
-    rn_frame_ctx *fc = s->fc;
-    rn_renderer *r = fc->r;
-    rn_gpu_scene *sc = &r->scenes[fc->params->scene];
-    rn_attach colors[4];
-    for (int i = 0; i < 4; i++)
-        colors[i] = (rn_attach){.res = s->out[i], .load = VK_ATTACHMENT_LOAD_OP_CLEAR};
-    rn_attach depth = {.res = s->out[4], .load = VK_ATTACHMENT_LOAD_OP_CLEAR, .clear = {.depthStencil = {0.f, 0}}};
-    rn_begin_rendering(r, cmd, colors, 4, &depth, false, fc->width, fc->height);
-    const rn_pipeline *p = &s->pipe[fc->samples == VK_SAMPLE_COUNT_4_BIT ? 1 : 0];
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->pipeline);
-    rn_write w[1] = {rn_write_frame(fc)};
-    rn_push_descriptors(cmd, p, w, 1);
-    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->layout, 1, 1, &sc->set, 0, NULL);
-    VkDeviceSize off = 0;
-    vkCmdBindVertexBuffers(cmd, 0, 1, &sc->vertices.buffer, &off);
-    vkCmdBindIndexBuffer(cmd, sc->indices.buffer, 0, VK_INDEX_TYPE_UINT32);
-    /* visible meshes front to back, so early depth testing rejects hidden fragments (the
-     * software rasteriser pays for every shaded fragment) */
-    enum { MAX_DRAWS = 1024 };
-    struct { float d; uint32_t i; } order[MAX_DRAWS];
+/* The meshes the G-buffer draws (or only its emissive ones), front to back, so early depth
+ * testing rejects hidden fragments (the software rasteriser pays for every shaded fragment);
+ * ties by index. After-DoF materials (lens flares) are pass_after_dof.c's. */
+uint32_t rn_visible_meshes(const rn_frame_ctx *fc, const rn_gpu_scene *sc, bool emissive_only,
+                           uint32_t order[RN_MAX_DRAWS]) {
+    float dist[RN_MAX_DRAWS];
     uint32_t n = 0;
-    for (uint32_t i = 0; i < sc->cpu.mesh_count && n < MAX_DRAWS; i++) {
+    for (uint32_t i = 0; i < sc->cpu.mesh_count && n < RN_MAX_DRAWS; i++) {
         const rn_mesh *mesh = &sc->cpu.meshes[i];
         if (!mesh->index_count || mesh->shadow_only) continue;
-        /* after-DoF materials (lens flares) are drawn by pass_after_dof.c, not into the G-buffer */
-        if (sc->cpu.materials[mesh->material].flags & RN_MAT_AFTER_DOF) continue;
+        uint32_t flags = sc->cpu.materials[mesh->material].flags;
+        if (flags & RN_MAT_AFTER_DOF) continue;
+        if (emissive_only && !(flags & RN_MAT_EMISSIVE)) continue;
         if (rn_aabb_outside(&fc->cam.view_proj, mesh->bounds_min, mesh->bounds_max, false)) continue;
         float d2 = 0;
         const float cp[3] = {fc->cam.pos.x, fc->cam.pos.y, fc->cam.pos.z};
@@ -82,16 +67,41 @@ static void record(void *user, void *cmdp) {
             d2 += v * v;
         }
         uint32_t j = n++;
-        while (j > 0 && (order[j - 1].d > d2 || (order[j - 1].d == d2 && order[j - 1].i > i))) {
+        while (j > 0 && dist[j - 1] > d2) { /* stable: equal distances keep index order */
+            dist[j] = dist[j - 1];
             order[j] = order[j - 1];
             j--;
         }
-        order[j].d = d2;
-        order[j].i = i;
+        dist[j] = d2;
+        order[j] = i;
     }
+    return n;
+}
+
+static void record(void *user, void *cmdp) {
+    gbuffer_state *s = user;
+    VkCommandBuffer cmd = cmdp;
+    rn_frame_ctx *fc = s->fc;
+    rn_renderer *r = fc->r;
+    rn_gpu_scene *sc = &r->scenes[fc->params->scene];
+    rn_attach colors[3];
+    for (int i = 0; i < 3; i++)
+        colors[i] = (rn_attach){.res = s->out[i], .load = VK_ATTACHMENT_LOAD_OP_CLEAR};
+    rn_attach depth = {.res = s->out[3], .load = VK_ATTACHMENT_LOAD_OP_CLEAR, .clear = {.depthStencil = {0.f, 0}}};
+    rn_begin_rendering(r, cmd, colors, 3, &depth, false, fc->width, fc->height);
+    const rn_pipeline *p = &s->pipe[fc->samples == VK_SAMPLE_COUNT_4_BIT ? 1 : 0];
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->pipeline);
+    rn_write w[1] = {rn_write_frame(fc)};
+    rn_push_descriptors(cmd, p, w, 1);
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->layout, 1, 1, &sc->set, 0, NULL);
+    VkDeviceSize off = 0;
+    vkCmdBindVertexBuffers(cmd, 0, 1, &sc->vertices.buffer, &off);
+    vkCmdBindIndexBuffer(cmd, sc->indices.buffer, 0, VK_INDEX_TYPE_UINT32);
+    uint32_t order[RN_MAX_DRAWS];
+    uint32_t n = rn_visible_meshes(fc, sc, false, order);
     for (uint32_t k = 0; k < n; k++) {
-        const rn_mesh *mesh = &sc->cpu.meshes[order[k].i];
-        uint32_t mat[4] = {mesh->material, order[k].i, 0, 0};
+        const rn_mesh *mesh = &sc->cpu.meshes[order[k]];
+        uint32_t mat[4] = {mesh->material, order[k], 0, 0};
         vkCmdPushConstants(cmd, p->layout, VK_SHADER_STAGE_ALL, 0, 16, mat);
         vkCmdDrawIndexed(cmd, mesh->index_count, 1, mesh->first_index, mesh->vertex_offset, 0);
     }
@@ -103,21 +113,18 @@ static void declare(void *state, rn_frame_ctx *fc) {
     s->fc = fc;
     rn_graph *g = fc->graph;
     rn_image_desc d = {.width = fc->width, .height = fc->height, .samples = fc->samples};
-    static const VkFormat fmts[5] = {RN_GBUF_ALBEDO_FORMAT, RN_GBUF_SPEC_FORMAT, RN_GBUF_NORMAL_FORMAT, RN_HDR_FORMAT,
-                                     RN_DEPTH_FORMAT};
-    const char *names[5] = {"gbuffer albedo", "gbuffer specular", "gbuffer normals",
-                            fc->samples == VK_SAMPLE_COUNT_1_BIT ? "hdr" : "hdr 4x", "depth"};
+    static const VkFormat fmts[4] = {RN_GBUF_ALBEDO_FORMAT, RN_GBUF_SPEC_FORMAT, RN_GBUF_NORMAL_FORMAT, RN_DEPTH_FORMAT};
+    static const char *const names[4] = {"gbuffer albedo", "gbuffer specular", "gbuffer normals", "depth"};
     uint32_t p = rn_graph_add_pass(g, "gbuffer", record, s);
-    for (int i = 0; i < 5; i++) {
+    for (int i = 0; i < 4; i++) {
         d.format = fmts[i];
         rn_res res = rn_graph_create_image(g, names[i], &d);
-        s->out[i] = rn_graph_write(g, p, res, i < 4 ? RN_ACCESS_COLOR_WRITE : RN_ACCESS_DEPTH_WRITE);
+        s->out[i] = rn_graph_write(g, p, res, i < 3 ? RN_ACCESS_COLOR_WRITE : RN_ACCESS_DEPTH_WRITE);
     }
     fc->bb.gb_albedo = s->out[0];
     fc->bb.gb_spec = s->out[1];
     fc->bb.gb_normal = s->out[2];
-    fc->bb.hdr = s->out[3]; /* emissive; lighting adds onto it */
-    fc->bb.depth = s->out[4];
+    fc->bb.depth = s->out[3];
     /* single-sampled: the G-buffer itself is what readback and the 1x passes use */
     fc->bb.depth_resolved = fc->bb.depth;
     fc->bb.normal_resolved = fc->bb.gb_normal;

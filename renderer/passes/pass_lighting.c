@@ -1,13 +1,17 @@
 /* pass_lighting.c — frame step 5: deferred lighting of the G-buffer into the HDR target (lights
- * of each tile with filtered shadows, the two-layer wet specular, environment, emissive, sky).
- * With msaa off: one full-screen pass. With msaa on, Samaritan's two passes over the 4x target:
- *   "lighting"        stencil == 0: shaded once per pixel, the result written to every sample
- *   "lighting edges"  every sample of the edge pixels (stencil == 1), one compute invocation
- *                     per sample over the edge list the edge pass appended (indirect dispatch),
- *                     adding onto the 4x target in place
+ * of each tile with filtered shadows, the two-layer wet specular, environment, sky; emissive
+ * surfaces add theirs afterwards in pass_emissive.c). With msaa off: one full-screen pass. With
+ * msaa on, Samaritan's two passes over the 4x target, as the talk lists them:
+ *   1. clear stencil, set stencil write
+ *   2. "lighting" (rn_pass_lighting): if heuristic(depth/normal) discard, otherwise shade per
+ *      pixel; the shaded pixels write stencil 1 to all their samples (msaa.glsl's heuristic)
+ *   3./4. "lighting edges" (rn_pass_lighting_edges): every sample of the pixels whose stencil
+ *      stayed clear, one compute invocation per sample over the list pass_edges.c compacts from
+ *      that stencil (indirect dispatch), stored into the 4x target
  * and, for tests and the bench, a reference that shades every sample of every pixel (sample-rate
- * shading via gl_SampleID). Pipeline-statistics queries count each pass's shader invocations. With the debug views
- * albedo/normal/depth/shadow nobody reads the result and the graph culls these passes. */
+ * shading via gl_SampleID). Pipeline-statistics queries count each pass's shader invocations.
+ * With the debug views albedo/normal/depth/shadow nobody reads the result and the graph culls
+ * these passes. */
 #include "rn_pass_util.h"
 #include "nc_shaders_all.h"
 
@@ -19,14 +23,18 @@ typedef struct lighting_state {
     rn_res in[5], tiles, edges, list, out;
 } lighting_state;
 
-static rn_status create(rn_renderer *r, void **state) {
+/* The pipelines of pass 2 (edges) or of the others. */
+static rn_status create(rn_renderer *r, void **state, bool edges) {
     lighting_state *s = calloc(1, sizeof *s);
     if (!s) return RN_ERR_NO_MEMORY;
     rn_status st = RN_OK;
-    VkStencilOpState test = {VK_STENCIL_OP_KEEP, VK_STENCIL_OP_KEEP, VK_STENCIL_OP_KEEP, VK_COMPARE_OP_EQUAL, 0xff, 0, 0};
+    /* pass 1 marks what it shaded: a discarded fragment writes no stencil (no early tests) */
+    VkStencilOpState mark = {VK_STENCIL_OP_KEEP, VK_STENCIL_OP_REPLACE, VK_STENCIL_OP_KEEP, VK_COMPARE_OP_ALWAYS,
+                             0xff, 0xff, 1};
     for (int i = 0; i < PIPE_COUNT; i++) {
         bool ms = i != PIPE_1X;
         if (ms && !(r->ctx.color_samples & VK_SAMPLE_COUNT_4_BIT)) break;
+        if ((i == PIPE_SAMPLE) != edges) continue;
         if (i == PIPE_SAMPLE) {
             const VkShaderStageFlags cs = VK_SHADER_STAGE_COMPUTE_BIT;
             rn_pipeline_desc c = {
@@ -50,14 +58,13 @@ static rn_status create(rn_renderer *r, void **state) {
                          RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
                          RN_B_SSBO(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_SSBO(VK_SHADER_STAGE_FRAGMENT_BIT)},
             .binding_count = 8,
-            .blend = RN_BLEND_ADD,
             .color_formats = {RN_HDR_FORMAT},
             .color_count = 1,
             .samples = ms ? VK_SAMPLE_COUNT_4_BIT : VK_SAMPLE_COUNT_1_BIT,
             .sample_shading = i == PIPE_REFERENCE,
-            .depth_format = i == PIPE_PIXEL ? VK_FORMAT_S8_UINT : VK_FORMAT_UNDEFINED,
+            .depth_format = i == PIPE_PIXEL ? RN_EDGE_STENCIL_FORMAT : VK_FORMAT_UNDEFINED,
             .stencil_test = i == PIPE_PIXEL,
-            .stencil = test,
+            .stencil = mark,
         };
         if ((st = rn_pipeline_create(r, &d, &s->pipe[i])) != RN_OK) goto fail;
     }
@@ -92,7 +99,7 @@ static void record_1x(void *user, void *cmdp) {
     lighting_state *s = user;
     VkCommandBuffer cmd = cmdp;
     rn_frame_ctx *fc = s->fc;
-    rn_attach c = {.res = s->out, .load = VK_ATTACHMENT_LOAD_OP_LOAD};
+    rn_attach c = {.res = s->out, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE};
     rn_begin_rendering(fc->r, cmd, &c, 1, NULL, false, fc->width, fc->height);
     bind_inputs(s, cmd, &s->pipe[PIPE_1X]);
     vkCmdDraw(cmd, 3, 1, 0, 0);
@@ -110,15 +117,17 @@ static void stats_end(rn_renderer *r, VkCommandBuffer cmd, uint32_t q) {
     if (r->stats) vkCmdEndQuery(cmd, r->stats, q);
 }
 
-/* A full-screen 4x pass: per pixel where the edge stencil is 0, or the all-samples reference. */
+/* A full-screen 4x pass: pass 1 (per pixel, discarding edges, marking the stencil), or the
+ * all-samples reference. Every sample either pass leaves unwritten is an edge's, which pass 2
+ * stores: the target is not loaded. */
 static void record_pass(lighting_state *s, VkCommandBuffer cmd, int pipe) {
     rn_frame_ctx *fc = s->fc;
-    rn_attach c = {.res = s->out, .load = VK_ATTACHMENT_LOAD_OP_LOAD};
-    rn_attach st = {.res = s->edges, .load = VK_ATTACHMENT_LOAD_OP_LOAD};
+    rn_attach c = {.res = s->out, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE};
+    rn_attach st = {.res = s->edges, .load = VK_ATTACHMENT_LOAD_OP_CLEAR, .clear = {.depthStencil = {0.f, 0}}};
     bool stencil = pipe == PIPE_PIXEL;
-    rn_begin_rendering(fc->r, cmd, &c, 1, stencil ? &st : NULL, true, fc->width, fc->height);
+    rn_begin_rendering(fc->r, cmd, &c, 1, stencil ? &st : NULL, false, fc->width, fc->height);
     bind_inputs(s, cmd, &s->pipe[pipe]);
-    if (stencil) vkCmdSetStencilReference(cmd, VK_STENCIL_FACE_FRONT_AND_BACK, 0);
+    if (stencil) vkCmdSetStencilReference(cmd, VK_STENCIL_FACE_FRONT_AND_BACK, 1);
     uint32_t query = stencil ? 0 : 1;
     stats_begin(fc->r, cmd, query);
     vkCmdDraw(cmd, 3, 1, 0, 0);
@@ -146,44 +155,51 @@ static void record_sample(void *user, void *cmdp) {
 static void record_pixel(void *user, void *cmd) { record_pass(user, cmd, PIPE_PIXEL); }
 static void record_reference(void *user, void *cmd) { record_pass(user, cmd, PIPE_REFERENCE); }
 
+/* The reads every lighting pass makes: the G-buffer, the shadow maps and the tiles' lights. */
+static void read_inputs(lighting_state *s, rn_frame_ctx *fc, uint32_t p, bool compute) {
+    rn_graph *g = fc->graph;
+    rn_res ins[5] = {fc->bb.gb_albedo, fc->bb.gb_spec, fc->bb.gb_normal, fc->bb.depth, fc->bb.shadow};
+    for (int i = 0; i < 5; i++) {
+        s->in[i] = ins[i];
+        rn_graph_read(g, p, ins[i], compute ? RN_ACCESS_SAMPLED_COMPUTE : RN_ACCESS_SAMPLED_FRAGMENT);
+    }
+    s->tiles = fc->bb.light_tiles;
+    rn_graph_read(g, p, fc->bb.light_tiles, compute ? RN_ACCESS_STORAGE_READ : RN_ACCESS_STORAGE_READ_FRAGMENT);
+}
+
 static void declare(void *state, rn_frame_ctx *fc) {
     lighting_state *s = state;
     s->fc = fc;
     rn_graph *g = fc->graph;
-    rn_res ins[5] = {fc->bb.gb_albedo, fc->bb.gb_spec, fc->bb.gb_normal, fc->bb.depth, fc->bb.shadow};
-    for (int i = 0; i < 5; i++) s->in[i] = ins[i];
-    s->tiles = fc->bb.light_tiles;
-    rn_res hdr = fc->bb.hdr; /* holds the emissive the G-buffer pass wrote */
     bool ms = fc->samples != VK_SAMPLE_COUNT_1_BIT;
     bool reference = ms && fc->r->msaa_reference;
-    typedef struct step { const char *name; rn_graph_record_fn fn; rn_access access; } step;
-    step steps[2];
-    int n = 0;
-    if (!ms) {
-        steps[n++] = (step){"lighting", record_1x, RN_ACCESS_COLOR_RW};
-    } else if (reference) {
-        steps[n++] = (step){"lighting all samples", record_reference, RN_ACCESS_COLOR_RW};
-    } else {
-        s->edges = fc->bb.edges;
-        s->list = fc->bb.edge_list;
-        steps[n++] = (step){"lighting", record_pixel, RN_ACCESS_COLOR_RW};
-        steps[n++] = (step){"lighting edges", record_sample, RN_ACCESS_STORAGE_RW};
+    uint32_t p = rn_graph_add_pass(g, ms && reference ? "lighting all samples" : "lighting",
+                                   !ms ? record_1x : reference ? record_reference : record_pixel, s);
+    read_inputs(s, fc, p, false);
+    rn_image_desc d = {.format = RN_HDR_FORMAT, .width = fc->width, .height = fc->height, .samples = fc->samples};
+    rn_res hdr = rn_graph_create_image(g, ms ? "hdr 4x" : "hdr", &d);
+    s->out = fc->bb.hdr = rn_graph_write(g, p, hdr, RN_ACCESS_COLOR_WRITE);
+    fc->bb.edges = RN_GRAPH_NONE;
+    if (ms && !reference) {
+        rn_image_desc sd = {.format = RN_EDGE_STENCIL_FORMAT, .width = fc->width, .height = fc->height,
+                            .samples = fc->samples};
+        rn_res st = rn_graph_create_image(g, "pass-1 stencil", &sd);
+        s->edges = fc->bb.edges = rn_graph_write(g, p, st, RN_ACCESS_DEPTH_WRITE);
     }
-    for (int k = 0; k < n; k++) {
-        uint32_t p = rn_graph_add_pass(g, steps[k].name, steps[k].fn, s);
-        bool compute = steps[k].fn == record_sample;
-        for (int i = 0; i < 5; i++)
-            rn_graph_read(g, p, ins[i], compute ? RN_ACCESS_SAMPLED_COMPUTE : RN_ACCESS_SAMPLED_FRAGMENT);
-        rn_graph_read(g, p, fc->bb.light_tiles, compute ? RN_ACCESS_STORAGE_READ : RN_ACCESS_STORAGE_READ_FRAGMENT);
-        if (compute) {
-            rn_graph_read(g, p, fc->bb.edge_list, RN_ACCESS_INDIRECT_READ);
-            rn_graph_read(g, p, fc->bb.edge_list, RN_ACCESS_STORAGE_READ);
-        } else if (ms && !reference) {
-            rn_graph_read(g, p, fc->bb.edges, RN_ACCESS_DEPTH_READ);
-        }
-        hdr = rn_graph_write(g, p, hdr, steps[k].access);
-    }
-    s->out = fc->bb.hdr = hdr;
+}
+
+/* Pass 2 (msaa on, not the reference): after pass_edges.c has listed the pixels pass 1 left. */
+static void declare_edges(void *state, rn_frame_ctx *fc) {
+    lighting_state *s = state;
+    s->fc = fc;
+    if (fc->samples == VK_SAMPLE_COUNT_1_BIT || fc->r->msaa_reference) return;
+    rn_graph *g = fc->graph;
+    uint32_t p = rn_graph_add_pass(g, "lighting edges", record_sample, s);
+    read_inputs(s, fc, p, true);
+    s->list = fc->bb.edge_list;
+    rn_graph_read(g, p, fc->bb.edge_list, RN_ACCESS_INDIRECT_READ);
+    rn_graph_read(g, p, fc->bb.edge_list, RN_ACCESS_STORAGE_READ);
+    s->out = fc->bb.hdr = rn_graph_write(g, p, fc->bb.hdr, RN_ACCESS_STORAGE_RW);
 }
 
 static void destroy(rn_renderer *r, void *state) {
@@ -193,4 +209,8 @@ static void destroy(rn_renderer *r, void *state) {
     free(s);
 }
 
-const rn_pass_desc rn_pass_lighting = {"lighting", create, declare, destroy};
+static rn_status create_pixel(rn_renderer *r, void **state) { return create(r, state, false); }
+static rn_status create_edges(rn_renderer *r, void **state) { return create(r, state, true); }
+
+const rn_pass_desc rn_pass_lighting = {"lighting", create_pixel, declare, destroy};
+const rn_pass_desc rn_pass_lighting_edges = {"lighting edges", create_edges, declare_edges, destroy};

@@ -43,10 +43,11 @@ static inline rn_write rn_write_buffer(uint32_t binding, VkDescriptorType type, 
 #define RN_B_SSBO(stage) {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, (stage), 1}
 #define RN_B_STORAGE_IMG(stage) {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, (stage), 1}
 
-#define RN_GBUF_ALBEDO_FORMAT VK_FORMAT_R8G8B8A8_SRGB
+#define RN_GBUF_ALBEDO_FORMAT VK_FORMAT_R8G8B8A8_UNORM /* sqrt(albedo): albedo_encode in common.glsl */
 #define RN_GBUF_SPEC_FORMAT VK_FORMAT_R8G8B8A8_UNORM
-#define RN_GBUF_NORMAL_FORMAT VK_FORMAT_R16G16B16A16_SFLOAT
+#define RN_GBUF_NORMAL_FORMAT VK_FORMAT_R16G16B16A16_SNORM /* two octahedral codes */
 #define RN_DEPTH_FORMAT VK_FORMAT_D32_SFLOAT /* the edge stencil is its own S8 image */
+#define RN_EDGE_STENCIL_FORMAT VK_FORMAT_S8_UINT /* MSAA pass 1's: 1 where it shaded, 0 on edges */
 #define RN_HDR_FORMAT VK_FORMAT_R16G16B16A16_SFLOAT
 #define RN_LDR_FORMAT VK_FORMAT_R8G8B8A8_UNORM
 #define RN_SHADOW_FORMAT VK_FORMAT_D32_SFLOAT
@@ -75,5 +76,11 @@ static inline void rn_pass_state_destroy(rn_renderer *r, void *state) {
 
 /* Frustum test of an axis-aligned box against a view-projection (true = certainly outside). */
 bool rn_aabb_outside(const rn_mat4 *vp, const float mn[3], const float mx[3], bool test_far);
+
+/* The meshes the G-buffer draws this frame, front to back (pass_gbuffer.c); emissive_only: just
+ * those with emissive materials, for pass_emissive.c. Returns how many were written to order. */
+enum { RN_MAX_DRAWS = 1024 };
+uint32_t rn_visible_meshes(const rn_frame_ctx *fc, const rn_gpu_scene *sc, bool emissive_only,
+                           uint32_t order[RN_MAX_DRAWS]);
 
 #endif

@@ -1,0 +1,99 @@
+/* pass_emissive.c — frame step 6, the first of the forward passes that render into the same
+ * (4x) HDR target after deferred lighting: emissive surfaces (lit windows, the neon sign, lamp
+ * glass, the calibration spheres) add their radiance. They are drawn again with the G-buffer's
+ * vertex shader (invariant position) and a depth test EQUAL against its depth, so each sample
+ * gets the emission of the surface the G-buffer holds there, and the G-buffer itself needs no
+ * emissive target: on lavapipe every 4x target costs every sample of every surface (this one
+ * cost the 4x G-buffer ~15 ms at 1280x720 for the few percent of pixels that glow). */
+#include "rn_pass_util.h"
+#include "nc_shaders_all.h"
+
+typedef struct emissive_state {
+    rn_pipeline pipe[2]; /* by sample count: [0] = 1x, [1] = 4x */
+    rn_frame_ctx *fc;
+    rn_res depth, out;
+    uint32_t order[RN_MAX_DRAWS];
+    uint32_t count;
+} emissive_state;
+
+static rn_status create(rn_renderer *r, void **state) {
+    emissive_state *s = calloc(1, sizeof *s);
+    if (!s) return RN_ERR_NO_MEMORY;
+    rn_status st = RN_OK;
+    for (int i = 0; i < 2; i++) {
+        if (i && !(r->ctx.color_samples & VK_SAMPLE_COUNT_4_BIT)) break;
+        rn_pipeline_desc d = {
+            .name = i ? "emissive 4x" : "emissive",
+            .vs = RN_SPV(spv_gbuffer_vert),
+            .fs = RN_SPV(spv_emissive_frag),
+            .bindings = {RN_B_UBO},
+            .binding_count = 1,
+            .use_scene_set = true,
+            .push_size = 16,
+            .vertex_input = true,
+            .cull = VK_CULL_MODE_BACK_BIT,
+            .depth_test = true,
+            .depth_compare = VK_COMPARE_OP_EQUAL,
+            .blend = RN_BLEND_ADD,
+            .color_formats = {RN_HDR_FORMAT},
+            .color_count = 1,
+            .depth_format = RN_DEPTH_FORMAT,
+            .samples = i ? VK_SAMPLE_COUNT_4_BIT : VK_SAMPLE_COUNT_1_BIT,
+        };
+        if ((st = rn_pipeline_create(r, &d, &s->pipe[i])) != RN_OK) {
+            for (int k = 0; k < 2; k++) rn_pipeline_destroy(&r->ctx, &s->pipe[k]);
+            free(s);
+            return st;
+        }
+    }
+    *state = s;
+    return RN_OK;
+}
+
+static void record(void *user, void *cmdp) {
+    emissive_state *s = user;
+    VkCommandBuffer cmd = cmdp;
+    rn_frame_ctx *fc = s->fc;
+    rn_renderer *r = fc->r;
+    rn_gpu_scene *sc = &r->scenes[fc->params->scene];
+    rn_attach c = {.res = s->out, .load = VK_ATTACHMENT_LOAD_OP_LOAD};
+    rn_attach depth = {.res = s->depth, .load = VK_ATTACHMENT_LOAD_OP_LOAD};
+    rn_begin_rendering(r, cmd, &c, 1, &depth, true, fc->width, fc->height);
+    const rn_pipeline *p = &s->pipe[fc->samples == VK_SAMPLE_COUNT_4_BIT ? 1 : 0];
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->pipeline);
+    rn_write w[1] = {rn_write_frame(fc)};
+    rn_push_descriptors(cmd, p, w, 1);
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->layout, 1, 1, &sc->set, 0, NULL);
+    VkDeviceSize off = 0;
+    vkCmdBindVertexBuffers(cmd, 0, 1, &sc->vertices.buffer, &off);
+    vkCmdBindIndexBuffer(cmd, sc->indices.buffer, 0, VK_INDEX_TYPE_UINT32);
+    for (uint32_t k = 0; k < s->count; k++) {
+        const rn_mesh *mesh = &sc->cpu.meshes[s->order[k]];
+        uint32_t mat[4] = {mesh->material, s->order[k], 0, 0};
+        vkCmdPushConstants(cmd, p->layout, VK_SHADER_STAGE_ALL, 0, 16, mat);
+        vkCmdDrawIndexed(cmd, mesh->index_count, 1, mesh->first_index, mesh->vertex_offset, 0);
+    }
+    vkCmdEndRendering(cmd);
+}
+
+static void declare(void *state, rn_frame_ctx *fc) {
+    emissive_state *s = state;
+    s->fc = fc;
+    rn_gpu_scene *sc = &fc->r->scenes[fc->params->scene];
+    s->count = rn_visible_meshes(fc, sc, true, s->order);
+    if (!s->count) return; /* nothing glows in view */
+    rn_graph *g = fc->graph;
+    uint32_t p = rn_graph_add_pass(g, "emissive", record, s);
+    s->depth = fc->bb.depth;
+    rn_graph_read(g, p, fc->bb.depth, RN_ACCESS_DEPTH_READ);
+    s->out = fc->bb.hdr = rn_graph_write(g, p, fc->bb.hdr, RN_ACCESS_COLOR_RW);
+}
+
+static void destroy(rn_renderer *r, void *state) {
+    emissive_state *s = state;
+    if (!s) return;
+    for (int i = 0; i < 2; i++) rn_pipeline_destroy(&r->ctx, &s->pipe[i]);
+    free(s);
+}
+
+const rn_pass_desc rn_pass_emissive = {"emissive", create, declare, destroy};
