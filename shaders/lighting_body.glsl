@@ -103,19 +103,14 @@ void main() {
     // Samaritan's pass 1: "if heuristic(depth/normal) do discard, otherwise shade per pixel". A
     // discarded pixel keeps the stencil clear (pass 2 shades its samples); every other pixel
     // writes stencil 1 to all its samples.
-    float ds[4], id[4];
-    vec2 nc[4];
-    vec4 gn[4];
-    vec3 albedo = vec3(0.0);
-    for (int k = 0; k < 4; k++) {
-        ds[k] = texelFetch(g_depth, pix, k).r;
-        vec4 ga = texelFetch(g_albedo, pix, k);
-        id[k] = ga.a;
-        albedo += 0.25 * albedo_decode(ga.rgb);
-        gn[k] = texelFetch(g_normal, pix, k);
-        nc[k] = gn[k].xy;
-    }
-    if (msaa_edge_test(ds, id, nc)) discard;
+    vec4 ga0 = texelFetch(g_albedo, pix, 0), ga1 = texelFetch(g_albedo, pix, 1);
+    vec4 ga2 = texelFetch(g_albedo, pix, 2), ga3 = texelFetch(g_albedo, pix, 3);
+    vec4 gn0 = texelFetch(g_normal, pix, 0), gn1 = texelFetch(g_normal, pix, 1);
+    vec4 gn2 = texelFetch(g_normal, pix, 2), gn3 = texelFetch(g_normal, pix, 3);
+    vec4 ds = vec4(texelFetch(g_depth, pix, 0).r, texelFetch(g_depth, pix, 1).r, texelFetch(g_depth, pix, 2).r,
+                   texelFetch(g_depth, pix, 3).r);
+    if (msaa_edge_test(ds, vec4(ga0.a, ga1.a, ga2.a, ga3.a), vec4(gn0.xy, gn1.xy), vec4(gn2.xy, gn3.xy))) discard;
+    vec3 albedo = 0.25 * (albedo_decode(ga0.rgb) + albedo_decode(ga1.rgb) + albedo_decode(ga2.rgb) + albedo_decode(ga3.rgb));
 #endif
     {
         // one atomic per subgroup, not per invocation (helper invocations have no side effects)
@@ -140,11 +135,11 @@ void main() {
     // except where the samples straddle a fold of the map — there the codes jump and their mean
     // is no normal, so those pixels take sample 0's. Specular colour and power are one
     // material's and the same on every sample of a non-edge pixel: sample 0's.
-    float d = 0.25 * (ds[0] + ds[1] + ds[2] + ds[3]);
-    vec4 spread = max(max(abs(gn[1] - gn[0]), abs(gn[2] - gn[0])), abs(gn[3] - gn[0]));
-    vec4 nm = 0.25 * (gn[0] + gn[1] + gn[2] + gn[3]);
-    nm.xy = max(spread.x, spread.y) > 0.75 ? gn[0].xy : nm.xy;
-    nm.zw = max(spread.z, spread.w) > 0.75 ? gn[0].zw : nm.zw;
+    float d = 0.25 * (ds.x + ds.y + ds.z + ds.w);
+    vec4 spread = max(max(abs(gn1 - gn0), abs(gn2 - gn0)), abs(gn3 - gn0));
+    vec4 nm = 0.25 * (gn0 + gn1 + gn2 + gn3);
+    nm.xy = max(spread.x, spread.y) > 0.75 ? gn0.xy : nm.xy;
+    nm.zw = max(spread.z, spread.w) > 0.75 ? gn0.zw : nm.zw;
     o_color = vec4(shade_gbuffer(pix, uv, d, albedo, texelFetch(g_spec, pix, 0), oct_decode(nm.xy), oct_decode(nm.zw)), 1.0);
 #else
     vec4 gn = GB(g_normal);

@@ -1,6 +1,8 @@
 /* bench_msaa.c — deferred MSAA costs (issue 4) at 1280x720 on closeup and street, depth of field
- * off so only the anti-aliasing differs: lighting time for the edge-optimised 4x path (pass 1 +
- * pass 2), the all-samples 4x reference and 1x; the whole frame at 4x and 1x; edge share.
+ * off so only the anti-aliasing differs: lighting time for the edge-optimised 4x path (pass 1
+ * with its edge heuristic, the edge list, pass 2), the all-samples 4x reference and 1x; the whole
+ * frame at 4x and 1x; edge share. Then the default frame (every effect on, depth of field too)
+ * at 4x and 1x.
  * Prints medians and minima of N warm runs (argv[1], default 5). Not a test: timings are noisy on
  * a shared machine; compare the ratios within one run. */
 #include <stdio.h>
@@ -48,7 +50,7 @@ static void run(rn_renderer *r, const char *query, bool reference, int n, double
         if (rn_render(r, &p, &f) != RN_OK) exit(1);
         double t = now_ms() - t0;
         if (i >= 0) {
-            lt[i] = pass_ms(&f, "lighting");
+            lt[i] = pass_ms(&f, "lighting") + pass_ms(&f, "edge list"); /* pass 1 (with the heuristic), list, pass 2 */
             ft[i] = t;
         }
         rn_frame_release(&f);
@@ -101,7 +103,15 @@ int main(int argc, char **argv) {
         printf("  %-28s %4.0f/%4.0f %4.0f/%4.0f\n", "4x all samples (reference)", lr, lrn, fr, frn);
         printf("  %-28s %4.0f/%4.0f %4.0f/%4.0f\n", "1x", l1, l1n, f1, f1n);
         printf("  ratios (medians): edge-optimised / all-samples lighting %.2f (target <= 0.40); "
-               "4x / 1x frame %.2f (target <= 1.50)\n\n", lo / lr, fo / f1);
+               "4x / 1x frame %.2f (target <= 1.50)\n", lo / lr, fo / f1);
+        char d4[128], d1[128];
+        snprintf(d4, sizeof d4, "preset=%s", presets[i]);
+        snprintf(d1, sizeof d1, "preset=%s&effects=-msaa", presets[i]);
+        double x, xn, g4, g4n, g1, g1n;
+        run(r, d4, false, n, &x, &xn, &g4, &g4n);
+        run(r, d1, false, n, &x, &xn, &g1, &g1n);
+        printf("  default frame (all effects, dof on): 4x %.0f/%.0f, 1x %.0f/%.0f, ratio %.2f\n\n", g4, g4n, g1,
+               g1n, g4 / g1);
     }
     rn_renderer_destroy(r);
     return 0;

@@ -1,5 +1,6 @@
 /* test_render_msaa.c — deferred shading with 4x MSAA (issue 4): the edge-optimised lighting
- * (per pixel where the edge stencil is clear, per sample where it is set) against the reference
+ * (pass 1 per pixel where the heuristic finds one surface, marking the stencil; pass 2 per sample
+ * where the stencil stayed clear) against the reference
  * that shades every sample; edge pixels are few and include every silhouette; the pipeline
  * statistics match the two passes' promised work; anti-aliasing produces intermediate values on
  * a high-contrast silhouette, and msaa off produces none. */
@@ -132,6 +133,51 @@ static void test_silhouette_antialiasing(void) {
     rn_frame_release(&off);
 }
 
+static long rss_kb(void) {
+    FILE *f = fopen("/proc/self/status", "r");
+    char line[256];
+    long kb = -1;
+    while (f && fgets(line, sizeof line, f))
+        if (!strncmp(line, "VmRSS:", 6)) kb = atol(line + 6);
+    if (f) fclose(f);
+    return kb;
+}
+
+/* Repeating one frame must not grow the process. lavapipe specialises a shader on values of its
+ * uniform buffer that feed its branches (inlined uniforms); the MSAA heuristic once read the view
+ * matrix that way, and the driver compiled pass 1 again on every frame: 2 MB of memory and
+ * ~10 ms each (the server grew 2.4 GB in the HTTP concurrency test). A renderer of its own: in
+ * the shared one, after the frames of the tests above, that growth did not show. Checked with
+ * the edge-optimised path, the reference and msaa off (resident set size, Linux). */
+static void test_no_growth_per_frame(void) {
+    rn_renderer *saved = rt_r, *own = NULL;
+    rn_renderer_desc d = {.validate = true, .log = rt_log};
+    NC_REQUIRE(rn_renderer_create(&d, &own) == RN_OK);
+    rt_r = own;
+    const char *q[3] = {"preset=street&width=64&height=36", "preset=closeup&width=64&height=36&format=exr",
+                        "preset=street&width=64&height=36&effects=-msaa"};
+    for (int i = 0; i < 4; i++) {
+        rn_renderer_set_msaa_reference(rt_r, i == 3);
+        const char *query = q[i % 3];
+        long before = 0;
+        for (int k = 0; k < 16; k++) {
+            if (k == 4) before = rss_kb(); /* after warm-up: caches filled */
+            rn_frame f;
+            NC_REQUIRE(rt_render_q(&f, NULL, "%s", query));
+            rn_frame_release(&f);
+        }
+        long grew = rss_kb() - before;
+        rn_renderer_set_msaa_reference(rt_r, false);
+        if (before <= 0) continue; /* no /proc */
+        printf("  %s%s: resident set %+ld kB over 12 frames\n", query, i == 3 ? " (reference)" : "", grew);
+        NC_CHECKF(grew < 4096, "%s: the process grew by %ld kB over 12 identical frames", query, grew);
+    }
+    uint32_t ve = rn_renderer_validation_errors(own);
+    NC_CHECKF(ve == 0, "%u validation errors in the test's own renderer", ve);
+    rn_renderer_destroy(own);
+    rt_r = saved;
+}
+
 int main(void) {
     rt_begin();
     /* Vulkan requires 4x colour and depth MSAA of every device, so this always holds */
@@ -139,5 +185,6 @@ int main(void) {
     RT_RUN(test_reference_equal);
     RT_RUN(test_edges_and_statistics);
     RT_RUN(test_silhouette_antialiasing);
+    RT_RUN(test_no_growth_per_frame);
     return rt_end();
 }
