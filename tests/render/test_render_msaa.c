@@ -60,6 +60,46 @@ static void test_reference_equal(void) {
     }
 }
 
+/* Pass 2 shades each sample of an edge pixel with the reference's code, so in linear HDR (EXR)
+ * every edge pixel must match the reference to float rounding: a stricter check of pass 2, the
+ * edge list and the emissive pass on edges than the 8-bit comparison above. */
+static void test_edge_pixels_match_reference_hdr(void) {
+    const char *presets[] = {"closeup", "street"};
+    for (int i = 0; i < 2; i++) {
+        char q[256];
+        snprintf(q, sizeof q, "preset=%s&width=320&height=180&effects=-dof", presets[i]);
+        rn_frame e, opt, ref;
+        NC_REQUIRE(rt_render_q(&opt, NULL, "%s&format=exr&layers=rgba", q));
+        NC_REQUIRE(rt_render_q(&e, NULL, "%s&view=edges", q));
+        rn_renderer_set_msaa_reference(rt_r, true);
+        bool ok = rt_render_q(&ref, NULL, "%s&format=exr&layers=rgba", q);
+        rn_renderer_set_msaa_reference(rt_r, false);
+        NC_REQUIRE(ok);
+        uint8_t *mask = NULL;
+        long edges = count_edges(&e, &mask), bad = 0;
+        double worst = 0;
+        for (size_t k = 0; mask && k < (size_t)e.width * e.height; k++) {
+            if (!mask[k]) continue;
+            double m = 0;
+            for (int c = 0; c < 3; c++) {
+                double a = opt.hdr[k * 4 + c], b = ref.hdr[k * 4 + c];
+                double rel = fabs(a - b) / (fabs(b) + 1e-3);
+                if (!(rel <= m)) m = rel; /* NaN counts as worst */
+            }
+            if (!(m <= worst)) worst = m;
+            bad += !(m <= 2e-3);
+        }
+        printf("  %s: %ld edge pixels, %ld differ from the reference by more than 0.2%% (worst %.2g)\n", presets[i],
+               edges, bad, worst);
+        NC_CHECKF(edges > 0 && bad == 0, "%s: %ld of %ld edge pixels differ from the reference (worst %.3g)",
+                  presets[i], bad, edges, worst);
+        free(mask);
+        rn_frame_release(&e);
+        rn_frame_release(&opt);
+        rn_frame_release(&ref);
+    }
+}
+
 static void test_edges_and_statistics(void) {
     const char *presets[] = {"closeup", "street", "puddle", "overview"};
     for (int i = 0; i < 4; i++) {
@@ -183,6 +223,7 @@ int main(void) {
     /* Vulkan requires 4x colour and depth MSAA of every device, so this always holds */
     NC_CHECKF(rn_renderer_effects_implemented(rt_r) & NC_FX_BIT(NC_FX_MSAA), "renderer without msaa");
     RT_RUN(test_reference_equal);
+    RT_RUN(test_edge_pixels_match_reference_hdr);
     RT_RUN(test_edges_and_statistics);
     RT_RUN(test_silhouette_antialiasing);
     RT_RUN(test_no_growth_per_frame);
