@@ -47,11 +47,13 @@ typedef struct rn_frame {
     double cpu_ms;      /* recording + graph compile */
 
     /* MSAA lighting statistics (pipeline-statistics queries): fragment-shader invocations of
-     * pass 1 (once per non-edge pixel) and pass 2 (per sample of edge pixels); in the
-     * all-samples reference mode everything is counted in [1]. Zero with msaa off. */
+     * pass 1 (every pixel: it runs the edge heuristic and discards edges) and compute
+     * invocations of pass 2 (per sample of edge pixels); in the all-samples reference mode
+     * everything is counted in [1]. Zero with msaa off. */
     uint64_t lighting_invocations[2];
-    /* The same counted by the lighting shaders themselves (fragments that passed the stencil
-     * test): exact on every driver, whereas lavapipe's query counts rasterised pixels. */
+    /* What the lighting shaders count themselves: [0] pixels pass 1 shaded (not discarded),
+     * [1] samples shaded per sample. Exact on every driver, whereas lavapipe's query counts
+     * every rasterised pixel. */
     uint64_t lighting_shaded[2];
     int samples;        /* G-buffer sample count used */
 

@@ -64,7 +64,7 @@ void main() {
         albedo *= mix(1.0, 0.6, water);
     }
     if ((flags & MAT_UNLIT) != 0u) { albedo = vec3(0.0); f0 = vec3(0.0); }
-    // alpha (linear even in an sRGB target): which mesh this sample belongs to, so MSAA edge
+    // alpha: which mesh this sample belongs to, so MSAA edge
     // detection also finds intersections closer than any depth threshold (eyelid over eyeball),
     // and the SSS bit for the skin pass
     uint id = (pc.surface % 127u) + 1u + ((flags & MAT_SKIN) != 0u ? 128u : 0u);

@@ -17,7 +17,7 @@ void main() {
     v_tangent = a_tangent;
     v_uv = a_uv;
     // precise (no contraction into fused multiply-adds, which compilers choose per pipeline): the
-    // emissive forward pass draws emissive meshes again with a depth test EQUAL against this depth
+    // emissive forward pass draws emissive meshes again and tests them against this depth
     precise vec4 clip = frame.view_proj * vec4(a_pos, 1.0);
     // sub-pixel jitter for accumulate=N (in clip space, so it is exact for any depth)
     clip.xy += frame.jitter.xy * 2.0 * frame.resolution.zw * clip.w;

@@ -41,8 +41,9 @@ layout(set = 0, binding = 4) uniform sampler2D g_depth;
 #endif
 layout(set = 0, binding = 5) uniform sampler2DArrayShadow g_shadow;
 layout(std430, set = 0, binding = 6) readonly buffer Tiles { uint tile_mask[]; };
-// invocation counters: [0] per-pixel lighting, [1] per-sample lighting (the MSAA statistics;
-// pipeline-statistics queries are implementation-defined about early-test-killed fragments)
+// invocation counters: [0] pixels pass 1 shaded (after its discards), [1] samples shaded per
+// sample (the MSAA statistics; a pipeline-statistics query also counts the fragments pass 1
+// discards, and lavapipe's counts every rasterised pixel)
 layout(std430, set = 0, binding = 7) buffer Counters { uint invocations[2]; };
 
 // The radiance leaving one G-buffer sample toward the camera: albedo (linear) and gs (specular),

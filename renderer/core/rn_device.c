@@ -208,6 +208,15 @@ static rn_status pick_device(rn_ctx *ctx, const char *want) {
     return RN_OK;
 }
 
+/* Whether a 2D optimal-tiling image of this format and usage exists at all of these sample counts. */
+static bool format_renders(VkPhysicalDevice phys, VkFormat fmt, VkImageUsageFlags usage, VkSampleCountFlags samples) {
+    VkImageFormatProperties ip;
+    if (vkGetPhysicalDeviceImageFormatProperties(phys, fmt, VK_IMAGE_TYPE_2D, VK_IMAGE_TILING_OPTIMAL, usage, 0, &ip) !=
+        VK_SUCCESS)
+        return false;
+    return (ip.sampleCounts & samples) == samples;
+}
+
 rn_status rn_ctx_create(rn_ctx *ctx, const rn_renderer_desc *desc) {
     rn_status st = RN_OK;
     ctx->log.fn = desc->log;
@@ -290,6 +299,22 @@ rn_status rn_ctx_create(rn_ctx *ctx, const rn_renderer_desc *desc) {
             rn_logf(&ctx->log, RN_LOG_WARN, "device lacks multisampled storage images or compute subgroup ballots: msaa off");
             ctx->color_samples &= ~(VkSampleCountFlags)VK_SAMPLE_COUNT_4_BIT;
         }
+        /* MSAA pass 1's stencil is an S8_UINT image, sampled by the edge list: optional in Vulkan */
+        if ((ctx->color_samples & VK_SAMPLE_COUNT_4_BIT) &&
+            !format_renders(ctx->phys, VK_FORMAT_S8_UINT,
+                            VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT, VK_SAMPLE_COUNT_4_BIT)) {
+            rn_logf(&ctx->log, RN_LOG_WARN, "device lacks 4x S8_UINT stencil images: msaa off");
+            ctx->color_samples &= ~(VkSampleCountFlags)VK_SAMPLE_COUNT_4_BIT;
+        }
+        /* G-buffer normals in RGBA16 SNORM (finer than half floats near +-1, and cheaper for
+         * lavapipe to write) where the device renders to it at every sample count msaa uses;
+         * else RGBA16F, which every device must */
+        const VkImageUsageFlags nu =
+            VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
+        VkSampleCountFlags ns = VK_SAMPLE_COUNT_1_BIT | (ctx->color_samples & VK_SAMPLE_COUNT_4_BIT);
+        ctx->gbuf_normal_format = format_renders(ctx->phys, VK_FORMAT_R16G16B16A16_SNORM, nu, ns)
+                                      ? VK_FORMAT_R16G16B16A16_SNORM
+                                      : VK_FORMAT_R16G16B16A16_SFLOAT;
     }
     float prio = 1.f;
     VkDeviceQueueCreateInfo qci = {

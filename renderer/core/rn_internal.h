@@ -106,6 +106,7 @@ typedef struct rn_ctx {
     uint32_t validation_warnings;
     rn_allocator alloc;
     VkSampleCountFlags color_samples; /* supported colour sample counts */
+    VkFormat gbuf_normal_format;  /* G-buffer normals: RGBA16 SNORM where the device renders to it, else RGBA16F */
 } rn_ctx;
 
 rn_status rn_vk_fail(rn_ctx *ctx, VkResult r, const char *call, const char *file, int line);

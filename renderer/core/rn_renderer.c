@@ -434,12 +434,17 @@ static rn_status convert_readback(rn_renderer *r, const rn_frame_ctx *fc, rn_fra
                 free(f->depth);
                 f->depth = NULL;
             }
-        } else if (fmt == RN_GBUF_NORMAL_FORMAT) {
-            const int16_t *h = (const int16_t *)src; /* SNORM16: max(c / 32767, -1) */
+        } else if (ri == rn_graph_resource_of(g, fc->bb.normal_resolved)) {
             f->normal = malloc(npx * 3 * sizeof(float));
             if (!f->normal) return RN_ERR_NO_MEMORY;
-            for (size_t k = 0; k < npx; k++)
-                oct_decode(fmaxf(h[k * 4] / 32767.f, -1.f), fmaxf(h[k * 4 + 1] / 32767.f, -1.f), &f->normal[k * 3]);
+            if (fmt == VK_FORMAT_R16G16B16A16_SNORM) {
+                const int16_t *h = (const int16_t *)src; /* max(c / 32767, -1) */
+                for (size_t k = 0; k < npx; k++)
+                    oct_decode(fmaxf(h[k * 4] / 32767.f, -1.f), fmaxf(h[k * 4 + 1] / 32767.f, -1.f), &f->normal[k * 3]);
+            } else {
+                const uint16_t *h = (const uint16_t *)src; /* RGBA16F */
+                for (size_t k = 0; k < npx; k++) oct_decode(r->half_lut[h[k * 4]], r->half_lut[h[k * 4 + 1]], &f->normal[k * 3]);
+            }
         } else if (fmt == RN_GBUF_ALBEDO_FORMAT) {
             f->albedo = malloc(npx * 3 * sizeof(float));
             if (!f->albedo) return RN_ERR_NO_MEMORY;

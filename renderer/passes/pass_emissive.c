@@ -1,10 +1,13 @@
 /* pass_emissive.c — frame step 6, the first of the forward passes that render into the same
  * (4x) HDR target after deferred lighting: emissive surfaces (lit windows, the neon sign, lamp
  * glass, the calibration spheres) add their radiance. They are drawn again with the G-buffer's
- * vertex shader (invariant position) and a depth test EQUAL against its depth, so each sample
- * gets the emission of the surface the G-buffer holds there, and the G-buffer itself needs no
- * emissive target: on lavapipe every 4x target costs every sample of every surface (this one
- * cost the 4x G-buffer ~15 ms at 1280x720 for the few percent of pixels that glow). */
+ * vertex shader (precise position) against its depth, so each sample gets the emission of the
+ * surface the G-buffer holds there, and the G-buffer itself needs no emissive target: on
+ * lavapipe every 4x target costs every sample of every surface (this one cost the 4x G-buffer
+ * ~15 ms at 1280x720 for the few percent of pixels that glow). The test is GREATER_OR_EQUAL
+ * (reverse Z) with a bias of a few units of depth precision toward the camera, not EQUAL: two
+ * pipelines need not rasterise bit-identical depths, and no surface lies that close in front
+ * of a glowing one. */
 #include "rn_pass_util.h"
 #include "nc_shaders_all.h"
 
@@ -33,7 +36,8 @@ static rn_status create(rn_renderer *r, void **state) {
             .vertex_input = true,
             .cull = VK_CULL_MODE_BACK_BIT,
             .depth_test = true,
-            .depth_compare = VK_COMPARE_OP_EQUAL,
+            .depth_compare = VK_COMPARE_OP_GREATER_OR_EQUAL,
+            .depth_bias = true,
             .blend = RN_BLEND_ADD,
             .color_formats = {RN_HDR_FORMAT},
             .color_count = 1,
@@ -61,6 +65,7 @@ static void record(void *user, void *cmdp) {
     rn_begin_rendering(r, cmd, &c, 1, &depth, true, fc->width, fc->height);
     const rn_pipeline *p = &s->pipe[fc->samples == VK_SAMPLE_COUNT_4_BIT ? 1 : 0];
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->pipeline);
+    vkCmdSetDepthBias(cmd, 4.f, 0.f, 0.f); /* 4 units of the triangle's depth precision, nearer */
     rn_write w[1] = {rn_write_frame(fc)};
     rn_push_descriptors(cmd, p, w, 1);
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->layout, 1, 1, &sc->set, 0, NULL);

@@ -29,7 +29,7 @@ static rn_status create(rn_renderer *r, void **state) {
             .depth_test = true,
             .depth_write = true,
             .depth_compare = VK_COMPARE_OP_GREATER_OR_EQUAL,
-            .color_formats = {RN_GBUF_ALBEDO_FORMAT, RN_GBUF_SPEC_FORMAT, RN_GBUF_NORMAL_FORMAT},
+            .color_formats = {RN_GBUF_ALBEDO_FORMAT, RN_GBUF_SPEC_FORMAT, RN_GBUF_NORMAL_FORMAT(r)},
             .color_count = 3,
             .depth_format = RN_DEPTH_FORMAT,
             .samples = i ? VK_SAMPLE_COUNT_4_BIT : VK_SAMPLE_COUNT_1_BIT,
@@ -113,7 +113,7 @@ static void declare(void *state, rn_frame_ctx *fc) {
     s->fc = fc;
     rn_graph *g = fc->graph;
     rn_image_desc d = {.width = fc->width, .height = fc->height, .samples = fc->samples};
-    static const VkFormat fmts[4] = {RN_GBUF_ALBEDO_FORMAT, RN_GBUF_SPEC_FORMAT, RN_GBUF_NORMAL_FORMAT, RN_DEPTH_FORMAT};
+    const VkFormat fmts[4] = {RN_GBUF_ALBEDO_FORMAT, RN_GBUF_SPEC_FORMAT, RN_GBUF_NORMAL_FORMAT(fc->r), RN_DEPTH_FORMAT};
     static const char *const names[4] = {"gbuffer albedo", "gbuffer specular", "gbuffer normals", "depth"};
     uint32_t p = rn_graph_add_pass(g, "gbuffer", record, s);
     for (int i = 0; i < 4; i++) {

@@ -35,7 +35,7 @@ static rn_status create(rn_renderer *r, void **state) {
             .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
                          RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT)},
             .binding_count = 4,
-            .color_formats = {RN_GBUF_ALBEDO_FORMAT, RN_GBUF_NORMAL_FORMAT},
+            .color_formats = {RN_GBUF_ALBEDO_FORMAT, RN_GBUF_NORMAL_FORMAT(r)},
             .color_count = 2,
         };
         st = rn_pipeline_create(r, &c, &s->colour);
@@ -73,7 +73,7 @@ static void declare(void *state, rn_frame_ctx *fc) {
     if (fc->samples == VK_SAMPLE_COUNT_1_BIT) return;
     rn_graph *g = fc->graph;
     rn_res ins[3] = {fc->bb.gb_albedo, fc->bb.gb_normal, fc->bb.depth};
-    static const VkFormat fmts[3] = {RN_GBUF_ALBEDO_FORMAT, RN_GBUF_NORMAL_FORMAT, RN_DEPTH_FORMAT};
+    const VkFormat fmts[3] = {RN_GBUF_ALBEDO_FORMAT, RN_GBUF_NORMAL_FORMAT(fc->r), RN_DEPTH_FORMAT};
     static const char *const names[3] = {"albedo 1x", "normals 1x", "depth 1x"};
     for (int i = 0; i < 3; i++) s->in[i] = ins[i];
     uint32_t pd = rn_graph_add_pass(g, "depth resolve", record_depth, s);

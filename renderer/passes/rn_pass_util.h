@@ -45,8 +45,8 @@ static inline rn_write rn_write_buffer(uint32_t binding, VkDescriptorType type, 
 
 #define RN_GBUF_ALBEDO_FORMAT VK_FORMAT_R8G8B8A8_UNORM /* sqrt(albedo): albedo_encode in common.glsl */
 #define RN_GBUF_SPEC_FORMAT VK_FORMAT_R8G8B8A8_UNORM
-#define RN_GBUF_NORMAL_FORMAT VK_FORMAT_R16G16B16A16_SNORM /* two octahedral codes */
-#define RN_DEPTH_FORMAT VK_FORMAT_D32_SFLOAT /* the edge stencil is its own S8 image */
+#define RN_GBUF_NORMAL_FORMAT(r) ((r)->ctx.gbuf_normal_format) /* two octahedral codes (rn_device.c) */
+#define RN_DEPTH_FORMAT VK_FORMAT_D32_SFLOAT /* MSAA pass 1's stencil is its own image (below) */
 #define RN_EDGE_STENCIL_FORMAT VK_FORMAT_S8_UINT /* MSAA pass 1's: 1 where it shaded, 0 on edges */
 #define RN_HDR_FORMAT VK_FORMAT_R16G16B16A16_SFLOAT
 #define RN_LDR_FORMAT VK_FORMAT_R8G8B8A8_UNORM

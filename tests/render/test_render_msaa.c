@@ -183,7 +183,7 @@ static long rss_kb(void) {
     return kb;
 }
 
-/* Repeating one frame must not grow the process. lavapipe specialises a shader on values of its
+/* Rendering frames must not grow the process. lavapipe specialises a shader on values of its
  * uniform buffer that feed its branches (inlined uniforms); the MSAA heuristic once read the view
  * matrix that way, and the driver compiled pass 1 again on every frame: 2 MB of memory and
  * ~10 ms each (the server grew 2.4 GB in the HTTP concurrency test). A renderer of its own: in
@@ -203,14 +203,17 @@ static void test_no_growth_per_frame(void) {
         for (int k = 0; k < 16; k++) {
             if (k == 4) before = rss_kb(); /* after warm-up: caches filled */
             rn_frame f;
-            NC_REQUIRE(rt_render_q(&f, NULL, "%s", query));
+            /* every frame a new camera and focus, as a server sees them: a driver that specialised
+             * shaders on uniform values would compile again for each */
+            NC_REQUIRE(rt_render_q(&f, NULL, "%s&cam_pos=%.3f,1.6,%.3f&focus=%.2f", query, 0.1 + 0.01 * k,
+                                   2.0 - 0.01 * k, 1.0 + 0.1 * k));
             rn_frame_release(&f);
         }
         long grew = rss_kb() - before;
         rn_renderer_set_msaa_reference(rt_r, false);
         if (before <= 0) continue; /* no /proc */
         printf("  %s%s: resident set %+ld kB over 12 frames\n", query, i == 3 ? " (reference)" : "", grew);
-        NC_CHECKF(grew < 4096, "%s: the process grew by %ld kB over 12 identical frames", query, grew);
+        NC_CHECKF(grew < 4096, "%s: the process grew by %ld kB over 12 frames", query, grew);
     }
     uint32_t ve = rn_renderer_validation_errors(own);
     NC_CHECKF(ve == 0, "%u validation errors in the test's own renderer", ve);
@@ -220,7 +223,8 @@ static void test_no_growth_per_frame(void) {
 
 int main(void) {
     rt_begin();
-    /* Vulkan requires 4x colour and depth MSAA of every device, so this always holds */
+    /* lavapipe has everything msaa needs (4x targets, 4x S8 stencil, multisampled storage
+     * images, subgroup ballots); a device without them renders 1x with a warning */
     NC_CHECKF(rn_renderer_effects_implemented(rt_r) & NC_FX_BIT(NC_FX_MSAA), "renderer without msaa");
     RT_RUN(test_reference_equal);
     RT_RUN(test_edge_pixels_match_reference_hdr);
