@@ -47,10 +47,12 @@ static void test_reference_equal(void) {
         nc_img_diff d = nc_image_compare(opt.rgba8, ref.rgba8, opt.width, opt.height, 1);
         printf("  %s: edge-optimised vs all-samples: max diff %d/255, %.3f%% of pixels beyond 1/255, PSNR %.1f dB\n",
                presets[i], d.max_diff, 100 * d.fail_fraction, d.psnr);
-        /* per-pixel shading of a pixel whose samples come from different triangles of one
-         * surface is the shading of their mean, not the mean of their shadings: the two agree
-         * to first order; sharp highlights keep a few pixels apart */
-        NC_CHECKF(d.fail_fraction <= 0.005, "%s: %.3f%% of pixels differ by more than 1/255", presets[i],
+        /* per-pixel shading of a pixel whose samples lie on one surface is the shading of their
+         * mean, not the mean of their shadings: the two agree to first order; where light
+         * changes within a pixel (sharp highlights, shadow and spot-cone borders, grazing wet
+         * road just under the heuristic's depth allowance) a few pixels stay apart, 0.21% on
+         * closeup and 0.34% on street at 320x180 */
+        NC_CHECKF(d.fail_fraction <= 0.004, "%s: %.3f%% of pixels differ by more than 1/255", presets[i],
                   100 * d.fail_fraction);
         NC_CHECKF(d.psnr >= 50.0, "%s: PSNR %.1f dB", presets[i], d.psnr);
         NC_CHECK(opt.lighting_invocations[0] > 0 && opt.lighting_invocations[1] > 0);
