@@ -25,6 +25,7 @@ layout(std140, set = 0, binding = 0) uniform Frame {
     vec4 lens;         // focus m, f-stop, focal mm, coc px per mm on the sensor
     uvec4 flags;       // x effects, y view, z light count, w seed
     vec4 near_far;     // near, shadow bias
+    vec4 cam_axis;     // xyz: the camera's forward direction (world), w unused
     Light lights[MAX_LIGHTS];
 } frame;
 

@@ -26,12 +26,11 @@ bool msaa_edge_test(vec4 d, vec4 id, vec4 nc01, vec4 nc23) {
     // depth spread a plane through sample 0 may show across the pixel: one pixel's footprint at
     // this distance times the slope tan(theta) of the surface to the view axis (view depths
     // change with it; from the normal, and bump-mapped normals only make it more generous),
-    // capped for grazing angles. The axis through inv_view_proj, not the normal through
-    // mat3(frame.view): lavapipe specialised the shader on the view matrix's values and compiled
-    // it again on every frame (2 MB of heap and ~10 ms each time).
+    // capped for grazing angles. The world normal against the camera axis, not the normal
+    // through mat3(frame.view): lavapipe specialised the shader on the view matrix's values and
+    // compiled it again on every frame (2 MB of heap and ~10 ms each time).
     float px_angle = 2.0 / (abs(frame.proj[1][1]) * frame.resolution.y);
-    vec3 axis = normalize(world_from_depth(vec2(0.5), 1e-7) - frame.cam_pos.xyz);
-    float c = max(abs(dot(n0, axis)), 1e-3);
+    float c = max(abs(dot(n0, frame.cam_axis.xyz)), 1e-3);
     float slope = min(sqrt(max(1.0 - c * c, 0.0)) / c, 8.0);
     float allowed = 0.001 + z0 * (0.002 + px_angle * (0.75 * slope + 0.25));
     return msaa_sample_differs(d.x, z0, id.x, n0, allowed, d.y, id.y, nc01.zw) ||

@@ -320,6 +320,7 @@ static void fill_frame_ubo(rn_renderer *r, rn_frame_ctx *fc, uint32_t sub) {
     u->flags[3] = p->seed;
     u->near_far[0] = c->near;
     u->near_far[1] = 0.0005f;
+    for (int k = 0; k < 3; k++) u->cam_axis[k] = -c->view.m[k * 4 + 2]; /* -(third row of the view rotation) */
     uint32_t n = 0;
     for (uint32_t li = 0; li < fc->light_count; li++, n++) {
         uint32_t i = fc->light_list[li];

@@ -97,18 +97,12 @@ static void record(void *user, void *cmdp) {
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, s->pipe.pipeline);
     rn_write w[2] = {rn_write_frame(fc), rn_write_sampled(1, rn_graph_vk_image(r, s->depth), r->samp_nearest_clamp)};
     rn_push_descriptors(cmd, &s->pipe, w, 2);
-    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, s->pipe.layout, 1, 1, &sc->set, 0, NULL);
-    VkDeviceSize off = 0;
-    vkCmdBindVertexBuffers(cmd, 0, 1, &sc->vertices.buffer, &off);
-    vkCmdBindIndexBuffer(cmd, sc->indices.buffer, 0, VK_INDEX_TYPE_UINT32);
+    rn_bind_scene(cmd, &s->pipe, sc);
     /* a handful of sprites: no culling (their bounds are their centres; the quads are not) and no
      * sorting (additive blending commutes) */
     for (uint32_t i = 0; i < sc->cpu.mesh_count; i++) {
         const rn_mesh *mesh = &sc->cpu.meshes[i];
-        if (!after_dof_mesh(&sc->cpu, mesh)) continue;
-        uint32_t pc[4] = {mesh->material, i, 0, 0};
-        vkCmdPushConstants(cmd, s->pipe.layout, VK_SHADER_STAGE_ALL, 0, 16, pc);
-        vkCmdDrawIndexed(cmd, mesh->index_count, 1, mesh->first_index, mesh->vertex_offset, 0);
+        if (after_dof_mesh(&sc->cpu, mesh)) rn_draw_mesh(cmd, &s->pipe, sc, i);
     }
     vkCmdEndRendering(cmd);
 }

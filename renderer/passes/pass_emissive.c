@@ -22,33 +22,15 @@ typedef struct emissive_state {
 static rn_status create(rn_renderer *r, void **state) {
     emissive_state *s = calloc(1, sizeof *s);
     if (!s) return RN_ERR_NO_MEMORY;
-    rn_status st = RN_OK;
-    for (int i = 0; i < 2; i++) {
-        if (i && !(r->ctx.color_samples & VK_SAMPLE_COUNT_4_BIT)) break;
-        rn_pipeline_desc d = {
-            .name = i ? "emissive 4x" : "emissive",
-            .vs = RN_SPV(spv_gbuffer_vert),
-            .fs = RN_SPV(spv_emissive_frag),
-            .bindings = {RN_B_UBO},
-            .binding_count = 1,
-            .use_scene_set = true,
-            .push_size = 16,
-            .vertex_input = true,
-            .cull = VK_CULL_MODE_BACK_BIT,
-            .depth_test = true,
-            .depth_compare = VK_COMPARE_OP_GREATER_OR_EQUAL,
-            .depth_bias = true,
-            .blend = RN_BLEND_ADD,
-            .color_formats = {RN_HDR_FORMAT},
-            .color_count = 1,
-            .depth_format = RN_DEPTH_FORMAT,
-            .samples = i ? VK_SAMPLE_COUNT_4_BIT : VK_SAMPLE_COUNT_1_BIT,
-        };
-        if ((st = rn_pipeline_create(r, &d, &s->pipe[i])) != RN_OK) {
-            for (int k = 0; k < 2; k++) rn_pipeline_destroy(&r->ctx, &s->pipe[k]);
-            free(s);
-            return st;
-        }
+    rn_pipeline_desc d = rn_mesh_pipeline_desc("emissive", RN_SPV(spv_emissive_frag));
+    d.depth_bias = true;
+    d.blend = RN_BLEND_ADD;
+    d.color_formats[0] = RN_HDR_FORMAT;
+    d.color_count = 1;
+    rn_status st = rn_pipelines_by_samples(r, d, "emissive 4x", s->pipe);
+    if (st != RN_OK) {
+        free(s);
+        return st;
     }
     *state = s;
     return RN_OK;
@@ -63,21 +45,13 @@ static void record(void *user, void *cmdp) {
     rn_attach c = {.res = s->out, .load = VK_ATTACHMENT_LOAD_OP_LOAD};
     rn_attach depth = {.res = s->depth, .load = VK_ATTACHMENT_LOAD_OP_LOAD};
     rn_begin_rendering(r, cmd, &c, 1, &depth, true, fc->width, fc->height);
-    const rn_pipeline *p = &s->pipe[fc->samples == VK_SAMPLE_COUNT_4_BIT ? 1 : 0];
+    const rn_pipeline *p = rn_pipeline_for_samples(fc, s->pipe);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->pipeline);
     vkCmdSetDepthBias(cmd, 4.f, 0.f, 0.f); /* 4 units of the triangle's depth precision, nearer */
     rn_write w[1] = {rn_write_frame(fc)};
     rn_push_descriptors(cmd, p, w, 1);
-    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->layout, 1, 1, &sc->set, 0, NULL);
-    VkDeviceSize off = 0;
-    vkCmdBindVertexBuffers(cmd, 0, 1, &sc->vertices.buffer, &off);
-    vkCmdBindIndexBuffer(cmd, sc->indices.buffer, 0, VK_INDEX_TYPE_UINT32);
-    for (uint32_t k = 0; k < s->count; k++) {
-        const rn_mesh *mesh = &sc->cpu.meshes[s->order[k]];
-        uint32_t mat[4] = {mesh->material, s->order[k], 0, 0};
-        vkCmdPushConstants(cmd, p->layout, VK_SHADER_STAGE_ALL, 0, 16, mat);
-        vkCmdDrawIndexed(cmd, mesh->index_count, 1, mesh->first_index, mesh->vertex_offset, 0);
-    }
+    rn_bind_scene(cmd, p, sc);
+    for (uint32_t k = 0; k < s->count; k++) rn_draw_mesh(cmd, p, sc, s->order[k]);
     vkCmdEndRendering(cmd);
 }
 

@@ -11,38 +11,43 @@ typedef struct gbuffer_state {
     rn_res out[4];
 } gbuffer_state;
 
+/* What the passes drawing the scene's meshes through gbuffer.vert share (the G-buffer and the
+ * emissive forward pass): the frame UBO, the scene set, {material, mesh} push constants, the mesh
+ * vertex stream, back faces culled (every mesh is closed or seen from its front), the depth test
+ * against RN_DEPTH_FORMAT. */
+rn_pipeline_desc rn_mesh_pipeline_desc(const char *name, rn_shader_code fs) {
+    return (rn_pipeline_desc){
+        .name = name,
+        .vs = RN_SPV(spv_gbuffer_vert),
+        .fs = fs,
+        .bindings = {RN_B_UBO},
+        .binding_count = 1,
+        .use_scene_set = true,
+        .push_size = 16,
+        .vertex_input = true,
+        .cull = VK_CULL_MODE_BACK_BIT,
+        .depth_test = true,
+        .depth_compare = VK_COMPARE_OP_GREATER_OR_EQUAL,
+        .depth_format = RN_DEPTH_FORMAT,
+    };
+}
+
 static rn_status create(rn_renderer *r, void **state) {
     gbuffer_state *s = calloc(1, sizeof *s);
     if (!s) return RN_ERR_NO_MEMORY;
-    rn_status st = RN_OK;
-    for (int i = 0; i < 2; i++) {
-        rn_pipeline_desc d = {
-            .name = i ? "gbuffer 4x" : "gbuffer",
-            .vs = RN_SPV(spv_gbuffer_vert),
-            .fs = RN_SPV(spv_gbuffer_frag),
-            .bindings = {RN_B_UBO},
-            .binding_count = 1,
-            .use_scene_set = true,
-            .push_size = 16,
-            .vertex_input = true,
-            .cull = VK_CULL_MODE_BACK_BIT, /* every mesh is closed or seen from its front */
-            .depth_test = true,
-            .depth_write = true,
-            .depth_compare = VK_COMPARE_OP_GREATER_OR_EQUAL,
-            .color_formats = {RN_GBUF_ALBEDO_FORMAT, RN_GBUF_SPEC_FORMAT, RN_GBUF_NORMAL_FORMAT(r)},
-            .color_count = 3,
-            .depth_format = RN_DEPTH_FORMAT,
-            .samples = i ? VK_SAMPLE_COUNT_4_BIT : VK_SAMPLE_COUNT_1_BIT,
-        };
-        if (i && !(r->ctx.color_samples & VK_SAMPLE_COUNT_4_BIT)) break;
-        if ((st = rn_pipeline_create(r, &d, &s->pipe[i])) != RN_OK) goto fail;
+    rn_pipeline_desc d = rn_mesh_pipeline_desc("gbuffer", RN_SPV(spv_gbuffer_frag));
+    d.depth_write = true;
+    d.color_formats[0] = RN_GBUF_ALBEDO_FORMAT;
+    d.color_formats[1] = RN_GBUF_SPEC_FORMAT;
+    d.color_formats[2] = RN_GBUF_NORMAL_FORMAT(r);
+    d.color_count = 3;
+    rn_status st = rn_pipelines_by_samples(r, d, "gbuffer 4x", s->pipe);
+    if (st != RN_OK) {
+        free(s);
+        return st;
     }
     *state = s;
     return RN_OK;
-fail:
-    for (int i = 0; i < 2; i++) rn_pipeline_destroy(&r->ctx, &s->pipe[i]);
-    free(s);
-    return st;
 }
 
 /* The meshes the G-buffer draws (or only its emissive ones), front to back, so early depth
@@ -89,22 +94,14 @@ static void record(void *user, void *cmdp) {
         colors[i] = (rn_attach){.res = s->out[i], .load = VK_ATTACHMENT_LOAD_OP_CLEAR};
     rn_attach depth = {.res = s->out[3], .load = VK_ATTACHMENT_LOAD_OP_CLEAR, .clear = {.depthStencil = {0.f, 0}}};
     rn_begin_rendering(r, cmd, colors, 3, &depth, false, fc->width, fc->height);
-    const rn_pipeline *p = &s->pipe[fc->samples == VK_SAMPLE_COUNT_4_BIT ? 1 : 0];
+    const rn_pipeline *p = rn_pipeline_for_samples(fc, s->pipe);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->pipeline);
     rn_write w[1] = {rn_write_frame(fc)};
     rn_push_descriptors(cmd, p, w, 1);
-    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->layout, 1, 1, &sc->set, 0, NULL);
-    VkDeviceSize off = 0;
-    vkCmdBindVertexBuffers(cmd, 0, 1, &sc->vertices.buffer, &off);
-    vkCmdBindIndexBuffer(cmd, sc->indices.buffer, 0, VK_INDEX_TYPE_UINT32);
+    rn_bind_scene(cmd, p, sc);
     uint32_t order[RN_MAX_DRAWS];
     uint32_t n = rn_visible_meshes(fc, sc, false, order);
-    for (uint32_t k = 0; k < n; k++) {
-        const rn_mesh *mesh = &sc->cpu.meshes[order[k]];
-        uint32_t mat[4] = {mesh->material, order[k], 0, 0};
-        vkCmdPushConstants(cmd, p->layout, VK_SHADER_STAGE_ALL, 0, 16, mat);
-        vkCmdDrawIndexed(cmd, mesh->index_count, 1, mesh->first_index, mesh->vertex_offset, 0);
-    }
+    for (uint32_t k = 0; k < n; k++) rn_draw_mesh(cmd, p, sc, order[k]);
     vkCmdEndRendering(cmd);
 }
 

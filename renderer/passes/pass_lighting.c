@@ -173,13 +173,12 @@ static void declare(void *state, rn_frame_ctx *fc) {
     rn_graph *g = fc->graph;
     bool ms = fc->samples != VK_SAMPLE_COUNT_1_BIT;
     bool reference = ms && fc->r->msaa_reference;
-    uint32_t p = rn_graph_add_pass(g, ms && reference ? "lighting all samples" : "lighting",
+    uint32_t p = rn_graph_add_pass(g, reference ? "lighting all samples" : "lighting",
                                    !ms ? record_1x : reference ? record_reference : record_pixel, s);
     read_inputs(s, fc, p, false);
     rn_image_desc d = {.format = RN_HDR_FORMAT, .width = fc->width, .height = fc->height, .samples = fc->samples};
     rn_res hdr = rn_graph_create_image(g, ms ? "hdr 4x" : "hdr", &d);
     s->out = fc->bb.hdr = rn_graph_write(g, p, hdr, RN_ACCESS_COLOR_WRITE);
-    fc->bb.edges = RN_GRAPH_NONE;
     if (ms && !reference) {
         rn_image_desc sd = {.format = RN_EDGE_STENCIL_FORMAT, .width = fc->width, .height = fc->height,
                             .samples = fc->samples};
@@ -192,7 +191,7 @@ static void declare(void *state, rn_frame_ctx *fc) {
 static void declare_edges(void *state, rn_frame_ctx *fc) {
     lighting_state *s = state;
     s->fc = fc;
-    if (fc->samples == VK_SAMPLE_COUNT_1_BIT || fc->r->msaa_reference) return;
+    if (fc->bb.edge_list == RN_GRAPH_NONE) return; /* msaa off, or the all-samples reference */
     rn_graph *g = fc->graph;
     uint32_t p = rn_graph_add_pass(g, "lighting edges", record_sample, s);
     read_inputs(s, fc, p, true);

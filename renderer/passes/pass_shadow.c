@@ -57,9 +57,7 @@ static void record(void *user, void *cmdp) {
             rn_set_viewport(cmd, 0, 0, (float)img->desc.width, (float)img->desc.height);
             vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, s->pipe.pipeline);
             vkCmdSetDepthBias(cmd, 1.25f, 0.f, 1.75f);
-            VkDeviceSize off = 0;
-            vkCmdBindVertexBuffers(cmd, 0, 1, &sc->vertices.buffer, &off);
-            vkCmdBindIndexBuffer(cmd, sc->indices.buffer, 0, VK_INDEX_TYPE_UINT32);
+            rn_bind_scene(cmd, NULL, sc); /* position only: no materials */
             const rn_mat4 *m = &fc->shadow_mats[l];
             vkCmdPushConstants(cmd, s->pipe.layout, VK_SHADER_STAGE_ALL, 0, 64, m->m);
             for (uint32_t i = 0; i < sc->cpu.mesh_count; i++) {

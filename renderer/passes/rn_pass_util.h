@@ -77,9 +77,47 @@ static inline void rn_pass_state_destroy(rn_renderer *r, void *state) {
 /* Frustum test of an axis-aligned box against a view-projection (true = certainly outside). */
 bool rn_aabb_outside(const rn_mat4 *vp, const float mn[3], const float mx[3], bool test_far);
 
+/* The scene's geometry for the passes that draw its meshes: its vertex and index buffers and,
+ * with p (a pipeline with use_scene_set), set 1 = its materials and textures. */
+static inline void rn_bind_scene(VkCommandBuffer cmd, const rn_pipeline *p, const rn_gpu_scene *sc) {
+    if (p) vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->layout, 1, 1, &sc->set, 0, NULL);
+    VkDeviceSize off = 0;
+    vkCmdBindVertexBuffers(cmd, 0, 1, &sc->vertices.buffer, &off);
+    vkCmdBindIndexBuffer(cmd, sc->indices.buffer, 0, VK_INDEX_TYPE_UINT32);
+}
+
+/* Draw mesh i of the scene with the push constants the material shaders read: {material, mesh}. */
+static inline void rn_draw_mesh(VkCommandBuffer cmd, const rn_pipeline *p, const rn_gpu_scene *sc, uint32_t i) {
+    const rn_mesh *mesh = &sc->cpu.meshes[i];
+    uint32_t pc[4] = {mesh->material, i, 0, 0};
+    vkCmdPushConstants(cmd, p->layout, VK_SHADER_STAGE_ALL, 0, 16, pc);
+    vkCmdDrawIndexed(cmd, mesh->index_count, 1, mesh->first_index, mesh->vertex_offset, 0);
+}
+
+/* Pipeline d at 1x in out[0] and, where the device renders 4x, at 4x in out[1] (named name4x): the
+ * passes that draw at the frame's sample count. On failure neither is left. */
+static inline rn_status rn_pipelines_by_samples(rn_renderer *r, rn_pipeline_desc d, const char *name4x,
+                                                rn_pipeline out[2]) {
+    d.samples = VK_SAMPLE_COUNT_1_BIT;
+    rn_status st = rn_pipeline_create(r, &d, &out[0]);
+    if (st == RN_OK && (r->ctx.color_samples & VK_SAMPLE_COUNT_4_BIT)) {
+        d.name = name4x;
+        d.samples = VK_SAMPLE_COUNT_4_BIT;
+        if ((st = rn_pipeline_create(r, &d, &out[1])) != RN_OK) rn_pipeline_destroy(&r->ctx, &out[0]);
+    }
+    return st;
+}
+
+/* The pipeline of out[2] (rn_pipelines_by_samples) for the frame's sample count. */
+static inline const rn_pipeline *rn_pipeline_for_samples(const rn_frame_ctx *fc, const rn_pipeline pipes[2]) {
+    return &pipes[fc->samples == VK_SAMPLE_COUNT_4_BIT ? 1 : 0];
+}
+
 /* The meshes the G-buffer draws this frame, front to back (pass_gbuffer.c); emissive_only: just
  * those with emissive materials, for pass_emissive.c. Returns how many were written to order. */
 enum { RN_MAX_DRAWS = 1024 };
+/* The pipeline state those passes share (gbuffer.vert, scene set, depth test; pass_gbuffer.c). */
+rn_pipeline_desc rn_mesh_pipeline_desc(const char *name, rn_shader_code fs);
 uint32_t rn_visible_meshes(const rn_frame_ctx *fc, const rn_gpu_scene *sc, bool emissive_only,
                            uint32_t order[RN_MAX_DRAWS]);
 

@@ -286,6 +286,43 @@ class Checks:
         return 1 if self.failed else 0
 
 
+WEBTEST = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "clients", "web", "test")
+
+
+def run_viewer(binary, script, env=None, timeout=90):
+    """Start a server and run the node browser test clients/web/test/SCRIPT against it; returns its
+    exit status (SKIP without a Vulkan device). A hung run is ended by SIGTERM to node, on which the
+    driver closes the browser it launched, then SIGKILL to node's process group; the server's log
+    is printed whenever the run fails."""
+    try:
+        s = Server(binary).start()
+    except Skip as e:
+        print("skip: %s" % e)
+        return SKIP
+    node = subprocess.Popen(["node", os.path.join(WEBTEST, script), s.url], cwd=WEBTEST,
+                            env=dict(os.environ, **(env or {})), start_new_session=True)
+    try:
+        rc = node.wait(timeout=timeout)
+    except BaseException:
+        node.terminate()
+        try:
+            node.wait(10)
+        except subprocess.TimeoutExpired:
+            pass
+        try:
+            os.killpg(node.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        node.wait()
+        sys.stderr.write("--- server log ---\n" + s.log() + "\n")
+        s.kill()
+        raise
+    if rc != 0:
+        sys.stderr.write("--- server log ---\n" + s.log() + "\n")
+    s.stop()
+    return rc
+
+
 def main(argv):
     if "--" not in argv or len(argv) < 4:
         sys.stderr.write(__doc__)

@@ -4,20 +4,11 @@
 // shows decoded frames, moving the focus slider PATCHes the session, and the next stream frame
 // differs.
 // usage: node viewer.firefox.test.mjs http://127.0.0.1:PORT      (prints "N passed, N failed")
+import { check, finish, serverBase, sleep } from "./harness.mjs";
 import puppeteer from "puppeteer-core";
 import { createHash } from "node:crypto";
 
-const base = process.argv[2];
-if (!base || !/^http:\/\/127\.0\.0\.1:\d+$/.test(base)) {
-  console.error("usage: node viewer.firefox.test.mjs http://127.0.0.1:PORT");
-  process.exit(2);
-}
-let passed = 0, failed = 0;
-function check(cond, msg) {
-  if (cond) { passed++; console.error("ok   " + msg); } else { failed++; console.error("FAIL " + msg); }
-  return cond;
-}
-const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+const base = serverBase("viewer.firefox.test.mjs");
 const digest = (buf) => createHash("sha256").update(buf).digest("hex");
 
 const browser = await puppeteer.launch({
@@ -134,5 +125,4 @@ try {
 } finally {
   await browser.close();
 }
-console.log(passed + " passed, " + failed + " failed");
-process.exit(failed ? 1 : 0);
+finish();

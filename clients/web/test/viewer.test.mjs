@@ -2,22 +2,13 @@
 // chromium through playwright-core: the page loads and creates a session, the MJPEG stream shows
 // frames, moving the focus slider PATCHes the session, and the next stream frame differs.
 // usage: node viewer.test.mjs http://127.0.0.1:PORT      (prints "N passed, N failed")
+import { check, finish, serverBase, sleep } from "./harness.mjs";
 import { chromium } from "playwright-core";
 import { mkdtempSync, rmSync } from "node:fs";
 import { tmpdir } from "node:os";
 import { join } from "node:path";
 
-const base = process.argv[2];
-if (!base || !/^http:\/\/127\.0\.0\.1:\d+$/.test(base)) {
-  console.error("usage: node viewer.test.mjs http://127.0.0.1:PORT");
-  process.exit(2);
-}
-let passed = 0, failed = 0;
-function check(cond, msg) {
-  if (cond) { passed++; console.error("ok   " + msg); } else { failed++; console.error("FAIL " + msg); }
-  return cond;
-}
-const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+const base = serverBase("viewer.test.mjs");
 
 const profile = mkdtempSync(join(tmpdir(), "nocturne-chromium-"));
 const context = await chromium.launchPersistentContext(profile, {
@@ -113,5 +104,4 @@ try {
   await context.close();
   rmSync(profile, { recursive: true, force: true });
 }
-console.log(passed + " passed, " + failed + " failed");
-process.exit(failed ? 1 : 0);
+finish();

@@ -1,0 +1,26 @@
+// harness.mjs — what the browser tests of the viewer share: the server URL argument, the
+// ok/FAIL checks and their summary line.
+export const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+
+let passed = 0, failed = 0;
+
+// The server URL from argv (only a loopback http://127.0.0.1:PORT), else usage and exit 2.
+export function serverBase(script) {
+  const base = process.argv[2];
+  if (!base || !/^http:\/\/127\.0\.0\.1:\d+$/.test(base)) {
+    console.error("usage: node " + script + " http://127.0.0.1:PORT");
+    process.exit(2);
+  }
+  return base;
+}
+
+export function check(cond, msg) {
+  if (cond) { passed++; console.error("ok   " + msg); } else { failed++; console.error("FAIL " + msg); }
+  return cond;
+}
+
+// Print "N passed, N failed" and exit 1 on any failure.
+export function finish() {
+  console.log(passed + " passed, " + failed + " failed");
+  process.exit(failed ? 1 : 0);
+}
