@@ -95,6 +95,10 @@ const char *rn_view_unsupported(const nc_frame_params *p);
  * on non-edges and per sample on edges. */
 void rn_renderer_set_msaa_reference(rn_renderer *r, bool on);
 
+/* Test knob: with culling off every tile of the light cull keeps every light, so a frame
+ * rendered both ways shows whether culling ever dropped a light that reaches a pixel. */
+void rn_renderer_set_light_cull(rn_renderer *r, bool on);
+
 /* Mask (NC_FX_BIT) of effects this renderer actually implements; the others are accepted by the
  * API and ignored. */
 uint32_t rn_renderer_effects_implemented(const rn_renderer *r);

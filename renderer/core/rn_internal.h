@@ -429,6 +429,7 @@ struct rn_renderer {
     VkQueryPool stats;          /* 2 pipeline-statistics queries: MSAA lighting pass 1, pass 2 */
     bool stats_used[2];
     bool msaa_reference;
+    bool light_cull_off;        /* rn_renderer_set_light_cull: every tile keeps every light */
     uint32_t ts_capacity;
 
     float *half_lut;           /* 65536 entries: half -> float, for EXR readback */

@@ -17,6 +17,7 @@ static rn_status create(rn_renderer *r, void **state) {
         .cs = RN_SPV(spv_light_cull_comp),
         .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_COMPUTE_BIT), RN_B_SSBO(VK_SHADER_STAGE_COMPUTE_BIT)},
         .binding_count = 3,
+        .push_size = 4,
     };
     rn_status st = rn_pipeline_create(r, &d, &s->pipe);
     if (st == RN_OK && (r->ctx.color_samples & VK_SAMPLE_COUNT_4_BIT)) {
@@ -43,7 +44,10 @@ static void record(void *user, void *cmdp) {
     rn_write w[3] = {rn_write_frame(fc), rn_write_sampled(1, rn_graph_vk_image(r, s->depth), r->samp_nearest_clamp),
                      rn_write_buffer(2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, rn_graph_vk_buffer(r, s->out))};
     rn_push_descriptors(cmd, p, w, 3);
-    vkCmdDispatch(cmd, (fc->width + 15) / 16, (fc->height + 15) / 16, 1);
+    uint32_t keep_all = r->light_cull_off;
+    vkCmdPushConstants(cmd, p->layout, VK_SHADER_STAGE_ALL, 0, 4, &keep_all);
+    /* one invocation per tile, 8 x 8 tiles a group */
+    vkCmdDispatch(cmd, ((fc->width + 15) / 16 + 7) / 8, ((fc->height + 15) / 16 + 7) / 8, 1);
 }
 
 static void declare(void *state, rn_frame_ctx *fc) {

@@ -350,6 +350,29 @@ static void test_bust_shadow(void) {
     rn_frame_release(&off);
 }
 
+/* Tiled light culling is conservative: with every light kept in every tile the frame is the
+ * same to the bit in linear HDR, on every preset, at 1x and 4x (each sample's depth counts). A
+ * light the cull drops where it reaches a surface would show as a missing pool of light. */
+static void test_cull_keeps_every_reaching_light(void) {
+    static const char *const presets[] = {"street", "closeup", "puddle", "overview"};
+    for (int i = 0; i < 4; i++)
+        for (int msaa = 0; msaa < 2; msaa++) {
+            rn_frame a, b;
+            const char *q = "preset=%s&width=320&height=180&effects=-dof%s&format=exr&layers=rgba";
+            NC_REQUIRE(rt_render_q(&a, NULL, q, presets[i], msaa ? "" : ",-msaa"));
+            rn_renderer_set_light_cull(rt_r, false);
+            bool ok = rt_render_q(&b, NULL, q, presets[i], msaa ? "" : ",-msaa");
+            rn_renderer_set_light_cull(rt_r, true);
+            NC_REQUIRE(ok);
+            long differ = 0;
+            for (size_t k = 0; k < (size_t)a.width * a.height * 4; k++) differ += a.hdr[k] != b.hdr[k];
+            NC_CHECKF(differ == 0, "%s msaa=%d: %ld HDR values differ with light culling off", presets[i], msaa,
+                      differ);
+            rn_frame_release(&a);
+            rn_frame_release(&b);
+        }
+}
+
 /* Every implemented effect changes the frame when switched off; every other one is accepted
  * and ignored (identical bytes). */
 static void test_toggles(void) {
@@ -491,6 +514,7 @@ int main(void) {
     RT_RUN(test_cone);
     RT_RUN(test_bust_shadow);
     RT_RUN(test_toggles);
+    RT_RUN(test_cull_keeps_every_reaching_light);
     RT_RUN(test_views);
     return rt_end();
 }
