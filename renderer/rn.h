@@ -99,6 +99,9 @@ void rn_renderer_set_msaa_reference(rn_renderer *r, bool on);
  * rendered both ways shows whether culling ever dropped a light that reaches a pixel. */
 void rn_renderer_set_light_cull(rn_renderer *r, bool on);
 
+/* Test/bench knob: with levels of detail off every mesh is drawn at its finest level. */
+void rn_renderer_set_lod(rn_renderer *r, bool on);
+
 /* Mask (NC_FX_BIT) of effects this renderer actually implements; the others are accepted by the
  * API and ignored. */
 uint32_t rn_renderer_effects_implemented(const rn_renderer *r);

@@ -430,6 +430,7 @@ struct rn_renderer {
     bool stats_used[2];
     bool msaa_reference;
     bool light_cull_off;        /* rn_renderer_set_light_cull: every tile keeps every light */
+    bool lod_off;               /* rn_renderer_set_lod: every mesh at its finest level */
     uint32_t ts_capacity;
 
     float *half_lut;           /* 65536 entries: half -> float, for EXR readback */

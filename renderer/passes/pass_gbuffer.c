@@ -57,9 +57,11 @@ uint32_t rn_visible_meshes(const rn_frame_ctx *fc, const rn_gpu_scene *sc, bool 
                            uint32_t order[RN_MAX_DRAWS]) {
     float dist[RN_MAX_DRAWS];
     uint32_t n = 0;
+    /* pixels one metre spans at 1 m (vertical), for the level of detail */
+    const float px_per_m_at_1m = 0.5f * fabsf(fc->cam.proj.m[5]) * (float)fc->height;
     for (uint32_t i = 0; i < sc->cpu.mesh_count && n < RN_MAX_DRAWS; i++) {
         const rn_mesh *mesh = &sc->cpu.meshes[i];
-        if (!mesh->index_count || mesh->shadow_only) continue;
+        if (!mesh->index_count || mesh->shadow_only || mesh->lod_child) continue;
         uint32_t flags = sc->cpu.materials[mesh->material].flags;
         if (flags & RN_MAT_AFTER_DOF) continue;
         if (emissive_only && !(flags & RN_MAT_EMISSIVE)) continue;
@@ -78,7 +80,7 @@ uint32_t rn_visible_meshes(const rn_frame_ctx *fc, const rn_gpu_scene *sc, bool 
             j--;
         }
         dist[j] = d2;
-        order[j] = i;
+        order[j] = fc->r->lod_off ? i : rn_lod_select(&sc->cpu, i, px_per_m_at_1m, sqrtf(d2));
     }
     return n;
 }

@@ -65,6 +65,37 @@ uint32_t rn_sb_mesh_end(rn_sb *b, const char *name, uint32_t material, bool cast
     return s->mesh_count++;
 }
 
+bool rn_sb_mesh_lod(rn_sb *b, uint32_t parent, float parent_detail_m, uint32_t level, float detail_m) {
+    rn_scene *s = b->s;
+    if (parent >= s->mesh_count || level >= s->mesh_count) return false;
+    rn_mesh *p = &s->meshes[parent], *l = &s->meshes[level];
+    if (p->lod_child || level != parent + 1u + p->lod_count || p->lod_count == UINT8_MAX) return false;
+    if (!p->lod_count) p->lod_first = level;
+    p->lod_count++;
+    p->detail_m = parent_detail_m;
+    l->detail_m = detail_m;
+    l->lod_child = true;
+    l->cast_shadow = false;
+    for (int k = 0; k < 3; k++) {
+        p->bounds_min[k] = fminf(p->bounds_min[k], l->bounds_min[k]);
+        p->bounds_max[k] = fmaxf(p->bounds_max[k], l->bounds_max[k]);
+    }
+    return true;
+}
+
+uint32_t rn_lod_select(const rn_scene *s, uint32_t i, float px_per_m_at_1m, float dist_m) {
+    const rn_mesh *m = &s->meshes[i];
+    if (!m->lod_count || !(dist_m > 0.0f)) return i;
+    float px_per_m = px_per_m_at_1m / dist_m;
+    uint32_t best = i;
+    for (uint32_t l = 0; l < m->lod_count; l++) {
+        const rn_mesh *c = &s->meshes[m->lod_first + l];
+        if (!(c->detail_m * px_per_m <= RN_LOD_MAX_PX)) break;
+        best = m->lod_first + l;
+    }
+    return best;
+}
+
 uint32_t rn_sb_vertex(rn_sb *b, const rn_vertex *v) {
     if (!rn_sb_reserve(b, 1, 0)) return UINT32_MAX;
     rn_scene *s = b->s;

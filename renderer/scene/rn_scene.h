@@ -58,7 +58,17 @@ typedef struct rn_mesh {
     /* a coarse stand-in drawn only into shadow maps (its detailed mesh casts no shadow): a
      * shadow's outline needs a fraction of the triangles the G-buffer does */
     bool shadow_only;
+    /* Level of detail. detail_m: the mesh's typical triangle edge (m; 0 = one level only). A
+     * mesh with lod_count > 0 has coarser copies of its surface at meshes lod_first ..
+     * lod_first + lod_count - 1, each about twice the previous one's edge; those are lod_child
+     * (drawn only in place of their parent, never cast shadows) and the parent's bounds hold
+     * them all. rn_lod_select picks the level a view needs. */
+    float detail_m;
+    uint32_t lod_first;
+    uint8_t lod_count;
+    bool lod_child;
 } rn_mesh;
+
 
 typedef enum rn_light_type { RN_LIGHT_SPOT = 0, RN_LIGHT_POINT } rn_light_type;
 
@@ -109,6 +119,14 @@ typedef struct rn_scene {
     float ambient[3];      /* uniform fill (cd/m^2 per unit albedo) standing in for IBL */
     bool has_sky;
 } rn_scene;
+
+/* Finest detail a view resolves: a level's triangles may be at most this many pixels across. */
+#define RN_LOD_MAX_PX 1.25f
+
+/* The level of scene mesh i to draw where one metre at distance dist_m spans px_per_m_at_1m /
+ * dist_m pixels: the coarsest whose triangle edge stays within RN_LOD_MAX_PX (i itself when it
+ * has no levels, or when the camera is inside its bounds: dist_m <= 0). */
+uint32_t rn_lod_select(const rn_scene *s, uint32_t i, float px_per_m_at_1m, float dist_m);
 
 rn_status rn_scene_build(nc_scene_id id, rn_scene *out);
 void rn_scene_free(rn_scene *s);

@@ -209,6 +209,28 @@ static uint32_t sdf_mesh(rn_sb *b, const rn_sdf_desc *d, const char *name, uint3
     return rn_sb_mesh_end(b, name, material, cast_shadow);
 }
 
+/* Levels of detail of an SDF surface: polygonised again at twice the cell, `levels` times (no
+ * coarser than its thinnest part: the 14 mm collar ring at 17 mm cells fell apart and showed
+ * the lit neck through it).
+ * A surface net's triangle edge is about its cell, and so is the smallest relief it keeps; a
+ * level's detail is its cell times `relief`: 1 for smooth surfaces, more for one whose small
+ * features shade the pixels they fall in (the face: nostrils, lips and eye sockets dropped at
+ * half a pixel still changed its few pixels by up to 200/255 at the street preset's 17 m,
+ * where the head spans 12 pixels and all its 31k triangles only cost rasterisation). */
+static uint32_t sdf_mesh_lod(rn_sb *b, const rn_sdf_desc *d, const char *name, uint32_t material, bool cast_shadow,
+                             int levels, float relief) {
+    uint32_t i = sdf_mesh(b, d, name, material, cast_shadow);
+    rn_sdf_desc c = *d;
+    for (int l = 1; l <= levels && i != UINT32_MAX; l++) {
+        c.cell = d->cell * (float)(1 << l);
+        char lod_name[32];
+        snprintf(lod_name, sizeof lod_name, "%.24s_lod%d", name, l);
+        uint32_t j = sdf_mesh(b, &c, lod_name, material, false);
+        if (j == UINT32_MAX || !rn_sb_mesh_lod(b, i, d->cell * relief, j, c.cell * relief)) break;
+    }
+    return i;
+}
+
 /* A coarse shadow-only stand-in of d's surface: `sdf` (a little inside it) at `cell`. */
 static void shadow_stand_in(rn_sb *b, const rn_sdf_desc *d, rn_sdf_fn sdf, float cell, const char *name,
                             uint32_t material) {
@@ -262,7 +284,7 @@ void rn_scene_bust(rn_sb *b, const rn_tex_ids *t) {
     rn_sdf_desc hd = {.sdf = head_sdf, .uv = head_uv, .user = NULL,
                       .lo = {-0.105f, 1.325f, -0.12f}, .hi = {0.105f, 1.765f, 0.14f},
                       .cell = 0.0042f, .u_wrap = 1.0f};
-    sdf_mesh(b, &hd, "head", m_skin, false);
+    sdf_mesh_lod(b, &hd, "head", m_skin, false, 4, 2.0f);
     /* shadow stand-in of the head: the same surface at 2.5x the cell */
     shadow_stand_in(b, &hd, head_shadow_sdf, 0.0105f, "head_shadow", m_skin);
 
@@ -271,18 +293,28 @@ void rn_scene_bust(rn_sb *b, const rn_tex_ids *t) {
         /* gaze: forward, converging on a point ~1 m ahead */
         float g[3] = {-c[0], 0.0f, 1.0f - EYE_Z};
         rn_norm3(g);
-        rn_sb_mesh_begin(b);
-        rn_geom_sphere(b, c, EYE_R, g, 40, 28);
-        rn_sb_mesh_end(b, s < 0 ? "eye_r" : "eye_l", m_eye, true);
+        const char *name = s < 0 ? "eye_r" : "eye_l";
+        uint32_t eye_mesh = UINT32_MAX;
+        for (int l = 0; l < 3; l++) { /* 40 x 28 segments, then coarser levels of detail */
+            int seg = 40 >> l, rings = 28 >> l;
+            char lod_name[32];
+            snprintf(lod_name, sizeof lod_name, l ? "%s_lod%d" : "%s", name, l);
+            rn_sb_mesh_begin(b);
+            rn_geom_sphere(b, c, EYE_R, g, seg, rings);
+            uint32_t m = rn_sb_mesh_end(b, lod_name, m_eye, l == 0);
+            float detail = 2.0f * (float)M_PI * EYE_R / (float)seg;
+            if (l == 0) eye_mesh = m;
+            else if (m == UINT32_MAX || !rn_sb_mesh_lod(b, eye_mesh, 2.0f * (float)M_PI * EYE_R / 40.0f, m, detail)) break;
+        }
     }
 
     rn_sdf_desc cd = {.sdf = coat_sdf, .uv = coat_uv, .user = NULL,
                       .lo = {-0.33f, -0.01f, -0.23f}, .hi = {0.33f, 1.53f, 0.21f},
                       .cell = 0.0125f, .u_wrap = 1.2f};
-    sdf_mesh(b, &cd, "coat", m_coat, false);
+    sdf_mesh_lod(b, &cd, "coat", m_coat, false, 3, 1.0f);
     rn_sdf_desc cl = {.sdf = collar_sdf, .uv = coat_uv, .user = NULL,
                       .lo = {-0.11f, 1.39f, -0.14f}, .hi = {0.11f, 1.52f, 0.08f},
                       .cell = 0.0042f, .u_wrap = 1.2f};
-    sdf_mesh(b, &cl, "collar", m_coat, true);
+    sdf_mesh_lod(b, &cl, "collar", m_coat, true, 1, 1.0f);
     shadow_stand_in(b, &cd, coat_shadow_sdf, 0.03f, "coat_shadow", m_coat);
 }

@@ -30,6 +30,10 @@ bool rn_sb_reserve(rn_sb *b, uint32_t add_vertices, uint32_t add_indices);
  * relative to the mesh's vertex_offset. */
 void rn_sb_mesh_begin(rn_sb *b);
 uint32_t rn_sb_mesh_end(rn_sb *b, const char *name, uint32_t material, bool cast_shadow);
+/* Makes mesh `level`, the last one built, the next coarser level of detail of mesh `parent`
+ * (whose levels so far are the meshes just before it); detail_m is each one's triangle edge
+ * (rn_mesh). False when level does not follow parent's last level. */
+bool rn_sb_mesh_lod(rn_sb *b, uint32_t parent, float parent_detail_m, uint32_t level, float detail_m);
 /* Local index (relative to the open mesh) of the appended vertex; UINT32_MAX on OOM. */
 uint32_t rn_sb_vertex(rn_sb *b, const rn_vertex *v);
 void rn_sb_tri(rn_sb *b, uint32_t a, uint32_t c, uint32_t d);

@@ -160,10 +160,35 @@ static void test_calibration(void) {
     rn_frame_release(&f);
 }
 
+/* Levels of detail: where the character is far (street, overview) it is drawn coarser, which
+ * changes some pixels (so the levels are in use) but leaves the frame as the full-detail one
+ * within the golden tolerance on all but a few of its pixels; at closeup and puddle the levels
+ * drawn resolve every triangle, and the frame changes by at most that as well. */
+static void test_lod_matches_full_detail(void) {
+    static const char *const presets[] = {"street", "overview", "closeup", "puddle"};
+    for (int i = 0; i < 4; i++) {
+        rn_frame a, b;
+        NC_REQUIRE(rt_render_q(&a, NULL, "preset=%s&width=640&height=360", presets[i]));
+        rn_renderer_set_lod(rt_r, false);
+        bool ok = rt_render_q(&b, NULL, "preset=%s&width=640&height=360", presets[i]);
+        rn_renderer_set_lod(rt_r, true);
+        NC_REQUIRE(ok);
+        long n = (long)a.width * a.height, beyond = rt_count_diff_pixels(a.rgba8, b.rgba8, a.width, a.height, GOLD_TOL),
+             changed = rt_count_diff_pixels(a.rgba8, b.rgba8, a.width, a.height, 0);
+        printf("  %-8s: levels of detail change %ld pixels, %ld beyond %d/255\n", presets[i], changed, beyond, GOLD_TOL);
+        NC_CHECKF(beyond <= n / 2000, "%s: %ld pixels beyond %d/255 of the full-detail frame", presets[i], beyond,
+                  GOLD_TOL);
+        if (i < 2) NC_CHECKF(changed > 0, "%s: the character is drawn at full detail", presets[i]);
+        rn_frame_release(&a);
+        rn_frame_release(&b);
+    }
+}
+
 int main(void) {
     rt_begin();
     RT_RUN(test_presets_and_goldens);
     RT_RUN(test_odd_size_formats);
     RT_RUN(test_calibration);
+    RT_RUN(test_lod_matches_full_detail);
     return rt_end();
 }

@@ -187,6 +187,78 @@ static int ray_box(const float o[3], const float d[3], const float lo[3], const 
     return t0 <= t1;
 }
 
+/* Distance from p to the box (0 inside). */
+static float box_dist(const float p[3], const float lo[3], const float hi[3]) {
+    float d2 = 0.0f;
+    for (int k = 0; k < 3; k++) {
+        float v = p[k] < lo[k] ? lo[k] - p[k] : p[k] > hi[k] ? p[k] - hi[k] : 0.0f;
+        d2 += v * v;
+    }
+    return sqrtf(d2);
+}
+
+/* Levels of detail: each is a coarser copy of its parent's surface right after it (fewer
+ * triangles, about twice the detail, inside the parent's bounds, never casting shadows), and
+ * rn_lod_select keeps triangles within RN_LOD_MAX_PX: the finest level near, coarser ones far. */
+static void test_lod(void) {
+    NC_REQUIRE(have_street);
+    uint32_t parents = 0, children = 0, referenced = 0;
+    for (uint32_t i = 0; i < street.mesh_count; i++) {
+        const rn_mesh *m = &street.meshes[i];
+        children += m->lod_child;
+        if (!m->lod_count) continue;
+        parents++;
+        NC_CHECKF(!m->lod_child && m->lod_first == i + 1 && m->detail_m > 0.0f, "%s: levels", m->name);
+        const rn_mesh *prev = m;
+        for (uint32_t l = 0; l < m->lod_count; l++) {
+            const rn_mesh *c = &street.meshes[m->lod_first + l];
+            referenced++;
+            NC_CHECKF(c->lod_child && !c->lod_count && !c->cast_shadow && !c->shadow_only && c->material == m->material,
+                      "%s: level flags", c->name);
+            NC_CHECKF(c->index_count > 0 && c->index_count < prev->index_count, "%s: %u triangles after %u", c->name,
+                      c->index_count / 3, prev->index_count / 3);
+            NC_CHECKF(fabsf(c->detail_m / prev->detail_m - 2.0f) < 0.01f, "%s: detail %g after %g", c->name,
+                      c->detail_m, prev->detail_m);
+            for (int k = 0; k < 3; k++)
+                NC_CHECKF(c->bounds_min[k] >= m->bounds_min[k] && c->bounds_max[k] <= m->bounds_max[k] &&
+                              c->bounds_max[k] - c->bounds_min[k] > 0.5f * (m->bounds_max[k] - m->bounds_min[k]),
+                          "%s: bounds axis %d", c->name, k);
+            prev = c;
+        }
+        /* selection: the finest level from inside the bounds or close up, the coarsest far away,
+         * and never a level whose triangles exceed the limit (unless it is the finest) */
+        NC_CHECK(rn_lod_select(&street, i, 1000.0f, 0.0f) == i);
+        NC_CHECK(rn_lod_select(&street, i, 1000.0f, 1e-3f) == i);
+        NC_CHECK(rn_lod_select(&street, i, 1000.0f, 1e6f) == m->lod_first + m->lod_count - 1u);
+        for (float d = 0.25f; d < 200.0f; d *= 1.5f) {
+            uint32_t j = rn_lod_select(&street, i, 1000.0f, d);
+            NC_CHECK(j == i || (j >= m->lod_first && j < m->lod_first + m->lod_count));
+            float px = street.meshes[j].detail_m * 1000.0f / d;
+            NC_CHECKF(j == i || px <= RN_LOD_MAX_PX, "%s at %g m: level %s, %.2f px", m->name, d, street.meshes[j].name,
+                      px);
+            /* the next finer level would have been within the limit too: this is the coarsest */
+            if (j + 1 < m->lod_first + m->lod_count)
+                NC_CHECK(street.meshes[j + 1].detail_m * 1000.0f / d > RN_LOD_MAX_PX);
+        }
+    }
+    NC_CHECKF(parents >= 3 && children == referenced, "%u meshes with levels, %u levels, %u referenced", parents,
+              children, referenced);
+    /* the character at the street preset (17 m, 1280x720) is drawn coarser, at closeup finest */
+    for (uint32_t i = 0; i < street.mesh_count; i++) {
+        const rn_mesh *m = &street.meshes[i];
+        if (strcmp(m->name, "head") != 0) continue;
+        for (int p = 0; p < NC_PRESET_COUNT; p++) {
+            const rn_camera_preset *cp = &street.presets[p];
+            float px_per_m_at_1m = 0.5f * 720.0f / tanf(cp->fov_deg * (float)M_PI / 360.0f);
+            uint32_t j = rn_lod_select(&street, i, px_per_m_at_1m, box_dist(cp->pos, m->bounds_min, m->bounds_max));
+            printf("  head at preset %-8s: %s (%u triangles)\n", cp->name, street.meshes[j].name,
+                   street.meshes[j].index_count / 3);
+            if (!strcmp(cp->name, "closeup")) NC_CHECK(j == i);
+            if (!strcmp(cp->name, "street")) NC_CHECK(j != i);
+        }
+    }
+}
+
 static void test_lights_presets(void) {
     NC_REQUIRE(have_street);
     int spots = 0;
@@ -312,6 +384,7 @@ int main(void) {
     NC_RUN(test_invalid_id);
     NC_RUN(test_deterministic);
     NC_RUN(test_meshes_street);
+    NC_RUN(test_lod);
     NC_RUN(test_lights_presets);
     NC_RUN(test_calibration);
     NC_RUN(test_json);
