@@ -53,21 +53,25 @@ void main() {
         center *= 0.125;
         float radius = 0.0;
         for (int k = 0; k < 8; k++) radius = max(radius, distance(center, c[k]));
-        for (uint t = 0u; t < count; t++) {
+        // a fixed trip count, the lights beyond the frame's masked off: with the loop bounded by
+        // the frame UBO's light count, the process grew by 4 MB over 12 frames of a moving camera
+        // (render.msaa's growth test; lavapipe inlines uniforms that bound loops and branches
+        // and keeps a compiled variant per value)
+        for (uint t = 0u; t < uint(MAX_LIGHTS); t++) {
             Light L = frame.lights[t];
             vec3 lp = (frame.view * vec4(L.pos_radius.xyz, 1.0)).xyz;
             float range = L.color.w;
             bool keep = distance(lp, center) < range + radius;
-            if (keep && L.dir_type.w < 0.5) {
-                vec3 ld = normalize((frame.view * vec4(L.dir_type.xyz, 0.0)).xyz);
-                float cos_a = L.cone.x, sin_a = sqrt(max(1.0 - cos_a * cos_a, 0.0));
-                vec3 v = center - lp;
-                float vlen2 = dot(v, v);
-                float v1 = dot(v, ld);
-                float closest = cos_a * sqrt(max(vlen2 - v1 * v1, 0.0)) - v1 * sin_a;
-                keep = !(closest > radius || v1 > radius + range || v1 < -radius);
-            }
-            if (keep) mask |= 1u << t;
+            // spots: the cone against the sphere
+            vec3 ld = normalize((frame.view * vec4(L.dir_type.xyz, 0.0)).xyz);
+            float cos_a = L.cone.x, sin_a = sqrt(max(1.0 - cos_a * cos_a, 0.0));
+            vec3 v = center - lp;
+            float vlen2 = dot(v, v);
+            float v1 = dot(v, ld);
+            float closest = cos_a * sqrt(max(vlen2 - v1 * v1, 0.0)) - v1 * sin_a;
+            bool in_cone = !(closest > radius || v1 > radius + range || v1 < -radius);
+            keep = keep && (L.dir_type.w >= 0.5 || in_cone) && t < count;
+            mask |= keep ? 1u << t : 0u;
         }
     }
     tile_mask[tile.y * tiles_x + tile.x] = mask;
