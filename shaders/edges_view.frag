@@ -9,9 +9,10 @@ layout(location = 0) out vec4 o_color;
 layout(set = 0, binding = 1) uniform sampler2DMS g_depth;
 layout(set = 0, binding = 2) uniform sampler2DMS g_normal;
 layout(set = 0, binding = 3) uniform sampler2DMS g_albedo;
+layout(set = 0, binding = 4) uniform sampler2DMS g_spec;
 void main() {
     ivec2 pix = ivec2(gl_FragCoord.xy);
-    if (msaa_is_edge(g_depth, g_normal, g_albedo, pix))
+    if (msaa_is_edge(g_depth, g_normal, g_albedo, g_spec, pix))
         o_color = vec4(1.0);
     else
         o_color = vec4(linear_to_srgb(albedo_decode(texelFetch(g_albedo, pix, 0).rgb)) * 0.25, 1.0);

@@ -110,7 +110,8 @@ void main() {
     vec4 gn2 = texelFetch(g_normal, pix, 2), gn3 = texelFetch(g_normal, pix, 3);
     vec4 ds = vec4(texelFetch(g_depth, pix, 0).r, texelFetch(g_depth, pix, 1).r, texelFetch(g_depth, pix, 2).r,
                    texelFetch(g_depth, pix, 3).r);
-    if (msaa_edge_test(ds, vec4(ga0.a, ga1.a, ga2.a, ga3.a), vec4(gn0.xy, gn1.xy), vec4(gn2.xy, gn3.xy))) discard;
+    vec4 gs0 = texelFetch(g_spec, pix, 0);
+    if (msaa_edge_test(ds, vec4(ga0.a, ga1.a, ga2.a, ga3.a), gn0, gn1, gn2, gn3, spec_power_decode(gs0.a))) discard;
     vec3 albedo = 0.25 * (albedo_decode(ga0.rgb) + albedo_decode(ga1.rgb) + albedo_decode(ga2.rgb) + albedo_decode(ga3.rgb));
 #endif
     {
@@ -132,16 +133,13 @@ void main() {
     // pixel-rate G-buffer writes one value per triangle per pixel): shade the mean of the
     // samples, which to first order is the mean of shading each sample — what the all-samples
     // reference does. Their mean depth is the surface at the pixel centre (the sample pattern is
-    // symmetric about it), where this pass shades. The normals: their octahedral codes' mean,
-    // except where the samples straddle a fold of the map — there the codes jump and their mean
-    // is no normal, so those pixels take sample 0's. Specular colour and power are one
-    // material's and the same on every sample of a non-edge pixel: sample 0's.
+    // symmetric about it), where this pass shades; their normals' normalised mean (the
+    // heuristic bounds their spread); specular colour and power are one material's and the
+    // same on every sample of a non-edge pixel: sample 0's.
     float d = 0.25 * (ds.x + ds.y + ds.z + ds.w);
-    vec4 spread = max(max(abs(gn1 - gn0), abs(gn2 - gn0)), abs(gn3 - gn0));
-    vec4 nm = 0.25 * (gn0 + gn1 + gn2 + gn3);
-    nm.xy = max(spread.x, spread.y) > 0.75 ? gn0.xy : nm.xy;
-    nm.zw = max(spread.z, spread.w) > 0.75 ? gn0.zw : nm.zw;
-    o_color = vec4(shade_gbuffer(pix, uv, d, albedo, texelFetch(g_spec, pix, 0), oct_decode(nm.xy), oct_decode(nm.zw)), 1.0);
+    vec3 nd = normalize(oct_decode(gn0.xy) + oct_decode(gn1.xy) + oct_decode(gn2.xy) + oct_decode(gn3.xy));
+    vec3 ns = normalize(oct_decode(gn0.zw) + oct_decode(gn1.zw) + oct_decode(gn2.zw) + oct_decode(gn3.zw));
+    o_color = vec4(shade_gbuffer(pix, uv, d, albedo, gs0, nd, ns), 1.0);
 #else
     vec4 gn = GB(g_normal);
     o_color = vec4(shade_gbuffer(pix, uv, GB(g_depth).r, albedo_decode(GB(g_albedo).rgb), GB(g_spec), oct_decode(gn.xy),

@@ -10,7 +10,7 @@
 typedef struct edges_state {
     rn_pipeline list_pipe, view;
     rn_frame_ctx *fc;
-    rn_res depth, normal, albedo, out, ldr, list;
+    rn_res depth, normal, albedo, spec, out, ldr, list;
 } edges_state;
 
 static rn_status create(rn_renderer *r, void **state) {
@@ -33,8 +33,8 @@ static rn_status create(rn_renderer *r, void **state) {
         .vs = RN_SPV(spv_fullscreen_vert),
         .fs = RN_SPV(spv_edges_view_frag),
         .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
-                     RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT)},
-        .binding_count = 4,
+                     RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT)},
+        .binding_count = 5,
         .color_formats = {RN_LDR_FORMAT},
         .color_count = 1,
     };
@@ -75,10 +75,11 @@ static void record_view(void *user, void *cmdp) {
     rn_frame_ctx *fc = s->fc;
     rn_renderer *r = fc->r;
     rn_attach c = {.res = s->ldr, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE};
-    rn_write w[4] = {rn_write_frame(fc), rn_write_sampled(1, rn_graph_vk_image(r, s->depth), r->samp_nearest_clamp),
+    rn_write w[5] = {rn_write_frame(fc), rn_write_sampled(1, rn_graph_vk_image(r, s->depth), r->samp_nearest_clamp),
                      rn_write_sampled(2, rn_graph_vk_image(r, s->normal), r->samp_nearest_clamp),
-                     rn_write_sampled(3, rn_graph_vk_image(r, s->albedo), r->samp_nearest_clamp)};
-    rn_draw_fullscreen(r, cmd, &s->view, &c, 1, NULL, w, 4, fc->width, fc->height);
+                     rn_write_sampled(3, rn_graph_vk_image(r, s->albedo), r->samp_nearest_clamp),
+                     rn_write_sampled(4, rn_graph_vk_image(r, s->spec), r->samp_nearest_clamp)};
+    rn_draw_fullscreen(r, cmd, &s->view, &c, 1, NULL, w, 5, fc->width, fc->height);
 }
 
 static void declare(void *state, rn_frame_ctx *fc) {
@@ -89,6 +90,7 @@ static void declare(void *state, rn_frame_ctx *fc) {
     s->depth = fc->bb.depth;
     s->normal = fc->bb.gb_normal;
     s->albedo = fc->bb.gb_albedo;
+    s->spec = fc->bb.gb_spec;
     if (fc->bb.edges != RN_GRAPH_NONE) { /* pass 1's stencil: absent in the all-samples reference */
         s->out = fc->bb.edges;
         /* worst case every pixel is an edge */
@@ -104,6 +106,7 @@ static void declare(void *state, rn_frame_ctx *fc) {
         rn_graph_read(g, p, fc->bb.depth, RN_ACCESS_SAMPLED_FRAGMENT);
         rn_graph_read(g, p, fc->bb.gb_normal, RN_ACCESS_SAMPLED_FRAGMENT);
         rn_graph_read(g, p, fc->bb.gb_albedo, RN_ACCESS_SAMPLED_FRAGMENT);
+        rn_graph_read(g, p, fc->bb.gb_spec, RN_ACCESS_SAMPLED_FRAGMENT);
         rn_image_desc d = {.format = RN_LDR_FORMAT, .width = fc->width, .height = fc->height};
         rn_res ldr = rn_graph_create_image(g, "ldr", &d);
         s->ldr = fc->bb.ldr = rn_graph_write(g, p, ldr, RN_ACCESS_COLOR_WRITE);
