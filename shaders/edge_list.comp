@@ -1,6 +1,7 @@
 // edge_list.comp — compacts the MSAA edge pixels (those lighting pass 1 discarded, so their
-// stencil is still clear) into a list for the per-sample lighting pass: its length, the VkDispatchIndirectCommand of that pass (one 64-wide
-// group per 16 pixels, 4 samples each) and the pixels (x | y << 16). One atomic per subgroup;
+// stencil is still clear) into a list for the per-sample lighting pass: its length, the
+// VkDispatchIndirectCommand of that pass (one 64-wide group per 16 pixels, 4 samples each) and
+// the pixels (x | y << 16). One atomic per subgroup;
 // the order of the list varies between runs, the image does not (each pixel appears once and
 // shades only its own samples). Built here, not by atomics in pass 1: the fragment shader of
 // a pixel may run more than once (llvmpipe appended pixels twice along the diagonal where it

@@ -1,8 +1,9 @@
 // emissive.frag — frame step 6, the first forward pass: emissive surfaces (lit windows, the neon
 // sign, lamp glass, the calibration spheres) add their radiance onto the lit HDR target, on the
 // samples where the G-buffer's depth shows them (the same vertex shader's depth, tested against
-// it with a bias of a few units, pass_emissive.c), at the frame's sample count. Their lighting (lit windows reflect the lamps)
-// came from the deferred passes through the G-buffer like every other surface's.
+// it with a bias of a few units, pass_emissive.c), at the frame's sample count. Their lighting
+// (lit windows reflect the lamps) came from the deferred passes through the G-buffer like every
+// other surface's.
 #version 450
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"

@@ -34,7 +34,7 @@ void main() {
                 if (d > 0.0) dmin = min(dmin, d);
             }
     uint count = frame.flags.z;
-    uint mask = pc.keep_all != 0u ? (count >= 32u ? ~0u : (1u << count) - 1u) : 0u;
+    uint mask = pc.keep_all != 0u ? (1u << count) - 1u : 0u; /* count <= MAX_LIGHTS = 16 */
     if (dmax > 0.0 && pc.keep_all == 0u) {
         float zn = linear_depth(dmax), zf = linear_depth(dmin);
         // tile rectangle in NDC, widened by one pixel for jitter and filtering

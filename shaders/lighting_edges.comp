@@ -1,9 +1,9 @@
 // lighting_edges.comp — MSAA lighting pass 2: every sample of every edge pixel, one invocation
 // per sample over the list of the pixels pass 1 discarded (Lauritzen 2010's compacted per-sample
-// shading), each storing its sample's lighting into that sample of the 4x HDR target. A stencil-masked sample-rate draw would do the
-// same work on a GPU; a software rasteriser pays for per-sample shading over every pixel it
-// rasterises, edge or not, and for every primitive, so a pixel list shaded 4 samples to a lane
-// quad keeps the SIMD lanes full. Samples sit at the standard 4x locations.
+// shading), each storing its sample's lighting into that sample of the 4x HDR target. A
+// stencil-masked sample-rate draw would do the same work on a GPU; a software rasteriser pays
+// for per-sample shading over every pixel it rasterises, edge or not, and for every primitive,
+// so a pixel list shaded 4 samples to a lane quad keeps the SIMD lanes full. Samples sit at the standard 4x locations.
 #version 450
 #extension GL_GOOGLE_include_directive : require
 #define MSAA 1

@@ -261,7 +261,7 @@ typedef struct rn_gpu_frame {
     float lens[4];            /* focus m, fstop, focal mm, coc px per (mm) */
     uint32_t flags[4];        /* x effects mask, y view, z light count, w seed */
     float near_far[4];        /* near, shadow bias, unused, unused */
-    float cam_axis[4];        /* the camera's forward direction (world), unused */
+    float cam_axis[4];        /* xyz the camera's forward direction (world), w unused */
     rn_gpu_light lights[RN_MAX_LIGHTS];
 } rn_gpu_frame;
 

@@ -50,9 +50,11 @@ static rn_status create(rn_renderer *r, void **state) {
     return RN_OK;
 }
 
-/* The meshes the G-buffer draws (or only its emissive ones), front to back, so early depth
- * testing rejects hidden fragments (the software rasteriser pays for every shaded fragment);
- * ties by index. After-DoF materials (lens flares) are pass_after_dof.c's. */
+/* The meshes the G-buffer draws (or only its emissive ones), front to back by the nearest point
+ * of their bounds, so early depth testing rejects hidden fragments (the software rasteriser
+ * pays for every shaded fragment); ties by index. Each at the level of detail that distance
+ * needs (rn_lod_select; lod_child meshes are only drawn in their parent's place). After-DoF
+ * materials (lens flares) are pass_after_dof.c's. */
 uint32_t rn_visible_meshes(const rn_frame_ctx *fc, const rn_gpu_scene *sc, bool emissive_only,
                            uint32_t order[RN_MAX_DRAWS]) {
     float dist[RN_MAX_DRAWS];

@@ -113,12 +113,14 @@ static inline const rn_pipeline *rn_pipeline_for_samples(const rn_frame_ctx *fc,
     return &pipes[fc->samples == VK_SAMPLE_COUNT_4_BIT ? 1 : 0];
 }
 
+/* The pipeline state the passes drawing the scene's meshes share (gbuffer.vert, scene set, depth
+ * test; pass_gbuffer.c). */
+rn_pipeline_desc rn_mesh_pipeline_desc(const char *name, rn_shader_code fs);
+
+enum { RN_MAX_DRAWS = 1024 };
 /* The meshes the G-buffer draws this frame, front to back, each at the level of detail its
  * distance needs (rn_lod_select; pass_gbuffer.c); emissive_only: just those with emissive
  * materials, for pass_emissive.c. Returns how many were written to order. */
-enum { RN_MAX_DRAWS = 1024 };
-/* The pipeline state those passes share (gbuffer.vert, scene set, depth test; pass_gbuffer.c). */
-rn_pipeline_desc rn_mesh_pipeline_desc(const char *name, rn_shader_code fs);
 uint32_t rn_visible_meshes(const rn_frame_ctx *fc, const rn_gpu_scene *sc, bool emissive_only,
                            uint32_t order[RN_MAX_DRAWS]);
 

@@ -4,7 +4,7 @@
 // shows decoded frames, moving the focus slider PATCHes the session, and the next stream frame
 // differs.
 // usage: node viewer.firefox.test.mjs http://127.0.0.1:PORT      (prints "N passed, N failed")
-import { check, finish, serverBase, sleep } from "./harness.mjs";
+import { check, finish, serverBase, sleep, watchPage } from "./harness.mjs";
 import puppeteer from "puppeteer-core";
 import { createHash } from "node:crypto";
 
@@ -33,11 +33,7 @@ try {
   const version = await browser.version();
   console.error("note: " + version + " via puppeteer-core (WebDriver BiDi)");
   const page = (await browser.pages())[0] || (await browser.newPage());
-  const consoleErrors = [];
-  page.on("console", (m) => { if (m.type() === "error") consoleErrors.push(m.text()); });
-  page.on("pageerror", (e) => consoleErrors.push(String(e)));
-  const patches = [];
-  page.on("request", (r) => { if (r.method() === "PATCH") patches.push(r); });
+  const { consoleErrors, patches } = watchPage(page);
 
   const resp = await page.goto(base + "/", { waitUntil: "domcontentloaded" });
   check(resp && resp.status() === 200, "viewer page loads (" + (resp && resp.status()) + ")");

@@ -2,7 +2,7 @@
 // chromium through playwright-core: the page loads and creates a session, the MJPEG stream shows
 // frames, moving the focus slider PATCHes the session, and the next stream frame differs.
 // usage: node viewer.test.mjs http://127.0.0.1:PORT      (prints "N passed, N failed")
-import { check, finish, serverBase, sleep } from "./harness.mjs";
+import { check, finish, serverBase, sleep, watchPage } from "./harness.mjs";
 import { chromium } from "playwright-core";
 import { mkdtempSync, rmSync } from "node:fs";
 import { tmpdir } from "node:os";
@@ -20,11 +20,7 @@ const context = await chromium.launchPersistentContext(profile, {
 });
 try {
   const page = context.pages()[0] || (await context.newPage());
-  const consoleErrors = [];
-  page.on("console", (m) => { if (m.type() === "error") consoleErrors.push(m.text()); });
-  page.on("pageerror", (e) => consoleErrors.push(String(e)));
-  const patches = [];
-  page.on("request", (r) => { if (r.method() === "PATCH") patches.push(r); });
+  const { consoleErrors, patches } = watchPage(page);
 
   const resp = await page.goto(base + "/", { waitUntil: "domcontentloaded" });
   check(resp && resp.status() === 200, "viewer page loads (" + (resp && resp.status()) + ")");
