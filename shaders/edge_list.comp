@@ -9,6 +9,7 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
 #extension GL_KHR_shader_subgroup_ballot : require
+#extension GL_KHR_shader_subgroup_arithmetic : require
 #include "common.glsl"
 layout(local_size_x = 8, local_size_y = 8) in;
 #include "gpu_shared.h"
@@ -23,17 +24,26 @@ layout(std430, set = 0, binding = 2) buffer EdgeList {
     uint pixels[];
 };
 void main() {
-    ivec2 pix = ivec2(gl_GlobalInvocationID.xy);
-    bool edge = all(lessThan(pix, ivec2(frame.resolution.xy))) && texelFetch(u_stencil, pix, 0).r == 0u;
-    uvec4 ballot = subgroupBallot(edge);
-    uint n = subgroupBallotBitCount(ballot);
+    // eight pixels in a row per invocation: an eighth of the invocations, each subgroup's atomic
+    // covering 64 pixels
+    ivec2 pix0 = ivec2(gl_GlobalInvocationID.x * 8u, gl_GlobalInvocationID.y);
+    bool in_y = pix0.y < int(frame.resolution.y);
+    uint edges = 0u, local = 0u; // bit i: pixel pix0 + (i, 0) is an edge
+    for (int i = 0; i < 8; i++) {
+        ivec2 pix = pix0 + ivec2(i, 0);
+        if (in_y && pix.x < int(frame.resolution.x) && texelFetch(u_stencil, pix, 0).r == 0u) {
+            edges |= 1u << uint(i);
+            local++;
+        }
+    }
+    uint n = subgroupAdd(local);
     if (n == 0u) return;
     uint base = 0u;
     if (subgroupElect()) {
         base = atomicAdd(count, n);
         // this subgroup's entries [base, base + n) hold, in each window they touch, these
-        // multiples of 16 (from the window's start): summed over all subgroups, each window's
-        // dispatch is ceil(its pixels / 16) groups
+        // multiples of NC_EDGE_GROUP_PIXELS (from the window's start): summed over all
+        // subgroups, each window's dispatch is ceil(its pixels / NC_EDGE_GROUP_PIXELS) groups
         for (uint w = base / WINDOW; w <= (base + n - 1u) / WINDOW && w < uint(NC_EDGE_WINDOWS); w++) {
             uint lo = max(base, w * WINDOW) - w * WINDOW, hi = min(base + n, (w + 1u) * WINDOW) - w * WINDOW;
             const uint P = uint(NC_EDGE_GROUP_PIXELS);
@@ -41,6 +51,7 @@ void main() {
             if (groups != 0u) atomicAdd(dispatch[w].x, groups);
         }
     }
-    base = subgroupBroadcastFirst(base);
-    if (edge) pixels[base + subgroupBallotExclusiveBitCount(ballot)] = uint(pix.x) | (uint(pix.y) << 16);
+    uint k = subgroupBroadcastFirst(base) + subgroupExclusiveAdd(local);
+    for (int i = 0; i < 8; i++)
+        if ((edges & (1u << uint(i))) != 0u) pixels[k++] = uint(pix0.x + i) | (uint(pix0.y) << 16);
 }
