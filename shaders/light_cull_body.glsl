@@ -5,7 +5,8 @@
 // every lamp in view. One invocation per tile, looping over its pixels: a workgroup per tile
 // reducing through shared-memory atomics and barriers cost 14 ms at 1280x720 on lavapipe (18 at
 // 4x), this 2.5 (3.7); min and max need no particular order, so the result is deterministic.
-// Included by light_cull.comp (1x depth) and light_cull_ms.comp (every sample of 4x depth).
+// Included by light_cull.comp (1x depth) and light_cull_ms.comp (every sample of 4x depth; it
+// also stores each pixel's nearest sample as the frame's 1x depth).
 #include "common.glsl"
 layout(local_size_x = 8, local_size_y = 8) in;
 #ifdef MSAA
@@ -16,6 +17,12 @@ layout(set = 0, binding = 1) uniform sampler2D u_depth;
 #define NSAMPLES 1
 #endif
 layout(std430, set = 0, binding = 2) writeonly buffer Tiles { uint tile_mask[]; };
+#ifdef MSAA
+// the 1x depth the passes after the 4x ones use (depth of field, after-DoF, readback, debug
+// views): each pixel's nearest sample (reverse Z: the largest value), so a silhouette pixel
+// belongs to the foreground object; written here because this loop reads every sample anyway
+layout(set = 0, binding = 3, r32f) uniform writeonly image2D u_depth_1x;
+#endif
 layout(push_constant) uniform Push { uint keep_all; } pc; // rn_renderer_set_light_cull(false): no culling
 void main() {
     uvec2 tile = gl_GlobalInvocationID.xy;
@@ -27,12 +34,18 @@ void main() {
     // the nearest surface has the largest depth value
     float dmin = 2.0, dmax = 0.0;
     for (int y = p0i.y; y < p1i.y; y++)
-        for (int x = p0i.x; x < p1i.x; x++)
+        for (int x = p0i.x; x < p1i.x; x++) {
+            float nearest = 0.0;
             for (int k = 0; k < NSAMPLES; k++) {
                 float d = texelFetch(u_depth, ivec2(x, y), k).r;
-                dmax = max(dmax, d);
+                nearest = max(nearest, d);
                 if (d > 0.0) dmin = min(dmin, d);
             }
+            dmax = max(dmax, nearest);
+#ifdef MSAA
+            imageStore(u_depth_1x, ivec2(x, y), vec4(nearest));
+#endif
+        }
     uint count = frame.flags.z;
     uint mask = pc.keep_all != 0u ? (1u << count) - 1u : 0u; /* count <= MAX_LIGHTS = 16 */
     if (dmax > 0.0 && pc.keep_all == 0u) {

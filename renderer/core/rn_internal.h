@@ -332,7 +332,7 @@ static inline VkDeviceSize rn_readback_texel_size(VkFormat f) {
     case VK_FORMAT_R32G32B32A32_SFLOAT: return 16;
     case VK_FORMAT_R16G16B16A16_SFLOAT:
     case VK_FORMAT_R16G16B16A16_SNORM: return 8;
-    default: return 4; /* RGBA8, D32 depth aspect */
+    default: return 4; /* RGBA8, R32F, D32 depth aspect */
     }
 }
 

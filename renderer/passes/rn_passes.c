@@ -9,8 +9,8 @@ extern const rn_pass_desc rn_pass_dof, rn_pass_after_dof;
 const rn_pass_desc *const rn_pass_list[] = {
     &rn_pass_shadow,     /* 2. shadow maps */
     &rn_pass_gbuffer,    /* 3. G-buffer */
-    &rn_pass_resolve_gbuffer, /* 3b. 1x copies of the 4x G-buffer */
-    &rn_pass_light_cull, /* 5a. tiled light culling */
+    &rn_pass_resolve_gbuffer, /* 3b. 1x albedo and normals of the 4x G-buffer */
+    &rn_pass_light_cull, /* 5a. tiled light culling (msaa: and the 1x depth) */
     &rn_pass_lighting,   /* 4.+5. deferred lighting; msaa: pass 1 (edge heuristic, discard, stencil) */
     &rn_pass_edges,      /* 5b. msaa: the pixels pass 1 left, listed */
     &rn_pass_lighting_edges, /* 5c. msaa: pass 2, per sample */
