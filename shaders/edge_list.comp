@@ -24,12 +24,12 @@ layout(std430, set = 0, binding = 2) buffer EdgeList {
     uint pixels[];
 };
 void main() {
-    // eight pixels in a row per invocation: an eighth of the invocations, each subgroup's atomic
-    // covering 64 pixels
-    ivec2 pix0 = ivec2(gl_GlobalInvocationID.x * 8u, gl_GlobalInvocationID.y);
+    // sixteen pixels in a row per invocation: a sixteenth of the invocations, each subgroup's atomic
+    // covering 128 pixels
+    ivec2 pix0 = ivec2(gl_GlobalInvocationID.x * 16u, gl_GlobalInvocationID.y);
     bool in_y = pix0.y < int(frame.resolution.y);
     uint edges = 0u, local = 0u; // bit i: pixel pix0 + (i, 0) is an edge
-    for (int i = 0; i < 8; i++) {
+    for (int i = 0; i < 16; i++) {
         ivec2 pix = pix0 + ivec2(i, 0);
         if (in_y && pix.x < int(frame.resolution.x) && texelFetch(u_stencil, pix, 0).r == 0u) {
             edges |= 1u << uint(i);
@@ -52,6 +52,6 @@ void main() {
         }
     }
     uint k = subgroupBroadcastFirst(base) + subgroupExclusiveAdd(local);
-    for (int i = 0; i < 8; i++)
+    for (int i = 0; i < 16; i++)
         if ((edges & (1u << uint(i))) != 0u) pixels[k++] = uint(pix0.x + i) | (uint(pix0.y) << 16);
 }
