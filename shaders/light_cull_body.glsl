@@ -9,6 +9,7 @@
 // also stores each pixel's nearest sample as the frame's 1x depth).
 #include "common.glsl"
 layout(local_size_x = 8, local_size_y = 8) in;
+#define SLICES 4
 #ifdef MSAA
 layout(set = 0, binding = 1) uniform sampler2DMS u_depth;
 #define NSAMPLES 4
@@ -54,18 +55,30 @@ void main() {
         vec2 p0 = (vec2(tile * 16u) - 1.0) * frame.resolution.zw * 2.0 - 1.0;
         vec2 p1 = (vec2(tile * 16u + 16u) + 1.0) * frame.resolution.zw * 2.0 - 1.0;
         float sx = 1.0 / frame.proj[0][0], sy = 1.0 / frame.proj[1][1];
-        // view-space corners at the near and far depth of the tile (camera looks down -Z)
-        vec3 c[8];
-        for (int k = 0; k < 8; k++) {
-            vec2 n = vec2((k & 1) != 0 ? p1.x : p0.x, (k & 2) != 0 ? p1.y : p0.y);
-            float z = (k & 4) != 0 ? zf : zn;
-            c[k] = vec3(n.x * sx * z, n.y * sy * z, -z);
+        // the tile's frustum between zn and zf, cut into SLICES slabs of equal depth ratio, each
+        // bounded by a sphere: a deep tile (a street running to the horizon, a silhouette against
+        // the far background) is a long thin pyramid whose one bounding sphere would take in
+        // every lamp beside it
+        vec3 center[SLICES];
+        float radius[SLICES];
+        for (int i = 0; i < SLICES; i++) {
+            float za = zn * pow(zf / zn, float(i) / float(SLICES));
+            float zb = zn * pow(zf / zn, float(i + 1) / float(SLICES));
+            // view-space corners at the slab's near and far depth (camera looks down -Z)
+            vec3 c[8];
+            for (int k = 0; k < 8; k++) {
+                vec2 n = vec2((k & 1) != 0 ? p1.x : p0.x, (k & 2) != 0 ? p1.y : p0.y);
+                float z = (k & 4) != 0 ? zb : za;
+                c[k] = vec3(n.x * sx * z, n.y * sy * z, -z);
+            }
+            vec3 ctr = vec3(0.0);
+            for (int k = 0; k < 8; k++) ctr += c[k];
+            ctr *= 0.125;
+            float rad = 0.0;
+            for (int k = 0; k < 8; k++) rad = max(rad, distance(ctr, c[k]));
+            center[i] = ctr;
+            radius[i] = rad;
         }
-        vec3 center = vec3(0.0);
-        for (int k = 0; k < 8; k++) center += c[k];
-        center *= 0.125;
-        float radius = 0.0;
-        for (int k = 0; k < 8; k++) radius = max(radius, distance(center, c[k]));
         // a fixed trip count, the lights beyond the frame's masked off: with the loop bounded by
         // the frame UBO's light count, the process grew by 4 MB over 12 frames of a moving camera
         // (render.msaa's growth test; lavapipe inlines uniforms that bound loops and branches
@@ -74,17 +87,20 @@ void main() {
             Light L = frame.lights[t];
             vec3 lp = (frame.view * vec4(L.pos_radius.xyz, 1.0)).xyz;
             float range = L.color.w;
-            bool keep = distance(lp, center) < range + radius;
-            // spots: the cone against the sphere
             vec3 ld = normalize((frame.view * vec4(L.dir_type.xyz, 0.0)).xyz);
             float cos_a = L.cone.x, sin_a = sqrt(max(1.0 - cos_a * cos_a, 0.0));
-            vec3 v = center - lp;
-            float vlen2 = dot(v, v);
-            float v1 = dot(v, ld);
-            float closest = cos_a * sqrt(max(vlen2 - v1 * v1, 0.0)) - v1 * sin_a;
-            bool in_cone = !(closest > radius || v1 > radius + range || v1 < -radius);
-            keep = keep && (L.dir_type.w >= 0.5 || in_cone) && t < count;
-            mask |= keep ? 1u << t : 0u;
+            bool keep = false;
+            for (int i = 0; i < SLICES; i++) {
+                bool near = distance(lp, center[i]) < range + radius[i];
+                // spots: the cone against the sphere
+                vec3 v = center[i] - lp;
+                float vlen2 = dot(v, v);
+                float v1 = dot(v, ld);
+                float closest = cos_a * sqrt(max(vlen2 - v1 * v1, 0.0)) - v1 * sin_a;
+                bool in_cone = !(closest > radius[i] || v1 > radius[i] + range || v1 < -radius[i]);
+                keep = keep || (near && (L.dir_type.w >= 0.5 || in_cone));
+            }
+            mask |= keep && t < count ? 1u << t : 0u;
         }
     }
     tile_mask[tile.y * tiles_x + tile.x] = mask;
