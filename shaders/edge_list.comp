@@ -24,8 +24,8 @@ layout(std430, set = 0, binding = 2) buffer EdgeList {
     uint pixels[];
 };
 void main() {
-    // sixteen pixels in a row per invocation: a sixteenth of the invocations, each subgroup's atomic
-    // covering 128 pixels
+    // sixteen pixels in a row per invocation: a sixteenth of the invocations, each subgroup's
+    // atomic covering 128 pixels
     ivec2 pix0 = ivec2(gl_GlobalInvocationID.x * 16u, gl_GlobalInvocationID.y);
     bool in_y = pix0.y < int(frame.resolution.y);
     uint edges = 0u, local = 0u; // bit i: pixel pix0 + (i, 0) is an edge

@@ -429,7 +429,8 @@ static rn_status convert_readback(rn_renderer *r, const rn_frame_ctx *fc, rn_fra
                 for (size_t k = 0; k < npx * 4; k++) f->hdr[k] = r->half_lut[h[k]];
             }
             for (size_t k = 0; k < npx; k++) f->hdr[k * 4 + 3] = 1.f;
-        } else if (ri == rn_graph_resource_of(g, fc->bb.depth_resolved)) { /* D32 (1x) or R32F (4x) */
+        } else if (ri == rn_graph_resource_of(g, fc->bb.depth_resolved)) {
+            /* D32 at 1x (the G-buffer's), R32F at 4x (the light cull's) */
             const float *d = (const float *)src;
             f->depth = malloc(npx * sizeof(float));
             if (!f->depth) return RN_ERR_NO_MEMORY;

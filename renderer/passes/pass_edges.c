@@ -66,7 +66,8 @@ static void record_list(void *user, void *cmdp) {
     rn_write w[3] = {rn_write_frame(fc), rn_write_sampled(1, rn_graph_vk_image(r, s->out), r->samp_nearest_clamp),
                      rn_write_buffer(2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, rn_graph_vk_buffer(r, s->list))};
     rn_push_descriptors(cmd, &s->list_pipe, w, 3);
-    vkCmdDispatch(cmd, (fc->width + 127) / 128, (fc->height + 7) / 8, 1); /* 16 pixels per invocation */
+    /* 8 x 8 invocations a group, 16 pixels in a row each */
+    vkCmdDispatch(cmd, (fc->width + 127) / 128, (fc->height + 7) / 8, 1);
 }
 
 static void record_view(void *user, void *cmdp) {

@@ -69,7 +69,8 @@ static void declare(void *state, rn_frame_ctx *fc) {
     rn_res buf = rn_graph_create_buffer(g, "light tiles", tiles * 4);
     s->out = fc->bb.light_tiles = rn_graph_write(g, p, buf, RN_ACCESS_STORAGE_WRITE);
     if (fc->samples != VK_SAMPLE_COUNT_1_BIT) {
-        rn_image_desc d = {.format = VK_FORMAT_R32_SFLOAT, .width = fc->width, .height = fc->height};
+        rn_image_desc d = {.format = VK_FORMAT_R32_SFLOAT, .width = fc->width,
+                           .height = fc->height};
         rn_res z = rn_graph_create_image(g, "depth 1x", &d);
         s->depth_1x = fc->bb.depth_resolved = rn_graph_write(g, p, z, RN_ACCESS_STORAGE_WRITE);
     }

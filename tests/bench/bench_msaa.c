@@ -63,9 +63,11 @@ static void run(rn_renderer *r, const char *query, bool reference, int n, double
             ft[i] = t;
             if (passes && i == 0) {
                 np = f.pass_count < MAX_PASSES ? f.pass_count : MAX_PASSES;
-                for (int k = 0; k < np; k++) snprintf(passes->name[k], sizeof passes->name[k], "%s", f.passes[k].name);
+                for (int k = 0; k < np; k++)
+                    snprintf(passes->name[k], sizeof passes->name[k], "%s", f.passes[k].name);
             }
-            for (int k = 0; passes && k < np && k < f.pass_count; k++) pt[k * n + i] = f.passes[k].gpu_ms;
+            for (int k = 0; passes && k < np && k < f.pass_count; k++)
+                pt[k * n + i] = f.passes[k].gpu_ms;
         }
         rn_frame_release(&f);
     }
@@ -137,7 +139,8 @@ int main(int argc, char **argv) {
             extra += t4.ms[k] - one;
             printf("    %-26s %7.1f %7.1f %+7.1f\n", t4.name[k], t4.ms[k], one, t4.ms[k] - one);
         }
-        printf("    %-26s %23.1f (the 1.50 target allows %.1f)\n", "MSAA's extra GPU time", extra, 0.5 * f1);
+        printf("    %-26s %23.1f (the 1.50 target allows %.1f)\n", "MSAA's extra GPU time", extra,
+               0.5 * f1);
         char d4[128], d1[128];
         snprintf(d4, sizeof d4, "preset=%s", presets[i]);
         snprintf(d1, sizeof d1, "preset=%s&effects=-msaa", presets[i]);
