@@ -1,5 +1,6 @@
 // edges_view.frag — view=edges: edge pixels (the same heuristic that marks the stencil) in white
-// over a dim copy of the albedo, so the edges can be checked against the geometry.
+// over a dim copy of the albedo, so the edges can be checked against the geometry; black sky
+// (the 4x G-buffer's colour is not cleared, pass_gbuffer.c).
 #version 450
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
@@ -14,6 +15,8 @@ void main() {
     ivec2 pix = ivec2(gl_FragCoord.xy);
     if (msaa_is_edge(g_depth, g_normal, g_albedo, g_spec, pix))
         o_color = vec4(1.0);
-    else
+    else if (texelFetch(g_depth, pix, 0).r > 0.0)
         o_color = vec4(linear_to_srgb(albedo_decode(texelFetch(g_albedo, pix, 0).rgb)) * 0.25, 1.0);
+    else
+        o_color = vec4(0.0, 0.0, 0.0, 1.0);
 }

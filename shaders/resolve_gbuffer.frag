@@ -1,7 +1,8 @@
 // resolve_gbuffer.frag — single-sampled albedo and normals from the 4x G-buffer for debug views
 // and readback: those of the nearest sample (reverse Z: the largest depth), the one whose depth
-// resolve_depth.frag keeps (averaging normals or encoded values across different surfaces would
-// invent a surface).
+// the 4x light cull keeps as the 1x depth (averaging normals or encoded values across different
+// surfaces would invent a surface); zero where no sample saw a surface (the 4x targets are not
+// cleared, pass_gbuffer.c).
 #version 450
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
@@ -19,6 +20,7 @@ void main() {
         float d = texelFetch(g_depth, pix, s).r;
         if (d > dmax) { dmax = d; best = s; }
     }
-    o_albedo = texelFetch(g_albedo, pix, best);
-    o_normal = texelFetch(g_normal, pix, best);
+    bool surface = dmax > 0.0;
+    o_albedo = surface ? texelFetch(g_albedo, pix, best) : vec4(0.0);
+    o_normal = surface ? texelFetch(g_normal, pix, best) : vec4(0.0);
 }

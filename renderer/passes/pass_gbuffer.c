@@ -93,9 +93,14 @@ static void record(void *user, void *cmdp) {
     rn_frame_ctx *fc = s->fc;
     rn_renderer *r = fc->r;
     rn_gpu_scene *sc = &r->scenes[fc->params->scene];
+    /* At 4x the colour targets are not cleared (only depth): every reader of a sample that no
+     * surface covered (depth 0) ignores its colour — lighting shades the sky there, and the
+     * 1x resolve and the edges view write zero — and clearing three 4x targets cost ~3 ms at
+     * 1280x720. At 1x the debug views and the EXR layers read the targets themselves. */
+    bool ms = fc->samples != VK_SAMPLE_COUNT_1_BIT;
+    VkAttachmentLoadOp load = ms ? VK_ATTACHMENT_LOAD_OP_DONT_CARE : VK_ATTACHMENT_LOAD_OP_CLEAR;
     rn_attach colors[3];
-    for (int i = 0; i < 3; i++)
-        colors[i] = (rn_attach){.res = s->out[i], .load = VK_ATTACHMENT_LOAD_OP_CLEAR};
+    for (int i = 0; i < 3; i++) colors[i] = (rn_attach){.res = s->out[i], .load = load};
     rn_attach depth = {.res = s->out[3], .load = VK_ATTACHMENT_LOAD_OP_CLEAR, .clear = {.depthStencil = {0.f, 0}}};
     rn_begin_rendering(r, cmd, colors, 3, &depth, false, fc->width, fc->height);
     const rn_pipeline *p = rn_pipeline_for_samples(fc, s->pipe);

@@ -175,6 +175,51 @@ static void test_silhouette_antialiasing(void) {
     rn_frame_release(&off);
 }
 
+/* The 4x G-buffer's colour targets are not cleared (pass_gbuffer.c): where no surface is, what
+ * a previous frame left there must never show. Each output of the street (final frame, albedo
+ * and edges views, EXR albedo and normal layers) rendered right after a frame whose surfaces
+ * cover every pixel must equal the same output rendered after a frame with sky; the albedo and
+ * edges views must be black in the sky. */
+static bool after_cover(rn_frame *f, bool cover, const char *q) {
+    rn_frame c;
+    if (!rt_render_q(&c, NULL, cover ? "preset=closeup&width=160&height=90&fov=8&effects=-dof"
+                                     : "preset=street&width=160&height=90&effects=-dof"))
+        return false;
+    rn_frame_release(&c);
+    return rt_render_q(f, NULL, "preset=street&width=160&height=90&effects=-dof%s", q);
+}
+
+static void test_sky_shows_no_earlier_frame(void) {
+    const char *qs[4] = {"", "&view=albedo", "&view=edges", "&format=exr&layers=z,n,albedo"};
+    rn_frame ref[4], f[4];
+    for (int i = 0; i < 4; i++) NC_REQUIRE(after_cover(&ref[i], false, qs[i]));
+    for (int i = 0; i < 4; i++) NC_REQUIRE(after_cover(&f[i], true, qs[i]));
+    size_t np = (size_t)f[0].width * f[0].height;
+    long sky = 0, lit_sky = 0, differ = 0;
+    for (size_t k = 0; k < np; k++) {
+        bool is_sky = !isfinite(f[3].depth[k]);
+        sky += is_sky;
+        for (int i = 0; i < 3; i++) {
+            for (int c = 0; c < 4; c++) differ += f[i].rgba8[k * 4 + c] != ref[i].rgba8[k * 4 + c];
+            const uint8_t *px = &f[i].rgba8[k * 4];
+            if (i > 0 && is_sky) lit_sky += px[0] || px[1] || px[2];
+        }
+        for (int c = 0; c < 3; c++)
+            differ += f[3].albedo[k * 3 + c] != ref[3].albedo[k * 3 + c] ||
+                      f[3].normal[k * 3 + c] != ref[3].normal[k * 3 + c];
+    }
+    printf("  street after a frame covering every pixel: %ld sky pixels, %ld values differ from the "
+           "street after a frame with sky, %ld sky pixels not black in the debug views\n",
+           sky, differ, lit_sky);
+    NC_CHECKF(sky > 0, "no sky in the street preset");
+    NC_CHECKF(differ == 0, "%ld values show the earlier frame", differ);
+    NC_CHECKF(lit_sky == 0, "%ld sky pixels of the albedo and edges views are not black", lit_sky);
+    for (int i = 0; i < 4; i++) {
+        rn_frame_release(&f[i]);
+        rn_frame_release(&ref[i]);
+    }
+}
+
 static long rss_kb(void) {
     FILE *f = fopen("/proc/self/status", "r");
     char line[256];
@@ -232,6 +277,7 @@ int main(void) {
     RT_RUN(test_edge_pixels_match_reference_hdr);
     RT_RUN(test_edges_and_statistics);
     RT_RUN(test_silhouette_antialiasing);
+    RT_RUN(test_sky_shows_no_earlier_frame);
     RT_RUN(test_no_growth_per_frame);
     return rt_end();
 }
