@@ -28,12 +28,16 @@ bool msaa_edge_test(vec4 d, vec4 id, vec4 n0c, vec4 n1c, vec4 n2c, vec4 n3c, flo
     float z0 = linear_depth(d.x);
     // depth spread a plane through sample 0 may show across the pixel: one pixel's footprint at
     // this distance times the slope tan(theta) of the surface to the view axis (view depths
-    // change with it; from the normal, and bump-mapped normals only make it more generous),
-    // capped for grazing angles. The world normal against the camera axis, not the normal
-    // through mat3(frame.view): lavapipe specialised the shader on the view matrix's values and
-    // compiled it again on every frame (2 MB of heap and ~10 ms each time).
+    // change with it), capped for grazing angles. The slope is the steeper of the two normals':
+    // a bump that tilts the diffuse normal toward the camera understates the surface's slope at
+    // grazing angles (a wet pavement's cobbles flagged rows of false edges), and a wet
+    // surface's specular normal is flattened toward the geometry's. The world normal against
+    // the camera axis, not the normal through mat3(frame.view): lavapipe specialised the shader
+    // on the view matrix's values and compiled it again on every frame (2 MB of heap and ~10 ms
+    // each time).
     float px_angle = 2.0 / (abs(frame.proj[1][1]) * frame.resolution.y);
-    float c = max(abs(dot(n0, frame.cam_axis.xyz)), 1e-3);
+    vec3 axis = frame.cam_axis.xyz;
+    float c = max(min(abs(dot(n0, axis)), abs(dot(oct_decode(n0c.zw), axis))), 1e-3);
     float slope = min(sqrt(max(1.0 - c * c, 0.0)) / c, 8.0);
     float allowed = 0.001 + z0 * (0.002 + px_angle * (0.75 * slope + 0.25));
     // Normals: 5.7 degrees, tighter for glossy materials: a specular lobe cos^p is about
