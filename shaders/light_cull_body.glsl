@@ -62,8 +62,9 @@ void main() {
         vec3 center[SLICES];
         float radius[SLICES];
         for (int i = 0; i < SLICES; i++) {
-            float za = zn * pow(zf / zn, float(i) / float(SLICES));
-            float zb = zn * pow(zf / zn, float(i + 1) / float(SLICES));
+            // the outer bounds exactly zn and zf (pow need not round to them)
+            float za = i == 0 ? zn : zn * pow(zf / zn, float(i) / float(SLICES));
+            float zb = i == SLICES - 1 ? zf : zn * pow(zf / zn, float(i + 1) / float(SLICES));
             // view-space corners at the slab's near and far depth (camera looks down -Z)
             vec3 c[8];
             for (int k = 0; k < 8; k++) {

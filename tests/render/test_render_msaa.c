@@ -179,41 +179,67 @@ static void test_silhouette_antialiasing(void) {
  * a previous frame left there must never show. Each output of the street (final frame, albedo
  * and edges views, EXR albedo and normal layers) rendered right after a frame whose surfaces
  * cover every pixel must equal the same output rendered after a frame with sky; the albedo and
- * edges views must be black in the sky. */
+ * edges views must be black in the sky. The frames reuse one set of transient images (checked:
+ * none is created while the measured frames render), so the covering frame's G-buffer is what
+ * the street's sky pixels find. */
+#define COVER_Q "preset=closeup&width=160&height=90&fov=8&effects=-dof"
+#define STREET_Q "preset=street&width=160&height=90&effects=-dof"
+
 static bool after_cover(rn_frame *f, bool cover, const char *q) {
     rn_frame c;
-    if (!rt_render_q(&c, NULL, cover ? "preset=closeup&width=160&height=90&fov=8&effects=-dof"
-                                     : "preset=street&width=160&height=90&effects=-dof"))
-        return false;
+    bool ok = rt_render_q(&c, NULL, "%s", cover ? COVER_Q : STREET_Q);
     rn_frame_release(&c);
-    return rt_render_q(f, NULL, "preset=street&width=160&height=90&effects=-dof%s", q);
+    return ok && rt_render_q(f, NULL, STREET_Q "%s", q);
 }
 
 static void test_sky_shows_no_earlier_frame(void) {
     const char *qs[4] = {"", "&view=albedo", "&view=edges", "&format=exr&layers=z,n,albedo"};
-    rn_frame ref[4], f[4];
-    for (int i = 0; i < 4; i++) NC_REQUIRE(after_cover(&ref[i], false, qs[i]));
-    for (int i = 0; i < 4; i++) NC_REQUIRE(after_cover(&f[i], true, qs[i]));
-    size_t np = (size_t)f[0].width * f[0].height;
-    long sky = 0, lit_sky = 0, differ = 0;
-    for (size_t k = 0; k < np; k++) {
-        bool is_sky = !isfinite(f[3].depth[k]);
-        sky += is_sky;
-        for (int i = 0; i < 3; i++) {
-            for (int c = 0; c < 4; c++) differ += f[i].rgba8[k * 4 + c] != ref[i].rgba8[k * 4 + c];
-            const uint8_t *px = &f[i].rgba8[k * 4];
-            if (i > 0 && is_sky) lit_sky += px[0] || px[1] || px[2];
+    rn_frame ref[4], f[4], c;
+    memset(ref, 0, sizeof ref);
+    memset(f, 0, sizeof f);
+    /* the covering frame has no sky */
+    bool ok = rt_render_q(&c, NULL, COVER_Q "&format=exr&layers=z");
+    long cover_sky = 0;
+    for (size_t k = 0; ok && c.depth && k < (size_t)c.width * c.height; k++)
+        cover_sky += !isfinite(c.depth[k]);
+    NC_CHECKF(ok && c.depth && cover_sky == 0, "the covering frame has %ld sky pixels", cover_sky);
+    rn_frame_release(&c);
+    for (int i = 0; i < 4; i++) ok = ok && after_cover(&ref[i], false, qs[i]);
+    rn_memory_stats m0, m1;
+    rn_renderer_memory_stats(rt_r, &m0);
+    for (int i = 0; i < 4; i++) ok = ok && after_cover(&f[i], true, qs[i]);
+    rn_renderer_memory_stats(rt_r, &m1);
+    NC_CHECKF(ok, "a frame failed to render");
+    bool layers = f[3].depth && f[3].albedo && f[3].normal && ref[3].albedo && ref[3].normal;
+    NC_CHECKF(!ok || layers, "the EXR frame lacks its z, n or albedo layer");
+    if (ok && layers) {
+        size_t np = (size_t)f[0].width * f[0].height;
+        long sky = 0, lit_sky = 0, differ = 0;
+        for (size_t k = 0; k < np; k++) {
+            bool is_sky = !isfinite(f[3].depth[k]);
+            sky += is_sky;
+            for (int i = 0; i < 3; i++) {
+                for (int ch = 0; ch < 4; ch++)
+                    differ += f[i].rgba8[k * 4 + ch] != ref[i].rgba8[k * 4 + ch];
+                const uint8_t *px = &f[i].rgba8[k * 4];
+                if (i > 0 && is_sky) lit_sky += px[0] || px[1] || px[2];
+            }
+            for (int ch = 0; ch < 3; ch++)
+                differ += f[3].albedo[k * 3 + ch] != ref[3].albedo[k * 3 + ch] ||
+                          f[3].normal[k * 3 + ch] != ref[3].normal[k * 3 + ch];
         }
-        for (int c = 0; c < 3; c++)
-            differ += f[3].albedo[k * 3 + c] != ref[3].albedo[k * 3 + c] ||
-                      f[3].normal[k * 3 + c] != ref[3].normal[k * 3 + c];
+        printf("  street after a frame covering every pixel: %ld sky pixels, %ld values differ "
+               "from the street after a frame with sky, %ld sky pixels not black in the debug "
+               "views\n", sky, differ, lit_sky);
+        NC_CHECKF(sky > 0, "no sky in the street preset");
+        NC_CHECKF(differ == 0, "%ld values show the earlier frame", differ);
+        NC_CHECKF(lit_sky == 0, "%ld sky pixels of the albedo and edges views are not black",
+                  lit_sky);
+        NC_CHECKF(m1.transients_created == m0.transients_created,
+                  "%llu transient images created while the measured frames rendered: the street "
+                  "may not have seen the covering frame's memory",
+                  (unsigned long long)(m1.transients_created - m0.transients_created));
     }
-    printf("  street after a frame covering every pixel: %ld sky pixels, %ld values differ from the "
-           "street after a frame with sky, %ld sky pixels not black in the debug views\n",
-           sky, differ, lit_sky);
-    NC_CHECKF(sky > 0, "no sky in the street preset");
-    NC_CHECKF(differ == 0, "%ld values show the earlier frame", differ);
-    NC_CHECKF(lit_sky == 0, "%ld sky pixels of the albedo and edges views are not black", lit_sky);
     for (int i = 0; i < 4; i++) {
         rn_frame_release(&f[i]);
         rn_frame_release(&ref[i]);
