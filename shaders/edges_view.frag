@@ -13,10 +13,11 @@ layout(set = 0, binding = 3) uniform sampler2DMS g_albedo;
 layout(set = 0, binding = 4) uniform sampler2DMS g_spec;
 void main() {
     ivec2 pix = ivec2(gl_FragCoord.xy);
-    if (msaa_is_edge(g_depth, g_normal, g_albedo, g_spec, pix))
+    MsaaPixel px = msaa_fetch(g_depth, g_normal, g_albedo, g_spec, pix);
+    if (msaa_pixel_is_edge(px))
         o_color = vec4(1.0);
-    else if (texelFetch(g_depth, pix, 0).r > 0.0)
-        o_color = vec4(linear_to_srgb(albedo_decode(texelFetch(g_albedo, pix, 0).rgb)) * 0.25, 1.0);
+    else if (px.depth.x > 0.0)
+        o_color = vec4(linear_to_srgb(albedo_decode(px.a0.rgb)) * 0.25, 1.0);
     else
         o_color = vec4(0.0, 0.0, 0.0, 1.0);
 }

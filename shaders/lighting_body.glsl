@@ -104,15 +104,10 @@ void main() {
     // Samaritan's pass 1: "if heuristic(depth/normal) do discard, otherwise shade per pixel". A
     // discarded pixel keeps the stencil clear (pass 2 shades its samples); every other pixel
     // writes stencil 1 to all its samples.
-    vec4 ga0 = texelFetch(g_albedo, pix, 0), ga1 = texelFetch(g_albedo, pix, 1);
-    vec4 ga2 = texelFetch(g_albedo, pix, 2), ga3 = texelFetch(g_albedo, pix, 3);
-    vec4 gn0 = texelFetch(g_normal, pix, 0), gn1 = texelFetch(g_normal, pix, 1);
-    vec4 gn2 = texelFetch(g_normal, pix, 2), gn3 = texelFetch(g_normal, pix, 3);
-    vec4 ds = vec4(texelFetch(g_depth, pix, 0).r, texelFetch(g_depth, pix, 1).r, texelFetch(g_depth, pix, 2).r,
-                   texelFetch(g_depth, pix, 3).r);
-    vec4 gs0 = texelFetch(g_spec, pix, 0);
-    if (msaa_edge_test(ds, vec4(ga0.a, ga1.a, ga2.a, ga3.a), gn0, gn1, gn2, gn3, spec_power_decode(gs0.a))) discard;
-    vec3 albedo = 0.25 * (albedo_decode(ga0.rgb) + albedo_decode(ga1.rgb) + albedo_decode(ga2.rgb) + albedo_decode(ga3.rgb));
+    MsaaPixel px = msaa_fetch(g_depth, g_normal, g_albedo, g_spec, pix);
+    if (msaa_pixel_is_edge(px)) discard;
+    vec3 albedo = 0.25 * (albedo_decode(px.a0.rgb) + albedo_decode(px.a1.rgb) +
+                          albedo_decode(px.a2.rgb) + albedo_decode(px.a3.rgb));
 #endif
     {
         // one atomic per subgroup, not per invocation (helper invocations have no side effects)
@@ -136,10 +131,12 @@ void main() {
     // symmetric about it), where this pass shades; their normals' normalised mean (the
     // heuristic bounds their spread); specular colour and power are one material's and the
     // same on every sample of a non-edge pixel: sample 0's.
-    float d = 0.25 * (ds.x + ds.y + ds.z + ds.w);
-    vec3 nd = normalize(oct_decode(gn0.xy) + oct_decode(gn1.xy) + oct_decode(gn2.xy) + oct_decode(gn3.xy));
-    vec3 ns = normalize(oct_decode(gn0.zw) + oct_decode(gn1.zw) + oct_decode(gn2.zw) + oct_decode(gn3.zw));
-    o_color = vec4(shade_gbuffer(pix, uv, d, albedo, gs0, nd, ns), 1.0);
+    float d = 0.25 * (px.depth.x + px.depth.y + px.depth.z + px.depth.w);
+    vec3 nd = normalize(oct_decode(px.n0.xy) + oct_decode(px.n1.xy) + oct_decode(px.n2.xy) +
+                        oct_decode(px.n3.xy));
+    vec3 ns = normalize(oct_decode(px.n0.zw) + oct_decode(px.n1.zw) + oct_decode(px.n2.zw) +
+                        oct_decode(px.n3.zw));
+    o_color = vec4(shade_gbuffer(pix, uv, d, albedo, px.spec0, nd, ns), 1.0);
 #else
     vec4 gn = GB(g_normal);
     o_color = vec4(shade_gbuffer(pix, uv, GB(g_depth).r, albedo_decode(GB(g_albedo).rgb), GB(g_spec), oct_decode(gn.xy),

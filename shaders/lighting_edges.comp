@@ -3,14 +3,17 @@
 // shading), each storing its sample's lighting into that sample of the 4x HDR target. A
 // stencil-masked sample-rate draw would do the same work on a GPU; a software rasteriser pays
 // for per-sample shading over every pixel it rasterises, edge or not, and for every primitive,
-// so a pixel list shaded 4 samples to a lane quad keeps the SIMD lanes full. Samples sit at the standard 4x locations.
+// so a pixel list shaded 4 samples to a lane quad keeps the SIMD lanes full. Samples sit at the
+// standard 4x locations.
 #version 450
 #extension GL_GOOGLE_include_directive : require
 #define MSAA 1
 #define LIGHTING_COMPUTE 1
-layout(local_size_x = 64) in;
-#include "lighting_body.glsl"
 #include "gpu_shared.h"
+// a group: NC_EDGE_GROUP_PIXELS pixels of the list, 4 samples each (the dispatch edge_list.comp
+// counts)
+layout(local_size_x = NC_EDGE_GROUP_PIXELS * 4) in;
+#include "lighting_body.glsl"
 layout(std430, set = 0, binding = 8) readonly buffer EdgeList {
     uint count;              // edge pixels
     uint pad0, pad1, pad2;

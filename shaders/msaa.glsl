@@ -50,13 +50,31 @@ bool msaa_edge_test(vec4 d, vec4 id, vec4 n0c, vec4 n1c, vec4 n2c, vec4 n3c, flo
            msaa_sample_differs(d.x, z0, id.x, n0, allowed, cos_n, d.w, id.w, n3c);
 }
 
-bool msaa_is_edge(sampler2DMS depth, sampler2DMS normal, sampler2DMS albedo, sampler2DMS spec, ivec2 pix) {
-    vec4 d = vec4(texelFetch(depth, pix, 0).r, texelFetch(depth, pix, 1).r, texelFetch(depth, pix, 2).r,
-                  texelFetch(depth, pix, 3).r);
-    vec4 id = vec4(texelFetch(albedo, pix, 0).a, texelFetch(albedo, pix, 1).a, texelFetch(albedo, pix, 2).a,
-                   texelFetch(albedo, pix, 3).a);
-    return msaa_edge_test(d, id, texelFetch(normal, pix, 0), texelFetch(normal, pix, 1), texelFetch(normal, pix, 2),
-                          texelFetch(normal, pix, 3), spec_power_decode(texelFetch(spec, pix, 0).a));
+// One 4x pixel of the G-buffer as the heuristic and lighting pass 1 read it: every sample's
+// depth, albedo (its alpha the surface id) and normals, and sample 0's specular.
+struct MsaaPixel {
+    vec4 depth;
+    vec4 a0, a1, a2, a3;
+    vec4 n0, n1, n2, n3;
+    vec4 spec0;
+};
+
+MsaaPixel msaa_fetch(sampler2DMS depth, sampler2DMS normal, sampler2DMS albedo, sampler2DMS spec,
+                     ivec2 pix) {
+    MsaaPixel p;
+    p.depth = vec4(texelFetch(depth, pix, 0).r, texelFetch(depth, pix, 1).r,
+                   texelFetch(depth, pix, 2).r, texelFetch(depth, pix, 3).r);
+    p.a0 = texelFetch(albedo, pix, 0), p.a1 = texelFetch(albedo, pix, 1);
+    p.a2 = texelFetch(albedo, pix, 2), p.a3 = texelFetch(albedo, pix, 3);
+    p.n0 = texelFetch(normal, pix, 0), p.n1 = texelFetch(normal, pix, 1);
+    p.n2 = texelFetch(normal, pix, 2), p.n3 = texelFetch(normal, pix, 3);
+    p.spec0 = texelFetch(spec, pix, 0);
+    return p;
+}
+
+bool msaa_pixel_is_edge(MsaaPixel p) {
+    return msaa_edge_test(p.depth, vec4(p.a0.a, p.a1.a, p.a2.a, p.a3.a), p.n0, p.n1, p.n2, p.n3,
+                          spec_power_decode(p.spec0.a));
 }
 
 #endif

@@ -455,14 +455,15 @@ static rn_status convert_readback(rn_renderer *r, const rn_frame_ctx *fc, rn_fra
                 const uint16_t *h = (const uint16_t *)src; /* RGBA16F */
                 for (size_t k = 0; k < npx; k++) oct_decode(r->half_lut[h[k * 4]], r->half_lut[h[k * 4 + 1]], &f->normal[k * 3]);
             }
-        } else if (fmt == RN_GBUF_ALBEDO_FORMAT) {
+        } else if (ri == rn_graph_resource_of(g, fc->bb.albedo_resolved)) {
             f->albedo = malloc(npx * 3 * sizeof(float));
             if (!f->albedo) return RN_ERR_NO_MEMORY;
             for (size_t k = 0; k < npx; k++)
                 for (int c = 0; c < 3; c++) f->albedo[k * 3 + c] = r->albedo_lut[src[k * 4 + c]];
         }
     }
-    /* sky pixels: no surface, so no normal or albedo */
+    /* sky pixels carry the zero codes (cleared at 1x, written by the 4x resolve): albedo 0, and
+     * the normal the zero octahedral code decodes to */
     return RN_OK;
 }
 

@@ -20,20 +20,12 @@ typedef struct emissive_state {
 } emissive_state;
 
 static rn_status create(rn_renderer *r, void **state) {
-    emissive_state *s = calloc(1, sizeof *s);
-    if (!s) return RN_ERR_NO_MEMORY;
     rn_pipeline_desc d = rn_mesh_pipeline_desc("emissive", RN_SPV(spv_emissive_frag));
     d.depth_bias = true;
     d.blend = RN_BLEND_ADD;
     d.color_formats[0] = RN_HDR_FORMAT;
     d.color_count = 1;
-    rn_status st = rn_pipelines_by_samples(r, d, "emissive 4x", s->pipe);
-    if (st != RN_OK) {
-        free(s);
-        return st;
-    }
-    *state = s;
-    return RN_OK;
+    return rn_pass_state_by_samples(r, sizeof(emissive_state), d, "emissive 4x", state);
 }
 
 static void record(void *user, void *cmdp) {
@@ -68,11 +60,6 @@ static void declare(void *state, rn_frame_ctx *fc) {
     s->out = fc->bb.hdr = rn_graph_write(g, p, fc->bb.hdr, RN_ACCESS_COLOR_RW);
 }
 
-static void destroy(rn_renderer *r, void *state) {
-    emissive_state *s = state;
-    if (!s) return;
-    for (int i = 0; i < 2; i++) rn_pipeline_destroy(&r->ctx, &s->pipe[i]);
-    free(s);
-}
+static void destroy(rn_renderer *r, void *state) { rn_pass_state_by_samples_destroy(r, state); }
 
 const rn_pass_desc rn_pass_emissive = {"emissive", create, declare, destroy};

@@ -33,21 +33,13 @@ rn_pipeline_desc rn_mesh_pipeline_desc(const char *name, rn_shader_code fs) {
 }
 
 static rn_status create(rn_renderer *r, void **state) {
-    gbuffer_state *s = calloc(1, sizeof *s);
-    if (!s) return RN_ERR_NO_MEMORY;
     rn_pipeline_desc d = rn_mesh_pipeline_desc("gbuffer", RN_SPV(spv_gbuffer_frag));
     d.depth_write = true;
     d.color_formats[0] = RN_GBUF_ALBEDO_FORMAT;
     d.color_formats[1] = RN_GBUF_SPEC_FORMAT;
     d.color_formats[2] = RN_GBUF_NORMAL_FORMAT(r);
     d.color_count = 3;
-    rn_status st = rn_pipelines_by_samples(r, d, "gbuffer 4x", s->pipe);
-    if (st != RN_OK) {
-        free(s);
-        return st;
-    }
-    *state = s;
-    return RN_OK;
+    return rn_pass_state_by_samples(r, sizeof(gbuffer_state), d, "gbuffer 4x", state);
 }
 
 /* The meshes the G-buffer draws (or only its emissive ones), front to back by the nearest point
@@ -137,11 +129,6 @@ static void declare(void *state, rn_frame_ctx *fc) {
     fc->bb.albedo_resolved = fc->bb.gb_albedo;
 }
 
-static void destroy(rn_renderer *r, void *state) {
-    gbuffer_state *s = state;
-    if (!s) return;
-    for (int i = 0; i < 2; i++) rn_pipeline_destroy(&r->ctx, &s->pipe[i]);
-    free(s);
-}
+static void destroy(rn_renderer *r, void *state) { rn_pass_state_by_samples_destroy(r, state); }
 
 const rn_pass_desc rn_pass_gbuffer = {"gbuffer", create, declare, destroy};

@@ -7,7 +7,7 @@
 #include "nc_shaders_all.h"
 
 typedef struct cull_state {
-    rn_pipeline pipe, pipe_ms;
+    rn_pipeline pipe[2]; /* by sample count: [0] 1x depth, [1] every sample of 4x depth */
     rn_frame_ctx *fc;
     rn_res depth, out, depth_1x;
 } cull_state;
@@ -22,17 +22,17 @@ static rn_status create(rn_renderer *r, void **state) {
         .binding_count = 3,
         .push_size = 4,
     };
-    rn_status st = rn_pipeline_create(r, &d, &s->pipe);
+    rn_status st = rn_pipeline_create(r, &d, &s->pipe[0]);
     if (st == RN_OK && (r->ctx.color_samples & VK_SAMPLE_COUNT_4_BIT)) {
         d.name = "light cull 4x";
         d.cs = RN_SPV(spv_light_cull_ms_comp);
+        /* the 1x depth */
         d.bindings[3] = (rn_binding)RN_B_STORAGE_IMG(VK_SHADER_STAGE_COMPUTE_BIT);
         d.binding_count = 4;
-        st = rn_pipeline_create(r, &d, &s->pipe_ms);
+        st = rn_pipeline_create(r, &d, &s->pipe[1]);
     }
     if (st != RN_OK) {
-        rn_pipeline_destroy(&r->ctx, &s->pipe);
-        free(s);
+        rn_pass_state_by_samples_destroy(r, s);
         return st;
     }
     *state = s;
@@ -44,12 +44,13 @@ static void record(void *user, void *cmdp) {
     VkCommandBuffer cmd = cmdp;
     rn_frame_ctx *fc = s->fc;
     rn_renderer *r = fc->r;
-    const rn_pipeline *p = fc->samples == VK_SAMPLE_COUNT_1_BIT ? &s->pipe : &s->pipe_ms;
+    const rn_pipeline *p = rn_pipeline_for_samples(fc, s->pipe);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p->pipeline);
     rn_write w[4] = {rn_write_frame(fc), rn_write_sampled(1, rn_graph_vk_image(r, s->depth), r->samp_nearest_clamp),
                      rn_write_buffer(2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, rn_graph_vk_buffer(r, s->out))};
     uint32_t nw = 3;
-    if (p == &s->pipe_ms) w[nw++] = rn_write_storage_image(3, rn_graph_vk_image(r, s->depth_1x));
+    if (fc->samples != VK_SAMPLE_COUNT_1_BIT)
+        w[nw++] = rn_write_storage_image(3, rn_graph_vk_image(r, s->depth_1x));
     rn_push_descriptors(cmd, p, w, nw);
     uint32_t keep_all = r->light_cull_off;
     vkCmdPushConstants(cmd, p->layout, VK_SHADER_STAGE_ALL, 0, 4, &keep_all);
@@ -76,12 +77,6 @@ static void declare(void *state, rn_frame_ctx *fc) {
     }
 }
 
-static void destroy(rn_renderer *r, void *state) {
-    cull_state *s = state;
-    if (!s) return;
-    rn_pipeline_destroy(&r->ctx, &s->pipe);
-    rn_pipeline_destroy(&r->ctx, &s->pipe_ms);
-    free(s);
-}
+static void destroy(rn_renderer *r, void *state) { rn_pass_state_by_samples_destroy(r, state); }
 
 const rn_pass_desc rn_pass_light_cull = {"light cull", create, declare, destroy};

@@ -108,6 +108,29 @@ static inline rn_status rn_pipelines_by_samples(rn_renderer *r, rn_pipeline_desc
     return st;
 }
 
+/* rn_pass_state_with_pipeline for the passes drawing at the frame's sample count: their state
+ * (size bytes, zeroed) begins with rn_pipeline pipe[2], filled by rn_pipelines_by_samples. */
+static inline rn_status rn_pass_state_by_samples(rn_renderer *r, size_t size, rn_pipeline_desc d,
+                                                 const char *name4x, void **state) {
+    rn_pipeline *s = calloc(1, size);
+    if (!s) return RN_ERR_NO_MEMORY;
+    rn_status st = rn_pipelines_by_samples(r, d, name4x, s);
+    if (st != RN_OK) {
+        free(s);
+        return st;
+    }
+    *state = s;
+    return RN_OK;
+}
+
+/* The matching destroy (NULL is a no-op). */
+static inline void rn_pass_state_by_samples_destroy(rn_renderer *r, void *state) {
+    if (!state) return;
+    rn_pipeline *pipes = state;
+    for (int i = 0; i < 2; i++) rn_pipeline_destroy(&r->ctx, &pipes[i]);
+    free(state);
+}
+
 /* The pipeline of out[2] (rn_pipelines_by_samples) for the frame's sample count. */
 static inline const rn_pipeline *rn_pipeline_for_samples(const rn_frame_ctx *fc, const rn_pipeline pipes[2]) {
     return &pipes[fc->samples == VK_SAMPLE_COUNT_4_BIT ? 1 : 0];
