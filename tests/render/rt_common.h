@@ -7,12 +7,14 @@
 #define RT_COMMON_H
 
 #include <math.h>
+#include <signal.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
 #include <time.h>
+#include <unistd.h>
 
 #include "nc_image.h"
 #include "nc_test.h"
@@ -20,6 +22,22 @@
 #include "renderer/rn.h"
 
 static rn_renderer *rt_r;
+
+/* A hung frame (a corrupted command stream loops on the device; a fence that never signals)
+ * fails the run within a minute instead of at CTest's timeout: each RT_RUN test gets
+ * RT_WATCHDOG_S seconds, ten times the slowest one's time here. */
+#define RT_WATCHDOG_S 45
+static const char *volatile rt_cur_test = "rt_begin";
+
+static inline void rt_watchdog(int sig) {
+    (void)sig;
+    const char *a = "FAIL watchdog: ", *b = " did not finish (hung render?)\n";
+    ssize_t w = write(2, a, strlen(a));
+    w += write(2, rt_cur_test, strlen(rt_cur_test));
+    w += write(2, b, strlen(b));
+    (void)w;
+    _exit(1);
+}
 
 static inline void rt_log(void *user, rn_log_level level, const char *msg) {
     (void)user;
@@ -38,6 +56,8 @@ static inline double rt_now_ms(void) {
 /* Create the validating renderer. Exits 77 only for RN_ERR_NO_DEVICE; any other failure is a
  * test failure (exit 1). */
 static inline void rt_begin(void) {
+    signal(SIGALRM, rt_watchdog);
+    alarm(RT_WATCHDOG_S);
     rn_renderer_desc d = {.validate = true, .log = rt_log};
     double t0 = rt_now_ms();
     rn_status st = rn_renderer_create(&d, &rt_r);
@@ -63,19 +83,24 @@ static inline int rt_end(void) {
         fprintf(stderr, "%u Vulkan validation errors in this run\n", ve);
         if (!nc_test_failed_) nc_test_failed_++;
     }
+    rt_cur_test = "rt_end";
+    alarm(RT_WATCHDOG_S);
     rn_renderer_destroy(rt_r);
     rt_r = NULL;
     return nc_test_finish();
 }
 
 /* NC_RUN plus a per-test validation check, so a validation error is pinned on the test whose
- * renders caused it (rt_end still fails the run on the total). */
+ * renders caused it (rt_end still fails the run on the total), under the watchdog. */
 #define RT_RUN(fn)                                                                                 \
     do {                                                                                           \
         uint32_t ve0_ = rn_renderer_validation_errors(rt_r);                                       \
         double t0_ = rt_now_ms();                                                                  \
         nc_test_cur_fail_ = 0;                                                                     \
+        rt_cur_test = #fn;                                                                         \
+        alarm(RT_WATCHDOG_S);                                                                      \
         fn();                                                                                      \
+        alarm(0);                                                                                  \
         uint32_t ve1_ = rn_renderer_validation_errors(rt_r);                                       \
         NC_CHECKF(ve1_ == ve0_, "%u validation errors during %s", ve1_ - ve0_, #fn);               \
         if (nc_test_cur_fail_) {                                                                   \
