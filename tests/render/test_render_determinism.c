@@ -1,7 +1,8 @@
 /* test_render_determinism.c — DESIGN.md's determinism contract: the same parameters give the
  * same bytes, within a process (also after other frames were rendered in between, so no state
  * leaks from one request into the next), across processes (the `nocturne render` CLI run twice,
- * and against this process's own encoding), and with accumulate=N (jittered sub-frames averaged
+ * and against this process's own encoding; the CLI's format from suffix or format=, and its
+ * errors), and with accumulate=N (jittered sub-frames averaged
  * in a fixed order). accumulate=4 differs from accumulate=1 only slightly (anti-aliasing), and
  * the seed changes the frame. */
 #include <sys/stat.h>
@@ -96,6 +97,71 @@ static void test_across_processes(void) {
     free(mine);
     rn_frame_release(&f);
 }
+
+/* The CLI's output format: from the file's suffix, unless format= says otherwise; a bad
+ * parameter or option is exit status 2 with the culprit named, and writes no file. */
+static int run_cli_err(const char *args, const char *path, const char *errpath) {
+    char cmd[4096];
+    snprintf(cmd, sizeof cmd, "'%s' render %s -o '%s' --quiet 2>'%s'", RT_NOCTURNE, args, path,
+             errpath);
+    int rc = system(cmd);
+    return rc == -1 ? -1 : WIFEXITED(rc) ? WEXITSTATUS(rc) : 128;
+}
+
+static void test_cli_formats(void) {
+    static const struct {
+        const char *args, *file, *magic;
+        size_t magic_len;
+    } cases[] = {
+        {"width=32 height=18", "cli.jpg", "\xff\xd8\xff", 3},
+        {"width=32 height=18", "cli.EXR", "\x76\x2f\x31\x01", 4},
+        {"width=32 height=18 format=png", "cli_png.jpeg", "\x89PNG", 4},
+    };
+    char path[1024], err[1024];
+    snprintf(err, sizeof err, "%s/cli.stderr", RT_OUT_DIR);
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        snprintf(path, sizeof path, "%s/%s", RT_OUT_DIR, cases[i].file);
+        remove(path);
+        int rc = run_cli_err(cases[i].args, path, err);
+        uint8_t *d = NULL;
+        size_t n = 0;
+        NC_CHECKF(rc == 0, "nocturne render %s -o %s: exit %d", cases[i].args, cases[i].file, rc);
+        if (!rt_read_file(path, &d, &n)) {
+            NC_CHECKF(false, "%s not written", cases[i].file);
+            continue;
+        }
+        NC_CHECKF(n > cases[i].magic_len && !memcmp(d, cases[i].magic, cases[i].magic_len),
+                  "%s -o %s: not the expected format (first byte 0x%02x)", cases[i].args,
+                  cases[i].file, n ? d[0] : 0);
+        free(d);
+    }
+    static const struct {
+        const char *args, *named;
+    } bad[] = {
+        {"width=15", "width"},
+        {"fstop=0.5 height=18", "fstop"},
+        {"bokeh=square", "bokeh"},
+        {"--no-such-option", "--no-such-option"},
+    };
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        snprintf(path, sizeof path, "%s/cli_bad.png", RT_OUT_DIR);
+        remove(path);
+        int rc = run_cli_err(bad[i].args, path, err);
+        uint8_t *e = NULL, *d = NULL;
+        size_t n = 0, nd = 0;
+        NC_CHECKF(rc == 2, "nocturne render %s: exit %d, not 2", bad[i].args, rc);
+        NC_CHECKF(!rt_read_file(path, &d, &nd), "nocturne render %s wrote a file", bad[i].args);
+        free(d);
+        if (rt_read_file(err, &e, &n)) {
+            char *txt = calloc(n + 1, 1);
+            if (txt) memcpy(txt, e, n);
+            NC_CHECKF(txt && strstr(txt, bad[i].named), "nocturne render %s: stderr names no %s: %s",
+                      bad[i].args, bad[i].named, txt ? txt : "");
+            free(txt);
+            free(e);
+        }
+    }
+}
 #endif
 
 /* accumulate=4: jittered sub-frames averaged. Deterministic, close to accumulate=1 (only edges
@@ -178,6 +244,7 @@ int main(void) {
     RT_RUN(test_same_params_twice);
 #ifdef RT_NOCTURNE
     RT_RUN(test_across_processes);
+    RT_RUN(test_cli_formats);
 #else
     fprintf(stderr, "nocturne executable not built: cross-process determinism not checked\n");
     nc_test_failed_++;
