@@ -99,7 +99,8 @@ static void test_across_processes(void) {
 }
 
 /* The CLI's output format: from the file's suffix, unless format= says otherwise; a bad
- * parameter or option is exit status 2 with the culprit named, and writes no file. */
+ * parameter or option is exit status 2 with the culprit named, and writes no file; --device picks
+ * by index, and a device that does not exist fails. */
 static int run_cli_err(const char *args, const char *path, const char *errpath) {
     char cmd[4096];
     snprintf(cmd, sizeof cmd, "'%s' render %s -o '%s' --quiet 2>'%s'", RT_NOCTURNE, args, path,
@@ -115,7 +116,7 @@ static void test_cli_formats(void) {
     } cases[] = {
         {"width=32 height=18", "cli.jpg", "\xff\xd8\xff", 3},
         {"width=32 height=18", "cli.EXR", "\x76\x2f\x31\x01", 4},
-        {"width=32 height=18 format=png", "cli_png.jpeg", "\x89PNG", 4},
+        {"width=32 height=18 format=png --device 0", "cli_png.jpeg", "\x89PNG", 4},
     };
     char path[1024], err[1024];
     snprintf(err, sizeof err, "%s/cli.stderr", RT_OUT_DIR);
@@ -142,6 +143,7 @@ static void test_cli_formats(void) {
         {"fstop=0.5 height=18", "fstop"},
         {"bokeh=square", "bokeh"},
         {"--no-such-option", "--no-such-option"},
+        {"width=32 height=18 --device no-such-gpu", "no-such-gpu"},
     };
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
         snprintf(path, sizeof path, "%s/cli_bad.png", RT_OUT_DIR);
@@ -149,7 +151,9 @@ static void test_cli_formats(void) {
         int rc = run_cli_err(bad[i].args, path, err);
         uint8_t *e = NULL, *d = NULL;
         size_t n = 0, nd = 0;
-        NC_CHECKF(rc == 2, "nocturne render %s: exit %d, not 2", bad[i].args, rc);
+        /* a device that does not exist is not a usage error, but a failure all the same */
+        bool dev = strstr(bad[i].args, "--device") != NULL;
+        NC_CHECKF(dev ? rc != 0 : rc == 2, "nocturne render %s: exit %d", bad[i].args, rc);
         NC_CHECKF(!rt_read_file(path, &d, &nd), "nocturne render %s wrote a file", bad[i].args);
         free(d);
         if (rt_read_file(err, &e, &n)) {
