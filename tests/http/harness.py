@@ -340,8 +340,10 @@ def main(argv):
     except BaseException:
         s.kill()
         raise
+    # After a failed test the server may hold an answer that will never come (a lost frame):
+    # it is given a few seconds, not the full minute, so the failure is reported promptly.
     try:
-        s.stop()
+        s.stop(timeout=60 if rc == 0 else 5)
     except AssertionError as e:
         sys.stderr.write("%s\n" % e)
         return 1

@@ -26,7 +26,7 @@ if(TARGET nocturne)
     target_link_libraries(test_http_concurrency PRIVATE rn_capture nc_testlib PkgConfig::CURL Threads::Threads)
     add_test(NAME http_concurrency COMMAND ${NC_PYTHON3} ${NC_HTTP_DIR}/harness.py $<TARGET_FILE:nocturne> --
              $<TARGET_FILE:test_http_concurrency>)
-    set_tests_properties(http_concurrency PROPERTIES LABELS http TIMEOUT 900 SKIP_RETURN_CODE 77 RUN_SERIAL ON)
+    set_tests_properties(http_concurrency PROPERTIES LABELS http TIMEOUT 120 SKIP_RETURN_CODE 77 RUN_SERIAL ON)
   endif()
   if(TARGET nocturne-cli)
     add_test(NAME http_clients COMMAND ${NC_PYTHON3} ${NC_HTTP_DIR}/test_clients.py $<TARGET_FILE:nocturne>
