@@ -43,7 +43,8 @@
 #define ATTEMPT_TIMEOUT_MS 8000L
 
 enum { K_PNG, K_JPEG, K_EXR, K_SESSION, K_STREAM, K_POST, K_ANIM };
-static const char *const kind_names[KINDS] = {"png", "jpeg", "exr", "session", "stream", "post", "anim"};
+static const char *const kind_names[KINDS] = {"png",    "jpeg", "exr", "session",
+                                              "stream", "post", "anim"};
 
 /* A few sizes only: the reference pass meets each, so the renderer's per-size resources exist
  * before RSS is measured and growth after it means a leak. */
@@ -80,12 +81,14 @@ static double now_ms(void) {
     return (double)ts.tv_sec * 1e3 + (double)ts.tv_nsec / 1e6;
 }
 
-static long req(CURL *c, const char *method, const char *path, const char *body, const char *ctype, buf *out,
-                int stop_after_parts);
+static long req(CURL *c, const char *method, const char *path, const char *body, const char *ctype,
+                buf *out, int stop_after_parts);
 
 static int count_delims(const buf *b) {
     int delims = 0;
-    for (char *s = b->d; (s = memmem(s, b->n - (size_t)(s - b->d), "--nocturneframe\r\n", 17)); s += 17) delims++;
+    for (char *s = b->d; (s = memmem(s, b->n - (size_t)(s - b->d), "--nocturneframe\r\n", 17));
+         s += 17)
+        delims++;
     return delims;
 }
 
@@ -94,7 +97,8 @@ static size_t on_data(char *p, size_t sz, size_t nm, void *user) {
     size_t n = sz * nm;
     if (b->n + n + 1 > b->cap) {
         size_t cap = b->cap ? b->cap * 2 : 65536;
-        while (cap < b->n + n + 1) cap *= 2;
+        while (cap < b->n + n + 1)
+            cap *= 2;
         char *d = realloc(b->d, cap);
         if (!d) return 0;
         b->d = d;
@@ -124,9 +128,11 @@ static size_t on_header(char *p, size_t sz, size_t nm, void *user) {
     size_t n = sz * nm;
     if (n > 6 && !strncasecmp(p, "ETag:", 5)) {
         const char *v = p + 5;
-        while (*v == ' ') v++;
+        while (*v == ' ')
+            v++;
         size_t k = n - (size_t)(v - p);
-        while (k && (v[k - 1] == '\r' || v[k - 1] == '\n' || v[k - 1] == ' ')) k--;
+        while (k && (v[k - 1] == '\r' || v[k - 1] == '\n' || v[k - 1] == ' '))
+            k--;
         if (k >= sizeof b->etag) k = sizeof b->etag - 1;
         memcpy(b->etag, v, k);
         b->etag[k] = 0;
@@ -136,8 +142,8 @@ static size_t on_header(char *p, size_t sz, size_t nm, void *user) {
 
 /* One request with retries on 429/503. Returns the final status (0: no answer in time); body
  * in *out (caller frees out->d). */
-static long req(CURL *c, const char *method, const char *path, const char *body, const char *ctype, buf *out,
-                int stop_after_parts) {
+static long req(CURL *c, const char *method, const char *path, const char *body, const char *ctype,
+                buf *out, int stop_after_parts) {
     char url[2048];
     snprintf(url, sizeof url, "%s%s", g_url, path);
     buf keep = *out; /* the stream's patch settings survive the resets below */
@@ -145,7 +151,8 @@ static long req(CURL *c, const char *method, const char *path, const char *body,
         free(out->d);
         memset(out, 0, sizeof *out);
         out->stop_after_parts = stop_after_parts;
-        out->patch_curl = keep.patch_curl, out->patch_path = keep.patch_path, out->patch_body = keep.patch_body;
+        out->patch_curl = keep.patch_curl, out->patch_path = keep.patch_path,
+        out->patch_body = keep.patch_body;
         curl_easy_reset(c);
         curl_easy_setopt(c, CURLOPT_URL, url);
         curl_easy_setopt(c, CURLOPT_CUSTOMREQUEST, method);
@@ -171,7 +178,8 @@ static long req(CURL *c, const char *method, const char *path, const char *body,
         curl_easy_getinfo(c, CURLINFO_RESPONSE_CODE, &st);
         if (rc != CURLE_OK && !(stop_after_parts && rc == CURLE_WRITE_ERROR)) {
             fprintf(stderr, "%s %s: %s after %.0f ms%s\n", method, path, curl_easy_strerror(rc), dt,
-                    rc == CURLE_OPERATION_TIMEDOUT ? " (an answer was lost or is far too slow)" : "");
+                    rc == CURLE_OPERATION_TIMEDOUT ? " (an answer was lost or is far too slow)"
+                                                   : "");
             return 0;
         }
         pthread_mutex_lock(&g_lat_mu);
@@ -190,14 +198,15 @@ static long req(CURL *c, const char *method, const char *path, const char *body,
 /* ---- the parameter sets and their references ---- */
 
 static void set_query(int si, int v, char *out, size_t cap) {
-    snprintf(out, cap, "width=%d&height=%d&fov=%g&focus=%g&fstop=%g&time=%g&seed=%u", sizes[si][0], sizes[si][1],
-             v_fov[v], v_focus[v], v_fstop[v], v_time[v], v_seed[v]);
+    snprintf(out, cap, "width=%d&height=%d&fov=%g&focus=%g&fstop=%g&time=%g&seed=%u", sizes[si][0],
+             sizes[si][1], v_fov[v], v_focus[v], v_fstop[v], v_time[v], v_seed[v]);
 }
 
 /* The same set as JSON members (no braces), for POST /v1/frame, sessions and patches. */
 static void set_json(int si, int v, char *out, size_t cap) {
     snprintf(out, cap,
-             "\"width\":%d,\"height\":%d,\"camera\":{\"fov\":%g},\"lens\":{\"focus_distance\":%g,\"f_stop\":%g},"
+             "\"width\":%d,\"height\":%d,\"camera\":{\"fov\":%g},\"lens\":{\"focus_distance\":%g,"
+             "\"f_stop\":%g},"
              "\"time\":%g,\"seed\":%u",
              sizes[si][0], sizes[si][1], v_fov[v], v_focus[v], v_fstop[v], v_time[v], v_seed[v]);
 }
@@ -225,7 +234,8 @@ static bool decode(int fmt, const char *d, size_t n, image *out) {
 }
 
 static bool same_pixels(const image *a, const image *b) {
-    return a->px && b->px && a->w == b->w && a->h == b->h && !memcmp(a->px, b->px, (size_t)a->w * a->h * 4);
+    return a->px && b->px && a->w == b->w && a->h == b->h &&
+           !memcmp(a->px, b->px, (size_t)a->w * a->h * 4);
 }
 
 /* Which set's reference (of size si) the image is, for the failure message; -1 none. */
@@ -236,8 +246,9 @@ static int which_set(image refs[NSIZES][NV], int si, const image *got) {
 }
 
 /* An encoded PNG or JPEG answer against the reference of set (si, v). */
-static bool check_image(int fmt, const char *d, size_t n, const char *etag, int si, int v, const char *what) {
-    image (*refs)[NV] = fmt == K_PNG ? g_png : g_jpeg;
+static bool check_image(int fmt, const char *d, size_t n, const char *etag, int si, int v,
+                        const char *what) {
+    image(*refs)[NV] = fmt == K_PNG ? g_png : g_jpeg;
     image got;
     bool ok = decode(fmt, d, n, &got);
     if (!ok) {
@@ -246,11 +257,12 @@ static bool check_image(int fmt, const char *d, size_t n, const char *etag, int 
         int other = which_set(refs, si, &got);
         char whose[48] = "and from every other set's";
         if (other >= 0) snprintf(whose, sizeof whose, "they are set %d's", other);
-        fprintf(stderr, "%s (%dx%d, set %d): %dx%d pixels differ from the set's solo render (%s)\n", what,
-                sizes[si][0], sizes[si][1], v, got.w, got.h, whose);
+        fprintf(stderr, "%s (%dx%d, set %d): %dx%d pixels differ from the set's solo render (%s)\n",
+                what, sizes[si][0], sizes[si][1], v, got.w, got.h, whose);
         ok = false;
     } else if (etag && strcmp(etag, refs[si][v].etag)) {
-        fprintf(stderr, "%s (set %d): ETag %s, the solo render's %s\n", what, v, etag, refs[si][v].etag);
+        fprintf(stderr, "%s (set %d): ETag %s, the solo render's %s\n", what, v, etag,
+                refs[si][v].etag);
         ok = false;
     }
     free(got.px);
@@ -309,10 +321,13 @@ static bool check_exr(const char *d, size_t n, const char *etag, int si, int v) 
                 have ? d + off : "", want);
         return false;
     }
-    if (!exr_attr(d, n, "capDate", &off, &sz) || !exr_attr(r->d, r->n, "capDate", &roff, &rsz) || n != r->n ||
-        off != roff || sz != rsz || memcmp(d, r->d, off) || memcmp(d + off + sz, r->d + off + sz, n - off - (size_t)sz)) {
-        fprintf(stderr, "exr (%dx%d, set %d): %zu bytes differ from the solo render's %zu (beyond capDate)\n",
-                sizes[si][0], sizes[si][1], v, n, r->n);
+    if (!exr_attr(d, n, "capDate", &off, &sz) || !exr_attr(r->d, r->n, "capDate", &roff, &rsz) ||
+        n != r->n || off != roff || sz != rsz || memcmp(d, r->d, off) ||
+        memcmp(d + off + sz, r->d + off + sz, n - off - (size_t)sz)) {
+        fprintf(
+            stderr,
+            "exr (%dx%d, set %d): %zu bytes differ from the solo render's %zu (beyond capDate)\n",
+            sizes[si][0], sizes[si][1], v, n, r->n);
         return false;
     }
     if (strcmp(etag, r->etag)) {
@@ -331,13 +346,16 @@ static void fetch_references(void) {
             buf b = {0};
             set_query(si, v, q, sizeof q);
             snprintf(path, sizeof path, "/v1/frame?%s", q);
-            NC_CHECK(req(c, "GET", path, NULL, NULL, &b, 0) == 200 && decode(K_PNG, b.d, b.n, &g_png[si][v]));
+            NC_CHECK(req(c, "GET", path, NULL, NULL, &b, 0) == 200 &&
+                     decode(K_PNG, b.d, b.n, &g_png[si][v]));
             snprintf(g_png[si][v].etag, sizeof g_png[si][v].etag, "%s", b.etag);
             snprintf(path, sizeof path, "/v1/frame?%s&format=jpeg", q);
-            NC_CHECK(req(c, "GET", path, NULL, NULL, &b, 0) == 200 && decode(K_JPEG, b.d, b.n, &g_jpeg[si][v]));
+            NC_CHECK(req(c, "GET", path, NULL, NULL, &b, 0) == 200 &&
+                     decode(K_JPEG, b.d, b.n, &g_jpeg[si][v]));
             snprintf(g_jpeg[si][v].etag, sizeof g_jpeg[si][v].etag, "%s", b.etag);
             snprintf(path, sizeof path, "/v1/frame?%s&format=exr&exr_compression=none", q);
-            NC_CHECK(req(c, "GET", path, NULL, NULL, &b, 0) == 200 && exr_size_is(b.d, b.n, sizes[si][0], sizes[si][1]));
+            NC_CHECK(req(c, "GET", path, NULL, NULL, &b, 0) == 200 &&
+                     exr_size_is(b.d, b.n, sizes[si][0], sizes[si][1]));
             g_exr[si][v] = (exr_ref){b.d, b.n, ""};
             snprintf(g_exr[si][v].etag, sizeof g_exr[si][v].etag, "%s", b.etag);
             NC_CHECKF(g_png[si][v].w == sizes[si][0] && g_png[si][v].h == sizes[si][1] &&
@@ -347,11 +365,12 @@ static void fetch_references(void) {
         /* the test's power: a job given another set's parameters must change its pixels */
         for (int a = 0; a < NV; a++)
             for (int b = a + 1; b < NV; b++) {
-                NC_CHECKF(!same_pixels(&g_png[si][a], &g_png[si][b]), "PNG sets %d and %d differ at %dx%d", a, b,
-                          sizes[si][0], sizes[si][1]);
-                NC_CHECKF(!same_pixels(&g_jpeg[si][a], &g_jpeg[si][b]), "JPEG sets %d and %d differ at %dx%d", a, b,
-                          sizes[si][0], sizes[si][1]);
-                NC_CHECKF(strcmp(g_png[si][a].etag, g_png[si][b].etag), "ETags of sets %d and %d differ", a, b);
+                NC_CHECKF(!same_pixels(&g_png[si][a], &g_png[si][b]),
+                          "PNG sets %d and %d differ at %dx%d", a, b, sizes[si][0], sizes[si][1]);
+                NC_CHECKF(!same_pixels(&g_jpeg[si][a], &g_jpeg[si][b]),
+                          "JPEG sets %d and %d differ at %dx%d", a, b, sizes[si][0], sizes[si][1]);
+                NC_CHECKF(strcmp(g_png[si][a].etag, g_png[si][b].etag),
+                          "ETags of sets %d and %d differ", a, b);
             }
     }
     curl_easy_cleanup(c);
@@ -388,7 +407,8 @@ static char *json_id(const buf *b) {
 
 static bool one(CURL *c, CURL *c2, int kind, unsigned *seed) {
     int si = (int)(rand_r(seed) % NSIZES);
-    int v = (int)(rand_r(seed) % NV), v2 = (v + 1 + (int)(rand_r(seed) % (NV - 1))) % NV; /* v2 != v */
+    int v = (int)(rand_r(seed) % NV),
+        v2 = (v + 1 + (int)(rand_r(seed) % (NV - 1))) % NV; /* v2 != v */
     int w = sizes[si][0], h = sizes[si][1];
     char path[700], body[700], q[400], js[400];
     set_query(si, v, q, sizeof q);
@@ -425,10 +445,12 @@ static bool one(CURL *c, CURL *c2, int kind, unsigned *seed) {
         char canon[500];
         snprintf(canon, sizeof canon, "\"canonical\":\"%s\"", q);
         ok = st == 200 && strstr(b.d, "\"version\":2") && strstr(b.d, canon);
-        if (!ok) fprintf(stderr, "session PATCH %ld: %.300s (want %s)\n", st, b.d ? b.d : "", canon);
+        if (!ok)
+            fprintf(stderr, "session PATCH %ld: %.300s (want %s)\n", st, b.d ? b.d : "", canon);
         snprintf(path, sizeof path, "/v1/sessions/%s/frame?format=jpeg", id);
         st = req(c, "GET", path, NULL, NULL, &b, 0);
-        ok = ok && st == 200 && check_image(K_JPEG, b.d, b.n, b.etag, si, v2, "session frame after PATCH");
+        ok = ok && st == 200 &&
+             check_image(K_JPEG, b.d, b.n, b.etag, si, v2, "session frame after PATCH");
         snprintf(path, sizeof path, "/v1/sessions/%s", id);
         ok = ok && req(c, "DELETE", path, NULL, NULL, &b, 0) == 204;
         free(id);
@@ -465,7 +487,8 @@ static bool one(CURL *c, CURL *c2, int kind, unsigned *seed) {
         break;
     case K_ANIM: {
         /* time runs with the wall clock here, so no reference: parts decode at the asked size */
-        snprintf(body, sizeof body, "{\"width\":%d,\"height\":%d,\"animate\":true,\"fps\":15}", w, h);
+        snprintf(body, sizeof body, "{\"width\":%d,\"height\":%d,\"animate\":true,\"fps\":15}", w,
+                 h);
         st = req(c, "POST", "/v1/sessions", body, "application/json", &b, 0);
         char *id = st == 201 ? json_id(&b) : NULL;
         if (!id) break;
@@ -476,7 +499,8 @@ static bool one(CURL *c, CURL *c2, int kind, unsigned *seed) {
             const char *d = NULL;
             size_t n = 0;
             image im = {0};
-            ok = stream_part(&b, part, &d, &n) && decode(K_JPEG, d, n, &im) && im.w == w && im.h == h;
+            ok = stream_part(&b, part, &d, &n) && decode(K_JPEG, d, n, &im) && im.w == w &&
+                 im.h == h;
             free(im.px);
         }
         snprintf(path, sizeof path, "/v1/sessions/%s", id);
@@ -486,8 +510,8 @@ static bool one(CURL *c, CURL *c2, int kind, unsigned *seed) {
     }
     }
     if (!ok)
-        fprintf(stderr, "client kind %s (%dx%d, set %d/%d) failed (last status %ld: %.160s)\n", kind_names[kind], w,
-                h, v, v2, st, st != 200 && b.d ? b.d : "");
+        fprintf(stderr, "client kind %s (%dx%d, set %d/%d) failed (last status %ld: %.160s)\n",
+                kind_names[kind], w, h, v, v2, st, st != 200 && b.d ? b.d : "");
     free(b.d);
     return ok;
 }
@@ -501,8 +525,10 @@ static void *client_main(void *arg) {
     CURL *c = curl_easy_init(), *c2 = curl_easy_init();
     unsigned seed = (unsigned)wk->index * 7919u + (unsigned)wk->rounds;
     for (int r = 0; r < wk->rounds; r++) {
-        if (one(c, c2, (wk->index + r) % KINDS, &seed)) atomic_fetch_add(&g_ok, 1);
-        else atomic_fetch_add(&g_bad, 1);
+        if (one(c, c2, (wk->index + r) % KINDS, &seed))
+            atomic_fetch_add(&g_ok, 1);
+        else
+            atomic_fetch_add(&g_bad, 1);
     }
     curl_easy_cleanup(c2);
     curl_easy_cleanup(c);
@@ -516,7 +542,8 @@ static void run_round(int rounds) {
         wk[i] = (worker){i, rounds};
         pthread_create(&th[i], NULL, client_main, &wk[i]);
     }
-    for (int i = 0; i < CLIENTS; i++) pthread_join(th[i], NULL);
+    for (int i = 0; i < CLIENTS; i++)
+        pthread_join(th[i], NULL);
 }
 
 static long rss_kb(const char *pid) {
@@ -555,12 +582,14 @@ static void test_concurrent_mix(void) {
     NC_CHECKF(atomic_load(&g_bad) == 0, "%d failures in the warm-up round", atomic_load(&g_bad));
     long before = rss_kb(g_pid);
     int rounds = 1;
-    if (atomic_load(&g_bad) == 0) run_round(KINDS * 2), rounds = 3; /* else the failure is reported at once */
+    if (atomic_load(&g_bad) == 0)
+        run_round(KINDS * 2), rounds = 3; /* else the failure is reported at once */
     long after = rss_kb(g_pid);
     CURL *c = curl_easy_init();
     double rendered = metric(c, "nocturne_frames_rendered_total");
     fprintf(stderr,
-            "references %.1f s, rounds %.1f s; answers ok %d, failed %d, retried after 429/503 %d; slowest "
+            "references %.1f s, rounds %.1f s; answers ok %d, failed %d, retried after 429/503 %d; "
+            "slowest "
             "attempt %.0f ms (limit %ld); %.0f frames rendered; RSS %ld -> %ld kB\n",
             (t1 - t0) / 1e3, (now_ms() - t1) / 1e3, atomic_load(&g_ok), atomic_load(&g_bad),
             atomic_load(&g_retries), g_max_attempt_ms, ATTEMPT_TIMEOUT_MS, rendered, before, after);
@@ -568,17 +597,20 @@ static void test_concurrent_mix(void) {
     NC_CHECKF(rendered >= 200, "only %.0f frames rendered", rendered);
     NC_CHECK(atomic_load(&g_bad) == 0);
     NC_CHECK(atomic_load(&g_ok) + atomic_load(&g_bad) == CLIENTS * KINDS * rounds);
-    NC_CHECKF(before > 0 && after - before < 24 * 1024, "RSS grew by %ld kB over two rounds", after - before);
+    NC_CHECKF(before > 0 && after - before < 24 * 1024, "RSS grew by %ld kB over two rounds",
+              after - before);
     /* streams close asynchronously after the client hangs up */
     double streams = -1;
-    for (int i = 0; i < 50 && (streams = metric(c, "nocturne_streams")) != 0; i++) usleep(100 * 1000);
+    for (int i = 0; i < 50 && (streams = metric(c, "nocturne_streams")) != 0; i++)
+        usleep(100 * 1000);
     NC_CHECKF(streams == 0, "streams left: %g", streams);
     NC_CHECKF(metric(c, "nocturne_sessions") == 0, "sessions left");
     NC_CHECKF(metric(c, "nocturne_parked_requests") == 0, "parked requests left");
     NC_CHECKF(metric(c, "nocturne_ready") == 1, "still ready");
     curl_easy_cleanup(c);
     for (int si = 0; si < NSIZES; si++)
-        for (int v = 0; v < NV; v++) free(g_png[si][v].px), free(g_jpeg[si][v].px), free(g_exr[si][v].d);
+        for (int v = 0; v < NV; v++)
+            free(g_png[si][v].px), free(g_jpeg[si][v].px), free(g_exr[si][v].d);
 }
 
 int main(void) {
