@@ -3,14 +3,30 @@
 numbers, NaN/inf, out-of-range sizes, unknown names, malformed JSON, wrong types, an oversized
 body, wrong methods, unknown sessions, bad Accept, a missing token. Each must get the right status
 and an application/problem+json body whose invalid_params name the culprit (and the request id).
+
+Then every parameter api/api_params.c accepts (RANGES below: the range rows of API.md and the
+ones the README adds, limits as in api/api_limits.h) at both ends of its range and one step past
+each end (the next double for numbers, +-1 for integers, an unlisted name for names): the ends
+are accepted in the query (GET /v1/frame, rendered at 16x16 and checked to be an image of the
+asked size and format) and in JSON (POST /v1/frame rendered the same way, and POST
+/v1/sessions); one past is 400 naming the query parameter, and 422 naming the JSON member for
+POST /v1/frame and for a PATCH of a session, whose version must stay 1. Ends too costly to
+render (256 sub-frames, 8,388,608 pixels, a camera 1.8e308 m away) are validated without a
+render: the query with If-None-Match: * answers 304 only once the parameters validated, and a
+session create validates the JSON.
+
 Afterwards /readyz is 200 and a frame is byte-identical to the one rendered before them.
 usage: test_bad_requests.py NOCTURNE_BIN"""
 import json
+import math
 import os
+import re
+import struct
 import sys
+import urllib.parse
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from harness import Checks, Server, Skip, SKIP, png_decode  # noqa
+from harness import Checks, Server, Skip, SKIP, exr_header, exr_size, jpeg_size, png_decode  # noqa
 
 BIN = sys.argv[1] if len(sys.argv) > 1 else "nocturne"
 TOKEN = "bad-requests-token"
@@ -77,6 +93,118 @@ JSON_CASES = [  # (body bytes, content type, status, name)
 ]
 
 
+class Raw(str):
+    """A JSON value written as it stands (1e999, which json.dumps cannot write)."""
+
+
+def below(v):
+    return v - 1 if isinstance(v, int) else math.nextafter(v, -math.inf)
+
+
+def above(v):
+    return v + 1 if isinstance(v, int) else math.nextafter(v, math.inf)
+
+
+BIG = 1.7976931348623157e308  # the largest finite double
+# One row per parameter: (query name, JSON member, accepted values, rejected values, extra query
+# and JSON members for the accepted renders, validate-only). Numeric rows list the two ends, then
+# one past each; name rows the first and last listed name (or all), then unlisted ones.
+RANGES = [
+    ("width", "width", [16, 4096], [15, 4097], {"height": 16}, False),
+    ("height", "height", [16, 4096], [15, 4097], {"width": 16}, False),
+    ("scene", "scene", ["street", "calibration"], ["forest", "Street"], {}, False),
+    ("preset", "camera.preset", ["closeup", "street", "puddle", "overview"], ["nosuch", ""], {},
+     False),
+    ("cam_pos", "camera.position", [[-BIG, 0, 0], [BIG, 0, 0]],
+     [Raw("[-1e999,0,0]"), Raw("[1e999,0,0]")], {}, True),
+    ("cam_target", "camera.target", [[-BIG, 0, 0], [BIG, 0, 0]],
+     [Raw("[0,-1e999,0]"), Raw("[0,0,1e999]")], {}, True),
+    ("fov", "camera.fov", [5.0, 120.0], [below(5.0), above(120.0)], {}, False),
+    ("focus", "lens.focus_distance", [0.05, 10000.0], [below(0.05), above(10000.0)], {}, False),
+    ("fstop", "lens.f_stop", [0.7, 64.0], [below(0.7), above(64.0)], {}, False),
+    ("focal_length", "lens.focal_length_mm", [4.0, 600.0], [below(4.0), above(600.0)], {}, False),
+    ("bokeh", "lens.bokeh", ["blades:3", "blades:16", "circle", "hexagon", "octagon"],
+     ["blades:2", "blades:17", "square"], {}, False),
+    ("bokeh_rotation", "lens.bokeh_rotation", [0.0, 360.0], [below(0.0), above(360.0)], {}, False),
+    ("ev100", "exposure.ev100", [-10.0, 20.0, "auto"], [below(-10.0), above(20.0), "manual"], {},
+     False),
+    ("effects", "effects", ["all", "none"], ["+nosuch"], {}, False),
+    ("time", "time", [0.0, 86400.0], [below(0.0), above(86400.0)], {}, False),
+    ("seed", "seed", [0, 4294967295], [-1, 4294967296], {}, False),
+    ("accumulate", "accumulate", [1, 256], [0, 257], {}, True),
+    ("view", "output.view", ["final", "albedo", "normal", "depth", "edges", "coc", "shadow"],
+     ["xray", "Final"], {}, False),
+    # sss and reflections validate but the renderer answers 422 (not implemented): not rendered
+    ("view", "output.view", ["sss", "reflections"], [], {}, True),
+    ("format", "output.format", ["png", "jpeg", "exr"], ["gif"], {}, False),
+    ("quality", "output.quality", [1, 100], [0, 101], {"format": "jpeg"}, False),
+    ("exr_compression", "output.exr_compression", ["zip", "none", "piz", "rle", "zips"], ["lzma"],
+     {"format": "exr"}, False),
+    ("layers", "output.layers", [["rgba"], ["coc"], ["rgba", "z", "n", "albedo", "coc"]],
+     [["rgba", "foo"], []], {"format": "exr"}, False),
+    ("animate", "animate", [False, True], ["maybe"], {}, False),
+    ("fps", "fps", [1, 60], [0, 61], {}, False),
+]
+# effects is an object of booleans in JSON: its rows there
+EFFECT_NAMES = ("tessellation", "hair", "msaa", "sss", "shadows", "ibl", "planar_reflections",
+                "billboard_reflections", "reflection_shadows", "wet", "rain", "dof", "tonemap")
+EFFECTS_JSON = ([{"dof": False}, {n: False for n in EFFECT_NAMES}, {n: True for n in EFFECT_NAMES}],
+                [{"nosuch": True}, {"dof": "yes"}])
+# width x height at the pixel limit (8,388,608) and one row past it
+PIXELS_OK = {"width": 4096, "height": 2048}
+PIXELS_BAD = {"width": 4096, "height": 2049}
+
+
+def qval(v):
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, Raw):
+        return v.strip("[]")
+    if isinstance(v, list):
+        return ",".join(qval(x) for x in v)
+    if isinstance(v, float):
+        return repr(v)
+    return str(v)
+
+
+def query(params):
+    return "&".join("%s=%s" % (k, urllib.parse.quote(qval(v), safe=",:"))
+                    for k, v in params.items())
+
+
+def nest(members):
+    """{dotted name: value} -> (JSON bytes) with Raw values written as they stand."""
+    doc, raws = {}, {}
+    for name, v in members.items():
+        if isinstance(v, Raw):
+            raws["__raw%d__" % len(raws)] = str(v)
+            v = "__raw%d__" % (len(raws) - 1)
+        d = doc
+        parts = name.split(".")
+        for p in parts[:-1]:
+            d = d.setdefault(p, {})
+        d[parts[-1]] = v
+    text = json.dumps(doc)
+    for k, r in raws.items():
+        text = text.replace('"%s"' % k, r)
+    return text.encode()
+
+
+JSON_NAMES = {"width": "width", "height": "height", "format": "output.format"}
+
+
+def image_size(ctype, body):
+    if ctype == "image/png":
+        if body[:8] != b"\x89PNG\r\n\x1a\n":
+            raise ValueError("not a PNG")
+        return struct.unpack(">II", body[16:24])
+    if ctype == "image/jpeg":
+        return jpeg_size(body)
+    if ctype == "image/x-exr":
+        return exr_size(exr_header(body))
+    raise ValueError("content type %r" % ctype)
+
+
 def main():
     T = Checks()
     try:
@@ -110,6 +238,7 @@ def main():
         return doc
 
     def t_all():
+        start = count[0]
         ref_st, _, ref = s.request("GET", "/v1/frame?width=48&height=32&focus=2", headers=AUTH)
         T.check(ref_st == 200, "reference frame")
         for q, st, name in QUERY_CASES:
@@ -155,8 +284,8 @@ def main():
         st, rh, b = s.request("GET", "/v1/effects", headers={"Authorization": "Bearer nope"})
         count[0] += 1
         T.check(st == 401 and rh.get("www-authenticate", "").startswith("Bearer"), "wrong token -> 401 with WWW-Authenticate")
-        T.check(count[0] >= 40, "at least 40 bad requests (%d)" % count[0])
-        sys.stderr.write("%d bad requests sent\n" % count[0])
+        T.check(count[0] - start >= 40, "at least 40 bad requests (%d)" % (count[0] - start))
+        sys.stderr.write("%d bad requests sent (%d in all)\n" % (count[0] - start, count[0]))
         # the server is unharmed
         st, _, _ = s.request("GET", "/readyz", headers=AUTH)
         T.check(st == 200, "readyz 200 after the bad requests (%d)" % st)
@@ -166,7 +295,101 @@ def main():
         _, _, m = s.request("GET", "/metrics", headers=AUTH)
         T.check(b'status="500"' not in m, "no 500 among them")
 
+    def accepted(qs, js, extra, validate_only, what):
+        """One accepted parameter set, in the query and in JSON."""
+        q = dict(extra)
+        q.setdefault("width", 16)
+        q.setdefault("height", 16)
+        q.update(qs)
+        j = {JSON_NAMES.get(k, k): v for k, v in q.items() if k not in qs}
+        j.update(js)
+        fmt = q.get("format", "png")
+        want_type = {"png": "image/png", "jpeg": "image/jpeg", "exr": "image/x-exr"}[fmt]
+        size = (q["width"], q["height"])
+        path = "/v1/frame?" + query(q)
+        if validate_only:
+            h = dict(AUTH, **{"If-None-Match": "*"})
+            st, rh, b = s.request("GET", path, headers=h)
+            T.check(st == 304 and rh.get("etag"),
+                    "%s: query validates (304 to If-None-Match: *), got %d %r" % (what, st, b[:160]))
+        else:
+            st, rh, b = s.request("GET", path, headers=AUTH)
+            ok = st == 200 and rh.get("content-type") == want_type
+            T.check(ok and image_size(want_type, b) == size,
+                    "%s: query renders a %dx%d %s, got %d %r %r" % (what, size[0], size[1], fmt, st,
+                                                                   rh.get("content-type"),
+                                                                   b[:160] if st != 200 else ""))
+            st, rh, b = s.request("POST", "/v1/frame", body=nest(j),
+                                  headers=dict(AUTH, **{"Content-Type": "application/json"}))
+            ok = st == 200 and rh.get("content-type") == want_type
+            T.check(ok and image_size(want_type, b) == size, "%s: JSON %s renders, got %d %r"
+                    % (what, nest(j)[:120], st, b[:160] if st != 200 else ""))
+        st, rh, b = s.request("POST", "/v1/sessions", body=nest(j),
+                              headers=dict(AUTH, **{"Content-Type": "application/json"}))
+        T.check(st == 201, "%s: session create with JSON %s accepted, got %d %r"
+                % (what, nest(j)[:120], st, b[:160]))
+        if st == 201:
+            s.request("DELETE", "/v1/sessions/" + json.loads(b)["id"], headers=AUTH)
+        count[1] += 1
+
+    def rejected(qs, js, qname, jname, sid):
+        """One rejected parameter set; a small size rides along (unless the set gives one), so
+        that a server wrongly accepting it renders little."""
+        if qs is not None:
+            q = {k: 16 for k in ("width", "height") if k not in qs}
+            q.update(qs)
+            expect("GET", "/v1/frame?" + query(q), 400, qname)
+        if js is not None:
+            j = {k: 16 for k in ("width", "height") if k not in js}
+            j.update(js)
+            body = nest(j)
+            expect("POST", "/v1/frame", 422, jname, body=body,
+                   headers={"Content-Type": "application/json"})
+            expect("PATCH", "/v1/sessions/" + sid, 422, jname, body=body,
+                   headers={"Content-Type": "application/merge-patch+json"})
+        count[2] += 1
+
+    def t_ranges():
+        st, _, b = s.request("POST", "/v1/sessions", body={"width": 16, "height": 16}, headers=AUTH)
+        sid = json.loads(b)["id"]
+        covered = set()
+        for qname, jname, good, bad, extra, validate_only in RANGES:
+            covered.add(qname)
+            for v in good:
+                if qname == "effects":
+                    continue  # below: an object of booleans in JSON
+                accepted({qname: v}, {jname: v}, extra, validate_only, "%s=%s" % (qname, qval(v)))
+            for v in bad:
+                # effects is an object of booleans in JSON (EFFECTS_JSON)
+                rejected({qname: v}, None if qname == "effects" else {jname: v}, qname, jname, sid)
+        for v in ("all", "none", "-dof,+msaa", "none,+dof"):
+            accepted({"effects": v}, {}, {}, False, "effects=" + v)
+        for v in EFFECTS_JSON[0]:
+            accepted({}, {"effects": v}, {}, False, "JSON effects %r" % v)
+        for v in EFFECTS_JSON[1]:
+            name = "effects." + next(iter(v))
+            rejected(None, {"effects": v}, None, name, sid)
+        accepted(PIXELS_OK, {}, {}, True, "width x height at 8,388,608 pixels")
+        rejected(PIXELS_BAD, PIXELS_BAD, "height", "height", sid)  # past 8,388,608 pixels: both
+        rejected(PIXELS_BAD, PIXELS_BAD, "width", "width", sid)
+        st, _, b = s.request("GET", "/v1/sessions/" + sid, headers=AUTH)
+        T.check(json.loads(b)["version"] == 1, "no rejected PATCH changed the session")
+        s.request("DELETE", "/v1/sessions/" + sid, headers=AUTH)
+        # every parameter the API parses has a row: the README's list of query names
+        here = os.path.dirname(os.path.abspath(__file__))
+        with open(os.path.join(here, "..", "..", "README.md")) as f:
+            readme = f.read()
+        listed = readme[readme.index("Parameter names are exactly"):]
+        listed = listed[:listed.index(")")]
+        names = set(re.findall(r"`([a-z_0-9]+)`", listed))
+        T.check(names and names - covered == set(),
+                "README parameters without a range row: %r" % sorted(names - covered))
+        sys.stderr.write("range table: %d accepted sets, %d rejected, %d parameters\n"
+                         % (count[1], count[2], len(covered)))
+
+    count.extend([0, 0])
     try:
+        T.run(t_ranges)
         T.run(t_all)
         s.stop()
     except BaseException:
