@@ -114,10 +114,12 @@ def t_focus_sweep_example(s):
         T.check(p.returncode == 0 and len(files) == 3, "focus_sweep.py writes 3 frames")
         imgs = [read(f) for f in files]
         T.check(all(png_decode(i)[:2] == (64, 36) for i in imgs), "focus_sweep frames decode")
+        # The renderer implements depth of field (a renderer without it fails here rather than
+        # passing with the frame check left out), so every focus distance changes the pixels.
         with nocturne.Client(s.url) as c:
             dof = any(e["name"] == "dof" and e.get("implemented") for e in c.effects())
-        if dof:  # focus changes pixels only where the renderer implements depth of field
-            T.check(len(set(imgs)) == 3, "each focus distance gives a different frame")
+        T.check(dof, "/v1/effects lists dof as implemented")
+        T.check(len(set(imgs)) == 3, "each focus distance gives a different frame")
 
 
 def main():

@@ -764,10 +764,9 @@ static void test_exrheader_tool(void) {
 #else
     const char *tool = "";
 #endif
-    if (!tool[0] || access(tool, X_OK) != 0) {
-        fprintf(stderr, "     (exrheader not installed: sub-check skipped)\n");
-        return;
-    }
+    /* a missing tool is a failure, not a skip: tools/setup.sh installs it (Debian's openexr) */
+    NC_REQUIRE(tool[0] && access(tool, X_OK) == 0 &&
+               "exrheader not found: install Debian's openexr (tools/setup.sh does)");
     frame f = frame_make(37, 70);
     rn_exr_desc d = desc_for(&f, RN_EXR_ZIP, ALL_LAYERS);
     d.threads = 2;
