@@ -2,6 +2,10 @@
 """test_clients.py — the C client (nocturne-cli) and the Python client (module, command line and
 examples/focus_sweep.py) against a live server: frame, capture, session create/get/patch/frame/
 delete, stream N parts, focus and f-stop sweeps, and an error answer surfacing as exit 1.
+What a client writes must be what it was asked for: frames, the session frame after a patch and
+every sweep frame are byte-identical to the server's own answer for those parameters fetched
+directly (PNG and JPEG encoding is deterministic), and sweep files are named by the values
+START, the midpoint and STOP.
 usage: test_clients.py NOCTURNE_BIN NOCTURNE_CLI_BIN"""
 import json
 import os
@@ -33,13 +37,24 @@ def read(path):
         return f.read()
 
 
-def exercise(tool, env, tmp):
+def direct(s, query):
+    """The server's own answer for these parameters (bytes), fetched without a client."""
+    st, _, body = s.request("GET", "/v1/frame?" + query)
+    T.check(st == 200, "direct GET /v1/frame?%s: %d" % (query, st))
+    return body
+
+
+def exercise(tool, env, tmp, s):
     """The same verbs through one command-line client (tool = argv prefix)."""
     name = os.path.basename(tool[-1])
     p = run(tool + ["frame", "width=40", "height=24", "focus=1.5", "-o", os.path.join(tmp, "f.png")], env)
     T.check(p.returncode == 0 and png_decode(read(os.path.join(tmp, "f.png")))[:2] == (40, 24), name + " frame png")
+    T.check(p.returncode == 0 and read(os.path.join(tmp, "f.png")) == direct(s, "width=40&height=24&focus=1.5"),
+            name + " frame png is the server's frame for width=40 height=24 focus=1.5")
     p = run(tool + ["frame", "width=40", "height=24", "-o", os.path.join(tmp, "f.jpg")], env)
     T.check(p.returncode == 0 and jpeg_size(read(os.path.join(tmp, "f.jpg"))) == (40, 24), name + " frame: format from suffix")
+    T.check(p.returncode == 0 and read(os.path.join(tmp, "f.jpg")) == direct(s, "width=40&height=24&format=jpeg"),
+            name + " frame f.jpg is the server's JPEG for those parameters")
     p = run(tool + ["capture", "width=24", "height=16", "-o", os.path.join(tmp, "c.exr")], env)
     attrs = exr_header(read(os.path.join(tmp, "c.exr"))) if p.returncode == 0 else {}
     T.check(attrs and exr_size(attrs) == (24, 16) and "Z" in exr_channels(attrs), name + " capture exr")
@@ -54,6 +69,8 @@ def exercise(tool, env, tmp):
     T.check(p.returncode == 0 and json.loads(p.stdout)["params"]["lens"]["focus_distance"] == 4.0, name + " session get")
     p = run(tool + ["session", "frame", sid, "-o", os.path.join(tmp, "s.png")], env)
     T.check(p.returncode == 0 and png_decode(read(os.path.join(tmp, "s.png")))[:2] == (32, 24), name + " session frame")
+    T.check(p.returncode == 0 and read(os.path.join(tmp, "s.png")) == direct(s, "width=32&height=24&focus=4"),
+            name + " session frame after the patch is the frame of width=32 height=24 focus=4")
     run(tool + ["session", "patch", sid, json.dumps({"animate": True, "fps": 20})], env)
     sdir = os.path.join(tmp, "stream")
     p = run(tool + ["stream", sid, "3", "-o", sdir], env)
@@ -71,27 +88,36 @@ def exercise(tool, env, tmp):
         T.check(p.returncode == 0 and len(files) == 3, name + " sweep %s writes 3 files (%r)" % (param, files))
         imgs = [png_decode(read(os.path.join(wdir, f))) for f in files]
         T.check(all(i[:2] == (32, 18) for i in imgs), name + " sweep %s frames decode" % param)
+        # 3 steps from a to b: a, the midpoint, b (inclusive), each the server's frame of it
+        values = ["%.6g" % (float(a) + (float(b) - float(a)) * i / 2) for i in range(3)]
+        for f, v in zip(files, values):
+            T.check(f.endswith("_%s.png" % v), name + " sweep %s file %s is named by its value %s" % (param, f, v))
+            T.check(read(os.path.join(wdir, f)) == direct(s, "width=32&height=18&%s=%s&format=png" % (param, v)),
+                    name + " sweep %s file %s is the frame of %s=%s" % (param, f, param, v))
     p = run(tool + ["frame", "width=3", "-o", os.path.join(tmp, "bad.png")], env, ok=False)
     T.check(p.returncode == 1 and b"width" in p.stderr, name + " a bad parameter -> exit 1 naming it")
 
 
 def t_cli(s):
     with tempfile.TemporaryDirectory() as tmp:
-        exercise([CLI], dict(os.environ, NOCTURNE_URL=s.url), tmp)
+        exercise([CLI], dict(os.environ, NOCTURNE_URL=s.url), tmp, s)
 
 
 def t_python_cli(s):
     with tempfile.TemporaryDirectory() as tmp:
-        exercise(PY, dict(os.environ, NOCTURNE_URL=s.url), tmp)
+        exercise(PY, dict(os.environ, NOCTURNE_URL=s.url), tmp, s)
 
 
 def t_python_module(s):
     with nocturne.Client(s.url) as c:
-        r = c.frame(width=48, height=27, preset="closeup")
+        # ev100=0 is not the preset's exposure: a zero must reach the server, not be dropped
+        r = c.frame(width=48, height=27, preset="street", ev100=0)
         T.check(png_decode(r.body)[:2] == (48, 27), "module frame")
+        T.check(r.body == direct(s, "width=48&height=27&preset=street&ev100=0"),
+                "module frame is the server's frame for its parameters")
         names = [n for n, _ in r.server_timing()]
         T.check("queue" in names and "encode" in names and len(names) > 3, "module server_timing %r" % names)
-        r2 = c.frame(width=48, height=27, preset="closeup", headers={"If-None-Match": r.headers["etag"]})
+        r2 = c.frame(width=48, height=27, preset="street", ev100=0, headers={"If-None-Match": r.headers["etag"]})
         T.check(r2.status == 304, "module 304")
         T.check(c.ready(), "module ready")
         T.check(len(c.effects()) >= 13 and "presets" in c.scene(), "module effects/scene")
