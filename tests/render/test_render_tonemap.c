@@ -6,7 +6,13 @@
  *     ordered by their HDR radiance and mostly below white;
  *   - ev100=auto meters the frame as exposure.comp documents (mean log2 luminance of a 64x36
  *     grid + log2(100/12.5)), checked against the frame's own HDR radiance, and the result is
- *     a sensible exposure. */
+ *     a sensible exposure;
+ *   - one stop is a factor of two: with the tonemap off, the 8-bit output decoded with the
+ *     exact sRGB formula is linear radiance times the exposure, so over the pixels far from
+ *     black and from clipping the summed radiance of EV100 e-k is 2^k times that of e (within
+ *     1%, k = -3..3 around two base EVs), and its absolute level is the frame's EXR radiance
+ *     times the saturation-based exposure 1 / (1.2 * 2^EV100) (ISO 12232: 78 / (S q) with
+ *     S = 100, q = 0.65), also within 1%. */
 #include "rt_common.h"
 
 #define Q "preset=street&width=160&height=90"
@@ -171,10 +177,101 @@ static void test_auto_exposure(void) {
     }
 }
 
+/* ---- one stop doubles linear radiance ---- */
+
+/* IEC 61966-2-1, written out here rather than taken from the renderer or the test library. */
+static double srgb_decode(double s) { return s <= 0.04045 ? s / 12.92 : pow((s + 0.055) / 1.055, 2.4); }
+
+/* Sums, over the channels whose exposed radiance lies well inside the 8-bit range at every EV of
+ * the set, of the decoded output and of the exposed EXR radiance. The selection is made on the
+ * EXR radiance, not on the noisy codes, so the +-1/255 dither and rounding average out instead
+ * of biasing the sums at the cut. */
+#define EV_N 7
+static void ev_sums(const rn_frame *hdr, rn_frame *png, const double *ev, int n, double *out_sum,
+                    double *hdr_sum, long *count) {
+    /* codes 24..230: above where one code is a large step, below the clip with the dither */
+    const double lo = srgb_decode(24 / 255.0), hi = srgb_decode(230 / 255.0);
+    for (int i = 0; i < n; i++) out_sum[i] = hdr_sum[i] = 0;
+    *count = 0;
+    size_t npx = (size_t)hdr->width * hdr->height;
+    for (size_t k = 0; k < npx; k++)
+        for (int c = 0; c < 3; c++) {
+            double l = hdr->hdr[k * 4 + c];
+            bool in = true;
+            for (int i = 0; i < n && in; i++) {
+                double e = l / (1.2 * pow(2.0, ev[i]));
+                in = e >= lo && e <= hi;
+            }
+            if (!in) continue;
+            (*count)++;
+            for (int i = 0; i < n; i++) {
+                out_sum[i] += srgb_decode(png[i].rgba8[k * 4 + c] / 255.0);
+                hdr_sum[i] += l / (1.2 * pow(2.0, ev[i]));
+            }
+        }
+}
+
+static void test_ev_stop_doubles(void) {
+    /* two base EVs, three stops each way: street at 320x180 (a night street's lit facades,
+     * lamps and windows span enough range that thousands of channels stay inside 24..230 over
+     * six stops) */
+    static const double base[2] = {-1.0, 1.0};
+    for (int b = 0; b < 2; b++) {
+        double ev[EV_N];
+        for (int i = 0; i < EV_N; i++) ev[i] = base[b] - 3 + i;
+        rn_frame hdr, png[EV_N];
+        memset(png, 0, sizeof png);
+        NC_REQUIRE(rt_render_q(&hdr, NULL, "preset=street&width=320&height=180&effects=-tonemap"
+                                           "&ev100=%g&format=exr&layers=rgba", base[b]));
+        NC_REQUIRE(hdr.hdr);
+        bool ok = true;
+        for (int i = 0; i < EV_N && ok; i++)
+            ok = rt_render_q(&png[i], NULL, "preset=street&width=320&height=180&effects=-tonemap"
+                                            "&ev100=%g", ev[i]);
+        if (ok) {
+            double out[EV_N], lin[EV_N];
+            long n = 0;
+            ev_sums(&hdr, png, ev, EV_N, out, lin, &n);
+            /* a window of 3 stops around the base (EVs base-1..base+1, both directions) keeps
+             * many more channels in range for the per-stop checks */
+            double out3[3], lin3[3];
+            long n3 = 0;
+            ev_sums(&hdr, png + 2, ev + 2, 3, out3, lin3, &n3);
+            printf("  base EV100 %g: %ld channels in range over EV %g..%g, %ld over %g..%g\n",
+                   base[b], n, ev[0], ev[EV_N - 1], n3, ev[2], ev[4]);
+            NC_CHECKF(n >= 1000 && n3 >= 5000, "too few channels in range: %ld, %ld", n, n3);
+            for (int i = 0; n > 0 && i < EV_N; i++) {
+                int k = (int)lrint(base[b] - ev[i]); /* stops brighter than the base */
+                double ratio = out[i] / out[3], want = pow(2.0, k);
+                double absr = out[i] / lin[i];
+                printf("    EV100 %5.1f: output %+d stops from base: x%.4f (want x%g, %+.3f%%); "
+                       "decoded / (radiance / (1.2 * 2^EV)) %.4f\n",
+                       ev[i], k, ratio, want, 100 * (ratio / want - 1), absr);
+                NC_CHECKF(fabs(ratio / want - 1) <= 0.01,
+                          "EV100 %g -> %g: linear output x%.4f, %d stops want x%g", ev[3], ev[i],
+                          ratio, k, want);
+                NC_CHECKF(fabs(absr - 1) <= 0.01,
+                          "EV100 %g: output %.4f of radiance / (1.2 * 2^EV100)", ev[i], absr);
+            }
+            for (int i = 0; n3 > 0 && i < 2; i++) {
+                /* one stop each way from the base: down (EV+1) halves, up (EV-1) doubles */
+                double r = out3[i] / out3[i + 1];
+                printf("    EV100 %g -> %g: x%.4f (%+.3f%% from x2)\n", ev[3 + i], ev[2 + i], r,
+                       100 * (r / 2 - 1));
+                NC_CHECKF(fabs(r / 2 - 1) <= 0.01, "EV100 %g -> %g: linear output x%.4f, want x2",
+                          ev[3 + i], ev[2 + i], r);
+            }
+        }
+        for (int i = 0; i < EV_N; i++) rn_frame_release(&png[i]);
+        rn_frame_release(&hdr);
+    }
+}
+
 int main(void) {
     rt_begin();
     RT_RUN(test_ev_sweep);
     RT_RUN(test_highlights);
     RT_RUN(test_auto_exposure);
+    RT_RUN(test_ev_stop_doubles);
     return rt_end();
 }
