@@ -1,9 +1,12 @@
 /* test_render_msaa.c — deferred shading with 4x MSAA (issue 4): the edge-optimised lighting
  * (pass 1 per pixel where the heuristic finds one surface, marking the stencil; pass 2 per sample
  * where the stencil stayed clear) against the reference
- * that shades every sample; edge pixels are few and include every silhouette; the pipeline
- * statistics match the two passes' promised work; anti-aliasing produces intermediate values on
- * a high-contrast silhouette, and msaa off produces none. */
+ * that shades every sample; edge pixels are few and include every silhouette pixel found
+ * independently from the per-sample depth (a 1x frame at 4x the size samples exactly the 4x
+ * sample locations); the pipeline-statistics queries equal the compute invocations the edge
+ * pixels of view=edges need (pass 2) and one per pixel plus lavapipe's few extra rows (pass 1);
+ * anti-aliasing produces intermediate values on a high-contrast silhouette, and msaa off
+ * produces none. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -56,7 +59,16 @@ static void test_reference_equal(void) {
                   100 * d.fail_fraction);
         NC_CHECKF(d.psnr >= 50.0, "%s: PSNR %.1f dB", presets[i], d.psnr);
         NC_CHECK(opt.lighting_invocations[0] > 0 && opt.lighting_invocations[1] > 0);
-        NC_CHECK(ref.lighting_invocations[0] == 0 && ref.lighting_invocations[1] > 0);
+        /* the reference shades every sample in one full-screen pass: one to four invocations
+         * per pixel (lavapipe counts one per pixel, plus the rows of the pass 1 note) */
+        long np = (long)opt.width * opt.height;
+        NC_CHECKF(ref.lighting_invocations[0] == 0 &&
+                      ref.lighting_invocations[1] >= (unsigned long long)np &&
+                      ref.lighting_invocations[1] <=
+                          4ull * (unsigned long long)(np + 8 * opt.width),
+                  "%s reference: pipeline statistics %llu / %llu for %ld pixels", presets[i],
+                  (unsigned long long)ref.lighting_invocations[0],
+                  (unsigned long long)ref.lighting_invocations[1], np);
         rn_frame_release(&opt);
         rn_frame_release(&ref);
     }
@@ -127,6 +139,21 @@ static void test_edges_and_statistics(void) {
                   "%s: pass 1 ran %.0f times for %ld non-edge pixels", presets[i], p1, px - edges);
         NC_CHECKF(fabs(p2 - 4.0 * edges) <= 0.05 * 4.0 * edges + 64,
                   "%s: pass 2 ran %.0f times for %ld edge pixels", presets[i], p2, edges);
+        /* The pipeline-statistics queries, against the edge pixels of view=edges (not the
+         * shaders' own counters). Pass 2 is a compute dispatch of groups of
+         * NC_EDGE_GROUP_PIXELS = 16 edge pixels x 4 samples, one window of the list at this
+         * size, so it invokes exactly 64 * ceil(edges / 16) (compute invocations count whole
+         * groups; measured equal at 160x90 .. 1280x720). Pass 1 is one full-screen triangle
+         * over every pixel (it discards edges inside the shader, so they count): at least one
+         * invocation per pixel; lavapipe counts a few rows more (the width times 4 to 7.5 rows,
+         * measured at 8 sizes from 64x36 to 1280x720: +1760 at 320x180), so up to 8 rows. */
+        unsigned long long inv0 = f.lighting_invocations[0], inv1 = f.lighting_invocations[1];
+        unsigned long long want1 = 64ull * (unsigned long long)((edges + 15) / 16);
+        NC_CHECKF(inv1 == want1, "%s: pass 2 pipeline statistics %llu compute invocations, "
+                  "%ld edge pixels need %llu", presets[i], inv1, edges, want1);
+        NC_CHECKF(inv0 >= (unsigned long long)px && inv0 <= (unsigned long long)(px + 8 * e.width),
+                  "%s: pass 1 pipeline statistics %llu fragment invocations for %ld pixels "
+                  "(%ld non-edge)", presets[i], inv0, px, px - edges);
         /* every silhouette (a depth jump between neighbours) has an edge pixel on one side */
         long jumps = 0, missed = 0;
         for (int y = 0; y < x.height && mask; y++)
@@ -148,6 +175,83 @@ static void test_edges_and_statistics(void) {
         rn_frame_release(&f);
         rn_frame_release(&x);
     }
+}
+
+/* Every pixel whose 4x samples lie on surfaces at clearly different depths (or some on sky)
+ * must be in the edge set of view=edges. The samples' depths are found without the renderer's
+ * MSAA: Vulkan's standard 4x locations are (3/8, 1/8), (7/8, 3/8), (1/8, 5/8), (5/8, 7/8) of the
+ * pixel, which are exactly the centres of pixels (1, 0), (3, 1), (0, 2), (2, 3) of the pixel's 4x4
+ * block in a 1x frame at four times the size, so the EXR Z of that frame (msaa off) is each
+ * sample's depth. Levels of detail are off for both frames (the LOD a mesh gets depends on the
+ * frame size). A spread over 10% is a silhouette whatever the surface's slope: the heuristic's
+ * depth allowance is at most 0.1% + 3.4% of the depth at 320x180 (slope capped at 8, msaa.glsl),
+ * so no sample rule can excuse it; a pixel whose samples are all sky or all on one surface
+ * within that spread is not counted. */
+typedef struct sil_count { long sil, missed, missed_depth, sky_mix; } sil_count;
+
+static sil_count silhouettes_missed(const rn_frame *hi, const uint8_t *mask, int w, int h,
+                                    double rel) {
+    static const int sx[4] = {1, 3, 0, 2}, sy[4] = {0, 1, 2, 3};
+    sil_count c = {0, 0, 0, 0};
+    for (int y = 0; y < h; y++)
+        for (int x = 0; x < w; x++) {
+            int finite = 0;
+            float zmin = INFINITY, zmax = 0;
+            for (int i = 0; i < 4; i++) {
+                float z = hi->depth[(size_t)(4 * y + sy[i]) * hi->width + 4 * x + sx[i]];
+                if (!isfinite(z)) continue;
+                finite++;
+                zmin = fminf(zmin, z), zmax = fmaxf(zmax, z);
+            }
+            bool mix = finite > 0 && finite < 4;
+            bool sil = mix || (finite == 4 && zmax > (float)(1.0 + rel) * zmin);
+            if (!sil) continue;
+            c.sil++;
+            c.sky_mix += mix;
+            if (!mask[(size_t)y * w + x]) {
+                c.missed++;
+                c.missed_depth += !mix;
+                if (c.missed <= 5)
+                    fprintf(stderr, "    missed silhouette pixel (%d, %d): %d samples on geometry, "
+                                    "depth %.3f..%.3f m\n", x, y, finite, zmin, zmax);
+            }
+        }
+    return c;
+}
+
+static void test_edges_contain_every_silhouette(void) {
+    const char *presets[] = {"closeup", "street", "puddle", "overview"};
+    rn_renderer_set_lod(rt_r, false);
+    for (int i = 0; i < 4; i++) {
+        rn_frame e, hi;
+        if (!rt_render_q(&e, NULL, "preset=%s&width=320&height=180&view=edges", presets[i])) break;
+        if (!rt_render_q(&hi, NULL, "preset=%s&width=1280&height=720&effects=-msaa,-dof"
+                                    "&format=exr&layers=z", presets[i]) || !hi.depth) {
+            NC_CHECKF(false, "%s: no Z layer at 1280x720", presets[i]);
+            rn_frame_release(&e);
+            break;
+        }
+        uint8_t *mask = NULL;
+        long edges = count_edges(&e, &mask);
+        NC_REQUIRE(mask);
+        sil_count c = silhouettes_missed(&hi, mask, e.width, e.height, 0.10);
+        printf("  %-8s %ld silhouette pixels (%ld of them part sky) from the 4x-size depth, %ld "
+               "not in the %ld edge pixels\n", presets[i], c.sil, c.sky_mix, c.missed, edges);
+        NC_CHECKF(c.sil >= 100, "%s: only %ld silhouette pixels", presets[i], c.sil);
+        /* A depth silhouette (every sample on geometry) is never missed. Where one sample
+         * sees sky at one size and geometry at the other, the two rasterisations disagree: a
+         * sample within the fixed-point snapping of an edge (1/256 px at 1280x720 vs at
+         * 320x180) on a thin, distant shape (a cable or a roof edge 10-50 m away); measured 3
+         * such pixels of 2536 silhouette pixels (street 2 of 682, overview 1 of 271), so 1%. */
+        NC_CHECKF(c.missed_depth == 0, "%s: %ld depth silhouette pixels are not edges", presets[i],
+                  c.missed_depth);
+        NC_CHECKF(c.missed <= c.sil / 100, "%s: %ld of %ld silhouette pixels are not edges",
+                  presets[i], c.missed, c.sil);
+        free(mask);
+        rn_frame_release(&e);
+        rn_frame_release(&hi);
+    }
+    rn_renderer_set_lod(rt_r, true);
 }
 
 /* Calibration spheres: emissive 1000 on black, 4 px across at 1 m. Through the tonemap a
@@ -302,6 +406,7 @@ int main(void) {
     RT_RUN(test_reference_equal);
     RT_RUN(test_edge_pixels_match_reference_hdr);
     RT_RUN(test_edges_and_statistics);
+    RT_RUN(test_edges_contain_every_silhouette);
     RT_RUN(test_silhouette_antialiasing);
     RT_RUN(test_sky_shows_no_earlier_frame);
     RT_RUN(test_no_growth_per_frame);
