@@ -2,7 +2,9 @@
  * (five 2 mm emitters of radiance 1000 at d = 1, 2, 4, 8, 16 m), 1280x720, linear HDR read back
  * through format=exr:
  *   - each out-of-focus sphere's bokeh has the thin-lens CoC diameter within 2 px, over five
- *     lens settings (background and foreground bokeh, three focal lengths);
+ *     lens settings (background and foreground bokeh, three focal lengths), and from 20 px
+ *     within 2% of the thin lens applied to the sphere's own image (a 2 mm sphere is up to
+ *     18 px across at 150 mm: its disc convolved with the aperture, measured the same way);
  *     (spheres under the MSAA sample spacing, invisible with or without DoF, are skipped);
  *   - the bokeh's shape has IoU >= 0.9 with the requested aperture (circle, hexagon, octagon,
  *     blades:5), and with the aperture turned clockwise by bokeh_rotation (not the upright one);
@@ -127,6 +129,55 @@ static bool sphere_px(const rn_frame *f, int i, double *x, double *y) {
     return rt_project(f, p, x, y, NULL);
 }
 
+/* What measure_rot reports for an ideal thin-lens bokeh: the sphere's sharp image (a uniform
+ * disc: radius 2 mm at d, s = 2 * 2 mm / d * f, in pixels f * H / 24 mm) convolved with the
+ * aperture of diameter c, integrated over each pixel, then the same half-plateau area turned into
+ * an equivalent diameter. For a point source this is c up to the pixel grid; an 18 px sphere
+ * image (150 mm at 1 m) rounds the aperture's outline and its corners, and the half-level area
+ * shrinks by 1-2% (more for a triangle), which is the thin lens's answer for an extended source,
+ * not an error of the renderer. */
+static double model_diameter(const lens *L, int i, double c, int blades, double rot_deg, double cx,
+                             double cy) {
+    double s = 2.0 * 2.0 / (sph_d[i] * 1000.0) * lens_focal(L) * H / 24.0; /* px */
+    /* 48 points spread evenly over the source disc (sunflower), 4x4 points over each pixel */
+    enum { NSRC = 48, SUB = 4 };
+    double qx[NSRC], qy[NSRC];
+    for (int k = 0; k < NSRC; k++) {
+        double rr = 0.5 * s * sqrt((k + 0.5) / NSRC), a = k * 2.39996322972865332;
+        qx[k] = rr * cos(a), qy[k] = rr * sin(a);
+    }
+    int r = (int)(c / 2 + s / 2 + 4);
+    int x0 = (int)cx - r, x1 = (int)cx + r, y0 = (int)cy - r, y1 = (int)cy + r;
+    int w = x1 - x0 + 1;
+    double *v = calloc((size_t)w * (size_t)(y1 - y0 + 1), sizeof *v);
+    if (!v) return NAN;
+    double R = c / 2, rot = rot_deg * M_PI / 180.0;
+    for (int y = y0; y <= y1; y++)
+        for (int x = x0; x <= x1; x++) {
+            int in = 0;
+            for (int sy = 0; sy < SUB; sy++)
+                for (int sx = 0; sx < SUB; sx++) {
+                    double px = x + (sx + 0.5) / SUB - cx, py = y + (sy + 0.5) / SUB - cy;
+                    for (int k = 0; k < NSRC; k++)
+                        in += ideal_inside(blades, rot, (px - qx[k]) / R, (py - qy[k]) / R);
+                }
+            v[(size_t)(y - y0) * w + (x - x0)] = (double)in / (SUB * SUB * NSRC);
+        }
+    double inner = 0.3 * c / 2, plateau = 0;
+    int n = 0;
+    for (int y = y0; y <= y1; y++)
+        for (int x = x0; x <= x1; x++) {
+            double dx = x + 0.5 - cx, dy = y + 0.5 - cy;
+            if (dx * dx + dy * dy <= inner * inner) plateau += v[(size_t)(y - y0) * w + (x - x0)], n++;
+        }
+    plateau = n ? plateau / n : 1.0;
+    long above = 0;
+    for (int y = y0; y <= y1; y++)
+        for (int x = x0; x <= x1; x++) above += v[(size_t)(y - y0) * w + (x - x0)] > 0.5 * plateau;
+    free(v);
+    return 2.0 * sqrt((double)above / ideal_area(blades));
+}
+
 /* One lens setting: diameter, shape (IoU from iou_min_px), energy; the in-focus sphere unchanged. */
 static void check_lens_iou(const lens *L, const char *bokeh, int blades, double iou_min_px) {
     rn_frame on, off;
@@ -160,13 +211,28 @@ static void check_lens_iou(const lens *L, const char *bokeh, int blades, double 
         }
         bokeh_meas m = measure(&on, x, y, c, blades);
         double er = m.energy / ref.energy;
+        /* the thin lens's diameter for this extended source, measured as the bokeh is */
+        double dmod = model_diameter(L, i, c, blades, 0, m.cx, m.cy);
+        double rel = m.diameter / dmod - 1;
         fprintf(stderr,
-                "  f=%.0fmm f/%.1f S=%gm %s sphere %d (d=%gm): CoC %.1f px, bokeh %.1f px, IoU %.3f, light %.3f of dof-off\n",
-                lens_focal(L), L->fstop, L->focus_m, bokeh, i, sph_d[i], c, m.diameter, m.iou, er);
+                "  f=%.0fmm f/%.1f S=%gm %s sphere %d (d=%gm): CoC %.2f px, bokeh %.2f px (thin lens on "
+                "the sphere's image %.2f px: %+.2f%%), IoU %.3f, light %.3f of dof-off\n",
+                lens_focal(L), L->fstop, L->focus_m, bokeh, i, sph_d[i], c, m.diameter, dmod, 100 * rel, m.iou,
+                er);
         /* every size: small quads integrate the shape's summed-area table exactly, and a
          * sphere's texel takes only its own samples' coverage (dof_prepare.frag) */
         NC_CHECKF(fabs(er - 1.0) <= 0.05, "sphere %d: light %.3f of the in-focus frame's", i, er);
         NC_CHECKF(fabs(m.diameter - c) <= 2.0, "sphere %d: bokeh %.2f px, thin lens %.2f px", i, m.diameter, c);
+        /* 2% relative from 20 px (a triangle from 24 px, where its corners are more than a pixel
+         * or two): measured -0.4..+1.4% over 14 bokehs of 21..80 px here and in shapes() and
+         * rotation() (a triangle +1.8% at 66 px); a CoC 3% larger moves each past +2%, 3% smaller
+         * the most of them past -2%. Under 20 px the outline's
+         * ring of half-covered pixels is a pixel's width on a diameter of a dozen pixels: 2%
+         * would be a quarter of a pixel (measured -2.7% at 13.6 px, +2.1% at 12 px, +4.7% for a
+         * triangle at 16 px), so there only the 2 px bound above holds. */
+        if (c >= fmax(20.0, iou_min_px))
+            NC_CHECKF(fabs(rel) <= 0.02, "sphere %d: bokeh %.2f px, thin lens %.2f px (CoC %.2f): %+.2f%%", i,
+                      m.diameter, dmod, c, 100 * rel);
         /* the shape from 10 px: a smaller bokeh covers under ~80 pixels, and the ring of pixels
          * its outline cuts (half in, half out at the half-plateau threshold) is most of them */
         if (c >= iou_min_px) {
@@ -235,8 +301,11 @@ static void shapes(void) {
             bokeh_meas m = measure(&f, x, y, c, blades[s]);
             /* the wrong shape must fit worse: the test can tell shapes apart */
             bokeh_meas other = measure(&f, x, y, c, 0);
-            fprintf(stderr, "  %s: IoU %.3f (circle %.3f), diameter %.1f of %.1f px\n", names[s], m.iou, other.iou,
-                    m.diameter, c);
+            double dmod = model_diameter(&L, 0, c, blades[s], 0, m.cx, m.cy);
+            fprintf(stderr, "  %s: IoU %.3f (circle %.3f), diameter %.2f of %.2f px (thin lens on the image %.2f: "
+                    "%+.2f%%)\n", names[s], m.iou, other.iou, m.diameter, c, dmod, 100 * (m.diameter / dmod - 1));
+            NC_CHECKF(fabs(m.diameter / dmod - 1) <= 0.02, "%s: diameter %.2f px, thin lens %.2f", names[s],
+                      m.diameter, dmod);
             NC_CHECKF(m.iou >= 0.9, "%s: IoU %.3f", names[s], m.iou);
             NC_CHECKF(m.iou > other.iou, "%s: fits no better than a circle (%.3f vs %.3f)", names[s], m.iou, other.iou);
         }
@@ -274,8 +343,12 @@ static void rotation(void) {
         NC_CHECK(sphere_px(&f, 0, &x, &y));
         bokeh_meas m = measure_rot(&f, x, y, c, 6, rot[k]);
         bokeh_meas o = measure_rot(&f, x, y, c, 6, wrong[k]);
-        fprintf(stderr, "  hexagon turned %g: IoU %.3f (turned %g: %.3f), diameter %.1f of %.1f px\n", rot[k], m.iou,
-                wrong[k], o.iou, m.diameter, c);
+        double dmod = model_diameter(&L, 0, c, 6, rot[k], m.cx, m.cy);
+        fprintf(stderr, "  hexagon turned %g: IoU %.3f (turned %g: %.3f), diameter %.2f of %.2f px (thin lens on "
+                "the image %.2f: %+.2f%%)\n", rot[k], m.iou, wrong[k], o.iou, m.diameter, c, dmod,
+                100 * (m.diameter / dmod - 1));
+        NC_CHECKF(fabs(m.diameter / dmod - 1) <= 0.02, "turned %g: diameter %.2f px, thin lens %.2f", rot[k],
+                  m.diameter, dmod);
         NC_CHECKF(m.iou >= 0.9, "turned %g: IoU %.3f", rot[k], m.iou);
         /* ideal hexagons 30 degrees apart overlap at IoU 0.866 at most */
         NC_CHECKF(o.iou <= m.iou - 0.05, "turned %g fits %g as well (%.3f vs %.3f)", rot[k], wrong[k], o.iou, m.iou);
