@@ -2,6 +2,10 @@
  *   - pixels at the focus distance equal the DoF-off frame (PSNR > 40 dB over in-focus pixels
  *     out of reach of any foreground bokeh);
  *   - the `dof` toggle off culls every dof pass, and view=coc shows the thin-lens CoC;
+ *   - the expected CoC is the thin lens of API.md computed here, c = f^2 / (N (S - f)) |d - S| / d
+ *     on the 24 mm sensor height scaled to the image, with d the EXR Z layer and f, N, S from the
+ *     query (fov, fstop and focus are given explicitly): the EXR coc.Y layer equals it (a missing
+ *     layer fails), and so does view=coc (to its 8-bit steps) at every out-of-focus pixel;
  *   - the 1-or-4 heuristic on `closeup`: the share of 1-quad blocks is reported (from the coc
  *     view's green channel, the decision the geometry shader reads), and in-focus texels scatter
  *     nothing. */
@@ -9,6 +13,37 @@
 
 #define W 640
 #define H 360
+
+/* The close-up preset's lens made explicit, so the expected CoC needs nothing from the renderer:
+ * its 30 degree fov (a 24 mm sensor height: f = 12 mm / tan 15 deg) and its focus on the head. */
+#define CLOSEUP_LENS "preset=closeup&fov=30&focus=0.785"
+static const double closeup_focus_m = 0.785;
+
+/* API.md's thin lens, signed (+ behind the focus), in pixels of an image h pixels high; sky
+ * (d = +inf) has the limit f^2 / (N (S - f)). */
+static double thin_lens_coc(double fstop, double depth_m, int h) {
+    double f = 12.0 / tan(15.0 * M_PI / 180.0), S = closeup_focus_m * 1000.0, d = depth_m * 1000.0;
+    double c_mm = isinf(d) ? f * f / (fstop * (S - f)) : f * f / (fstop * (S - f)) * fabs(d - S) / d;
+    double px = c_mm * h / 24.0;
+    return d >= S ? px : -px;
+}
+
+/* The EXR's coc.Y against the thin lens from its Z: a missing layer is a failure, not a pass. */
+static bool check_coc_layer(const rn_frame *exr, double fstop, const char *what) {
+    NC_CHECKF(exr->coc && exr->depth, "%s: the EXR lacks its coc.Y or Z layer", what);
+    if (!exr->coc || !exr->depth) return false;
+    long bad = 0;
+    double worst = 0;
+    for (size_t k = 0; k < (size_t)exr->width * exr->height; k++) {
+        double want = thin_lens_coc(fstop, exr->depth[k], exr->height);
+        double err = fabs(exr->coc[k] - want);
+        if (err > worst) worst = err;
+        bad += !(err <= 1e-3 * fabs(want) + 1e-3);
+    }
+    fprintf(stderr, "  %s: coc.Y vs the thin lens from Z: worst %.2g px\n", what, worst);
+    NC_CHECKF(bad == 0, "%s: %ld coc.Y values off the thin lens (worst %.3g px)", what, bad, worst);
+    return true;
+}
 
 static bool has_dof_pass(const rn_frame *f) {
     for (int i = 0; i < f->pass_count; i++)
@@ -19,26 +54,31 @@ static bool has_dof_pass(const rn_frame *f) {
 static void focus_plane_unchanged(void) {
     rn_frame on, off, exr;
     memset(&on, 0, sizeof on), memset(&off, 0, sizeof off), memset(&exr, 0, sizeof exr);
-    const char *q = "width=640&height=360&preset=closeup&fstop=2";
+    const char *q = "width=640&height=360&" CLOSEUP_LENS "&fstop=2";
     if (!rt_render_q(&on, NULL, "%s", q) || !rt_render_q(&off, NULL, "%s&effects=-dof", q) ||
-        !rt_render_q(&exr, NULL, "%s&format=exr&layers=coc", q) || !exr.coc)
+        !rt_render_q(&exr, NULL, "%s&format=exr&layers=z,coc", q) ||
+        !check_coc_layer(&exr, 2.0, "closeup f/2"))
         goto done;
     NC_CHECK(has_dof_pass(&on));
     NC_CHECK(!has_dof_pass(&off));
+    /* the thin lens from Z, not the renderer's CoC, says what is in focus */
+    float *coc = malloc(sizeof(float) * W * H);
+    NC_REQUIRE(coc);
+    for (int i = 0; i < W * H; i++) coc[i] = (float)thin_lens_coc(2.0, exr.depth[i], H);
     /* foreground reach: dilate the foreground pixels by the largest foreground CoC radius */
     float fg_max = 0;
     for (int i = 0; i < W * H; i++)
-        if (exr.coc[i] <= -1.f && -exr.coc[i] > fg_max) fg_max = -exr.coc[i];
+        if (coc[i] <= -1.f && -coc[i] > fg_max) fg_max = -coc[i];
     int reach = (int)ceilf(fg_max / 2) + 2;
     double se = 0;
     long n = 0, fg = 0;
     for (int y = 0; y < H; y++)
         for (int x = 0; x < W; x++) {
-            if (fabsf(exr.coc[y * W + x]) >= 1.f) continue;
+            if (fabsf(coc[y * W + x]) >= 1.f) continue;
             bool near_fg = false;
             for (int yy = y - reach; yy <= y + reach && !near_fg && fg_max > 0; yy++)
                 for (int xx = x - reach; xx <= x + reach; xx++)
-                    if (xx >= 0 && yy >= 0 && xx < W && yy < H && exr.coc[yy * W + xx] <= -1.f) {
+                    if (xx >= 0 && yy >= 0 && xx < W && yy < H && coc[yy * W + xx] <= -1.f) {
                         near_fg = true;
                         break;
                     }
@@ -52,6 +92,7 @@ static void focus_plane_unchanged(void) {
             }
             n++;
         }
+    free(coc);
     double psnr = se > 0 ? 10 * log10(255.0 * 255.0 / (se / (3.0 * n))) : INFINITY;
     fprintf(stderr, "  %ld in-focus pixels (%ld more near foreground bokeh): PSNR %.1f dB vs dof off\n", n, fg, psnr);
     NC_CHECKF(n > W * H / 50, "only %ld in-focus pixels", n);
@@ -67,25 +108,35 @@ static void heuristic_closeup(void) {
         const char *fs = k ? "8" : "1.4";
         rn_frame v, exr;
         memset(&v, 0, sizeof v), memset(&exr, 0, sizeof exr);
-        if (!rt_render_q(&v, NULL, "width=1280&height=720&preset=closeup&fstop=%s&view=coc", fs) ||
-            !rt_render_q(&exr, NULL, "width=1280&height=720&preset=closeup&fstop=%s&format=exr&layers=coc", fs) ||
-            !exr.coc) {
+        char what[32];
+        snprintf(what, sizeof what, "closeup f/%s", fs);
+        if (!rt_render_q(&v, NULL, "width=1280&height=720&" CLOSEUP_LENS "&fstop=%s&view=coc", fs) ||
+            !rt_render_q(&exr, NULL, "width=1280&height=720&" CLOSEUP_LENS "&fstop=%s&format=exr&layers=z,coc",
+                         fs) ||
+            !check_coc_layer(&exr, atof(fs), what)) {
             rn_frame_release(&v), rn_frame_release(&exr);
             return;
         }
         const int w = 1280, h = 720;
-        long one = 0, own = 0, bad_focus = 0, focus_texels = 0, coc_mismatch = 0;
+        long one = 0, own = 0, bad_focus = 0, focus_texels = 0, coc_mismatch = 0, compared = 0;
+        double worst_view = 0;
         for (int y = 0; y + 1 < h; y += 2)
             for (int x = 0; x + 1 < w; x += 2) {
                 bool all_focus = true;
                 for (int j = 0; j < 4; j++) {
                     int i = (y + (j >> 1)) * w + x + (j & 1);
                     const uint8_t *p = v.rgba8 + (size_t)i * 4;
-                    float c = exr.coc[i];
-                    all_focus = all_focus && fabsf(c) < 1.f;
-                    /* the view's CoC is the EXR's coc.Y (8-bit, 0.25 px steps) */
+                    double c = thin_lens_coc(atof(fs), exr.depth[i], h);
+                    all_focus = all_focus && fabs(c) < 1.0;
+                    /* the view shows the shader's CoC in 8-bit steps of 64/255 px: half a step
+                     * of rounding (0.126 px), plus 0.5% for float rounding in the shader */
                     double shown = (c < 0 ? p[0] : p[2]) * 64.0 / 255.0;
-                    if (fabsf(c) >= 1.05f && fabsf(c) < 63.f && fabs(shown - fabsf(c)) > 0.5) coc_mismatch++;
+                    double err = fabs(shown - fabs(c));
+                    if (fabs(c) >= 1.05 && fabs(c) < 63.0) {
+                        compared++;
+                        if (err > worst_view && err <= 4.0) worst_view = err;
+                        if (err > 0.13 + 0.005 * fabs(c)) coc_mismatch++;
+                    }
                 }
                 uint8_t g = v.rgba8[((size_t)y * w + x) * 4 + 1];
                 if (g > 100 && g < 160) one++;
@@ -105,7 +156,11 @@ static void heuristic_closeup(void) {
         NC_CHECKF(bad_focus == 0, "%ld in-focus texels scatter", bad_focus);
         NC_CHECK(focus_texels > 0);
         NC_CHECK(blocks1 > 0 && quads4 > 0);
-        NC_CHECKF(coc_mismatch < w * h / 1000, "%ld pixels where the coc view disagrees with coc.Y", coc_mismatch);
+        fprintf(stderr, "  closeup f/%s: view=coc vs the thin lens: %ld of %ld out-of-focus pixels off by more "
+                "than 0.13 px + 0.5%% (worst under 4 px: %.3f px)\n", fs, coc_mismatch, compared, worst_view);
+        NC_CHECKF(compared > w * h / 4, "only %ld out-of-focus pixels", compared);
+        NC_CHECKF(coc_mismatch == 0, "%ld pixels where the coc view disagrees with the thin lens",
+                  coc_mismatch);
         rn_frame_release(&v), rn_frame_release(&exr);
     }
 }
