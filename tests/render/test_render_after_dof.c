@@ -6,7 +6,9 @@
  * What a glow adds is measured exactly: a second renderer created with NOCTURNE_AFTER_DOF=0
  * draws the same frames without the after-DoF materials, and the EXR radiance of the two
  * differs by the glow alone (up to the half-float rounding of the sum). Sprite centres come from
- * the CPU scene (meshes with the flag) and are projected with the frame's own world_to_ndc. */
+ * the CPU scene (meshes with the flag) and are projected with the frame's own world_to_ndc.
+ * The DoF frame's coc.Y layer is the thin lens of API.md computed here from its Z layer and the
+ * request's lens (the street preset's 55 degree fov given explicitly, f/1.4, focus 1 m). */
 #include "rt_common.h"
 #include "renderer/scene/rn_scene.h"
 
@@ -59,13 +61,27 @@ static void test_flare_unchanged_by_dof(void) {
     int nc = flare_centres(c, 16);
     NC_REQUIRE(nc >= 2);
     /* the street preset focused at 1 m, wide open: the lamps 10-30 m away are far out of focus */
-    const char *q = "preset=street&width=320&height=180&fstop=1.4&focus=1&format=exr&layers=rgba";
+    const char *q = "preset=street&fov=55&width=320&height=180&fstop=1.4&focus=1&format=exr"
+                    "&layers=rgba,z,coc";
     char qoff[256];
     snprintf(qoff, sizeof qoff, "%s&effects=-dof", q);
     rn_frame a_on, a_off, b_on, b_off;
     bool ok = render_with(rt_r, &a_on, q) & render_with(rt_r, &a_off, qoff) & render_with(ref_r, &b_on, q) &
               render_with(ref_r, &b_off, qoff);
     NC_REQUIRE(ok && a_on.hdr && a_off.hdr && b_on.hdr && b_off.hdr);
+    NC_CHECKF(a_on.depth && a_on.coc, "the DoF frame lacks its Z or coc.Y layer");
+    /* f = 12 mm / tan(27.5 deg), N = 1.4, S = 1 m; sky (Z = +inf) has the limit f^2 / (N (S-f)) */
+    double lf = 12.0 / tan(27.5 * M_PI / 180.0), lS = 1000.0, lN = 1.4;
+    long coc_bad = 0;
+    double coc_worst = 0;
+    for (size_t i = 0; a_on.depth && a_on.coc && i < (size_t)W * H; i++) {
+        double d = a_on.depth[i] * 1000.0;
+        double cm = isinf(d) ? lf * lf / (lN * (lS - lf)) : lf * lf / (lN * (lS - lf)) * fabs(d - lS) / d;
+        double want = (d >= lS ? cm : -cm) * H / 24.0, err = fabs(a_on.coc[i] - want);
+        if (err > coc_worst) coc_worst = err;
+        coc_bad += !(err <= 1e-3 * fabs(want) + 1e-3);
+    }
+    NC_CHECKF(coc_bad == 0, "%ld coc.Y values off the thin lens (worst %.3g px)", coc_bad, coc_worst);
     /* the glow's pixels: where it adds more than 0.5 cd/m^2 with dof off */
     size_t n = (size_t)W * H, glow_px = 0, bad = 0, blurred = 0, changed_elsewhere = 0, elsewhere = 0;
     double worst = 0, under_change = 0, glow_sum = 0;

@@ -133,7 +133,9 @@ static bool encode_open(const nc_frame_params *p, const rn_frame *f, uint8_t **b
 static void test_closeup_capture(void) {
     rn_frame f;
     nc_frame_params p;
-    NC_REQUIRE(rt_render_q(&f, &p, "preset=closeup&width=320&height=180&format=exr"));
+    /* the focus given (the preset's, 0.785 m to the eyes), so the thin lens below takes every
+     * lens value from the request and API.md, none from the frame */
+    NC_REQUIRE(rt_render_q(&f, &p, "preset=closeup&width=320&height=180&format=exr&focus=0.785"));
     NC_CHECK(f.hdr && f.depth && f.normal && f.albedo && f.coc);
     uint8_t *bytes = NULL;
     nc_exr_mem src;
@@ -216,7 +218,9 @@ static void test_closeup_capture(void) {
     /* values read back equal the frame's (half: within rounding) */
     long bad_rgb = 0, bad_z = 0, bad_n = 0, bad_alb = 0, bad_coc = 0, finite = 0, coc_neg = 0,
          coc_pos = 0;
-    double S = f.focus_m * 1000.0, fl = f.focal_length_mm, N = f.fstop;
+    /* focus asked, f-number API.md's default, focal length the preset's 30 degrees on 24 mm */
+    double S = 785.0, fl = 12.0 / tan(15 * M_PI / 180), N = 2.8;
+    NC_CHECKF(fabsf(f.focus_m - 0.785f) < 1e-6f, "frame focus %g, asked 0.785", f.focus_m);
     double worst_coc = 0, sum_rgb = 0;
     for (size_t k = 0; k < npx; k++) {
         const float *c = f.hdr + k * 4;
