@@ -254,6 +254,49 @@ static void test_edges_contain_every_silhouette(void) {
     rn_renderer_set_lod(rt_r, true);
 }
 
+/* The 4x resolve is the mean of a pixel's four samples. The calibration scene's nearest sphere
+ * (radiance 1000 on black, no lights: every sample is 1000 or 0) seen from 10 cm, 40 px across
+ * at 320x180: each pixel's EXR radiance must equal the mean of its four samples taken from a 1x
+ * frame at four times the size (pixels (1, 0), (3, 1), (0, 2), (2, 3) of its 4x4 block, as in
+ * the silhouette test), i.e. 250 x the covered samples, to half-float rounding. */
+#define RESOLVE_Q "scene=calibration&cam_pos=-0.1,0,-0.9&cam_target=-0.1,0,-1&fov=10&format=exr" \
+                  "&layers=rgba"
+
+static void test_resolve_is_sample_mean(void) {
+    static const int sx[4] = {1, 3, 0, 2}, sy[4] = {0, 1, 2, 3};
+    rn_frame lo, hi;
+    rn_renderer_set_lod(rt_r, false);
+    bool ok = rt_render_q(&lo, NULL, RESOLVE_Q "&width=320&height=180&effects=-dof");
+    ok = ok && rt_render_q(&hi, NULL, RESOLVE_Q "&width=1280&height=720&effects=-dof,-msaa");
+    rn_renderer_set_lod(rt_r, true);
+    NC_REQUIRE(ok && lo.hdr && hi.hdr);
+    long partial = 0, full = 0, bad = 0;
+    double worst = 0;
+    for (int y = 0; y < lo.height; y++)
+        for (int x = 0; x < lo.width; x++) {
+            for (int c = 0; c < 3; c++) {
+                double want = 0;
+                for (int i = 0; i < 4; i++)
+                    want += 0.25 * hi.hdr[((size_t)(4 * y + sy[i]) * hi.width + 4 * x + sx[i]) * 4 + c];
+                double got = lo.hdr[((size_t)y * lo.width + x) * 4 + c];
+                double err = fabs(got - want);
+                if (err > worst) worst = err;
+                bad += !(err <= 1e-3 * want + 1e-3);
+                if (c == 0) {
+                    partial += want > 1 && want < 999;
+                    full += want >= 999;
+                }
+            }
+        }
+    printf("  near sphere: %ld pixels fully covered, %ld partly; resolve vs the mean of the four "
+           "samples: worst %.3g, %ld channels off\n", full, partial, worst, bad);
+    NC_CHECKF(full > 500 && partial > 60, "sphere: %ld full, %ld partial pixels", full, partial);
+    NC_CHECKF(bad == 0, "%ld channels differ from the mean of their samples (worst %.3g)", bad,
+              worst);
+    rn_frame_release(&lo);
+    rn_frame_release(&hi);
+}
+
 /* Calibration spheres: emissive 1000 on black, 4 px across at 1 m. Through the tonemap a
  * covered pixel saturates and an empty one is black (plus the +-1/255 dither): intermediate
  * codes can only come from partial coverage, i.e. anti-aliasing. */
@@ -408,6 +451,7 @@ int main(void) {
     RT_RUN(test_edges_and_statistics);
     RT_RUN(test_edges_contain_every_silhouette);
     RT_RUN(test_silhouette_antialiasing);
+    RT_RUN(test_resolve_is_sample_mean);
     RT_RUN(test_sky_shows_no_earlier_frame);
     RT_RUN(test_no_growth_per_frame);
     return rt_end();
