@@ -3,7 +3,9 @@
  * leaks from one request into the next), across processes (the `nocturne render` CLI run twice,
  * and against this process's own encoding), and with accumulate=N (jittered sub-frames averaged
  * in a fixed order). accumulate=4 differs from accumulate=1 only slightly (anti-aliasing), and
- * the seed changes the frame. */
+ * the seed changes the frame. Accumulation is an average: on a sphere of radiance 1000 (the
+ * calibration scene's nearest, from 10 cm) the pixels inside it stay exactly 1000 in linear HDR
+ * and the sphere's summed light stays that of one frame. */
 #include <sys/stat.h>
 #include <sys/wait.h>
 
@@ -123,6 +125,52 @@ static void test_accumulate(void) {
     rn_frame_release(&four_again);
 }
 
+/* Every sub-frame sees 1000 inside the sphere and 0 on the black around it, so their average is
+ * 1000 wherever a pixel and its 8 neighbours are 1000 in the single frame (jitter is under half
+ * a pixel); the summed light of the jittered frames is the sphere's area times 1000 as in one
+ * frame, to the sampling of its outline (measured +0.25% with 4 sub-frames, +0.43% with 7: 1%). */
+static void test_accumulate_preserves_radiance(void) {
+    static const int ns[2] = {4, 7};
+    const char *q = "scene=calibration&cam_pos=-0.1,0,-0.9&cam_target=-0.1,0,-1&fov=10&width=160"
+                    "&height=90&effects=-dof&format=exr&layers=rgba";
+    rn_frame one;
+    NC_REQUIRE(rt_render_q(&one, NULL, "%s", q));
+    NC_REQUIRE(one.hdr);
+    const int w = one.width, h = one.height;
+    double sum1 = 0;
+    for (size_t k = 0; k < (size_t)w * h; k++) sum1 += one.hdr[k * 4 + 1];
+    for (int t = 0; t < 2; t++) {
+        rn_frame acc;
+        if (!rt_render_q(&acc, NULL, "%s&accumulate=%d", q, ns[t]) || !acc.hdr) break;
+        long inside = 0, off = 0;
+        double sum = 0, worst = 0;
+        for (int y = 0; y < h; y++)
+            for (int x = 0; x < w; x++) {
+                sum += acc.hdr[((size_t)y * w + x) * 4 + 1];
+                bool in = x > 0 && y > 0 && x + 1 < w && y + 1 < h;
+                for (int dy = -1; dy <= 1 && in; dy++)
+                    for (int dx = -1; dx <= 1 && in; dx++)
+                        in = one.hdr[((size_t)(y + dy) * w + x + dx) * 4 + 1] == 1000.0f;
+                if (!in) continue;
+                inside++;
+                for (int c = 0; c < 3; c++) {
+                    double e = fabs(acc.hdr[((size_t)y * w + x) * 4 + c] - 1000.0);
+                    if (e > worst) worst = e;
+                    off += !(e <= 0.5); /* half of 1000 rounds to 0.5 */
+                }
+            }
+        printf("  accumulate=%d on the near sphere: %ld inside pixels, worst |radiance - 1000| "
+               "%.3g; summed light %.4f of one frame's\n", ns[t], inside, worst, sum / sum1);
+        NC_CHECKF(inside > 150, "only %ld pixels inside the sphere", inside);
+        NC_CHECKF(off == 0, "accumulate=%d: %ld channels inside the sphere are not 1000 (worst "
+                  "off by %.3g)", ns[t], off, worst);
+        NC_CHECKF(fabs(sum / sum1 - 1) <= 0.01, "accumulate=%d: summed light %.4f of one frame's",
+                  ns[t], sum / sum1);
+        rn_frame_release(&acc);
+    }
+    rn_frame_release(&one);
+}
+
 /* The seed drives every random choice (dither, jitter): a different seed changes the frame,
  * though only slightly. */
 static void test_seed(void) {
@@ -183,6 +231,7 @@ int main(void) {
     nc_test_failed_++;
 #endif
     RT_RUN(test_accumulate);
+    RT_RUN(test_accumulate_preserves_radiance);
     RT_RUN(test_seed);
     RT_RUN(test_memory_reuse);
     return rt_end();
