@@ -168,8 +168,9 @@ static void test_edges_and_statistics(void) {
             }
         printf("           %ld silhouette steps, %ld without an edge pixel\n", jumps, missed);
         /* a depth step between two pixels needs no edge when the boundary runs exactly between
-         * them (all samples of each on one side); those are reported, and the reference test
-         * above is what proves no multi-surface pixel was shaded once */
+         * them (all samples of each on one side); those are reported, and
+         * test_edges_contain_every_silhouette (per-sample depths) is what proves no
+         * multi-surface pixel was shaded once */
         free(mask);
         rn_frame_release(&e);
         rn_frame_release(&f);
