@@ -1,0 +1,387 @@
+/* test_render_goldens.c — goldens that see a 5% change. Per camera preset of the street scene:
+ *  - HDR golden: the frame's linear scene-referred colour at 320x180, encoded as the server sends
+ *    it (format=exr) and read back with OpenEXRCore, matches golden/<preset>_hdr_320x180.exr on
+ *    R, G and B of every pixel within 2% + an absolute floor, on all but 0.05% of the pixels;
+ *  - mean luminance: the final 8-bit frame's mean linear luminance (exposure and tonemap
+ *    included, which the scene-referred EXR is not) and the HDR frame's mean luminance are each
+ *    within 1% of golden/means_320x180.txt;
+ *  - debug views: view=albedo, normal and depth (the 1x resolve of the 4x G-buffer) of the
+ *    close-up and street at 160x90 match PNG goldens within 2/255 on all but 0.2% of pixels.
+ * NC_UPDATE_GOLDENS=1 rewrites all of them. On a mismatch the actual EXR and a diff heat map
+ * (red: beyond tolerance), or the golden check's .actual/.diff PNGs, go to RT_OUT_DIR.
+ *
+ * Noise behind the tolerances (llvmpipe, Mesa 22.3.6, LLVM 15): two renders in one process, two
+ * processes, LP_NUM_THREADS=1, a process that rendered other sizes, views and accumulate=4 first,
+ * GALLIVM_PERF=nopt and LP_NATIVE_VECTOR_WIDTH=128 (where that runs: it aborts with heap
+ * corruption inside lavapipe for most street frames) all give bit-identical frames. As a proxy for
+ * another CPU's rounding the camera is moved by NC_GOLDEN_CAM_NUDGE metres: 1e-7 (one float ulp
+ * of the close-up's position) puts at most 0.017% of pixels beyond the HDR tolerance (puddle;
+ * 0.021% at 160x90), 1e-6 up to 0.062%. The weakest real change the HDR golden must see, the
+ * shadow of the rim lamp behind the bust, is 0.118-0.177% of pixels at 320x180 (68-102 pixels;
+ * 20-24 pixels at 160x90, under the 1e-6 proxy's count), and the other lamp shadows in view and a
+ * 5% dimmer neon sign (0.23-10.7%) more: 0.05% sits between, about 3x from each. The two far
+ * lamps (x = 17, 30 m) shadow at most 11 pixels at this size and are not claimed. */
+#include <errno.h>
+
+#include "nc_exr_image.h"
+#include "rt_common.h"
+
+#ifndef RT_GOLDEN_DIR
+#error "RT_GOLDEN_DIR must point at tests/render/golden"
+#endif
+#ifndef RT_OUT_DIR
+#define RT_OUT_DIR NULL
+#endif
+
+#define HG_W 320
+#define HG_H 180
+/* Per channel: |actual - golden| <= HG_REL * |golden| + HG_ABS / exposure, exposure being the
+ * frame's 1 / (1.2 * 2^EV100), so HG_ABS is in what the tonemapper sees: 0.002 there is below
+ * the filmic curve's black point (about 0.0037), invisible. HG_REL: measured noise is zero and
+ * half rounding is 0.05%; 2% keeps a 5% change of one light or surface 2.5x beyond it. */
+#define HG_REL 0.02
+#define HG_ABS 0.002
+#define HG_MAX_FAIL 0.0005 /* fraction of pixels allowed beyond it (see above) */
+/* Relative, on both means. Measured: 0 run to run; <= 0.06% (HDR) and 0.011% (final) with the
+ * camera 1e-5 m off; 0.59% with llvmpipe's other texture filter (GALLIVM_PERF=no_aos_sampling,
+ * a different sampler implementation, which changes 3-15% of pixels beyond the HDR tolerance).
+ * Smallest effect to catch: exposure x1.05 moves the final mean +2.05% (closeup) to +3.4%. */
+#define HG_MEAN_TOL 0.01
+
+static bool updating(void) {
+    const char *u = getenv("NC_UPDATE_GOLDENS");
+    return u && !strcmp(u, "1");
+}
+
+typedef struct hg_stats {
+    long failing;
+    double worst;   /* largest |a - g| / tolerance */
+    double max_rel; /* largest |a - g| / |g| over pixels with |g| above the absolute tolerance */
+    long differ;    /* pixels with any channel not equal */
+} hg_stats;
+
+/* Compare actual RGB planes with the golden's; fills stats; err (if not NULL, w*h) gets each
+ * pixel's worst |a - g| / tolerance. */
+static hg_stats hg_compare(const float *const a[3], const float *const g[3], size_t n,
+                           double abs_tol, float *err) {
+    hg_stats s = {0};
+    for (size_t k = 0; k < n; k++) {
+        double e = 0;
+        bool same = true;
+        for (int c = 0; c < 3; c++) {
+            double av = a[c][k], gv = g[c][k], d = fabs(av - gv);
+            same = same && av == gv;
+            if (!isfinite(av) || !isfinite(gv)) d = av == gv ? 0 : INFINITY;
+            double tol = HG_REL * fabs(gv) + abs_tol;
+            if (d / tol > e) e = d / tol;
+            if (fabs(gv) > abs_tol && d / fabs(gv) > s.max_rel) s.max_rel = d / fabs(gv);
+        }
+        s.differ += !same;
+        s.failing += e > 1.0;
+        if (e > s.worst) s.worst = e;
+        if (err) err[k] = (float)e;
+    }
+    return s;
+}
+
+static bool write_bytes(const char *path, const uint8_t *data, size_t size) {
+    FILE *fp = fopen(path, "wb");
+    bool ok = fp && fwrite(data, 1, size, fp) == size;
+    if (fp && fclose(fp) != 0) ok = false;
+    if (!ok) fprintf(stderr, "cannot write %s: %s\n", path, strerror(errno));
+    return ok;
+}
+
+/* Heat map of err: grey up to the tolerance, red beyond it (brighter the further). */
+static void write_diff_png(const char *path, const float *err, int w, int h) {
+    uint8_t *px = malloc((size_t)w * h * 4);
+    if (!px) return;
+    for (size_t k = 0; k < (size_t)w * h; k++) {
+        float e = err[k];
+        uint8_t *p = px + k * 4;
+        if (e <= 1.0f) {
+            p[0] = p[1] = p[2] = (uint8_t)(e * 96.0f);
+        } else {
+            p[0] = (uint8_t)fminf(255.0f, 128.0f + 16.0f * e);
+            p[1] = p[2] = 0;
+        }
+        p[3] = 255;
+    }
+    nc_png_save(path, px, w, h);
+    free(px);
+}
+
+/* The golden as this build writes it: the project's encoder, RGBA half (A is constant and costs
+ * nothing under ZIP), a fixed capture date so that an update changes only what changed. */
+static bool write_golden(const char *path, const rn_frame *f, const nc_frame_params *p) {
+    char canon[4096];
+    if (api_params_canonical(p, canon, sizeof canon) < 0) canon[0] = '\0';
+    rn_exr_desc d = {
+        .width = f->width,
+        .height = f->height,
+        .compression = RN_EXR_ZIP,
+        .layers = RN_EXR_RGBA,
+        .rgba = f->hdr,
+        .focus_m = f->focus_m,
+        .aperture_fstop = f->fstop,
+        .focal_length_mm = f->focal_length_mm,
+        .cap_date = "2026:01:01 00:00:00",
+        .params = canon,
+        .build = "golden",
+    };
+    memcpy(d.world_to_camera, f->world_to_camera, 64);
+    memcpy(d.world_to_ndc, f->world_to_ndc, 64);
+    uint8_t *bytes = NULL;
+    size_t size = 0;
+    bool ok = rn_exr_encode(&d, &bytes, &size) == RN_OK && write_bytes(path, bytes, size);
+    free(bytes);
+    fprintf(stderr, "golden: %s %s (%zu bytes)\n", ok ? "updated" : "FAILED to update", path, size);
+    return ok;
+}
+
+/* Mean Rec.709 luminance of the RGB planes. */
+static double planes_mean_lum(const float *const c[3], size_t n) {
+    double s = 0;
+    for (size_t k = 0; k < n; k++)
+        s += nc_luminance(c[0][k], c[1][k], c[2][k]);
+    return s / (double)n;
+}
+
+typedef struct hg_means {
+    double final_lum, hdr_lum;
+} hg_means;
+
+static void means_path(char *path, size_t cap) {
+    snprintf(path, cap, "%s/means_%dx%d.txt", RT_GOLDEN_DIR, HG_W, HG_H);
+}
+
+/* Read the recorded means; false when the file or a preset is missing. */
+static bool read_means(hg_means m[NC_PRESET_COUNT]) {
+    char path[1024], line[256], name[64];
+    means_path(path, sizeof path);
+    FILE *fp = fopen(path, "r");
+    if (!fp) return false;
+    int got = 0;
+    while (fgets(line, sizeof line, fp)) {
+        double a, b;
+        if (line[0] == '#' || sscanf(line, "%63s %lf %lf", name, &a, &b) != 3) continue;
+        for (int i = 0; i < NC_PRESET_COUNT; i++)
+            if (!strcmp(name, nc_preset_names[i])) {
+                m[i] = (hg_means){a, b};
+                got |= 1 << i;
+            }
+    }
+    fclose(fp);
+    return got == (1 << NC_PRESET_COUNT) - 1;
+}
+
+static bool write_means(const hg_means m[NC_PRESET_COUNT]) {
+    char path[1024];
+    means_path(path, sizeof path);
+    FILE *fp = fopen(path, "w");
+    if (!fp) return false;
+    fprintf(fp,
+            "# written by test_render_goldens.c with NC_UPDATE_GOLDENS=1: per preset at %dx%d,"
+            " the final\n# frame's mean linear luminance (8-bit sRGB decoded) and the HDR"
+            " frame's mean luminance\n",
+            HG_W, HG_H);
+    for (int i = 0; i < NC_PRESET_COUNT; i++)
+        fprintf(fp, "%s %.6f %.6f\n", nc_preset_names[i], m[i].final_lum, m[i].hdr_lum);
+    bool ok = fclose(fp) == 0;
+    fprintf(stderr, "golden: %s %s\n", ok ? "updated" : "FAILED to update", path);
+    return ok;
+}
+
+/* NC_GOLDEN_CAM_NUDGE=<metres> moves the camera of every render here by that much (+x, +y, -z
+ * from the preset's position): the proxy for another CPU's rounding used to set the tolerances
+ * (1e-7 m is one float ulp of the close-up camera's coordinates). Empty when unset. */
+static void nudge_query(int preset, char *q, size_t cap) {
+    q[0] = '\0';
+    const char *e = getenv("NC_GOLDEN_CAM_NUDGE");
+    if (!e || !*e) return;
+    rn_frame f;
+    if (!rt_render_q(&f, NULL, "preset=%s&width=16&height=16", nc_preset_names[preset])) return;
+    double j = atof(e);
+    snprintf(q, cap, "&cam_pos=%.8f,%.8f,%.8f", f.cam_pos[0] + j, f.cam_pos[1] + j,
+             f.cam_pos[2] - j);
+    rn_frame_release(&f);
+}
+
+/* Render preset i as EXR (HDR only), encode it as the server would, decode it; on success the
+ * caller frees *im and releases *f. */
+static bool render_hdr(int i, const char *nudge, rn_frame *f, nc_frame_params *p, nc_exr_image *im,
+                       uint8_t **bytes, size_t *size) {
+    memset(im, 0, sizeof *im);
+    *bytes = NULL;
+    if (!rt_render_q(f, p, "preset=%s&width=%d&height=%d&format=exr&layers=rgba%s",
+                     nc_preset_names[i], HG_W, HG_H, nudge))
+        return false;
+    NC_CHECKF(f->hdr != NULL, "%s: no HDR colour in an EXR frame", nc_preset_names[i]);
+    rn_status st = f->hdr ? rn_frame_encode(rt_r, p, f, bytes, size, NULL) : RN_ERR_INVALID;
+    NC_CHECKF(st == RN_OK, "%s: EXR encode: %s", nc_preset_names[i], rn_status_str(st));
+    bool ok = st == RN_OK && nc_exr_decode(*bytes, *size, im, "actual.exr");
+    NC_CHECKF(ok || st != RN_OK, "%s: the EXR capture does not decode", nc_preset_names[i]);
+    if (ok) {
+        ok = im->w == HG_W && im->h == HG_H && nc_exr_plane(im, "R") && nc_exr_plane(im, "G") &&
+             nc_exr_plane(im, "B");
+        NC_CHECKF(ok, "%s: EXR capture is %dx%d with %d channels, no R/G/B", nc_preset_names[i],
+                  im->w, im->h, im->nch);
+    }
+    if (!ok) {
+        nc_exr_image_free(im);
+        free(*bytes);
+        *bytes = NULL;
+        rn_frame_release(f);
+    }
+    return ok;
+}
+
+static void test_hdr_goldens_and_means(void) {
+    hg_means rec[NC_PRESET_COUNT], now[NC_PRESET_COUNT];
+    memset(rec, 0, sizeof rec);
+    memset(now, 0, sizeof now);
+    bool have_means = read_means(rec);
+    if (!updating())
+        NC_CHECKF(have_means,
+                  "golden means missing or incomplete (NC_UPDATE_GOLDENS=1 writes them)");
+    const size_t n = (size_t)HG_W * HG_H;
+    for (int i = 0; i < NC_PRESET_COUNT; i++) {
+        const char *name = nc_preset_names[i];
+        char nudge[128];
+        nudge_query(i, nudge, sizeof nudge);
+        rn_frame f;
+        nc_frame_params p;
+        nc_exr_image im;
+        uint8_t *bytes = NULL;
+        size_t size = 0;
+        if (!render_hdr(i, nudge, &f, &p, &im, &bytes, &size)) continue;
+        const float *a[3] = {nc_exr_plane(&im, "R"), nc_exr_plane(&im, "G"),
+                             nc_exr_plane(&im, "B")};
+        double exposure = 1.0 / (1.2 * exp2(f.ev100));
+        double abs_tol = HG_ABS / exposure;
+        now[i].hdr_lum = planes_mean_lum(a, n);
+
+        char path[1024];
+        snprintf(path, sizeof path, "%s/%s_hdr_%dx%d.exr", RT_GOLDEN_DIR, name, HG_W, HG_H);
+        if (updating()) {
+            NC_CHECK(write_golden(path, &f, &p));
+        } else {
+            uint8_t *gb = NULL;
+            size_t gsize = 0;
+            nc_exr_image g;
+            memset(&g, 0, sizeof g);
+            bool loaded = rt_read_file(path, &gb, &gsize) && nc_exr_decode(gb, gsize, &g, path);
+            const float *gp[3] = {NULL, NULL, NULL};
+            if (loaded) {
+                gp[0] = nc_exr_plane(&g, "R"), gp[1] = nc_exr_plane(&g, "G");
+                gp[2] = nc_exr_plane(&g, "B");
+            }
+            bool ok = loaded && g.w == HG_W && g.h == HG_H && gp[0] && gp[1] && gp[2];
+            NC_CHECKF(ok,
+                      "golden %s: cannot load it, or not %dx%d RGB (NC_UPDATE_GOLDENS=1 writes"
+                      " it)",
+                      path, HG_W, HG_H);
+            float *err = calloc(n, sizeof(float));
+            NC_REQUIRE(err);
+            if (ok) {
+                hg_stats s = hg_compare(a, gp, n, abs_tol, err);
+                printf("  %-8s HDR vs golden: %ld pixels differ, %ld (%.3f%%) beyond %.0f%% + %.4g "
+                       "(allowed %.3f%%), worst %.2fx tolerance, largest relative difference "
+                       "%.3g\n",
+                       name, s.differ, s.failing, 100.0 * s.failing / n, HG_REL * 100, abs_tol,
+                       HG_MAX_FAIL * 100, s.worst, s.max_rel);
+                ok = s.failing <= (long)(HG_MAX_FAIL * n);
+                NC_CHECKF(ok, "%s: %ld pixels beyond the HDR golden's tolerance (allowed %ld)",
+                          name, s.failing, (long)(HG_MAX_FAIL * n));
+            }
+            if (!ok && RT_OUT_DIR) {
+                char out[1200];
+                snprintf(out, sizeof out, "%s/%s_hdr_%dx%d.actual.exr", RT_OUT_DIR, name, HG_W,
+                         HG_H);
+                write_bytes(out, bytes, size);
+                if (loaded) {
+                    snprintf(out, sizeof out, "%s/%s_hdr_%dx%d.diff.png", RT_OUT_DIR, name, HG_W,
+                             HG_H);
+                    write_diff_png(out, err, HG_W, HG_H);
+                }
+                fprintf(stderr, "  artefacts: %s/%s_hdr_%dx%d.{actual.exr,diff.png}\n", RT_OUT_DIR,
+                        name, HG_W, HG_H);
+            }
+            free(err);
+            nc_exr_image_free(&g);
+            free(gb);
+        }
+        nc_exr_image_free(&im);
+        free(bytes);
+        rn_frame_release(&f);
+
+        /* the final view of the same request: exposure and the tonemapper included */
+        rn_frame v;
+        if (!rt_render_q(&v, NULL, "preset=%s&width=%d&height=%d%s", name, HG_W, HG_H, nudge))
+            continue;
+        now[i].final_lum = rt_mean_lum(&v);
+        rn_frame_release(&v);
+        if (updating() || !have_means) continue;
+        double df = now[i].final_lum / rec[i].final_lum - 1,
+               dh = now[i].hdr_lum / rec[i].hdr_lum - 1;
+        printf("  %-8s mean luminance: final %.5f (golden %.5f, %+.3f%%), HDR %.5f (golden %.5f, "
+               "%+.3f%%)\n",
+               name, now[i].final_lum, rec[i].final_lum, 100 * df, now[i].hdr_lum, rec[i].hdr_lum,
+               100 * dh);
+        NC_CHECKF(fabs(df) <= HG_MEAN_TOL,
+                  "%s: final mean luminance %.5f is %+.2f%% off the "
+                  "golden %.5f (allowed %.0f%%)",
+                  name, now[i].final_lum, 100 * df, rec[i].final_lum, 100 * HG_MEAN_TOL);
+        NC_CHECKF(fabs(dh) <= HG_MEAN_TOL,
+                  "%s: HDR mean luminance %.5f is %+.2f%% off the "
+                  "golden %.5f (allowed %.0f%%)",
+                  name, now[i].hdr_lum, 100 * dh, rec[i].hdr_lum, 100 * HG_MEAN_TOL);
+    }
+    if (updating()) NC_CHECK(write_means(now));
+}
+
+/* The G-buffer debug views (the 1x resolve of the 4x G-buffer, then debug_view.frag) of two
+ * presets at 160x90 against PNG goldens: no lighting, so nothing but geometry and materials. */
+#define DV_W 160
+#define DV_H 90
+#define DV_TOL 2          /* per channel, of 255 */
+#define DV_MAX_FAIL 0.002 /* fraction of pixels beyond it */
+static void test_debug_view_goldens(void) {
+    static const char *const views[] = {"albedo", "normal", "depth"};
+    static const int presets[] = {NC_PRESET_CLOSEUP, NC_PRESET_STREET};
+    for (int pi = 0; pi < 2; pi++)
+        for (int vi = 0; vi < 3; vi++) {
+            const char *name = nc_preset_names[presets[pi]];
+            char nudge[128];
+            nudge_query(presets[pi], nudge, sizeof nudge);
+            rn_frame f;
+            if (!rt_render_q(&f, NULL, "preset=%s&width=%d&height=%d&view=%s%s", name, DV_W, DV_H,
+                             views[vi], nudge))
+                continue;
+            char path[1024];
+            snprintf(path, sizeof path, "%s/%s_%s_%dx%d.png", RT_GOLDEN_DIR, name, views[vi], DV_W,
+                     DV_H);
+            uint8_t *g = NULL;
+            int gw = 0, gh = 0;
+            if (!updating() && nc_png_load(path, &g, &gw, &gh) && gw == DV_W && gh == DV_H) {
+                nc_img_diff d = nc_image_compare(g, f.rgba8, DV_W, DV_H, DV_TOL);
+                long d0 = nc_image_compare(g, f.rgba8, DV_W, DV_H, 0).failing;
+                printf("  %-8s view=%-6s vs golden: %ld pixels differ, %ld (%.3f%%) beyond %d/255 "
+                       "(allowed %.2f%%), max diff %d\n",
+                       name, views[vi], d0, d.failing, 100 * d.fail_fraction, DV_TOL,
+                       100 * DV_MAX_FAIL, d.max_diff);
+            }
+            free(g);
+            NC_CHECKF(
+                nc_golden_check(path, f.rgba8, f.width, f.height, DV_TOL, DV_MAX_FAIL, RT_OUT_DIR),
+                "golden %s", path);
+            rn_frame_release(&f);
+        }
+}
+
+int main(void) {
+    rt_begin();
+    RT_RUN(test_hdr_goldens_and_means);
+    RT_RUN(test_debug_view_goldens);
+    return rt_end();
+}
