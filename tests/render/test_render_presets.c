@@ -2,8 +2,9 @@
  * renders; PNG and JPEG bytes decode to the asked size and to the frame's pixels; the mean
  * luminance of each preset is plausible for a night street (neither black nor blown out); the
  * calibration spheres appear exactly where the frame's camera projects them on a black
- * background; and small golden images of each preset match within a per-channel tolerance
- * (NC_UPDATE_GOLDENS=1 rewrites them). */
+ * background; small golden images of each preset match within a per-channel tolerance
+ * (NC_UPDATE_GOLDENS=1 rewrites them); and quality= changes the JPEG's size and error. The goldens
+ * that see a 5% change (HDR, mean luminance) are test_render_goldens.c's. */
 #include "rt_common.h"
 
 #ifndef RT_GOLDEN_DIR
@@ -110,6 +111,35 @@ static void test_odd_size_formats(void) {
     rn_frame_release(&b);
 }
 
+/* quality= reaches the JPEG encoder through rn_frame_encode (what the server calls): the street
+ * at 203x117 encoded at quality 20 and 95 differs in size and error the way quality should. */
+static void test_jpeg_quality_honoured(void) {
+    rn_frame f;
+    nc_frame_params p;
+    if (!rt_render_q(&f, &p, "preset=street&width=203&height=117&format=jpeg")) return;
+    size_t size[2] = {0, 0};
+    double psnr[2] = {0, 0};
+    static const int q[2] = {20, 95};
+    for (int i = 0; i < 2; i++) {
+        p.quality = q[i];
+        uint8_t *bytes = NULL, *dec = NULL;
+        int w = 0, h = 0;
+        NC_CHECK(rn_frame_encode(rt_r, &p, &f, &bytes, &size[i], NULL) == RN_OK);
+        if (bytes && rn_jpeg_decode(bytes, size[i], &dec, &w, &h) == RN_OK && w == f.width &&
+            h == f.height)
+            psnr[i] = nc_image_compare(dec, f.rgba8, w, h, 255).psnr;
+        free(bytes);
+        free(dec);
+    }
+    printf("  street 203x117 JPEG: quality 20 %zu bytes %.1f dB, quality 95 %zu bytes %.1f dB\n",
+           size[0], psnr[0], size[1], psnr[1]);
+    /* measured: 2230 bytes 28.8 dB vs 10714 bytes 36.7 dB; one fixed quality gives equal sizes */
+    NC_CHECKF(size[1] > 2 * size[0] && psnr[1] > psnr[0] + 4.0,
+              "quality 20: %zu bytes %.1f dB; quality 95: %zu bytes %.1f dB", size[0], psnr[0],
+              size[1], psnr[1]);
+    rn_frame_release(&f);
+}
+
 /* Calibration scene: black background, no lights; the five emissive spheres (radiance 1000)
  * sit where API.md places them. Projected with the frame's own camera, the near ones (over a
  * pixel wide here) must be bright, and almost every other pixel black. */
@@ -188,6 +218,7 @@ int main(void) {
     rt_begin();
     RT_RUN(test_presets_and_goldens);
     RT_RUN(test_odd_size_formats);
+    RT_RUN(test_jpeg_quality_honoured);
     RT_RUN(test_calibration);
     RT_RUN(test_lod_matches_full_detail);
     return rt_end();
