@@ -452,7 +452,7 @@ static bool one(CURL *c, CURL *c2, int kind, unsigned *seed) {
         ok = ok && st == 200 &&
              check_image(K_JPEG, b.d, b.n, b.etag, si, v2, "session frame after PATCH");
         snprintf(path, sizeof path, "/v1/sessions/%s", id);
-        ok = ok && req(c, "DELETE", path, NULL, NULL, &b, 0) == 204;
+        ok = req(c, "DELETE", path, NULL, NULL, &b, 0) == 204 && ok; /* also after a failure */
         free(id);
         break;
     }
