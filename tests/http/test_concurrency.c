@@ -17,7 +17,8 @@
  *
  * A lost answer fails within seconds: every attempt has an ATTEMPT_TIMEOUT_MS limit (the
  * slowest answer seen is printed for comparison) instead of curl's default. The test renders
- * well over 100 jobs (about 750). 429 is retried after a pause as a client should. After a
+ * about 1000 frames and asserts at least 200 (a job lost at any count up to there, e.g. the
+ * 100th, falls among them). 429 is retried after a pause as a client should. After a
  * warm-up round the server's RSS must come back to within a bound after several more rounds
  * (no leak), and no session, stream or parked request may be left behind. */
 #include <curl/curl.h>
