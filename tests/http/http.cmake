@@ -24,7 +24,8 @@ if(TARGET nocturne)
     set_tests_properties(http_${t} PROPERTIES LABELS http TIMEOUT 600 SKIP_RETURN_CODE 77 RUN_SERIAL ON)
   endforeach()
   # The viewer in Debian's firefox-esr over WebDriver BiDi (puppeteer-core); about 10 s here. Fails
-  # where /usr/bin/firefox-esr is absent (tools/test-deps.sh installs it); skips only without Vulkan.
+  # where /usr/bin/firefox-esr is absent (tools/test-deps.sh installs it); skips only without
+  # Vulkan.
   add_test(NAME http_web_firefox COMMAND ${NC_PYTHON3} ${NC_HTTP_DIR}/test_web_firefox.py $<TARGET_FILE:nocturne>)
   set_tests_properties(http_web_firefox PROPERTIES LABELS http TIMEOUT 150 SKIP_RETURN_CODE 77 RUN_SERIAL ON)
   if(CURL_FOUND)
@@ -32,20 +33,24 @@ if(TARGET nocturne)
     target_link_libraries(test_http_concurrency PRIVATE rn_capture nc_testlib PkgConfig::CURL Threads::Threads)
     add_test(NAME http_concurrency COMMAND ${NC_PYTHON3} ${NC_HTTP_DIR}/harness.py $<TARGET_FILE:nocturne> --
              $<TARGET_FILE:test_http_concurrency>)
-    set_tests_properties(http_concurrency PROPERTIES LABELS http TIMEOUT 120 SKIP_RETURN_CODE 77 RUN_SERIAL ON)
+    set_tests_properties(http_concurrency PROPERTIES LABELS http TIMEOUT 120 SKIP_RETURN_CODE 77
+                         RUN_SERIAL ON)
   else()
-    nc_http_missing(http_concurrency "libcurl (libcurl4-openssl-dev) not found; tools/setup.sh installs it")
+    nc_http_missing(http_concurrency
+                    "libcurl (libcurl4-openssl-dev) not found; tools/setup.sh installs it")
   endif()
   if(TARGET nocturne-cli)
     add_test(NAME http_clients COMMAND ${NC_PYTHON3} ${NC_HTTP_DIR}/test_clients.py $<TARGET_FILE:nocturne>
              $<TARGET_FILE:nocturne-cli>)
     set_tests_properties(http_clients PROPERTIES LABELS http TIMEOUT 600 SKIP_RETURN_CODE 77 RUN_SERIAL ON)
   else()
-    nc_http_missing(http_clients "nocturne-cli is not built (libcurl not found; tools/setup.sh installs it)")
+    nc_http_missing(http_clients
+                    "nocturne-cli is not built (libcurl not found; tools/setup.sh installs it)")
   endif()
 else()
   # no server binary: libmicrohttpd (or the renderer) is missing
   foreach(t api bad_requests web web_firefox concurrency clients)
-    nc_http_missing(http_${t} "the nocturne server is not built (libmicrohttpd-dev missing? tools/setup.sh)")
+    nc_http_missing(http_${t}
+                    "the nocturne server is not built (libmicrohttpd-dev missing? tools/setup.sh)")
   endforeach()
 endif()

@@ -310,8 +310,8 @@ def main():
         if validate_only:
             h = dict(AUTH, **{"If-None-Match": "*"})
             st, rh, b = s.request("GET", path, headers=h)
-            T.check(st == 304 and rh.get("etag"),
-                    "%s: query validates (304 to If-None-Match: *), got %d %r" % (what, st, b[:160]))
+            T.check(st == 304 and rh.get("etag"), "%s: query validates (304 to If-None-Match: *), "
+                    "got %d %r" % (what, st, b[:160]))
         else:
             st, rh, b = s.request("GET", path, headers=AUTH)
             ok = st == 200 and rh.get("content-type") == want_type

@@ -49,11 +49,13 @@ def exercise(tool, env, tmp, s):
     name = os.path.basename(tool[-1])
     p = run(tool + ["frame", "width=40", "height=24", "focus=1.5", "-o", os.path.join(tmp, "f.png")], env)
     T.check(p.returncode == 0 and png_decode(read(os.path.join(tmp, "f.png")))[:2] == (40, 24), name + " frame png")
-    T.check(p.returncode == 0 and read(os.path.join(tmp, "f.png")) == direct(s, "width=40&height=24&focus=1.5"),
+    want = direct(s, "width=40&height=24&focus=1.5")
+    T.check(p.returncode == 0 and read(os.path.join(tmp, "f.png")) == want,
             name + " frame png is the server's frame for width=40 height=24 focus=1.5")
     p = run(tool + ["frame", "width=40", "height=24", "-o", os.path.join(tmp, "f.jpg")], env)
     T.check(p.returncode == 0 and jpeg_size(read(os.path.join(tmp, "f.jpg"))) == (40, 24), name + " frame: format from suffix")
-    T.check(p.returncode == 0 and read(os.path.join(tmp, "f.jpg")) == direct(s, "width=40&height=24&format=jpeg"),
+    want = direct(s, "width=40&height=24&format=jpeg")
+    T.check(p.returncode == 0 and read(os.path.join(tmp, "f.jpg")) == want,
             name + " frame f.jpg is the server's JPEG for those parameters")
     p = run(tool + ["capture", "width=24", "height=16", "-o", os.path.join(tmp, "c.exr")], env)
     attrs = exr_header(read(os.path.join(tmp, "c.exr"))) if p.returncode == 0 else {}
@@ -69,7 +71,8 @@ def exercise(tool, env, tmp, s):
     T.check(p.returncode == 0 and json.loads(p.stdout)["params"]["lens"]["focus_distance"] == 4.0, name + " session get")
     p = run(tool + ["session", "frame", sid, "-o", os.path.join(tmp, "s.png")], env)
     T.check(p.returncode == 0 and png_decode(read(os.path.join(tmp, "s.png")))[:2] == (32, 24), name + " session frame")
-    T.check(p.returncode == 0 and read(os.path.join(tmp, "s.png")) == direct(s, "width=32&height=24&focus=4"),
+    want = direct(s, "width=32&height=24&focus=4")
+    T.check(p.returncode == 0 and read(os.path.join(tmp, "s.png")) == want,
             name + " session frame after the patch is the frame of width=32 height=24 focus=4")
     run(tool + ["session", "patch", sid, json.dumps({"animate": True, "fps": 20})], env)
     sdir = os.path.join(tmp, "stream")
@@ -91,8 +94,10 @@ def exercise(tool, env, tmp, s):
         # 3 steps from a to b: a, the midpoint, b (inclusive), each the server's frame of it
         values = ["%.6g" % (float(a) + (float(b) - float(a)) * i / 2) for i in range(3)]
         for f, v in zip(files, values):
-            T.check(f.endswith("_%s.png" % v), name + " sweep %s file %s is named by its value %s" % (param, f, v))
-            T.check(read(os.path.join(wdir, f)) == direct(s, "width=32&height=18&%s=%s&format=png" % (param, v)),
+            T.check(f.endswith("_%s.png" % v),
+                    name + " sweep %s file %s is named by its value %s" % (param, f, v))
+            want = direct(s, "width=32&height=18&%s=%s&format=png" % (param, v))
+            T.check(read(os.path.join(wdir, f)) == want,
                     name + " sweep %s file %s is the frame of %s=%s" % (param, f, param, v))
     p = run(tool + ["frame", "width=3", "-o", os.path.join(tmp, "bad.png")], env, ok=False)
     T.check(p.returncode == 1 and b"width" in p.stderr, name + " a bad parameter -> exit 1 naming it")
@@ -117,7 +122,8 @@ def t_python_module(s):
                 "module frame is the server's frame for its parameters")
         names = [n for n, _ in r.server_timing()]
         T.check("queue" in names and "encode" in names and len(names) > 3, "module server_timing %r" % names)
-        r2 = c.frame(width=48, height=27, preset="street", ev100=0, headers={"If-None-Match": r.headers["etag"]})
+        r2 = c.frame(width=48, height=27, preset="street", ev100=0,
+                     headers={"If-None-Match": r.headers["etag"]})
         T.check(r2.status == 304, "module 304")
         T.check(c.ready(), "module ready")
         T.check(len(c.effects()) >= 13 and "presets" in c.scene(), "module effects/scene")

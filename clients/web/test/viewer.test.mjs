@@ -51,8 +51,10 @@ try {
   const pr = await patchResp;
   // Everything below waits for the patched frame (up to a minute): a failed PATCH ends the test
   // at once, so a broken viewer fails in seconds.
-  if (!check(pr.status() === 200, "moving the focus slider PATCHes the session (" + pr.status() + ")"))
-    throw new Error("the focus PATCH failed (" + pr.status() + "): " + (await pr.text()).slice(0, 300));
+  if (!check(pr.status() === 200,
+             "moving the focus slider PATCHes the session (" + pr.status() + ")"))
+    throw new Error("the focus PATCH failed (" + pr.status() + "): " +
+                    (await pr.text()).slice(0, 300));
   const body = patches.length ? patches[0].postData() : "";
   check(/focus_distance/.test(body || ""), "the patch carries lens.focus_distance: " + body);
   check(patches.length && /merge-patch\+json/.test(patches[0].headers()["content-type"] || ""),
