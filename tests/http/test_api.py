@@ -78,10 +78,12 @@ def t_frame_differs_with_params():
     _, h2, b2 = get("/v1/frame?width=64&height=48&ev100=12")
     T.check(h1.get("etag") != h2.get("etag"), "different params -> different ETag")
     T.check(b1 != b2, "different exposure -> different pixels")
-    if implemented("dof"):  # focus matters only where the renderer does depth of field
-        _, h1, b1 = get("/v1/frame?width=64&height=48&focus=0.5&fstop=1.4")
-        _, h2, b2 = get("/v1/frame?width=64&height=48&focus=8&fstop=1.4")
-        T.check(b1 != b2, "different focus -> different pixels (dof)")
+    # The renderer implements depth of field: a renderer that stopped listing it fails here
+    # rather than passing with the focus check left out.
+    T.check(implemented("dof"), "/v1/effects lists dof as implemented")
+    _, h1, b1 = get("/v1/frame?width=64&height=48&focus=0.5&fstop=1.4")
+    _, h2, b2 = get("/v1/frame?width=64&height=48&focus=8&fstop=1.4")
+    T.check(b1 != b2, "different focus -> different pixels (dof)")
 
 
 def t_bokeh_rotation():
