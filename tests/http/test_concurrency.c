@@ -373,6 +373,14 @@ static void fetch_references(void) {
                 NC_CHECKF(strcmp(g_png[si][a].etag, g_png[si][b].etag),
                           "ETags of sets %d and %d differ", a, b);
             }
+        /* the format is part of what a frame is: one set's PNG, JPEG and EXR have their own ETags
+         * (else an If-None-Match from one would answer 304 for another) */
+        for (int v = 0; v < NV; v++)
+            NC_CHECKF(strcmp(g_png[si][v].etag, g_jpeg[si][v].etag) &&
+                          strcmp(g_png[si][v].etag, g_exr[si][v].etag) &&
+                          strcmp(g_jpeg[si][v].etag, g_exr[si][v].etag),
+                      "set %d: PNG, JPEG and EXR ETags differ (%s %s %s)", v, g_png[si][v].etag,
+                      g_jpeg[si][v].etag, g_exr[si][v].etag);
     }
     curl_easy_cleanup(c);
 }
