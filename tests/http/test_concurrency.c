@@ -17,7 +17,8 @@
  *
  * A lost answer fails within seconds: every attempt has an ATTEMPT_TIMEOUT_MS limit (the
  * slowest answer seen is printed for comparison) instead of curl's default. The test renders
- * well over 100 jobs (about 750). 429 is retried after a pause as a client should. After a
+ * about 1000 frames and asserts at least 200 (a job lost at any count up to there, e.g. the
+ * 100th, falls among them). 429 is retried after a pause as a client should. After a
  * warm-up round the server's RSS must come back to within a bound after several more rounds
  * (no leak), and no session, stream or parked request may be left behind. */
 #include <curl/curl.h>
@@ -372,6 +373,14 @@ static void fetch_references(void) {
                 NC_CHECKF(strcmp(g_png[si][a].etag, g_png[si][b].etag),
                           "ETags of sets %d and %d differ", a, b);
             }
+        /* the format is part of what a frame is: one set's PNG, JPEG and EXR have their own ETags
+         * (else an If-None-Match from one would answer 304 for another) */
+        for (int v = 0; v < NV; v++)
+            NC_CHECKF(strcmp(g_png[si][v].etag, g_jpeg[si][v].etag) &&
+                          strcmp(g_png[si][v].etag, g_exr[si][v].etag) &&
+                          strcmp(g_jpeg[si][v].etag, g_exr[si][v].etag),
+                      "set %d: PNG, JPEG and EXR ETags differ (%s %s %s)", v, g_png[si][v].etag,
+                      g_jpeg[si][v].etag, g_exr[si][v].etag);
     }
     curl_easy_cleanup(c);
 }
@@ -452,7 +461,7 @@ static bool one(CURL *c, CURL *c2, int kind, unsigned *seed) {
         ok = ok && st == 200 &&
              check_image(K_JPEG, b.d, b.n, b.etag, si, v2, "session frame after PATCH");
         snprintf(path, sizeof path, "/v1/sessions/%s", id);
-        ok = ok && req(c, "DELETE", path, NULL, NULL, &b, 0) == 204;
+        ok = req(c, "DELETE", path, NULL, NULL, &b, 0) == 204 && ok; /* also after a failure */
         free(id);
         break;
     }
