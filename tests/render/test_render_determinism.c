@@ -158,11 +158,14 @@ static void test_cli_formats(void) {
         NC_CHECKF(dev ? rc != 0 : rc == 2, "nocturne render %s: exit %d", bad[i].args, rc);
         NC_CHECKF(!rt_read_file(path, &d, &nd), "nocturne render %s wrote a file", bad[i].args);
         free(d);
-        if (rt_read_file(err, &e, &n)) {
+        bool got = rt_read_file(err, &e, &n);
+        NC_CHECKF(got, "nocturne render %s: no stderr in %s", bad[i].args, err);
+        if (got) {
             char *txt = calloc(n + 1, 1);
             if (txt) memcpy(txt, e, n);
-            NC_CHECKF(txt && strstr(txt, bad[i].named), "nocturne render %s: stderr names no %s: %s",
-                      bad[i].args, bad[i].named, txt ? txt : "");
+            NC_CHECKF(txt && strstr(txt, bad[i].named),
+                      "nocturne render %s: stderr names no %s: %s", bad[i].args, bad[i].named,
+                      txt ? txt : "");
             free(txt);
             free(e);
         }

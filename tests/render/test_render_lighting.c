@@ -478,42 +478,60 @@ static bool has_pass(const rn_frame *f, const char *name) {
     return false;
 }
 
+/* Render q on a renderer of its own, created for it: a frame with no shadow cache behind it
+ * (frames own their pixels; the renderer may go). */
+static bool render_uncached(const char *q, rn_frame *f) {
+    rn_renderer_desc d = {.validate = true, .log = rt_log};
+    rn_renderer *fresh = NULL, *keep = rt_r;
+    memset(f, 0, sizeof *f);
+    rn_status st = rn_renderer_create(&d, &fresh);
+    NC_CHECKF(st == RN_OK, "rn_renderer_create: %s", rn_status_str(st));
+    if (st != RN_OK) return false;
+    rt_r = fresh;
+    bool ok = rt_render_q(f, NULL, "%s", q);
+    rt_r = keep;
+    NC_CHECK(rn_renderer_validation_errors(fresh) == 0);
+    rn_renderer_destroy(fresh);
+    return ok;
+}
+
 /* Shadow maps are kept across frames: a frame whose shadowed lights are the cached ones renders
  * no shadow pass and equals the frame that rendered them, bit for bit; other lights (another
- * view of the street) render theirs, and going back renders the first ones again, identically; a view whose shadowed lights are as many
- * as the cached ones but others renders its own (and equals its frame from a renderer with no
- * cache: rt_r, since this test runs first). */
+ * view of the street) render theirs, and going back renders the first ones again, identically.
+ * Two views along the street follow: the first reaches the lamps closeup reaches (it keeps their
+ * maps), the second as many lamps but not the same ones (those behind each camera are out of
+ * range), so it renders its own; each equals its frame from a renderer with no cache. */
 static void test_shadow_cache(void) {
-    const char *a = "preset=closeup&width=160&height=90&effects=-dof", *b = "preset=overview&width=160&height=90";
-    /* two views along the street: the first reaches the lamps closeup reaches (so it keeps
-     * their maps), the second as many lamps but not the same ones (those behind each camera
-     * are out of range) */
-    const char *c = "cam_pos=4,1.7,0.5&cam_target=-10,1.2,0&width=160&height=90&effects=-dof",
+    const char *a = "preset=closeup&width=160&height=90&effects=-dof",
+               *b = "preset=overview&width=160&height=90",
+               *c = "cam_pos=4,1.7,0.5&cam_target=-10,1.2,0&width=160&height=90&effects=-dof",
                *e = "cam_pos=9,1.7,0.5&cam_target=25,1.2,0&width=160&height=90&effects=-dof";
-    rn_frame f0, f1, g, f2, fc, fe, solo;
+    rn_frame f0, f1, g, f2, fc, fe, solo_c, solo_e;
     rn_renderer_desc d = {.validate = true, .log = rt_log};
     rn_renderer *fresh = NULL;
     NC_REQUIRE(rn_renderer_create(&d, &fresh) == RN_OK); /* a cache of its own, empty */
     rn_renderer *keep = rt_r;
     rt_r = fresh;
-    bool ok = rt_render_q(&f0, NULL, "%s", a) && rt_render_q(&f1, NULL, "%s", a) && rt_render_q(&g, NULL, "%s", b) &&
-              rt_render_q(&f2, NULL, "%s", a) && rt_render_q(&fc, NULL, "%s", c) && rt_render_q(&fe, NULL, "%s", e);
+    bool ok = rt_render_q(&f0, NULL, "%s", a) && rt_render_q(&f1, NULL, "%s", a) &&
+              rt_render_q(&g, NULL, "%s", b) && rt_render_q(&f2, NULL, "%s", a) &&
+              rt_render_q(&fc, NULL, "%s", c) && rt_render_q(&fe, NULL, "%s", e);
     rt_r = keep;
     NC_REQUIRE(ok);
-    NC_REQUIRE(rt_render_q(&solo, NULL, "%s", e));
-    printf("  shadow pass: first frame %d, same lights %d, other view %d, back %d, street views %d %d\n",
-           has_pass(&f0, "shadow"), has_pass(&f1, "shadow"), has_pass(&g, "shadow"), has_pass(&f2, "shadow"),
-           has_pass(&fc, "shadow"), has_pass(&fe, "shadow"));
+    NC_REQUIRE(render_uncached(c, &solo_c) && render_uncached(e, &solo_e));
+    printf("  shadow pass: first frame %d, same lights %d, other view %d, back %d, "
+           "street views %d %d\n",
+           has_pass(&f0, "shadow"), has_pass(&f1, "shadow"), has_pass(&g, "shadow"),
+           has_pass(&f2, "shadow"), has_pass(&fc, "shadow"), has_pass(&fe, "shadow"));
     NC_CHECK(has_pass(&f0, "shadow"));
     NC_CHECK(!has_pass(&f1, "shadow"));
     NC_CHECK(rt_same_rgba(&f0, &f1));
     NC_CHECK(rt_same_rgba(&f0, &f2));
     NC_CHECK(has_pass(&g, "shadow") && !has_pass(&fc, "shadow") && has_pass(&fe, "shadow"));
-    /* the view after another with as many shadowed lights equals its frame from a renderer
-     * with no cache at all (rt_r has rendered nothing before this test) */
-    NC_CHECKF(rt_same_rgba(&fe, &solo), "%s after %s differs from its solo frame (%ld px)", e, c,
-              rt_count_diff_pixels(fe.rgba8, solo.rgba8, fe.width, fe.height, 0));
-    rn_frame *all[] = {&f0, &f1, &g, &f2, &fc, &fe, &solo};
+    NC_CHECKF(rt_same_rgba(&fc, &solo_c), "%s after %s differs from its uncached frame (%ld px)",
+              c, a, rt_count_diff_pixels(fc.rgba8, solo_c.rgba8, fc.width, fc.height, 0));
+    NC_CHECKF(rt_same_rgba(&fe, &solo_e), "%s after %s differs from its uncached frame (%ld px)",
+              e, c, rt_count_diff_pixels(fe.rgba8, solo_e.rgba8, fe.width, fe.height, 0));
+    rn_frame *all[] = {&f0, &f1, &g, &f2, &fc, &fe, &solo_c, &solo_e};
     for (size_t i = 0; i < sizeof all / sizeof all[0]; i++) rn_frame_release(all[i]);
     NC_CHECK(rn_renderer_validation_errors(fresh) == 0);
     rn_renderer_destroy(fresh);
