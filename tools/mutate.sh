@@ -9,6 +9,7 @@
 #   sh tools/mutate.sh --quick      those marked "Quick: yes" (what CI runs; under 10 minutes)
 #   sh tools/mutate.sh NAME...      the named ones (file names without .patch)
 #   sh tools/mutate.sh --list       list them with their tests
+# (POSIX sh with GNU coreutils, patch and CMake, as on Debian.)
 #
 # A mutation file is a header then an ordinary unified diff (git diff) against the tree:
 #   Mutation: <the bug, one line>
@@ -18,7 +19,8 @@
 # their unmutated run, at least 60 s: a test that only catches a bug at its long timeout does not
 # count), "missed" when they all pass, "timeout" when they hang, "broken" when the patch does not
 # apply or the mutated tree does not build (the mutation needs updating). The scratch copy lives
-# in build-mutate/ (NC_MUTATE_DIR) and is kept, so a second run only rebuilds what changed.
+# in build-mutate/ (NC_MUTATE_DIR) and is kept, so a second run only rebuilds what changed; each
+# mutation's test output is kept in build-mutate/log/NAME.log.
 set -eu
 cd "$(dirname "$0")/.."
 top=$(pwd)
@@ -34,13 +36,18 @@ for a in "$@"; do
     case "$a" in
     --quick) quick=1 ;;
     --list) list=1 ;;
-    -h | --help) sed -n '2,22p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h | --help) sed -n '2,/^set -eu/p' "$0" | sed '$d; s/^# \{0,1\}//'; exit 0 ;;
     -*) echo "mutate: unknown option $a" >&2; exit 2 ;;
     *) names="$names $a" ;;
     esac
 done
 
-field() { sed -n "s/^$2:[[:space:]]*//p" "$1" | head -n 1; }
+field() { sed -n "s/^$2:[[:space:]]*//p" "$1" | head -n 1 | tr -d '\r'; }
+# The Quick: field's first word, which must be yes or no.
+quick_of() {
+    q=$(field "$1" Quick | awk '{ print $1 }')
+    case "$q" in yes | no) echo "$q" ;; *) echo "mutate: $1: Quick: must be yes or no" >&2; exit 2 ;; esac
+}
 
 chosen=""
 for f in "$mdir"/*.patch; do
@@ -48,9 +55,9 @@ for f in "$mdir"/*.patch; do
     n=$(basename "$f" .patch)
     if [ -n "$names" ]; then
         case " $names " in *" $n "*) ;; *) continue ;; esac
-    elif [ "$quick" -eq 1 ]; then
-        [ "$(field "$f" Quick)" = yes ] || continue
     fi
+    q=$(quick_of "$f")
+    if [ -z "$names" ] && [ "$quick" -eq 1 ] && [ "$q" != yes ]; then continue; fi
     [ -n "$(field "$f" Tests)" ] || { echo "mutate: $n has no Tests: line" >&2; exit 2; }
     chosen="$chosen $n"
 done
@@ -61,7 +68,7 @@ done
 
 if [ "$list" -eq 1 ]; then
     for n in $chosen; do
-        printf '%-40s %-5s %s\n' "$n" "$(field "$mdir/$n.patch" Quick)" "$(field "$mdir/$n.patch" Tests)"
+        printf '%-40s %-5s %s\n' "$n" "$(quick_of "$mdir/$n.patch")" "$(field "$mdir/$n.patch" Tests)"
         printf '    %s\n' "$(field "$mdir/$n.patch" Mutation)"
     done
     exit 0
@@ -86,6 +93,11 @@ sync_tree() {
             cp "$top/$f" "$src/$f"
         fi
     done <"$work/files"
+    # and files the tree no longer has go (the CMake files glob their sources)
+    sort "$work/files" >"$work/files.sorted"
+    (cd "$src" && find . \( -type f -o -type l \) ! -path './clients/web/test/node_modules*' |
+        sed 's#^\./##' | sort) >"$work/have"
+    comm -23 "$work/have" "$work/files.sorted" | while IFS= read -r f; do rm -f "$src/$f"; done
     # test-only npm packages (ignored by git) for the web-viewer tests
     if [ -d "$top/clients/web/test/node_modules" ] && [ ! -e "$src/clients/web/test/node_modules" ]; then
         ln -s "$top/clients/web/test/node_modules" "$src/clients/web/test/node_modules"
@@ -104,15 +116,25 @@ run_tests() { # limit_s tests...
     re=$(printf '%s\n' "$@" | sed 's/[.]/\\./g' | paste -sd'|')
     rc=0
     timeout -k 10 "$lim" ctest --test-dir "$bld" -R "^($re)\$" -j2 --output-on-failure \
-        >"$work/test.log" 2>&1 || rc=$?
+        --no-tests=error >"$work/test.log" 2>&1 || rc=$?
     failed=$(sed -n '/tests FAILED:/,$ s/^[[:space:]]*[0-9]* - \([^ ]*\) (.*)$/\1/p' "$work/test.log" |
         paste -sd' ')
-    if [ "$rc" -eq 124 ] || [ "$rc" -eq 137 ]; then return 124; fi
     [ "$rc" -eq 0 ] && return 0
+    [ -n "$failed" ] && return 1 # a test failed, even if another then ran into the limit
+    if [ "$rc" -eq 124 ] || [ "$rc" -eq 137 ]; then return 124; fi
     return 1
 }
 
 mkdir -p "$work"
+# one run at a time per scratch copy
+if ! mkdir "$work/lock" 2>/dev/null; then
+    echo "mutate: $work is in use by another run (remove $work/lock if none is)" >&2
+    exit 2
+fi
+trap 'rmdir "$work/lock" 2>/dev/null' EXIT
+trap 'exit 130' INT TERM
+rm -rf "$work/log"
+mkdir -p "$work/log"
 t0=$(now)
 echo "mutate: syncing $src"
 sync_tree
@@ -122,6 +144,15 @@ if [ ! -f "$bld/CMakeCache.txt" ]; then
 fi
 echo "mutate: building the unmutated copy"
 build || { tail -n 40 "$work/build.log"; echo "mutate: the unmutated tree does not build"; exit 1; }
+echo "mutate: built in $(since "$t0")s"
+
+# Every name on a Tests: line must be a test of this tree.
+ctest --test-dir "$bld" -N | sed -n 's/^ *Test *#[0-9]*: *//p' >"$work/known_tests"
+for n in $chosen; do
+    for t in $(field "$mdir/$n.patch" Tests); do
+        grep -qxF "$t" "$work/known_tests" || { echo "mutate: $n names no such test: $t" >&2; exit 2; }
+    done
+done
 
 # Every named test must pass without a mutation, or a "caught" would mean nothing. Its time
 # sets the limit of each mutated run.
@@ -157,11 +188,19 @@ for n in $chosen; do
     status=""
     by="-"
     secs="-"
-    if ! (cd "$src" && patch -p1 -s -F0 --dry-run --no-backup-if-mismatch <"$f" >/dev/null 2>&1); then
+    bsecs="-"
+    popts="-p1 -s -F0 --batch --forward --no-backup-if-mismatch"
+    # shellcheck disable=SC2086
+    if ! (cd "$src" && patch $popts --dry-run <"$f" >/dev/null 2>&1); then
         status="broken (does not apply)"
     else
-        (cd "$src" && patch -p1 -s -F0 --no-backup-if-mismatch <"$f" >/dev/null)
-        if ! build; then
+        # shellcheck disable=SC2086
+        (cd "$src" && patch $popts <"$f" >/dev/null)
+        tb=$(now)
+        bok=1
+        build || bok=0
+        bsecs=$(since "$tb")
+        if [ "$bok" -eq 0 ]; then
             status="broken (does not build)"
             tail -n 20 "$work/build.log" | sed 's/^/    /'
         else
@@ -170,6 +209,7 @@ for n in $chosen; do
             r=0
             run_tests "$lim" $tests || r=$?
             secs=$(since "$ts")
+            cp "$work/test.log" "$work/log/$n.log"
             case "$r" in
             0) status="MISSED" ;;
             124) status="timeout" ;;
@@ -179,13 +219,17 @@ for n in $chosen; do
         for p in $files; do cp "$top/$p" "$src/$p"; done # new mtime: rebuilt next time
     fi
     case "$status" in caught) caught=$((caught + 1)) ;; *) bad=$((bad + 1)) ;; esac
-    printf '%-40s %-24s %-30s %5s\n' "$n" "$status" "$by" "$secs" | tee -a "$table"
+    printf '%-40s %-24s %-38s %6s %6s\n' "$n" "$status" "$by" "$secs" "$bsecs" | tee -a "$table"
 done
 # leave the scratch build as the tree is (the next run starts from a clean state)
 build || true
 
 echo
-echo "mutation                                 result                   caught by                      secs"
+printf '%-40s %-24s %-38s %6s %6s\n' mutation result "caught by" "test s" "build s"
 cat "$table"
-echo "mutate: $caught caught, $bad not caught of $((caught + bad)) mutations in $(since "$t0")s"
+total=$(since "$t0")
+echo "mutate: $caught caught, $bad not caught of $((caught + bad)) mutations in ${total}s"
+if [ "$quick" -eq 1 ] && awk -v t="$total" 'BEGIN { exit !(t > 600) }'; then
+    echo "mutate: warning: --quick took over 10 minutes; mark fewer mutations Quick: yes"
+fi
 [ "$bad" -eq 0 ]
