@@ -4,7 +4,7 @@ add_library(rn_status STATIC rn_status.c)
 target_include_directories(rn_status PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 # Frame-graph compiler: CPU only (uses Vulkan's headers for enums, never a device).
-add_library(rn_graph STATIC core/rn_graph.c)
+add_library(rn_graph STATIC core/rn_graph.c core/rn_graph_dump.c)
 target_include_directories(rn_graph PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/core)
 target_link_libraries(rn_graph PUBLIC Vulkan::Headers)
 
@@ -13,7 +13,8 @@ add_subdirectory(scene)
 
 file(GLOB RN_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/*.c
      ${CMAKE_CURRENT_SOURCE_DIR}/passes/*.c)
-list(REMOVE_ITEM RN_CORE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/core/rn_graph.c)
+list(REMOVE_ITEM RN_CORE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/core/rn_graph.c
+     ${CMAKE_CURRENT_SOURCE_DIR}/core/rn_graph_dump.c)
 if(RN_CORE_SOURCES)
   add_library(nc_renderer STATIC ${RN_CORE_SOURCES} /usr/include/volk.c)
   set_source_files_properties(/usr/include/volk.c PROPERTIES COMPILE_OPTIONS "-w")

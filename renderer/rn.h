@@ -7,6 +7,7 @@
 #include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <stdio.h>
 
 #include "../api/nc_params.h"
 #include "rn_status.h"
@@ -75,6 +76,9 @@ const char *rn_renderer_device_name(const rn_renderer *r);
 const char *rn_renderer_build_id(const rn_renderer *r); /* version + shader hash */
 uint32_t rn_renderer_validation_errors(const rn_renderer *r);
 bool rn_renderer_device_lost(const rn_renderer *r);
+/* Write the compiled frame graph of the last frame rendered (its last sub-frame) as text, or as
+ * Graphviz dot (`nocturne render --graph[=dot]`). Render thread only. */
+void rn_renderer_dump_graph(const rn_renderer *r, FILE *out, bool dot);
 /* Device memory as the renderer's sub-allocator sees it, for tests and /metrics: VkDeviceMemory
  * blocks held (every image and buffer is a sub-range of one), bytes reserved in them and bytes
  * in use, and how many transient images/buffers the frame graph has created so far (frames of

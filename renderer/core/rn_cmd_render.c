@@ -1,6 +1,7 @@
 /* rn_cmd_render.c — `nocturne render [name=value ...] -o FILE`: one frame offline, through the
  * same api/ parser and validation as the HTTP API, encoded by format= or the file's suffix.
- * Options: --device D, --validate, --timings (per-pass GPU times to stderr), --quiet. */
+ * Options: --device D, --validate, --timings (per-pass GPU times to stderr), --quiet, --graph or
+ * --graph=dot (the frame's compiled graph to stdout, as text or Graphviz dot). */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -62,6 +63,7 @@ rn_status rn_frame_encode(const rn_renderer *r, const nc_frame_params *p, const 
 int nc_cmd_render(int argc, char **argv) {
     const char *outpath = NULL, *device = NULL;
     bool validate = false, timings = false, quiet = false;
+    int graph = 0; /* 1 text, 2 dot */
     char *kv[128];
     int nkv = 0;
     bool format_given = false;
@@ -76,6 +78,10 @@ int nc_cmd_render(int argc, char **argv) {
             timings = true;
         } else if (!strcmp(argv[i], "--quiet")) {
             quiet = true;
+        } else if (!strcmp(argv[i], "--graph") || !strcmp(argv[i], "--graph=text")) {
+            graph = 1;
+        } else if (!strcmp(argv[i], "--graph=dot")) {
+            graph = 2;
         } else if (argv[i][0] == '-') {
             fprintf(stderr, "nocturne render: unknown option '%s'\n", argv[i]);
             return 2;
@@ -88,7 +94,8 @@ int nc_cmd_render(int argc, char **argv) {
         }
     }
     if (!outpath) {
-        fprintf(stderr, "usage: nocturne render [name=value ...] -o FILE [--device D] [--validate] [--timings]\n");
+        fprintf(stderr, "usage: nocturne render [name=value ...] -o FILE [--device D] [--validate] [--timings]"
+                        " [--graph[=dot]]\n");
         return 2;
     }
     char fmtarg[32];
@@ -148,6 +155,7 @@ int nc_cmd_render(int argc, char **argv) {
         fprintf(stderr, "  %-16s %8.2f ms\n  %-16s %8.2f ms\n  %-16s %8.2f ms\n  %-16s %8.2f ms\n", "gpu (sum)", f.gpu_ms,
                 "render (wall)", render_ms, "readback", f.readback_ms, "encode", enc_ms);
     }
+    if (graph) rn_renderer_dump_graph(r, stdout, graph == 2);
     if (!quiet && rc == 0)
         fprintf(stderr, "nocturne: wrote %s (%dx%d %s, %zu bytes, %.0f ms) on %s\n", outpath, p.width, p.height,
                 nc_format_names[p.format], size, render_ms, rn_renderer_device_name(r));

@@ -16,6 +16,7 @@
 
 #include <stdbool.h>
 #include <stdint.h>
+#include <stdio.h>
 #include <vulkan/vulkan_core.h>
 
 #define RN_GRAPH_MAX_PASSES 64
@@ -163,5 +164,12 @@ uint32_t rn_graph_resource_of(const rn_graph *g, rn_res r);
 /* Order, cull, derive barriers, assign physical slots. Returns false (with g->error) on a
  * malformed graph: reading an unwritten transient, a cycle, overflow of a limit. */
 bool rn_graph_compile(rn_graph *g);
+
+typedef enum rn_graph_dump_format { RN_GRAPH_DUMP_TEXT = 0, RN_GRAPH_DUMP_DOT } rn_graph_dump_format;
+
+/* Write a compiled graph (rn_graph_dump.c): passes in execution order with their accesses and
+ * the barriers before them, culled passes, resources with their physical slots, the export
+ * transitions; or the same as a Graphviz digraph. */
+void rn_graph_dump(const rn_graph *g, FILE *out, rn_graph_dump_format format);
 
 #endif

@@ -670,6 +670,10 @@ rn_status rn_render(rn_renderer *r, const nc_frame_params *p, rn_frame *out) {
     return RN_OK;
 }
 
+void rn_renderer_dump_graph(const rn_renderer *r, FILE *out, bool dot) {
+    rn_graph_dump(&r->graph, out, dot ? RN_GRAPH_DUMP_DOT : RN_GRAPH_DUMP_TEXT);
+}
+
 void rn_frame_release(rn_frame *f) {
     if (!f) return;
     free(f->rgba8);

@@ -102,7 +102,7 @@ static void test_across_processes(void) {
 
 /* The CLI's output format: from the file's suffix, unless format= says otherwise; a bad
  * parameter or option is exit status 2 with the culprit named, and writes no file; --device picks
- * by index, and a device that does not exist fails. */
+ * by index, and a device that does not exist fails; --graph prints the compiled frame graph. */
 static int run_cli_err(const char *args, const char *path, const char *errpath) {
     char cmd[4096];
     snprintf(cmd, sizeof cmd, "'%s' render %s -o '%s' --quiet 2>'%s'", RT_NOCTURNE, args, path,
@@ -137,6 +137,29 @@ static void test_cli_formats(void) {
                   "%s -o %s: not the expected format (first byte 0x%02x)", cases[i].args,
                   cases[i].file, n ? d[0] : 0);
         free(d);
+    }
+    /* --graph prints the frame's compiled graph on stdout (its format: unit.graph) */
+    char gout[1024], cmd[4096];
+    snprintf(gout, sizeof gout, "%s/cli_graph.txt", RT_OUT_DIR);
+    snprintf(path, sizeof path, "%s/cli_graph.png", RT_OUT_DIR);
+    snprintf(cmd, sizeof cmd, "'%s' render width=32 height=18 --graph --quiet -o '%s' >'%s' 2>&1",
+             RT_NOCTURNE, path, gout);
+    int grc = system(cmd);
+    uint8_t *gd = NULL;
+    size_t gn = 0;
+    NC_CHECKF(grc == 0, "nocturne render --graph: status %d", grc);
+    if (rt_read_file(gout, &gd, &gn)) {
+        char *txt = calloc(gn + 1, 1);
+        NC_REQUIRE(txt);
+        memcpy(txt, gd, gn);
+        const char *head = strstr(txt, "frame graph: "), *gb = strstr(txt, ". gbuffer\n"),
+                   *tm = strstr(txt, ". tonemap\n");
+        NC_CHECKF(head && gb && tm && gb < tm, "--graph printed no graph with gbuffer before "
+                  "tonemap:\n%s", txt);
+        free(txt);
+        free(gd);
+    } else {
+        NC_CHECKF(false, "--graph wrote nothing to %s", gout);
     }
     static const struct {
         const char *args, *named;

@@ -3,10 +3,13 @@
  * Exact expectations for small graphs (order, culling, every barrier field, slots), plus an
  * independent checker run on every compiled graph: it replays the barriers and verifies that
  * each access finds its resource in the right layout, ordered after (and seeing) the last
- * write, that writes wait for earlier reads, and that aliases never overlap.
+ * write, that writes wait for earlier reads, and that aliases never overlap; and the dump of a
+ * compiled graph (text and dot).
  */
 #include "renderer/core/rn_graph.h"
 
+#include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "nc_test.h"
@@ -1317,6 +1320,78 @@ static void test_reset_reuse(void) {
              g->physical_count == phys1);
 }
 
+/* The dump (rn_graph_dump.c): execution order, accesses, barriers with layouts, culled passes,
+ * slots shared by aliases, export transitions; and the same graph as Graphviz dot. */
+static char *dump_of(const rn_graph *g, rn_graph_dump_format fmt) {
+    char *text = NULL;
+    size_t n = 0;
+    FILE *f = open_memstream(&text, &n);
+    if (!f) return NULL;
+    rn_graph_dump(g, f, fmt);
+    fclose(f);
+    return text;
+}
+
+static void test_dump(void) {
+    rn_graph *g = &G;
+    rn_graph_reset(g);
+    const rn_image_desc hdr = {VK_FORMAT_R16G16B16A16_SFLOAT, 256, 128, 0, 0, 0};
+    rn_res a = rn_graph_create_image(g, "first", &hdr);
+    rn_res b = rn_graph_create_image(g, "second", &hdr);
+    rn_res out = rn_graph_import_image(g, "out", &RGBA8, NULL, L_UNDEF, L_TSRC);
+    rn_res unused = rn_graph_create_image(g, "spare", &RGBA8_MS);
+    uint32_t p_late = rn_graph_add_pass(g, "compose", NULL, NULL);
+    uint32_t p_mid = rn_graph_add_pass(g, "blur", NULL, NULL);
+    uint32_t p_early = rn_graph_add_pass(g, "draw", NULL, NULL);
+    uint32_t p_dead = rn_graph_add_pass(g, "debug", NULL, NULL);
+    a = rn_graph_write(g, p_early, a, RN_ACCESS_COLOR_WRITE);
+    rn_graph_read(g, p_mid, a, RN_ACCESS_SAMPLED_FRAGMENT);
+    b = rn_graph_write(g, p_mid, b, RN_ACCESS_COLOR_WRITE);
+    rn_graph_read(g, p_late, b, RN_ACCESS_SAMPLED_FRAGMENT);
+    out = rn_graph_write(g, p_late, out, RN_ACCESS_COLOR_WRITE);
+    rn_graph_write(g, p_dead, unused, RN_ACCESS_COLOR_WRITE);
+    rn_graph_output(g, out);
+    NC_REQUIRE(rn_graph_compile(g));
+    /* first [draw, blur] and second [blur, compose] overlap at blur: two slots */
+    NC_REQUIRE(g->physical_count == 2);
+    char *t = dump_of(g, RN_GRAPH_DUMP_TEXT);
+    NC_REQUIRE(t);
+    printf("%s", t);
+    NC_CHECK(strstr(t, "frame graph: 4 passes (1 culled), 4 resources (1 imported), 2 transient "
+                       "in 2 slots\n"));
+    /* execution order, not declaration order, each with its numbered line */
+    const char *d = strstr(t, " 1. draw\n"), *bl = strstr(t, " 2. blur\n"),
+               *c = strstr(t, " 3. compose\n");
+    NC_CHECK(d && bl && c && d < bl && bl < c);
+    NC_CHECK(!strstr(t, ". debug"));
+    NC_CHECK(strstr(t, "culled: debug\n"));
+    NC_CHECK(strstr(t, "barrier first                color-attachment -> shader-read\n"));
+    NC_CHECK(strstr(t, "reads   first                sampled-fragment\n"));
+    NC_CHECK(strstr(t, "writes  out                  color-write\n"));
+    NC_CHECK(strstr(t, "  first                256x128 RGBA16F, slot 0, passes 1..2\n"));
+    NC_CHECK(strstr(t, "  second               256x128 RGBA16F, slot 1, passes 2..3\n"));
+    NC_CHECK(strstr(t, "  out                  640x360 RGBA8, imported\n"));
+    NC_CHECK(strstr(t, "  spare                640x360 RGBA8 x4 samples, unused\n"));
+    NC_CHECK(strstr(t, "export out                  color-attachment -> transfer-src\n"));
+    free(t);
+
+    char *dot = dump_of(g, RN_GRAPH_DUMP_DOT);
+    NC_REQUIRE(dot);
+    NC_CHECK(!strncmp(dot, "digraph frame {\n", 16));
+    char want[96];
+    snprintf(want, sizeof want, "  p%u [shape=box, label=\"debug\", style=dashed];\n", p_dead);
+    NC_CHECK(strstr(dot, want));
+    snprintf(want, sizeof want, "  p%u -> r%u [label=\"color-write\"];\n", p_early,
+             rn_graph_resource_of(g, a));
+    NC_CHECK(strstr(dot, want));
+    snprintf(want, sizeof want, "  r%u -> p%u [label=\"sampled-fragment\"];\n",
+             rn_graph_resource_of(g, a), p_mid);
+    NC_CHECK(strstr(dot, want));
+    size_t n = strlen(dot);
+    NC_CHECK(n > 2 && !strcmp(dot + n - 2, "}\n"));
+    free(dot);
+}
+
 int main(void) {
     NC_RUN(test_access_table);
     NC_RUN(test_order_reversed);
@@ -1330,5 +1405,6 @@ int main(void) {
     NC_RUN(test_names);
     NC_RUN(test_full_frame);
     NC_RUN(test_reset_reuse);
+    NC_RUN(test_dump);
     return nc_test_finish();
 }
