@@ -15,7 +15,8 @@ render (256 sub-frames, 8,388,608 pixels, a camera 1.8e308 m away) are validated
 render: the query with If-None-Match: * answers 304 only once the parameters validated, and a
 session create validates the JSON.
 
-Afterwards /readyz is 200 and a frame is byte-identical to the one rendered before them.
+Afterwards /readyz is 200 and a frame is byte-identical to the one rendered before any of them
+(the range table's requests included).
 usage: test_bad_requests.py NOCTURNE_BIN"""
 import json
 import math
@@ -191,6 +192,8 @@ def nest(members):
 
 
 JSON_NAMES = {"width": "width", "height": "height", "format": "output.format"}
+# rendered before every bad request and again after them all: must come back byte-identical
+REF_PATH = "/v1/frame?width=48&height=32&focus=2"
 
 
 def image_size(ctype, body):
@@ -237,10 +240,16 @@ def main():
             T.check(rh.get("allow") == allow, "%s: Allow %r" % (what, rh.get("allow")))
         return doc
 
+    ref = []
+
+    def t_reference():
+        """The frame t_unharmed compares with, rendered before any bad request is sent."""
+        st, _, b = s.request("GET", REF_PATH, headers=AUTH)
+        if T.check(st == 200, "reference frame: status %d %r" % (st, b[:200])):
+            ref.append(b)
+
     def t_all():
         start = count[0]
-        ref_st, _, ref = s.request("GET", "/v1/frame?width=48&height=32&focus=2", headers=AUTH)
-        T.check(ref_st == 200, "reference frame")
         for q, st, name in QUERY_CASES:
             expect("GET", "/v1/frame?" + q, st, name)
         for body, ct, st, name in JSON_CASES:
@@ -286,12 +295,16 @@ def main():
         T.check(st == 401 and rh.get("www-authenticate", "").startswith("Bearer"), "wrong token -> 401 with WWW-Authenticate")
         T.check(count[0] - start >= 40, "at least 40 bad requests (%d)" % (count[0] - start))
         sys.stderr.write("%d bad requests sent (%d in all)\n" % (count[0] - start, count[0]))
-        # the server is unharmed
+
+    def t_unharmed():
+        """After every request above (t_ranges' and t_all's): the server is unharmed."""
         st, _, _ = s.request("GET", "/readyz", headers=AUTH)
         T.check(st == 200, "readyz 200 after the bad requests (%d)" % st)
-        st, _, after = s.request("GET", "/v1/frame?width=48&height=32&focus=2", headers=AUTH)
-        T.check(st == 200 and after == ref, "a frame is still correct (byte-identical to before)")
-        T.check(png_decode(after)[:2] == (48, 32), "and decodes at the asked size")
+        st, _, after = s.request("GET", REF_PATH, headers=AUTH)
+        T.check(st == 200 and ref and after == ref[0],
+                "a frame is still correct (byte-identical to the one before all %d requests)"
+                % count[0])
+        T.check(st == 200 and png_decode(after)[:2] == (48, 32), "and decodes at the asked size")
         _, _, m = s.request("GET", "/metrics", headers=AUTH)
         T.check(b'status="500"' not in m, "no 500 among them")
 
@@ -389,8 +402,10 @@ def main():
 
     count.extend([0, 0])
     try:
+        T.run(t_reference)
         T.run(t_ranges)
         T.run(t_all)
+        T.run(t_unharmed)
         s.stop()
     except BaseException:
         sys.stderr.write("--- server log ---\n" + s.log() + "\n")
