@@ -15,6 +15,13 @@ render (256 sub-frames, 8,388,608 pixels, a camera 1.8e308 m away) are validated
 render: the query with If-None-Match: * answers 304 only once the parameters validated, and a
 session create validates the JSON.
 
+Then the contract, ../shared/API.md (a missing one fails): each name of its frame-parameter table
+has a RANGES row with API.md's JSON member and range ends, or is in NOT_IMPLEMENTED / COMPARE_ONLY
+and refused by name (400 in the query, 422 in JSON for POST /v1/frame and /v1/sessions); each
+view of its view row is rendered by a RANGES row, or refused by the renderer (422 naming view and
+the view) or by the parser (400 / 422 naming view); each of its effect names is in EFFECT_NAMES or
+refused by name. The README's parameter list must have RANGES rows too.
+
 Afterwards /readyz is 200 and a frame is byte-identical to the one rendered before any of them
 (the range table's requests included).
 usage: test_bad_requests.py NOCTURNE_BIN"""
@@ -106,6 +113,26 @@ def above(v):
     return v + 1 if isinstance(v, int) else math.nextafter(v, math.inf)
 
 
+# The contract: ../shared/API.md from the repository root (CI keeps a copy of shared/ beside the
+# clone; tools/mutate.sh links it beside its scratch copy). t_contract requires every name of its
+# frame-parameter table, of its view row and of its effect list to have a RANGES row (below) or to
+# sit in one of these lists, where each is asserted to be refused by name: the day one is
+# implemented, its refusal check fails and asks for its RANGES rows.
+API_MD = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..",
+                                       "..", "shared", "API.md"))
+# API.md parameters the server does not implement: a value inside API.md's range for each, so the
+# refusal is of the name (400 naming it in the query; 422 naming its JSON member or the member's
+# unknown section in JSON)
+NOT_IMPLEMENTED = {"refine": 16, "min_scale": 0.25, "focus_point": [0.5, 0.5], "wetness": 1.0}
+# /v1/compare's parameter: never a frame parameter, so /v1/frame refuses it the same way
+COMPARE_ONLY = {"tolerance": "abs:0.01"}
+# views the parser lists but the renderer answers 422 naming view, with the view in the reason
+VIEWS_NOT_RENDERED = ("sss", "reflections")
+# API.md views the parser does not list: 400 naming view (422 naming output.view in JSON)
+VIEWS_NOT_IMPLEMENTED = ("reflection_shadows", "distance_field", "hair", "tessellation")
+# API.md effects /v1/effects does not list (not even as implemented: false): 400 naming effects
+EFFECTS_NOT_IMPLEMENTED = ("fog",)
+
 BIG = 1.7976931348623157e308  # the largest finite double
 # One row per parameter: (query name, JSON member, accepted values, rejected values, extra query
 # and JSON members for the accepted renders, validate-only). Numeric rows list the two ends, then
@@ -136,7 +163,7 @@ RANGES = [
     ("view", "output.view", ["final", "albedo", "normal", "depth", "edges", "coc", "shadow"],
      ["xray", "Final"], {}, False),
     # sss and reflections validate but the renderer answers 422 (not implemented): not rendered
-    ("view", "output.view", ["sss", "reflections"], [], {}, True),
+    ("view", "output.view", list(VIEWS_NOT_RENDERED), [], {}, True),
     ("format", "output.format", ["png", "jpeg", "exr"], ["gif"], {}, False),
     ("quality", "output.quality", [1, 100], [0, 101], {"format": "jpeg"}, False),
     ("exr_compression", "output.exr_compression", ["zip", "none", "piz", "rle", "zips"], ["lzma"],
@@ -206,6 +233,35 @@ def image_size(ctype, body):
     if ctype == "image/x-exr":
         return exr_size(exr_header(body))
     raise ValueError("content type %r" % ctype)
+
+
+def api_contract(text):
+    """API.md's "Frame parameters" section -> ({query name: (JSON name, range cell)}, the view
+    row's names, the effect names)."""
+    sec = text[text.index("## Frame parameters"):]
+    sec = sec[:sec.index("\n## ")]
+    params, views = {}, []
+    for line in sec.splitlines():
+        cells = [c.strip() for c in line.split("|")]
+        if len(cells) != 7 or not cells[1].startswith("`"):
+            continue  # not a table row, or the header or rule row
+        qnames = re.findall(r"`([a-z_0-9]+)`", cells[1])
+        jnames = re.findall(r"`([a-z_0-9.]+)`", cells[2])
+        for i, q in enumerate(qnames):
+            params[q] = (jnames[min(i, len(jnames) - 1)], cells[5])
+        if qnames == ["view"]:
+            views = re.findall(r"`([a-z_]+)`", cells[3])
+    fx = sec[sec.index("Effect names:"):]
+    effects = re.findall(r"`([a-z_]+)`", fx[:re.search(r"and\s+any\s+further", fx).start()])
+    return params, views, effects
+
+
+def api_range(cell):
+    """(low, high) of a range cell ("16..4096 each, ...", "-10..20 or `auto`", "uint32")."""
+    if cell == "uint32":
+        return 0, 4294967295
+    m = re.match(r"(-?[0-9.]+)\.\.(-?[0-9.]+)", cell)
+    return (float(m.group(1)), float(m.group(2))) if m else None
 
 
 def main():
@@ -388,22 +444,134 @@ def main():
         st, _, b = s.request("GET", "/v1/sessions/" + sid, headers=AUTH)
         T.check(json.loads(b)["version"] == 1, "no rejected PATCH changed the session")
         s.request("DELETE", "/v1/sessions/" + sid, headers=AUTH)
-        # every parameter the API parses has a row: the README's list of query names
+        sys.stderr.write("range table: %d accepted sets, %d rejected, %d parameters\n"
+                         % (count[1], count[2], len(covered)))
+
+    def refused_json(path, jname, body, what):
+        """A JSON body with an unimplemented member: 422 naming the member or the unknown section
+        (or top-level member) it sits in."""
+        st, _, b = s.request("POST", path, body=body,
+                             headers=dict(AUTH, **{"Content-Type": "application/json"}))
+        count[0] += 1
+        try:
+            names = [p.get("name") for p in json.loads(b).get("invalid_params", [])]
+        except ValueError:
+            names = []
+        ok = [n for n in names if n and (jname == n or jname.startswith(n + "."))]
+        T.check(st == 422 and ok, "%s: POST %s %s -> 422 naming %s or a section of it, got %d %r"
+                % (what, path, body[:80], jname, st, b[:200]))
+        if st == 201:
+            s.request("DELETE", "/v1/sessions/" + json.loads(b)["id"], headers=AUTH)
+        return st == 422
+
+    def implemented_now(what, where):
+        T.check(False, "%s is accepted now: give it RANGES rows (API.md's range) and take it off %s"
+                % (what, where))
+
+    def t_contract():
+        """API.md's frame-parameter table, view row and effect list against RANGES and the lists
+        of unimplemented names (each of which is refused by name)."""
+        if not T.check(os.path.isfile(API_MD),
+                       "API.md, the contract this test checks against, is missing: expected at %s "
+                       "(../shared/API.md from the repository root; CI keeps shared/ beside the "
+                       "clone)" % API_MD):
+            return
+        with open(API_MD) as f:
+            params, views, effects = api_contract(f.read())
+        T.check(len(params) >= 20 and len(views) >= 8 and len(effects) >= 10,
+                "API.md parsed: %d parameters, %d views, %d effects (its table changed shape?)"
+                % (len(params), len(views), len(effects)))
+        rows = {}
+        for qname, jname, good, _, _, _ in RANGES:
+            rows.setdefault(qname, (jname, []))[1].extend(good)
+        # every parameter has a range row or is refused by name; no name is in both
+        for q, (jname, cell) in sorted(params.items()):
+            if q in rows:
+                T.check(rows[q][0] == jname, "%s: RANGES JSON member %r, API.md says %r"
+                        % (q, rows[q][0], jname))
+                nums = [v for v in rows[q][1] if isinstance(v, (int, float))
+                        and not isinstance(v, bool)]
+                want = api_range(cell)
+                if want and nums:
+                    T.check((min(nums), max(nums)) == want, "%s: RANGES accepts %r..%r, API.md's "
+                            "range is %r" % (q, min(nums), max(nums), cell))
+            else:
+                T.check(q in NOT_IMPLEMENTED or q in COMPARE_ONLY,
+                        "API.md parameter %r has no RANGES row and is not in NOT_IMPLEMENTED" % q)
+        for q in list(NOT_IMPLEMENTED) + list(COMPARE_ONLY):
+            T.check(q in params and q not in rows, "%s: in NOT_IMPLEMENTED/COMPARE_ONLY but %s"
+                    % (q, "has a RANGES row" if q in rows else "API.md does not list it"))
+        for q, v in list(NOT_IMPLEMENTED.items()) + list(COMPARE_ONLY.items()):
+            if q not in params:
+                continue
+            jname = params[q][0]
+            body = nest({"width": 16, "height": 16, jname: v})
+            if not all([expect("GET", "/v1/frame?width=16&height=16&" + query({q: v}), 400, q),
+                        refused_json("/v1/frame", jname, body, q),
+                        refused_json("/v1/sessions", jname, body, q)]):
+                implemented_now("parameter " + q, "NOT_IMPLEMENTED" if q in NOT_IMPLEMENTED
+                                else "COMPARE_ONLY (/v1/frame must still refuse it)")
+        # every view: rendered (a RANGES row renders it), or refused by the renderer, or by name
+        rendered = {v for r in RANGES if r[0] == "view" and not r[5] for v in r[2]}
+        for v in views:
+            T.check(v in rendered or v in VIEWS_NOT_RENDERED or v in VIEWS_NOT_IMPLEMENTED,
+                    "API.md view %r is neither rendered by a RANGES row nor listed as unimplemented"
+                    % v)
+        for v in VIEWS_NOT_RENDERED:
+            T.check(v in views and v not in rendered, "view %r: VIEWS_NOT_RENDERED, %s" % (
+                v, "but a RANGES row renders it" if v in rendered else "API.md does not list it"))
+            doc = expect("GET", "/v1/frame?width=16&height=16&view=" + v, 422, "view")
+            if doc is None:
+                implemented_now("view " + v, "VIEWS_NOT_RENDERED (and the validate-only row)")
+            reasons = [p.get("reason", "") for p in (doc or {}).get("invalid_params", [])]
+            T.check(any("'%s'" % v in r for r in reasons),
+                    "view=%s: the 422's reason names the view (%r)" % (v, reasons))
+        for v in VIEWS_NOT_IMPLEMENTED:
+            T.check(v in views and v not in rendered, "view %r: VIEWS_NOT_IMPLEMENTED, %s" % (
+                v, "but a RANGES row renders it" if v in rendered else "API.md does not list it"))
+            if not all([expect("GET", "/v1/frame?width=16&height=16&view=" + v, 400, "view"),
+                        expect("POST", "/v1/frame", 422, "output.view",
+                               body=nest({"width": 16, "height": 16, "output.view": v}),
+                               headers={"Content-Type": "application/json"})]):
+                implemented_now("view " + v, "VIEWS_NOT_IMPLEMENTED")
+        # every effect: in EFFECT_NAMES (rendered on and off by t_ranges) or refused by name
+        for e in effects:
+            T.check(e in EFFECT_NAMES or e in EFFECTS_NOT_IMPLEMENTED,
+                    "API.md effect %r is neither in EFFECT_NAMES nor in EFFECTS_NOT_IMPLEMENTED"
+                    % e)
+        for e in EFFECTS_NOT_IMPLEMENTED:
+            T.check(e in effects and e not in EFFECT_NAMES, "effect %r: EFFECTS_NOT_IMPLEMENTED, %s"
+                    % (e, "but in EFFECT_NAMES" if e in EFFECT_NAMES else "API.md lacks it"))
+            if not all([expect("GET", "/v1/frame?width=16&height=16&effects=%2B" + e, 400,
+                               "effects"),
+                        expect("POST", "/v1/frame", 422, "effects." + e,
+                               body=nest({"width": 16, "height": 16, "effects": {e: True}}),
+                               headers={"Content-Type": "application/json"})]):
+                implemented_now("effect " + e, "EFFECTS_NOT_IMPLEMENTED (into EFFECT_NAMES)")
+        # and the README's list (which adds bokeh_rotation, exr_compression, layers); no RANGES row
+        # names a parameter that neither document has
         here = os.path.dirname(os.path.abspath(__file__))
         with open(os.path.join(here, "..", "..", "README.md")) as f:
             readme = f.read()
         listed = readme[readme.index("Parameter names are exactly"):]
         listed = listed[:listed.index(")")]
         names = set(re.findall(r"`([a-z_0-9]+)`", listed))
-        T.check(names and names - covered == set(),
-                "README parameters without a range row: %r" % sorted(names - covered))
-        sys.stderr.write("range table: %d accepted sets, %d rejected, %d parameters\n"
-                         % (count[1], count[2], len(covered)))
+        T.check(names and names - set(rows) == set(),
+                "README parameters without a range row: %r" % sorted(names - set(rows)))
+        T.check(set(rows) - names - set(params) == set(), "RANGES rows neither API.md nor the "
+                "README documents: %r" % sorted(set(rows) - names - set(params)))
+        sys.stderr.write("API.md: %d parameters (%d with range rows, %d refused by name), %d views "
+                         "(%d refused), %d effects (%d refused)\n" % (
+                             len(params), len(set(params) & set(rows)),
+                             len(set(params) - set(rows)), len(views),
+                             len(VIEWS_NOT_RENDERED) + len(VIEWS_NOT_IMPLEMENTED), len(effects),
+                             len(EFFECTS_NOT_IMPLEMENTED)))
 
     count.extend([0, 0])
     try:
         T.run(t_reference)
         T.run(t_ranges)
+        T.run(t_contract)
         T.run(t_all)
         T.run(t_unharmed)
         s.stop()
