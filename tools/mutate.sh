@@ -90,6 +90,10 @@ sync_tree() {
     if [ -d "$top/clients/web/test/node_modules" ] && [ ! -e "$src/clients/web/test/node_modules" ]; then
         ln -s "$top/clients/web/test/node_modules" "$src/clients/web/test/node_modules"
     fi
+    # ../shared (API.md, which http_bad_requests checks against) beside the copy, as beside the tree
+    if [ -d "$top/../shared" ] && [ ! -e "$work/shared" ]; then
+        ln -s "$(cd "$top/.." && pwd)/shared" "$work/shared"
+    fi
 }
 
 build() {
