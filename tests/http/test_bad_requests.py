@@ -281,14 +281,17 @@ def main():
         what = "%s %s" % (method, path[:80])
         if not T.check(st == status, "%s: status %d, want %d (%r)" % (what, st, status, b[:200])):
             return None
-        T.check(rh.get("content-type") == "application/problem+json", "%s: problem+json (%r)" % (what, rh.get("content-type")))
+        T.check(rh.get("content-type") == "application/problem+json",
+                "%s: problem+json (%r)" % (what, rh.get("content-type")))
         try:
             doc = json.loads(b)
         except ValueError:
             T.check(False, "%s: body is JSON" % what)
             return None
-        T.check(doc.get("status") == status and doc.get("title") and "type" in doc, "%s: RFC 9457 fields %r" % (what, doc))
-        T.check(doc.get("request_id") == rh.get("x-request-id"), "%s: request id in body and header" % what)
+        T.check(doc.get("status") == status and doc.get("title") and "type" in doc,
+                "%s: RFC 9457 fields %r" % (what, doc))
+        T.check(doc.get("request_id") == rh.get("x-request-id"),
+                "%s: request id in body and header" % what)
         names = [p.get("name") for p in doc.get("invalid_params", [])]
         if name is not None:
             T.check(name in names, "%s: invalid_params name %r, got %r" % (what, name, names))
@@ -311,21 +314,26 @@ def main():
         for body, ct, st, name in JSON_CASES:
             expect("POST", "/v1/frame", st, name, body=body, headers={"Content-Type": ct})
         big = b'{"seed":1,"pad":"' + b"x" * (70 * 1024) + b'"}'
-        expect("POST", "/v1/frame", 413, "body", body=big, headers={"Content-Type": "application/json"})
+        expect("POST", "/v1/frame", 413, "body", body=big,
+               headers={"Content-Type": "application/json"})
         expect("PUT", "/v1/frame", 405, "method", allow="GET, HEAD, POST")
         expect("DELETE", "/v1/effects", 405, "method", allow="GET, HEAD")
         expect("GET", "/v1/sessions", 405, "method", allow="POST")
         expect("GET", "/v1/nosuch", 404, "path")
         expect("GET", "/v1/sessions/doesnotexist", 404, "id")
-        expect("PATCH", "/v1/sessions/doesnotexist", 404, "id", body=b"{}", headers={"Content-Type": "application/json"})
+        expect("PATCH", "/v1/sessions/doesnotexist", 404, "id", body=b"{}",
+               headers={"Content-Type": "application/json"})
         expect("DELETE", "/v1/sessions/doesnotexist", 404, "id")
         expect("GET", "/v1/sessions/deadbeef/frame", 404, "id")
         expect("GET", "/v1/sessions/deadbeef/stream", 404, "id")
-        expect("GET", "/v1/frame?width=32&height=32", 406, "Accept", headers={"Accept": "text/plain"})
-        expect("GET", "/v1/frame?width=32&height=32&format=exr", 406, "Accept", headers={"Accept": "image/png"})
+        expect("GET", "/v1/frame?width=32&height=32", 406, "Accept",
+               headers={"Accept": "text/plain"})
+        expect("GET", "/v1/frame?width=32&height=32&format=exr", 406, "Accept",
+               headers={"Accept": "image/png"})
         expect("GET", "/v1/scene?scene=nope", 400, "scene")
         expect("GET", "/v1/scene?camera=1", 400, "camera")
-        expect("POST", "/v1/sessions", 400, "body", body=b"{nope", headers={"Content-Type": "application/json"})
+        expect("POST", "/v1/sessions", 400, "body", body=b"{nope",
+               headers={"Content-Type": "application/json"})
         expect("POST", "/v1/sessions", 422, "lens.f_stop", body=b'{"lens":{"f_stop":0.1}}',
                headers={"Content-Type": "application/json"})
         # a real session: bad patches leave it untouched
@@ -333,8 +341,10 @@ def main():
         sid = json.loads(b)["id"]
         expect("PATCH", "/v1/sessions/" + sid, 422, "lens.f_stop", body=b'{"lens":{"f_stop":200}}',
                headers={"Content-Type": "application/merge-patch+json"})
-        expect("PATCH", "/v1/sessions/" + sid, 400, "body", body=b'{"lens":', headers={"Content-Type": "application/merge-patch+json"})
-        expect("PATCH", "/v1/sessions/" + sid, 415, "Content-Type", body=b"{}", headers={"Content-Type": "text/plain"})
+        expect("PATCH", "/v1/sessions/" + sid, 400, "body", body=b'{"lens":',
+               headers={"Content-Type": "application/merge-patch+json"})
+        expect("PATCH", "/v1/sessions/" + sid, 415, "Content-Type", body=b"{}",
+               headers={"Content-Type": "text/plain"})
         expect("GET", "/v1/sessions/%s/frame?width=2" % sid, 400, "width")
         expect("GET", "/v1/sessions/%s/stream?fstop=0" % sid, 400, "fstop")
         expect("POST", "/v1/sessions/" + sid, 405, "method", allow="GET, HEAD, PATCH, DELETE")
@@ -344,11 +354,13 @@ def main():
         for path in ("/v1/frame?width=16&height=16", "/readyz", "/metrics", "/v1/sessions/" + sid):
             st, rh, b = s.request("GET", path)
             count[0] += 1
-            T.check(st == 401 and "Authorization" in [p["name"] for p in json.loads(b)["invalid_params"]],
+            named = [p["name"] for p in json.loads(b)["invalid_params"]]
+            T.check(st == 401 and "Authorization" in named,
                     "missing token on %s -> 401 naming Authorization (%d)" % (path, st))
         st, rh, b = s.request("GET", "/v1/effects", headers={"Authorization": "Bearer nope"})
         count[0] += 1
-        T.check(st == 401 and rh.get("www-authenticate", "").startswith("Bearer"), "wrong token -> 401 with WWW-Authenticate")
+        T.check(st == 401 and rh.get("www-authenticate", "").startswith("Bearer"),
+                "wrong token -> 401 with WWW-Authenticate")
         T.check(count[0] - start >= 40, "at least 40 bad requests (%d)" % (count[0] - start))
         sys.stderr.write("%d bad requests sent (%d in all)\n" % (count[0] - start, count[0]))
 
