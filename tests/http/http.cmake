@@ -20,19 +20,25 @@ if(TARGET nocturne)
   endif()
   set(NC_HTTP_DIR ${CMAKE_CURRENT_LIST_DIR})
   foreach(t api bad_requests web)
-    add_test(NAME http_${t} COMMAND ${NC_PYTHON3} ${NC_HTTP_DIR}/test_${t}.py $<TARGET_FILE:nocturne>)
-    set_tests_properties(http_${t} PROPERTIES LABELS http TIMEOUT 600 SKIP_RETURN_CODE 77 RUN_SERIAL ON)
+    add_test(NAME http_${t}
+             COMMAND ${NC_PYTHON3} ${NC_HTTP_DIR}/test_${t}.py $<TARGET_FILE:nocturne>)
+    set_tests_properties(http_${t} PROPERTIES LABELS http TIMEOUT 600 SKIP_RETURN_CODE 77
+                         RUN_SERIAL ON)
   endforeach()
   # The viewer in Debian's firefox-esr over WebDriver BiDi (puppeteer-core); about 10 s here. Fails
   # where /usr/bin/firefox-esr is absent (tools/test-deps.sh installs it); skips only without
   # Vulkan.
-  add_test(NAME http_web_firefox COMMAND ${NC_PYTHON3} ${NC_HTTP_DIR}/test_web_firefox.py $<TARGET_FILE:nocturne>)
-  set_tests_properties(http_web_firefox PROPERTIES LABELS http TIMEOUT 150 SKIP_RETURN_CODE 77 RUN_SERIAL ON)
+  add_test(NAME http_web_firefox
+           COMMAND ${NC_PYTHON3} ${NC_HTTP_DIR}/test_web_firefox.py $<TARGET_FILE:nocturne>)
+  set_tests_properties(http_web_firefox PROPERTIES LABELS http TIMEOUT 150 SKIP_RETURN_CODE 77
+                       RUN_SERIAL ON)
   if(CURL_FOUND)
     add_executable(test_http_concurrency ${NC_HTTP_DIR}/test_concurrency.c)
-    target_link_libraries(test_http_concurrency PRIVATE rn_capture nc_testlib PkgConfig::CURL Threads::Threads)
-    add_test(NAME http_concurrency COMMAND ${NC_PYTHON3} ${NC_HTTP_DIR}/harness.py $<TARGET_FILE:nocturne> --
-             $<TARGET_FILE:test_http_concurrency>)
+    target_link_libraries(test_http_concurrency PRIVATE rn_capture nc_testlib PkgConfig::CURL
+                          Threads::Threads)
+    add_test(NAME http_concurrency
+             COMMAND ${NC_PYTHON3} ${NC_HTTP_DIR}/harness.py $<TARGET_FILE:nocturne> --
+                     $<TARGET_FILE:test_http_concurrency>)
     set_tests_properties(http_concurrency PROPERTIES LABELS http TIMEOUT 120 SKIP_RETURN_CODE 77
                          RUN_SERIAL ON)
   else()
@@ -40,9 +46,11 @@ if(TARGET nocturne)
                     "libcurl (libcurl4-openssl-dev) not found; tools/setup.sh installs it")
   endif()
   if(TARGET nocturne-cli)
-    add_test(NAME http_clients COMMAND ${NC_PYTHON3} ${NC_HTTP_DIR}/test_clients.py $<TARGET_FILE:nocturne>
-             $<TARGET_FILE:nocturne-cli>)
-    set_tests_properties(http_clients PROPERTIES LABELS http TIMEOUT 600 SKIP_RETURN_CODE 77 RUN_SERIAL ON)
+    add_test(NAME http_clients
+             COMMAND ${NC_PYTHON3} ${NC_HTTP_DIR}/test_clients.py $<TARGET_FILE:nocturne>
+                     $<TARGET_FILE:nocturne-cli>)
+    set_tests_properties(http_clients PROPERTIES LABELS http TIMEOUT 600 SKIP_RETURN_CODE 77
+                         RUN_SERIAL ON)
   else()
     nc_http_missing(http_clients
                     "nocturne-cli is not built (libcurl not found; tools/setup.sh installs it)")
