@@ -42,7 +42,8 @@ try {
   check(/^[0-9a-f]{32}$/.test(sid), "the page created a session " + sid);
   const effects = await page.$$eval("#effects input[type=checkbox]", (l) => l.length);
   check(effects >= 13, "a checkbox per effect (" + effects + ")");
-  check((await page.$$eval("#preset option", (l) => l.length)) >= 1, "preset picker filled from /v1/scene");
+  check((await page.$$eval("#preset option", (l) => l.length)) >= 1,
+        "preset picker filled from /v1/scene");
 
   // The stream shows a frame: the <img> gets the stream's size, i.e. Firefox decoded a part.
   await page.waitForFunction(() => {
@@ -56,7 +57,8 @@ try {
   const before = await shot();
   await sleep(500);
   // At rest (no animation) the shown frame holds still, so a change below is the patch's doing.
-  check((await shot()).equals(before), "the shown frame is steady before any change (" + before.length + " B png)");
+  check((await shot()).equals(before),
+        "the shown frame is steady before any change (" + before.length + " B png)");
 
   // Move the focus slider with the mouse, far from where it starts.
   const box = await (await page.$("#focus")).boundingBox();
@@ -94,8 +96,8 @@ try {
       const s = await shot();
       if (!s.equals(ref)) {
         const w = await page.$eval("#stream", (e) => e.naturalWidth);
-        console.error("note: frame " + digest(ref).slice(0, 12) + " -> " + digest(s).slice(0, 12) + " after " +
-                      (i + 1) * 250 + " ms (naturalWidth " + w + ")");
+        console.error("note: frame " + digest(ref).slice(0, 12) + " -> " + digest(s).slice(0, 12) +
+                      " after " + (i + 1) * 250 + " ms (naturalWidth " + w + ")");
         return true;
       }
     }
@@ -104,7 +106,8 @@ try {
   if (dof) {
     check(await waitDiffers(before), "the next stream frame differs after the focus change");
   } else {
-    console.error("note: this renderer does not implement dof; checking the stream with the EV100 slider");
+    console.error("note: this renderer does not implement dof; " +
+                  "checking the stream with the EV100 slider");
     await sleep(1500); // the focus-only part (identical pixels) has arrived by now
     const ref = await shot();
     const evBox = await (await page.$("#ev100")).boundingBox();
@@ -117,7 +120,8 @@ try {
   }
 
   // Timings table shows the passes.
-  await page.waitForFunction(() => document.querySelectorAll("#timings tr").length > 2, { timeout: 30000 });
+  await page.waitForFunction(() => document.querySelectorAll("#timings tr").length > 2,
+                             { timeout: 30000 });
   const rows = await page.$$eval("#timings tr", (trs) => trs.map((t) => t.dataset.pass));
   check(rows.includes("gpu") && rows.length > 3, "per-pass timings shown: " + rows.join(","));
   check(consoleErrors.length === 0, "no console errors: " + consoleErrors.join(" | "));

@@ -15,8 +15,8 @@ const context = await chromium.launchPersistentContext(profile, {
   executablePath: process.env.CHROMIUM || "/usr/bin/chromium",
   headless: true,
   viewport: { width: 1100, height: 520 },
-  args: ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking",
-         "--disable-component-update", "--disable-sync"],
+  args: ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+         "--disable-background-networking", "--disable-component-update", "--disable-sync"],
 });
 try {
   const page = context.pages()[0] || (await context.newPage());
@@ -45,8 +45,8 @@ try {
   const box = await page.locator("#focus").boundingBox();
   const startPos = await page.$eval("#focus", (e) => +e.value);
   const x = startPos > 500 ? box.x + box.width * 0.04 : box.x + box.width * 0.96;
-  const patchResp = page.waitForResponse((r) => r.request().method() === "PATCH" && r.url().includes(sid),
-                                         { timeout: 30000 });
+  const patchResp = page.waitForResponse(
+    (r) => r.request().method() === "PATCH" && r.url().includes(sid), { timeout: 30000 });
   await page.mouse.click(x, box.y + box.height / 2);
   const pr = await patchResp;
   // Everything below waits for the patched frame (up to a minute): a failed PATCH ends the test
@@ -81,13 +81,14 @@ try {
   if (dof) {
     check(await waitDiffers(before), "the next stream frame differs after the focus change");
   } else {
-    console.error("note: this renderer does not implement dof; checking the stream with the EV100 slider");
+    console.error("note: this renderer does not implement dof; " +
+                  "checking the stream with the EV100 slider");
     await sleep(1500); // the focus-only part (identical pixels) has arrived by now
     const ref = await img.screenshot();
     const evBox = await page.locator("#ev100").boundingBox();
     const evPos = await page.$eval("#ev100", (e) => +e.value);
-    const evResp = page.waitForResponse((r) => r.request().method() === "PATCH" && r.url().includes(sid),
-                                        { timeout: 30000 });
+    const evResp = page.waitForResponse(
+      (r) => r.request().method() === "PATCH" && r.url().includes(sid), { timeout: 30000 });
     await page.mouse.click(evPos > 500 ? evBox.x + evBox.width * 0.1 : evBox.x + evBox.width * 0.9,
                            evBox.y + evBox.height / 2);
     check((await evResp).status() === 200, "moving the EV100 slider PATCHes the session");
@@ -95,7 +96,8 @@ try {
   }
 
   // Timings table shows the passes.
-  await page.waitForFunction(() => document.querySelectorAll("#timings tr").length > 2, null, { timeout: 30000 });
+  await page.waitForFunction(() => document.querySelectorAll("#timings tr").length > 2, null,
+                             { timeout: 30000 });
   const rows = await page.$$eval("#timings tr", (trs) => trs.map((t) => t.dataset.pass));
   check(rows.includes("gpu") && rows.length > 3, "per-pass timings shown: " + rows.join(","));
   check(consoleErrors.length === 0, "no console errors: " + consoleErrors.join(" | "));
