@@ -107,14 +107,15 @@ static void test_highlights(void) {
     free(hl);
     printf("  %ld highlight pixels: %ld white without tonemap, %ld with; tonemapped mean code %.1f "
            "(dimmest third, luminance %.2f) vs %.1f (brightest third, %.2f)\n",
-           hi, off_white, on_white, n_lo ? sum_lo / n_lo : 0, n_lo ? y_lo / n_lo : 0, n_hi ? sum_hi / n_hi : 0,
-           n_hi ? y_hi / n_hi : 0);
+           hi, off_white, on_white, n_lo ? sum_lo / n_lo : 0, n_lo ? y_lo / n_lo : 0,
+           n_hi ? sum_hi / n_hi : 0, n_hi ? y_hi / n_hi : 0);
     NC_CHECKF(hi >= 30, "only %ld highlight pixels at this exposure", hi);
     NC_CHECKF(off_white >= hi * 95 / 100, "tonemap off: %ld of %ld highlights clipped", off_white,
               hi);
     NC_CHECKF(on_white <= hi / 100, "tonemap on: %ld of %ld highlights still white", on_white, hi);
-    NC_CHECKF(n_lo >= 10 && y_hi > 1.2 * y_lo, "highlight thirds: %ld pixels, luminance %.2f vs %.2f", n_lo,
-              n_lo ? y_lo / n_lo : 0, n_hi ? y_hi / n_hi : 0);
+    NC_CHECKF(n_lo >= 10 && y_hi > 1.2 * y_lo,
+              "highlight thirds: %ld pixels, luminance %.2f vs %.2f", n_lo, n_lo ? y_lo / n_lo : 0,
+              n_hi ? y_hi / n_hi : 0);
     if (n_lo >= 10) NC_CHECK(sum_hi / n_hi > sum_lo / n_lo + 2.0);
     /* the tonemap also lifts nothing into clipping that was not a highlight */
     long extra = 0;
@@ -180,8 +181,6 @@ static void test_auto_exposure(void) {
 /* ---- one stop doubles linear radiance ---- */
 
 /* IEC 61966-2-1, written out here rather than taken from the renderer or the test library. */
-static double srgb_decode(double s) { return s <= 0.04045 ? s / 12.92 : pow((s + 0.055) / 1.055, 2.4); }
-
 /* Sums, over the channels whose exposed radiance lies well inside the 8-bit range at every EV of
  * the set, of the decoded output and of the exposed EXR radiance. The selection is made on the
  * EXR radiance, not on the noisy codes, so the +-1/255 dither and rounding average out instead
@@ -190,7 +189,7 @@ static double srgb_decode(double s) { return s <= 0.04045 ? s / 12.92 : pow((s +
 static void ev_sums(const rn_frame *hdr, rn_frame *png, const double *ev, int n, double *out_sum,
                     double *hdr_sum, long *count) {
     /* codes 24..230: above where one code is a large step, below the clip with the dither */
-    const double lo = srgb_decode(24 / 255.0), hi = srgb_decode(230 / 255.0);
+    const double lo = nc_srgb_to_linear(24 / 255.0), hi = nc_srgb_to_linear(230 / 255.0);
     for (int i = 0; i < n; i++) out_sum[i] = hdr_sum[i] = 0;
     *count = 0;
     size_t npx = (size_t)hdr->width * hdr->height;
@@ -205,7 +204,7 @@ static void ev_sums(const rn_frame *hdr, rn_frame *png, const double *ev, int n,
             if (!in) continue;
             (*count)++;
             for (int i = 0; i < n; i++) {
-                out_sum[i] += srgb_decode(png[i].rgba8[k * 4 + c] / 255.0);
+                out_sum[i] += nc_srgb_to_linear(png[i].rgba8[k * 4 + c] / 255.0);
                 hdr_sum[i] += l / (1.2 * pow(2.0, ev[i]));
             }
         }
