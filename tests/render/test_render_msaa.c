@@ -48,27 +48,30 @@ static void test_reference_equal(void) {
             return;
         }
         nc_img_diff d = nc_image_compare(opt.rgba8, ref.rgba8, opt.width, opt.height, 1);
-        printf("  %s: edge-optimised vs all-samples: max diff %d/255, %.3f%% of pixels beyond 1/255, PSNR %.1f dB\n",
+        printf("  %s: edge-optimised vs all-samples: max diff %d/255, %.3f%% of pixels beyond "
+               "1/255, PSNR %.1f dB\n",
                presets[i], d.max_diff, 100 * d.fail_fraction, d.psnr);
         /* per-pixel shading of a pixel whose samples lie on one surface is the shading of their
          * mean, not the mean of their shadings: the two agree to first order; where light
          * changes within a pixel (sharp highlights, shadow and spot-cone borders, grazing wet
          * road just under the heuristic's depth allowance) a few pixels stay apart, 0.21% on
          * closeup and 0.34% on street at 320x180 */
-        NC_CHECKF(d.fail_fraction <= 0.004, "%s: %.3f%% of pixels differ by more than 1/255", presets[i],
-                  100 * d.fail_fraction);
+        NC_CHECKF(d.fail_fraction <= 0.004, "%s: %.3f%% of pixels differ by more than 1/255",
+                  presets[i], 100 * d.fail_fraction);
         NC_CHECKF(d.psnr >= 50.0, "%s: PSNR %.1f dB", presets[i], d.psnr);
         NC_CHECK(opt.lighting_invocations[0] > 0 && opt.lighting_invocations[1] > 0);
-        /* the reference shades every sample in one full-screen pass: one to four invocations
-         * per pixel (lavapipe counts one per pixel, plus the rows of the pass 1 note) */
+        /* the reference shades every sample in one full-screen pass; lavapipe counts its
+         * sample-rate invocations once per pixel, plus the extra rows of the pass 1 note: the
+         * count equals pass 1's full-screen triangle exactly (measured at the 8 sizes there,
+         * closeup and street), at most 7.5 rows over one per pixel */
         long np = (long)opt.width * opt.height;
-        NC_CHECKF(ref.lighting_invocations[0] == 0 &&
-                      ref.lighting_invocations[1] >= (unsigned long long)np &&
-                      ref.lighting_invocations[1] <=
-                          4ull * (unsigned long long)(np + 8 * opt.width),
-                  "%s reference: pipeline statistics %llu / %llu for %ld pixels", presets[i],
-                  (unsigned long long)ref.lighting_invocations[0],
-                  (unsigned long long)ref.lighting_invocations[1], np);
+        unsigned long long r1 = ref.lighting_invocations[1];
+        NC_CHECKF(ref.lighting_invocations[0] == 0 && r1 == opt.lighting_invocations[0] &&
+                      r1 >= (unsigned long long)np &&
+                      2 * r1 <= 2ull * (unsigned long long)np + 15ull * (unsigned)opt.width,
+                  "%s reference: pipeline statistics %llu / %llu for %ld pixels (pass 1: %llu)",
+                  presets[i], (unsigned long long)ref.lighting_invocations[0], r1, np,
+                  (unsigned long long)opt.lighting_invocations[0]);
         rn_frame_release(&opt);
         rn_frame_release(&ref);
     }
@@ -103,10 +106,12 @@ static void test_edge_pixels_match_reference_hdr(void) {
             if (!(m <= worst)) worst = m;
             bad += !(m <= 2e-3);
         }
-        printf("  %s: %ld edge pixels, %ld differ from the reference by more than 0.2%% (worst %.2g)\n", presets[i],
-               edges, bad, worst);
-        NC_CHECKF(edges > 0 && bad == 0, "%s: %ld of %ld edge pixels differ from the reference (worst %.3g)",
-                  presets[i], bad, edges, worst);
+        printf("  %s: %ld edge pixels, %ld differ from the reference by more than 0.2%% (worst "
+               "%.2g)\n",
+               presets[i], edges, bad, worst);
+        NC_CHECKF(edges > 0 && bad == 0,
+                  "%s: %ld of %ld edge pixels differ from the reference (worst %.3g)", presets[i],
+                  bad, edges, worst);
         free(mask);
         rn_frame_release(&e);
         rn_frame_release(&opt);
@@ -117,21 +122,20 @@ static void test_edge_pixels_match_reference_hdr(void) {
 static void test_edges_and_statistics(void) {
     const char *presets[] = {"closeup", "street", "puddle", "overview"};
     for (int i = 0; i < 4; i++) {
-        rn_frame e, f, x;
+        rn_frame e, f;
         char q[256];
         snprintf(q, sizeof q, "preset=%s&width=320&height=180", presets[i]);
         NC_REQUIRE(rt_render_q(&e, NULL, "%s&view=edges", q));
-        uint8_t *mask = NULL;
-        long edges = count_edges(&e, &mask);
+        long edges = count_edges(&e, NULL);
         long px = (long)e.width * e.height;
         double share = (double)edges / px;
         NC_REQUIRE(rt_render_q(&f, NULL, "%s&effects=-dof", q));
-        NC_REQUIRE(rt_render_q(&x, NULL, "%s&format=exr&layers=z", q));
         printf("  %-8s edges %5.2f%% of pixels; lighting pass 1 shaded %llu (%ld non-edge pixels), "
                "pass 2 %llu (4 x %ld edge pixels = %ld); pipeline statistics %llu / %llu\n",
                presets[i], 100 * share, (unsigned long long)f.lighting_shaded[0], px - edges,
                (unsigned long long)f.lighting_shaded[1], edges, 4 * edges,
-               (unsigned long long)f.lighting_invocations[0], (unsigned long long)f.lighting_invocations[1]);
+               (unsigned long long)f.lighting_invocations[0],
+               (unsigned long long)f.lighting_invocations[1]);
         if (i == 0) NC_CHECKF(share < 0.10, "closeup: %.2f%% edge pixels", 100 * share);
         NC_CHECKF(share < 0.25, "%s: %.2f%% edge pixels", presets[i], 100 * share);
         double p1 = (double)f.lighting_shaded[0], p2 = (double)f.lighting_shaded[1];
@@ -145,36 +149,19 @@ static void test_edges_and_statistics(void) {
          * size, so it invokes exactly 64 * ceil(edges / 16) (compute invocations count whole
          * groups; measured equal at 160x90 .. 1280x720). Pass 1 is one full-screen triangle
          * over every pixel (it discards edges inside the shader, so they count): at least one
-         * invocation per pixel; lavapipe counts a few rows more (the width times 4 to 7.5 rows,
-         * measured at 8 sizes from 64x36 to 1280x720: +1760 at 320x180), so up to 8 rows. */
+         * invocation per pixel; lavapipe counts a few rows more: the width times 5.5 rows at
+         * 64x36, 320x180 (+1760), 640x360 and 1280x720, 6.47 at 240x135 and 7.5 at 96x54,
+         * 160x90 and 480x270 (closeup and street alike), so up to 7.5 rows. */
         unsigned long long inv0 = f.lighting_invocations[0], inv1 = f.lighting_invocations[1];
         unsigned long long want1 = 64ull * (unsigned long long)((edges + 15) / 16);
         NC_CHECKF(inv1 == want1, "%s: pass 2 pipeline statistics %llu compute invocations, "
                   "%ld edge pixels need %llu", presets[i], inv1, edges, want1);
-        NC_CHECKF(inv0 >= (unsigned long long)px && inv0 <= (unsigned long long)(px + 8 * e.width),
+        NC_CHECKF(inv0 >= (unsigned long long)px &&
+                      2 * inv0 <= 2ull * (unsigned long long)px + 15ull * (unsigned)e.width,
                   "%s: pass 1 pipeline statistics %llu fragment invocations for %ld pixels "
                   "(%ld non-edge)", presets[i], inv0, px, px - edges);
-        /* every silhouette (a depth jump between neighbours) has an edge pixel on one side */
-        long jumps = 0, missed = 0;
-        for (int y = 0; y < x.height && mask; y++)
-            for (int xx = 0; xx + 1 < x.width; xx++) {
-                size_t a = (size_t)y * x.width + xx, b = a + 1;
-                float za = x.depth[a], zb = x.depth[b];
-                bool sky_a = !isfinite(za), sky_b = !isfinite(zb);
-                bool jump = sky_a != sky_b || (!sky_a && !sky_b && fmaxf(za, zb) > 1.5f * fminf(za, zb));
-                if (!jump) continue;
-                jumps++;
-                missed += !mask[a] && !mask[b];
-            }
-        printf("           %ld silhouette steps, %ld without an edge pixel\n", jumps, missed);
-        /* a depth step between two pixels needs no edge when the boundary runs exactly between
-         * them (all samples of each on one side); those are reported, and
-         * test_edges_contain_every_silhouette (per-sample depths) is what proves no
-         * multi-surface pixel was shaded once */
-        free(mask);
         rn_frame_release(&e);
         rn_frame_release(&f);
-        rn_frame_release(&x);
     }
 }
 
@@ -278,7 +265,8 @@ static void test_resolve_is_sample_mean(void) {
             for (int c = 0; c < 3; c++) {
                 double want = 0;
                 for (int i = 0; i < 4; i++)
-                    want += 0.25 * hi.hdr[((size_t)(4 * y + sy[i]) * hi.width + 4 * x + sx[i]) * 4 + c];
+                    want +=
+                        0.25 * hi.hdr[((size_t)(4 * y + sy[i]) * hi.width + 4 * x + sx[i]) * 4 + c];
                 double got = lo.hdr[((size_t)y * lo.width + x) * 4 + c];
                 double err = fabs(got - want);
                 if (err > worst) worst = err;
@@ -314,8 +302,8 @@ static void test_silhouette_antialiasing(void) {
         lit_on += a > 16;
         lit_off += b > 16;
     }
-    printf("  spheres: msaa on %ld lit, %ld intermediate; off %ld lit, %ld intermediate\n", lit_on, mid_on,
-           lit_off, mid_off);
+    printf("  spheres: msaa on %ld lit, %ld intermediate; off %ld lit, %ld intermediate\n", lit_on,
+           mid_on, lit_off, mid_off);
     NC_CHECK(lit_off > 0 && lit_on > 0);
     NC_CHECKF(mid_on >= 8, "msaa on: only %ld intermediate pixels", mid_on);
     NC_CHECKF(mid_off == 0, "msaa off: %ld intermediate pixels", mid_off);
@@ -415,7 +403,8 @@ static void test_no_growth_per_frame(void) {
     rn_renderer_desc d = {.validate = true, .log = rt_log};
     NC_REQUIRE(rn_renderer_create(&d, &own) == RN_OK);
     rt_r = own;
-    const char *q[3] = {"preset=street&width=64&height=36", "preset=closeup&width=64&height=36&format=exr",
+    const char *q[3] = {"preset=street&width=64&height=36",
+                        "preset=closeup&width=64&height=36&format=exr",
                         "preset=street&width=64&height=36&effects=-msaa"};
     for (int i = 0; i < 4; i++) {
         rn_renderer_set_msaa_reference(rt_r, i == 3);
@@ -426,14 +415,15 @@ static void test_no_growth_per_frame(void) {
             rn_frame f;
             /* every frame a new camera and focus, as a server sees them: a driver that specialised
              * shaders on uniform values would compile again for each */
-            NC_REQUIRE(rt_render_q(&f, NULL, "%s&cam_pos=%.3f,1.6,%.3f&focus=%.2f", query, 0.1 + 0.01 * k,
-                                   2.0 - 0.01 * k, 1.0 + 0.1 * k));
+            NC_REQUIRE(rt_render_q(&f, NULL, "%s&cam_pos=%.3f,1.6,%.3f&focus=%.2f", query,
+                                   0.1 + 0.01 * k, 2.0 - 0.01 * k, 1.0 + 0.1 * k));
             rn_frame_release(&f);
         }
         long grew = rss_kb() - before;
         rn_renderer_set_msaa_reference(rt_r, false);
         if (before <= 0) continue; /* no /proc */
-        printf("  %s%s: resident set %+ld kB over 12 frames\n", query, i == 3 ? " (reference)" : "", grew);
+        printf("  %s%s: resident set %+ld kB over 12 frames\n", query, i == 3 ? " (reference)" : "",
+               grew);
         NC_CHECKF(grew < 4096, "%s: the process grew by %ld kB over 12 frames", query, grew);
     }
     uint32_t ve = rn_renderer_validation_errors(own);
@@ -446,7 +436,8 @@ int main(void) {
     rt_begin();
     /* lavapipe has everything msaa needs (4x targets, 4x S8 stencil, multisampled storage
      * images, subgroup ballots); a device without them renders 1x with a warning */
-    NC_CHECKF(rn_renderer_effects_implemented(rt_r) & NC_FX_BIT(NC_FX_MSAA), "renderer without msaa");
+    NC_CHECKF(rn_renderer_effects_implemented(rt_r) & NC_FX_BIT(NC_FX_MSAA),
+              "renderer without msaa");
     RT_RUN(test_reference_equal);
     RT_RUN(test_edge_pixels_match_reference_hdr);
     RT_RUN(test_edges_and_statistics);
