@@ -26,12 +26,15 @@ typedef struct lens {
     double fstop, focus_m;
 } lens;
 
-static double lens_focal(const lens *L) { return L->focal_mm > 0 ? L->focal_mm : 12.0 / tan(20.0 * M_PI / 180.0); }
+/* No focal_length in the query: the renderer takes it from the fov, and the calibration scene's
+ * fov is API.md's documented 40 degrees when none is given (none is) */
+static double lens_focal(const lens *L) {
+    return L->focal_mm > 0 ? L->focal_mm : rt_focal_mm_from_fov(40.0);
+}
 
-/* API.md: c = f^2 / (N (S - f)) * |d - S| / d on a 36x24 mm sensor, scaled by H / 24 mm. */
+/* API.md's thin lens (rt_common.h), unsigned: a bokeh's diameter */
 static double coc_px(const lens *L, double d_m) {
-    double f = lens_focal(L), S = L->focus_m * 1000.0, d = d_m * 1000.0;
-    return f * f / (L->fstop * (S - f)) * fabs(d - S) / d * H / 24.0;
+    return fabs(rt_thin_lens_coc_px(lens_focal(L), L->fstop, L->focus_m, d_m, H));
 }
 
 static bool render_calib(const lens *L, const char *bokeh, bool dof, rn_frame *f) {
@@ -39,10 +42,11 @@ static bool render_calib(const lens *L, const char *bokeh, bool dof, rn_frame *f
     if (L->focal_mm > 0) snprintf(fl, sizeof fl, "&focal_length=%g", L->focal_mm);
     /* the far spheres are under a pixel: MSAA (on by default) gives them their footprint, and
      * its 1x depth is the nearest sample's, so a partly covered pixel carries the sphere's CoC */
-    return rt_render_q(f, NULL,
-                       "scene=calibration&width=%d&height=%d&format=exr&layers=rgba&fstop=%g&focus=%g%s"
-                       "&bokeh=%s&effects=%s",
-                       W, H, L->fstop, L->focus_m, fl, bokeh, dof ? "all" : "-dof") &&
+    return rt_render_q(
+               f, NULL,
+               "scene=calibration&width=%d&height=%d&format=exr&layers=rgba&fstop=%g&focus=%g%s"
+               "&bokeh=%s&effects=%s",
+               W, H, L->fstop, L->focus_m, fl, bokeh, dof ? "all" : "-dof") &&
            f->hdr;
 }
 
@@ -71,11 +75,14 @@ static bool ideal_inside(int blades, double rot, double x, double y) {
     return true;
 }
 
-static double ideal_area(int blades) { return blades < 3 ? M_PI : 0.5 * blades * sin(2.0 * M_PI / blades); }
+static double ideal_area(int blades) {
+    return blades < 3 ? M_PI : 0.5 * blades * sin(2.0 * M_PI / blades);
+}
 
 /* Measure the bokeh around screen point (px, py) whose expected diameter is c, against the
  * aperture turned clockwise by rot_deg. */
-static bokeh_meas measure_rot(const rn_frame *f, double px, double py, double c, int blades, double rot_deg) {
+static bokeh_meas measure_rot(const rn_frame *f, double px, double py, double c, int blades,
+                              double rot_deg) {
     bokeh_meas m = {0};
     int r = (int)(c / 2 + 8);
     int x0 = (int)px - r, x1 = (int)px + r, y0 = (int)py - r, y1 = (int)py + r;
@@ -109,7 +116,8 @@ static bokeh_meas measure_rot(const rn_frame *f, double px, double py, double c,
     for (int y = y0; y <= y1; y++)
         for (int x = x0; x <= x1; x++) {
             bool a = lum(f, x, y) > 0.5 * plateau;
-            bool b = ideal_inside(blades, rot_deg * M_PI / 180.0, (x + 0.5 - m.cx) / R, (y + 0.5 - m.cy) / R);
+            bool b = ideal_inside(blades, rot_deg * M_PI / 180.0, (x + 0.5 - m.cx) / R,
+                                  (y + 0.5 - m.cy) / R);
             above += a;
             inter += a && b;
             uni += a || b;
@@ -138,7 +146,7 @@ static bool sphere_px(const rn_frame *f, int i, double *x, double *y) {
  * not an error of the renderer. */
 static double model_diameter(const lens *L, int i, double c, int blades, double rot_deg, double cx,
                              double cy) {
-    double s = 2.0 * 2.0 / (sph_d[i] * 1000.0) * lens_focal(L) * H / 24.0; /* px */
+    double s = 2.0 * 2.0 / (sph_d[i] * 1000.0) * lens_focal(L) * H / RT_SENSOR_H_MM; /* px */
     /* 48 points spread evenly over the source disc (sunflower), 4x4 points over each pixel */
     enum { NSRC = 48, SUB = 4 };
     double qx[NSRC], qy[NSRC];
@@ -168,7 +176,8 @@ static double model_diameter(const lens *L, int i, double c, int blades, double 
     for (int y = y0; y <= y1; y++)
         for (int x = x0; x <= x1; x++) {
             double dx = x + 0.5 - cx, dy = y + 0.5 - cy;
-            if (dx * dx + dy * dy <= inner * inner) plateau += v[(size_t)(y - y0) * w + (x - x0)], n++;
+            if (dx * dx + dy * dy <= inner * inner)
+                plateau += v[(size_t)(y - y0) * w + (x - x0)], n++;
         }
     plateau = n ? plateau / n : 1.0;
     long above = 0;
@@ -178,7 +187,8 @@ static double model_diameter(const lens *L, int i, double c, int blades, double 
     return 2.0 * sqrt((double)above / ideal_area(blades));
 }
 
-/* One lens setting: diameter, shape (IoU from iou_min_px), energy; the in-focus sphere unchanged. */
+/* One lens setting: diameter, shape (IoU from iou_min_px), energy; the in-focus sphere unchanged.
+ */
 static void check_lens_iou(const lens *L, const char *bokeh, int blades, double iou_min_px) {
     rn_frame on, off;
     memset(&on, 0, sizeof on);
@@ -192,7 +202,8 @@ static void check_lens_iou(const lens *L, const char *bokeh, int blades, double 
         bokeh_meas ref = measure(&off, x, y, c < 4 ? 4 : c, blades);
         if (!(ref.energy > 0)) {
             /* 2 mm far away is under the MSAA sample spacing: nothing to blur */
-            fprintf(stderr, "  f=%.0fmm: sphere %d (d=%gm) covers no sample: skipped\n", lens_focal(L), i, sph_d[i]);
+            fprintf(stderr, "  f=%.0fmm: sphere %d (d=%gm) covers no sample: skipped\n",
+                    lens_focal(L), i, sph_d[i]);
             continue;
         }
         measured++;
@@ -204,7 +215,9 @@ static void check_lens_iou(const lens *L, const char *bokeh, int blades, double 
                     double d = fabs(lum(&on, xx, yy) - lum(&off, xx, yy));
                     if (d > maxd) maxd = d;
                 }
-            fprintf(stderr, "  f=%.0fmm f/%.1f S=%.0fm sphere %d (d=%gm) in focus: max |on-off| %.4g of peak %.4g\n",
+            fprintf(stderr,
+                    "  f=%.0fmm f/%.1f S=%.0fm sphere %d (d=%gm) in focus: max |on-off| %.4g of "
+                    "peak %.4g\n",
                     lens_focal(L), L->fstop, L->focus_m, i, sph_d[i], maxd, ref.peak);
             NC_CHECKF(maxd <= 1e-3 * ref.peak, "in-focus sphere %d changed by %g", i, maxd);
             continue;
@@ -215,14 +228,16 @@ static void check_lens_iou(const lens *L, const char *bokeh, int blades, double 
         double dmod = model_diameter(L, i, c, blades, 0, m.cx, m.cy);
         double rel = m.diameter / dmod - 1;
         fprintf(stderr,
-                "  f=%.0fmm f/%.1f S=%gm %s sphere %d (d=%gm): CoC %.2f px, bokeh %.2f px (thin lens on "
+                "  f=%.0fmm f/%.1f S=%gm %s sphere %d (d=%gm): CoC %.2f px, bokeh %.2f px (thin "
+                "lens on "
                 "the sphere's image %.2f px: %+.2f%%), IoU %.3f, light %.3f of dof-off\n",
-                lens_focal(L), L->fstop, L->focus_m, bokeh, i, sph_d[i], c, m.diameter, dmod, 100 * rel, m.iou,
-                er);
+                lens_focal(L), L->fstop, L->focus_m, bokeh, i, sph_d[i], c, m.diameter, dmod,
+                100 * rel, m.iou, er);
         /* every size: small quads integrate the shape's summed-area table exactly, and a
          * sphere's texel takes only its own samples' coverage (dof_prepare.frag) */
         NC_CHECKF(fabs(er - 1.0) <= 0.05, "sphere %d: light %.3f of the in-focus frame's", i, er);
-        NC_CHECKF(fabs(m.diameter - c) <= 2.0, "sphere %d: bokeh %.2f px, thin lens %.2f px", i, m.diameter, c);
+        NC_CHECKF(fabs(m.diameter - c) <= 2.0, "sphere %d: bokeh %.2f px, thin lens %.2f px", i,
+                  m.diameter, c);
         /* 2% relative from 20 px (a triangle from 24 px, where its corners are more than a pixel
          * or two): measured -0.4..+1.4% over 14 bokehs of 21..80 px here and in shapes() and
          * rotation() (a triangle +1.8% at 66 px); a CoC 3% larger moves each past +2%, 3% smaller
@@ -231,7 +246,8 @@ static void check_lens_iou(const lens *L, const char *bokeh, int blades, double 
          * would be a quarter of a pixel (measured -2.7% at 13.6 px, +2.1% at 12 px, +4.7% for a
          * triangle at 16 px), so there only the 2 px bound above holds. */
         if (c >= fmax(20.0, iou_min_px))
-            NC_CHECKF(fabs(rel) <= 0.02, "sphere %d: bokeh %.2f px, thin lens %.2f px (CoC %.2f): %+.2f%%", i,
+            NC_CHECKF(fabs(rel) <= 0.02,
+                      "sphere %d: bokeh %.2f px, thin lens %.2f px (CoC %.2f): %+.2f%%", i,
                       m.diameter, dmod, c, 100 * rel);
         /* the shape from 10 px: a smaller bokeh covers under ~80 pixels, and the ring of pixels
          * its outline cuts (half in, half out at the half-plateau threshold) is most of them */
@@ -246,7 +262,9 @@ done:
 }
 
 /* Background bokeh (focus 2 m, spheres behind), 85 mm: 57, -, 28, 42, 50 px. */
-static void check_lens(const lens *L, const char *bokeh, int blades) { check_lens_iou(L, bokeh, blades, 10.0); }
+static void check_lens(const lens *L, const char *bokeh, int blades) {
+    check_lens_iou(L, bokeh, blades, 10.0);
+}
 
 static void lens_85mm_f2_focus2(void) {
     lens L = {85, 2.0, 2.0};
@@ -302,12 +320,16 @@ static void shapes(void) {
             /* the wrong shape must fit worse: the test can tell shapes apart */
             bokeh_meas other = measure(&f, x, y, c, 0);
             double dmod = model_diameter(&L, 0, c, blades[s], 0, m.cx, m.cy);
-            fprintf(stderr, "  %s: IoU %.3f (circle %.3f), diameter %.2f of %.2f px (thin lens on the image %.2f: "
-                    "%+.2f%%)\n", names[s], m.iou, other.iou, m.diameter, c, dmod, 100 * (m.diameter / dmod - 1));
-            NC_CHECKF(fabs(m.diameter / dmod - 1) <= 0.02, "%s: diameter %.2f px, thin lens %.2f", names[s],
-                      m.diameter, dmod);
+            fprintf(stderr,
+                    "  %s: IoU %.3f (circle %.3f), diameter %.2f of %.2f px (thin lens on the "
+                    "image %.2f: "
+                    "%+.2f%%)\n",
+                    names[s], m.iou, other.iou, m.diameter, c, dmod, 100 * (m.diameter / dmod - 1));
+            NC_CHECKF(fabs(m.diameter / dmod - 1) <= 0.02, "%s: diameter %.2f px, thin lens %.2f",
+                      names[s], m.diameter, dmod);
             NC_CHECKF(m.iou >= 0.9, "%s: IoU %.3f", names[s], m.iou);
-            NC_CHECKF(m.iou > other.iou, "%s: fits no better than a circle (%.3f vs %.3f)", names[s], m.iou, other.iou);
+            NC_CHECKF(m.iou > other.iou, "%s: fits no better than a circle (%.3f vs %.3f)",
+                      names[s], m.iou, other.iou);
         }
         rn_frame_release(&f);
     }
@@ -326,12 +348,14 @@ static bool same_hdr(const rn_frame *a, const rn_frame *b) {
  * at 320x180, where the near sphere's bokeh is still 14 px. */
 static void rotation(void) {
     lens L = {85, 2.0, 2.0};
-    const char *small =
-        "scene=calibration&width=320&height=180&format=exr&layers=rgba&fstop=2&focus=2&focal_length=85";
+    const char *small = "scene=calibration&width=320&height=180&format=exr&layers=rgba&fstop=2&"
+                        "focus=2&focal_length=85";
     rn_frame def, turned, zero, circle, circle_turned, f;
     memset(&def, 0, sizeof def), memset(&turned, 0, sizeof turned), memset(&zero, 0, sizeof zero);
-    memset(&circle, 0, sizeof circle), memset(&circle_turned, 0, sizeof circle_turned), memset(&f, 0, sizeof f);
-    if (!rt_render_q(&def, NULL, "%s", small) || !rt_render_q(&turned, NULL, "%s&bokeh_rotation=30", small))
+    memset(&circle, 0, sizeof circle), memset(&circle_turned, 0, sizeof circle_turned),
+        memset(&f, 0, sizeof f);
+    if (!rt_render_q(&def, NULL, "%s", small) ||
+        !rt_render_q(&turned, NULL, "%s&bokeh_rotation=30", small))
         goto done;
     NC_CHECKF(!same_hdr(&def, &turned), "bokeh_rotation=30 changed nothing at 320x180");
     static const double rot[2] = {30, 15}, wrong[2] = {0, -15};
@@ -344,14 +368,17 @@ static void rotation(void) {
         bokeh_meas m = measure_rot(&f, x, y, c, 6, rot[k]);
         bokeh_meas o = measure_rot(&f, x, y, c, 6, wrong[k]);
         double dmod = model_diameter(&L, 0, c, 6, rot[k], m.cx, m.cy);
-        fprintf(stderr, "  hexagon turned %g: IoU %.3f (turned %g: %.3f), diameter %.2f of %.2f px (thin lens on "
-                "the image %.2f: %+.2f%%)\n", rot[k], m.iou, wrong[k], o.iou, m.diameter, c, dmod,
-                100 * (m.diameter / dmod - 1));
-        NC_CHECKF(fabs(m.diameter / dmod - 1) <= 0.02, "turned %g: diameter %.2f px, thin lens %.2f", rot[k],
-                  m.diameter, dmod);
+        fprintf(stderr,
+                "  hexagon turned %g: IoU %.3f (turned %g: %.3f), diameter %.2f of %.2f px (thin "
+                "lens on "
+                "the image %.2f: %+.2f%%)\n",
+                rot[k], m.iou, wrong[k], o.iou, m.diameter, c, dmod, 100 * (m.diameter / dmod - 1));
+        NC_CHECKF(fabs(m.diameter / dmod - 1) <= 0.02,
+                  "turned %g: diameter %.2f px, thin lens %.2f", rot[k], m.diameter, dmod);
         NC_CHECKF(m.iou >= 0.9, "turned %g: IoU %.3f", rot[k], m.iou);
         /* ideal hexagons 30 degrees apart overlap at IoU 0.866 at most */
-        NC_CHECKF(o.iou <= m.iou - 0.05, "turned %g fits %g as well (%.3f vs %.3f)", rot[k], wrong[k], o.iou, m.iou);
+        NC_CHECKF(o.iou <= m.iou - 0.05, "turned %g fits %g as well (%.3f vs %.3f)", rot[k],
+                  wrong[k], o.iou, m.iou);
         rn_frame_release(&f);
     }
     if (!rt_render_q(&zero, NULL, "%s&bokeh_rotation=0", small)) goto done;
@@ -385,7 +412,8 @@ static void focus_moves_sharpness(void) {
         for (int i = 1; i < NS; i++)
             if (sharp[k][i] > sharp[k][best]) best = i;
         fprintf(stderr, "  focus %gm: sharpest sphere %d (d=%gm)\n", focus[k], best, sph_d[best]);
-        NC_CHECKF(sph_d[best] == focus[k], "focus %g m: sharpest sphere at %g m", focus[k], sph_d[best]);
+        NC_CHECKF(sph_d[best] == focus[k], "focus %g m: sharpest sphere at %g m", focus[k],
+                  sph_d[best]);
     }
     /* moving the focus away from the near sphere blurs it, towards the far one sharpens it */
     NC_CHECK(sharp[0][0] > sharp[1][0] && sharp[1][0] > sharp[2][0]);

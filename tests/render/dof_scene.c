@@ -19,13 +19,10 @@
 #define CLOSEUP_LENS "preset=closeup&fov=30&focus=0.785"
 static const double closeup_focus_m = 0.785;
 
-/* API.md's thin lens, signed (+ behind the focus), in pixels of an image h pixels high; sky
- * (d = +inf) has the limit f^2 / (N (S - f)). */
+/* API.md's thin lens (rt_common.h) for CLOSEUP_LENS, signed (+ behind the focus), in pixels of
+ * an image h pixels high */
 static double thin_lens_coc(double fstop, double depth_m, int h) {
-    double f = 12.0 / tan(15.0 * M_PI / 180.0), S = closeup_focus_m * 1000.0, d = depth_m * 1000.0;
-    double c_mm = isinf(d) ? f * f / (fstop * (S - f)) : f * f / (fstop * (S - f)) * fabs(d - S) / d;
-    double px = c_mm * h / 24.0;
-    return d >= S ? px : -px;
+    return rt_thin_lens_coc_px(rt_focal_mm_from_fov(30.0), fstop, closeup_focus_m, depth_m, h);
 }
 
 /* The EXR's coc.Y against the thin lens from its Z: a missing layer is a failure, not a pass. */
@@ -94,7 +91,9 @@ static void focus_plane_unchanged(void) {
         }
     free(coc);
     double psnr = se > 0 ? 10 * log10(255.0 * 255.0 / (se / (3.0 * n))) : INFINITY;
-    fprintf(stderr, "  %ld in-focus pixels (%ld more near foreground bokeh): PSNR %.1f dB vs dof off\n", n, fg, psnr);
+    fprintf(stderr,
+            "  %ld in-focus pixels (%ld more near foreground bokeh): PSNR %.1f dB vs dof off\n", n,
+            fg, psnr);
     NC_CHECKF(n > W * H / 50, "only %ld in-focus pixels", n);
     NC_CHECKF(psnr > 40.0, "PSNR %.1f dB", psnr);
 done:
@@ -110,8 +109,10 @@ static void heuristic_closeup(void) {
         memset(&v, 0, sizeof v), memset(&exr, 0, sizeof exr);
         char what[32];
         snprintf(what, sizeof what, "closeup f/%s", fs);
-        if (!rt_render_q(&v, NULL, "width=1280&height=720&" CLOSEUP_LENS "&fstop=%s&view=coc", fs) ||
-            !rt_render_q(&exr, NULL, "width=1280&height=720&" CLOSEUP_LENS "&fstop=%s&format=exr&layers=z,coc",
+        if (!rt_render_q(&v, NULL, "width=1280&height=720&" CLOSEUP_LENS "&fstop=%s&view=coc",
+                         fs) ||
+            !rt_render_q(&exr, NULL,
+                         "width=1280&height=720&" CLOSEUP_LENS "&fstop=%s&format=exr&layers=z,coc",
                          fs) ||
             !check_coc_layer(&exr, atof(fs), what)) {
             rn_frame_release(&v), rn_frame_release(&exr);
@@ -149,15 +150,19 @@ static void heuristic_closeup(void) {
         /* texels -> blocks: a merged block has 4 texels, a 4-quad block up to 4 own quads */
         double blocks1 = one / 4.0, quads4 = (double)own;
         fprintf(stderr,
-                "  closeup f/%s: 1-quad blocks %.0f, own-quad texels %.0f (>= %.0f blocks): 1-quad share %.2f of "
+                "  closeup f/%s: 1-quad blocks %.0f, own-quad texels %.0f (>= %.0f blocks): 1-quad "
+                "share %.2f of "
                 "scattering blocks, quads %.0f; %ld in-focus texels, %ld of them scatter\n",
-                fs, blocks1, quads4, quads4 / 4, blocks1 / (blocks1 + quads4 / 4), blocks1 + quads4, focus_texels,
-                bad_focus);
+                fs, blocks1, quads4, quads4 / 4, blocks1 / (blocks1 + quads4 / 4), blocks1 + quads4,
+                focus_texels, bad_focus);
         NC_CHECKF(bad_focus == 0, "%ld in-focus texels scatter", bad_focus);
         NC_CHECK(focus_texels > 0);
         NC_CHECK(blocks1 > 0 && quads4 > 0);
-        fprintf(stderr, "  closeup f/%s: view=coc vs the thin lens: %ld of %ld out-of-focus pixels off by more "
-                "than 0.13 px + 0.5%% (worst under 4 px: %.3f px)\n", fs, coc_mismatch, compared, worst_view);
+        fprintf(
+            stderr,
+            "  closeup f/%s: view=coc vs the thin lens: %ld of %ld out-of-focus pixels off by more "
+            "than 0.13 px + 0.5%% (worst under 4 px: %.3f px)\n",
+            fs, coc_mismatch, compared, worst_view);
         NC_CHECKF(compared > w * h / 4, "only %ld out-of-focus pixels", compared);
         NC_CHECKF(coc_mismatch == 0, "%ld pixels where the coc view disagrees with the thin lens",
                   coc_mismatch);
@@ -179,10 +184,12 @@ static void coc_view_without_dof(void) {
     rt_r = keep;
     NC_CHECK(ok);
     long lit = 0;
-    for (size_t k = 0; ok && k < (size_t)v.width * v.height; k++) lit += v.rgba8[k * 4] || v.rgba8[k * 4 + 2];
+    for (size_t k = 0; ok && k < (size_t)v.width * v.height; k++)
+        lit += v.rgba8[k * 4] || v.rgba8[k * 4 + 2];
     NC_CHECKF(lit > 0, "coc view is blank");
     if (ok) rn_frame_release(&v);
-    NC_CHECKF(rn_renderer_validation_errors(fresh) == 0, "%u validation errors", rn_renderer_validation_errors(fresh));
+    NC_CHECKF(rn_renderer_validation_errors(fresh) == 0, "%u validation errors",
+              rn_renderer_validation_errors(fresh));
     rn_renderer_destroy(fresh);
 }
 

@@ -194,6 +194,26 @@ static inline double rt_pixel_lum_code(const uint8_t *px) {
     return s * 255.0;
 }
 
+/* ---- the thin lens of API.md, computed without the renderer ----
+ * c = f^2 / (N (S - f)) * |d - S| / d on a 36x24 mm sensor, scaled by image height / 24 mm;
+ * signed as the EXR coc.Y layer is: + behind the focus, - in front. Sky (d = +inf) has the
+ * limit f^2 / (N (S - f)). The one place the sensor appears: a sensor change is one edit here. */
+#define RT_SENSOR_H_MM 24.0
+
+/* The focal length a vertical fov gives on the sensor (API.md: focal_length "from fov"). */
+static inline double rt_focal_mm_from_fov(double fov_deg) {
+    return 0.5 * RT_SENSOR_H_MM / tan(fov_deg * M_PI / 360.0);
+}
+
+static inline double rt_thin_lens_coc_px(double focal_mm, double fstop, double focus_m,
+                                         double depth_m, int height_px) {
+    double f = focal_mm, S = focus_m * 1000.0, d = depth_m * 1000.0;
+    double k = f * f / (fstop * (S - f));
+    double c_mm = isinf(d) ? k : k * fabs(d - S) / d;
+    double px = c_mm * height_px / RT_SENSOR_H_MM;
+    return d >= S ? px : -px;
+}
+
 /* ---- the frame's camera ----
  * rn_frame.world_to_ndc / world_to_camera are row-major in OpenEXR's row-vector convention
  * (p' = p * M), i.e. element [row i][col j] multiplies component i into output j. Clip space is

@@ -160,7 +160,7 @@ static void test_closeup_capture(void) {
     NC_CHECK(attr_float(ctx, "pinholeFocalLength") == f.focal_length_mm);
     NC_CHECK(attr_float(ctx, "nominalFocalLength") == f.focal_length_mm);
     /* 30 degree vertical fov on a 24 mm high sensor */
-    NC_CHECKF(fabs(f.focal_length_mm - 12.0 / tan(15 * M_PI / 180)) < 1e-3, "focal length %g",
+    NC_CHECKF(fabs(f.focal_length_mm - rt_focal_mm_from_fov(30.0)) < 1e-3, "focal length %g",
               f.focal_length_mm);
     check_m44f(ctx, "worldToCamera", f.world_to_camera);
     check_m44f(ctx, "worldToNDC", f.world_to_ndc);
@@ -219,7 +219,7 @@ static void test_closeup_capture(void) {
     long bad_rgb = 0, bad_z = 0, bad_n = 0, bad_alb = 0, bad_coc = 0, finite = 0, coc_neg = 0,
          coc_pos = 0;
     /* focus asked, f-number API.md's default, focal length the preset's 30 degrees on 24 mm */
-    double S = 785.0, fl = 12.0 / tan(15 * M_PI / 180), N = 2.8;
+    double S = 785.0, fl = rt_focal_mm_from_fov(30.0), N = 2.8;
     NC_CHECKF(fabsf(f.focus_m - 0.785f) < 1e-6f, "frame focus %g, asked 0.785", f.focus_m);
     double worst_coc = 0, sum_rgb = 0;
     for (size_t k = 0; k < npx; k++) {
@@ -238,11 +238,9 @@ static void test_closeup_capture(void) {
         if (fabs(nl - 1) > 0.01) bad_n++;
         if (!(AR[k] >= 0 && AR[k] <= 1 && AG[k] >= 0 && AG[k] <= 1 && AB[k] >= 0 && AB[k] <= 1))
             bad_alb++;
-        /* API.md: c = f^2 / (N (S - f)) * |d - S| / d mm on the 24 mm sensor height, + behind focus
-         */
+        /* API.md's thin lens (rt_common.h), + behind the focus */
         double d = Z[k] * 1000.0;
-        double cm = fl * fl / (N * (S - fl)) * fabs(d - S) / d * H / 24.0;
-        double want_c = d >= S ? cm : -cm;
+        double want_c = rt_thin_lens_coc_px(fl, N, S / 1000.0, Z[k], H);
         double err = fabs(C[k] - want_c);
         if (err > 1e-3 * fabs(want_c) + 1e-4) bad_coc++;
         if (err > worst_coc) worst_coc = err;
