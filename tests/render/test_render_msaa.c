@@ -1,10 +1,11 @@
 /* test_render_msaa.c — deferred shading with 4x MSAA (issue 4): the edge-optimised lighting
  * (pass 1 per pixel where the heuristic finds one surface, marking the stencil; pass 2 per sample
- * where the stencil stayed clear) against the reference
- * that shades every sample; edge pixels are few and include every silhouette pixel found
- * independently from the per-sample depth (a 1x frame at 4x the size samples exactly the 4x
- * sample locations); the pipeline-statistics queries equal the compute invocations the edge
- * pixels of view=edges need (pass 2) and one per pixel plus lavapipe's few extra rows (pass 1);
+ * where the stencil stayed clear) against the reference that shades every sample; edge pixels
+ * are few and include every silhouette pixel found independently from the per-sample depth (a
+ * 1x frame at 4x the size samples exactly the 4x sample locations) and the pixels whose samples
+ * see two materials at one depth (the surface id's case, from the same frame's albedo); the
+ * pipeline-statistics queries equal the compute invocations the edge pixels of view=edges need
+ * (pass 2) and one per pixel plus lavapipe's few extra rows (pass 1 and the reference);
  * anti-aliasing produces intermediate values on a high-contrast silhouette, and msaa off
  * produces none. */
 #include <math.h>
@@ -207,6 +208,72 @@ static sil_count silhouettes_missed(const rn_frame *hi, const uint8_t *mask, int
     return c;
 }
 
+/* Surface identity where depth cannot tell (the heuristic's surface id exists for it: meshes that
+ * meet at one depth, such as eyelids on eyeballs or a sign on its wall). From the same 4x-size
+ * 1x frame, per sample: a pixel whose samples all see geometry within 10% in depth and fall
+ * into two groups, each of one albedo (equal within 1/2048: the albedo of one untextured
+ * material, stored as 8-bit codes), the groups' albedos more than 1/16 apart in some channel,
+ * lies on two materials, hence two meshes, and must be an edge. Not every such pixel is two
+ * meshes: a texture with hard steps inside one mesh (the closeup's brick wall) and samples that
+ * the two rasterisations put on different sides of a boundary (a box corner seen edge-on in the
+ * overview) look the same. Measured: 3 of 168 (closeup, 1.8%), 0 of 309, 0 of 289, 2 of 425
+ * (street, puddle, overview) are not edges; with the surface id ignored (mutation
+ * msaa-heuristic-ignores-surface-id) street 86 of 309 and overview 104 of 425 are not. So at
+ * most 3% of them may be missed (closeup 5, street 9, overview 12). */
+static double albedo_diff(const float *a, const float *b) {
+    double m = 0;
+    for (int c = 0; c < 3; c++) m = fmax(m, fabs((double)a[c] - b[c]));
+    return m;
+}
+
+/* How far apart the two albedo groups of 4 samples are (0 when no split into two groups of
+ * equal albedo exists). Sample 3 is in group 0; bit k of m puts sample k in group 1. */
+static double two_albedo_groups(const float *al[4]) {
+    double best = 0;
+    for (int m = 1; m < 8; m++) {
+        bool ok = true;
+        double apart = INFINITY;
+        for (int a = 0; a < 4; a++)
+            for (int b = a + 1; b < 4; b++) {
+                bool same = (a < 3 ? (m >> a) & 1 : 0) == (b < 3 ? (m >> b) & 1 : 0);
+                double d = albedo_diff(al[a], al[b]);
+                if (same && d > 1.0 / 2048) ok = false;
+                if (!same) apart = fmin(apart, d);
+            }
+        if (ok && apart > best) best = apart;
+    }
+    return best;
+}
+
+typedef struct id_count { long boundary, missed; } id_count;
+
+static id_count surface_boundaries_missed(const rn_frame *hi, const uint8_t *mask, int w, int h) {
+    static const int sx[4] = {1, 3, 0, 2}, sy[4] = {0, 1, 2, 3};
+    id_count c = {0, 0};
+    for (int y = 0; y < h; y++)
+        for (int x = 0; x < w; x++) {
+            const float *al[4];
+            float zmin = INFINITY, zmax = 0;
+            for (int i = 0; i < 4; i++) {
+                size_t s = (size_t)(4 * y + sy[i]) * hi->width + 4 * x + sx[i];
+                float z = hi->depth[s];
+                zmin = fminf(zmin, z), zmax = fmaxf(zmax, z);
+                al[i] = &hi->albedo[s * 3];
+            }
+            /* sky or a depth silhouette: test_edges_contain_every_silhouette's */
+            if (!isfinite(zmax) || zmax > 1.10f * zmin) continue;
+            if (!(two_albedo_groups(al) > 1.0 / 16)) continue;
+            c.boundary++;
+            if (!mask[(size_t)y * w + x]) {
+                c.missed++;
+                if (c.missed <= 5)
+                    fprintf(stderr, "    missed two-material pixel (%d, %d), depth %.3f..%.3f m\n",
+                            x, y, zmin, zmax);
+            }
+        }
+    return c;
+}
+
 static void test_edges_contain_every_silhouette(void) {
     const char *presets[] = {"closeup", "street", "puddle", "overview"};
     rn_renderer_set_lod(rt_r, false);
@@ -214,8 +281,9 @@ static void test_edges_contain_every_silhouette(void) {
         rn_frame e, hi;
         if (!rt_render_q(&e, NULL, "preset=%s&width=320&height=180&view=edges", presets[i])) break;
         if (!rt_render_q(&hi, NULL, "preset=%s&width=1280&height=720&effects=-msaa,-dof"
-                                    "&format=exr&layers=z", presets[i]) || !hi.depth) {
-            NC_CHECKF(false, "%s: no Z layer at 1280x720", presets[i]);
+                                    "&format=exr&layers=z,albedo", presets[i]) ||
+            !hi.depth || !hi.albedo) {
+            NC_CHECKF(false, "%s: no Z or albedo layer at 1280x720", presets[i]);
             rn_frame_release(&e);
             break;
         }
@@ -235,6 +303,13 @@ static void test_edges_contain_every_silhouette(void) {
                   c.missed_depth);
         NC_CHECKF(c.missed <= c.sil / 100, "%s: %ld of %ld silhouette pixels are not edges",
                   presets[i], c.missed, c.sil);
+        id_count b = surface_boundaries_missed(&hi, mask, e.width, e.height);
+        printf("  %-8s %ld two-material pixels at one depth, %ld not edges\n", presets[i],
+               b.boundary, b.missed);
+        NC_CHECKF(b.boundary >= 100, "%s: only %ld two-material pixels", presets[i], b.boundary);
+        NC_CHECKF(b.missed <= 3 * b.boundary / 100,
+                  "%s: %ld of %ld pixels on two materials at one depth are not edges", presets[i],
+                  b.missed, b.boundary);
         free(mask);
         rn_frame_release(&e);
         rn_frame_release(&hi);
