@@ -1,7 +1,9 @@
 /* test_render_goldens.c — goldens that see a 5% change. Per camera preset of the street scene:
  *  - HDR golden: the frame's linear scene-referred colour at 320x180, encoded as the server sends
  *    it (format=exr) and read back with OpenEXRCore, matches golden/<preset>_hdr_320x180.exr on
- *    R, G and B of every pixel within 2% + an absolute floor, on all but 0.05% of the pixels;
+ *    R, G and B, both ways, within what each pixel's 3x3 neighbourhood in the other frame allows
+ *    (half way to its darkest and brightest neighbour, widened by 1% + an absolute floor), on
+ *    all but 0.025% of the pixels (14);
  *  - mean luminance: the final 8-bit frame's mean linear luminance (exposure and tonemap
  *    included, which the scene-referred EXR is not) and the HDR frame's mean luminance are each
  *    within 1% of golden/means_320x180.txt;
@@ -14,13 +16,15 @@
  * processes, LP_NUM_THREADS=1, a process that rendered other sizes, views and accumulate=4 first,
  * GALLIVM_PERF=nopt and LP_NATIVE_VECTOR_WIDTH=128 (where that runs: it aborts with heap
  * corruption inside lavapipe for most street frames) all give bit-identical frames. As a proxy for
- * another CPU's rounding the camera is moved by NC_GOLDEN_CAM_NUDGE metres: 1e-7 (one float ulp
- * of the close-up's position) puts at most 0.017% of pixels beyond the HDR tolerance (puddle;
- * 0.021% at 160x90), 1e-6 up to 0.062%. The weakest real change the HDR golden must see, the
- * shadow of the rim lamp behind the bust, is 0.118-0.177% of pixels at 320x180 (68-102 pixels;
- * 20-24 pixels at 160x90, under the 1e-6 proxy's count), and the other lamp shadows in view and a
- * 5% dimmer neon sign (0.23-10.7%) more: 0.05% sits between, about 3x from each. The two far
- * lamps (x = 17, 30 m) shadow at most 11 pixels at this size and are not claimed. */
+ * another CPU's rounding the camera is moved by NC_GOLDEN_CAM_NUDGE metres (1e-7 is one float ulp
+ * of the close-up's position). Pixels beyond the HDR check, worst preset (closeup, street, puddle,
+ * overview), against 14 allowed: 1e-7: 3 (0, 0, 3, 0); 1e-6: 5 (0, 0, 4, 5); 1e-5 (100 ulps,
+ * fails): 54 (54, 1, 28, 9); pixel by pixel, 1% would give 14, 56 and 399. Changes it must see, the
+ * same four: the rim lamp behind the bust casting no shadow (mutation shadow-rim-lamp-unshadowed,
+ * the weakest): 81, 40, 47, 53; the first lamp in the shadow list unshadowed: 459, 71, 375, 67;
+ * the neon sign 5% dimmer: 1587, 126, 292, 43. So 14 sits about 3x above the 1e-6 proxy and 3x
+ * under the weakest preset of the weakest change. The two far lamps (x = 17, 30 m) shadow at
+ * most 11 pixels at this size and are not claimed. */
 #include <errno.h>
 
 #include "nc_exr_image.h"
@@ -35,13 +39,16 @@
 
 #define HG_W 320
 #define HG_H 180
-/* Per channel: |actual - golden| <= HG_REL * |golden| + HG_ABS / exposure, exposure being the
- * frame's 1 / (1.2 * 2^EV100), so HG_ABS is in what the tonemapper sees: 0.002 there is below
- * the filmic curve's black point (about 0.0037), invisible. HG_REL: measured noise is zero and
- * half rounding is 0.05%; 2% keeps a 5% change of one light or surface 2.5x beyond it. */
-#define HG_REL 0.02
+/* Per channel, each pixel of either frame must lie within the bounds that the other frame's 3x3
+ * neighbourhood gives it (see hg_excess), widened by HG_REL * |bound| + HG_ABS / exposure, the
+ * exposure being the frame's 1 / (1.2 * 2^EV100), so HG_ABS is in what the tonemapper sees:
+ * 0.002 there is below the filmic curve's black point (about 0.0037), invisible. HG_REL: the
+ * measured noise is zero and half rounding is 0.05%; 1% keeps a 5% change of one light or
+ * surface 5x beyond it (the neighbourhood already takes up what the camera nudge moves). */
+#define HG_REL 0.01
 #define HG_ABS 0.002
-#define HG_MAX_FAIL 0.0005 /* fraction of pixels allowed beyond it (see above) */
+#define HG_REACH 0.5        /* how far towards a neighbour's value a pixel may go (hg_excess) */
+#define HG_MAX_FAIL 0.00025 /* fraction of pixels (14 of 320x180) allowed beyond it (header) */
 /* Relative, on both means. Measured: 0 run to run; <= 0.06% (HDR) and 0.011% (final) with the
  * camera 1e-5 m off; 0.59% with llvmpipe's other texture filter (GALLIVM_PERF=no_aos_sampling,
  * a different sampler implementation, which changes 3-15% of pixels beyond the HDR tolerance).
@@ -54,33 +61,66 @@ static bool updating(void) {
 }
 
 typedef struct hg_stats {
-    long failing;
-    double worst;   /* largest |a - g| / tolerance */
+    long failing;   /* pixels outside the neighbourhood bounds (the check) */
+    long failing1;  /* pixels beyond the tolerance of the same pixel alone (printed: what the
+                     * neighbourhood forgives) */
+    double worst;   /* largest excess over the neighbourhood bounds / tolerance */
     double max_rel; /* largest |a - g| / |g| over pixels with |g| above the absolute tolerance */
     long differ;    /* pixels with any channel not equal */
 } hg_stats;
 
-/* Compare actual RGB planes with the golden's; fills stats; err (if not NULL, w*h) gets each
- * pixel's worst |a - g| / tolerance. */
-static hg_stats hg_compare(const float *const a[3], const float *const g[3], size_t n,
+/* How far v lies outside the bounds that plane p gives pixel (x, y), in tolerances (HG_REL of
+ * the bound it passes, plus abs_tol); 0 inside. The bounds run from the pixel's own value c
+ * HG_REACH of the way to the smallest and the largest value of its 3x3 neighbourhood (clipped
+ * at the border): up to half way to a neighbour's value is what an edge shifted by half a pixel
+ * gives, which this forgives; a changed area (a shadow gone, a light dimmed) leaves its inner
+ * pixels outside and still counts, and so does a textured surface dimmed 5%, whose half-way
+ * bounds are narrower than the full neighbourhood's. */
+static double hg_excess(double v, const float *p, int x, int y, int w, int h, double abs_tol) {
+    double c = p[(size_t)y * w + x], lo = c, hi = c;
+    for (int j = y - 1; j <= y + 1; j++)
+        for (int i = x - 1; i <= x + 1; i++) {
+            if (i < 0 || j < 0 || i >= w || j >= h) continue;
+            double q = p[(size_t)j * w + i];
+            if (!isfinite(q)) return v == q ? 0 : INFINITY;
+            lo = fmin(lo, q);
+            hi = fmax(hi, q);
+        }
+    if (!isfinite(v)) return INFINITY;
+    lo = c + HG_REACH * (lo - c);
+    hi = c + HG_REACH * (hi - c);
+    if (v < lo) return (lo - v) / (HG_REL * fabs(lo) + abs_tol);
+    if (v > hi) return (v - hi) / (HG_REL * fabs(hi) + abs_tol);
+    return 0;
+}
+
+/* Compare actual RGB planes (w x h) with the golden's, both ways: each actual pixel against
+ * the golden's 3x3 neighbourhood, and each golden pixel against the actual's (so a feature one
+ * pixel wide that vanishes, or appears, fails too). Fills stats; err (if not NULL, w*h) gets
+ * each pixel's worst excess in tolerances. */
+static hg_stats hg_compare(const float *const a[3], const float *const g[3], int w, int h,
                            double abs_tol, float *err) {
     hg_stats s = {0};
-    for (size_t k = 0; k < n; k++) {
-        double e = 0;
-        bool same = true;
-        for (int c = 0; c < 3; c++) {
-            double av = a[c][k], gv = g[c][k], d = fabs(av - gv);
-            same = same && av == gv;
-            if (!isfinite(av) || !isfinite(gv)) d = av == gv ? 0 : INFINITY;
-            double tol = HG_REL * fabs(gv) + abs_tol;
-            if (d / tol > e) e = d / tol;
-            if (fabs(gv) > abs_tol && d / fabs(gv) > s.max_rel) s.max_rel = d / fabs(gv);
+    for (int y = 0; y < h; y++)
+        for (int x = 0; x < w; x++) {
+            size_t k = (size_t)y * w + x;
+            double e = 0, e1 = 0;
+            bool same = true;
+            for (int c = 0; c < 3; c++) {
+                double av = a[c][k], gv = g[c][k], d = fabs(av - gv);
+                same = same && av == gv;
+                if (!isfinite(av) || !isfinite(gv)) d = av == gv ? 0 : INFINITY;
+                e1 = fmax(e1, d / (HG_REL * fabs(gv) + abs_tol));
+                if (fabs(gv) > abs_tol && d / fabs(gv) > s.max_rel) s.max_rel = d / fabs(gv);
+                e = fmax(e, hg_excess(av, g[c], x, y, w, h, abs_tol));
+                e = fmax(e, hg_excess(gv, a[c], x, y, w, h, abs_tol));
+            }
+            s.differ += !same;
+            s.failing += e > 1.0;
+            s.failing1 += e1 > 1.0;
+            if (e > s.worst) s.worst = e;
+            if (err) err[k] = (float)e;
         }
-        s.differ += !same;
-        s.failing += e > 1.0;
-        if (e > s.worst) s.worst = e;
-        if (err) err[k] = (float)e;
-    }
     return s;
 }
 
@@ -284,15 +324,15 @@ static void test_hdr_goldens_and_means(void) {
             float *err = calloc(n, sizeof(float));
             NC_REQUIRE(err);
             if (ok) {
-                hg_stats s = hg_compare(a, gp, n, abs_tol, err);
+                hg_stats s = hg_compare(a, gp, HG_W, HG_H, abs_tol, err);
                 printf("  %-8s HDR vs golden: %ld pixels differ, %ld (%.3f%%) beyond %.0f%% + %.4g "
-                       "(allowed %.3f%%), worst %.2fx tolerance, largest relative difference "
-                       "%.3g\n",
-                       name, s.differ, s.failing, 100.0 * s.failing / n, HG_REL * 100, abs_tol,
-                       HG_MAX_FAIL * 100, s.worst, s.max_rel);
+                       "alone, %ld (%.3f%%) outside the 3x3 bounds (allowed %.3f%%), worst "
+                       "%.2fx tolerance, largest relative difference %.3g\n",
+                       name, s.differ, s.failing1, 100.0 * s.failing1 / n, HG_REL * 100, abs_tol,
+                       s.failing, 100.0 * s.failing / n, HG_MAX_FAIL * 100, s.worst, s.max_rel);
                 ok = s.failing <= (long)(HG_MAX_FAIL * n);
-                NC_CHECKF(ok, "%s: %ld pixels beyond the HDR golden's tolerance (allowed %ld)",
-                          name, s.failing, (long)(HG_MAX_FAIL * n));
+                NC_CHECKF(ok, "%s: %ld pixels beyond the HDR golden's tolerance (allowed %ld), %s",
+                          name, s.failing, (long)(HG_MAX_FAIL * n), rn_renderer_device_name(rt_r));
             }
             if (!ok && RT_OUT_DIR) {
                 char out[1200];
