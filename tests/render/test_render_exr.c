@@ -7,80 +7,11 @@
  * changing sign at the focus distance. `layers=` subsets are honoured. */
 #include <openexr.h>
 
+#include "nc_exr_image.h"
 #include "rt_common.h"
-#include "nc_exr_mem.h"
-
-
-#define MAXCH 16
-typedef struct exr_image {
-    int w, h, nch;
-    char names[MAXCH][32];
-    exr_pixel_type_t types[MAXCH];
-    float *planes[MAXCH]; /* decoded to float by the library */
-} exr_image;
-
-static const float *plane(const exr_image *im, const char *name) {
-    for (int c = 0; c < im->nch; c++)
-        if (!strcmp(im->names[c], name)) return im->planes[c];
-    return NULL;
-}
-
-static void exr_image_free(exr_image *im) {
-    for (int c = 0; c < im->nch; c++)
-        free(im->planes[c]);
-}
 
 static exr_result_t open_mem(exr_context_t *ctx, nc_exr_mem *src) {
     return nc_exr_mem_open(ctx, src, EXR_CONTEXT_FLAG_STRICT_HEADER, "capture.exr");
-}
-
-/* Read every channel of part 0 as float planes. */
-static bool read_channels(exr_context_t ctx, exr_image *im) {
-    exr_attr_box2i_t dw;
-    if (exr_get_data_window(ctx, 0, &dw) != EXR_ERR_SUCCESS) return false;
-    im->w = dw.max.x - dw.min.x + 1;
-    im->h = dw.max.y - dw.min.y + 1;
-    const exr_attr_chlist_t *cl = NULL;
-    if (exr_get_channels(ctx, 0, &cl) != EXR_ERR_SUCCESS || !cl || cl->num_channels > MAXCH)
-        return false;
-    im->nch = cl->num_channels;
-    for (int c = 0; c < im->nch; c++) {
-        snprintf(im->names[c], sizeof im->names[c], "%s", cl->entries[c].name.str);
-        im->types[c] = cl->entries[c].pixel_type;
-        im->planes[c] = calloc((size_t)im->w * im->h, sizeof(float));
-        if (!im->planes[c]) return false;
-    }
-    int32_t lines = 0;
-    if (exr_get_scanlines_per_chunk(ctx, 0, &lines) != EXR_ERR_SUCCESS || lines <= 0) return false;
-    exr_decode_pipeline_t dec;
-    memset(&dec, 0, sizeof dec);
-    bool have = false, ok = true;
-    for (int y = dw.min.y; ok && y <= dw.max.y; y += lines) {
-        exr_chunk_info_t ci;
-        ok = exr_read_scanline_chunk_info(ctx, 0, y, &ci) == EXR_ERR_SUCCESS;
-        if (!ok) break;
-        ok = (have ? exr_decoding_update(ctx, 0, &ci, &dec)
-                   : exr_decoding_initialize(ctx, 0, &ci, &dec)) == EXR_ERR_SUCCESS;
-        if (!ok) break;
-        for (int c = 0; c < dec.channel_count; c++) {
-            exr_coding_channel_info_t *ch = &dec.channels[c];
-            int k = -1;
-            for (int j = 0; j < im->nch; j++)
-                if (!strcmp(im->names[j], ch->channel_name)) k = j;
-            if (k < 0) return false;
-            ch->decode_to_ptr =
-                (uint8_t *)(im->planes[k] + (size_t)(ci.start_y - dw.min.y) * im->w);
-            ch->user_pixel_stride = 4;
-            ch->user_line_stride = im->w * 4;
-            ch->user_bytes_per_element = 4;
-            ch->user_data_type = EXR_PIXEL_FLOAT;
-        }
-        if (!have) ok = exr_decoding_choose_default_routines(ctx, 0, &dec) == EXR_ERR_SUCCESS;
-        have = true;
-        if (ok) ok = exr_decoding_run(ctx, 0, &dec) == EXR_ERR_SUCCESS;
-    }
-    if (have) exr_decoding_destroy(ctx, &dec);
-    return ok;
 }
 
 static float attr_float(exr_context_t ctx, const char *name) {
@@ -117,8 +48,8 @@ static bool attr_string(exr_context_t ctx, const char *name, char *out, size_t c
 }
 
 /* Encode f as p asks and open it; *bytes must be freed by the caller. */
-static bool encode_open(const nc_frame_params *p, const rn_frame *f, uint8_t **bytes, nc_exr_mem *src,
-                        exr_context_t *ctx) {
+static bool encode_open(const nc_frame_params *p, const rn_frame *f, uint8_t **bytes,
+                        nc_exr_mem *src, exr_context_t *ctx) {
     size_t size = 0;
     rn_status st = rn_frame_encode(rt_r, p, f, bytes, &size, NULL);
     NC_CHECKF(st == RN_OK, "encode: %s", rn_status_str(st));
@@ -184,9 +115,8 @@ static void test_closeup_capture(void) {
     /* channels: names (sorted, as EXR stores them) and types */
     static const char *want[12] = {"A", "B", "G",        "N.X",      "N.Y",      "N.Z",
                                    "R", "Z", "albedo.B", "albedo.G", "albedo.R", "coc.Y"};
-    exr_image im;
-    memset(&im, 0, sizeof im);
-    bool read_ok = read_channels(ctx, &im);
+    nc_exr_image im;
+    bool read_ok = nc_exr_read_channels(ctx, &im);
     NC_CHECK(read_ok);
     NC_CHECKF(im.nch == 12, "%d channels", im.nch);
     NC_CHECK(im.w == 320 && im.h == 180);
@@ -199,16 +129,16 @@ static void test_closeup_capture(void) {
     }
     exr_finish(&ctx);
     free(bytes);
-    const float *R = plane(&im, "R"), *G = plane(&im, "G"), *B = plane(&im, "B"),
-                *A = plane(&im, "A");
-    const float *Z = plane(&im, "Z"), *NX = plane(&im, "N.X"), *NY = plane(&im, "N.Y"),
-                *NZ = plane(&im, "N.Z");
-    const float *AR = plane(&im, "albedo.R"), *AG = plane(&im, "albedo.G"),
-                *AB = plane(&im, "albedo.B");
-    const float *C = plane(&im, "coc.Y");
+    const float *R = nc_exr_plane(&im, "R"), *G = nc_exr_plane(&im, "G"),
+                *B = nc_exr_plane(&im, "B"), *A = nc_exr_plane(&im, "A");
+    const float *Z = nc_exr_plane(&im, "Z"), *NX = nc_exr_plane(&im, "N.X"),
+                *NY = nc_exr_plane(&im, "N.Y"), *NZ = nc_exr_plane(&im, "N.Z");
+    const float *AR = nc_exr_plane(&im, "albedo.R"), *AG = nc_exr_plane(&im, "albedo.G"),
+                *AB = nc_exr_plane(&im, "albedo.B");
+    const float *C = nc_exr_plane(&im, "coc.Y");
     if (!read_ok || !R || !G || !B || !A || !Z || !NX || !NY || !NZ || !AR || !AG || !AB || !C ||
         im.w != 320 || im.h != 180) {
-        exr_image_free(&im);
+        nc_exr_image_free(&im);
         rn_frame_release(&f);
         NC_REQUIRE(false);
     }
@@ -316,7 +246,7 @@ static void test_closeup_capture(void) {
     NC_CHECKF(moved == 0, "%ld pixels do not reproject onto themselves through worldToNDC", moved);
     NC_CHECKF(up >= 20 && up_ok >= up * 8 / 10,
               "only %ld of %ld up-facing low pixels at ground height", up_ok, up);
-    exr_image_free(&im);
+    nc_exr_image_free(&im);
     rn_frame_release(&f);
 }
 
@@ -335,19 +265,18 @@ static void test_layer_subset(void) {
         exr_compression_t comp;
         NC_CHECK(exr_get_compression(ctx, 0, &comp) == EXR_ERR_SUCCESS &&
                  comp == EXR_COMPRESSION_NONE);
-        exr_image im;
-        memset(&im, 0, sizeof im);
-        NC_CHECK(read_channels(ctx, &im));
+        nc_exr_image im;
+        NC_CHECK(nc_exr_read_channels(ctx, &im));
         NC_CHECKF(im.nch == 2 && !strcmp(im.names[0], "Z") && !strcmp(im.names[1], "coc.Y"),
                   "%d channels: %s ...", im.nch, im.nch ? im.names[0] : "");
-        const float *Z = plane(&im, "Z");
+        const float *Z = nc_exr_plane(&im, "Z");
         if (Z && f.depth) NC_CHECK(memcmp(Z, f.depth, sizeof(float) * 160 * 90) == 0);
         /* the street: sky pixels have no surface, Z = +inf */
         long inf = 0;
         for (int k = 0; Z && k < 160 * 90; k++)
             inf += isinf(Z[k]) && Z[k] > 0;
         NC_CHECKF(inf > 0, "no sky in the street view's Z");
-        exr_image_free(&im);
+        nc_exr_image_free(&im);
         exr_finish(&ctx);
     }
     free(bytes);
