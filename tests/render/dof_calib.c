@@ -22,7 +22,7 @@ static const double sph_d[NS] = {1, 2, 4, 8, 16};
 static const double sph_k[NS] = {0.2, 0.1, 0.0, -0.1, -0.2};
 
 typedef struct lens {
-    double focal_mm; /* 0 = from the calibration fov (40 degrees) */
+    double focal_mm; /* 0 = from the fov: API.md's calibration scene has 40 degrees unless given */
     double fstop, focus_m;
 } lens;
 

@@ -64,9 +64,11 @@ static bool encode_open(const nc_frame_params *p, const rn_frame *f, uint8_t **b
 static void test_closeup_capture(void) {
     rn_frame f;
     nc_frame_params p;
-    /* the focus given (the preset's, 0.785 m to the eyes), so the thin lens below takes every
-     * lens value from the request and API.md, none from the frame */
-    NC_REQUIRE(rt_render_q(&f, &p, "preset=closeup&width=320&height=180&format=exr&focus=0.785"));
+    /* every lens value given (the preset's: 30 degree fov, focus 0.785 m to the eyes, f/2.8),
+     * so the thin lens below takes them from the request and API.md, none from the frame */
+    NC_REQUIRE(rt_render_q(&f, &p,
+                           "preset=closeup&width=320&height=180&format=exr&fov=30&focus=0.785"
+                           "&fstop=2.8"));
     NC_CHECK(f.hdr && f.depth && f.normal && f.albedo && f.coc);
     uint8_t *bytes = NULL;
     nc_exr_mem src;
@@ -90,7 +92,7 @@ static void test_closeup_capture(void) {
     NC_CHECK(attr_float(ctx, "aperture") == f.fstop && fabsf(f.fstop - 2.8f) < 1e-6f);
     NC_CHECK(attr_float(ctx, "pinholeFocalLength") == f.focal_length_mm);
     NC_CHECK(attr_float(ctx, "nominalFocalLength") == f.focal_length_mm);
-    /* 30 degree vertical fov on a 24 mm high sensor */
+    /* the 30 degree vertical fov asked, on a 24 mm high sensor */
     NC_CHECKF(fabs(f.focal_length_mm - 12.0 / tan(15 * M_PI / 180)) < 1e-3, "focal length %g",
               f.focal_length_mm);
     check_m44f(ctx, "worldToCamera", f.world_to_camera);
@@ -148,7 +150,7 @@ static void test_closeup_capture(void) {
     /* values read back equal the frame's (half: within rounding) */
     long bad_rgb = 0, bad_z = 0, bad_n = 0, bad_alb = 0, bad_coc = 0, finite = 0, coc_neg = 0,
          coc_pos = 0;
-    /* focus asked, f-number API.md's default, focal length the preset's 30 degrees on 24 mm */
+    /* focus and f-number asked, focal length from the 30 degrees asked on 24 mm */
     double S = 785.0, fl = 12.0 / tan(15 * M_PI / 180), N = 2.8;
     NC_CHECKF(fabsf(f.focus_m - 0.785f) < 1e-6f, "frame focus %g, asked 0.785", f.focus_m);
     double worst_coc = 0, sum_rgb = 0;
