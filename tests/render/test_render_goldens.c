@@ -33,6 +33,8 @@
 #ifndef RT_GOLDEN_DIR
 #error "RT_GOLDEN_DIR must point at tests/render/golden"
 #endif
+/* rt_begin() creates RT_OUT_DIR (one level, under the build's tests/), so the artefacts of a
+ * mismatch are kept also when this test runs alone on a fresh build */
 #ifndef RT_OUT_DIR
 #define RT_OUT_DIR NULL
 #endif
@@ -401,20 +403,30 @@ static void test_debug_view_goldens(void) {
             char path[1024];
             snprintf(path, sizeof path, "%s/%s_%s_%dx%d.png", RT_GOLDEN_DIR, name, views[vi], DV_W,
                      DV_H);
+            /* one compare, printed whether it passes or not (the margins); nc_golden_check
+             * only to update the golden, to report a missing one, or after a mismatch to write
+             * the .actual/.diff PNGs */
             uint8_t *g = NULL;
             int gw = 0, gh = 0;
-            if (!updating() && nc_png_load(path, &g, &gw, &gh) && gw == DV_W && gh == DV_H) {
+            bool loaded =
+                !updating() && nc_png_load(path, &g, &gw, &gh) && gw == DV_W && gh == DV_H;
+            if (loaded) {
                 nc_img_diff d = nc_image_compare(g, f.rgba8, DV_W, DV_H, DV_TOL);
-                long d0 = nc_image_compare(g, f.rgba8, DV_W, DV_H, 0).failing;
-                printf("  %-8s view=%-6s vs golden: %ld pixels differ, %ld (%.3f%%) beyond %d/255 "
-                       "(allowed %.2f%%), max diff %d\n",
-                       name, views[vi], d0, d.failing, 100 * d.fail_fraction, DV_TOL,
-                       100 * DV_MAX_FAIL, d.max_diff);
+                printf("  %-8s view=%-6s vs golden: %ld (%.3f%%) beyond %d/255 (allowed %.2f%%), "
+                       "max diff %d\n",
+                       name, views[vi], d.failing, 100 * d.fail_fraction, DV_TOL, 100 * DV_MAX_FAIL,
+                       d.max_diff);
+                bool ok = d.fail_fraction <= DV_MAX_FAIL;
+                NC_CHECKF(ok, "golden %s: %ld pixels beyond %d/255 (allowed %.2f%%), %s", path,
+                          d.failing, DV_TOL, 100 * DV_MAX_FAIL, rn_renderer_device_name(rt_r));
+                if (!ok)
+                    nc_golden_check(path, f.rgba8, DV_W, DV_H, DV_TOL, DV_MAX_FAIL, RT_OUT_DIR);
+            } else {
+                NC_CHECKF(nc_golden_check(path, f.rgba8, f.width, f.height, DV_TOL, DV_MAX_FAIL,
+                                          RT_OUT_DIR),
+                          "golden %s", path);
             }
             free(g);
-            NC_CHECKF(
-                nc_golden_check(path, f.rgba8, f.width, f.height, DV_TOL, DV_MAX_FAIL, RT_OUT_DIR),
-                "golden %s", path);
             rn_frame_release(&f);
         }
 }
