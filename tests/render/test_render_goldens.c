@@ -386,6 +386,12 @@ static void test_hdr_goldens_and_means(void) {
  * presets at 160x90 against PNG goldens: no lighting, so nothing but geometry and materials. */
 #define DV_W 160
 #define DV_H 90
+/* Measured with NC_GOLDEN_CAM_NUDGE, pixels (of 14400) beyond 2/255 in the worst of the six
+ * views, and the largest difference: 1e-7 m: 0 (max diff 2), 1e-6: 1 (closeup albedo, 20),
+ * 1e-5: 12 (closeup normal, 135). Changes caught here, the weakest view each: albedo written
+ * linear 13024, depth scaled 13024, normal octahedron sign 1811, the G-buffer resolve taking
+ * the farthest sample 1197 (2110 at most; the HDR frame does not see it), the last row dropped
+ * 160. 0.2% (28 pixels) sits 2.3x above the 1e-5 proxy and 5.7x under that last row. */
 #define DV_TOL 2          /* per channel, of 255 */
 #define DV_MAX_FAIL 0.002 /* fraction of pixels beyond it */
 static void test_debug_view_goldens(void) {
