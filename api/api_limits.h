@@ -22,7 +22,7 @@
 #define API_FOCAL_MAX 600.0
 #define API_BLADES_MIN 3
 #define API_BLADES_MAX 16
-#define API_BOKEH_ROTATION_MIN 0.0     /* degrees, clockwise on the image */
+#define API_BOKEH_ROTATION_MIN 0.0 /* degrees, clockwise on the image */
 #define API_BOKEH_ROTATION_MAX 360.0
 #define API_BOKEH_ROTATION_DEFAULT 0.0
 #define API_EV100_MIN (-10.0)
@@ -38,11 +38,11 @@
 #define API_FPS_MAX 60
 #define API_FPS_DEFAULT 10
 
-#define API_BODY_MAX (64 * 1024)  /* request body limit: 413 above */
-#define API_VALUE_MAX 256         /* longest accepted single query value */
-#define API_QUERY_MAX 8192        /* longest accepted query string */
-#define API_NAME_MAX 32           /* preset / scene names */
-#define API_MAX_INVALID 32        /* invalid_params entries kept per request */
+#define API_BODY_MAX (64 * 1024) /* request body limit: 413 above */
+#define API_VALUE_MAX 256        /* longest accepted single query value */
+#define API_QUERY_MAX 8192       /* longest accepted query string */
+#define API_NAME_MAX 32          /* preset / scene names */
+#define API_MAX_INVALID 32       /* invalid_params entries kept per request */
 
 #define API_SENSOR_W_MM 36.0
 #define API_SENSOR_H_MM 24.0

@@ -17,8 +17,19 @@ const char *const nc_exr_compression_names[NC_EXR_COMPRESSION_COUNT] = {
 };
 
 const char *const nc_effect_names[NC_FX_COUNT] = {
-    "tessellation", "hair", "msaa", "sss", "shadows", "ibl", "planar_reflections",
-    "billboard_reflections", "reflection_shadows", "wet", "rain", "dof", "tonemap",
+    "tessellation",
+    "hair",
+    "msaa",
+    "sss",
+    "shadows",
+    "ibl",
+    "planar_reflections",
+    "billboard_reflections",
+    "reflection_shadows",
+    "wet",
+    "rain",
+    "dof",
+    "tonemap",
 };
 
 const char *const nc_effect_descriptions[NC_FX_COUNT] = {

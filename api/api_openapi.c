@@ -55,7 +55,8 @@ static cJSON *ev100_schema(void) {
     cJSON *a = obj();
     cJSON_AddStringToObject(a, "const", "auto");
     cJSON_AddItemToArray(one, a);
-    cJSON_AddStringToObject(s, "description", "exposure value; auto meters the frame; default: the preset's");
+    cJSON_AddStringToObject(s, "description",
+                            "exposure value; auto meters the frame; default: the preset's");
     return s;
 }
 
@@ -65,8 +66,8 @@ static cJSON *bokeh_schema(void) {
      * pattern only fixes the shape, the description carries the range. */
     snprintf(pat, sizeof pat, "^(circle|hexagon|octagon|blades:[0-9]+)$");
     char desc[128];
-    snprintf(desc, sizeof desc, "circle, hexagon, octagon, or blades:N with N %d..%d", API_BLADES_MIN,
-             API_BLADES_MAX);
+    snprintf(desc, sizeof desc, "circle, hexagon, octagon, or blades:N with N %d..%d",
+             API_BLADES_MIN, API_BLADES_MAX);
     cJSON *s = typed("string", desc);
     cJSON_AddStringToObject(s, "pattern", pat);
     cJSON_AddStringToObject(s, "default", "hexagon");
@@ -91,10 +92,14 @@ static void qparam(cJSON *list, const char *name, const char *desc, cJSON *schem
 static cJSON *frame_query_params(void) {
     cJSON *l = cJSON_CreateArray();
     char d[160];
-    qparam(l, "width", "output width in pixels", num_schema("integer", API_WIDTH_MIN, API_WIDTH_MAX, API_WIDTH_DEFAULT, true));
-    snprintf(d, sizeof d, "output height in pixels; width x height at most %ld", (long)API_PIXELS_MAX);
-    qparam(l, "height", d, num_schema("integer", API_HEIGHT_MIN, API_HEIGHT_MAX, API_HEIGHT_DEFAULT, true));
-    qparam(l, "scene", "street (the demo) or calibration", str_enum(nc_scene_names, NC_SCENE_COUNT));
+    qparam(l, "width", "output width in pixels",
+           num_schema("integer", API_WIDTH_MIN, API_WIDTH_MAX, API_WIDTH_DEFAULT, true));
+    snprintf(d, sizeof d, "output height in pixels; width x height at most %ld",
+             (long)API_PIXELS_MAX);
+    qparam(l, "height", d,
+           num_schema("integer", API_HEIGHT_MIN, API_HEIGHT_MAX, API_HEIGHT_DEFAULT, true));
+    qparam(l, "scene", "street (the demo) or calibration",
+           str_enum(nc_scene_names, NC_SCENE_COUNT));
     qparam(l, "preset", "named camera from /v1/scene", str_enum(nc_preset_names, NC_PRESET_COUNT));
     cJSON *v = typed("string", "x,y,z: three finite comma-separated numbers");
     cJSON_AddStringToObject(v, "pattern", "^[^,]+,[^,]+,[^,]+$");
@@ -103,29 +108,37 @@ static cJSON *frame_query_params(void) {
     qparam(l, "cam_target", "camera target x,y,z; must differ from the position", v);
     qparam(l, "fov", "vertical field of view, degrees; not together with focal_length",
            num_schema("number", API_FOV_MIN, API_FOV_MAX, 0, false));
-    qparam(l, "focus", "focus distance, metres", num_schema("number", API_FOCUS_MIN, API_FOCUS_MAX, 0, false));
-    qparam(l, "fstop", "aperture f-number", num_schema("number", API_FSTOP_MIN, API_FSTOP_MAX, API_FSTOP_DEFAULT, true));
+    qparam(l, "focus", "focus distance, metres",
+           num_schema("number", API_FOCUS_MIN, API_FOCUS_MAX, 0, false));
+    qparam(l, "fstop", "aperture f-number",
+           num_schema("number", API_FSTOP_MIN, API_FSTOP_MAX, API_FSTOP_DEFAULT, true));
     snprintf(d, sizeof d, "thin-lens focal length, mm (%gx%g mm sensor); not together with fov",
              API_SENSOR_W_MM, API_SENSOR_H_MM);
     qparam(l, "focal_length", d, num_schema("number", API_FOCAL_MIN, API_FOCAL_MAX, 0, false));
     qparam(l, "bokeh", "aperture shape", bokeh_schema());
     qparam(l, "bokeh_rotation", "aperture rotation, degrees clockwise; no effect on circle",
-           num_schema("number", API_BOKEH_ROTATION_MIN, API_BOKEH_ROTATION_MAX, API_BOKEH_ROTATION_DEFAULT, true));
+           num_schema("number", API_BOKEH_ROTATION_MIN, API_BOKEH_ROTATION_MAX,
+                      API_BOKEH_ROTATION_DEFAULT, true));
     qparam(l, "ev100", "exposure value or auto", ev100_schema());
-    qparam(l, "effects",
-           "comma list of all, none, +name, -name (bare name = +name), applied in order from all on",
-           typed("string", NULL));
-    qparam(l, "time", "scene time, seconds", num_schema("number", API_TIME_MIN, API_TIME_MAX, 0, true));
-    qparam(l, "seed", "randomisation seed (uint32)", num_schema("integer", 0, 4294967295.0, 0, true));
+    qparam(
+        l, "effects",
+        "comma list of all, none, +name, -name (bare name = +name), applied in order from all on",
+        typed("string", NULL));
+    qparam(l, "time", "scene time, seconds",
+           num_schema("number", API_TIME_MIN, API_TIME_MAX, 0, true));
+    qparam(l, "seed", "randomisation seed (uint32)",
+           num_schema("integer", 0, 4294967295.0, 0, true));
     qparam(l, "accumulate", "jittered sub-frames averaged",
            num_schema("integer", API_ACCUM_MIN, API_ACCUM_MAX, 1, true));
     qparam(l, "view", "final or a debug view", str_enum(nc_view_names, NC_VIEW_COUNT));
-    qparam(l, "format", "image format (also chosen by Accept)", str_enum(nc_format_names, NC_FORMAT_COUNT));
+    qparam(l, "format", "image format (also chosen by Accept)",
+           str_enum(nc_format_names, NC_FORMAT_COUNT));
     qparam(l, "quality", "JPEG quality",
            num_schema("integer", API_QUALITY_MIN, API_QUALITY_MAX, API_QUALITY_DEFAULT, true));
     qparam(l, "exr_compression", "EXR compression (lossless)",
            str_enum(nc_exr_compression_names, NC_EXR_COMPRESSION_COUNT));
-    qparam(l, "layers", "EXR layers, comma list of rgba, z, n, albedo, coc (case-insensitive); default all",
+    qparam(l, "layers",
+           "EXR layers, comma list of rgba, z, n, albedo, coc (case-insensitive); default all",
            typed("string", NULL));
     qparam(l, "animate", "sessions: advance time in real time on the stream (true, false, 1, 0)",
            typed("boolean", NULL));
@@ -142,10 +155,14 @@ static cJSON *closed_object(void) {
 
 static cJSON *frame_params_schema(void) {
     cJSON *s = closed_object();
-    cJSON_AddStringToObject(s, "description", "frame parameters; every member optional; null restores the default");
+    cJSON_AddStringToObject(s, "description",
+                            "frame parameters; every member optional; null restores the default");
     cJSON *pr = cJSON_AddObjectToObject(s, "properties");
-    cJSON_AddItemToObject(pr, "width", num_schema("integer", API_WIDTH_MIN, API_WIDTH_MAX, API_WIDTH_DEFAULT, true));
-    cJSON_AddItemToObject(pr, "height", num_schema("integer", API_HEIGHT_MIN, API_HEIGHT_MAX, API_HEIGHT_DEFAULT, true));
+    cJSON_AddItemToObject(
+        pr, "width", num_schema("integer", API_WIDTH_MIN, API_WIDTH_MAX, API_WIDTH_DEFAULT, true));
+    cJSON_AddItemToObject(
+        pr, "height",
+        num_schema("integer", API_HEIGHT_MIN, API_HEIGHT_MAX, API_HEIGHT_DEFAULT, true));
     cJSON_AddItemToObject(pr, "scene", str_enum(nc_scene_names, NC_SCENE_COUNT));
     cJSON *cam = closed_object(), *cp = cJSON_AddObjectToObject(cam, "properties");
     cJSON_AddItemToObject(cp, "preset", str_enum(nc_preset_names, NC_PRESET_COUNT));
@@ -154,12 +171,16 @@ static cJSON *frame_params_schema(void) {
     cJSON_AddItemToObject(cp, "fov", num_schema("number", API_FOV_MIN, API_FOV_MAX, 0, false));
     cJSON_AddItemToObject(pr, "camera", cam);
     cJSON *lens = closed_object(), *lp = cJSON_AddObjectToObject(lens, "properties");
-    cJSON_AddItemToObject(lp, "focus_distance", num_schema("number", API_FOCUS_MIN, API_FOCUS_MAX, 0, false));
-    cJSON_AddItemToObject(lp, "f_stop", num_schema("number", API_FSTOP_MIN, API_FSTOP_MAX, API_FSTOP_DEFAULT, true));
-    cJSON_AddItemToObject(lp, "focal_length_mm", num_schema("number", API_FOCAL_MIN, API_FOCAL_MAX, 0, false));
+    cJSON_AddItemToObject(lp, "focus_distance",
+                          num_schema("number", API_FOCUS_MIN, API_FOCUS_MAX, 0, false));
+    cJSON_AddItemToObject(
+        lp, "f_stop", num_schema("number", API_FSTOP_MIN, API_FSTOP_MAX, API_FSTOP_DEFAULT, true));
+    cJSON_AddItemToObject(lp, "focal_length_mm",
+                          num_schema("number", API_FOCAL_MIN, API_FOCAL_MAX, 0, false));
     cJSON_AddItemToObject(lp, "bokeh", bokeh_schema());
-    cJSON_AddItemToObject(lp, "bokeh_rotation", num_schema("number", API_BOKEH_ROTATION_MIN, API_BOKEH_ROTATION_MAX,
-                                                           API_BOKEH_ROTATION_DEFAULT, true));
+    cJSON_AddItemToObject(lp, "bokeh_rotation",
+                          num_schema("number", API_BOKEH_ROTATION_MIN, API_BOKEH_ROTATION_MAX,
+                                     API_BOKEH_ROTATION_DEFAULT, true));
     cJSON_AddItemToObject(pr, "lens", lens);
     cJSON *ex = closed_object(), *ep = cJSON_AddObjectToObject(ex, "properties");
     cJSON_AddItemToObject(ep, "ev100", ev100_schema());
@@ -173,25 +194,32 @@ static cJSON *frame_params_schema(void) {
     cJSON_AddItemToObject(pr, "effects", fx);
     cJSON_AddItemToObject(pr, "time", num_schema("number", API_TIME_MIN, API_TIME_MAX, 0, true));
     cJSON_AddItemToObject(pr, "seed", num_schema("integer", 0, 4294967295.0, 0, true));
-    cJSON_AddItemToObject(pr, "accumulate", num_schema("integer", API_ACCUM_MIN, API_ACCUM_MAX, 1, true));
+    cJSON_AddItemToObject(pr, "accumulate",
+                          num_schema("integer", API_ACCUM_MIN, API_ACCUM_MAX, 1, true));
     cJSON *out = closed_object(), *op = cJSON_AddObjectToObject(out, "properties");
     cJSON_AddItemToObject(op, "view", str_enum(nc_view_names, NC_VIEW_COUNT));
     cJSON_AddItemToObject(op, "format", str_enum(nc_format_names, NC_FORMAT_COUNT));
-    cJSON_AddItemToObject(op, "quality", num_schema("integer", API_QUALITY_MIN, API_QUALITY_MAX, API_QUALITY_DEFAULT, true));
-    cJSON_AddItemToObject(op, "exr_compression", str_enum(nc_exr_compression_names, NC_EXR_COMPRESSION_COUNT));
+    cJSON_AddItemToObject(
+        op, "quality",
+        num_schema("integer", API_QUALITY_MIN, API_QUALITY_MAX, API_QUALITY_DEFAULT, true));
+    cJSON_AddItemToObject(op, "exr_compression",
+                          str_enum(nc_exr_compression_names, NC_EXR_COMPRESSION_COUNT));
     cJSON *ly = typed("array", NULL);
     cJSON_AddItemToObject(ly, "items", str_enum(layer_names, 5));
     cJSON_AddNumberToObject(ly, "minItems", 1);
     cJSON_AddItemToObject(op, "layers", ly);
     cJSON_AddItemToObject(pr, "output", out);
     cJSON_AddItemToObject(pr, "animate", typed("boolean", NULL));
-    cJSON_AddItemToObject(pr, "fps", num_schema("integer", API_FPS_MIN, API_FPS_MAX, API_FPS_DEFAULT, true));
+    cJSON_AddItemToObject(pr, "fps",
+                          num_schema("integer", API_FPS_MIN, API_FPS_MAX, API_FPS_DEFAULT, true));
     return s;
 }
 
 static cJSON *problem_schema(void) {
     cJSON *s = typed("object", "RFC 9457 problem details");
-    cJSON_AddItemToObject(s, "required", cJSON_CreateStringArray((const char *const[]){"type", "title", "status"}, 3));
+    cJSON_AddItemToObject(
+        s, "required",
+        cJSON_CreateStringArray((const char *const[]){"type", "title", "status"}, 3));
     cJSON *pr = cJSON_AddObjectToObject(s, "properties");
     cJSON *t = typed("string", NULL);
     cJSON_AddStringToObject(t, "format", "uri");
@@ -203,7 +231,8 @@ static cJSON *problem_schema(void) {
     cJSON_AddItemToObject(pr, "request_id", typed("string", NULL));
     cJSON *ip = typed("array", "every bad parameter, by query name or dotted JSON name");
     cJSON *it = typed("object", NULL);
-    cJSON_AddItemToObject(it, "required", cJSON_CreateStringArray((const char *const[]){"name", "reason"}, 2));
+    cJSON_AddItemToObject(it, "required",
+                          cJSON_CreateStringArray((const char *const[]){"name", "reason"}, 2));
     cJSON *ipp = cJSON_AddObjectToObject(it, "properties");
     cJSON_AddItemToObject(ipp, "name", typed("string", NULL));
     cJSON_AddItemToObject(ipp, "reason", typed("string", NULL));
@@ -231,7 +260,8 @@ static void response(cJSON *responses, const char *code, const char *desc, cJSON
 static void problem(cJSON *responses, const char *code, const char *desc) {
     cJSON *r = obj();
     cJSON_AddStringToObject(r, "description", desc);
-    cJSON_AddItemToObject(r, "content", content("application/problem+json", ref("#/components/schemas/Problem")));
+    cJSON_AddItemToObject(r, "content",
+                          content("application/problem+json", ref("#/components/schemas/Problem")));
     cJSON_AddItemToObject(responses, code, r);
 }
 
@@ -248,7 +278,8 @@ static cJSON *image_content(void) {
 
 static void frame_responses(cJSON *r, bool body) {
     cJSON *ok = obj();
-    cJSON_AddStringToObject(ok, "description", "the frame; ETag, Cache-Control, Server-Timing, X-Nocturne-Device");
+    cJSON_AddStringToObject(ok, "description",
+                            "the frame; ETag, Cache-Control, Server-Timing, X-Nocturne-Device");
     cJSON_AddItemToObject(ok, "content", image_content());
     cJSON *h = cJSON_AddObjectToObject(ok, "headers");
     const char *hn[] = {"ETag", "Cache-Control", "Server-Timing", "X-Nocturne-Device"};
@@ -304,7 +335,8 @@ static cJSON *build(void) {
     cJSON *info = cJSON_AddObjectToObject(doc, "info");
     cJSON_AddStringToObject(info, "title", "nocturne");
     cJSON_AddStringToObject(info, "version", "1");
-    cJSON_AddStringToObject(info, "description", "headless Vulkan render server: frames, sessions and streams");
+    cJSON_AddStringToObject(info, "description",
+                            "headless Vulkan render server: frames, sessions and streams");
     cJSON *paths = cJSON_AddObjectToObject(doc, "paths"), *p, *o, *r;
 
     p = cJSON_AddObjectToObject(paths, "/v1/frame");
@@ -312,7 +344,8 @@ static cJSON *build(void) {
     cJSON_AddItemToObject(o, "parameters", frame_query_params());
     frame_responses(cJSON_AddObjectToObject(o, "responses"), false);
     o = op(p, "post", "postFrame", "render one frame; parameters as a JSON body");
-    cJSON_AddItemToObject(o, "requestBody", json_body("application/json", "#/components/schemas/FrameParams"));
+    cJSON_AddItemToObject(o, "requestBody",
+                          json_body("application/json", "#/components/schemas/FrameParams"));
     frame_responses(cJSON_AddObjectToObject(o, "responses"), true);
 
     p = cJSON_AddObjectToObject(paths, "/v1/scene");
@@ -333,7 +366,8 @@ static cJSON *build(void) {
 
     p = cJSON_AddObjectToObject(paths, "/v1/sessions");
     o = op(p, "post", "createSession", "create a session from a parameter set");
-    cJSON_AddItemToObject(o, "requestBody", json_body("application/json", "#/components/schemas/FrameParams"));
+    cJSON_AddItemToObject(o, "requestBody",
+                          json_body("application/json", "#/components/schemas/FrameParams"));
     r = cJSON_AddObjectToObject(o, "responses");
     cJSON *created = obj();
     cJSON_AddStringToObject(created, "description", "created; Location names the session");
@@ -355,7 +389,8 @@ static cJSON *build(void) {
     r = cJSON_AddObjectToObject(o, "responses");
     response(r, "200", "session", content("application/json", ref("#/components/schemas/Session")));
     problem(r, "404", "no such session");
-    o = op(p, "patch", "patchSession", "JSON merge patch (RFC 7396) of the parameters; bumps version");
+    o = op(p, "patch", "patchSession",
+           "JSON merge patch (RFC 7396) of the parameters; bumps version");
     cJSON *pb = obj();
     cJSON_AddBoolToObject(pb, "required", 1);
     cJSON *pc = content("application/merge-patch+json", ref("#/components/schemas/FrameParams"));
@@ -364,7 +399,8 @@ static cJSON *build(void) {
     cJSON_AddItemToObject(pb, "content", pc);
     cJSON_AddItemToObject(o, "requestBody", pb);
     r = cJSON_AddObjectToObject(o, "responses");
-    response(r, "200", "patched session", content("application/json", ref("#/components/schemas/Session")));
+    response(r, "200", "patched session",
+             content("application/json", ref("#/components/schemas/Session")));
     problem(r, "400", "malformed JSON");
     problem(r, "404", "no such session");
     problem(r, "413", "body too large");
@@ -384,7 +420,8 @@ static cJSON *build(void) {
 
     p = cJSON_AddObjectToObject(paths, "/v1/sessions/{id}/stream");
     cJSON_AddItemToObject(p, "parameters", id_param());
-    o = op(p, "get", "getSessionStream", "MJPEG stream: a part per parameter change, and at fps while animating");
+    o = op(p, "get", "getSessionStream",
+           "MJPEG stream: a part per parameter change, and at fps while animating");
     r = cJSON_AddObjectToObject(o, "responses");
     response(r, "200", "JPEG parts", content("multipart/x-mixed-replace", typed("string", NULL)));
     problem(r, "404", "no such session");
@@ -408,7 +445,8 @@ static cJSON *build(void) {
     p = cJSON_AddObjectToObject(paths, "/metrics");
     o = op(p, "get", "getMetrics", "Prometheus metrics");
     r = cJSON_AddObjectToObject(o, "responses");
-    response(r, "200", "Prometheus text exposition", content("text/plain; version=0.0.4", typed("string", NULL)));
+    response(r, "200", "Prometheus text exposition",
+             content("text/plain; version=0.0.4", typed("string", NULL)));
 
     p = cJSON_AddObjectToObject(paths, "/openapi.json");
     o = op(p, "get", "getOpenapi", "this document");

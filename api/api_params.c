@@ -43,15 +43,25 @@ typedef enum fid {
     F_COUNT
 } fid;
 
-typedef enum kind { K_INT, K_NUM, K_VEC3, K_ENUM, K_BOKEH, K_EV100, K_EFFECTS, K_LAYERS, K_BOOL } kind;
+typedef enum kind {
+    K_INT,
+    K_NUM,
+    K_VEC3,
+    K_ENUM,
+    K_BOKEH,
+    K_EV100,
+    K_EFFECTS,
+    K_LAYERS,
+    K_BOOL
+} kind;
 
 typedef struct field {
     const char *query; /* query-string and CLI name */
     const char *json;  /* dotted JSON name: "width", "camera.fov" */
     kind kind;
-    double min, max;   /* K_INT, K_NUM, K_EV100 */
+    double min, max; /* K_INT, K_NUM, K_EV100 */
     const char *const *names;
-    int nnames;        /* K_ENUM */
+    int nnames; /* K_ENUM */
 } field;
 
 /* The order of this table is the order of the canonical form: never reorder, only append. */
@@ -65,7 +75,8 @@ static const field fields[F_COUNT] = {
     [F_FOV] = {"fov", "camera.fov", K_NUM, API_FOV_MIN, API_FOV_MAX, NULL, 0},
     [F_FOCUS] = {"focus", "lens.focus_distance", K_NUM, API_FOCUS_MIN, API_FOCUS_MAX, NULL, 0},
     [F_FSTOP] = {"fstop", "lens.f_stop", K_NUM, API_FSTOP_MIN, API_FSTOP_MAX, NULL, 0},
-    [F_FOCAL] = {"focal_length", "lens.focal_length_mm", K_NUM, API_FOCAL_MIN, API_FOCAL_MAX, NULL, 0},
+    [F_FOCAL] = {"focal_length", "lens.focal_length_mm", K_NUM, API_FOCAL_MIN, API_FOCAL_MAX, NULL,
+                 0},
     [F_BOKEH] = {"bokeh", "lens.bokeh", K_BOKEH, API_BLADES_MIN, API_BLADES_MAX, NULL, 0},
     [F_EV100] = {"ev100", "exposure.ev100", K_EV100, API_EV100_MIN, API_EV100_MAX, NULL, 0},
     [F_EFFECTS] = {"effects", "effects", K_EFFECTS, 0, 0, nc_effect_names, NC_FX_COUNT},
@@ -101,7 +112,9 @@ typedef struct pctx {
     uint32_t dupped; /* fields already reported as given twice */
 } pctx;
 
-static const char *fname(const pctx *c, fid f) { return c->json ? fields[f].json : fields[f].query; }
+static const char *fname(const pctx *c, fid f) {
+    return c->json ? fields[f].json : fields[f].query;
+}
 
 #define FAIL(c, f, ...) api_errors_add((c)->e, (c)->status, fname((c), (f)), __VA_ARGS__)
 
@@ -259,15 +272,17 @@ static bool field_equal(const nc_frame_params *a, const nc_frame_params *b, fid 
     case F_PRESET: return a->preset == b->preset;
     case F_CAM_POS:
         return a->has_cam_pos == b->has_cam_pos &&
-               (!a->has_cam_pos || (a->cam_pos[0] == b->cam_pos[0] && a->cam_pos[1] == b->cam_pos[1] &&
-                                    a->cam_pos[2] == b->cam_pos[2]));
+               (!a->has_cam_pos ||
+                (a->cam_pos[0] == b->cam_pos[0] && a->cam_pos[1] == b->cam_pos[1] &&
+                 a->cam_pos[2] == b->cam_pos[2]));
     case F_CAM_TARGET:
         return a->has_cam_target == b->has_cam_target &&
                (!a->has_cam_target ||
                 (a->cam_target[0] == b->cam_target[0] && a->cam_target[1] == b->cam_target[1] &&
                  a->cam_target[2] == b->cam_target[2]));
     case F_FOV: return a->has_fov == b->has_fov && (!a->has_fov || a->fov_deg == b->fov_deg);
-    case F_FOCUS: return a->has_focus == b->has_focus && (!a->has_focus || a->focus_m == b->focus_m);
+    case F_FOCUS:
+        return a->has_focus == b->has_focus && (!a->has_focus || a->focus_m == b->focus_m);
     case F_FSTOP: return a->fstop == b->fstop;
     case F_FOCAL:
         return a->has_focal_length == b->has_focal_length &&
@@ -631,7 +646,7 @@ static bool has_error(const api_errors *e, const char *name) {
 /* Report once per name: a field that already failed to parse is not blamed again. */
 #define VFAIL(c, f, ...)                                                                           \
     do {                                                                                           \
-        if (!has_error((c)->e, fname((c), (f)))) FAIL((c), (f), __VA_ARGS__);                     \
+        if (!has_error((c)->e, fname((c), (f)))) FAIL((c), (f), __VA_ARGS__);                      \
     } while (0)
 
 static void check_num(pctx *c, fid f, bool has, double v) {
@@ -655,7 +670,8 @@ static void validate_ctx(pctx *c) {
     check_enum(c, F_PRESET, (int)p->preset);
     for (int i = 0; i < 3; i++) {
         if (p->has_cam_pos && !isfinite(p->cam_pos[i])) VFAIL(c, F_CAM_POS, "must be finite");
-        if (p->has_cam_target && !isfinite(p->cam_target[i])) VFAIL(c, F_CAM_TARGET, "must be finite");
+        if (p->has_cam_target && !isfinite(p->cam_target[i]))
+            VFAIL(c, F_CAM_TARGET, "must be finite");
     }
     check_num(c, F_FOV, p->has_fov, p->fov_deg);
     check_num(c, F_FOCUS, p->has_focus, p->focus_m);
@@ -1040,7 +1056,8 @@ bool api_params_parse_json(const char *json, size_t len, nc_frame_params *p, api
         return false;
     }
     size_t at = end && end >= copy && end <= copy + len ? (size_t)(end - copy) : len;
-    while (at < len && (copy[at] == ' ' || copy[at] == '\t' || copy[at] == '\n' || copy[at] == '\r'))
+    while (at < len &&
+           (copy[at] == ' ' || copy[at] == '\t' || copy[at] == '\n' || copy[at] == '\r'))
         at++;
     free(copy);
     if (at != len) {
@@ -1121,7 +1138,9 @@ static void value_str(const nc_frame_params *p, fid f, char *buf, size_t cap) {
     switch (f) {
     case F_WIDTH: snprintf(buf, cap, "%d", (int)p->width); break;
     case F_HEIGHT: snprintf(buf, cap, "%d", (int)p->height); break;
-    case F_SCENE: snprintf(buf, cap, "%s", name_of(nc_scene_names, NC_SCENE_COUNT, (int)p->scene)); break;
+    case F_SCENE:
+        snprintf(buf, cap, "%s", name_of(nc_scene_names, NC_SCENE_COUNT, (int)p->scene));
+        break;
     case F_PRESET:
         snprintf(buf, cap, "%s", name_of(nc_preset_names, NC_PRESET_COUNT, (int)p->preset));
         break;
@@ -1162,14 +1181,17 @@ static void value_str(const nc_frame_params *p, fid f, char *buf, size_t cap) {
     case F_TIME: fmt_num(p->time_s, buf, cap); break;
     case F_SEED: snprintf(buf, cap, "%lu", (unsigned long)p->seed); break;
     case F_ACCUM: snprintf(buf, cap, "%d", (int)p->accumulate); break;
-    case F_VIEW: snprintf(buf, cap, "%s", name_of(nc_view_names, NC_VIEW_COUNT, (int)p->view)); break;
+    case F_VIEW:
+        snprintf(buf, cap, "%s", name_of(nc_view_names, NC_VIEW_COUNT, (int)p->view));
+        break;
     case F_FORMAT:
         snprintf(buf, cap, "%s", name_of(nc_format_names, NC_FORMAT_COUNT, (int)p->format));
         break;
     case F_QUALITY: snprintf(buf, cap, "%d", (int)p->quality); break;
     case F_EXRC:
-        snprintf(buf, cap, "%s",
-                 name_of(nc_exr_compression_names, NC_EXR_COMPRESSION_COUNT, (int)p->exr_compression));
+        snprintf(
+            buf, cap, "%s",
+            name_of(nc_exr_compression_names, NC_EXR_COMPRESSION_COUNT, (int)p->exr_compression));
         break;
     case F_LAYERS: {
         size_t o = 0;
@@ -1239,14 +1261,16 @@ char *api_params_to_json(const nc_frame_params *p) {
     cJSON_AddNumberToObject(root, "height", p->height);
     cJSON_AddStringToObject(root, "scene", name_of(nc_scene_names, NC_SCENE_COUNT, (int)p->scene));
     cJSON_AddItemToObject(root, "camera", cam);
-    cJSON_AddStringToObject(cam, "preset", name_of(nc_preset_names, NC_PRESET_COUNT, (int)p->preset));
+    cJSON_AddStringToObject(cam, "preset",
+                            name_of(nc_preset_names, NC_PRESET_COUNT, (int)p->preset));
     cJSON_AddItemToObject(cam, "position", vec_or_null(p->has_cam_pos, p->cam_pos));
     cJSON_AddItemToObject(cam, "target", vec_or_null(p->has_cam_target, p->cam_target));
     cJSON_AddItemToObject(cam, "fov", num_or_null(p->has_fov, p->fov_deg));
     cJSON_AddItemToObject(root, "lens", lens);
     cJSON_AddItemToObject(lens, "focus_distance", num_or_null(p->has_focus, p->focus_m));
     cJSON_AddItemToObject(lens, "f_stop", num(p->fstop));
-    cJSON_AddItemToObject(lens, "focal_length_mm", num_or_null(p->has_focal_length, p->focal_length_mm));
+    cJSON_AddItemToObject(lens, "focal_length_mm",
+                          num_or_null(p->has_focal_length, p->focal_length_mm));
     bokeh_str(p, buf, sizeof buf);
     cJSON_AddStringToObject(lens, "bokeh", buf);
     cJSON_AddItemToObject(lens, "bokeh_rotation", num(p->bokeh_rotation_deg));
@@ -1262,14 +1286,16 @@ char *api_params_to_json(const nc_frame_params *p) {
     cJSON_AddNumberToObject(root, "accumulate", p->accumulate);
     cJSON_AddItemToObject(root, "output", outp);
     cJSON_AddStringToObject(outp, "view", name_of(nc_view_names, NC_VIEW_COUNT, (int)p->view));
-    cJSON_AddStringToObject(outp, "format", name_of(nc_format_names, NC_FORMAT_COUNT, (int)p->format));
+    cJSON_AddStringToObject(outp, "format",
+                            name_of(nc_format_names, NC_FORMAT_COUNT, (int)p->format));
     cJSON_AddNumberToObject(outp, "quality", p->quality);
-    cJSON_AddStringToObject(outp, "exr_compression",
-                            name_of(nc_exr_compression_names, NC_EXR_COMPRESSION_COUNT,
-                                    (int)p->exr_compression));
+    cJSON_AddStringToObject(
+        outp, "exr_compression",
+        name_of(nc_exr_compression_names, NC_EXR_COMPRESSION_COUNT, (int)p->exr_compression));
     cJSON_AddItemToObject(outp, "layers", layers);
     for (int i = 0; i < N_LAYERS; i++)
-        if (p->exr_layers & (1u << i)) cJSON_AddItemToArray(layers, cJSON_CreateString(layer_names[i]));
+        if (p->exr_layers & (1u << i))
+            cJSON_AddItemToArray(layers, cJSON_CreateString(layer_names[i]));
     cJSON_AddBoolToObject(root, "animate", p->animate);
     cJSON_AddNumberToObject(root, "fps", p->fps);
     out = cJSON_PrintUnformatted(root);

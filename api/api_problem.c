@@ -131,8 +131,7 @@ char *api_problem_json(const api_errors *e, const char *instance, const char *re
     if (!cJSON_AddStringToObject(root, "type", buf)) goto fail;
     if (e && e->title[0])
         sanitize_into(buf, sizeof buf, e->title, strnlen(e->title, sizeof e->title));
-    else
-        snprintf(buf, sizeof buf, "%s", status_title(status));
+    else snprintf(buf, sizeof buf, "%s", status_title(status));
     if (!cJSON_AddStringToObject(root, "title", buf)) goto fail;
     if (!cJSON_AddNumberToObject(root, "status", status)) goto fail;
 
@@ -143,7 +142,8 @@ char *api_problem_json(const api_errors *e, const char *instance, const char *re
         int total = e->count + e->dropped;
         int o = snprintf(buf, sizeof buf, "%d invalid parameter%s: ", total, total == 1 ? "" : "s");
         for (int i = 0; i < e->count && o < (int)sizeof buf; i++)
-            o += snprintf(buf + o, sizeof buf - (size_t)o, "%s%s", i ? ", " : "", e->params[i].name);
+            o +=
+                snprintf(buf + o, sizeof buf - (size_t)o, "%s%s", i ? ", " : "", e->params[i].name);
         if (e->dropped && o < (int)sizeof buf)
             snprintf(buf + o, sizeof buf - (size_t)o, " and %d more", e->dropped);
         /* snprintf may have cut a multi-byte name; re-sanitise in place. */

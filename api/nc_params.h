@@ -35,7 +35,12 @@ typedef enum nc_view {
     NC_VIEW_COUNT
 } nc_view;
 
-typedef enum nc_format { NC_FORMAT_PNG = 0, NC_FORMAT_JPEG, NC_FORMAT_EXR, NC_FORMAT_COUNT } nc_format;
+typedef enum nc_format {
+    NC_FORMAT_PNG = 0,
+    NC_FORMAT_JPEG,
+    NC_FORMAT_EXR,
+    NC_FORMAT_COUNT
+} nc_format;
 
 typedef enum nc_exr_compression {
     NC_EXR_ZIP = 0,
@@ -93,17 +98,18 @@ typedef struct nc_frame_params {
     bool has_cam_pos, has_cam_target, has_fov, has_focus, has_focal_length, has_ev100;
     double cam_pos[3];
     double cam_target[3];
-    double fov_deg;           /* vertical */
-    double focus_m;           /* lens.focus_distance */
-    double fstop;             /* lens.f_stop */
-    double focal_length_mm;   /* lens.focal_length_mm; when set it defines the fov */
+    double fov_deg;         /* vertical */
+    double focus_m;         /* lens.focus_distance */
+    double fstop;           /* lens.f_stop */
+    double focal_length_mm; /* lens.focal_length_mm; when set it defines the fov */
     nc_bokeh_shape bokeh;
-    int32_t bokeh_blades;     /* 3..16 for NC_BOKEH_BLADES; 6 hexagon, 8 octagon, 0 circle */
-    double bokeh_rotation_deg; /* lens.bokeh_rotation: aperture turned clockwise; no effect on a circle */
+    int32_t bokeh_blades;      /* 3..16 for NC_BOKEH_BLADES; 6 hexagon, 8 octagon, 0 circle */
+    double bokeh_rotation_deg; /* lens.bokeh_rotation: aperture turned clockwise; no effect on a
+                                  circle */
     bool ev100_auto;
     double ev100;
 
-    uint32_t effects;         /* NC_FX_BIT mask */
+    uint32_t effects; /* NC_FX_BIT mask */
     double time_s;
     uint32_t seed;
     int32_t accumulate;
@@ -111,10 +117,10 @@ typedef struct nc_frame_params {
     nc_format format;
     int32_t quality;
     nc_exr_compression exr_compression;
-    uint32_t exr_layers;      /* NC_LAYER_* mask */
+    uint32_t exr_layers; /* NC_LAYER_* mask */
 
-    bool animate;             /* sessions only */
-    int32_t fps;              /* sessions only */
+    bool animate; /* sessions only */
+    int32_t fps;  /* sessions only */
 } nc_frame_params;
 
 /* Names, indexed by the enums above. */
@@ -134,11 +140,11 @@ typedef struct api_invalid_param {
 } api_invalid_param;
 
 typedef struct api_errors {
-    int status;               /* 0 = no error; else the HTTP status the first failure implies */
+    int status; /* 0 = no error; else the HTTP status the first failure implies */
     char title[96];
     char detail[256];
-    int count;                /* invalid_params recorded (capped at API_MAX_INVALID) */
-    int dropped;              /* further ones not recorded */
+    int count;   /* invalid_params recorded (capped at API_MAX_INVALID) */
+    int dropped; /* further ones not recorded */
     api_invalid_param params[API_MAX_INVALID];
 } api_errors;
 

@@ -17,11 +17,11 @@
 typedef struct rn_renderer rn_renderer;
 
 typedef struct rn_renderer_desc {
-    const char *device;     /* name substring or index; NULL = NOCTURNE_DEVICE env, else best */
-    bool validate;          /* enable VK_LAYER_KHRONOS_validation + debug messenger */
-    rn_log_fn log;          /* NULL = stderr */
+    const char *device; /* name substring or index; NULL = NOCTURNE_DEVICE env, else best */
+    bool validate;      /* enable VK_LAYER_KHRONOS_validation + debug messenger */
+    rn_log_fn log;      /* NULL = stderr */
     void *log_user;
-    const char *head_gltf;  /* optional user head mesh (glTF/GLB), NULL = the sculpted bust */
+    const char *head_gltf; /* optional user head mesh (glTF/GLB), NULL = the sculpted bust */
 } rn_renderer_desc;
 
 typedef struct rn_pass_time {
@@ -33,12 +33,12 @@ typedef struct rn_pass_time {
  * stays NULL. Buffers belong to the frame: free with rn_frame_release. */
 typedef struct rn_frame {
     int width, height;
-    uint8_t *rgba8;   /* PNG/JPEG: the final (or debug) view, sRGB 8-bit RGBA, top row first */
-    float *hdr;       /* EXR: linear scene-referred radiance RGBA */
-    float *depth;     /* EXR: camera-space depth in metres (+inf for sky) */
-    float *normal;    /* EXR: world normal xyz */
-    float *albedo;    /* EXR: albedo rgb */
-    float *coc;       /* EXR: signed circle of confusion in pixels (+ behind focus) */
+    uint8_t *rgba8; /* PNG/JPEG: the final (or debug) view, sRGB 8-bit RGBA, top row first */
+    float *hdr;     /* EXR: linear scene-referred radiance RGBA */
+    float *depth;   /* EXR: camera-space depth in metres (+inf for sky) */
+    float *normal;  /* EXR: world normal xyz */
+    float *albedo;  /* EXR: albedo rgb */
+    float *coc;     /* EXR: signed circle of confusion in pixels (+ behind focus) */
 
     rn_pass_time passes[RN_MAX_PASSES];
     int pass_count;
@@ -56,7 +56,7 @@ typedef struct rn_frame {
      * [1] samples shaded per sample. Exact on every driver, whereas lavapipe's query counts
      * every rasterised pixel. */
     uint64_t lighting_shaded[2];
-    int samples;        /* G-buffer sample count used */
+    int samples; /* G-buffer sample count used */
 
     /* Camera of the frame, for EXR attributes and tests. */
     float world_to_camera[16], world_to_ndc[16]; /* row-major */
@@ -113,8 +113,8 @@ uint32_t rn_renderer_effects_implemented(const rn_renderer *r);
 /* Encode a rendered frame as p->format (PNG level 1 / JPEG at p->quality / EXR with p's layers,
  * compression and the frame's camera attributes). *out from malloc; encode_ms may be NULL.
  * Thread-safe with respect to the renderer (reads only the build id). */
-rn_status rn_frame_encode(const rn_renderer *r, const nc_frame_params *p, const rn_frame *f, uint8_t **out,
-                          size_t *size, double *encode_ms);
+rn_status rn_frame_encode(const rn_renderer *r, const nc_frame_params *p, const rn_frame *f,
+                          uint8_t **out, size_t *size, double *encode_ms);
 
 /* Scene description for /v1/scene as JSON (malloc'd). */
 char *rn_scene_json(rn_renderer *r, nc_scene_id scene);

@@ -5,14 +5,14 @@
 
 typedef enum rn_status {
     RN_OK = 0,
-    RN_ERR_INVALID,      /* bad argument from the caller */
-    RN_ERR_NO_MEMORY,    /* host allocation failed */
-    RN_ERR_NO_DEVICE,    /* no Vulkan device (or none matching --device) */
-    RN_ERR_VULKAN,       /* a Vulkan call failed (logged with call, file, VkResult) */
-    RN_ERR_DEVICE_LOST,  /* sticky: the device is gone; every later call returns this */
-    RN_ERR_UNSUPPORTED,  /* the device lacks a needed feature, or a feature is not built */
-    RN_ERR_ENCODE,       /* an image encoder failed */
-    RN_ERR_IO,           /* file or shader I/O */
+    RN_ERR_INVALID,     /* bad argument from the caller */
+    RN_ERR_NO_MEMORY,   /* host allocation failed */
+    RN_ERR_NO_DEVICE,   /* no Vulkan device (or none matching --device) */
+    RN_ERR_VULKAN,      /* a Vulkan call failed (logged with call, file, VkResult) */
+    RN_ERR_DEVICE_LOST, /* sticky: the device is gone; every later call returns this */
+    RN_ERR_UNSUPPORTED, /* the device lacks a needed feature, or a feature is not built */
+    RN_ERR_ENCODE,      /* an image encoder failed */
+    RN_ERR_IO,          /* file or shader I/O */
     RN_STATUS_COUNT
 } rn_status;
 

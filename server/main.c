@@ -8,9 +8,11 @@ int nc_cmd_render(int argc, char **argv);
 int nc_cmd_serve(int argc, char **argv);
 
 static void usage(FILE *f) {
-    fprintf(f, "usage: nocturne render [name=value ...] -o FILE [--device D] [--validate]\n"
-               "       nocturne serve [--listen ADDR] [--port N] [--token T] [--allow-origin LIST] ...\n"
-               "       nocturne serve --help\n");
+    fprintf(
+        f,
+        "usage: nocturne render [name=value ...] -o FILE [--device D] [--validate]\n"
+        "       nocturne serve [--listen ADDR] [--port N] [--token T] [--allow-origin LIST] ...\n"
+        "       nocturne serve --help\n");
 }
 
 int main(int argc, char **argv) {

@@ -30,9 +30,9 @@ typedef struct srv_config {
     const char *device;
     const char *head_gltf;
     bool validate;
-    int max_connections;      /* MHD connection limit */
-    int timeout_s;            /* per-connection idle timeout */
-    int http_threads;         /* MHD thread pool */
+    int max_connections; /* MHD connection limit */
+    int timeout_s;       /* per-connection idle timeout */
+    int http_threads;    /* MHD thread pool */
     int queue_capacity;
     int encode_threads;
     int max_sessions;
@@ -66,7 +66,7 @@ struct srv_ctx {
     atomic_bool stopping;
     atomic_uint_fast64_t next_rid;
     unsigned rid_prefix;
-    atomic_int suspended;             /* frame requests parked on the queue */
+    atomic_int suspended; /* frame requests parked on the queue */
     pthread_mutex_t log_mu;
 };
 
@@ -76,18 +76,18 @@ struct srv_req {
     srv_ctx *ctx;
     struct MHD_Connection *conn;
     char rid[24];
-    char *uri;           /* raw request target from the URI log callback, with query */
+    char *uri; /* raw request target from the URI log callback, with query */
     const char *method;
-    const char *path;    /* decoded path, no query */
-    const char *query;   /* raw query (points into uri), "" when none */
+    const char *path;  /* decoded path, no query */
+    const char *query; /* raw query (points into uri), "" when none */
     size_t query_len;
-    int phase;           /* 0 first call, 1 body, 2 parked, 3 answered */
+    int phase; /* 0 first call, 1 body, 2 parked, 3 answered */
     char *body;
     size_t body_len, body_cap;
     bool body_too_large;
     double t_start;
-    int status;          /* what was answered, for the access log and metrics */
-    const char *route;   /* metric label */
+    int status;        /* what was answered, for the access log and metrics */
+    const char *route; /* metric label */
     /* set by a worker before it resumes a parked connection */
     pthread_mutex_t mu;
     struct MHD_Response *pending;
@@ -98,9 +98,11 @@ struct srv_req {
  * handler only. Returns MHD_YES/NO. */
 MHD_RESULT_ srv_answer(srv_req *rq, int status, struct MHD_Response *resp);
 /* Build and queue a buffer answer (copied). */
-MHD_RESULT_ srv_answer_bytes(srv_req *rq, int status, const char *ctype, const void *data, size_t len);
+MHD_RESULT_ srv_answer_bytes(srv_req *rq, int status, const char *ctype, const void *data,
+                             size_t len);
 /* Problem+json for e (e->status is the status). Extra headers: Allow, Retry-After (NULL = none). */
-MHD_RESULT_ srv_answer_problem(srv_req *rq, const api_errors *e, const char *allow, int retry_after);
+MHD_RESULT_ srv_answer_problem(srv_req *rq, const api_errors *e, const char *allow,
+                               int retry_after);
 /* One-line problem: status, title, optional parameter name and reason. */
 MHD_RESULT_ srv_answer_error(srv_req *rq, int status, const char *title, const char *param,
                              const char *reason);
@@ -108,7 +110,8 @@ MHD_RESULT_ srv_answer_error(srv_req *rq, int status, const char *title, const c
 void srv_req_park(srv_req *rq);
 /* Any thread: hand the answer for a parked request and resume it. Do not touch rq afterwards. */
 void srv_req_finish(srv_req *rq, int status, struct MHD_Response *resp);
-struct MHD_Response *srv_problem_response(const api_errors *e, const char *instance, const char *rid);
+struct MHD_Response *srv_problem_response(const api_errors *e, const char *instance,
+                                          const char *rid);
 
 const char *srv_header(srv_req *rq, const char *name);
 bool srv_content_type_is(srv_req *rq, const char *mime); /* ignores parameters, case-insensitive */
@@ -146,11 +149,11 @@ struct srv_session {
     char id[33];
     nc_frame_params params;
     uint64_t version;
-    double anim_t0_ms;       /* when animate turned on (or time was set while on) */
-    double anim_base_s;      /* params.time_s at anim_t0 */
-    int refs;                /* table + streams + in-flight work; guarded by the table lock */
+    double anim_t0_ms;  /* when animate turned on (or time was set while on) */
+    double anim_base_s; /* params.time_s at anim_t0 */
+    int refs;           /* table + streams + in-flight work; guarded by the table lock */
     bool deleted;
-    char timing[1024];       /* Server-Timing of the latest stream part */
+    char timing[1024]; /* Server-Timing of the latest stream part */
     double last_part_ms;
     uint64_t parts;
 };
@@ -189,7 +192,8 @@ int srv_streams_count(srv_streams *st);
 srv_metrics *srv_metrics_create(void);
 void srv_metrics_destroy(srv_metrics *m);
 void srv_metrics_http(srv_metrics *m, const char *route, int status);
-void srv_metrics_frame(srv_metrics *m, const srv_job *job, double encode_ms, nc_format fmt, int status);
+void srv_metrics_frame(srv_metrics *m, const srv_job *job, double encode_ms, nc_format fmt,
+                       int status);
 void srv_metrics_stream_part(srv_metrics *m);
 char *srv_metrics_text(srv_ctx *ctx); /* malloc'd Prometheus text */
 

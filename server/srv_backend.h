@@ -30,7 +30,8 @@ typedef struct srv_backend {
     bool (*device_lost)(void *impl);
     void (*destroy)(void *impl);
     /* Encode a frame as p->format (rn_frame_encode); safe on any thread (encode workers). */
-    rn_status (*encode)(void *impl, const nc_frame_params *p, const rn_frame *f, uint8_t **out, size_t *len);
+    rn_status (*encode)(void *impl, const nc_frame_params *p, const rn_frame *f, uint8_t **out,
+                        size_t *len);
 } srv_backend;
 
 /* Opens a backend on the calling thread (the render thread) and fills *out. */

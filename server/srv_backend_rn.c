@@ -15,7 +15,8 @@ static char *b_scene_json(void *impl, nc_scene_id s) { return rn_scene_json(impl
 static uint32_t b_effects(void *impl) { return rn_renderer_effects_implemented(impl); }
 static bool b_device_lost(void *impl) { return rn_renderer_device_lost(impl); }
 static void b_destroy(void *impl) { rn_renderer_destroy(impl); }
-static rn_status b_encode(void *impl, const nc_frame_params *p, const rn_frame *f, uint8_t **out, size_t *len) {
+static rn_status b_encode(void *impl, const nc_frame_params *p, const rn_frame *f, uint8_t **out,
+                          size_t *len) {
     return rn_frame_encode(impl, p, f, out, len, NULL);
 }
 

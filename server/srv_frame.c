@@ -1,6 +1,7 @@
 /* srv_frame.c — one frame from request to bytes: content negotiation, ETag / If-None-Match,
  * parking the connection on the render queue, and (on an encode worker) PNG/JPEG/EXR encoding
- * (the renderer's rn_frame_encode) with the Server-Timing, ETag and device headers. Also the render thread's startup hook. */
+ * (the renderer's rn_frame_encode) with the Server-Timing, ETag and device headers. Also the render
+ * thread's startup hook. */
 #include <ctype.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -43,11 +44,14 @@ static double accept_q(const char *accept, const char *mime) {
         size_t rn = (size_t)(rend - p);
         int spec = -1;
         if (rn == 3 && !strncmp(p, "*/*", 3)) spec = 0;
-        else if (rn == typelen + 2 && !strncasecmp(p, mime, typelen) && !strncmp(p + typelen, "/*", 2)) spec = 1;
+        else if (rn == typelen + 2 && !strncasecmp(p, mime, typelen) &&
+                 !strncmp(p + typelen, "/*", 2))
+            spec = 1;
         else if (rn == strlen(mime) && !strncasecmp(p, mime, rn)) spec = 2;
         if (spec >= 0) {
             double q = 1.0;
-            for (const char *s = semi; s && s < end; s = memchr(s + 1, ';', (size_t)(end - s - 1))) {
+            for (const char *s = semi; s && s < end;
+                 s = memchr(s + 1, ';', (size_t)(end - s - 1))) {
                 const char *t = s + 1;
                 while (*t == ' ') t++;
                 if ((t[0] == 'q' || t[0] == 'Q') && t[1] == '=') q = strtod(t + 2, NULL);
@@ -105,20 +109,24 @@ void srv_server_timing(const srv_job *job, double encode_ms, char *out, size_t c
         char name[40];
         size_t k = 0;
         for (const char *c = job->frame.passes[i].name; *c && k + 1 < sizeof name; c++)
-            name[k++] = (isalnum((unsigned char)*c) || *c == '_' || *c == '-' || *c == '.') ? *c : '_';
+            name[k++] =
+                (isalnum((unsigned char)*c) || *c == '_' || *c == '-' || *c == '.') ? *c : '_';
         name[k] = 0;
         if (!k) continue;
-        int w = snprintf(out + n, cap - n, "%s%s;dur=%.3f", n ? ", " : "", name, job->frame.passes[i].gpu_ms);
+        int w = snprintf(out + n, cap - n, "%s%s;dur=%.3f", n ? ", " : "", name,
+                         job->frame.passes[i].gpu_ms);
         if (w < 0 || (size_t)w >= cap - n) return;
         n += (size_t)w;
     }
-    snprintf(out + n, cap - n, "%squeue;dur=%.3f, gpu;dur=%.3f, render;dur=%.3f, encode;dur=%.3f", n ? ", " : "",
-             job->t_render_start - job->t_submit, job->frame.gpu_ms, job->t_render_end - job->t_render_start,
-             encode_ms);
+    snprintf(out + n, cap - n, "%squeue;dur=%.3f, gpu;dur=%.3f, render;dur=%.3f, encode;dur=%.3f",
+             n ? ", " : "", job->t_render_start - job->t_submit, job->frame.gpu_ms,
+             job->t_render_end - job->t_render_start, encode_ms);
 }
 
-rn_status srv_encode(srv_ctx *ctx, const nc_frame_params *p, const rn_frame *f, uint8_t **out, size_t *len) {
-    if ((p->format == NC_FORMAT_PNG || p->format == NC_FORMAT_JPEG) && !f->rgba8) return RN_ERR_INVALID;
+rn_status srv_encode(srv_ctx *ctx, const nc_frame_params *p, const rn_frame *f, uint8_t **out,
+                     size_t *len) {
+    if ((p->format == NC_FORMAT_PNG || p->format == NC_FORMAT_JPEG) && !f->rgba8)
+        return RN_ERR_INVALID;
     return srv_queue_encode(ctx->queue, p, f, out, len);
 }
 
@@ -131,7 +139,8 @@ typedef struct frame_req {
     const char *cache_control;
 } frame_req;
 
-static struct MHD_Response *render_problem(frame_req *fr, rn_status st, const nc_frame_params *p, int *status) {
+static struct MHD_Response *render_problem(frame_req *fr, rn_status st, const nc_frame_params *p,
+                                           int *status) {
     api_errors e;
     api_errors_clear(&e);
     const char *why = st == RN_ERR_UNSUPPORTED ? rn_view_unsupported(p) : NULL;
@@ -143,14 +152,15 @@ static struct MHD_Response *render_problem(frame_req *fr, rn_status st, const nc
     case RN_ERR_UNSUPPORTED: e.status = 422; break;
     default: e.status = 500; break;
     }
-    snprintf(e.title, sizeof e.title, "%s", e.status == 503 ? "Renderer unavailable"
-                                            : e.status == 422 ? "Frame cannot be rendered" : "Render failed");
-    if (why)
-        snprintf(e.detail, sizeof e.detail, "%s", why);
-    else
-        snprintf(e.detail, sizeof e.detail, "the renderer answered %s", rn_status_str(st));
+    snprintf(e.title, sizeof e.title, "%s",
+             e.status == 503   ? "Renderer unavailable"
+             : e.status == 422 ? "Frame cannot be rendered"
+                               : "Render failed");
+    if (why) snprintf(e.detail, sizeof e.detail, "%s", why);
+    else snprintf(e.detail, sizeof e.detail, "the renderer answered %s", rn_status_str(st));
     *status = e.status;
-    srv_log(fr->ctx, e.status == 500 ? RN_LOG_ERROR : RN_LOG_WARN, fr->rid, "render failed: %s", rn_status_str(st));
+    srv_log(fr->ctx, e.status == 500 ? RN_LOG_ERROR : RN_LOG_WARN, fr->rid, "render failed: %s",
+            rn_status_str(st));
     struct MHD_Response *r = srv_problem_response(&e, fr->path, fr->rid);
     if (r && e.status == 503) MHD_add_response_header(r, MHD_HTTP_HEADER_RETRY_AFTER, "5");
     return r;
@@ -181,8 +191,10 @@ static void frame_done(srv_job *job) {
                 char timing[2048], dev[160], disp[64];
                 srv_server_timing(job, enc_ms, timing, sizeof timing);
                 header_safe(srv_queue_device_name(ctx->queue), dev, sizeof dev);
-                snprintf(disp, sizeof disp, "inline; filename=\"frame.%s\"", format_ext[job->params.format]);
-                MHD_add_response_header(resp, MHD_HTTP_HEADER_CONTENT_TYPE, format_mime[job->params.format]);
+                snprintf(disp, sizeof disp, "inline; filename=\"frame.%s\"",
+                         format_ext[job->params.format]);
+                MHD_add_response_header(resp, MHD_HTTP_HEADER_CONTENT_TYPE,
+                                        format_mime[job->params.format]);
                 MHD_add_response_header(resp, MHD_HTTP_HEADER_ETAG, fr->etag);
                 MHD_add_response_header(resp, MHD_HTTP_HEADER_CACHE_CONTROL, fr->cache_control);
                 MHD_add_response_header(resp, "Server-Timing", timing);
@@ -208,8 +220,9 @@ MHD_RESULT_ srv_frame_request(srv_req *rq, nc_frame_params *p, bool explicit_for
     srv_ctx *ctx = rq->ctx;
     if (!srv_negotiate(srv_header(rq, MHD_HTTP_HEADER_ACCEPT), explicit_format, &p->format))
         return srv_answer_error(rq, 406, "Not acceptable", "Accept",
-                                explicit_format ? "Accept does not admit the requested format"
-                                                : "Accept admits none of image/png, image/jpeg, image/x-exr");
+                                explicit_format
+                                    ? "Accept does not admit the requested format"
+                                    : "Accept admits none of image/png, image/jpeg, image/x-exr");
     if (atomic_load(&ctx->stopping))
         return srv_answer_error(rq, 503, "Shutting down", NULL, "the server is shutting down");
     if (!srv_queue_ready(ctx->queue))
@@ -229,7 +242,8 @@ MHD_RESULT_ srv_frame_request(srv_req *rq, nc_frame_params *p, bool explicit_for
     srv_etag(ctx, p, fr->etag);
     const char *inm = srv_header(rq, MHD_HTTP_HEADER_IF_NONE_MATCH);
     if (inm && etag_matches(inm, fr->etag)) {
-        struct MHD_Response *resp = MHD_create_response_from_buffer(0, (void *)"", MHD_RESPMEM_PERSISTENT);
+        struct MHD_Response *resp =
+            MHD_create_response_from_buffer(0, (void *)"", MHD_RESPMEM_PERSISTENT);
         char dev[160];
         header_safe(srv_queue_device_name(ctx->queue), dev, sizeof dev);
         MHD_add_response_header(resp, MHD_HTTP_HEADER_ETAG, fr->etag);
@@ -251,9 +265,11 @@ MHD_RESULT_ srv_frame_request(srv_req *rq, nc_frame_params *p, bool explicit_for
         api_errors e;
         api_errors_clear(&e);
         e.status = rc == SRV_QUEUE_FULL ? 429 : 503;
-        snprintf(e.title, sizeof e.title, "%s", rc == SRV_QUEUE_FULL ? "Render queue full" : "Shutting down");
-        snprintf(e.detail, sizeof e.detail, "%s", rc == SRV_QUEUE_FULL ? "the render queue is full; retry later"
-                                                                       : "the server is shutting down");
+        snprintf(e.title, sizeof e.title, "%s",
+                 rc == SRV_QUEUE_FULL ? "Render queue full" : "Shutting down");
+        snprintf(e.detail, sizeof e.detail, "%s",
+                 rc == SRV_QUEUE_FULL ? "the render queue is full; retry later"
+                                      : "the server is shutting down");
         struct MHD_Response *resp = srv_problem_response(&e, rq->path, rq->rid);
         if (resp) MHD_add_response_header(resp, MHD_HTTP_HEADER_RETRY_AFTER, "1");
         srv_log(ctx, RN_LOG_WARN, rq->rid, "%d %s", e.status, e.title);
@@ -281,8 +297,8 @@ bool srv_on_open(srv_queue *q, srv_backend *b, void *user) {
     rn_status st = b->render(b->impl, &p, &f);
     bool ok = st == RN_OK && f.rgba8 && f.width == p.width && f.height == p.height;
     if (st == RN_OK) b->frame_release(b->impl, &f);
-    srv_log(ctx, ok ? RN_LOG_INFO : RN_LOG_ERROR, "render", "test render %dx%d: %s (%.1f ms)", p.width,
-            p.height, ok ? "ok" : rn_status_str(st), srv_now_ms() - t0);
+    srv_log(ctx, ok ? RN_LOG_INFO : RN_LOG_ERROR, "render", "test render %dx%d: %s (%.1f ms)",
+            p.width, p.height, ok ? "ok" : rn_status_str(st), srv_now_ms() - t0);
     ctx->test_render_ok = ok;
     return ok;
 }

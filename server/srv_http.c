@@ -74,8 +74,9 @@ static void add_common_headers(srv_req *rq, struct MHD_Response *resp) {
     if (origin_allowed(rq->ctx, origin)) {
         MHD_add_response_header(resp, "Access-Control-Allow-Origin", origin);
         MHD_add_response_header(resp, "Vary", "Origin");
-        MHD_add_response_header(resp, "Access-Control-Expose-Headers",
-                                "ETag, Server-Timing, X-Nocturne-Device, X-Request-Id, Location, Retry-After");
+        MHD_add_response_header(
+            resp, "Access-Control-Expose-Headers",
+            "ETag, Server-Timing, X-Nocturne-Device, X-Request-Id, Location, Retry-After");
         if (!strcmp(rq->method, "OPTIONS")) {
             MHD_add_response_header(resp, "Access-Control-Allow-Methods",
                                     "GET, POST, PATCH, DELETE, OPTIONS");
@@ -96,7 +97,8 @@ MHD_RESULT_ srv_answer(srv_req *rq, int status, struct MHD_Response *resp) {
     return r;
 }
 
-MHD_RESULT_ srv_answer_bytes(srv_req *rq, int status, const char *ctype, const void *data, size_t len) {
+MHD_RESULT_ srv_answer_bytes(srv_req *rq, int status, const char *ctype, const void *data,
+                             size_t len) {
     struct MHD_Response *resp =
         MHD_create_response_from_buffer(len, (void *)data, MHD_RESPMEM_MUST_COPY);
     if (!resp) return MHD_NO;
@@ -104,7 +106,8 @@ MHD_RESULT_ srv_answer_bytes(srv_req *rq, int status, const char *ctype, const v
     return srv_answer(rq, status, resp);
 }
 
-struct MHD_Response *srv_problem_response(const api_errors *e, const char *instance, const char *rid) {
+struct MHD_Response *srv_problem_response(const api_errors *e, const char *instance,
+                                          const char *rid) {
     char *body = api_problem_json(e, instance, rid);
     if (!body) return NULL;
     struct MHD_Response *resp =
@@ -118,7 +121,8 @@ struct MHD_Response *srv_problem_response(const api_errors *e, const char *insta
     return resp;
 }
 
-MHD_RESULT_ srv_answer_problem(srv_req *rq, const api_errors *e, const char *allow, int retry_after) {
+MHD_RESULT_ srv_answer_problem(srv_req *rq, const api_errors *e, const char *allow,
+                               int retry_after) {
     struct MHD_Response *resp = srv_problem_response(e, rq->path, rq->rid);
     if (!resp) return MHD_NO;
     if (allow) MHD_add_response_header(resp, MHD_HTTP_HEADER_ALLOW, allow);
@@ -129,8 +133,8 @@ MHD_RESULT_ srv_answer_problem(srv_req *rq, const api_errors *e, const char *all
     }
     if (e->status == 401) MHD_add_response_header(resp, MHD_HTTP_HEADER_WWW_AUTHENTICATE, "Bearer");
     if (e->status >= 500 || e->status == 429)
-        srv_log(rq->ctx, e->status == 500 ? RN_LOG_ERROR : RN_LOG_WARN, rq->rid, "%d %s: %s", e->status,
-                e->title, e->detail);
+        srv_log(rq->ctx, e->status == 500 ? RN_LOG_ERROR : RN_LOG_WARN, rq->rid, "%d %s: %s",
+                e->status, e->title, e->detail);
     return srv_answer(rq, e->status, resp);
 }
 
@@ -185,7 +189,8 @@ static void *uri_log_cb(void *cls, const char *uri, struct MHD_Connection *conn)
     rq->query = q ? q + 1 : "";
     rq->query_len = strlen(rq->query);
     uint64_t n = atomic_fetch_add(&ctx->next_rid, 1);
-    snprintf(rq->rid, sizeof rq->rid, "%04x-%06llx", ctx->rid_prefix & 0xffffu, (unsigned long long)n);
+    snprintf(rq->rid, sizeof rq->rid, "%04x-%06llx", ctx->rid_prefix & 0xffffu,
+             (unsigned long long)n);
     rq->t_start = srv_now_ms();
     rq->route = "unknown";
     pthread_mutex_init(&rq->mu, NULL);
@@ -201,7 +206,8 @@ static void completed_cb(void *cls, struct MHD_Connection *conn, void **con_cls,
     double ms = srv_now_ms() - rq->t_start;
     if (rq->status) {
         srv_log(ctx, RN_LOG_INFO, rq->rid, "%s %s -> %d %.1f ms%s", rq->method ? rq->method : "?",
-                rq->uri, rq->status, ms, toe == MHD_REQUEST_TERMINATED_COMPLETED_OK ? "" : " (aborted)");
+                rq->uri, rq->status, ms,
+                toe == MHD_REQUEST_TERMINATED_COMPLETED_OK ? "" : " (aborted)");
         srv_metrics_http(ctx->metrics, rq->route, rq->status);
     } else if (toe != MHD_REQUEST_TERMINATED_COMPLETED_OK) {
         srv_log(ctx, RN_LOG_INFO, rq->rid, "%s %s aborted before an answer (%d)",
@@ -226,7 +232,8 @@ static MHD_RESULT_ access_cb(void *cls, struct MHD_Connection *conn, const char 
         rq->method = method;
         rq->path = url;
         rq->phase = 1;
-        const char *cl = MHD_lookup_connection_value(conn, MHD_HEADER_KIND, MHD_HTTP_HEADER_CONTENT_LENGTH);
+        const char *cl =
+            MHD_lookup_connection_value(conn, MHD_HEADER_KIND, MHD_HTTP_HEADER_CONTENT_LENGTH);
         if (cl && strtoull(cl, NULL, 10) > API_BODY_MAX) rq->body_too_large = true;
         return MHD_YES;
     }
@@ -268,7 +275,8 @@ static MHD_RESULT_ access_cb(void *cls, struct MHD_Connection *conn, const char 
         int status = rq->pending_status;
         rq->pending = NULL;
         pthread_mutex_unlock(&rq->mu);
-        if (!resp) return srv_answer_error(rq, 500, "Internal error", NULL, "resumed without an answer");
+        if (!resp)
+            return srv_answer_error(rq, 500, "Internal error", NULL, "resumed without an answer");
         return srv_answer(rq, status, resp);
     }
     return MHD_YES; /* answered already; MHD is sending */
@@ -303,15 +311,12 @@ int srv_http_start(srv_ctx *ctx) {
         return -1;
     }
     ctx->daemon = MHD_start_daemon(
-        flags, (uint16_t)ctx->cfg.port, NULL, NULL, access_cb, ctx,
-        MHD_OPTION_EXTERNAL_LOGGER, mhd_log, ctx,
-        MHD_OPTION_SOCK_ADDR, (struct sockaddr *)&ss,
-        MHD_OPTION_THREAD_POOL_SIZE, (unsigned)ctx->cfg.http_threads,
-        MHD_OPTION_CONNECTION_LIMIT, (unsigned)ctx->cfg.max_connections,
-        MHD_OPTION_CONNECTION_TIMEOUT, (unsigned)ctx->cfg.timeout_s,
-        MHD_OPTION_URI_LOG_CALLBACK, uri_log_cb, ctx,
-        MHD_OPTION_NOTIFY_COMPLETED, completed_cb, ctx,
-        MHD_OPTION_LISTEN_BACKLOG_SIZE, 128u,
+        flags, (uint16_t)ctx->cfg.port, NULL, NULL, access_cb, ctx, MHD_OPTION_EXTERNAL_LOGGER,
+        mhd_log, ctx, MHD_OPTION_SOCK_ADDR, (struct sockaddr *)&ss, MHD_OPTION_THREAD_POOL_SIZE,
+        (unsigned)ctx->cfg.http_threads, MHD_OPTION_CONNECTION_LIMIT,
+        (unsigned)ctx->cfg.max_connections, MHD_OPTION_CONNECTION_TIMEOUT,
+        (unsigned)ctx->cfg.timeout_s, MHD_OPTION_URI_LOG_CALLBACK, uri_log_cb, ctx,
+        MHD_OPTION_NOTIFY_COMPLETED, completed_cb, ctx, MHD_OPTION_LISTEN_BACKLOG_SIZE, 128u,
         MHD_OPTION_END);
     if (!ctx->daemon) {
         srv_log(ctx, RN_LOG_ERROR, NULL, "cannot listen on %s port %d", addr, ctx->cfg.port);

@@ -21,7 +21,8 @@ static void serve_usage(FILE *f) {
             "                      [--max-sessions N] [--max-streams N]\n"
             "  --listen ADDR        address to bind (default 127.0.0.1)\n"
             "  --port N             port (default 8080; 0 picks a free one and logs it)\n"
-            "  --token T            require `Authorization: Bearer T` (or NOCTURNE_TOKEN) on all but /livez\n"
+            "  --token T            require `Authorization: Bearer T` (or NOCTURNE_TOKEN) on all "
+            "but /livez\n"
             "  --allow-origin LIST  comma-separated origins allowed by CORS (off by default)\n");
 }
 
@@ -79,7 +80,8 @@ int nc_cmd_serve(int argc, char **argv) {
         else if (!strcmp(a, "--allow-origin")) c->allow_origin = v;
         else if (!strcmp(a, "--device")) c->device = v;
         else if (!strcmp(a, "--head")) c->head_gltf = v;
-        else if (!strcmp(a, "--max-connections")) ok = int_opt(a, v, 4, 100000, &c->max_connections);
+        else if (!strcmp(a, "--max-connections"))
+            ok = int_opt(a, v, 4, 100000, &c->max_connections);
         else if (!strcmp(a, "--timeout")) ok = int_opt(a, v, 1, 3600, &c->timeout_s);
         else if (!strcmp(a, "--threads")) ok = int_opt(a, v, 1, 64, &c->http_threads);
         else if (!strcmp(a, "--queue")) ok = int_opt(a, v, 1, 4096, &c->queue_capacity);
@@ -120,8 +122,11 @@ int nc_cmd_serve(int argc, char **argv) {
     srv_log(ctx, RN_LOG_INFO, NULL, "nocturne %s starting the renderer", NC_VERSION);
     srv_queue_desc qd = {
         .open = srv_backend_rn_open,
-        .backend = {.device = c->device, .validate = c->validate, .head_gltf = c->head_gltf,
-                    .log = renderer_log, .log_user = ctx},
+        .backend = {.device = c->device,
+                    .validate = c->validate,
+                    .head_gltf = c->head_gltf,
+                    .log = renderer_log,
+                    .log_user = ctx},
         .capacity = c->queue_capacity,
         .encode_threads = c->encode_threads,
         .on_open = srv_on_open,
@@ -131,7 +136,8 @@ int nc_cmd_serve(int argc, char **argv) {
     ctx->queue = srv_queue_create(&qd);
     if (!ctx->queue) goto fail;
     if (srv_queue_open_status(ctx->queue) != RN_OK)
-        srv_log(ctx, RN_LOG_ERROR, NULL, "renderer failed to start: %s (serving; /readyz answers 503)",
+        srv_log(ctx, RN_LOG_ERROR, NULL,
+                "renderer failed to start: %s (serving; /readyz answers 503)",
                 rn_status_str(srv_queue_open_status(ctx->queue)));
     else
         srv_log(ctx, RN_LOG_INFO, NULL, "device: %s, build %s", srv_queue_device_name(ctx->queue),
@@ -139,8 +145,9 @@ int nc_cmd_serve(int argc, char **argv) {
     ctx->streams = srv_streams_create(ctx);
     if (!ctx->streams) goto fail;
     if (srv_http_start(ctx)) goto fail;
-    srv_log(ctx, RN_LOG_INFO, NULL, "listening on http://%s%s%s:%d/%s%s", strchr(c->listen, ':') ? "[" : "",
-            c->listen, strchr(c->listen, ':') ? "]" : "", ctx->bound_port, c->token ? " (token required)" : "",
+    srv_log(ctx, RN_LOG_INFO, NULL, "listening on http://%s%s%s:%d/%s%s",
+            strchr(c->listen, ':') ? "[" : "", c->listen, strchr(c->listen, ':') ? "]" : "",
+            ctx->bound_port, c->token ? " (token required)" : "",
             c->allow_origin ? " (CORS on)" : "");
 
     int sig = 0;
@@ -156,8 +163,9 @@ int nc_cmd_serve(int argc, char **argv) {
         nanosleep(&d, NULL);
     }
     if (atomic_load(&ctx->suspended) > 0)
-        srv_log(ctx, RN_LOG_WARN, NULL, "%d requests still waiting at shutdown", atomic_load(&ctx->suspended));
-    {   /* let MHD write the answers just resumed */
+        srv_log(ctx, RN_LOG_WARN, NULL, "%d requests still waiting at shutdown",
+                atomic_load(&ctx->suspended));
+    { /* let MHD write the answers just resumed */
         struct timespec d = {0, 100 * 1000000L};
         nanosleep(&d, NULL);
     }

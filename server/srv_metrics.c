@@ -86,7 +86,8 @@ void srv_metrics_http(srv_metrics *m, const char *route, int status) {
     pthread_mutex_unlock(&m->mu);
 }
 
-void srv_metrics_frame(srv_metrics *m, const srv_job *job, double encode_ms, nc_format fmt, int status) {
+void srv_metrics_frame(srv_metrics *m, const srv_job *job, double encode_ms, nc_format fmt,
+                       int status) {
     pthread_mutex_lock(&m->mu);
     hist_add(&m->queue_wait, (job->t_render_start - job->t_submit) / 1e3);
     hist_add(&m->render, (job->t_render_end - job->t_render_start) / 1e3);
@@ -106,7 +107,8 @@ void srv_metrics_frame(srv_metrics *m, const srv_job *job, double encode_ms, nc_
             m->passes[k].n++;
         }
     }
-    label_inc(m->frames, &m->nframes, fmt < NC_FORMAT_COUNT ? nc_format_names[fmt] : "unknown", status);
+    label_inc(m->frames, &m->nframes, fmt < NC_FORMAT_COUNT ? nc_format_names[fmt] : "unknown",
+              status);
     pthread_mutex_unlock(&m->mu);
 }
 
@@ -149,20 +151,21 @@ static void sb_printf(sbuf *b, const char *fmt, ...) {
     }
 }
 
-static void hist_print(sbuf *b, const char *name, const char *help, const char *labels, const hist *h,
-                       bool header) {
+static void hist_print(sbuf *b, const char *name, const char *help, const char *labels,
+                       const hist *h, bool header) {
     if (header) sb_printf(b, "# HELP %s %s\n# TYPE %s histogram\n", name, help, name);
     uint64_t cum = 0;
     for (int i = 0; i <= NBUCKETS; i++) {
         cum += h->counts[i];
         if (i < NBUCKETS)
-            sb_printf(b, "%s_bucket{%s%sle=\"%g\"} %llu\n", name, labels, *labels ? "," : "", bucket_s[i],
-                      (unsigned long long)cum);
+            sb_printf(b, "%s_bucket{%s%sle=\"%g\"} %llu\n", name, labels, *labels ? "," : "",
+                      bucket_s[i], (unsigned long long)cum);
         else
             sb_printf(b, "%s_bucket{%s%sle=\"+Inf\"} %llu\n", name, labels, *labels ? "," : "",
                       (unsigned long long)cum);
     }
-    sb_printf(b, "%s_sum%s%s%s %.6f\n", name, *labels ? "{" : "", labels, *labels ? "}" : "", h->sum);
+    sb_printf(b, "%s_sum%s%s%s %.6f\n", name, *labels ? "{" : "", labels, *labels ? "}" : "",
+              h->sum);
     sb_printf(b, "%s_count%s%s%s %llu\n", name, *labels ? "{" : "", labels, *labels ? "}" : "",
               (unsigned long long)h->n);
 }
@@ -177,16 +180,17 @@ char *srv_metrics_text(srv_ctx *ctx) {
     int streams = srv_streams_count(ctx->streams);
     bool ready = srv_queue_ready(ctx->queue);
     pthread_mutex_lock(&m->mu);
-    hist_print(&b, "nocturne_render_seconds", "Wall time of rn_render per frame on the render thread.", "",
-               &m->render, true);
-    hist_print(&b, "nocturne_gpu_seconds", "Summed GPU time of all passes per frame.", "", &m->gpu, true);
+    hist_print(&b, "nocturne_render_seconds",
+               "Wall time of rn_render per frame on the render thread.", "", &m->render, true);
+    hist_print(&b, "nocturne_gpu_seconds", "Summed GPU time of all passes per frame.", "", &m->gpu,
+               true);
     hist_print(&b, "nocturne_queue_wait_seconds", "Time a frame waited in the render queue.", "",
                &m->queue_wait, true);
     for (int f = 0; f < NC_FORMAT_COUNT; f++) {
         char lab[32];
         snprintf(lab, sizeof lab, "format=\"%s\"", nc_format_names[f]);
-        hist_print(&b, "nocturne_encode_seconds", "Encode time per frame on the encode workers.", lab,
-                   &m->encode[f], f == 0);
+        hist_print(&b, "nocturne_encode_seconds", "Encode time per frame on the encode workers.",
+                   lab, &m->encode[f], f == 0);
     }
     sb_printf(&b, "# HELP nocturne_pass_gpu_seconds GPU time per render pass.\n"
                   "# TYPE nocturne_pass_gpu_seconds summary\n");
@@ -196,42 +200,60 @@ char *srv_metrics_text(srv_ctx *ctx) {
         sb_printf(&b, "nocturne_pass_gpu_seconds_count{pass=\"%s\"} %llu\n", m->passes[i].name,
                   (unsigned long long)m->passes[i].n);
     }
-    sb_printf(&b, "# HELP nocturne_frames_total Frames answered (requests and stream parts) by format and status.\n"
+    sb_printf(&b, "# HELP nocturne_frames_total Frames answered (requests and stream parts) by "
+                  "format and status.\n"
                   "# TYPE nocturne_frames_total counter\n");
     for (int i = 0; i < m->nframes; i++)
-        sb_printf(&b, "nocturne_frames_total{format=\"%s\",status=\"%d\"} %llu\n", m->frames[i].route,
-                  m->frames[i].status, (unsigned long long)m->frames[i].n);
+        sb_printf(&b, "nocturne_frames_total{format=\"%s\",status=\"%d\"} %llu\n",
+                  m->frames[i].route, m->frames[i].status, (unsigned long long)m->frames[i].n);
     sb_printf(&b, "# HELP nocturne_http_requests_total HTTP answers by route and status.\n"
                   "# TYPE nocturne_http_requests_total counter\n");
     for (int i = 0; i < m->nhttp; i++)
-        sb_printf(&b, "nocturne_http_requests_total{route=\"%s\",status=\"%d\"} %llu\n", m->http[i].route,
-                  m->http[i].status, (unsigned long long)m->http[i].n);
+        sb_printf(&b, "nocturne_http_requests_total{route=\"%s\",status=\"%d\"} %llu\n",
+                  m->http[i].route, m->http[i].status, (unsigned long long)m->http[i].n);
     uint64_t errors = 0;
     for (int i = 0; i < m->nhttp; i++)
         if (m->http[i].status >= 400) errors += m->http[i].n;
-    sb_printf(&b, "# HELP nocturne_http_errors_total HTTP answers with status >= 400.\n"
-                  "# TYPE nocturne_http_errors_total counter\nnocturne_http_errors_total %llu\n",
+    sb_printf(&b,
+              "# HELP nocturne_http_errors_total HTTP answers with status >= 400.\n"
+              "# TYPE nocturne_http_errors_total counter\nnocturne_http_errors_total %llu\n",
               (unsigned long long)errors);
-    sb_printf(&b, "# HELP nocturne_stream_parts_total MJPEG parts written to streams.\n"
-                  "# TYPE nocturne_stream_parts_total counter\nnocturne_stream_parts_total %llu\n",
+    sb_printf(&b,
+              "# HELP nocturne_stream_parts_total MJPEG parts written to streams.\n"
+              "# TYPE nocturne_stream_parts_total counter\nnocturne_stream_parts_total %llu\n",
               (unsigned long long)m->stream_parts);
     pthread_mutex_unlock(&m->mu);
-    sb_printf(&b, "# HELP nocturne_queue_depth Frames waiting to render.\n# TYPE nocturne_queue_depth gauge\n"
-                  "nocturne_queue_depth %d\n", depth);
-    sb_printf(&b, "# HELP nocturne_queue_capacity Render queue bound.\n# TYPE nocturne_queue_capacity gauge\n"
-                  "nocturne_queue_capacity %d\n", srv_queue_capacity(ctx->queue));
-    sb_printf(&b, "# HELP nocturne_sessions Live sessions.\n# TYPE nocturne_sessions gauge\nnocturne_sessions %d\n",
+    sb_printf(
+        &b,
+        "# HELP nocturne_queue_depth Frames waiting to render.\n# TYPE nocturne_queue_depth gauge\n"
+        "nocturne_queue_depth %d\n",
+        depth);
+    sb_printf(
+        &b,
+        "# HELP nocturne_queue_capacity Render queue bound.\n# TYPE nocturne_queue_capacity gauge\n"
+        "nocturne_queue_capacity %d\n",
+        srv_queue_capacity(ctx->queue));
+    sb_printf(&b,
+              "# HELP nocturne_sessions Live sessions.\n# TYPE nocturne_sessions "
+              "gauge\nnocturne_sessions %d\n",
               sessions);
-    sb_printf(&b, "# HELP nocturne_streams Open MJPEG streams.\n# TYPE nocturne_streams gauge\nnocturne_streams %d\n",
+    sb_printf(&b,
+              "# HELP nocturne_streams Open MJPEG streams.\n# TYPE nocturne_streams "
+              "gauge\nnocturne_streams %d\n",
               streams);
-    sb_printf(&b, "# HELP nocturne_parked_requests Requests waiting for a frame.\n"
-                  "# TYPE nocturne_parked_requests gauge\nnocturne_parked_requests %d\n",
+    sb_printf(&b,
+              "# HELP nocturne_parked_requests Requests waiting for a frame.\n"
+              "# TYPE nocturne_parked_requests gauge\nnocturne_parked_requests %d\n",
               atomic_load(&ctx->suspended));
-    sb_printf(&b, "# HELP nocturne_ready 1 when the device is up and the test render succeeded.\n"
-                  "# TYPE nocturne_ready gauge\nnocturne_ready %d\n", ready ? 1 : 0);
-    sb_printf(&b, "# HELP nocturne_frames_rendered_total Frames rendered by the render thread.\n"
-                  "# TYPE nocturne_frames_rendered_total counter\nnocturne_frames_rendered_total %llu\n",
-              (unsigned long long)srv_queue_rendered(ctx->queue));
+    sb_printf(&b,
+              "# HELP nocturne_ready 1 when the device is up and the test render succeeded.\n"
+              "# TYPE nocturne_ready gauge\nnocturne_ready %d\n",
+              ready ? 1 : 0);
+    sb_printf(
+        &b,
+        "# HELP nocturne_frames_rendered_total Frames rendered by the render thread.\n"
+        "# TYPE nocturne_frames_rendered_total counter\nnocturne_frames_rendered_total %llu\n",
+        (unsigned long long)srv_queue_rendered(ctx->queue));
     if (b.oom) {
         free(b.s);
         return NULL;

@@ -20,13 +20,13 @@ struct srv_queue {
     uint32_t effects;
 
     pthread_mutex_t mu;
-    pthread_cond_t cv_render;  /* render thread waits for jobs */
-    pthread_cond_t cv_encode;  /* encode workers wait for rendered jobs */
+    pthread_cond_t cv_render; /* render thread waits for jobs */
+    pthread_cond_t cv_encode; /* encode workers wait for rendered jobs */
     pthread_cond_t cv_opened;
-    srv_job *rhead, *rtail;    /* waiting to render */
+    srv_job *rhead, *rtail; /* waiting to render */
     int rcount;
-    srv_job *ehead, *etail;    /* rendered, waiting to encode */
-    bool closed;               /* no new submissions */
+    srv_job *ehead, *etail; /* rendered, waiting to encode */
+    bool closed;            /* no new submissions */
     bool stop_render, stop_encode;
     uint64_t rendered;
 
@@ -260,8 +260,8 @@ uint64_t srv_queue_rendered(srv_queue *q) {
     return n;
 }
 
-rn_status srv_queue_encode(const srv_queue *q, const nc_frame_params *p, const rn_frame *f, uint8_t **out,
-                           size_t *len) {
+rn_status srv_queue_encode(const srv_queue *q, const nc_frame_params *p, const rn_frame *f,
+                           uint8_t **out, size_t *len) {
     *out = NULL;
     *len = 0;
     if (!q->backend_open || !q->backend.encode) return RN_ERR_UNSUPPORTED;

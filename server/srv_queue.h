@@ -20,7 +20,7 @@ typedef void (*srv_job_done_fn)(srv_job *job);
 
 struct srv_job {
     nc_frame_params params;
-    char rid[24];          /* request id, for logs */
+    char rid[24]; /* request id, for logs */
     srv_job_done_fn done;
     void *user;
 
@@ -33,10 +33,10 @@ struct srv_job {
 };
 
 typedef struct srv_queue_desc {
-    srv_backend_open_fn open;     /* srv_backend_rn_open in production */
+    srv_backend_open_fn open; /* srv_backend_rn_open in production */
     srv_backend_desc backend;
-    int capacity;                 /* jobs waiting to render; 0 = 16 */
-    int encode_threads;           /* 0 = 2 */
+    int capacity;       /* jobs waiting to render; 0 = 16 */
+    int encode_threads; /* 0 = 2 */
     /* Run once on the render thread right after the backend opened (e.g. test render, scene
      * JSON cache). Its return value becomes srv_queue_ready(). NULL = ready when opened. */
     bool (*on_open)(srv_queue *q, srv_backend *b, void *user);
@@ -70,10 +70,10 @@ int srv_queue_capacity(const srv_queue *q);
 const char *srv_queue_device_name(const srv_queue *q); /* "" until open */
 const char *srv_queue_build_id(const srv_queue *q);
 uint32_t srv_queue_effects_implemented(const srv_queue *q);
-uint64_t srv_queue_rendered(srv_queue *q);  /* frames rendered so far */
+uint64_t srv_queue_rendered(srv_queue *q); /* frames rendered so far */
 /* Any thread (encode workers): the backend's encoder. RN_ERR_UNSUPPORTED without one. */
-rn_status srv_queue_encode(const srv_queue *q, const nc_frame_params *p, const rn_frame *f, uint8_t **out,
-                           size_t *len);
+rn_status srv_queue_encode(const srv_queue *q, const nc_frame_params *p, const rn_frame *f,
+                           uint8_t **out, size_t *len);
 
 double srv_now_ms(void); /* CLOCK_MONOTONIC in milliseconds */
 

@@ -48,7 +48,8 @@ static MHD_RESULT_ answer_json(srv_req *rq, int status, cJSON *doc) {
     char *s = doc ? cJSON_PrintUnformatted(doc) : NULL;
     cJSON_Delete(doc);
     if (!s) return srv_answer_error(rq, 500, "Internal error", NULL, "out of memory");
-    struct MHD_Response *resp = MHD_create_response_from_buffer(strlen(s), s, MHD_RESPMEM_MUST_FREE);
+    struct MHD_Response *resp =
+        MHD_create_response_from_buffer(strlen(s), s, MHD_RESPMEM_MUST_FREE);
     if (!resp) {
         free(s);
         return MHD_NO;
@@ -63,7 +64,8 @@ static MHD_RESULT_ method_not_allowed(srv_req *rq, const char *allow) {
     api_errors_clear(&e);
     e.status = 405;
     snprintf(e.title, sizeof e.title, "Method not allowed");
-    snprintf(e.detail, sizeof e.detail, "%s is not allowed on %s; allowed: %s", rq->method, rq->path, allow);
+    snprintf(e.detail, sizeof e.detail, "%s is not allowed on %s; allowed: %s", rq->method,
+             rq->path, allow);
     snprintf(e.params[0].name, sizeof e.params[0].name, "method");
     snprintf(e.params[0].reason, sizeof e.params[0].reason, "%s not in %s", rq->method, allow);
     e.count = 1;
@@ -101,7 +103,8 @@ static MHD_RESULT_ frame_get(srv_req *rq) {
     api_errors e;
     api_params_defaults(&p);
     api_errors_clear(&e);
-    if (!api_params_parse_query(rq->query, rq->query_len, &p, &e)) return srv_answer_problem(rq, &e, NULL, 0);
+    if (!api_params_parse_query(rq->query, rq->query_len, &p, &e))
+        return srv_answer_problem(rq, &e, NULL, 0);
     return srv_frame_request(rq, &p, query_names(rq, "format"), "public, max-age=300", NULL);
 }
 
@@ -115,7 +118,8 @@ static MHD_RESULT_ frame_post(srv_req *rq) {
     api_errors_clear(&e);
     const char *body = rq->body ? rq->body : "";
     if (!api_params_parse_json(body, rq->body_len, &p, &e)) return body_problem(rq, &e);
-    return srv_frame_request(rq, &p, json_names_format(body, rq->body_len), "public, max-age=300", NULL);
+    return srv_frame_request(rq, &p, json_names_format(body, rq->body_len), "public, max-age=300",
+                             NULL);
 }
 
 /* Only `scene=` is accepted on /v1/scene. */
@@ -134,20 +138,26 @@ static MHD_RESULT_ scene_get(srv_req *rq) {
             size_t vn = eq ? n - kn - 1 : 0;
             int found = -1;
             for (int i = 0; i < NC_SCENE_COUNT; i++)
-                if (strlen(nc_scene_names[i]) == vn && !strncmp(nc_scene_names[i], v, vn)) found = i;
-            if (found < 0) return srv_answer_error(rq, 400, "Invalid parameter", "scene", "unknown scene name");
+                if (strlen(nc_scene_names[i]) == vn && !strncmp(nc_scene_names[i], v, vn))
+                    found = i;
+            if (found < 0)
+                return srv_answer_error(rq, 400, "Invalid parameter", "scene",
+                                        "unknown scene name");
             scene = (nc_scene_id)found;
         } else {
             char name[API_NAME_MAX + 1];
             snprintf(name, sizeof name, "%.*s", (int)(kn < API_NAME_MAX ? kn : API_NAME_MAX), q);
-            return srv_answer_error(rq, 400, "Invalid parameter", name, "unknown parameter for /v1/scene");
+            return srv_answer_error(rq, 400, "Invalid parameter", name,
+                                    "unknown parameter for /v1/scene");
         }
         if (!amp) break;
         q = amp + 1;
     }
     /* ready is published under the queue lock after the render thread cached the scenes */
     const char *js = srv_queue_ready(rq->ctx->queue) ? rq->ctx->scene_json[scene] : NULL;
-    if (!js) return srv_answer_error(rq, 503, "Renderer not ready", NULL, "the scene is not available yet");
+    if (!js)
+        return srv_answer_error(rq, 503, "Renderer not ready", NULL,
+                                "the scene is not available yet");
     struct MHD_Response *resp =
         MHD_create_response_from_buffer(strlen(js), (void *)js, MHD_RESPMEM_PERSISTENT);
     MHD_add_response_header(resp, MHD_HTTP_HEADER_CONTENT_TYPE, "application/json");
@@ -188,7 +198,8 @@ static MHD_RESULT_ readyz(srv_req *rq) {
     rn_status os = srv_queue_open_status(ctx->queue);
     if (atomic_load(&ctx->stopping)) snprintf(e.detail, sizeof e.detail, "shutting down");
     else if (os == RN_ERR_NO_DEVICE) snprintf(e.detail, sizeof e.detail, "no Vulkan device");
-    else if (os != RN_OK) snprintf(e.detail, sizeof e.detail, "renderer failed to start: %s", rn_status_str(os));
+    else if (os != RN_OK)
+        snprintf(e.detail, sizeof e.detail, "renderer failed to start: %s", rn_status_str(os));
     else snprintf(e.detail, sizeof e.detail, "the device is lost or the test render failed");
     return srv_answer_problem(rq, &e, NULL, 5);
 }
@@ -196,8 +207,10 @@ static MHD_RESULT_ readyz(srv_req *rq) {
 static MHD_RESULT_ metrics_get(srv_req *rq) {
     char *text = srv_metrics_text(rq->ctx);
     if (!text) return srv_answer_error(rq, 500, "Internal error", NULL, "out of memory");
-    struct MHD_Response *resp = MHD_create_response_from_buffer(strlen(text), text, MHD_RESPMEM_MUST_FREE);
-    MHD_add_response_header(resp, MHD_HTTP_HEADER_CONTENT_TYPE, "text/plain; version=0.0.4; charset=utf-8");
+    struct MHD_Response *resp =
+        MHD_create_response_from_buffer(strlen(text), text, MHD_RESPMEM_MUST_FREE);
+    MHD_add_response_header(resp, MHD_HTTP_HEADER_CONTENT_TYPE,
+                            "text/plain; version=0.0.4; charset=utf-8");
     MHD_add_response_header(resp, MHD_HTTP_HEADER_CACHE_CONTROL, "no-store");
     return srv_answer(rq, 200, resp);
 }
@@ -207,13 +220,15 @@ static MHD_RESULT_ viewer_get(srv_req *rq) {
         nc_web_index_html_len, (void *)nc_web_index_html, MHD_RESPMEM_PERSISTENT);
     MHD_add_response_header(resp, MHD_HTTP_HEADER_CONTENT_TYPE, "text/html; charset=utf-8");
     MHD_add_response_header(resp, MHD_HTTP_HEADER_CACHE_CONTROL, "no-cache");
-    MHD_add_response_header(resp, "Content-Security-Policy",
-                            "default-src 'self'; img-src 'self' blob: data:; style-src 'self' 'unsafe-inline'; "
-                            "script-src 'self' 'unsafe-inline'");
+    MHD_add_response_header(
+        resp, "Content-Security-Policy",
+        "default-src 'self'; img-src 'self' blob: data:; style-src 'self' 'unsafe-inline'; "
+        "script-src 'self' 'unsafe-inline'");
     const char *tok = MHD_lookup_connection_value(rq->conn, MHD_GET_ARGUMENT_KIND, "token");
     if (tok && rq->ctx->cfg.token && token_equal(tok, strlen(tok), rq->ctx->cfg.token)) {
         char cookie[512];
-        snprintf(cookie, sizeof cookie, "nocturne_token=%s; Path=/; HttpOnly; SameSite=Strict", tok);
+        snprintf(cookie, sizeof cookie, "nocturne_token=%s; Path=/; HttpOnly; SameSite=Strict",
+                 tok);
         MHD_add_response_header(resp, MHD_HTTP_HEADER_SET_COOKIE, cookie);
     }
     return srv_answer(rq, 200, resp);
@@ -233,7 +248,8 @@ static cJSON *session_doc(srv_ctx *ctx, srv_session *s) {
     free(pj);
     cJSON_AddItemToObject(doc, "params", params ? params : cJSON_CreateObject());
     char canon[4096];
-    if (api_params_canonical(&p, canon, sizeof canon) >= 0) cJSON_AddStringToObject(doc, "canonical", canon);
+    if (api_params_canonical(&p, canon, sizeof canon) >= 0)
+        cJSON_AddStringToObject(doc, "canonical", canon);
     char url[96];
     snprintf(url, sizeof url, "/v1/sessions/%s/stream", s->id);
     cJSON_AddStringToObject(doc, "stream", url);
@@ -255,7 +271,9 @@ static MHD_RESULT_ sessions_post(srv_req *rq) {
         if (!api_params_parse_json(rq->body, rq->body_len, &p, &e)) return body_problem(rq, &e);
     }
     srv_session *s = srv_sessions_add(ctx->sessions, &p);
-    if (!s) return srv_answer_error(rq, 429, "Too many sessions", "sessions", "the session table is full");
+    if (!s)
+        return srv_answer_error(rq, 429, "Too many sessions", "sessions",
+                                "the session table is full");
     cJSON *doc = session_doc(ctx, s);
     char loc[64];
     snprintf(loc, sizeof loc, "/v1/sessions/%s", s->id);
@@ -263,7 +281,8 @@ static MHD_RESULT_ sessions_post(srv_req *rq) {
     char *str = cJSON_PrintUnformatted(doc);
     cJSON_Delete(doc);
     if (!str) return srv_answer_error(rq, 500, "Internal error", NULL, "out of memory");
-    struct MHD_Response *resp = MHD_create_response_from_buffer(strlen(str), str, MHD_RESPMEM_MUST_FREE);
+    struct MHD_Response *resp =
+        MHD_create_response_from_buffer(strlen(str), str, MHD_RESPMEM_MUST_FREE);
     MHD_add_response_header(resp, MHD_HTTP_HEADER_CONTENT_TYPE, "application/json");
     MHD_add_response_header(resp, MHD_HTTP_HEADER_LOCATION, loc);
     MHD_add_response_header(resp, MHD_HTTP_HEADER_CACHE_CONTROL, "no-store");
@@ -309,13 +328,16 @@ static MHD_RESULT_ session_route(srv_req *rq, const char *rest) {
         rq->route = "unknown";
         return srv_answer_error(rq, 404, "Not found", "path", "no such endpoint");
     }
-    rq->route = !sub ? "session" : !strcmp(sub, "frame") ? "session_frame"
-              : !strcmp(sub, "stream") ? "session_stream" : "session_timings";
+    rq->route = !sub                     ? "session"
+                : !strcmp(sub, "frame")  ? "session_frame"
+                : !strcmp(sub, "stream") ? "session_stream"
+                                         : "session_timings";
     const char *allow = sub ? "GET, HEAD" : "GET, HEAD, PATCH, DELETE";
     bool is_get = !strcmp(rq->method, "GET") || !strcmp(rq->method, "HEAD");
     if (!(is_get || (!sub && (!strcmp(rq->method, "PATCH") || !strcmp(rq->method, "DELETE")))))
         return method_not_allowed(rq, allow);
-    if (n == 0 || n >= sizeof id) return srv_answer_error(rq, 404, "Unknown session", "id", "no such session");
+    if (n == 0 || n >= sizeof id)
+        return srv_answer_error(rq, 404, "Unknown session", "id", "no such session");
     memcpy(id, rest, n);
     id[n] = 0;
     if (!sub && !strcmp(rq->method, "DELETE")) {
@@ -329,14 +351,17 @@ static MHD_RESULT_ session_route(srv_req *rq, const char *rest) {
     if (!s) return srv_answer_error(rq, 404, "Unknown session", "id", "no such session");
     MHD_RESULT_ r;
     if (!sub && !strcmp(rq->method, "PATCH")) {
-        if (!srv_content_type_is(rq, "application/merge-patch+json") && !srv_content_type_is(rq, "application/json")) {
-            r = srv_answer_error(rq, 415, "Unsupported media type", "Content-Type",
-                                 "the body must be application/merge-patch+json or application/json");
+        if (!srv_content_type_is(rq, "application/merge-patch+json") &&
+            !srv_content_type_is(rq, "application/json")) {
+            r = srv_answer_error(
+                rq, 415, "Unsupported media type", "Content-Type",
+                "the body must be application/merge-patch+json or application/json");
         } else {
             api_errors e;
             api_errors_clear(&e);
             uint64_t version;
-            if (!srv_session_patch(ctx->sessions, s, rq->body ? rq->body : "", rq->body_len, &e, &version)) {
+            if (!srv_session_patch(ctx->sessions, s, rq->body ? rq->body : "", rq->body_len, &e,
+                                   &version)) {
                 r = body_problem(rq, &e);
             } else {
                 srv_streams_kick(ctx->streams);
@@ -351,7 +376,8 @@ static MHD_RESULT_ session_route(srv_req *rq, const char *rest) {
         srv_session_snapshot(ctx->sessions, s, &p, &version, false);
         api_errors e;
         api_errors_clear(&e);
-        if (!api_params_parse_query(rq->query, rq->query_len, &p, &e)) r = srv_answer_problem(rq, &e, NULL, 0);
+        if (!api_params_parse_query(rq->query, rq->query_len, &p, &e))
+            r = srv_answer_problem(rq, &e, NULL, 0);
         else r = srv_frame_request(rq, &p, query_names(rq, "format"), "no-cache", s);
     } else if (!strcmp(sub, "stream")) {
         r = srv_stream_start(rq, s);
@@ -373,7 +399,8 @@ typedef struct route {
 static MHD_RESULT_ livez(srv_req *rq) { return srv_answer_bytes(rq, 200, "text/plain", "ok\n", 3); }
 static MHD_RESULT_ openapi_get(srv_req *rq) {
     const char *doc = api_openapi_json();
-    struct MHD_Response *resp = MHD_create_response_from_buffer(strlen(doc), (void *)doc, MHD_RESPMEM_PERSISTENT);
+    struct MHD_Response *resp =
+        MHD_create_response_from_buffer(strlen(doc), (void *)doc, MHD_RESPMEM_PERSISTENT);
     MHD_add_response_header(resp, MHD_HTTP_HEADER_CONTENT_TYPE, "application/json");
     return srv_answer(rq, 200, resp);
 }
@@ -400,7 +427,8 @@ MHD_RESULT_ srv_route(srv_req *rq) {
     }
     if (strcmp(path, "/livez") && !authorized(rq)) {
         rq->route = "auth";
-        return srv_answer_error(rq, 401, "Unauthorized", "Authorization", "a valid bearer token is required");
+        return srv_answer_error(rq, 401, "Unauthorized", "Authorization",
+                                "a valid bearer token is required");
     }
     bool is_get = !strcmp(rq->method, "GET") || !strcmp(rq->method, "HEAD");
     bool is_post = !strcmp(rq->method, "POST");

@@ -133,8 +133,8 @@ void srv_session_snapshot(srv_sessions *s, srv_session *ss, nc_frame_params *p, 
     pthread_mutex_unlock(&s->mu);
 }
 
-bool srv_session_patch(srv_sessions *s, srv_session *ss, const char *json, size_t len, api_errors *e,
-                       uint64_t *version) {
+bool srv_session_patch(srv_sessions *s, srv_session *ss, const char *json, size_t len,
+                       api_errors *e, uint64_t *version) {
     pthread_mutex_lock(&s->mu);
     nc_frame_params p = ss->params;
     bool ok = api_params_merge_patch(&p, json, len, e);
@@ -164,7 +164,8 @@ void srv_session_set_timing(srv_sessions *s, srv_session *ss, const char *timing
     pthread_mutex_unlock(&s->mu);
 }
 
-void srv_session_get_timing(srv_sessions *s, srv_session *ss, char *out, size_t cap, uint64_t *parts) {
+void srv_session_get_timing(srv_sessions *s, srv_session *ss, char *out, size_t cap,
+                            uint64_t *parts) {
     pthread_mutex_lock(&s->mu);
     snprintf(out, cap, "%s", ss->timing);
     *parts = ss->parts;

@@ -18,7 +18,8 @@
 #include "srv.h"
 
 #define BOUNDARY "nocturneframe"
-#define UNSENT_MAX 1024 /* bytes still in the kernel send queue: the reader has not taken its last part */
+#define UNSENT_MAX                                                                                 \
+    1024 /* bytes still in the kernel send queue: the reader has not taken its last part */
 /* Each part's headers (complete, so without a length) go out right after the previous part's
  * data ("advance headers"): Chrome shows a part only once the next part's header block has
  * arrived. Readers therefore find a part's end by the next delimiter, as RFC 2046 intends. */
@@ -31,17 +32,17 @@ struct srv_stream {
     srv_session *sess;
     struct MHD_Connection *conn;
     char rid[24];
-    char *overrides;      /* the stream's query (e.g. width/height), applied on each render */
-    int refs;             /* connection + in-flight render */
+    char *overrides; /* the stream's query (e.g. width/height), applied on each render */
+    int refs;        /* connection + in-flight render */
     bool closed, parked, inflight, failed, preamble_sent;
-    bool gone;            /* the peer closed its end while the connection was parked */
+    bool gone; /* the peer closed its end while the connection was parked */
     int fd;
     bool have_rendered;
     uint64_t rendered_version;
     double last_render_ms;
-    char *latest;         /* complete part (JPEG + next delimiter and headers) not yet started */
+    char *latest; /* complete part (JPEG + next delimiter and headers) not yet started */
     size_t latest_len;
-    char *cur;            /* part being written */
+    char *cur; /* part being written */
     size_t cur_len, cur_off;
     uint64_t seq;
     srv_stream *next;
@@ -68,7 +69,8 @@ static void stream_free(srv_stream *s) {
 
 /* Caller holds st->mu. */
 static bool stream_ending(srv_stream *s) {
-    return s->st->stop || s->failed || s->gone || srv_session_deleted(s->st->ctx->sessions, s->sess);
+    return s->st->stop || s->failed || s->gone ||
+           srv_session_deleted(s->st->ctx->sessions, s->sess);
 }
 
 static ssize_t stream_read(void *cls, uint64_t pos, char *buf, size_t max) {
@@ -133,8 +135,8 @@ static void stream_closed(void *cls) {
     }
     bool last = --s->refs == 0;
     pthread_mutex_unlock(&st->mu);
-    srv_log(st->ctx, RN_LOG_INFO, s->rid, "stream of session %s closed after %llu parts", s->sess->id,
-            (unsigned long long)s->seq);
+    srv_log(st->ctx, RN_LOG_INFO, s->rid, "stream of session %s closed after %llu parts",
+            s->sess->id, (unsigned long long)s->seq);
     if (last) stream_free(s);
 }
 
@@ -150,7 +152,8 @@ static void stream_done(srv_job *job) {
     if (job->status == RN_OK) {
         uint8_t *jpg = NULL;
         size_t len = 0;
-        rn_status es = srv_encode(ctx, &job->params, &job->frame, &jpg, &len); /* params.format is JPEG */
+        rn_status es =
+            srv_encode(ctx, &job->params, &job->frame, &jpg, &len); /* params.format is JPEG */
         double enc_ms = srv_now_ms() - t0;
         if (es == RN_OK) {
             static const char trailer[] = "\r\n" PART_HEAD;
@@ -165,13 +168,15 @@ static void stream_done(srv_job *job) {
             srv_session_set_timing(ctx->sessions, s->sess, timing);
         } else {
             status = 500;
-            srv_log(ctx, RN_LOG_ERROR, s->rid, "stream part: JPEG encode failed: %s", rn_status_str(es));
+            srv_log(ctx, RN_LOG_ERROR, s->rid, "stream part: JPEG encode failed: %s",
+                    rn_status_str(es));
         }
         free(jpg);
         srv_metrics_frame(ctx->metrics, job, enc_ms, NC_FORMAT_JPEG, status);
     } else {
         status = job->status == RN_ERR_DEVICE_LOST ? 503 : 500;
-        srv_log(ctx, RN_LOG_ERROR, s->rid, "stream part: render failed: %s", rn_status_str(job->status));
+        srv_log(ctx, RN_LOG_ERROR, s->rid, "stream part: render failed: %s",
+                rn_status_str(job->status));
         srv_metrics_frame(ctx->metrics, job, 0, NC_FORMAT_JPEG, status);
     }
     pthread_mutex_lock(&st->mu);
@@ -209,7 +214,8 @@ static void *scheduler_main(void *arg) {
             if (s->parked && s->fd >= 0) {
                 char c;
                 ssize_t r = recv(s->fd, &c, 1, MSG_PEEK | MSG_DONTWAIT);
-                if (r == 0 || (r < 0 && errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR)) s->gone = true;
+                if (r == 0 || (r < 0 && errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR))
+                    s->gone = true;
             }
             if (stream_ending(s)) {
                 if (s->parked) {
@@ -343,7 +349,8 @@ MHD_RESULT_ srv_stream_start(srv_req *rq, srv_session *sess) {
     if (atomic_load(&ctx->stopping) || !srv_queue_ready(ctx->queue))
         return srv_answer_error(rq, 503, "Renderer unavailable", NULL, "the device is not ready");
     if (srv_streams_count(st) >= ctx->cfg.max_streams)
-        return srv_answer_error(rq, 503, "Too many streams", "stream", "the stream limit is reached");
+        return srv_answer_error(rq, 503, "Too many streams", "stream",
+                                "the stream limit is reached");
     srv_stream *s = calloc(1, sizeof *s);
     if (!s) return srv_answer_error(rq, 500, "Internal error", NULL, "out of memory");
     s->st = st;
@@ -359,13 +366,14 @@ MHD_RESULT_ srv_stream_start(srv_req *rq, srv_session *sess) {
         free(s);
         return srv_answer_error(rq, 404, "Unknown session", "id", "no such session");
     }
-    struct MHD_Response *resp =
-        MHD_create_response_from_callback(MHD_SIZE_UNKNOWN, 64 * 1024, stream_read, s, stream_closed);
+    struct MHD_Response *resp = MHD_create_response_from_callback(MHD_SIZE_UNKNOWN, 64 * 1024,
+                                                                  stream_read, s, stream_closed);
     if (!resp) {
         stream_free(s);
         return srv_answer_error(rq, 500, "Internal error", NULL, "out of memory");
     }
-    MHD_add_response_header(resp, MHD_HTTP_HEADER_CONTENT_TYPE, "multipart/x-mixed-replace;boundary=" BOUNDARY);
+    MHD_add_response_header(resp, MHD_HTTP_HEADER_CONTENT_TYPE,
+                            "multipart/x-mixed-replace;boundary=" BOUNDARY);
     MHD_add_response_header(resp, MHD_HTTP_HEADER_CACHE_CONTROL, "no-store");
     MHD_add_response_header(resp, "X-Accel-Buffering", "no");
     pthread_mutex_lock(&st->mu);
@@ -374,7 +382,8 @@ MHD_RESULT_ srv_stream_start(srv_req *rq, srv_session *sess) {
     st->count++;
     pthread_mutex_unlock(&st->mu);
     /* A small send buffer, so a reader that stops reading stops the renders for it quickly. */
-    const union MHD_ConnectionInfo *ci = MHD_get_connection_info(rq->conn, MHD_CONNECTION_INFO_CONNECTION_FD);
+    const union MHD_ConnectionInfo *ci =
+        MHD_get_connection_info(rq->conn, MHD_CONNECTION_INFO_CONNECTION_FD);
     s->fd = -1;
     if (ci) {
         s->fd = ci->connect_fd;

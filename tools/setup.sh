@@ -3,7 +3,7 @@
 # configure and build into ./build. Used by both README commands and by .ci/run.
 set -eu
 cd "$(dirname "$0")/.."
-PKGS="build-essential cmake pkg-config git clang libclang-rt-14-dev
+PKGS="build-essential cmake pkg-config git clang clang-format libclang-rt-14-dev
   libvulkan-dev libvulkan-volk-dev mesa-vulkan-drivers vulkan-validationlayers vulkan-tools
   glslang-tools spirv-tools
   libmicrohttpd-dev libpng-dev libturbojpeg0-dev libopenexr-dev openexr libcjson-dev

@@ -1,5 +1,6 @@
 #!/bin/sh
 # tools/test.sh — README command 2 (and .ci/run): install what is missing, build with -Werror,
+# check that the C sources are clang-formatted (tools/format.sh --check),
 # run the whole CTest suite (labels unit, render, http, fuzz) on lavapipe with validation
 # layers on, then rebuild the unit tests with ASan/UBSan and run them, then check that the quick
 # subset of tests/mutations/ is caught (tools/mutate.sh --quick).
@@ -7,6 +8,7 @@ set -eu
 cd "$(dirname "$0")/.."
 sh tools/setup.sh
 sh tools/test-deps.sh
+sh tools/format.sh --check
 export VK_LOADER_DEBUG="${VK_LOADER_DEBUG:-}"
 ctest --test-dir build --output-on-failure -j2 --timeout 900
 echo "test: sanitizer build (unit and fuzz labels)"

@@ -71,8 +71,8 @@ static size_t on_header(char *p, size_t sz, size_t n, void *user) {
 }
 
 /* One request. Returns the HTTP status (0 on transport failure); body in *out. */
-static long request(cli *c, const char *method, const char *path, const char *body, const char *ctype, buf *out,
-                    hdrs *h) {
+static long request(cli *c, const char *method, const char *path, const char *body,
+                    const char *ctype, buf *out, hdrs *h) {
     char url[8192];
     snprintf(url, sizeof url, "%s%s", c->url, path);
     curl_easy_reset(c->curl);
@@ -159,7 +159,8 @@ static const char *suffix_format(const char *path) {
 static int cmd_frame(cli *c, int argc, char **argv, const char *out, bool capture) {
     char q[8192];
     const char *extra = capture && !has_param(argc, argv, "format") ? "format=exr"
-                        : !has_param(argc, argv, "format") ? suffix_format(out) : NULL;
+                        : !has_param(argc, argv, "format")          ? suffix_format(out)
+                                                                    : NULL;
     build_query(c, argc, argv, extra, q, sizeof q);
     char path[8300];
     snprintf(path, sizeof path, "/v1/frame%s%s", *q ? "?" : "", q);
@@ -167,7 +168,8 @@ static int cmd_frame(cli *c, int argc, char **argv, const char *out, bool captur
     hdrs h;
     long st = request(c, "GET", path, NULL, NULL, &b, &h);
     int rc = st == 200 ? write_file(out, b.data, b.len) : fail_with(st, &b);
-    if (st == 200) fprintf(stderr, "%s: %zu bytes %s; %s\n", out ? out : "-", b.len, h.ctype, h.timing);
+    if (st == 200)
+        fprintf(stderr, "%s: %zu bytes %s; %s\n", out ? out : "-", b.len, h.ctype, h.timing);
     free(b.data);
     return rc;
 }
@@ -179,7 +181,8 @@ static int cmd_session(cli *c, int argc, char **argv, const char *out) {
     char path[512];
     const char *sub = argv[0];
     if (!strcmp(sub, "create")) {
-        st = request(c, "POST", "/v1/sessions", argc > 1 ? argv[1] : "{}", "application/json", &b, NULL);
+        st = request(c, "POST", "/v1/sessions", argc > 1 ? argv[1] : "{}", "application/json", &b,
+                     NULL);
         want = 201;
     } else if (argc >= 2 && !strcmp(sub, "get")) {
         snprintf(path, sizeof path, "/v1/sessions/%s", argv[1]);
@@ -193,7 +196,8 @@ static int cmd_session(cli *c, int argc, char **argv, const char *out) {
         want = 204;
     } else if (argc >= 2 && !strcmp(sub, "frame")) {
         char q[4096];
-        build_query(c, argc - 2, argv + 2, !has_param(argc - 2, argv + 2, "format") ? suffix_format(out) : NULL, q,
+        build_query(c, argc - 2, argv + 2,
+                    !has_param(argc - 2, argv + 2, "format") ? suffix_format(out) : NULL, q,
                     sizeof q);
         snprintf(path, sizeof path, "/v1/sessions/%s/frame%s%.400s", argv[1], *q ? "?" : "", q);
         st = request(c, "GET", path, NULL, NULL, &b, NULL);
@@ -295,7 +299,8 @@ static int cmd_stream(cli *c, int argc, char **argv, const char *dir) {
         fprintf(stderr, "%d parts saved in %s\n", s.got, dir);
         return 0;
     }
-    fprintf(stderr, "nocturne-cli: stream: %d of %d parts (%s)\n", s.got, want, curl_easy_strerror(rc));
+    fprintf(stderr, "nocturne-cli: stream: %d of %d parts (%s)\n", s.got, want,
+            curl_easy_strerror(rc));
     return 1;
 }
 
@@ -311,7 +316,8 @@ static int cmd_sweep(cli *c, int argc, char **argv, const char *dir) {
     for (int i = 0; i < n; i++) {
         double v = n == 1 ? a : a + (b - a) * i / (n - 1);
         char q[8192], extra[64], path[8400];
-        snprintf(extra, sizeof extra, "%s=%.6g%s", argv[0], v, has_param(argc - 4, argv + 4, "format") ? "" : "&format=png");
+        snprintf(extra, sizeof extra, "%s=%.6g%s", argv[0], v,
+                 has_param(argc - 4, argv + 4, "format") ? "" : "&format=png");
         build_query(c, argc - 4, argv + 4, extra, q, sizeof q);
         snprintf(path, sizeof path, "/v1/frame?%s", q);
         buf body = {0};
@@ -322,7 +328,8 @@ static int cmd_sweep(cli *c, int argc, char **argv, const char *dir) {
             return rc;
         }
         char name[1024];
-        snprintf(name, sizeof name, "%s/%s_%03d_%.6g.%s", dir, argv[0], i, v, !strcmp(fmt, "jpeg") ? "jpg" : fmt);
+        snprintf(name, sizeof name, "%s/%s_%03d_%.6g.%s", dir, argv[0], i, v,
+                 !strcmp(fmt, "jpeg") ? "jpg" : fmt);
         int rc = write_file(name, body.data, body.len);
         free(body.data);
         if (rc) return rc;
@@ -332,13 +339,15 @@ static int cmd_sweep(cli *c, int argc, char **argv, const char *dir) {
 }
 
 static void usage(FILE *f) {
-    fprintf(f, "usage: nocturne-cli [--url URL] [--token T] VERB ...\n"
-               "  frame   [name=value ...] -o FILE\n"
-               "  capture [name=value ...] -o FILE.exr\n"
-               "  session create [JSON] | get ID | patch ID JSON | delete ID | frame ID -o FILE [name=value ...]\n"
-               "  stream  ID N -o DIR [name=value ...]\n"
-               "  sweep   focus|fstop START STOP N -o DIR [name=value ...]\n"
-               "URL defaults to $NOCTURNE_URL or http://127.0.0.1:8080; token to $NOCTURNE_TOKEN.\n");
+    fprintf(f,
+            "usage: nocturne-cli [--url URL] [--token T] VERB ...\n"
+            "  frame   [name=value ...] -o FILE\n"
+            "  capture [name=value ...] -o FILE.exr\n"
+            "  session create [JSON] | get ID | patch ID JSON | delete ID | frame ID -o FILE "
+            "[name=value ...]\n"
+            "  stream  ID N -o DIR [name=value ...]\n"
+            "  sweep   focus|fstop START STOP N -o DIR [name=value ...]\n"
+            "URL defaults to $NOCTURNE_URL or http://127.0.0.1:8080; token to $NOCTURNE_TOKEN.\n");
 }
 
 int main(int argc, char **argv) {

@@ -173,20 +173,17 @@ static int exr_collect_channels(const rn_exr_desc *d, exr_chan *ch) {
     int n = 0;
     if ((d->layers & RN_EXR_RGBA) && d->rgba) {
         static const char *names[4] = {"R", "G", "B", "A"};
-        for (int i = 0; i < 4; i++)
-            ch[n++] = (exr_chan){names[i], EXR_PIXEL_HALF, d->rgba, 4, i};
+        for (int i = 0; i < 4; i++) ch[n++] = (exr_chan){names[i], EXR_PIXEL_HALF, d->rgba, 4, i};
     }
     if ((d->layers & RN_EXR_Z) && d->depth)
         ch[n++] = (exr_chan){"Z", EXR_PIXEL_FLOAT, d->depth, 1, 0};
     if ((d->layers & RN_EXR_N) && d->normal) {
         static const char *names[3] = {"N.X", "N.Y", "N.Z"};
-        for (int i = 0; i < 3; i++)
-            ch[n++] = (exr_chan){names[i], EXR_PIXEL_HALF, d->normal, 3, i};
+        for (int i = 0; i < 3; i++) ch[n++] = (exr_chan){names[i], EXR_PIXEL_HALF, d->normal, 3, i};
     }
     if ((d->layers & RN_EXR_ALBEDO) && d->albedo) {
         static const char *names[3] = {"albedo.R", "albedo.G", "albedo.B"};
-        for (int i = 0; i < 3; i++)
-            ch[n++] = (exr_chan){names[i], EXR_PIXEL_HALF, d->albedo, 3, i};
+        for (int i = 0; i < 3; i++) ch[n++] = (exr_chan){names[i], EXR_PIXEL_HALF, d->albedo, 3, i};
     }
     if ((d->layers & RN_EXR_COC) && d->coc)
         ch[n++] = (exr_chan){"coc.Y", EXR_PIXEL_FLOAT, d->coc, 1, 0};
@@ -197,16 +194,11 @@ static int exr_collect_channels(const rn_exr_desc *d, exr_chan *ch) {
 
 static exr_compression_t exr_compression_of(int c) {
     switch (c) {
-    case RN_EXR_NONE:
-        return EXR_COMPRESSION_NONE;
-    case RN_EXR_PIZ:
-        return EXR_COMPRESSION_PIZ;
-    case RN_EXR_RLE:
-        return EXR_COMPRESSION_RLE;
-    case RN_EXR_ZIPS:
-        return EXR_COMPRESSION_ZIPS;
-    default:
-        return EXR_COMPRESSION_ZIP;
+    case RN_EXR_NONE: return EXR_COMPRESSION_NONE;
+    case RN_EXR_PIZ: return EXR_COMPRESSION_PIZ;
+    case RN_EXR_RLE: return EXR_COMPRESSION_RLE;
+    case RN_EXR_ZIPS: return EXR_COMPRESSION_ZIPS;
+    default: return EXR_COMPRESSION_ZIP;
     }
 }
 
@@ -304,8 +296,7 @@ rn_status rn_exr_encode(const rn_exr_desc *d, uint8_t **out, size_t *out_size) {
      * shrink it, so this is (nearly) an upper bound and the buffer never regrows; untouched
      * pages of a generous reserve are never faulted in. */
     size_t raw = 0;
-    for (int c = 0; c < nchans; c++)
-        raw += chans[c].type == EXR_PIXEL_HALF ? 2 : 4;
+    for (int c = 0; c < nchans; c++) raw += chans[c].type == EXR_PIXEL_HALF ? 2 : 4;
     raw *= (size_t)d->width * (size_t)d->height;
     if (rn_membuf_reserve(&buf, buf.size + raw + (size_t)nchunks * 16 + 4096) != 0) {
         err = -1;
@@ -354,8 +345,7 @@ rn_status rn_exr_encode(const rn_exr_desc *d, uint8_t **out, size_t *out_size) {
         started++;
     }
     exr_worker(job);
-    for (int t = 0; t < started; t++)
-        pthread_join(tids[t], NULL);
+    for (int t = 0; t < started; t++) pthread_join(tids[t], NULL);
     err = atomic_load(&job->err);
 
     for (int i = 0; !err && stash && i < nchunks; i++) {
@@ -365,8 +355,7 @@ rn_status rn_exr_encode(const rn_exr_desc *d, uint8_t **out, size_t *out_size) {
 
 done:
     if (stash)
-        for (int i = 0; i < nchunks; i++)
-            free(stash[i].data);
+        for (int i = 0; i < nchunks; i++) free(stash[i].data);
     free(stash);
     free(chunks);
     free(job);

@@ -19,9 +19,7 @@ static void png_write_cb(png_structp png, png_bytep data, size_t n) {
     if (rn_membuf_write_at(b, b->size, data, n) != 0) png_error(png, "out of memory");
 }
 
-static void png_flush_cb(png_structp png) {
-    (void)png;
-}
+static void png_flush_cb(png_structp png) { (void)png; }
 
 /* libpng prints warnings to stderr by default; a server encoding trusted pixels has none worth a
  * log line, and errors arrive through the setjmp branch as a status. */
@@ -99,8 +97,7 @@ rn_status rn_png_encode_ex(const uint8_t *rgba, int w, int h, const rn_png_opts 
     png_write_info(png, info);
     /* For RGB output the rows stay 4 bytes a pixel: libpng strips the (opaque) fourth byte. */
     if (opaque) png_set_filler(png, 0, PNG_FILLER_AFTER);
-    for (int y = 0; y < h; y++)
-        png_write_row(png, rgba + (size_t)y * (size_t)w * 4);
+    for (int y = 0; y < h; y++) png_write_row(png, rgba + (size_t)y * (size_t)w * 4);
     png_write_end(png, NULL);
     png_destroy_write_struct(&png, &info);
     rn_membuf_take(&buf, out, out_size);

@@ -6,12 +6,18 @@
 #include "rn_internal.h"
 #include "rn_pass_util.h"
 
-void rn_camera_setup(rn_camera *cam, const rn_scene *scene, const nc_frame_params *p, uint32_t w, uint32_t h) {
-    const rn_camera_preset *pr = &scene->presets[p->preset < (nc_preset)scene->preset_count ? p->preset : 0];
+void rn_camera_setup(rn_camera *cam, const rn_scene *scene, const nc_frame_params *p, uint32_t w,
+                     uint32_t h) {
+    const rn_camera_preset *pr =
+        &scene->presets[p->preset < (nc_preset)scene->preset_count ? p->preset : 0];
     rn_vec3 ppos = rn_v3(pr->pos[0], pr->pos[1], pr->pos[2]);
     rn_vec3 ptgt = rn_v3(pr->target[0], pr->target[1], pr->target[2]);
-    cam->pos = p->has_cam_pos ? rn_v3((float)p->cam_pos[0], (float)p->cam_pos[1], (float)p->cam_pos[2]) : ppos;
-    cam->target = p->has_cam_target ? rn_v3((float)p->cam_target[0], (float)p->cam_target[1], (float)p->cam_target[2]) : ptgt;
+    cam->pos = p->has_cam_pos
+                   ? rn_v3((float)p->cam_pos[0], (float)p->cam_pos[1], (float)p->cam_pos[2])
+                   : ppos;
+    cam->target = p->has_cam_target ? rn_v3((float)p->cam_target[0], (float)p->cam_target[1],
+                                            (float)p->cam_target[2])
+                                    : ptgt;
     if (rn_v3_len(rn_v3_sub(cam->target, cam->pos)) < 1e-5f) {
         /* only one of position/target was overridden and they coincide: keep the preset's
          * viewing direction */
@@ -41,8 +47,8 @@ void rn_camera_setup(rn_camera *cam, const rn_scene *scene, const nc_frame_param
 
 float rn_camera_coc_px(const rn_camera *cam, float depth_m, uint32_t image_h) {
     if (!(depth_m > 0.f) || !isfinite(depth_m)) depth_m = 1e9f;
-    double f = cam->focal_mm;            /* mm */
-    double S = cam->focus_m * 1000.0;    /* mm */
+    double f = cam->focal_mm;         /* mm */
+    double S = cam->focus_m * 1000.0; /* mm */
     double d = depth_m * 1000.0;
     if (S <= f) S = f * 1.0001;
     double c_mm = f * f / (cam->fstop * (S - f)) * fabs(d - S) / d;

@@ -20,15 +20,16 @@ static const char *suffix_format(const char *path) {
 }
 
 /* Encode a rendered frame as p->format; used by the CLI, tests and benches. *out from malloc. */
-rn_status rn_frame_encode(const rn_renderer *r, const nc_frame_params *p, const rn_frame *f, uint8_t **out,
-                          size_t *size, double *encode_ms) {
+rn_status rn_frame_encode(const rn_renderer *r, const nc_frame_params *p, const rn_frame *f,
+                          uint8_t **out, size_t *size, double *encode_ms) {
     double t0 = rn_now_ms();
     rn_status st;
     if (p->format == NC_FORMAT_PNG) {
         /* level 1, SUB filter, Huffman only: on rendered frames (film-grain dither, shading
          * noise) LZ77 matching finds little, so this is both the fastest and the smallest of the
          * fast settings (measured on closeup/street: 19-24 ms vs 28-32 ms for RLE/default) */
-        rn_png_opts o = {.level = 1, .filter = RN_PNG_FILTER_SUB, .strategy = RN_PNG_STRATEGY_HUFFMAN};
+        rn_png_opts o = {
+            .level = 1, .filter = RN_PNG_FILTER_SUB, .strategy = RN_PNG_STRATEGY_HUFFMAN};
         st = rn_png_encode_ex(f->rgba8, f->width, f->height, &o, out, size);
     } else if (p->format == NC_FORMAT_JPEG) {
         st = rn_jpeg_encode(f->rgba8, f->width, f->height, p->quality, out, size);
@@ -94,8 +95,10 @@ int nc_cmd_render(int argc, char **argv) {
         }
     }
     if (!outpath) {
-        fprintf(stderr, "usage: nocturne render [name=value ...] -o FILE [--device D] [--validate] [--timings]"
-                        " [--graph[=dot]]\n");
+        fprintf(
+            stderr,
+            "usage: nocturne render [name=value ...] -o FILE [--device D] [--validate] [--timings]"
+            " [--graph[=dot]]\n");
         return 2;
     }
     char fmtarg[32];
@@ -112,7 +115,8 @@ int nc_cmd_render(int argc, char **argv) {
     if (!e) return 1;
     if (!api_params_parse_args(nkv, kv, &p, e)) {
         fprintf(stderr, "nocturne render: %s\n", e->title);
-        for (int i = 0; i < e->count; i++) fprintf(stderr, "  %s: %s\n", e->params[i].name, e->params[i].reason);
+        for (int i = 0; i < e->count; i++)
+            fprintf(stderr, "  %s: %s\n", e->params[i].name, e->params[i].reason);
         free(e);
         return 2;
     }
@@ -151,16 +155,20 @@ int nc_cmd_render(int argc, char **argv) {
     if (fp && fclose(fp) != 0) rc = 1;
     free(bytes);
     if (timings) {
-        for (int i = 0; i < f.pass_count; i++) fprintf(stderr, "  %-16s %8.2f ms\n", f.passes[i].name, f.passes[i].gpu_ms);
-        fprintf(stderr, "  %-16s %8.2f ms\n  %-16s %8.2f ms\n  %-16s %8.2f ms\n  %-16s %8.2f ms\n", "gpu (sum)", f.gpu_ms,
-                "render (wall)", render_ms, "readback", f.readback_ms, "encode", enc_ms);
+        for (int i = 0; i < f.pass_count; i++)
+            fprintf(stderr, "  %-16s %8.2f ms\n", f.passes[i].name, f.passes[i].gpu_ms);
+        fprintf(stderr, "  %-16s %8.2f ms\n  %-16s %8.2f ms\n  %-16s %8.2f ms\n  %-16s %8.2f ms\n",
+                "gpu (sum)", f.gpu_ms, "render (wall)", render_ms, "readback", f.readback_ms,
+                "encode", enc_ms);
     }
     if (graph) rn_renderer_dump_graph(r, stdout, graph == 2);
     if (!quiet && rc == 0)
-        fprintf(stderr, "nocturne: wrote %s (%dx%d %s, %zu bytes, %.0f ms) on %s\n", outpath, p.width, p.height,
-                nc_format_names[p.format], size, render_ms, rn_renderer_device_name(r));
+        fprintf(stderr, "nocturne: wrote %s (%dx%d %s, %zu bytes, %.0f ms) on %s\n", outpath,
+                p.width, p.height, nc_format_names[p.format], size, render_ms,
+                rn_renderer_device_name(r));
     if (validate && rn_renderer_validation_errors(r)) {
-        fprintf(stderr, "nocturne render: %u validation errors\n", rn_renderer_validation_errors(r));
+        fprintf(stderr, "nocturne render: %u validation errors\n",
+                rn_renderer_validation_errors(r));
         rc = 3;
     }
 done:

@@ -23,17 +23,14 @@ void rn_logf(const rn_log *log, rn_log_level level, const char *fmt, ...) {
     va_start(ap, fmt);
     vsnprintf(buf, sizeof buf, fmt, ap);
     va_end(ap);
-    if (log && log->fn)
-        log->fn(log->user, level, buf);
-    else
-        default_log(NULL, level, buf);
+    if (log && log->fn) log->fn(log->user, level, buf);
+    else default_log(NULL, level, buf);
 }
 
 const char *rn_vk_result_str(VkResult r) {
     switch (r) {
-#define C(x) \
-    case x:  \
-        return #x
+#define C(x)                                                                                       \
+    case x: return #x
         C(VK_SUCCESS);
         C(VK_NOT_READY);
         C(VK_TIMEOUT);
@@ -52,8 +49,7 @@ const char *rn_vk_result_str(VkResult r) {
         C(VK_ERROR_FRAGMENTED_POOL);
         C(VK_ERROR_OUT_OF_POOL_MEMORY);
 #undef C
-    default:
-        return "VK_ERROR_(other)";
+    default: return "VK_ERROR_(other)";
     }
 }
 
@@ -125,16 +121,11 @@ static bool has_instance_ext(const char *name) {
 
 static int device_rank(VkPhysicalDeviceType t) {
     switch (t) {
-    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU:
-        return 4;
-    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU:
-        return 3;
-    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU:
-        return 2;
-    case VK_PHYSICAL_DEVICE_TYPE_CPU:
-        return 1;
-    default:
-        return 0;
+    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return 4;
+    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: return 3;
+    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: return 2;
+    case VK_PHYSICAL_DEVICE_TYPE_CPU: return 1;
+    default: return 0;
     }
 }
 
@@ -191,8 +182,8 @@ static rn_status pick_device(rn_ctx *ctx, const char *want) {
         }
     }
     if (best < 0) {
-        rn_logf(&ctx->log, RN_LOG_ERROR, "no usable Vulkan device%s%s", want && *want ? " matching " : "",
-                want && *want ? want : "");
+        rn_logf(&ctx->log, RN_LOG_ERROR, "no usable Vulkan device%s%s",
+                want && *want ? " matching " : "", want && *want ? want : "");
         return RN_ERR_NO_DEVICE;
     }
     ctx->phys = devs[best];
@@ -202,17 +193,20 @@ static rn_status pick_device(rn_ctx *ctx, const char *want) {
     snprintf(ctx->device_name, sizeof ctx->device_name, "%s", ctx->props.deviceName);
     ctx->color_samples = ctx->props.limits.framebufferColorSampleCounts &
                          ctx->props.limits.framebufferDepthSampleCounts;
-    rn_logf(&ctx->log, RN_LOG_INFO, "device: %s (index %d, driver %u.%u.%u)", ctx->device_name, best,
-            VK_API_VERSION_MAJOR(ctx->props.driverVersion), VK_API_VERSION_MINOR(ctx->props.driverVersion),
+    rn_logf(&ctx->log, RN_LOG_INFO, "device: %s (index %d, driver %u.%u.%u)", ctx->device_name,
+            best, VK_API_VERSION_MAJOR(ctx->props.driverVersion),
+            VK_API_VERSION_MINOR(ctx->props.driverVersion),
             VK_API_VERSION_PATCH(ctx->props.driverVersion));
     return RN_OK;
 }
 
-/* Whether a 2D optimal-tiling image of this format and usage exists at all of these sample counts. */
-static bool format_renders(VkPhysicalDevice phys, VkFormat fmt, VkImageUsageFlags usage, VkSampleCountFlags samples) {
+/* Whether a 2D optimal-tiling image of this format and usage exists at all of these sample counts.
+ */
+static bool format_renders(VkPhysicalDevice phys, VkFormat fmt, VkImageUsageFlags usage,
+                           VkSampleCountFlags samples) {
     VkImageFormatProperties ip;
-    if (vkGetPhysicalDeviceImageFormatProperties(phys, fmt, VK_IMAGE_TYPE_2D, VK_IMAGE_TILING_OPTIMAL, usage, 0, &ip) !=
-        VK_SUCCESS)
+    if (vkGetPhysicalDeviceImageFormatProperties(
+            phys, fmt, VK_IMAGE_TYPE_2D, VK_IMAGE_TILING_OPTIMAL, usage, 0, &ip) != VK_SUCCESS)
         return false;
     return (ip.sampleCounts & samples) == samples;
 }
@@ -231,7 +225,8 @@ rn_status rn_ctx_create(rn_ctx *ctx, const rn_renderer_desc *desc) {
         if (has_layer("VK_LAYER_KHRONOS_validation"))
             layers[layer_count++] = "VK_LAYER_KHRONOS_validation";
         else {
-            rn_logf(&ctx->log, RN_LOG_ERROR, "--validate: VK_LAYER_KHRONOS_validation not installed");
+            rn_logf(&ctx->log, RN_LOG_ERROR,
+                    "--validate: VK_LAYER_KHRONOS_validation not installed");
             return RN_ERR_UNSUPPORTED;
         }
     }
@@ -273,7 +268,8 @@ rn_status rn_ctx_create(rn_ctx *ctx, const rn_renderer_desc *desc) {
     }
     volkLoadInstance(ctx->instance);
     if (desc->validate && ctx->debug_utils)
-        RN_VK_GOTO(ctx, vkCreateDebugUtilsMessengerEXT(ctx->instance, &mci, NULL, &ctx->messenger), st);
+        RN_VK_GOTO(ctx, vkCreateDebugUtilsMessengerEXT(ctx->instance, &mci, NULL, &ctx->messenger),
+                   st);
 
     const char *want = desc->device;
     if (!want || !*want) want = getenv("NOCTURNE_DEVICE");
@@ -282,36 +278,48 @@ rn_status rn_ctx_create(rn_ctx *ctx, const rn_renderer_desc *desc) {
     VkPhysicalDeviceFeatures avail;
     vkGetPhysicalDeviceFeatures(ctx->phys, &avail);
     if (!avail.geometryShader || !avail.sampleRateShading || !avail.depthClamp) {
-        rn_logf(&ctx->log, RN_LOG_ERROR, "device lacks geometry shaders / sample shading / depth clamp");
+        rn_logf(&ctx->log, RN_LOG_ERROR,
+                "device lacks geometry shaders / sample shading / depth clamp");
         st = RN_ERR_UNSUPPORTED;
         goto fail;
     }
     {
         /* 4x MSAA's per-sample pass is a compute shader adding into the 4x HDR target and its edge
          * list is compacted with subgroup ballots: without those, msaa stays off (1x only) */
-        VkPhysicalDeviceSubgroupProperties sg = {.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_PROPERTIES};
-        VkPhysicalDeviceProperties2 p2 = {.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, .pNext = &sg};
+        VkPhysicalDeviceSubgroupProperties sg = {
+            .sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_PROPERTIES};
+        VkPhysicalDeviceProperties2 p2 = {.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2,
+                                          .pNext = &sg};
         vkGetPhysicalDeviceProperties2(ctx->phys, &p2);
-        const VkSubgroupFeatureFlags need = VK_SUBGROUP_FEATURE_BASIC_BIT | VK_SUBGROUP_FEATURE_ARITHMETIC_BIT |
+        const VkSubgroupFeatureFlags need = VK_SUBGROUP_FEATURE_BASIC_BIT |
+                                            VK_SUBGROUP_FEATURE_ARITHMETIC_BIT |
                                             VK_SUBGROUP_FEATURE_BALLOT_BIT;
-        if (!avail.shaderStorageImageMultisample || !(ctx->props.limits.storageImageSampleCounts & VK_SAMPLE_COUNT_4_BIT) ||
-            (sg.supportedOperations & need) != need || !(sg.supportedStages & VK_SHADER_STAGE_COMPUTE_BIT)) {
-            rn_logf(&ctx->log, RN_LOG_WARN, "device lacks multisampled storage images or compute subgroup ballots: msaa off");
+        if (!avail.shaderStorageImageMultisample ||
+            !(ctx->props.limits.storageImageSampleCounts & VK_SAMPLE_COUNT_4_BIT) ||
+            (sg.supportedOperations & need) != need ||
+            !(sg.supportedStages & VK_SHADER_STAGE_COMPUTE_BIT)) {
+            rn_logf(
+                &ctx->log, RN_LOG_WARN,
+                "device lacks multisampled storage images or compute subgroup ballots: msaa off");
             ctx->color_samples &= ~(VkSampleCountFlags)VK_SAMPLE_COUNT_4_BIT;
         }
-        /* MSAA pass 1's stencil is an S8_UINT image, sampled by the edge list: optional in Vulkan */
+        /* MSAA pass 1's stencil is an S8_UINT image, sampled by the edge list: optional in Vulkan
+         */
         if ((ctx->color_samples & VK_SAMPLE_COUNT_4_BIT) &&
             !format_renders(ctx->phys, VK_FORMAT_S8_UINT,
-                            VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT, VK_SAMPLE_COUNT_4_BIT)) {
+                            VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT |
+                                VK_IMAGE_USAGE_SAMPLED_BIT,
+                            VK_SAMPLE_COUNT_4_BIT)) {
             rn_logf(&ctx->log, RN_LOG_WARN, "device lacks 4x S8_UINT stencil images: msaa off");
             ctx->color_samples &= ~(VkSampleCountFlags)VK_SAMPLE_COUNT_4_BIT;
         }
         /* G-buffer normals in RGBA16 SNORM (finer than half floats near +-1, and cheaper for
          * lavapipe to write) where the device renders to it at every sample count msaa uses;
          * else RGBA16F, which every device must */
-        const VkImageUsageFlags nu =
-            VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
-        VkSampleCountFlags ns = VK_SAMPLE_COUNT_1_BIT | (ctx->color_samples & VK_SAMPLE_COUNT_4_BIT);
+        const VkImageUsageFlags nu = VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT |
+                                     VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
+        VkSampleCountFlags ns =
+            VK_SAMPLE_COUNT_1_BIT | (ctx->color_samples & VK_SAMPLE_COUNT_4_BIT);
         ctx->gbuf_normal_format = format_renders(ctx->phys, VK_FORMAT_R16G16B16A16_SNORM, nu, ns)
                                       ? VK_FORMAT_R16G16B16A16_SNORM
                                       : VK_FORMAT_R16G16B16A16_SFLOAT;

@@ -129,8 +129,7 @@ rn_access_info rn_access_info_get(rn_access a) {
         i.buffer_usage = VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT;
         break;
     case RN_ACCESS_COUNT:
-    default:
-        break;
+    default: break;
     }
     return i;
 }
@@ -144,14 +143,11 @@ static bool access_fits_kind(rn_access a, rn_res_kind kind) {
     case RN_ACCESS_STORAGE_RW:
     case RN_ACCESS_STORAGE_READ_FRAGMENT:
     case RN_ACCESS_TRANSFER_SRC:
-    case RN_ACCESS_TRANSFER_DST:
-        return true;
+    case RN_ACCESS_TRANSFER_DST: return true;
     case RN_ACCESS_UNIFORM_READ:
     case RN_ACCESS_VERTEX_READ:
-    case RN_ACCESS_INDIRECT_READ:
-        return kind == RN_RES_BUFFER;
-    default:
-        return kind == RN_RES_IMAGE;
+    case RN_ACCESS_INDIRECT_READ: return kind == RN_RES_BUFFER;
+    default: return kind == RN_RES_IMAGE;
     }
 }
 
@@ -163,10 +159,8 @@ static bool format_is_depth(VkFormat f) {
     case VK_FORMAT_S8_UINT:
     case VK_FORMAT_D16_UNORM_S8_UINT:
     case VK_FORMAT_D24_UNORM_S8_UINT:
-    case VK_FORMAT_D32_SFLOAT_S8_UINT:
-        return true;
-    default:
-        return false;
+    case VK_FORMAT_D32_SFLOAT_S8_UINT: return true;
+    default: return false;
     }
 }
 
@@ -187,8 +181,7 @@ static void graph_fail(rn_graph *g, const char *fmt, ...) {
 static void copy_name(char dst[32], const char *src) {
     size_t n = 0;
     if (src)
-        while (n < 31 && src[n])
-            n++;
+        while (n < 31 && src[n]) n++;
     if (n) memcpy(dst, src, n);
     dst[n] = '\0';
 }
@@ -481,8 +474,7 @@ static void cull(rn_graph *g, bool kept[RN_GRAPH_MAX_PASSES]) {
             if (w != RN_GRAPH_NONE && !kept[w]) kept[w] = true, stack[n++] = w;
         }
     }
-    for (uint32_t p = 0; p < g->pass_count; p++)
-        g->passes[p].culled = !kept[p];
+    for (uint32_t p = 0; p < g->pass_count; p++) g->passes[p].culled = !kept[p];
 }
 
 /* Dependency edges between kept passes, as predecessor bit sets (RN_GRAPH_MAX_PASSES = 64). */
@@ -491,8 +483,7 @@ static void build_edges(const rn_graph *g, const bool kept[RN_GRAPH_MAX_PASSES],
     _Static_assert(RN_GRAPH_MAX_PASSES <= 64, "predecessor sets are 64-bit masks");
     /* prev[v]: the version of the same resource that v replaced. */
     uint32_t prev[RN_GRAPH_MAX_VERSIONS], tip[RN_GRAPH_MAX_RESOURCES];
-    for (uint32_t r = 0; r < g->resource_count; r++)
-        tip[r] = RN_GRAPH_NONE;
+    for (uint32_t r = 0; r < g->resource_count; r++) tip[r] = RN_GRAPH_NONE;
     for (uint32_t v = 0; v < g->version_count; v++) {
         uint32_t r = g->versions[v].resource;
         prev[v] = tip[r];
@@ -566,8 +557,7 @@ static bool merge_accesses(rn_graph *g, const rn_graph_pass *p, merged_access *m
         rn_access_info info = rn_access_info_get(p->accesses[i].access);
         VkImageLayout layout = access_layout(g, r, p->accesses[i].access);
         uint32_t k = 0;
-        while (k < n && m[k].resource != r)
-            k++;
+        while (k < n && m[k].resource != r) k++;
         if (k == n) {
             m[n].resource = r;
             m[n].stage = 0;
@@ -712,10 +702,8 @@ bool rn_graph_compile(rn_graph *g) {
         for (uint32_t i = 0; i < pp->access_count; i++) {
             rn_graph_resource *res = &g->resources[pp->accesses[i].resource];
             rn_access_info info = rn_access_info_get(pp->accesses[i].access);
-            if (res->kind == RN_RES_IMAGE)
-                res->usage |= info.image_usage;
-            else
-                res->buffer_usage |= info.buffer_usage;
+            if (res->kind == RN_RES_IMAGE) res->usage |= info.image_usage;
+            else res->buffer_usage |= info.buffer_usage;
             if (!res->used) res->first_pass = o;
             res->last_pass = o;
             res->used = true;

@@ -22,42 +22,42 @@
 #define RN_GRAPH_MAX_PASSES 64
 #define RN_GRAPH_MAX_RESOURCES 128
 #define RN_GRAPH_MAX_VERSIONS 512
-#define RN_GRAPH_MAX_ACCESSES 16  /* per pass */
-#define RN_GRAPH_MAX_BARRIERS 32  /* per pass */
+#define RN_GRAPH_MAX_ACCESSES 16 /* per pass */
+#define RN_GRAPH_MAX_BARRIERS 32 /* per pass */
 #define RN_GRAPH_NONE UINT32_MAX
 
-typedef uint32_t rn_res;   /* a resource version handle; RN_GRAPH_NONE = none */
+typedef uint32_t rn_res; /* a resource version handle; RN_GRAPH_NONE = none */
 
 typedef enum rn_res_kind { RN_RES_IMAGE = 0, RN_RES_BUFFER } rn_res_kind;
 
 typedef struct rn_image_desc {
     VkFormat format;
     uint32_t width, height;
-    uint32_t layers;                 /* 0 = 1 */
-    uint32_t mips;                   /* 0 = 1 */
-    VkSampleCountFlagBits samples;   /* 0 = 1 */
+    uint32_t layers;               /* 0 = 1 */
+    uint32_t mips;                 /* 0 = 1 */
+    VkSampleCountFlagBits samples; /* 0 = 1 */
 } rn_image_desc;
 
 /* How a pass touches a resource. Each maps to (stage, access, layout, usage) in
  * rn_access_info(). *_WRITE and *_RW accesses create a new version. */
 typedef enum rn_access {
-    RN_ACCESS_COLOR_WRITE = 0,      /* colour attachment, contents discarded/cleared */
-    RN_ACCESS_COLOR_RW,             /* colour attachment, loaded (blending onto it) */
-    RN_ACCESS_DEPTH_WRITE,          /* depth/stencil attachment written (cleared) */
-    RN_ACCESS_DEPTH_RW,             /* depth/stencil attachment loaded and written */
-    RN_ACCESS_DEPTH_READ,           /* depth/stencil attachment, test only (read-only layout) */
-    RN_ACCESS_SAMPLED_FRAGMENT,     /* sampled in a fragment shader */
-    RN_ACCESS_SAMPLED_COMPUTE,      /* sampled in a compute shader */
-    RN_ACCESS_SAMPLED_VERTEX,       /* sampled in vertex/geometry shaders */
-    RN_ACCESS_STORAGE_READ,         /* storage image/buffer read in compute */
-    RN_ACCESS_STORAGE_WRITE,        /* storage image/buffer written in compute */
-    RN_ACCESS_STORAGE_RW,           /* storage read-modify-write in compute */
-    RN_ACCESS_RESOLVE_DST,          /* MSAA resolve target (colour attachment stage) */
-    RN_ACCESS_TRANSFER_SRC,         /* copied from (readback) */
-    RN_ACCESS_TRANSFER_DST,         /* copied / cleared into */
-    RN_ACCESS_UNIFORM_READ,         /* uniform buffer, any graphics or compute stage */
-    RN_ACCESS_VERTEX_READ,          /* vertex/index buffer */
-    RN_ACCESS_INDIRECT_READ,        /* indirect draw arguments */
+    RN_ACCESS_COLOR_WRITE = 0,       /* colour attachment, contents discarded/cleared */
+    RN_ACCESS_COLOR_RW,              /* colour attachment, loaded (blending onto it) */
+    RN_ACCESS_DEPTH_WRITE,           /* depth/stencil attachment written (cleared) */
+    RN_ACCESS_DEPTH_RW,              /* depth/stencil attachment loaded and written */
+    RN_ACCESS_DEPTH_READ,            /* depth/stencil attachment, test only (read-only layout) */
+    RN_ACCESS_SAMPLED_FRAGMENT,      /* sampled in a fragment shader */
+    RN_ACCESS_SAMPLED_COMPUTE,       /* sampled in a compute shader */
+    RN_ACCESS_SAMPLED_VERTEX,        /* sampled in vertex/geometry shaders */
+    RN_ACCESS_STORAGE_READ,          /* storage image/buffer read in compute */
+    RN_ACCESS_STORAGE_WRITE,         /* storage image/buffer written in compute */
+    RN_ACCESS_STORAGE_RW,            /* storage read-modify-write in compute */
+    RN_ACCESS_RESOLVE_DST,           /* MSAA resolve target (colour attachment stage) */
+    RN_ACCESS_TRANSFER_SRC,          /* copied from (readback) */
+    RN_ACCESS_TRANSFER_DST,          /* copied / cleared into */
+    RN_ACCESS_UNIFORM_READ,          /* uniform buffer, any graphics or compute stage */
+    RN_ACCESS_VERTEX_READ,           /* vertex/index buffer */
+    RN_ACCESS_INDIRECT_READ,         /* indirect draw arguments */
     RN_ACCESS_STORAGE_READ_FRAGMENT, /* storage buffer/image read in vertex/fragment shaders */
     RN_ACCESS_COUNT
 } rn_access;
@@ -65,11 +65,11 @@ typedef enum rn_access {
 typedef struct rn_access_info {
     VkPipelineStageFlags2 stage;
     VkAccessFlags2 access;
-    VkImageLayout layout;            /* for images */
+    VkImageLayout layout; /* for images */
     VkImageUsageFlags image_usage;
     VkBufferUsageFlags buffer_usage;
     bool writes;
-    bool depth;                      /* depth/stencil aspect */
+    bool depth; /* depth/stencil aspect */
 } rn_access_info;
 
 /* Stage/access/layout of an access; for depth accesses `depth` is set and the layout is the
@@ -77,10 +77,10 @@ typedef struct rn_access_info {
 rn_access_info rn_access_info_get(rn_access a);
 
 typedef struct rn_barrier {
-    uint32_t resource;               /* resource index (not version) */
+    uint32_t resource; /* resource index (not version) */
     VkPipelineStageFlags2 src_stage, dst_stage;
     VkAccessFlags2 src_access, dst_access;
-    VkImageLayout old_layout, new_layout;  /* images; UNDEFINED old = contents discarded */
+    VkImageLayout old_layout, new_layout; /* images; UNDEFINED old = contents discarded */
 } rn_barrier;
 
 typedef void (*rn_graph_record_fn)(void *user, void *cmd);
@@ -89,18 +89,18 @@ typedef struct rn_graph_pass {
     char name[32];
     rn_graph_record_fn record;
     void *user;
-    bool side_effect;                /* never culled (e.g. readback copies, timestamps) */
+    bool side_effect; /* never culled (e.g. readback copies, timestamps) */
     uint32_t access_count;
     struct {
         uint32_t resource;
-        uint32_t version_in;         /* version read (or RN_GRAPH_NONE) */
-        uint32_t version_out;        /* version produced (or RN_GRAPH_NONE) */
+        uint32_t version_in;  /* version read (or RN_GRAPH_NONE) */
+        uint32_t version_out; /* version produced (or RN_GRAPH_NONE) */
         rn_access access;
     } accesses[RN_GRAPH_MAX_ACCESSES];
     /* compile results */
     bool culled;
     uint32_t barrier_count;
-    rn_barrier barriers[RN_GRAPH_MAX_BARRIERS];  /* to place before the pass */
+    rn_barrier barriers[RN_GRAPH_MAX_BARRIERS]; /* to place before the pass */
 } rn_graph_pass;
 
 typedef struct rn_graph_resource {
@@ -108,15 +108,15 @@ typedef struct rn_graph_resource {
     rn_res_kind kind;
     rn_image_desc image;
     uint64_t buffer_size;
-    bool imported;                   /* owned outside the graph; never aliased */
-    VkImageLayout import_layout;     /* layout it is in when the frame starts */
-    VkImageLayout export_layout;     /* layout to leave it in (UNDEFINED = don't care) */
-    void *external;                  /* imported: caller's handle (e.g. rn_image *) */
+    bool imported;               /* owned outside the graph; never aliased */
+    VkImageLayout import_layout; /* layout it is in when the frame starts */
+    VkImageLayout export_layout; /* layout to leave it in (UNDEFINED = don't care) */
+    void *external;              /* imported: caller's handle (e.g. rn_image *) */
     /* compile results */
-    VkImageUsageFlags usage;         /* union over all accesses */
+    VkImageUsageFlags usage; /* union over all accesses */
     VkBufferUsageFlags buffer_usage;
-    uint32_t first_pass, last_pass;  /* in execution order, RN_GRAPH_NONE if unused */
-    uint32_t physical;               /* transient: slot index shared by aliases */
+    uint32_t first_pass, last_pass; /* in execution order, RN_GRAPH_NONE if unused */
+    uint32_t physical;              /* transient: slot index shared by aliases */
     bool used;
 } rn_graph_resource;
 
@@ -124,19 +124,23 @@ typedef struct rn_graph {
     uint32_t pass_count, resource_count, version_count;
     rn_graph_pass passes[RN_GRAPH_MAX_PASSES];
     rn_graph_resource resources[RN_GRAPH_MAX_RESOURCES];
-    struct { uint32_t resource; uint32_t writer; bool output; } versions[RN_GRAPH_MAX_VERSIONS];
+    struct {
+        uint32_t resource;
+        uint32_t writer;
+        bool output;
+    } versions[RN_GRAPH_MAX_VERSIONS];
     /* compile results */
     uint32_t order_count;
-    uint32_t order[RN_GRAPH_MAX_PASSES];     /* pass indices in execution order */
-    uint32_t physical_count;                 /* transient slots */
+    uint32_t order[RN_GRAPH_MAX_PASSES]; /* pass indices in execution order */
+    uint32_t physical_count;             /* transient slots */
     /* Per physical slot: the union of its aliases' usage (create the image/buffer with these),
      * and the first resource placed in it, whose description is the slot's. */
     VkImageUsageFlags physical_usage[RN_GRAPH_MAX_RESOURCES];
     VkBufferUsageFlags physical_buffer_usage[RN_GRAPH_MAX_RESOURCES];
     uint32_t physical_resource[RN_GRAPH_MAX_RESOURCES];
-    uint32_t final_barrier_count;            /* export transitions after the last pass */
+    uint32_t final_barrier_count; /* export transitions after the last pass */
     rn_barrier final_barriers[RN_GRAPH_MAX_RESOURCES];
-    char error[128];                         /* first declaration/compile error */
+    char error[128]; /* first declaration/compile error */
 } rn_graph;
 
 /* Start a new frame's declarations (the graph object is reused across frames). */
@@ -165,7 +169,10 @@ uint32_t rn_graph_resource_of(const rn_graph *g, rn_res r);
  * malformed graph: reading an unwritten transient, a cycle, overflow of a limit. */
 bool rn_graph_compile(rn_graph *g);
 
-typedef enum rn_graph_dump_format { RN_GRAPH_DUMP_TEXT = 0, RN_GRAPH_DUMP_DOT } rn_graph_dump_format;
+typedef enum rn_graph_dump_format {
+    RN_GRAPH_DUMP_TEXT = 0,
+    RN_GRAPH_DUMP_DOT
+} rn_graph_dump_format;
 
 /* Write a compiled graph (rn_graph_dump.c): passes in execution order with their accesses and
  * the barriers before them, culled passes, resources with their physical slots, the export

@@ -95,8 +95,7 @@ static void dump_text(const rn_graph *g, FILE *out) {
         for (uint32_t b = 0; b < p->barrier_count; b++) {
             const rn_barrier *br = &p->barriers[b];
             const rn_graph_resource *res = &g->resources[br->resource];
-            if (res->kind == RN_RES_BUFFER)
-                fprintf(out, "      barrier %-20s memory\n", res->name);
+            if (res->kind == RN_RES_BUFFER) fprintf(out, "      barrier %-20s memory\n", res->name);
             else
                 fprintf(out, "      barrier %-20s %s -> %s\n", res->name,
                         layout_name(br->old_layout), layout_name(br->new_layout));

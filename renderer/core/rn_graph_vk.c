@@ -14,10 +14,8 @@ static bool desc_equal(const rn_image_desc *a, const rn_image_desc *b) {
 }
 
 static void transient_free(rn_renderer *r, rn_transient *t) {
-    if (t->kind == RN_RES_IMAGE)
-        rn_image_destroy(&r->ctx, &t->image);
-    else
-        rn_buffer_destroy(&r->ctx, &t->buffer);
+    if (t->kind == RN_RES_IMAGE) rn_image_destroy(&r->ctx, &t->image);
+    else rn_buffer_destroy(&r->ctx, &t->buffer);
     r->transient_bytes -= t->bytes;
     memset(t, 0, sizeof *t);
 }
@@ -26,7 +24,8 @@ static rn_status bind_slots(rn_renderer *r) {
     rn_graph *g = &r->graph;
     r->frame_index++;
     for (uint32_t i = 0; i < RN_MAX_TRANSIENTS; i++) r->transients[i].claimed = false;
-    for (uint32_t s = 0; s < g->physical_count && s < RN_GRAPH_MAX_RESOURCES; s++) r->slot_to_transient[s] = UINT32_MAX;
+    for (uint32_t s = 0; s < g->physical_count && s < RN_GRAPH_MAX_RESOURCES; s++)
+        r->slot_to_transient[s] = UINT32_MAX;
 
     for (uint32_t i = 0; i < g->resource_count; i++) {
         const rn_graph_resource *res = &g->resources[i];
@@ -44,20 +43,24 @@ static rn_status bind_slots(rn_renderer *r) {
                 continue;
             }
             if (tr->claimed || tr->kind != res->kind) continue;
-            if (res->kind == RN_RES_IMAGE && desc_equal(&tr->desc, &res->image) && tr->usage == usage) {
+            if (res->kind == RN_RES_IMAGE && desc_equal(&tr->desc, &res->image) &&
+                tr->usage == usage) {
                 found = t;
                 break;
             }
-            if (res->kind == RN_RES_BUFFER && tr->buffer_size == res->buffer_size && tr->buffer_usage == busage) {
+            if (res->kind == RN_RES_BUFFER && tr->buffer_size == res->buffer_size &&
+                tr->buffer_usage == busage) {
                 found = t;
                 break;
             }
         }
         if (found == UINT32_MAX) {
             /* evict stale entries first when over budget */
-            for (uint32_t t = 0; t < RN_MAX_TRANSIENTS && r->transient_bytes > RN_TRANSIENT_BUDGET; t++) {
+            for (uint32_t t = 0; t < RN_MAX_TRANSIENTS && r->transient_bytes > RN_TRANSIENT_BUDGET;
+                 t++) {
                 rn_transient *tr = &r->transients[t];
-                if (tr->in_use && !tr->claimed && tr->last_frame != r->frame_index) transient_free(r, tr);
+                if (tr->in_use && !tr->claimed && tr->last_frame != r->frame_index)
+                    transient_free(r, tr);
             }
             if (free_idx == UINT32_MAX)
                 for (uint32_t t = 0; t < RN_MAX_TRANSIENTS; t++)
@@ -83,8 +86,8 @@ static rn_status bind_slots(rn_renderer *r) {
             } else {
                 tr->buffer_size = res->buffer_size;
                 tr->buffer_usage = busage;
-                RN_TRY(rn_buffer_create(&r->ctx, res->buffer_size, busage, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, name,
-                                        &tr->buffer));
+                RN_TRY(rn_buffer_create(&r->ctx, res->buffer_size, busage,
+                                        VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, name, &tr->buffer));
                 tr->bytes = tr->buffer.mem.size;
             }
             tr->in_use = true;
@@ -151,7 +154,8 @@ static void emit_barriers(rn_renderer *r, VkCommandBuffer cmd, const rn_barrier 
             any_mem = true;
             continue;
         }
-        rn_image *img = res->imported ? res->external : &r->transients[r->slot_to_transient[res->physical]].image;
+        rn_image *img = res->imported ? res->external
+                                      : &r->transients[r->slot_to_transient[res->physical]].image;
         ib[ni++] = (VkImageMemoryBarrier2){
             .sType = VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2,
             .srcStageMask = b->src_stage ? b->src_stage : VK_PIPELINE_STAGE_2_NONE,
@@ -163,7 +167,8 @@ static void emit_barriers(rn_renderer *r, VkCommandBuffer cmd, const rn_barrier 
             .srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED,
             .dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED,
             .image = img->image,
-            .subresourceRange = {img->aspect, 0, VK_REMAINING_MIP_LEVELS, 0, VK_REMAINING_ARRAY_LAYERS},
+            .subresourceRange = {img->aspect, 0, VK_REMAINING_MIP_LEVELS, 0,
+                                 VK_REMAINING_ARRAY_LAYERS},
         };
     }
     if (!ni && !any_mem) return;
@@ -197,7 +202,8 @@ rn_status rn_graph_vk_execute(rn_renderer *r, VkCommandBuffer cmd) {
         rn_graph_pass *p = &g->passes[g->order[k]];
         emit_barriers(r, cmd, p->barriers, p->barrier_count);
         if (r->ctx.debug_utils && vkCmdBeginDebugUtilsLabelEXT) {
-            VkDebugUtilsLabelEXT label = {.sType = VK_STRUCTURE_TYPE_DEBUG_UTILS_LABEL_EXT, .pLabelName = p->name};
+            VkDebugUtilsLabelEXT label = {.sType = VK_STRUCTURE_TYPE_DEBUG_UTILS_LABEL_EXT,
+                                          .pLabelName = p->name};
             vkCmdBeginDebugUtilsLabelEXT(cmd, &label);
         }
         vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, r->timestamps, 2 * k);
@@ -214,12 +220,14 @@ rn_status rn_graph_vk_collect_times(rn_renderer *r) {
     uint64_t ts[2 * RN_GRAPH_MAX_PASSES];
     uint32_t n = g->order_count;
     if (!n) return RN_OK;
-    RN_VK(&r->ctx, vkGetQueryPoolResults(r->ctx.device, r->timestamps, 0, 2 * n, sizeof ts, ts, sizeof(uint64_t),
+    RN_VK(&r->ctx, vkGetQueryPoolResults(r->ctx.device, r->timestamps, 0, 2 * n, sizeof ts, ts,
+                                         sizeof(uint64_t),
                                          VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
     double period_ms = r->ctx.props.limits.timestampPeriod * 1e-6;
     for (uint32_t k = 0; k < n; k++) {
         const rn_graph_pass *p = &g->passes[g->order[k]];
-        double ms = ts[2 * k + 1] > ts[2 * k] ? (double)(ts[2 * k + 1] - ts[2 * k]) * period_ms : 0.0;
+        double ms =
+            ts[2 * k + 1] > ts[2 * k] ? (double)(ts[2 * k + 1] - ts[2 * k]) * period_ms : 0.0;
         /* sum over sub-frames by name */
         uint32_t j = 0;
         while (j < r->last_time_count && strcmp(r->last_times[j].name, p->name)) j++;

@@ -67,16 +67,18 @@ typedef struct rn_mem_block {
     VkDeviceMemory memory;
     VkDeviceSize size;
     uint32_t type_index;
-    void *mapped;                 /* persistently mapped when host-visible */
+    void *mapped; /* persistently mapped when host-visible */
     uint32_t free_count;
-    struct { VkDeviceSize offset, size; } free[RN_MEM_MAX_FREE];
-    uint32_t live;                /* allocations in this block */
+    struct {
+        VkDeviceSize offset, size;
+    } free[RN_MEM_MAX_FREE];
+    uint32_t live; /* allocations in this block */
 } rn_mem_block;
 
 typedef struct rn_alloc {
-    uint32_t block;               /* UINT32_MAX = none */
+    uint32_t block; /* UINT32_MAX = none */
     VkDeviceSize offset, size;
-    void *mapped;                 /* host pointer when the memory is mapped */
+    void *mapped; /* host pointer when the memory is mapped */
 } rn_alloc;
 
 typedef struct rn_allocator {
@@ -101,12 +103,13 @@ typedef struct rn_ctx {
     VkCommandPool cmd_pool;
     VkFence fence;
     char device_name[256];
-    bool device_lost;             /* sticky */
+    bool device_lost; /* sticky */
     uint32_t validation_errors;
     uint32_t validation_warnings;
     rn_allocator alloc;
     VkSampleCountFlags color_samples; /* supported colour sample counts */
-    VkFormat gbuf_normal_format;  /* G-buffer normals: RGBA16 SNORM where the device renders to it, else RGBA16F */
+    VkFormat gbuf_normal_format; /* G-buffer normals: RGBA16 SNORM where the device renders to it,
+                                    else RGBA16F */
 } rn_ctx;
 
 rn_status rn_vk_fail(rn_ctx *ctx, VkResult r, const char *call, const char *file, int line);
@@ -129,10 +132,11 @@ void rn_allocator_destroy(rn_ctx *ctx);
 
 typedef struct rn_image {
     VkImage image;
-    VkImageView view;             /* whole image (2D, 2D array for layers > 1) */
+    VkImageView view; /* whole image (2D, 2D array for layers > 1) */
     VkImageView layer_views[RN_IMAGE_MAX_LAYER_VIEWS];
-    VkImageView depth_view;       /* depth-only aspect view of a depth/stencil image */
-    VkImageView array_view;       /* 2D-array view of a sampled single-layer image (shaders that index layers) */
+    VkImageView depth_view; /* depth-only aspect view of a depth/stencil image */
+    VkImageView
+        array_view; /* 2D-array view of a sampled single-layer image (shaders that index layers) */
     rn_alloc mem;
     rn_image_desc desc;
     VkImageUsageFlags usage;
@@ -168,7 +172,7 @@ void rn_cmd_image_barrier(VkCommandBuffer cmd, const rn_image *img, VkPipelineSt
 
 typedef struct rn_shader_code {
     const uint32_t *code;
-    size_t size;                  /* bytes */
+    size_t size; /* bytes */
 } rn_shader_code;
 #define RN_SPV(name) ((rn_shader_code){name, name##_size})
 
@@ -177,7 +181,7 @@ typedef struct rn_shader_code {
 typedef struct rn_binding {
     VkDescriptorType type;
     VkShaderStageFlags stages;
-    uint32_t count;               /* 0 = 1 */
+    uint32_t count; /* 0 = 1 */
 } rn_binding;
 
 typedef struct rn_pipeline_desc {
@@ -186,28 +190,28 @@ typedef struct rn_pipeline_desc {
     /* set 0: push descriptors, bindings 0..n-1 */
     rn_binding bindings[RN_MAX_BINDINGS];
     uint32_t binding_count;
-    bool use_scene_set;           /* set 1 = the scene's textures and materials */
-    uint32_t push_size;           /* push-constant bytes (all stages) */
+    bool use_scene_set; /* set 1 = the scene's textures and materials */
+    uint32_t push_size; /* push-constant bytes (all stages) */
     /* graphics */
-    bool vertex_input;            /* rn_vertex stream at binding 0 */
-    bool position_only;           /* with vertex_input: only location 0 (position) */
-    bool topology_given;          /* else a triangle list (POINT_LIST is 0: zero can't mean default) */
+    bool vertex_input;   /* rn_vertex stream at binding 0 */
+    bool position_only;  /* with vertex_input: only location 0 (position) */
+    bool topology_given; /* else a triangle list (POINT_LIST is 0: zero can't mean default) */
     VkPrimitiveTopology topology;
     uint32_t patch_points;
     VkCullModeFlags cull;
     bool depth_test, depth_write;
-    VkCompareOp depth_compare;    /* 0 = GREATER_OR_EQUAL (reverse Z) */
+    VkCompareOp depth_compare; /* 0 = GREATER_OR_EQUAL (reverse Z) */
     bool depth_bias;
     bool depth_clamp;
     bool stencil_test;
-    VkStencilOpState stencil;     /* front and back */
+    VkStencilOpState stencil; /* front and back */
     VkFormat color_formats[8];
     uint32_t color_count;
-    VkFormat depth_format;        /* UNDEFINED = none */
-    VkSampleCountFlagBits samples;/* 0 = 1 */
+    VkFormat depth_format;         /* UNDEFINED = none */
+    VkSampleCountFlagBits samples; /* 0 = 1 */
     bool sample_shading;
     enum { RN_BLEND_NONE = 0, RN_BLEND_ADD, RN_BLEND_ALPHA, RN_BLEND_PREMUL } blend;
-    uint32_t color_write_mask;    /* 0 = RGBA */
+    uint32_t color_write_mask; /* 0 = RGBA */
     const VkSpecializationInfo *spec;
 } rn_pipeline_desc;
 
@@ -239,29 +243,30 @@ void rn_push_descriptors(VkCommandBuffer cmd, const rn_pipeline *p, const rn_wri
 #define RN_MAX_LIGHTS 16
 #define RN_MAX_SHADOWS 8
 /* The MSAA edge list: layout in gpu_shared.h */
-#define RN_EDGE_WINDOW ((uint32_t)NC_EDGE_WINDOW_GROUPS * NC_EDGE_GROUP_PIXELS) /* pixels per window */
+#define RN_EDGE_WINDOW                                                                             \
+    ((uint32_t)NC_EDGE_WINDOW_GROUPS * NC_EDGE_GROUP_PIXELS) /* pixels per window */
 #define RN_EDGE_LIST_HEADER (16 + 16 * NC_EDGE_WINDOWS)
 
 /* std140 mirror of shaders/common.glsl `Frame`. Keep the two in sync. */
 typedef struct rn_gpu_light {
-    float pos_radius[4];      /* xyz position, w source radius */
-    float dir_type[4];        /* xyz direction (spot), w type (0 spot, 1 point) */
-    float color[4];           /* rgb = colour * intensity (cd), w = range */
-    float cone[4];            /* cos outer, cos inner, shadow layer (-1 none), unused */
-    float shadow_mat[16];     /* world -> shadow clip (column-major) */
+    float pos_radius[4];  /* xyz position, w source radius */
+    float dir_type[4];    /* xyz direction (spot), w type (0 spot, 1 point) */
+    float color[4];       /* rgb = colour * intensity (cd), w = range */
+    float cone[4];        /* cos outer, cos inner, shadow layer (-1 none), unused */
+    float shadow_mat[16]; /* world -> shadow clip (column-major) */
 } rn_gpu_light;
 
 typedef struct rn_gpu_frame {
     float view[16], proj[16], view_proj[16], inv_view_proj[16];
-    float cam_pos[4];         /* xyz, w = time */
-    float resolution[4];      /* w, h, 1/w, 1/h */
-    float jitter[4];          /* xy pixel jitter, z frame index, w accumulate count */
-    float exposure[4];        /* x exposure scale, y ev100, z auto (1/0), w tonemap on */
+    float cam_pos[4];    /* xyz, w = time */
+    float resolution[4]; /* w, h, 1/w, 1/h */
+    float jitter[4];     /* xy pixel jitter, z frame index, w accumulate count */
+    float exposure[4];   /* x exposure scale, y ev100, z auto (1/0), w tonemap on */
     float sky_zenith[4], sky_horizon[4], ambient[4];
-    float lens[4];            /* focus m, fstop, focal mm, coc px per (mm) */
-    uint32_t flags[4];        /* x effects mask, y view, z light count, w seed */
-    float near_far[4];        /* near, shadow bias, unused, unused */
-    float cam_axis[4];        /* xyz the camera's forward direction (world), w unused */
+    float lens[4];     /* focus m, fstop, focal mm, coc px per (mm) */
+    uint32_t flags[4]; /* x effects mask, y view, z light count, w seed */
+    float near_far[4]; /* near, shadow bias, unused, unused */
+    float cam_axis[4]; /* xyz the camera's forward direction (world), w unused */
     rn_gpu_light lights[RN_MAX_LIGHTS];
 } rn_gpu_frame;
 
@@ -286,17 +291,17 @@ typedef struct rn_gpu_scene {
 
 /* Resources of the frame being built, shared between passes (the blackboard). */
 typedef struct rn_blackboard {
-    rn_res shadow;              /* D32 array, one layer per shadowed light */
+    rn_res shadow; /* D32 array, one layer per shadowed light */
     rn_res gb_albedo, gb_spec, gb_normal, depth;
-    rn_res hdr;                 /* lit scene, RGBA16F */
-    rn_res accum;               /* accumulation over sub-frames (imported) */
-    rn_res exposure;            /* auto-exposure buffer */
-    rn_res ldr;                 /* final 8-bit output */
-    rn_res readback;            /* readback buffer (imported) */
+    rn_res hdr;      /* lit scene, RGBA16F */
+    rn_res accum;    /* accumulation over sub-frames (imported) */
+    rn_res exposure; /* auto-exposure buffer */
+    rn_res ldr;      /* final 8-bit output */
+    rn_res readback; /* readback buffer (imported) */
     rn_res depth_resolved, normal_resolved, albedo_resolved; /* 1x versions for readback */
-    rn_res light_tiles;         /* per-tile light masks */
-    rn_res edges;               /* 4x S8: MSAA pass 1's stencil, 0 on edge pixels (else RN_GRAPH_NONE) */
-    rn_res edge_list;           /* edge pixel count, a dispatch per window, then x | y << 16 each */
+    rn_res light_tiles;                                      /* per-tile light masks */
+    rn_res edges;     /* 4x S8: MSAA pass 1's stencil, 0 on edge pixels (else RN_GRAPH_NONE) */
+    rn_res edge_list; /* edge pixel count, a dispatch per window, then x | y << 16 each */
 } rn_blackboard;
 
 /* Per-frame state handed to every pass. */
@@ -306,19 +311,19 @@ typedef struct rn_frame_ctx {
     rn_camera cam;
     uint32_t width, height;
     VkSampleCountFlagBits samples;
-    uint32_t effects;           /* effective: requested & implemented */
+    uint32_t effects; /* effective: requested & implemented */
     uint32_t sub_frame, sub_frames;
     rn_blackboard bb;
     rn_graph *graph;
     VkBuffer frame_ubo;
     VkDeviceSize frame_ubo_offset;
-    uint32_t light_count;                    /* lights that can reach the view */
-    uint32_t light_list[RN_MAX_LIGHTS];      /* scene light index of each */
+    uint32_t light_count;               /* lights that can reach the view */
+    uint32_t light_list[RN_MAX_LIGHTS]; /* scene light index of each */
     uint32_t shadow_count;
-    uint32_t shadow_light[RN_MAX_SHADOWS];   /* light index per shadow layer */
+    uint32_t shadow_light[RN_MAX_SHADOWS]; /* light index per shadow layer */
     rn_mat4 shadow_mats[RN_MAX_SHADOWS];
-    bool shadow_cached;        /* the renderer's shadow cache already holds these maps */
-    uint32_t shadow_pass;      /* the graph pass rendering them this frame, else UINT32_MAX */
+    bool shadow_cached;   /* the renderer's shadow cache already holds these maps */
+    uint32_t shadow_pass; /* the graph pass rendering them this frame, else UINT32_MAX */
     /* readback layout, filled by the readback pass */
     uint32_t readback_count;
     rn_res readback_res[4];
@@ -359,14 +364,14 @@ typedef struct rn_attach {
     VkClearValue clear;
 } rn_attach;
 void rn_begin_rendering(struct rn_renderer *r, VkCommandBuffer cmd, const rn_attach *colors,
-                        uint32_t n, const rn_attach *depth, bool depth_read_only,
-                        uint32_t width, uint32_t height);
+                        uint32_t n, const rn_attach *depth, bool depth_read_only, uint32_t width,
+                        uint32_t height);
 void rn_set_viewport(VkCommandBuffer cmd, float x, float y, float w, float h);
 /* The full-screen passes' whole record step: begin rendering into colors (and depth), bind p,
  * push set 0 = w, draw the full-screen triangle (fullscreen.vert), end. */
-void rn_draw_fullscreen(struct rn_renderer *r, VkCommandBuffer cmd, const rn_pipeline *p, const rn_attach *colors,
-                        uint32_t n, const rn_attach *depth, const rn_write *w, uint32_t nw, uint32_t width,
-                        uint32_t height);
+void rn_draw_fullscreen(struct rn_renderer *r, VkCommandBuffer cmd, const rn_pipeline *p,
+                        const rn_attach *colors, uint32_t n, const rn_attach *depth,
+                        const rn_write *w, uint32_t nw, uint32_t width, uint32_t height);
 
 /* ---- the renderer ---- */
 
@@ -383,7 +388,7 @@ typedef struct rn_transient {
     rn_image image;
     rn_buffer buffer;
     uint64_t last_frame;
-    bool claimed;               /* by a slot of the current frame */
+    bool claimed; /* by a slot of the current frame */
     VkDeviceSize bytes;
 } rn_transient;
 
@@ -399,9 +404,9 @@ struct rn_renderer {
     char build_id[64];
 
     VkSampler samp_linear_repeat, samp_linear_clamp, samp_nearest_clamp, samp_shadow;
-    rn_buffer frame_ubo;       /* host-visible, one rn_gpu_frame */
-    rn_buffer readback;        /* host-visible, grows */
-    rn_image accum;            /* RGBA32F accumulation (persistent, resized on demand) */
+    rn_buffer frame_ubo; /* host-visible, one rn_gpu_frame */
+    rn_buffer readback;  /* host-visible, grows */
+    rn_image accum;      /* RGBA32F accumulation (persistent, resized on demand) */
     /* Shadow maps kept across frames: they depend on the scene, its (static) casters and the
      * shadowed lights, not on the camera, so a frame whose shadowed lights are the cached
      * ones' renders none (nothing in the scenes moves with time; anything that does must
@@ -411,8 +416,8 @@ struct rn_renderer {
     bool shadow_valid;
     uint32_t shadow_scene, shadow_key_count, shadow_key[RN_MAX_SHADOWS];
     VkImageLayout accum_layout;
-    rn_buffer exposure_buf;    /* auto-exposure result (persistent, host-visible) */
-    rn_buffer counters;        /* lighting invocation counters (host-visible) */
+    rn_buffer exposure_buf; /* auto-exposure result (persistent, host-visible) */
+    rn_buffer counters;     /* lighting invocation counters (host-visible) */
 
     rn_pass_entry passes[RN_MAX_PASSES];
     uint32_t pass_count;
@@ -426,15 +431,15 @@ struct rn_renderer {
 
     VkCommandBuffer cmd;
     VkQueryPool timestamps;
-    VkQueryPool stats;          /* 2 pipeline-statistics queries: MSAA lighting pass 1, pass 2 */
+    VkQueryPool stats; /* 2 pipeline-statistics queries: MSAA lighting pass 1, pass 2 */
     bool stats_used[2];
     bool msaa_reference;
-    bool light_cull_off;        /* rn_renderer_set_light_cull: every tile keeps every light */
-    bool lod_off;               /* rn_renderer_set_lod: every mesh at its finest level */
+    bool light_cull_off; /* rn_renderer_set_light_cull: every tile keeps every light */
+    bool lod_off;        /* rn_renderer_set_lod: every mesh at its finest level */
     uint32_t ts_capacity;
 
-    float *half_lut;           /* 65536 entries: half -> float, for EXR readback */
-    float albedo_lut[256];     /* 8-bit G-buffer albedo code -> linear (albedo_decode) */
+    float *half_lut;       /* 65536 entries: half -> float, for EXR readback */
+    float albedo_lut[256]; /* 8-bit G-buffer albedo code -> linear (albedo_decode) */
 
     /* per-pass timing of the last executed graph */
     rn_pass_time last_times[RN_MAX_PASSES];

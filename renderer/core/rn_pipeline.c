@@ -43,7 +43,8 @@ rn_status rn_pipeline_create(rn_renderer *r, const rn_pipeline_desc *d, rn_pipel
     RN_VK_GOTO(ctx, vkCreateDescriptorSetLayout(ctx->device, &sli, NULL, &out->set_layout), st);
     RN_NAME(ctx, VK_OBJECT_TYPE_DESCRIPTOR_SET_LAYOUT, out->set_layout, "%s set0", d->name);
     VkDescriptorSetLayout layouts[2] = {out->set_layout, r->scenes[0].set_layout};
-    VkPushConstantRange pcr = {.stageFlags = VK_SHADER_STAGE_ALL, .offset = 0, .size = d->push_size};
+    VkPushConstantRange pcr = {
+        .stageFlags = VK_SHADER_STAGE_ALL, .offset = 0, .size = d->push_size};
     VkPipelineLayoutCreateInfo pli = {
         .sType = VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO,
         .setLayoutCount = d->use_scene_set ? 2 : 1,
@@ -65,14 +66,21 @@ rn_status rn_pipeline_create(rn_renderer *r, const rn_pipeline_desc *d, rn_pipel
                       .pSpecializationInfo = d->spec},
             .layout = out->layout,
         };
-        RN_VK_GOTO(ctx, vkCreateComputePipelines(ctx->device, VK_NULL_HANDLE, 1, &cci, NULL, &out->pipeline), st);
+        RN_VK_GOTO(
+            ctx,
+            vkCreateComputePipelines(ctx->device, VK_NULL_HANDLE, 1, &cci, NULL, &out->pipeline),
+            st);
         out->bind_point = VK_PIPELINE_BIND_POINT_COMPUTE;
         RN_NAME(ctx, VK_OBJECT_TYPE_PIPELINE, out->pipeline, "%s", d->name);
         vkDestroyShaderModule(ctx->device, mods[0], NULL);
         return RN_OK;
     }
 
-    struct { rn_shader_code c; VkShaderStageFlagBits s; const char *n; } list[] = {
+    struct {
+        rn_shader_code c;
+        VkShaderStageFlagBits s;
+        const char *n;
+    } list[] = {
         {d->vs, VK_SHADER_STAGE_VERTEX_BIT, "vert"},
         {d->tcs, VK_SHADER_STAGE_TESSELLATION_CONTROL_BIT, "tesc"},
         {d->tes, VK_SHADER_STAGE_TESSELLATION_EVALUATION_BIT, "tese"},
@@ -81,7 +89,8 @@ rn_status rn_pipeline_create(rn_renderer *r, const rn_pipeline_desc *d, rn_pipel
     };
     for (uint32_t i = 0; i < 5; i++) {
         if (!list[i].c.code) continue;
-        if ((st = make_module(r, list[i].c, d->name, list[i].n, &mods[nstages])) != RN_OK) goto fail;
+        if ((st = make_module(r, list[i].c, d->name, list[i].n, &mods[nstages])) != RN_OK)
+            goto fail;
         stages[nstages] = (VkPipelineShaderStageCreateInfo){
             .sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO,
             .stage = list[i].s,
@@ -91,7 +100,8 @@ rn_status rn_pipeline_create(rn_renderer *r, const rn_pipeline_desc *d, rn_pipel
         };
         nstages++;
     }
-    VkVertexInputBindingDescription vb = {.binding = 0, .stride = sizeof(rn_vertex), .inputRate = VK_VERTEX_INPUT_RATE_VERTEX};
+    VkVertexInputBindingDescription vb = {
+        .binding = 0, .stride = sizeof(rn_vertex), .inputRate = VK_VERTEX_INPUT_RATE_VERTEX};
     VkVertexInputAttributeDescription va[4] = {
         {0, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(rn_vertex, pos)},
         {1, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(rn_vertex, normal)},
@@ -159,7 +169,8 @@ rn_status rn_pipeline_create(rn_renderer *r, const rn_pipeline_desc *d, rn_pipel
             cba[i].alphaBlendOp = VK_BLEND_OP_ADD;
         } else if (d->blend == RN_BLEND_ALPHA || d->blend == RN_BLEND_PREMUL) {
             cba[i].blendEnable = VK_TRUE;
-            cba[i].srcColorBlendFactor = d->blend == RN_BLEND_ALPHA ? VK_BLEND_FACTOR_SRC_ALPHA : VK_BLEND_FACTOR_ONE;
+            cba[i].srcColorBlendFactor =
+                d->blend == RN_BLEND_ALPHA ? VK_BLEND_FACTOR_SRC_ALPHA : VK_BLEND_FACTOR_ONE;
             cba[i].dstColorBlendFactor = VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA;
             cba[i].colorBlendOp = VK_BLEND_OP_ADD;
             cba[i].srcAlphaBlendFactor = VK_BLEND_FACTOR_ONE;
@@ -172,8 +183,8 @@ rn_status rn_pipeline_create(rn_renderer *r, const rn_pipeline_desc *d, rn_pipel
         .attachmentCount = d->color_count,
         .pAttachments = cba,
     };
-    VkDynamicState dyn[] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR, VK_DYNAMIC_STATE_DEPTH_BIAS,
-                            VK_DYNAMIC_STATE_STENCIL_REFERENCE};
+    VkDynamicState dyn[] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR,
+                            VK_DYNAMIC_STATE_DEPTH_BIAS, VK_DYNAMIC_STATE_STENCIL_REFERENCE};
     VkPipelineDynamicStateCreateInfo dys = {
         .sType = VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO,
         .dynamicStateCount = 4,
@@ -184,7 +195,8 @@ rn_status rn_pipeline_create(rn_renderer *r, const rn_pipeline_desc *d, rn_pipel
         .sType = VK_STRUCTURE_TYPE_PIPELINE_RENDERING_CREATE_INFO,
         .colorAttachmentCount = d->color_count,
         .pColorAttachmentFormats = d->color_formats,
-        .depthAttachmentFormat = rn_format_has_depth(d->depth_format) ? d->depth_format : VK_FORMAT_UNDEFINED,
+        .depthAttachmentFormat =
+            rn_format_has_depth(d->depth_format) ? d->depth_format : VK_FORMAT_UNDEFINED,
         .stencilAttachmentFormat = has_stencil ? d->depth_format : VK_FORMAT_UNDEFINED,
     };
     VkGraphicsPipelineCreateInfo gci = {
@@ -203,7 +215,9 @@ rn_status rn_pipeline_create(rn_renderer *r, const rn_pipeline_desc *d, rn_pipel
         .pDynamicState = &dys,
         .layout = out->layout,
     };
-    RN_VK_GOTO(ctx, vkCreateGraphicsPipelines(ctx->device, VK_NULL_HANDLE, 1, &gci, NULL, &out->pipeline), st);
+    RN_VK_GOTO(
+        ctx, vkCreateGraphicsPipelines(ctx->device, VK_NULL_HANDLE, 1, &gci, NULL, &out->pipeline),
+        st);
     RN_NAME(ctx, VK_OBJECT_TYPE_PIPELINE, out->pipeline, "%s", d->name);
     out->bind_point = VK_PIPELINE_BIND_POINT_GRAPHICS;
     for (uint32_t i = 0; i < nstages; i++) vkDestroyShaderModule(ctx->device, mods[i], NULL);
@@ -235,8 +249,10 @@ void rn_push_descriptors(VkCommandBuffer cmd, const rn_pipeline *p, const rn_wri
             .descriptorCount = 1,
             .descriptorType = w[i].type,
         };
-        if (w[i].type == VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER || w[i].type == VK_DESCRIPTOR_TYPE_STORAGE_BUFFER) {
-            bi[i] = (VkDescriptorBufferInfo){w[i].buffer, w[i].offset, w[i].range ? w[i].range : VK_WHOLE_SIZE};
+        if (w[i].type == VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER ||
+            w[i].type == VK_DESCRIPTOR_TYPE_STORAGE_BUFFER) {
+            bi[i] = (VkDescriptorBufferInfo){w[i].buffer, w[i].offset,
+                                             w[i].range ? w[i].range : VK_WHOLE_SIZE};
             ws[i].pBufferInfo = &bi[i];
         } else {
             ii[i] = (VkDescriptorImageInfo){w[i].sampler, w[i].view, w[i].layout};
@@ -254,7 +270,8 @@ void rn_set_viewport(VkCommandBuffer cmd, float x, float y, float w, float h) {
 }
 
 void rn_begin_rendering(rn_renderer *r, VkCommandBuffer cmd, const rn_attach *colors, uint32_t n,
-                        const rn_attach *depth, bool depth_read_only, uint32_t width, uint32_t height) {
+                        const rn_attach *depth, bool depth_read_only, uint32_t width,
+                        uint32_t height) {
     VkRenderingAttachmentInfo ca[8];
     for (uint32_t i = 0; i < n && i < 8; i++) {
         rn_image *img = rn_graph_vk_image(r, colors[i].res);
@@ -298,8 +315,9 @@ void rn_begin_rendering(rn_renderer *r, VkCommandBuffer cmd, const rn_attach *co
     rn_set_viewport(cmd, 0, 0, (float)width, (float)height);
 }
 
-void rn_draw_fullscreen(rn_renderer *r, VkCommandBuffer cmd, const rn_pipeline *p, const rn_attach *colors, uint32_t n,
-                        const rn_attach *depth, const rn_write *w, uint32_t nw, uint32_t width, uint32_t height) {
+void rn_draw_fullscreen(rn_renderer *r, VkCommandBuffer cmd, const rn_pipeline *p,
+                        const rn_attach *colors, uint32_t n, const rn_attach *depth,
+                        const rn_write *w, uint32_t nw, uint32_t width, uint32_t height) {
     rn_begin_rendering(r, cmd, colors, n, depth, false, width, height);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->pipeline);
     rn_push_descriptors(cmd, p, w, nw);

@@ -17,14 +17,15 @@
 
 #define RN_SHADOW_SIZE 1024
 
-static rn_status make_sampler(rn_ctx *ctx, VkFilter filter, VkSamplerAddressMode mode, bool compare, bool aniso,
-                              const char *name, VkSampler *out) {
+static rn_status make_sampler(rn_ctx *ctx, VkFilter filter, VkSamplerAddressMode mode, bool compare,
+                              bool aniso, const char *name, VkSampler *out) {
 
     VkSamplerCreateInfo ci = {
         .sType = VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO,
         .magFilter = filter,
         .minFilter = filter,
-        .mipmapMode = filter == VK_FILTER_LINEAR ? VK_SAMPLER_MIPMAP_MODE_LINEAR : VK_SAMPLER_MIPMAP_MODE_NEAREST,
+        .mipmapMode = filter == VK_FILTER_LINEAR ? VK_SAMPLER_MIPMAP_MODE_LINEAR
+                                                 : VK_SAMPLER_MIPMAP_MODE_NEAREST,
         .addressModeU = mode,
         .addressModeV = mode,
         .addressModeW = mode,
@@ -43,12 +44,9 @@ static rn_status make_sampler(rn_ctx *ctx, VkFilter filter, VkSamplerAddressMode
 static float half_to_float(uint16_t h) {
     uint32_t s = (h >> 15) & 1, e = (h >> 10) & 31, m = h & 1023;
     float v;
-    if (e == 0)
-        v = ldexpf((float)m, -24);
-    else if (e == 31)
-        v = m ? NAN : INFINITY;
-    else
-        v = ldexpf((float)(m | 1024), (int)e - 25);
+    if (e == 0) v = ldexpf((float)m, -24);
+    else if (e == 31) v = m ? NAN : INFINITY;
+    else v = ldexpf((float)(m | 1024), (int)e - 25);
     return s ? -v : v;
 }
 
@@ -114,26 +112,29 @@ rn_status rn_renderer_create(const rn_renderer_desc *desc, rn_renderer **out) {
                            ctx->props.deviceType != VK_PHYSICAL_DEVICE_TYPE_CPU, "linear repeat",
                            &r->samp_linear_repeat)) != RN_OK)
         goto fail;
-    if ((st = make_sampler(ctx, VK_FILTER_LINEAR, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE, false, false, "linear clamp",
-                           &r->samp_linear_clamp)) != RN_OK)
+    if ((st = make_sampler(ctx, VK_FILTER_LINEAR, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE, false,
+                           false, "linear clamp", &r->samp_linear_clamp)) != RN_OK)
         goto fail;
-    if ((st = make_sampler(ctx, VK_FILTER_NEAREST, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE, false, false, "nearest clamp",
-                           &r->samp_nearest_clamp)) != RN_OK)
+    if ((st = make_sampler(ctx, VK_FILTER_NEAREST, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE, false,
+                           false, "nearest clamp", &r->samp_nearest_clamp)) != RN_OK)
         goto fail;
-    if ((st = make_sampler(ctx, VK_FILTER_LINEAR, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_BORDER, true, false, "shadow compare",
-                           &r->samp_shadow)) != RN_OK)
+    if ((st = make_sampler(ctx, VK_FILTER_LINEAR, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_BORDER, true,
+                           false, "shadow compare", &r->samp_shadow)) != RN_OK)
         goto fail;
     if ((st = rn_buffer_create(ctx, sizeof(rn_gpu_frame), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
-                               VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT, "frame uniforms",
-                               &r->frame_ubo)) != RN_OK)
+                               VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT |
+                                   VK_MEMORY_PROPERTY_HOST_COHERENT_BIT,
+                               "frame uniforms", &r->frame_ubo)) != RN_OK)
         goto fail;
-    if ((st = rn_buffer_create(ctx, 256, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
-                               VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT, "exposure",
-                               &r->exposure_buf)) != RN_OK)
+    if ((st = rn_buffer_create(
+             ctx, 256, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
+             VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT, "exposure",
+             &r->exposure_buf)) != RN_OK)
         goto fail;
     memset(r->exposure_buf.mem.mapped, 0, 256);
     if ((st = rn_buffer_create(ctx, 16, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
-                               VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT,
+                               VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT |
+                                   VK_MEMORY_PROPERTY_HOST_COHERENT_BIT,
                                "lighting counters", &r->counters)) != RN_OK)
         goto fail;
     if ((st = create_scene_layout(r)) != RN_OK) goto fail;
@@ -143,7 +144,8 @@ rn_status rn_renderer_create(const rn_renderer_desc *desc, rn_renderer **out) {
         goto fail;
     }
     for (uint32_t i = 0; i < 65536; i++) r->half_lut[i] = half_to_float((uint16_t)i);
-    for (int i = 0; i < 256; i++) r->albedo_lut[i] = (float)(i * i) / (255.f * 255.f); /* albedo_decode */
+    for (int i = 0; i < 256; i++)
+        r->albedo_lut[i] = (float)(i * i) / (255.f * 255.f); /* albedo_decode */
     double tl = rn_now_ms();
     if ((st = rn_gpu_scene_load(r, NC_SCENE_STREET)) != RN_OK) goto fail;
     rn_logf(&ctx->log, RN_LOG_DEBUG, "street scene: %.1f ms", rn_now_ms() - tl);
@@ -151,7 +153,8 @@ rn_status rn_renderer_create(const rn_renderer_desc *desc, rn_renderer **out) {
     for (uint32_t i = 0; rn_pass_list[i]; i++) {
         r->passes[i].desc = rn_pass_list[i];
         if ((st = rn_pass_list[i]->create(r, &r->passes[i].state)) != RN_OK) {
-            rn_logf(&ctx->log, RN_LOG_ERROR, "pass %s: create failed: %s", rn_pass_list[i]->name, rn_status_str(st));
+            rn_logf(&ctx->log, RN_LOG_ERROR, "pass %s: create failed: %s", rn_pass_list[i]->name,
+                    rn_status_str(st));
             goto fail;
         }
         r->pass_count = i + 1;
@@ -182,12 +185,15 @@ rn_status rn_renderer_create(const rn_renderer_desc *desc, rn_renderer **out) {
         }
         r->implemented |= NC_FX_BIT(NC_FX_MSAA);
     }
-    r->implemented |= NC_FX_BIT(NC_FX_SHADOWS) | NC_FX_BIT(NC_FX_IBL) | NC_FX_BIT(NC_FX_WET) | NC_FX_BIT(NC_FX_TONEMAP);
+    r->implemented |= NC_FX_BIT(NC_FX_SHADOWS) | NC_FX_BIT(NC_FX_IBL) | NC_FX_BIT(NC_FX_WET) |
+                      NC_FX_BIT(NC_FX_TONEMAP);
     r->implemented |= NC_FX_BIT(NC_FX_DOF);
     /* build id: version + a hash of every embedded shader, so ETags change when pixels can */
     uint64_t h = api_hash64(NC_VERSION, strlen(NC_VERSION), 0);
-    for (size_t i = 0; i < nc_shader_count; i++) h = api_hash64(nc_shader_table[i].code, nc_shader_table[i].size, h);
-    snprintf(r->build_id, sizeof r->build_id, "nocturne-%s-%016llx", NC_VERSION, (unsigned long long)h);
+    for (size_t i = 0; i < nc_shader_count; i++)
+        h = api_hash64(nc_shader_table[i].code, nc_shader_table[i].size, h);
+    snprintf(r->build_id, sizeof r->build_id, "nocturne-%s-%016llx", NC_VERSION,
+             (unsigned long long)h);
     *out = r;
     return RN_OK;
 fail:
@@ -200,11 +206,14 @@ void rn_renderer_destroy(rn_renderer *r) {
     rn_ctx *ctx = &r->ctx;
     if (ctx->device) {
         vkDeviceWaitIdle(ctx->device);
-        for (uint32_t i = 0; i < r->pass_count; i++) r->passes[i].desc->destroy(r, r->passes[i].state);
+        for (uint32_t i = 0; i < r->pass_count; i++)
+            r->passes[i].desc->destroy(r, r->passes[i].state);
         rn_graph_vk_destroy(r);
         for (int i = 0; i < NC_SCENE_COUNT; i++) rn_gpu_scene_destroy(r, &r->scenes[i]);
-        if (r->scenes[0].set_layout) vkDestroyDescriptorSetLayout(ctx->device, r->scenes[0].set_layout, NULL);
-        VkSampler samps[4] = {r->samp_linear_repeat, r->samp_linear_clamp, r->samp_nearest_clamp, r->samp_shadow};
+        if (r->scenes[0].set_layout)
+            vkDestroyDescriptorSetLayout(ctx->device, r->scenes[0].set_layout, NULL);
+        VkSampler samps[4] = {r->samp_linear_repeat, r->samp_linear_clamp, r->samp_nearest_clamp,
+                              r->samp_shadow};
         for (int i = 0; i < 4; i++)
             if (samps[i]) vkDestroySampler(ctx->device, samps[i], NULL);
         rn_buffer_destroy(ctx, &r->frame_ubo);
@@ -222,14 +231,17 @@ void rn_renderer_destroy(rn_renderer *r) {
 
 const char *rn_renderer_device_name(const rn_renderer *r) { return r ? r->ctx.device_name : ""; }
 const char *rn_renderer_build_id(const rn_renderer *r) { return r ? r->build_id : ""; }
-uint32_t rn_renderer_validation_errors(const rn_renderer *r) { return r ? r->ctx.validation_errors : 0; }
+uint32_t rn_renderer_validation_errors(const rn_renderer *r) {
+    return r ? r->ctx.validation_errors : 0;
+}
 bool rn_renderer_device_lost(const rn_renderer *r) { return r && r->ctx.device_lost; }
 uint32_t rn_renderer_effects_implemented(const rn_renderer *r) { return r ? r->implemented : 0; }
 void rn_renderer_memory_stats(const rn_renderer *r, rn_memory_stats *out) {
     memset(out, 0, sizeof *out);
     if (!r) return;
     const rn_allocator *A = &r->ctx.alloc;
-    for (uint32_t i = 0; i < A->block_count; i++) out->device_blocks += A->blocks[i].memory != VK_NULL_HANDLE;
+    for (uint32_t i = 0; i < A->block_count; i++)
+        out->device_blocks += A->blocks[i].memory != VK_NULL_HANDLE;
     out->bytes_reserved = A->bytes_reserved;
     out->bytes_live = A->bytes_live;
     out->transients_created = r->transients_created;
@@ -242,18 +254,16 @@ const char *rn_view_unsupported(const nc_frame_params *p) {
     case NC_VIEW_NORMAL:
     case NC_VIEW_DEPTH:
     case NC_VIEW_SHADOW:
-    case NC_VIEW_COC:
-        return NULL;
+    case NC_VIEW_COC: return NULL;
     case NC_VIEW_EDGES:
         /* every Vulkan device has 4x MSAA, so only the request can switch it off */
-        return (p->effects & NC_FX_BIT(NC_FX_MSAA)) ? NULL
-                                                   : "view 'edges' shows the MSAA edge mask: it needs the msaa effect";
-    case NC_VIEW_SSS:
-        return "view 'sss' is not implemented yet (no subsurface scattering pass)";
+        return (p->effects & NC_FX_BIT(NC_FX_MSAA))
+                   ? NULL
+                   : "view 'edges' shows the MSAA edge mask: it needs the msaa effect";
+    case NC_VIEW_SSS: return "view 'sss' is not implemented yet (no subsurface scattering pass)";
     case NC_VIEW_REFLECTIONS:
         return "view 'reflections' is not implemented yet (no reflection passes)";
-    default:
-        return "unknown view";
+    default: return "unknown view";
     }
 }
 
@@ -328,7 +338,8 @@ static void fill_frame_ubo(rn_renderer *r, rn_frame_ctx *fc, uint32_t sub) {
     u->flags[3] = p->seed;
     u->near_far[0] = c->near;
     u->near_far[1] = 0.0005f;
-    for (int k = 0; k < 3; k++) u->cam_axis[k] = -c->view.m[k * 4 + 2]; /* -(third row of the view rotation) */
+    for (int k = 0; k < 3; k++)
+        u->cam_axis[k] = -c->view.m[k * 4 + 2]; /* -(third row of the view rotation) */
     uint32_t n = 0;
     for (uint32_t li = 0; li < fc->light_count; li++, n++) {
         uint32_t i = fc->light_list[li];
@@ -360,7 +371,8 @@ static rn_status ensure_readback(rn_renderer *r, VkDeviceSize size) {
     rn_buffer_destroy(&r->ctx, &r->readback);
     VkDeviceSize cap = size;
     return rn_buffer_create(&r->ctx, cap, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
-                            VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT |
+                            VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT |
+                                VK_MEMORY_PROPERTY_HOST_COHERENT_BIT |
                                 VK_MEMORY_PROPERTY_HOST_CACHED_BIT,
                             "readback", &r->readback);
 }
@@ -371,7 +383,8 @@ static rn_status ensure_accum(rn_renderer *r, uint32_t w, uint32_t h) {
     rn_image_desc d = {.format = VK_FORMAT_R32G32B32A32_SFLOAT, .width = w, .height = h};
     r->accum_layout = VK_IMAGE_LAYOUT_UNDEFINED;
     return rn_image_create(&r->ctx, &d,
-                           VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
+                           VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_SAMPLED_BIT |
+                               VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
                            "accumulation", &r->accum);
 }
 
@@ -382,13 +395,18 @@ static rn_status ensure_shadow_cache(rn_renderer *r, uint32_t layers) {
     rn_image_destroy(&r->ctx, &r->shadow_cache);
     r->shadow_valid = false;
     r->shadow_layout = VK_IMAGE_LAYOUT_UNDEFINED;
-    rn_image_desc d = {.format = RN_SHADOW_FORMAT, .width = RN_SHADOW_SIZE, .height = RN_SHADOW_SIZE, .layers = layers};
-    return rn_image_create(&r->ctx, &d, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT,
+    rn_image_desc d = {.format = RN_SHADOW_FORMAT,
+                       .width = RN_SHADOW_SIZE,
+                       .height = RN_SHADOW_SIZE,
+                       .layers = layers};
+    return rn_image_create(&r->ctx, &d,
+                           VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT,
                            "shadow maps (cached)", &r->shadow_cache);
 }
 
 static bool shadow_key_matches(const rn_renderer *r, const rn_frame_ctx *fc) {
-    if (!r->shadow_valid || r->shadow_scene != (uint32_t)fc->params->scene || r->shadow_key_count != fc->shadow_count)
+    if (!r->shadow_valid || r->shadow_scene != (uint32_t)fc->params->scene ||
+        r->shadow_key_count != fc->shadow_count)
         return false;
     return !memcmp(r->shadow_key, fc->shadow_light, fc->shadow_count * sizeof fc->shadow_light[0]);
 }
@@ -434,11 +452,13 @@ static rn_status convert_readback(rn_renderer *r, const rn_frame_ctx *fc, rn_fra
             const float *d = (const float *)src;
             f->depth = malloc(npx * sizeof(float));
             if (!f->depth) return RN_ERR_NO_MEMORY;
-            for (size_t k = 0; k < npx; k++) f->depth[k] = d[k] > 0.f ? fc->cam.near / d[k] : INFINITY;
+            for (size_t k = 0; k < npx; k++)
+                f->depth[k] = d[k] > 0.f ? fc->cam.near / d[k] : INFINITY;
             if (fc->params->exr_layers & NC_LAYER_COC) {
                 f->coc = malloc(npx * sizeof(float));
                 if (!f->coc) return RN_ERR_NO_MEMORY;
-                for (size_t k = 0; k < npx; k++) f->coc[k] = rn_camera_coc_px(&fc->cam, f->depth[k], fc->height);
+                for (size_t k = 0; k < npx; k++)
+                    f->coc[k] = rn_camera_coc_px(&fc->cam, f->depth[k], fc->height);
             }
             if (!(fc->params->exr_layers & NC_LAYER_Z)) {
                 free(f->depth);
@@ -450,10 +470,12 @@ static rn_status convert_readback(rn_renderer *r, const rn_frame_ctx *fc, rn_fra
             if (fmt == VK_FORMAT_R16G16B16A16_SNORM) {
                 const int16_t *h = (const int16_t *)src; /* max(c / 32767, -1) */
                 for (size_t k = 0; k < npx; k++)
-                    oct_decode(fmaxf(h[k * 4] / 32767.f, -1.f), fmaxf(h[k * 4 + 1] / 32767.f, -1.f), &f->normal[k * 3]);
+                    oct_decode(fmaxf(h[k * 4] / 32767.f, -1.f), fmaxf(h[k * 4 + 1] / 32767.f, -1.f),
+                               &f->normal[k * 3]);
             } else {
                 const uint16_t *h = (const uint16_t *)src; /* RGBA16F */
-                for (size_t k = 0; k < npx; k++) oct_decode(r->half_lut[h[k * 4]], r->half_lut[h[k * 4 + 1]], &f->normal[k * 3]);
+                for (size_t k = 0; k < npx; k++)
+                    oct_decode(r->half_lut[h[k * 4]], r->half_lut[h[k * 4 + 1]], &f->normal[k * 3]);
             }
         } else if (ri == rn_graph_resource_of(g, fc->bb.albedo_resolved)) {
             f->albedo = malloc(npx * 3 * sizeof(float));
@@ -521,8 +543,8 @@ rn_status rn_render(rn_renderer *r, const nc_frame_params *p, rn_frame *out) {
     api_errors e;
     api_errors_clear(&e);
     if (!api_params_validate(p, &e)) {
-        rn_logf(&r->ctx.log, RN_LOG_WARN, "invalid parameters: %s (%s)", e.count ? e.params[0].name : "?",
-                e.count ? e.params[0].reason : e.detail);
+        rn_logf(&r->ctx.log, RN_LOG_WARN, "invalid parameters: %s (%s)",
+                e.count ? e.params[0].name : "?", e.count ? e.params[0].reason : e.detail);
         return RN_ERR_INVALID;
     }
     bool msaa = (p->effects & r->implemented & NC_FX_BIT(NC_FX_MSAA)) != 0;
@@ -562,16 +584,19 @@ rn_status rn_render(rn_renderer *r, const nc_frame_params *p, rn_frame *out) {
         memset(&fc.bb, 0xff, sizeof fc.bb);
         rn_graph *g = &r->graph;
         rn_graph_reset(g);
-        fc.bb.exposure = rn_graph_import_buffer(g, "exposure", r->exposure_buf.size, &r->exposure_buf);
+        fc.bb.exposure =
+            rn_graph_import_buffer(g, "exposure", r->exposure_buf.size, &r->exposure_buf);
         if (fc.sub_frames > 1) {
             rn_image_desc ad = r->accum.desc;
-            fc.bb.accum = rn_graph_import_image(g, "accumulation", &ad, &r->accum, r->accum_layout, VK_IMAGE_LAYOUT_GENERAL);
+            fc.bb.accum = rn_graph_import_image(g, "accumulation", &ad, &r->accum, r->accum_layout,
+                                                VK_IMAGE_LAYOUT_GENERAL);
         }
         /* the readback buffer's size is only known after the readback pass declares; size it for
          * the largest case (RGBA32F + 3 more images) up front */
         VkDeviceSize px = (VkDeviceSize)fc.width * fc.height;
-        VkDeviceSize need = p->format != NC_FORMAT_EXR ? px * 4 + 256
-                                                       : px * ((fc.sub_frames > 1 ? 16 : 8) + 4 + 8 + 4) + 1024;
+        VkDeviceSize need = p->format != NC_FORMAT_EXR
+                                ? px * 4 + 256
+                                : px * ((fc.sub_frames > 1 ? 16 : 8) + 4 + 8 + 4) + 1024;
         if ((st = ensure_readback(r, need)) != RN_OK) return st;
         fc.bb.readback = rn_graph_import_buffer(g, "readback", r->readback.size, &r->readback);
         fill_frame_ubo(r, &fc, sub);
@@ -599,12 +624,16 @@ rn_status rn_render(rn_renderer *r, const nc_frame_params *p, rn_frame *out) {
             .dstStageMask = VK_PIPELINE_STAGE_2_HOST_BIT,
             .dstAccessMask = VK_ACCESS_2_HOST_READ_BIT,
         };
-        VkDependencyInfo hdi = {.sType = VK_STRUCTURE_TYPE_DEPENDENCY_INFO, .memoryBarrierCount = 1, .pMemoryBarriers = &hb};
+        VkDependencyInfo hdi = {.sType = VK_STRUCTURE_TYPE_DEPENDENCY_INFO,
+                                .memoryBarrierCount = 1,
+                                .pMemoryBarriers = &hb};
         vkCmdPipelineBarrier2(r->cmd, &hdi);
         RN_VK(ctx, vkEndCommandBuffer(r->cmd));
         cpu_ms += rn_now_ms() - c0;
         double s0 = rn_now_ms();
-        VkSubmitInfo si = {.sType = VK_STRUCTURE_TYPE_SUBMIT_INFO, .commandBufferCount = 1, .pCommandBuffers = &r->cmd};
+        VkSubmitInfo si = {.sType = VK_STRUCTURE_TYPE_SUBMIT_INFO,
+                           .commandBufferCount = 1,
+                           .pCommandBuffers = &r->cmd};
         RN_VK(ctx, vkResetFences(ctx->device, 1, &ctx->fence));
         /* maps being rendered over are no longer the old lights' (valid again after the fence) */
         bool shadows_rendered = fc.shadow_pass != UINT32_MAX && !g->passes[fc.shadow_pass].culled;
@@ -612,11 +641,12 @@ rn_status rn_render(rn_renderer *r, const nc_frame_params *p, rn_frame *out) {
         RN_VK(ctx, vkQueueSubmit(ctx->queue, 1, &si, ctx->fence));
         RN_VK(ctx, vkWaitForFences(ctx->device, 1, &ctx->fence, VK_TRUE, UINT64_MAX));
         gpu_wall += rn_now_ms() - s0;
-        rn_logf(&ctx->log, RN_LOG_DEBUG, "sub-frame %u: record %.1f ms, execute %.1f ms", sub, rn_now_ms() - c0 - (rn_now_ms() - s0),
-                rn_now_ms() - s0);
+        rn_logf(&ctx->log, RN_LOG_DEBUG, "sub-frame %u: record %.1f ms, execute %.1f ms", sub,
+                rn_now_ms() - c0 - (rn_now_ms() - s0), rn_now_ms() - s0);
         if (fc.sub_frames > 1) r->accum_layout = VK_IMAGE_LAYOUT_GENERAL;
         if (shadows_rendered) {
-            /* rendered (and left sampleable) this sub-frame: the next frames with these lights reuse them */
+            /* rendered (and left sampleable) this sub-frame: the next frames with these lights
+             * reuse them */
             r->shadow_layout = VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL;
             r->shadow_valid = true;
             r->shadow_scene = (uint32_t)fc.params->scene;

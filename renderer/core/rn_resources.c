@@ -8,11 +8,13 @@
 
 static uint32_t find_type(const rn_ctx *ctx, uint32_t bits, VkMemoryPropertyFlags want) {
     for (uint32_t i = 0; i < ctx->mem_props.memoryTypeCount; i++)
-        if ((bits & (1u << i)) && (ctx->mem_props.memoryTypes[i].propertyFlags & want) == want) return i;
+        if ((bits & (1u << i)) && (ctx->mem_props.memoryTypes[i].propertyFlags & want) == want)
+            return i;
     return UINT32_MAX;
 }
 
-static bool block_take(rn_mem_block *b, VkDeviceSize size, VkDeviceSize align, VkDeviceSize *offset) {
+static bool block_take(rn_mem_block *b, VkDeviceSize size, VkDeviceSize align,
+                       VkDeviceSize *offset) {
     for (uint32_t i = 0; i < b->free_count; i++) {
         VkDeviceSize start = (b->free[i].offset + align - 1) & ~(align - 1);
         VkDeviceSize end = b->free[i].offset + b->free[i].size;
@@ -71,7 +73,8 @@ rn_status rn_mem_alloc(rn_ctx *ctx, const VkMemoryRequirements *req, VkMemoryPro
     if (type == UINT32_MAX && (want & VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT))
         type = find_type(ctx, req->memoryTypeBits, want & ~VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
     if (type == UINT32_MAX) {
-        rn_logf(&ctx->log, RN_LOG_ERROR, "no memory type for bits 0x%x flags 0x%x", req->memoryTypeBits, want);
+        rn_logf(&ctx->log, RN_LOG_ERROR, "no memory type for bits 0x%x flags 0x%x",
+                req->memoryTypeBits, want);
         return RN_ERR_UNSUPPORTED;
     }
     VkDeviceSize align = req->alignment;
@@ -171,7 +174,8 @@ bool rn_format_is_depth(VkFormat f) {
 }
 
 bool rn_format_has_stencil(VkFormat f) {
-    return f == VK_FORMAT_D32_SFLOAT_S8_UINT || f == VK_FORMAT_D24_UNORM_S8_UINT || f == VK_FORMAT_S8_UINT;
+    return f == VK_FORMAT_D32_SFLOAT_S8_UINT || f == VK_FORMAT_D24_UNORM_S8_UINT ||
+           f == VK_FORMAT_S8_UINT;
 }
 
 bool rn_format_has_depth(VkFormat f) { return rn_format_is_depth(f) && f != VK_FORMAT_S8_UINT; }
@@ -206,8 +210,12 @@ rn_status rn_image_create(rn_ctx *ctx, const rn_image_desc *d, VkImageUsageFlags
     RN_NAME(ctx, VK_OBJECT_TYPE_IMAGE, out->image, "%s", name);
     VkMemoryRequirements req;
     vkGetImageMemoryRequirements(ctx->device, out->image, &req);
-    if ((st = rn_mem_alloc(ctx, &req, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, &out->mem)) != RN_OK) goto fail;
-    RN_VK_GOTO(ctx, vkBindImageMemory(ctx->device, out->image, ctx->alloc.blocks[out->mem.block].memory, out->mem.offset), st);
+    if ((st = rn_mem_alloc(ctx, &req, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, &out->mem)) != RN_OK)
+        goto fail;
+    RN_VK_GOTO(ctx,
+               vkBindImageMemory(ctx->device, out->image, ctx->alloc.blocks[out->mem.block].memory,
+                                 out->mem.offset),
+               st);
     VkImageViewCreateInfo vci = {
         .sType = VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO,
         .image = out->image,
@@ -215,8 +223,9 @@ rn_status rn_image_create(rn_ctx *ctx, const rn_image_desc *d, VkImageUsageFlags
         .format = d->format,
         .subresourceRange = {out->aspect, 0, out->desc.mips, 0, out->desc.layers},
     };
-    if (usage & (VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT |
-                 VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT)) {
+    if (usage &
+        (VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_STORAGE_BIT |
+         VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT)) {
         RN_VK_GOTO(ctx, vkCreateImageView(ctx->device, &vci, NULL, &out->view), st);
         RN_NAME(ctx, VK_OBJECT_TYPE_IMAGE_VIEW, out->view, "%s view", name);
         if (depth && rn_format_has_depth(d->format) && (usage & VK_IMAGE_USAGE_SAMPLED_BIT)) {
@@ -224,10 +233,12 @@ rn_status rn_image_create(rn_ctx *ctx, const rn_image_desc *d, VkImageUsageFlags
             RN_VK_GOTO(ctx, vkCreateImageView(ctx->device, &vci, NULL, &out->depth_view), st);
             RN_NAME(ctx, VK_OBJECT_TYPE_IMAGE_VIEW, out->depth_view, "%s depth view", name);
         }
-        if (out->desc.layers == 1 && (usage & VK_IMAGE_USAGE_SAMPLED_BIT) && out->desc.samples == VK_SAMPLE_COUNT_1_BIT &&
+        if (out->desc.layers == 1 && (usage & VK_IMAGE_USAGE_SAMPLED_BIT) &&
+            out->desc.samples == VK_SAMPLE_COUNT_1_BIT &&
             (!depth || rn_format_has_depth(d->format))) {
             vci.viewType = VK_IMAGE_VIEW_TYPE_2D_ARRAY;
-            vci.subresourceRange.aspectMask = depth ? VK_IMAGE_ASPECT_DEPTH_BIT : VK_IMAGE_ASPECT_COLOR_BIT;
+            vci.subresourceRange.aspectMask =
+                depth ? VK_IMAGE_ASPECT_DEPTH_BIT : VK_IMAGE_ASPECT_COLOR_BIT;
             RN_VK_GOTO(ctx, vkCreateImageView(ctx->device, &vci, NULL, &out->array_view), st);
             RN_NAME(ctx, VK_OBJECT_TYPE_IMAGE_VIEW, out->array_view, "%s array view", name);
         }
@@ -235,8 +246,10 @@ rn_status rn_image_create(rn_ctx *ctx, const rn_image_desc *d, VkImageUsageFlags
             for (uint32_t l = 0; l < out->desc.layers && l < RN_IMAGE_MAX_LAYER_VIEWS; l++) {
                 vci.viewType = VK_IMAGE_VIEW_TYPE_2D;
                 vci.subresourceRange = (VkImageSubresourceRange){out->aspect, 0, 1, l, 1};
-                RN_VK_GOTO(ctx, vkCreateImageView(ctx->device, &vci, NULL, &out->layer_views[l]), st);
-                RN_NAME(ctx, VK_OBJECT_TYPE_IMAGE_VIEW, out->layer_views[l], "%s layer %u", name, l);
+                RN_VK_GOTO(ctx, vkCreateImageView(ctx->device, &vci, NULL, &out->layer_views[l]),
+                           st);
+                RN_NAME(ctx, VK_OBJECT_TYPE_IMAGE_VIEW, out->layer_views[l], "%s layer %u", name,
+                        l);
             }
         }
     }
@@ -275,7 +288,10 @@ rn_status rn_buffer_create(rn_ctx *ctx, VkDeviceSize size, VkBufferUsageFlags us
     VkMemoryRequirements req;
     vkGetBufferMemoryRequirements(ctx->device, out->buffer, &req);
     if ((st = rn_mem_alloc(ctx, &req, mem, &out->mem)) != RN_OK) goto fail;
-    RN_VK_GOTO(ctx, vkBindBufferMemory(ctx->device, out->buffer, ctx->alloc.blocks[out->mem.block].memory, out->mem.offset), st);
+    RN_VK_GOTO(ctx,
+               vkBindBufferMemory(ctx->device, out->buffer,
+                                  ctx->alloc.blocks[out->mem.block].memory, out->mem.offset),
+               st);
     return RN_OK;
 fail:
     rn_buffer_destroy(ctx, out);
@@ -313,7 +329,8 @@ rn_status rn_cmd_begin_once(rn_ctx *ctx, VkCommandBuffer *cmd) {
 rn_status rn_cmd_end_once(rn_ctx *ctx, VkCommandBuffer cmd) {
     rn_status st = RN_OK;
     RN_VK_GOTO(ctx, vkEndCommandBuffer(cmd), st);
-    VkSubmitInfo si = {.sType = VK_STRUCTURE_TYPE_SUBMIT_INFO, .commandBufferCount = 1, .pCommandBuffers = &cmd};
+    VkSubmitInfo si = {
+        .sType = VK_STRUCTURE_TYPE_SUBMIT_INFO, .commandBufferCount = 1, .pCommandBuffers = &cmd};
     RN_VK_GOTO(ctx, vkResetFences(ctx->device, 1, &ctx->fence), st);
     RN_VK_GOTO(ctx, vkQueueSubmit(ctx->queue, 1, &si, ctx->fence), st);
     RN_VK_GOTO(ctx, vkWaitForFences(ctx->device, 1, &ctx->fence, VK_TRUE, UINT64_MAX), st);
@@ -339,6 +356,8 @@ void rn_cmd_image_barrier(VkCommandBuffer cmd, const rn_image *img, VkPipelineSt
         .image = img->image,
         .subresourceRange = {img->aspect, 0, VK_REMAINING_MIP_LEVELS, 0, VK_REMAINING_ARRAY_LAYERS},
     };
-    VkDependencyInfo di = {.sType = VK_STRUCTURE_TYPE_DEPENDENCY_INFO, .imageMemoryBarrierCount = 1, .pImageMemoryBarriers = &b};
+    VkDependencyInfo di = {.sType = VK_STRUCTURE_TYPE_DEPENDENCY_INFO,
+                           .imageMemoryBarrierCount = 1,
+                           .pImageMemoryBarriers = &b};
     vkCmdPipelineBarrier2(cmd, &di);
 }

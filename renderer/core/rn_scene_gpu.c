@@ -16,8 +16,8 @@ typedef struct gpu_material {
     int32_t tex[4];
 } gpu_material;
 
-static rn_status upload_buffer(rn_renderer *r, const void *data, VkDeviceSize size, VkBufferUsageFlags usage,
-                               const char *name, rn_buffer *out) {
+static rn_status upload_buffer(rn_renderer *r, const void *data, VkDeviceSize size,
+                               VkBufferUsageFlags usage, const char *name, rn_buffer *out) {
     rn_ctx *ctx = &r->ctx;
     /* lavapipe and most discrete drivers expose host-visible device memory for small
      * static data; fall back to a staging copy where they don't */
@@ -29,8 +29,10 @@ static rn_status upload_buffer(rn_renderer *r, const void *data, VkDeviceSize si
         return RN_OK;
     }
     rn_buffer staging;
-    st = rn_buffer_create(ctx, size, VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
-                          VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT, "staging", &staging);
+    st =
+        rn_buffer_create(ctx, size, VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
+                         VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT,
+                         "staging", &staging);
     if (st != RN_OK) return st;
     memcpy(staging.mem.mapped, data, size);
     VkCommandBuffer cmd;
@@ -63,7 +65,8 @@ static rn_status upload_array(rn_renderer *r, const rn_scene *s, bool srgb, rn_i
         .mips = mips,
     };
     RN_TRY(rn_image_create(ctx, &d,
-                           VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
+                           VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT |
+                               VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
                            srgb ? "scene textures (sRGB)" : "scene textures (linear)", out));
     /* the layered image's full view must be an array even with one layer */
     if (layers == 1) {
@@ -81,26 +84,31 @@ static rn_status upload_array(rn_renderer *r, const rn_scene *s, bool srgb, rn_i
     }
     VkDeviceSize layer_bytes = (VkDeviceSize)size * size * 4;
     rn_buffer staging;
-    RN_TRY(rn_buffer_create(ctx, layer_bytes * layers, VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
-                            VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT, "texture staging",
-                            &staging));
+    RN_TRY(
+        rn_buffer_create(ctx, layer_bytes * layers, VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
+                         VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT,
+                         "texture staging", &staging));
     uint32_t l = 0;
     if (dummy) {
         memset(staging.mem.mapped, srgb ? 255 : 128, layer_bytes);
     } else {
         for (uint32_t i = 0; i < s->texture_count; i++)
-            if (s->textures[i].srgb == srgb) memcpy((uint8_t *)staging.mem.mapped + layer_bytes * l++, s->textures[i].rgba, layer_bytes);
+            if (s->textures[i].srgb == srgb)
+                memcpy((uint8_t *)staging.mem.mapped + layer_bytes * l++, s->textures[i].rgba,
+                       layer_bytes);
     }
     VkCommandBuffer cmd;
     rn_status st = rn_cmd_begin_once(ctx, &cmd);
     if (st != RN_OK) goto done;
-    rn_cmd_image_barrier(cmd, out, VK_PIPELINE_STAGE_2_NONE, 0, VK_IMAGE_LAYOUT_UNDEFINED, VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT,
-                         VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
+    rn_cmd_image_barrier(cmd, out, VK_PIPELINE_STAGE_2_NONE, 0, VK_IMAGE_LAYOUT_UNDEFINED,
+                         VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                         VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
     VkBufferImageCopy c = {
         .imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, layers},
         .imageExtent = {size, size, 1},
     };
-    vkCmdCopyBufferToImage(cmd, staging.buffer, out->image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &c);
+    vkCmdCopyBufferToImage(cmd, staging.buffer, out->image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1,
+                           &c);
     for (uint32_t m = 1; m < mips; m++) {
         VkImageMemoryBarrier2 b = {
             .sType = VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2,
@@ -115,7 +123,9 @@ static rn_status upload_array(rn_renderer *r, const rn_scene *s, bool srgb, rn_i
             .image = out->image,
             .subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, m - 1, 1, 0, layers},
         };
-        VkDependencyInfo di = {.sType = VK_STRUCTURE_TYPE_DEPENDENCY_INFO, .imageMemoryBarrierCount = 1, .pImageMemoryBarriers = &b};
+        VkDependencyInfo di = {.sType = VK_STRUCTURE_TYPE_DEPENDENCY_INFO,
+                               .imageMemoryBarrierCount = 1,
+                               .pImageMemoryBarriers = &b};
         vkCmdPipelineBarrier2(cmd, &di);
         int32_t sw = (int32_t)(size >> (m - 1)), dw = (int32_t)(size >> m);
         VkImageBlit blit = {
@@ -124,8 +134,8 @@ static rn_status upload_array(rn_renderer *r, const rn_scene *s, bool srgb, rn_i
             .dstSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, m, 0, layers},
             .dstOffsets = {{0, 0, 0}, {dw, dw, 1}},
         };
-        vkCmdBlitImage(cmd, out->image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, out->image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1,
-                       &blit, VK_FILTER_LINEAR);
+        vkCmdBlitImage(cmd, out->image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, out->image,
+                       VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &blit, VK_FILTER_LINEAR);
     }
     /* all but the last mip are in TRANSFER_SRC, the last in TRANSFER_DST */
     VkImageMemoryBarrier2 fin[2] = {
@@ -205,15 +215,17 @@ static rn_status gpu_scene_upload(rn_renderer *r, rn_gpu_scene *g, nc_scene_id i
     }
     char name[64];
     snprintf(name, sizeof name, "%s vertices", nc_scene_names[id]);
-    st = upload_buffer(r, s->vertices, (VkDeviceSize)s->vertex_count * sizeof(rn_vertex), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT,
-                       name, &g->vertices);
+    st = upload_buffer(r, s->vertices, (VkDeviceSize)s->vertex_count * sizeof(rn_vertex),
+                       VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, name, &g->vertices);
     if (st == RN_OK) {
         snprintf(name, sizeof name, "%s indices", nc_scene_names[id]);
-        st = upload_buffer(r, s->indices, (VkDeviceSize)s->index_count * 4, VK_BUFFER_USAGE_INDEX_BUFFER_BIT, name, &g->indices);
+        st = upload_buffer(r, s->indices, (VkDeviceSize)s->index_count * 4,
+                           VK_BUFFER_USAGE_INDEX_BUFFER_BIT, name, &g->indices);
     }
     if (st == RN_OK) {
         snprintf(name, sizeof name, "%s materials", nc_scene_names[id]);
-        st = upload_buffer(r, mats, (VkDeviceSize)(s->material_count ? s->material_count : 1) * sizeof *mats,
+        st = upload_buffer(r, mats,
+                           (VkDeviceSize)(s->material_count ? s->material_count : 1) * sizeof *mats,
                            VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, name, &g->materials);
     }
     free(mats);
@@ -226,7 +238,8 @@ static rn_status gpu_scene_upload(rn_renderer *r, rn_gpu_scene *g, nc_scene_id i
         s->textures[i].rgba = NULL;
     }
 
-    VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1}, {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 2}};
+    VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1},
+                                     {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 2}};
     VkDescriptorPoolCreateInfo pci = {
         .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO,
         .maxSets = 1,
@@ -249,12 +262,24 @@ static rn_status gpu_scene_upload(rn_renderer *r, rn_gpu_scene *g, nc_scene_id i
         {r->samp_linear_repeat, g->tex_linear.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
     };
     VkWriteDescriptorSet w[3] = {
-        {.sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = g->set, .dstBinding = 0, .descriptorCount = 1,
-         .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, .pBufferInfo = &bi},
-        {.sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = g->set, .dstBinding = 1, .descriptorCount = 1,
-         .descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, .pImageInfo = &ii[0]},
-        {.sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = g->set, .dstBinding = 2, .descriptorCount = 1,
-         .descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, .pImageInfo = &ii[1]},
+        {.sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET,
+         .dstSet = g->set,
+         .dstBinding = 0,
+         .descriptorCount = 1,
+         .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+         .pBufferInfo = &bi},
+        {.sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET,
+         .dstSet = g->set,
+         .dstBinding = 1,
+         .descriptorCount = 1,
+         .descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER,
+         .pImageInfo = &ii[0]},
+        {.sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET,
+         .dstSet = g->set,
+         .dstBinding = 2,
+         .descriptorCount = 1,
+         .descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER,
+         .pImageInfo = &ii[1]},
     };
     vkUpdateDescriptorSets(ctx->device, 3, w, 0, NULL);
     g->uploaded = true;

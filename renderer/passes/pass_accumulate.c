@@ -13,7 +13,8 @@ static rn_status create(rn_renderer *r, void **state) {
     rn_pipeline_desc d = {
         .name = "accumulate",
         .cs = RN_SPV(spv_accumulate_comp),
-        .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_COMPUTE_BIT), RN_B_STORAGE_IMG(VK_SHADER_STAGE_COMPUTE_BIT)},
+        .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_COMPUTE_BIT),
+                     RN_B_STORAGE_IMG(VK_SHADER_STAGE_COMPUTE_BIT)},
         .binding_count = 3,
     };
     return rn_pass_state_with_pipeline(r, sizeof(accum_state), &d, state);
@@ -25,7 +26,8 @@ static void record(void *user, void *cmdp) {
     rn_frame_ctx *fc = s->fc;
     rn_renderer *r = fc->r;
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, s->pipe.pipeline);
-    rn_write w[3] = {rn_write_frame(fc), rn_write_sampled(1, rn_graph_vk_image(r, s->in), r->samp_nearest_clamp),
+    rn_write w[3] = {rn_write_frame(fc),
+                     rn_write_sampled(1, rn_graph_vk_image(r, s->in), r->samp_nearest_clamp),
                      rn_write_storage_image(2, rn_graph_vk_image(r, s->out))};
     rn_push_descriptors(cmd, &s->pipe, w, 3);
     vkCmdDispatch(cmd, (fc->width + 7) / 8, (fc->height + 7) / 8, 1);
@@ -39,12 +41,12 @@ static void declare(void *state, rn_frame_ctx *fc) {
     uint32_t p = rn_graph_add_pass(g, "accumulate", record, s);
     s->in = fc->bb.hdr;
     rn_graph_read(g, p, fc->bb.hdr, RN_ACCESS_SAMPLED_COMPUTE);
-    s->out = rn_graph_write(g, p, fc->bb.accum, fc->sub_frame ? RN_ACCESS_STORAGE_RW : RN_ACCESS_STORAGE_WRITE);
+    s->out = rn_graph_write(g, p, fc->bb.accum,
+                            fc->sub_frame ? RN_ACCESS_STORAGE_RW : RN_ACCESS_STORAGE_WRITE);
     fc->bb.accum = s->out;
     if (fc->sub_frame + 1 < fc->sub_frames)
-        rn_graph_output(g, s->out);   /* intermediate sub-frame: the accumulation is the product */
-    else
-        fc->bb.hdr = s->out;          /* last: everything after reads the mean */
+        rn_graph_output(g, s->out); /* intermediate sub-frame: the accumulation is the product */
+    else fc->bb.hdr = s->out;       /* last: everything after reads the mean */
 }
 
 static void destroy(rn_renderer *r, void *state) { rn_pass_state_destroy(r, state); }

@@ -17,7 +17,7 @@
 
 typedef struct after_dof_state {
     rn_pipeline pipe;
-    bool disabled;           /* NOCTURNE_AFTER_DOF=0 */
+    bool disabled; /* NOCTURNE_AFTER_DOF=0 */
     rn_frame_ctx *fc;
     rn_res copy_src, copy_dst; /* the blit that makes a colour-attachable copy of bb.hdr */
     rn_res hdr, depth;
@@ -95,7 +95,8 @@ static void record(void *user, void *cmdp) {
     rn_attach c = {.res = s->hdr, .load = VK_ATTACHMENT_LOAD_OP_LOAD};
     rn_begin_rendering(r, cmd, &c, 1, NULL, false, fc->width, fc->height);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, s->pipe.pipeline);
-    rn_write w[2] = {rn_write_frame(fc), rn_write_sampled(1, rn_graph_vk_image(r, s->depth), r->samp_nearest_clamp)};
+    rn_write w[2] = {rn_write_frame(fc),
+                     rn_write_sampled(1, rn_graph_vk_image(r, s->depth), r->samp_nearest_clamp)};
     rn_push_descriptors(cmd, &s->pipe, w, 2);
     rn_bind_scene(cmd, &s->pipe, sc);
     /* a handful of sprites: no culling (their bounds are their centres; the quads are not) and no
@@ -122,8 +123,8 @@ static void declare(void *state, rn_frame_ctx *fc) {
         s->copy_src = fc->bb.hdr;
         rn_graph_read(g, cp, fc->bb.hdr, RN_ACCESS_TRANSFER_SRC);
         rn_image_desc d = {.format = RN_HDR_FORMAT, .width = fc->width, .height = fc->height};
-        s->copy_dst = fc->bb.hdr =
-            rn_graph_write(g, cp, rn_graph_create_image(g, "hdr after dof", &d), RN_ACCESS_TRANSFER_DST);
+        s->copy_dst = fc->bb.hdr = rn_graph_write(
+            g, cp, rn_graph_create_image(g, "hdr after dof", &d), RN_ACCESS_TRANSFER_DST);
     }
     uint32_t p = rn_graph_add_pass(g, "after dof", record, s);
     s->depth = fc->bb.depth_resolved;

@@ -14,8 +14,9 @@ static rn_status create(rn_renderer *r, void **state) {
         .name = "debug view",
         .vs = RN_SPV(spv_fullscreen_vert),
         .fs = RN_SPV(spv_debug_view_frag),
-        .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
-                     RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT)},
+        .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
+                     RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
+                     RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT)},
         .binding_count = 5,
         .color_formats = {RN_LDR_FORMAT},
         .color_count = 1,
@@ -30,7 +31,8 @@ static void record(void *user, void *cmdp) {
     rn_renderer *r = fc->r;
     rn_attach c = {.res = s->out, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE};
     rn_write w[5] = {rn_write_frame(fc)};
-    for (int i = 0; i < 3; i++) w[1 + i] = rn_write_sampled(1 + i, rn_graph_vk_image(r, s->in[i]), r->samp_nearest_clamp);
+    for (int i = 0; i < 3; i++)
+        w[1 + i] = rn_write_sampled(1 + i, rn_graph_vk_image(r, s->in[i]), r->samp_nearest_clamp);
     w[4] = rn_write_sampled_array(4, rn_graph_vk_image(r, s->in[3]), r->samp_shadow);
     rn_draw_fullscreen(r, cmd, &s->pipe, &c, 1, NULL, w, 5, fc->width, fc->height);
 }
@@ -45,7 +47,8 @@ static void declare(void *state, rn_frame_ctx *fc) {
     if (fc->sub_frame + 1 < fc->sub_frames || !handles(fc->params->view)) return;
     rn_graph *g = fc->graph;
     uint32_t p = rn_graph_add_pass(g, "debug view", record, s);
-    rn_res ins[4] = {fc->bb.albedo_resolved, fc->bb.normal_resolved, fc->bb.depth_resolved, fc->bb.shadow};
+    rn_res ins[4] = {fc->bb.albedo_resolved, fc->bb.normal_resolved, fc->bb.depth_resolved,
+                     fc->bb.shadow};
     for (int i = 0; i < 4; i++) {
         s->in[i] = ins[i];
         rn_graph_read(g, p, ins[i], RN_ACCESS_SAMPLED_FRAGMENT);

@@ -50,13 +50,13 @@ typedef struct dof_state {
     rn_pipeline prepare, classify, scatter, resolve, coc_view;
     VkSampler samp_bokeh;
     rn_image bokeh;
-    rn_image bokeh_norm;       /* DOF_NORM_COUNT x DOF_NORM_ROWS R32F: the quad normalisation table */
-    int bokeh_blades;          /* shape of the current texture; -1 = none yet */
-    float bokeh_rotation_deg;  /* its rotation, degrees clockwise (0 for the circle) */
-    float bokeh_mean;          /* mean texel value of level 0 (the shape's share of the area) */
-    int naive;                 /* bench references: 1 = one full-res quad per pixel, 4 = never merge */
+    rn_image bokeh_norm; /* DOF_NORM_COUNT x DOF_NORM_ROWS R32F: the quad normalisation table */
+    int bokeh_blades;    /* shape of the current texture; -1 = none yet */
+    float bokeh_rotation_deg; /* its rotation, degrees clockwise (0 for the circle) */
+    float bokeh_mean;         /* mean texel value of level 0 (the shape's share of the area) */
+    int naive; /* bench references: 1 = one full-res quad per pixel, 4 = never merge */
     rn_frame_ctx *fc;
-    uint32_t scale, hw, hh;    /* full-res pixels per texel, texels of one layer */
+    uint32_t scale, hw, hh; /* full-res pixels per texel, texels of one layer */
     rn_res in_hdr, in_depth, half_colour, half_cocz, block, block_sum, layers, out;
     rn_res view_out;
 } dof_state;
@@ -100,7 +100,8 @@ static void bokeh_norm_table(const uint8_t *levels, float mean, float *out) {
         memset(wgt, 0, sizeof wgt);
         for (int ph = 0; ph < 4; ph++) {
             float phi = 0.25f * (float)ph;
-            for (int k = (int)ceilf(-0.5f * side - 0.5f + phi); (float)k + 0.5f - phi < 0.5f * side; k++) {
+            for (int k = (int)ceilf(-0.5f * side - 0.5f + phi); (float)k + 0.5f - phi < 0.5f * side;
+                 k++) {
                 float o = (float)k + 0.5f - phi;
                 float t = (o + 0.5f * side) / side * (float)w - 0.5f;
                 float t0 = floorf(t), f = t - t0;
@@ -120,7 +121,8 @@ static void bokeh_norm_table(const uint8_t *levels, float mean, float *out) {
             for (int px = 0; px < 4; px++) {
                 double sum = 0;
                 for (int y = 0; y < w; y++) sum += (double)wgt[py][y] * rowsum[px][y];
-                out[(py * 4 + px) * DOF_NORM_COUNT + i] = sum > 0 ? (float)((double)mean * side * side / sum) : 1.f;
+                out[(py * 4 + px) * DOF_NORM_COUNT + i] =
+                    sum > 0 ? (float)((double)mean * side * side / sum) : 1.f;
             }
     }
 }
@@ -131,15 +133,17 @@ static void bokeh_norm_table(const uint8_t *levels, float mean, float *out) {
 static rn_status bokeh_make(rn_renderer *r, dof_state *s, int blades, float rot_deg) {
     rn_ctx *ctx = &r->ctx;
     size_t total = 0;
-    for (int m = 0; m < DOF_BOKEH_MIPS; m++) total += (size_t)(DOF_BOKEH_SIZE >> m) * (DOF_BOKEH_SIZE >> m);
+    for (int m = 0; m < DOF_BOKEH_MIPS; m++)
+        total += (size_t)(DOF_BOKEH_SIZE >> m) * (DOF_BOKEH_SIZE >> m);
     const size_t norm_off = (total + 15) & ~(size_t)15;
     total = norm_off + DOF_NORM_COUNT * DOF_NORM_ROWS * sizeof(float);
     rn_buffer staging = {0};
     rn_image img = {0}, norm = {0};
     VkCommandBuffer cmd = VK_NULL_HANDLE;
-    rn_status st = rn_buffer_create(ctx, total, VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
-                                    VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT,
-                                    "dof bokeh staging", &staging);
+    rn_status st =
+        rn_buffer_create(ctx, total, VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
+                         VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT,
+                         "dof bokeh staging", &staging);
     if (st != RN_OK) return st;
     uint8_t *px = staging.mem.mapped;
     const int n = DOF_BOKEH_SIZE;
@@ -162,9 +166,10 @@ static rn_status bokeh_make(rn_renderer *r, dof_state *s, int blades, float rot_
     VkBufferImageCopy copies[DOF_BOKEH_MIPS];
     for (int m = 0; m < DOF_BOKEH_MIPS; m++) {
         int w = n >> m;
-        copies[m] = (VkBufferImageCopy){.bufferOffset = off,
-                                        .imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, (uint32_t)m, 0, 1},
-                                        .imageExtent = {(uint32_t)w, (uint32_t)w, 1}};
+        copies[m] =
+            (VkBufferImageCopy){.bufferOffset = off,
+                                .imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, (uint32_t)m, 0, 1},
+                                .imageExtent = {(uint32_t)w, (uint32_t)w, 1}};
         if (m) {
             const uint8_t *src = px + off - (size_t)(2 * w) * (2 * w);
             for (int y = 0; y < w; y++)
@@ -176,32 +181,41 @@ static rn_status bokeh_make(rn_renderer *r, dof_state *s, int blades, float rot_
         }
         off += (size_t)w * w;
     }
-    bokeh_norm_table(px, (float)(sum / ((double)n * n)), (float *)((uint8_t *)staging.mem.mapped + norm_off));
-    rn_image_desc d = {.format = VK_FORMAT_R8_UNORM, .width = n, .height = n, .mips = DOF_BOKEH_MIPS};
-    if ((st = rn_image_create(ctx, &d, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT, "dof bokeh",
-                              &img)) != RN_OK)
+    bokeh_norm_table(px, (float)(sum / ((double)n * n)),
+                     (float *)((uint8_t *)staging.mem.mapped + norm_off));
+    rn_image_desc d = {
+        .format = VK_FORMAT_R8_UNORM, .width = n, .height = n, .mips = DOF_BOKEH_MIPS};
+    if ((st = rn_image_create(ctx, &d, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
+                              "dof bokeh", &img)) != RN_OK)
         goto fail;
-    rn_image_desc nd = {.format = VK_FORMAT_R32_SFLOAT, .width = DOF_NORM_COUNT, .height = DOF_NORM_ROWS};
-    if ((st = rn_image_create(ctx, &nd, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
-                              "dof quad normalisation", &norm)) != RN_OK)
+    rn_image_desc nd = {
+        .format = VK_FORMAT_R32_SFLOAT, .width = DOF_NORM_COUNT, .height = DOF_NORM_ROWS};
+    if ((st =
+             rn_image_create(ctx, &nd, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
+                             "dof quad normalisation", &norm)) != RN_OK)
         goto fail;
     if ((st = rn_cmd_begin_once(ctx, &cmd)) != RN_OK) goto fail;
-    rn_cmd_image_barrier(cmd, &img, VK_PIPELINE_STAGE_2_NONE, 0, VK_IMAGE_LAYOUT_UNDEFINED, VK_PIPELINE_STAGE_2_COPY_BIT,
-                         VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
-    vkCmdCopyBufferToImage(cmd, staging.buffer, img.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, DOF_BOKEH_MIPS, copies);
-    rn_cmd_image_barrier(cmd, &img, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
-                         VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT,
-                         VK_ACCESS_2_SHADER_SAMPLED_READ_BIT, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
+    rn_cmd_image_barrier(cmd, &img, VK_PIPELINE_STAGE_2_NONE, 0, VK_IMAGE_LAYOUT_UNDEFINED,
+                         VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                         VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
+    vkCmdCopyBufferToImage(cmd, staging.buffer, img.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                           DOF_BOKEH_MIPS, copies);
+    rn_cmd_image_barrier(
+        cmd, &img, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+        VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT,
+        VK_ACCESS_2_SHADER_SAMPLED_READ_BIT, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
     VkBufferImageCopy nc = {.bufferOffset = norm_off,
                             .imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1},
                             .imageExtent = {DOF_NORM_COUNT, DOF_NORM_ROWS, 1}};
     rn_cmd_image_barrier(cmd, &norm, VK_PIPELINE_STAGE_2_NONE, 0, VK_IMAGE_LAYOUT_UNDEFINED,
                          VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
                          VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
-    vkCmdCopyBufferToImage(cmd, staging.buffer, norm.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &nc);
-    rn_cmd_image_barrier(cmd, &norm, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
-                         VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT,
-                         VK_ACCESS_2_SHADER_SAMPLED_READ_BIT, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
+    vkCmdCopyBufferToImage(cmd, staging.buffer, norm.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1,
+                           &nc);
+    rn_cmd_image_barrier(
+        cmd, &norm, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+        VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT,
+        VK_ACCESS_2_SHADER_SAMPLED_READ_BIT, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
     st = rn_cmd_end_once(ctx, cmd);
     if (st != RN_OK) goto fail;
     rn_image_destroy(ctx, &s->bokeh);
@@ -229,8 +243,9 @@ static rn_status scatter_pipeline(rn_renderer *r, bool naive, rn_pipeline *out) 
         .vs = RN_SPV(spv_dof_scatter_vert),
         .gs = naive ? RN_SPV(spv_dof_scatter_naive_geom) : RN_SPV(spv_dof_scatter_geom),
         .fs = RN_SPV(spv_dof_scatter_frag),
-        .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_GEOMETRY_BIT), RN_B_TEX(VK_SHADER_STAGE_GEOMETRY_BIT),
-                     RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_GEOMETRY_BIT),
+        .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_GEOMETRY_BIT),
+                     RN_B_TEX(VK_SHADER_STAGE_GEOMETRY_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
+                     RN_B_TEX(VK_SHADER_STAGE_GEOMETRY_BIT),
                      RN_B_TEX(VK_SHADER_STAGE_GEOMETRY_BIT)},
         .binding_count = 6,
         .push_size = sizeof(dof_push),
@@ -257,7 +272,8 @@ static rn_status create(rn_renderer *r, void **state) {
         .name = "dof prepare",
         .vs = RN_SPV(spv_fullscreen_vert),
         .fs = RN_SPV(spv_dof_prepare_frag),
-        .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
+        .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
+                     RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
                      RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT)},
         .binding_count = 4,
         .push_size = sizeof(dof_push),
@@ -269,7 +285,8 @@ static rn_status create(rn_renderer *r, void **state) {
         .name = "dof classify",
         .vs = RN_SPV(spv_fullscreen_vert),
         .fs = RN_SPV(spv_dof_classify_frag),
-        .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
+        .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
+                     RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
                      RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT)},
         .binding_count = 4,
         .push_size = sizeof(dof_push),
@@ -281,7 +298,8 @@ static rn_status create(rn_renderer *r, void **state) {
         .name = "dof resolve",
         .vs = RN_SPV(spv_fullscreen_vert),
         .fs = RN_SPV(spv_dof_resolve_frag),
-        .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
+        .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
+                     RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
                      RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT)},
         .binding_count = 4,
         .push_size = sizeof(dof_push),
@@ -293,8 +311,9 @@ static rn_status create(rn_renderer *r, void **state) {
         .name = "dof coc view",
         .vs = RN_SPV(spv_fullscreen_vert),
         .fs = RN_SPV(spv_dof_coc_view_frag),
-        .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
-                     RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT)},
+        .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
+                     RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
+                     RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT)},
         .binding_count = 5,
         .push_size = sizeof(dof_push),
         .color_formats = {RN_LDR_FORMAT},
@@ -328,7 +347,8 @@ static dof_push push_for(const dof_state *s, int32_t mode) {
     return (dof_push){
         .size = {(int32_t)s->hw, (int32_t)s->hh, (int32_t)s->scale, mode},
         .misc = {s->bokeh_mean > 0 ? 1.f / s->bokeh_mean : 0.f,
-                 (float)(DOF_BOKEH_SIZE - 2 * DOF_BOKEH_MARGIN) / (float)DOF_BOKEH_SIZE, (float)DOF_BOKEH_SIZE, 0.f},
+                 (float)(DOF_BOKEH_SIZE - 2 * DOF_BOKEH_MARGIN) / (float)DOF_BOKEH_SIZE,
+                 (float)DOF_BOKEH_SIZE, 0.f},
     };
 }
 
@@ -341,7 +361,8 @@ static void record_prepare(void *user, void *cmdp) {
                       {.res = s->half_cocz, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE}};
     rn_begin_rendering(r, cmd, c, 2, NULL, false, s->hw, s->hh);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, s->prepare.pipeline);
-    rn_write w[4] = {rn_write_frame(fc), rn_write_sampled(1, rn_graph_vk_image(r, s->in_hdr), r->samp_nearest_clamp),
+    rn_write w[4] = {rn_write_frame(fc),
+                     rn_write_sampled(1, rn_graph_vk_image(r, s->in_hdr), r->samp_nearest_clamp),
                      rn_write_sampled(2, rn_graph_vk_image(r, s->in_depth), r->samp_nearest_clamp),
                      rn_write_sampled(3, &s->bokeh_norm, r->samp_nearest_clamp)};
     rn_push_descriptors(cmd, &s->prepare, w, 4);
@@ -360,9 +381,11 @@ static void record_classify(void *user, void *cmdp) {
                       {.res = s->block_sum, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE}};
     rn_begin_rendering(r, cmd, c, 2, NULL, false, (s->hw + 1) / 2, (s->hh + 1) / 2);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, s->classify.pipeline);
-    rn_write w[4] = {rn_write_frame(fc), rn_write_sampled(1, rn_graph_vk_image(r, s->half_colour), r->samp_nearest_clamp),
-                     rn_write_sampled(2, rn_graph_vk_image(r, s->half_cocz), r->samp_nearest_clamp),
-                     rn_write_sampled(3, &s->bokeh_norm, r->samp_nearest_clamp)};
+    rn_write w[4] = {
+        rn_write_frame(fc),
+        rn_write_sampled(1, rn_graph_vk_image(r, s->half_colour), r->samp_nearest_clamp),
+        rn_write_sampled(2, rn_graph_vk_image(r, s->half_cocz), r->samp_nearest_clamp),
+        rn_write_sampled(3, &s->bokeh_norm, r->samp_nearest_clamp)};
     rn_push_descriptors(cmd, &s->classify, w, 4);
     dof_push pc = push_for(s, s->naive == 4 ? 1 : 0);
     vkCmdPushConstants(cmd, s->classify.layout, VK_SHADER_STAGE_ALL, 0, sizeof pc, &pc);
@@ -382,12 +405,13 @@ static void record_scatter(void *user, void *cmdp) {
     vkCmdSetViewport(cmd, 0, 1, &vp);
     vkCmdSetScissor(cmd, 0, 1, &sc);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, s->scatter.pipeline);
-    rn_write w[6] = {rn_write_frame(fc),
-                     rn_write_sampled(1, rn_graph_vk_image(r, s->half_colour), r->samp_nearest_clamp),
-                     rn_write_sampled(2, rn_graph_vk_image(r, s->half_cocz), r->samp_nearest_clamp),
-                     rn_write_sampled(3, &s->bokeh, s->samp_bokeh),
-                     rn_write_sampled(4, rn_graph_vk_image(r, s->block), r->samp_nearest_clamp),
-                     rn_write_sampled(5, rn_graph_vk_image(r, s->block_sum), r->samp_nearest_clamp)};
+    rn_write w[6] = {
+        rn_write_frame(fc),
+        rn_write_sampled(1, rn_graph_vk_image(r, s->half_colour), r->samp_nearest_clamp),
+        rn_write_sampled(2, rn_graph_vk_image(r, s->half_cocz), r->samp_nearest_clamp),
+        rn_write_sampled(3, &s->bokeh, s->samp_bokeh),
+        rn_write_sampled(4, rn_graph_vk_image(r, s->block), r->samp_nearest_clamp),
+        rn_write_sampled(5, rn_graph_vk_image(r, s->block_sum), r->samp_nearest_clamp)};
     rn_push_descriptors(cmd, &s->scatter, w, 6);
     dof_push pc = push_for(s, s->naive == 1 ? 1 : 0);
     vkCmdPushConstants(cmd, s->scatter.layout, VK_SHADER_STAGE_ALL, 0, sizeof pc, &pc);
@@ -404,7 +428,8 @@ static void record_resolve(void *user, void *cmdp) {
     rn_attach c = {.res = s->out, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE};
     rn_begin_rendering(r, cmd, &c, 1, NULL, false, fc->width, fc->height);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, s->resolve.pipeline);
-    rn_write w[4] = {rn_write_frame(fc), rn_write_sampled(1, rn_graph_vk_image(r, s->in_hdr), r->samp_nearest_clamp),
+    rn_write w[4] = {rn_write_frame(fc),
+                     rn_write_sampled(1, rn_graph_vk_image(r, s->in_hdr), r->samp_nearest_clamp),
                      rn_write_sampled(2, rn_graph_vk_image(r, s->in_depth), r->samp_nearest_clamp),
                      rn_write_sampled(3, rn_graph_vk_image(r, s->layers), r->samp_linear_clamp)};
     rn_push_descriptors(cmd, &s->resolve, w, 4);
@@ -422,10 +447,12 @@ static void record_coc_view(void *user, void *cmdp) {
     rn_attach c = {.res = s->view_out, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE};
     rn_begin_rendering(r, cmd, &c, 1, NULL, false, fc->width, fc->height);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, s->coc_view.pipeline);
-    rn_write w[5] = {rn_write_frame(fc), rn_write_sampled(1, rn_graph_vk_image(r, s->in_depth), r->samp_nearest_clamp),
-                     rn_write_sampled(2, rn_graph_vk_image(r, s->half_colour), r->samp_nearest_clamp),
-                     rn_write_sampled(3, rn_graph_vk_image(r, s->half_cocz), r->samp_nearest_clamp),
-                     rn_write_sampled(4, rn_graph_vk_image(r, s->block), r->samp_nearest_clamp)};
+    rn_write w[5] = {
+        rn_write_frame(fc),
+        rn_write_sampled(1, rn_graph_vk_image(r, s->in_depth), r->samp_nearest_clamp),
+        rn_write_sampled(2, rn_graph_vk_image(r, s->half_colour), r->samp_nearest_clamp),
+        rn_write_sampled(3, rn_graph_vk_image(r, s->half_cocz), r->samp_nearest_clamp),
+        rn_write_sampled(4, rn_graph_vk_image(r, s->block), r->samp_nearest_clamp)};
     rn_push_descriptors(cmd, &s->coc_view, w, 5);
     bool on = (fc->effects & NC_FX_BIT(NC_FX_DOF)) != 0;
     dof_push pc = push_for(s, !on ? 0 : s->naive == 1 ? 2 : 1);
@@ -445,17 +472,22 @@ static void declare_prepare(dof_state *s, rn_frame_ctx *fc) {
     rn_graph_read(g, p, s->in_hdr, RN_ACCESS_SAMPLED_FRAGMENT);
     rn_graph_read(g, p, s->in_depth, RN_ACCESS_SAMPLED_FRAGMENT);
     rn_image_desc d = {.format = DOF_HALF_COLOUR_FORMAT, .width = s->hw, .height = s->hh};
-    s->half_colour = rn_graph_write(g, p, rn_graph_create_image(g, "dof half colour", &d), RN_ACCESS_COLOR_WRITE);
+    s->half_colour = rn_graph_write(g, p, rn_graph_create_image(g, "dof half colour", &d),
+                                    RN_ACCESS_COLOR_WRITE);
     d.format = DOF_HALF_COCZ_FORMAT;
-    s->half_cocz = rn_graph_write(g, p, rn_graph_create_image(g, "dof half coc", &d), RN_ACCESS_COLOR_WRITE);
+    s->half_cocz =
+        rn_graph_write(g, p, rn_graph_create_image(g, "dof half coc", &d), RN_ACCESS_COLOR_WRITE);
 
     p = rn_graph_add_pass(g, "dof classify", record_classify, s);
     rn_graph_read(g, p, s->half_colour, RN_ACCESS_SAMPLED_FRAGMENT);
     rn_graph_read(g, p, s->half_cocz, RN_ACCESS_SAMPLED_FRAGMENT);
-    rn_image_desc bd = {.format = DOF_BLOCK_FORMAT, .width = (s->hw + 1) / 2, .height = (s->hh + 1) / 2};
-    s->block = rn_graph_write(g, p, rn_graph_create_image(g, "dof blocks", &bd), RN_ACCESS_COLOR_WRITE);
+    rn_image_desc bd = {
+        .format = DOF_BLOCK_FORMAT, .width = (s->hw + 1) / 2, .height = (s->hh + 1) / 2};
+    s->block =
+        rn_graph_write(g, p, rn_graph_create_image(g, "dof blocks", &bd), RN_ACCESS_COLOR_WRITE);
     bd.format = DOF_BLOCK_SUM_FORMAT;
-    s->block_sum = rn_graph_write(g, p, rn_graph_create_image(g, "dof block sums", &bd), RN_ACCESS_COLOR_WRITE);
+    s->block_sum = rn_graph_write(g, p, rn_graph_create_image(g, "dof block sums", &bd),
+                                  RN_ACCESS_COLOR_WRITE);
 }
 
 static void declare(void *state, rn_frame_ctx *fc) {
@@ -488,7 +520,8 @@ static void declare(void *state, rn_frame_ctx *fc) {
         rn_graph_read(g, p, s->half_cocz, RN_ACCESS_SAMPLED_FRAGMENT);
         rn_graph_read(g, p, s->block, RN_ACCESS_SAMPLED_FRAGMENT);
         rn_image_desc d = {.format = RN_LDR_FORMAT, .width = fc->width, .height = fc->height};
-        s->view_out = fc->bb.ldr = rn_graph_write(g, p, rn_graph_create_image(g, "ldr", &d), RN_ACCESS_COLOR_WRITE);
+        s->view_out = fc->bb.ldr =
+            rn_graph_write(g, p, rn_graph_create_image(g, "ldr", &d), RN_ACCESS_COLOR_WRITE);
         if (!on) return;
     }
     uint32_t p = rn_graph_add_pass(g, "dof scatter", record_scatter, s);
@@ -497,14 +530,16 @@ static void declare(void *state, rn_frame_ctx *fc) {
     rn_graph_read(g, p, s->block, RN_ACCESS_SAMPLED_VERTEX);
     rn_graph_read(g, p, s->block_sum, RN_ACCESS_SAMPLED_VERTEX);
     rn_image_desc ld = {.format = DOF_LAYER_FORMAT, .width = 2 * s->hw, .height = s->hh};
-    s->layers = rn_graph_write(g, p, rn_graph_create_image(g, "dof layers", &ld), RN_ACCESS_COLOR_WRITE);
+    s->layers =
+        rn_graph_write(g, p, rn_graph_create_image(g, "dof layers", &ld), RN_ACCESS_COLOR_WRITE);
 
     p = rn_graph_add_pass(g, "dof resolve", record_resolve, s);
     rn_graph_read(g, p, s->in_hdr, RN_ACCESS_SAMPLED_FRAGMENT);
     rn_graph_read(g, p, s->in_depth, RN_ACCESS_SAMPLED_FRAGMENT);
     rn_graph_read(g, p, s->layers, RN_ACCESS_SAMPLED_FRAGMENT);
     rn_image_desc od = {.format = RN_HDR_FORMAT, .width = fc->width, .height = fc->height};
-    s->out = fc->bb.hdr = rn_graph_write(g, p, rn_graph_create_image(g, "hdr dof", &od), RN_ACCESS_COLOR_WRITE);
+    s->out = fc->bb.hdr =
+        rn_graph_write(g, p, rn_graph_create_image(g, "hdr dof", &od), RN_ACCESS_COLOR_WRITE);
 }
 
 static void destroy(rn_renderer *r, void *state) {

@@ -24,7 +24,8 @@ static rn_status create(rn_renderer *r, void **state) {
     rn_pipeline_desc l = {
         .name = "edge list",
         .cs = RN_SPV(spv_edge_list_comp),
-        .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_COMPUTE_BIT), RN_B_SSBO(VK_SHADER_STAGE_COMPUTE_BIT)},
+        .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_COMPUTE_BIT),
+                     RN_B_SSBO(VK_SHADER_STAGE_COMPUTE_BIT)},
         .binding_count = 3,
     };
     if ((st = rn_pipeline_create(r, &l, &s->list_pipe)) != RN_OK) goto fail;
@@ -32,8 +33,9 @@ static rn_status create(rn_renderer *r, void **state) {
         .name = "edges view",
         .vs = RN_SPV(spv_fullscreen_vert),
         .fs = RN_SPV(spv_edges_view_frag),
-        .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
-                     RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT)},
+        .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
+                     RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
+                     RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT)},
         .binding_count = 5,
         .color_formats = {RN_LDR_FORMAT},
         .color_count = 1,
@@ -63,8 +65,10 @@ static void record_list(void *user, void *cmdp) {
     rn_frame_ctx *fc = s->fc;
     rn_renderer *r = fc->r;
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, s->list_pipe.pipeline);
-    rn_write w[3] = {rn_write_frame(fc), rn_write_sampled(1, rn_graph_vk_image(r, s->out), r->samp_nearest_clamp),
-                     rn_write_buffer(2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, rn_graph_vk_buffer(r, s->list))};
+    rn_write w[3] = {
+        rn_write_frame(fc),
+        rn_write_sampled(1, rn_graph_vk_image(r, s->out), r->samp_nearest_clamp),
+        rn_write_buffer(2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, rn_graph_vk_buffer(r, s->list))};
     rn_push_descriptors(cmd, &s->list_pipe, w, 3);
     /* 8 x 8 invocations a group, 16 pixels in a row each */
     vkCmdDispatch(cmd, (fc->width + 127) / 128, (fc->height + 7) / 8, 1);
@@ -76,7 +80,8 @@ static void record_view(void *user, void *cmdp) {
     rn_frame_ctx *fc = s->fc;
     rn_renderer *r = fc->r;
     rn_attach c = {.res = s->ldr, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE};
-    rn_write w[5] = {rn_write_frame(fc), rn_write_sampled(1, rn_graph_vk_image(r, s->depth), r->samp_nearest_clamp),
+    rn_write w[5] = {rn_write_frame(fc),
+                     rn_write_sampled(1, rn_graph_vk_image(r, s->depth), r->samp_nearest_clamp),
                      rn_write_sampled(2, rn_graph_vk_image(r, s->normal), r->samp_nearest_clamp),
                      rn_write_sampled(3, rn_graph_vk_image(r, s->albedo), r->samp_nearest_clamp),
                      rn_write_sampled(4, rn_graph_vk_image(r, s->spec), r->samp_nearest_clamp)};
@@ -95,7 +100,8 @@ static void declare(void *state, rn_frame_ctx *fc) {
     if (fc->bb.edges != RN_GRAPH_NONE) { /* pass 1's stencil: absent in the all-samples reference */
         s->out = fc->bb.edges;
         /* worst case every pixel is an edge */
-        rn_res list = rn_graph_create_buffer(g, "edge list", RN_EDGE_LIST_HEADER + 4 * (uint64_t)fc->width * fc->height);
+        rn_res list = rn_graph_create_buffer(
+            g, "edge list", RN_EDGE_LIST_HEADER + 4 * (uint64_t)fc->width * fc->height);
         uint32_t r0 = rn_graph_add_pass(g, "edge list reset", record_reset, s);
         list = rn_graph_write(g, r0, list, RN_ACCESS_TRANSFER_DST);
         uint32_t pl = rn_graph_add_pass(g, "edge list", record_list, s);

@@ -13,7 +13,8 @@ static rn_status create(rn_renderer *r, void **state) {
     rn_pipeline_desc d = {
         .name = "exposure",
         .cs = RN_SPV(spv_exposure_comp),
-        .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_COMPUTE_BIT), RN_B_SSBO(VK_SHADER_STAGE_COMPUTE_BIT)},
+        .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_COMPUTE_BIT),
+                     RN_B_SSBO(VK_SHADER_STAGE_COMPUTE_BIT)},
         .binding_count = 3,
     };
     return rn_pass_state_with_pipeline(r, sizeof(exposure_state), &d, state);
@@ -25,8 +26,9 @@ static void record(void *user, void *cmdp) {
     rn_frame_ctx *fc = s->fc;
     rn_renderer *r = fc->r;
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, s->pipe.pipeline);
-    rn_write w[3] = {rn_write_frame(fc), rn_write_sampled(1, rn_graph_vk_image(r, s->in), r->samp_linear_clamp),
-                     rn_write_buffer(2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, rn_graph_vk_buffer(r, s->out))};
+    rn_write w[3] = {
+        rn_write_frame(fc), rn_write_sampled(1, rn_graph_vk_image(r, s->in), r->samp_linear_clamp),
+        rn_write_buffer(2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, rn_graph_vk_buffer(r, s->out))};
     rn_push_descriptors(cmd, &s->pipe, w, 3);
     vkCmdDispatch(cmd, 1, 1, 1);
 }

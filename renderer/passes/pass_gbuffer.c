@@ -6,7 +6,7 @@
 #include "nc_shaders_all.h"
 
 typedef struct gbuffer_state {
-    rn_pipeline pipe[2];     /* by sample count: [0] = 1x, [1] = 4x */
+    rn_pipeline pipe[2]; /* by sample count: [0] = 1x, [1] = 4x */
     rn_frame_ctx *fc;
     rn_res out[4];
 } gbuffer_state;
@@ -59,12 +59,14 @@ uint32_t rn_visible_meshes(const rn_frame_ctx *fc, const rn_gpu_scene *sc, bool 
         uint32_t flags = sc->cpu.materials[mesh->material].flags;
         if (flags & RN_MAT_AFTER_DOF) continue;
         if (emissive_only && !(flags & RN_MAT_EMISSIVE)) continue;
-        if (rn_aabb_outside(&fc->cam.view_proj, mesh->bounds_min, mesh->bounds_max, false)) continue;
+        if (rn_aabb_outside(&fc->cam.view_proj, mesh->bounds_min, mesh->bounds_max, false))
+            continue;
         float d2 = 0;
         const float cp[3] = {fc->cam.pos.x, fc->cam.pos.y, fc->cam.pos.z};
         for (int k = 0; k < 3; k++) {
-            float v = cp[k] < mesh->bounds_min[k] ? mesh->bounds_min[k] - cp[k]
-                      : cp[k] > mesh->bounds_max[k] ? cp[k] - mesh->bounds_max[k] : 0.f;
+            float v = cp[k] < mesh->bounds_min[k]   ? mesh->bounds_min[k] - cp[k]
+                      : cp[k] > mesh->bounds_max[k] ? cp[k] - mesh->bounds_max[k]
+                                                    : 0.f;
             d2 += v * v;
         }
         uint32_t j = n++;
@@ -93,7 +95,8 @@ static void record(void *user, void *cmdp) {
     VkAttachmentLoadOp load = ms ? VK_ATTACHMENT_LOAD_OP_DONT_CARE : VK_ATTACHMENT_LOAD_OP_CLEAR;
     rn_attach colors[3];
     for (int i = 0; i < 3; i++) colors[i] = (rn_attach){.res = s->out[i], .load = load};
-    rn_attach depth = {.res = s->out[3], .load = VK_ATTACHMENT_LOAD_OP_CLEAR, .clear = {.depthStencil = {0.f, 0}}};
+    rn_attach depth = {
+        .res = s->out[3], .load = VK_ATTACHMENT_LOAD_OP_CLEAR, .clear = {.depthStencil = {0.f, 0}}};
     rn_begin_rendering(r, cmd, colors, 3, &depth, false, fc->width, fc->height);
     const rn_pipeline *p = rn_pipeline_for_samples(fc, s->pipe);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->pipeline);
@@ -111,13 +114,16 @@ static void declare(void *state, rn_frame_ctx *fc) {
     s->fc = fc;
     rn_graph *g = fc->graph;
     rn_image_desc d = {.width = fc->width, .height = fc->height, .samples = fc->samples};
-    const VkFormat fmts[4] = {RN_GBUF_ALBEDO_FORMAT, RN_GBUF_SPEC_FORMAT, RN_GBUF_NORMAL_FORMAT(fc->r), RN_DEPTH_FORMAT};
-    static const char *const names[4] = {"gbuffer albedo", "gbuffer specular", "gbuffer normals", "depth"};
+    const VkFormat fmts[4] = {RN_GBUF_ALBEDO_FORMAT, RN_GBUF_SPEC_FORMAT,
+                              RN_GBUF_NORMAL_FORMAT(fc->r), RN_DEPTH_FORMAT};
+    static const char *const names[4] = {"gbuffer albedo", "gbuffer specular", "gbuffer normals",
+                                         "depth"};
     uint32_t p = rn_graph_add_pass(g, "gbuffer", record, s);
     for (int i = 0; i < 4; i++) {
         d.format = fmts[i];
         rn_res res = rn_graph_create_image(g, names[i], &d);
-        s->out[i] = rn_graph_write(g, p, res, i < 3 ? RN_ACCESS_COLOR_WRITE : RN_ACCESS_DEPTH_WRITE);
+        s->out[i] =
+            rn_graph_write(g, p, res, i < 3 ? RN_ACCESS_COLOR_WRITE : RN_ACCESS_DEPTH_WRITE);
     }
     fc->bb.gb_albedo = s->out[0];
     fc->bb.gb_spec = s->out[1];

@@ -18,7 +18,8 @@ static rn_status create(rn_renderer *r, void **state) {
     rn_pipeline_desc d = {
         .name = "light cull",
         .cs = RN_SPV(spv_light_cull_comp),
-        .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_COMPUTE_BIT), RN_B_SSBO(VK_SHADER_STAGE_COMPUTE_BIT)},
+        .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_COMPUTE_BIT),
+                     RN_B_SSBO(VK_SHADER_STAGE_COMPUTE_BIT)},
         .binding_count = 3,
         .push_size = 4,
     };
@@ -46,8 +47,10 @@ static void record(void *user, void *cmdp) {
     rn_renderer *r = fc->r;
     const rn_pipeline *p = rn_pipeline_for_samples(fc, s->pipe);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p->pipeline);
-    rn_write w[4] = {rn_write_frame(fc), rn_write_sampled(1, rn_graph_vk_image(r, s->depth), r->samp_nearest_clamp),
-                     rn_write_buffer(2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, rn_graph_vk_buffer(r, s->out))};
+    rn_write w[4] = {
+        rn_write_frame(fc),
+        rn_write_sampled(1, rn_graph_vk_image(r, s->depth), r->samp_nearest_clamp),
+        rn_write_buffer(2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, rn_graph_vk_buffer(r, s->out))};
     uint32_t nw = 3;
     if (fc->samples != VK_SAMPLE_COUNT_1_BIT)
         w[nw++] = rn_write_storage_image(3, rn_graph_vk_image(r, s->depth_1x));
@@ -70,8 +73,8 @@ static void declare(void *state, rn_frame_ctx *fc) {
     rn_res buf = rn_graph_create_buffer(g, "light tiles", tiles * 4);
     s->out = fc->bb.light_tiles = rn_graph_write(g, p, buf, RN_ACCESS_STORAGE_WRITE);
     if (fc->samples != VK_SAMPLE_COUNT_1_BIT) {
-        rn_image_desc d = {.format = VK_FORMAT_R32_SFLOAT, .width = fc->width,
-                           .height = fc->height};
+        rn_image_desc d = {
+            .format = VK_FORMAT_R32_SFLOAT, .width = fc->width, .height = fc->height};
         rn_res z = rn_graph_create_image(g, "depth 1x", &d);
         s->depth_1x = fc->bb.depth_resolved = rn_graph_write(g, p, z, RN_ACCESS_STORAGE_WRITE);
     }

@@ -29,8 +29,13 @@ static rn_status create(rn_renderer *r, void **state, bool edges) {
     if (!s) return RN_ERR_NO_MEMORY;
     rn_status st = RN_OK;
     /* pass 1 marks what it shaded: a discarded fragment writes no stencil (no early tests) */
-    VkStencilOpState mark = {VK_STENCIL_OP_KEEP, VK_STENCIL_OP_REPLACE, VK_STENCIL_OP_KEEP, VK_COMPARE_OP_ALWAYS,
-                             0xff, 0xff, 1};
+    VkStencilOpState mark = {VK_STENCIL_OP_KEEP,
+                             VK_STENCIL_OP_REPLACE,
+                             VK_STENCIL_OP_KEEP,
+                             VK_COMPARE_OP_ALWAYS,
+                             0xff,
+                             0xff,
+                             1};
     for (int i = 0; i < PIPE_COUNT; i++) {
         bool ms = i != PIPE_1X;
         if (ms && !(r->ctx.color_samples & VK_SAMPLE_COUNT_4_BIT)) break;
@@ -40,8 +45,9 @@ static rn_status create(rn_renderer *r, void **state, bool edges) {
             rn_pipeline_desc c = {
                 .name = "lighting 4x edge samples",
                 .cs = RN_SPV(spv_lighting_edges_comp),
-                .bindings = {RN_B_UBO, RN_B_TEX(cs), RN_B_TEX(cs), RN_B_TEX(cs), RN_B_TEX(cs), RN_B_TEX(cs),
-                             RN_B_SSBO(cs), RN_B_SSBO(cs), RN_B_SSBO(cs), RN_B_STORAGE_IMG(cs)},
+                .bindings = {RN_B_UBO, RN_B_TEX(cs), RN_B_TEX(cs), RN_B_TEX(cs), RN_B_TEX(cs),
+                             RN_B_TEX(cs), RN_B_SSBO(cs), RN_B_SSBO(cs), RN_B_SSBO(cs),
+                             RN_B_STORAGE_IMG(cs)},
                 .binding_count = 10,
                 .push_size = 4,
             };
@@ -49,14 +55,20 @@ static rn_status create(rn_renderer *r, void **state, bool edges) {
             continue;
         }
         rn_pipeline_desc d = {
-            .name = i == PIPE_1X ? "lighting" : i == PIPE_PIXEL ? "lighting 4x per pixel" : "lighting 4x reference",
+            .name = i == PIPE_1X      ? "lighting"
+                    : i == PIPE_PIXEL ? "lighting 4x per pixel"
+                                      : "lighting 4x reference",
             .vs = RN_SPV(spv_fullscreen_vert),
-            .fs = i == PIPE_1X ? RN_SPV(spv_lighting_frag) : i == PIPE_PIXEL ? RN_SPV(spv_lighting_ms_frag)
-                                                                             : RN_SPV(spv_lighting_ms_sample_frag),
-            .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
-                         RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
+            .fs = i == PIPE_1X      ? RN_SPV(spv_lighting_frag)
+                  : i == PIPE_PIXEL ? RN_SPV(spv_lighting_ms_frag)
+                                    : RN_SPV(spv_lighting_ms_sample_frag),
+            .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
                          RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
-                         RN_B_SSBO(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_SSBO(VK_SHADER_STAGE_FRAGMENT_BIT)},
+                         RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
+                         RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
+                         RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
+                         RN_B_SSBO(VK_SHADER_STAGE_FRAGMENT_BIT),
+                         RN_B_SSBO(VK_SHADER_STAGE_FRAGMENT_BIT)},
             .binding_count = 8,
             .color_formats = {RN_HDR_FORMAT},
             .color_count = 1,
@@ -80,7 +92,8 @@ static void bind_inputs(lighting_state *s, VkCommandBuffer cmd, const rn_pipelin
     rn_frame_ctx *fc = s->fc;
     rn_renderer *r = fc->r;
     rn_write w[10] = {rn_write_frame(fc)};
-    for (int i = 0; i < 4; i++) w[1 + i] = rn_write_sampled(1 + i, rn_graph_vk_image(r, s->in[i]), r->samp_nearest_clamp);
+    for (int i = 0; i < 4; i++)
+        w[1 + i] = rn_write_sampled(1 + i, rn_graph_vk_image(r, s->in[i]), r->samp_nearest_clamp);
     w[5] = rn_write_sampled_array(5, rn_graph_vk_image(r, s->in[4]), r->samp_shadow);
     w[6] = rn_write_buffer(6, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, rn_graph_vk_buffer(r, s->tiles));
     /* host-reset per frame, read after the fence (outside the graph like the frame uniforms) */
@@ -88,10 +101,13 @@ static void bind_inputs(lighting_state *s, VkCommandBuffer cmd, const rn_pipelin
     uint32_t n = 8;
     bool compute = p == &s->pipe[PIPE_SAMPLE];
     if (compute) {
-        w[n++] = rn_write_buffer(8, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, rn_graph_vk_buffer(r, s->list));
+        w[n++] =
+            rn_write_buffer(8, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, rn_graph_vk_buffer(r, s->list));
         w[n++] = rn_write_storage_image(9, rn_graph_vk_image(r, s->out));
     }
-    vkCmdBindPipeline(cmd, compute ? VK_PIPELINE_BIND_POINT_COMPUTE : VK_PIPELINE_BIND_POINT_GRAPHICS, p->pipeline);
+    vkCmdBindPipeline(cmd,
+                      compute ? VK_PIPELINE_BIND_POINT_COMPUTE : VK_PIPELINE_BIND_POINT_GRAPHICS,
+                      p->pipeline);
     rn_push_descriptors(cmd, p, w, n);
 }
 
@@ -123,7 +139,8 @@ static void stats_end(rn_renderer *r, VkCommandBuffer cmd, uint32_t q) {
 static void record_pass(lighting_state *s, VkCommandBuffer cmd, int pipe) {
     rn_frame_ctx *fc = s->fc;
     rn_attach c = {.res = s->out, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE};
-    rn_attach st = {.res = s->edges, .load = VK_ATTACHMENT_LOAD_OP_CLEAR, .clear = {.depthStencil = {0.f, 0}}};
+    rn_attach st = {
+        .res = s->edges, .load = VK_ATTACHMENT_LOAD_OP_CLEAR, .clear = {.depthStencil = {0.f, 0}}};
     bool stencil = pipe == PIPE_PIXEL;
     rn_begin_rendering(fc->r, cmd, &c, 1, stencil ? &st : NULL, false, fc->width, fc->height);
     bind_inputs(s, cmd, &s->pipe[pipe]);
@@ -147,7 +164,8 @@ static void record_sample(void *user, void *cmdp) {
     for (uint32_t w = 0; w < NC_EDGE_WINDOWS && (uint64_t)w * RN_EDGE_WINDOW < px; w++) {
         uint32_t first = w * RN_EDGE_WINDOW;
         vkCmdPushConstants(cmd, s->pipe[PIPE_SAMPLE].layout, VK_SHADER_STAGE_ALL, 0, 4, &first);
-        vkCmdDispatchIndirect(cmd, rn_graph_vk_buffer(r, s->list)->buffer, 16 + 16 * (VkDeviceSize)w);
+        vkCmdDispatchIndirect(cmd, rn_graph_vk_buffer(r, s->list)->buffer,
+                              16 + 16 * (VkDeviceSize)w);
     }
     stats_end(r, cmd, 1);
 }
@@ -158,13 +176,16 @@ static void record_reference(void *user, void *cmd) { record_pass(user, cmd, PIP
 /* The reads every lighting pass makes: the G-buffer, the shadow maps and the tiles' lights. */
 static void read_inputs(lighting_state *s, rn_frame_ctx *fc, uint32_t p, bool compute) {
     rn_graph *g = fc->graph;
-    rn_res ins[5] = {fc->bb.gb_albedo, fc->bb.gb_spec, fc->bb.gb_normal, fc->bb.depth, fc->bb.shadow};
+    rn_res ins[5] = {fc->bb.gb_albedo, fc->bb.gb_spec, fc->bb.gb_normal, fc->bb.depth,
+                     fc->bb.shadow};
     for (int i = 0; i < 5; i++) {
         s->in[i] = ins[i];
-        rn_graph_read(g, p, ins[i], compute ? RN_ACCESS_SAMPLED_COMPUTE : RN_ACCESS_SAMPLED_FRAGMENT);
+        rn_graph_read(g, p, ins[i],
+                      compute ? RN_ACCESS_SAMPLED_COMPUTE : RN_ACCESS_SAMPLED_FRAGMENT);
     }
     s->tiles = fc->bb.light_tiles;
-    rn_graph_read(g, p, fc->bb.light_tiles, compute ? RN_ACCESS_STORAGE_READ : RN_ACCESS_STORAGE_READ_FRAGMENT);
+    rn_graph_read(g, p, fc->bb.light_tiles,
+                  compute ? RN_ACCESS_STORAGE_READ : RN_ACCESS_STORAGE_READ_FRAGMENT);
 }
 
 static void declare(void *state, rn_frame_ctx *fc) {
@@ -174,13 +195,19 @@ static void declare(void *state, rn_frame_ctx *fc) {
     bool ms = fc->samples != VK_SAMPLE_COUNT_1_BIT;
     bool reference = ms && fc->r->msaa_reference;
     uint32_t p = rn_graph_add_pass(g, reference ? "lighting all samples" : "lighting",
-                                   !ms ? record_1x : reference ? record_reference : record_pixel, s);
+                                   !ms         ? record_1x
+                                   : reference ? record_reference
+                                               : record_pixel,
+                                   s);
     read_inputs(s, fc, p, false);
-    rn_image_desc d = {.format = RN_HDR_FORMAT, .width = fc->width, .height = fc->height, .samples = fc->samples};
+    rn_image_desc d = {
+        .format = RN_HDR_FORMAT, .width = fc->width, .height = fc->height, .samples = fc->samples};
     rn_res hdr = rn_graph_create_image(g, ms ? "hdr 4x" : "hdr", &d);
     s->out = fc->bb.hdr = rn_graph_write(g, p, hdr, RN_ACCESS_COLOR_WRITE);
     if (ms && !reference) {
-        rn_image_desc sd = {.format = RN_EDGE_STENCIL_FORMAT, .width = fc->width, .height = fc->height,
+        rn_image_desc sd = {.format = RN_EDGE_STENCIL_FORMAT,
+                            .width = fc->width,
+                            .height = fc->height,
                             .samples = fc->samples};
         rn_res st = rn_graph_create_image(g, "pass-1 stencil", &sd);
         s->edges = fc->bb.edges = rn_graph_write(g, p, st, RN_ACCESS_DEPTH_WRITE);
@@ -212,4 +239,5 @@ static rn_status create_pixel(rn_renderer *r, void **state) { return create(r, s
 static rn_status create_edges(rn_renderer *r, void **state) { return create(r, state, true); }
 
 const rn_pass_desc rn_pass_lighting = {"lighting", create_pixel, declare, destroy};
-const rn_pass_desc rn_pass_lighting_edges = {"lighting edges", create_edges, declare_edges, destroy};
+const rn_pass_desc rn_pass_lighting_edges = {"lighting edges", create_edges, declare_edges,
+                                             destroy};

@@ -28,10 +28,13 @@ static void record(void *user, void *cmdp) {
         rn_image *img = rn_graph_vk_image(r, s->src[i]);
         VkBufferImageCopy c = {
             .bufferOffset = fc->readback_offset[i],
-            .imageSubresource = {rn_format_is_depth(img->desc.format) ? VK_IMAGE_ASPECT_DEPTH_BIT : VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1},
+            .imageSubresource = {rn_format_is_depth(img->desc.format) ? VK_IMAGE_ASPECT_DEPTH_BIT
+                                                                      : VK_IMAGE_ASPECT_COLOR_BIT,
+                                 0, 0, 1},
             .imageExtent = {fc->width, fc->height, 1},
         };
-        vkCmdCopyImageToBuffer(cmd, img->image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, buf->buffer, 1, &c);
+        vkCmdCopyImageToBuffer(cmd, img->image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, buf->buffer,
+                               1, &c);
     }
     /* make the copies visible to the host after the fence */
     VkMemoryBarrier2 mb = {
@@ -41,7 +44,9 @@ static void record(void *user, void *cmdp) {
         .dstStageMask = VK_PIPELINE_STAGE_2_HOST_BIT,
         .dstAccessMask = VK_ACCESS_2_HOST_READ_BIT,
     };
-    VkDependencyInfo di = {.sType = VK_STRUCTURE_TYPE_DEPENDENCY_INFO, .memoryBarrierCount = 1, .pMemoryBarriers = &mb};
+    VkDependencyInfo di = {.sType = VK_STRUCTURE_TYPE_DEPENDENCY_INFO,
+                           .memoryBarrierCount = 1,
+                           .pMemoryBarriers = &mb};
     vkCmdPipelineBarrier2(cmd, &di);
 }
 

@@ -17,7 +17,8 @@ static rn_status create(rn_renderer *r, void **state) {
         .name = "gbuffer resolve",
         .vs = RN_SPV(spv_fullscreen_vert),
         .fs = RN_SPV(spv_resolve_gbuffer_frag),
-        .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
+        .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
+                     RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
                      RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT)},
         .binding_count = 4,
         .color_formats = {RN_GBUF_ALBEDO_FORMAT, RN_GBUF_NORMAL_FORMAT(r)},
@@ -32,7 +33,8 @@ static void record(void *user, void *cmdp) {
     rn_attach c[2] = {{.res = s->out[0], .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE},
                       {.res = s->out[1], .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE}};
     rn_write w[4] = {rn_write_frame(s->fc)};
-    for (int i = 0; i < 3; i++) w[1 + i] = rn_write_sampled(1 + i, rn_graph_vk_image(r, s->in[i]), r->samp_nearest_clamp);
+    for (int i = 0; i < 3; i++)
+        w[1 + i] = rn_write_sampled(1 + i, rn_graph_vk_image(r, s->in[i]), r->samp_nearest_clamp);
     rn_draw_fullscreen(r, cmdp, &s->pipe, c, 2, NULL, w, 4, s->fc->width, s->fc->height);
 }
 

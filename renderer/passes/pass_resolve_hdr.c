@@ -28,7 +28,8 @@ static void record(void *user, void *cmdp) {
     rn_frame_ctx *fc = s->fc;
     rn_renderer *r = fc->r;
     rn_attach c = {.res = s->out, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE};
-    rn_write w[2] = {rn_write_frame(fc), rn_write_sampled(1, rn_graph_vk_image(r, s->in), r->samp_nearest_clamp)};
+    rn_write w[2] = {rn_write_frame(fc),
+                     rn_write_sampled(1, rn_graph_vk_image(r, s->in), r->samp_nearest_clamp)};
     rn_draw_fullscreen(r, cmd, &s->pipe, &c, 1, NULL, w, 2, fc->width, fc->height);
 }
 

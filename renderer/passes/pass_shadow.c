@@ -63,9 +63,11 @@ static void record(void *user, void *cmdp) {
             for (uint32_t i = 0; i < sc->cpu.mesh_count; i++) {
                 const rn_mesh *mesh = &sc->cpu.meshes[i];
                 if (!mesh->cast_shadow || !mesh->index_count) continue;
-                if (sc->cpu.materials[mesh->material].flags & RN_MAT_AFTER_DOF) continue; /* flares */
+                if (sc->cpu.materials[mesh->material].flags & RN_MAT_AFTER_DOF)
+                    continue; /* flares */
                 if (rn_aabb_outside(m, mesh->bounds_min, mesh->bounds_max, true)) continue;
-                vkCmdDrawIndexed(cmd, mesh->index_count, 1, mesh->first_index, mesh->vertex_offset, 0);
+                vkCmdDrawIndexed(cmd, mesh->index_count, 1, mesh->first_index, mesh->vertex_offset,
+                                 0);
             }
         }
         vkCmdEndRendering(cmd);
@@ -83,7 +85,8 @@ static void declare(void *state, rn_frame_ctx *fc) {
     rn_res img;
     if (on) {
         /* the renderer's persistent maps: when they already show these lights, nothing to render */
-        img = rn_graph_import_image(g, "shadow maps", &r->shadow_cache.desc, &r->shadow_cache, r->shadow_layout,
+        img = rn_graph_import_image(g, "shadow maps", &r->shadow_cache.desc, &r->shadow_cache,
+                                    r->shadow_layout,
                                     VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL);
         if (fc->shadow_cached) {
             s->out = fc->bb.shadow = img;

@@ -14,7 +14,8 @@ static rn_status create(rn_renderer *r, void **state) {
         .name = "tonemap",
         .vs = RN_SPV(spv_fullscreen_vert),
         .fs = RN_SPV(spv_tonemap_frag),
-        .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_SSBO(VK_SHADER_STAGE_FRAGMENT_BIT)},
+        .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
+                     RN_B_SSBO(VK_SHADER_STAGE_FRAGMENT_BIT)},
         .binding_count = 3,
         .color_formats = {RN_LDR_FORMAT},
         .color_count = 1,
@@ -28,8 +29,9 @@ static void record(void *user, void *cmdp) {
     rn_frame_ctx *fc = s->fc;
     rn_renderer *r = fc->r;
     rn_attach c = {.res = s->out, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE};
-    rn_write w[3] = {rn_write_frame(fc), rn_write_sampled(1, rn_graph_vk_image(r, s->in), r->samp_nearest_clamp),
-                     rn_write_buffer(2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, rn_graph_vk_buffer(r, s->exposure))};
+    rn_write w[3] = {
+        rn_write_frame(fc), rn_write_sampled(1, rn_graph_vk_image(r, s->in), r->samp_nearest_clamp),
+        rn_write_buffer(2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, rn_graph_vk_buffer(r, s->exposure))};
     rn_draw_fullscreen(r, cmd, &s->pipe, &c, 1, NULL, w, 3, fc->width, fc->height);
 }
 

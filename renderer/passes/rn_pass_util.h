@@ -8,13 +8,17 @@
 #include "rn_internal.h"
 
 static inline rn_write rn_write_frame(const rn_frame_ctx *fc) {
-    return (rn_write){.binding = 0, .type = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, .buffer = fc->frame_ubo,
-                      .offset = fc->frame_ubo_offset, .range = sizeof(rn_gpu_frame)};
+    return (rn_write){.binding = 0,
+                      .type = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER,
+                      .buffer = fc->frame_ubo,
+                      .offset = fc->frame_ubo_offset,
+                      .range = sizeof(rn_gpu_frame)};
 }
 
 static inline rn_write rn_write_sampled(uint32_t binding, const rn_image *img, VkSampler s) {
     bool depth = rn_format_is_depth(img->desc.format);
-    return (rn_write){.binding = binding, .type = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER,
+    return (rn_write){.binding = binding,
+                      .type = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER,
                       .view = depth && img->depth_view ? img->depth_view : img->view,
                       .layout = depth ? VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL
                                       : VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
@@ -30,32 +34,43 @@ static inline rn_write rn_write_sampled_array(uint32_t binding, const rn_image *
 }
 
 static inline rn_write rn_write_storage_image(uint32_t binding, const rn_image *img) {
-    return (rn_write){.binding = binding, .type = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, .view = img->view,
+    return (rn_write){.binding = binding,
+                      .type = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+                      .view = img->view,
                       .layout = VK_IMAGE_LAYOUT_GENERAL};
 }
 
-static inline rn_write rn_write_buffer(uint32_t binding, VkDescriptorType type, const rn_buffer *b) {
-    return (rn_write){.binding = binding, .type = type, .buffer = b->buffer, .offset = 0, .range = VK_WHOLE_SIZE};
+static inline rn_write rn_write_buffer(uint32_t binding, VkDescriptorType type,
+                                       const rn_buffer *b) {
+    return (rn_write){
+        .binding = binding, .type = type, .buffer = b->buffer, .offset = 0, .range = VK_WHOLE_SIZE};
 }
 
-#define RN_B_UBO {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_SHADER_STAGE_ALL, 1}
-#define RN_B_TEX(stage) {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, (stage), 1}
-#define RN_B_SSBO(stage) {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, (stage), 1}
-#define RN_B_STORAGE_IMG(stage) {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, (stage), 1}
+#define RN_B_UBO                                                                                   \
+    { VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_SHADER_STAGE_ALL, 1 }
+#define RN_B_TEX(stage)                                                                            \
+    { VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, (stage), 1 }
+#define RN_B_SSBO(stage)                                                                           \
+    { VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, (stage), 1 }
+#define RN_B_STORAGE_IMG(stage)                                                                    \
+    { VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, (stage), 1 }
 
-#define RN_GBUF_ALBEDO_FORMAT VK_FORMAT_R8G8B8A8_UNORM /* sqrt(albedo): albedo_encode in common.glsl */
+#define RN_GBUF_ALBEDO_FORMAT                                                                      \
+    VK_FORMAT_R8G8B8A8_UNORM /* sqrt(albedo): albedo_encode in common.glsl */
 #define RN_GBUF_SPEC_FORMAT VK_FORMAT_R8G8B8A8_UNORM
-#define RN_GBUF_NORMAL_FORMAT(r) ((r)->ctx.gbuf_normal_format) /* two octahedral codes (rn_device.c) */
-#define RN_DEPTH_FORMAT VK_FORMAT_D32_SFLOAT /* MSAA pass 1's stencil is its own image (below) */
-#define RN_EDGE_STENCIL_FORMAT VK_FORMAT_S8_UINT /* MSAA pass 1's: 1 where it shaded, 0 on edges */
+/* two octahedral codes (rn_device.c) */
+#define RN_GBUF_NORMAL_FORMAT(r) ((r)->ctx.gbuf_normal_format)
+/* MSAA pass 1's stencil is its own image: 1 where it shaded, 0 on edges */
+#define RN_DEPTH_FORMAT VK_FORMAT_D32_SFLOAT
+#define RN_EDGE_STENCIL_FORMAT VK_FORMAT_S8_UINT
 #define RN_HDR_FORMAT VK_FORMAT_R16G16B16A16_SFLOAT
 #define RN_LDR_FORMAT VK_FORMAT_R8G8B8A8_UNORM
 #define RN_SHADOW_FORMAT VK_FORMAT_D32_SFLOAT
 
 /* Most passes own one pipeline, the first member of their state: allocate the state (size
  * bytes, zeroed), create the pipeline into it, hand it out; on failure nothing is left behind. */
-static inline rn_status rn_pass_state_with_pipeline(rn_renderer *r, size_t size, const rn_pipeline_desc *d,
-                                                    void **state) {
+static inline rn_status rn_pass_state_with_pipeline(rn_renderer *r, size_t size,
+                                                    const rn_pipeline_desc *d, void **state) {
     rn_pipeline *s = calloc(1, size);
     if (!s) return RN_ERR_NO_MEMORY;
     rn_status st = rn_pipeline_create(r, d, s);
@@ -79,15 +94,19 @@ bool rn_aabb_outside(const rn_mat4 *vp, const float mn[3], const float mx[3], bo
 
 /* The scene's geometry for the passes that draw its meshes: its vertex and index buffers and,
  * with p (a pipeline with use_scene_set), set 1 = its materials and textures. */
-static inline void rn_bind_scene(VkCommandBuffer cmd, const rn_pipeline *p, const rn_gpu_scene *sc) {
-    if (p) vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->layout, 1, 1, &sc->set, 0, NULL);
+static inline void rn_bind_scene(VkCommandBuffer cmd, const rn_pipeline *p,
+                                 const rn_gpu_scene *sc) {
+    if (p)
+        vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->layout, 1, 1, &sc->set, 0,
+                                NULL);
     VkDeviceSize off = 0;
     vkCmdBindVertexBuffers(cmd, 0, 1, &sc->vertices.buffer, &off);
     vkCmdBindIndexBuffer(cmd, sc->indices.buffer, 0, VK_INDEX_TYPE_UINT32);
 }
 
 /* Draw mesh i of the scene with the push constants the material shaders read: {material, mesh}. */
-static inline void rn_draw_mesh(VkCommandBuffer cmd, const rn_pipeline *p, const rn_gpu_scene *sc, uint32_t i) {
+static inline void rn_draw_mesh(VkCommandBuffer cmd, const rn_pipeline *p, const rn_gpu_scene *sc,
+                                uint32_t i) {
     const rn_mesh *mesh = &sc->cpu.meshes[i];
     uint32_t pc[4] = {mesh->material, i, 0, 0};
     vkCmdPushConstants(cmd, p->layout, VK_SHADER_STAGE_ALL, 0, 16, pc);
@@ -96,14 +115,15 @@ static inline void rn_draw_mesh(VkCommandBuffer cmd, const rn_pipeline *p, const
 
 /* Pipeline d at 1x in out[0] and, where the device renders 4x, at 4x in out[1] (named name4x): the
  * passes that draw at the frame's sample count. On failure neither is left. */
-static inline rn_status rn_pipelines_by_samples(rn_renderer *r, rn_pipeline_desc d, const char *name4x,
-                                                rn_pipeline out[2]) {
+static inline rn_status rn_pipelines_by_samples(rn_renderer *r, rn_pipeline_desc d,
+                                                const char *name4x, rn_pipeline out[2]) {
     d.samples = VK_SAMPLE_COUNT_1_BIT;
     rn_status st = rn_pipeline_create(r, &d, &out[0]);
     if (st == RN_OK && (r->ctx.color_samples & VK_SAMPLE_COUNT_4_BIT)) {
         d.name = name4x;
         d.samples = VK_SAMPLE_COUNT_4_BIT;
-        if ((st = rn_pipeline_create(r, &d, &out[1])) != RN_OK) rn_pipeline_destroy(&r->ctx, &out[0]);
+        if ((st = rn_pipeline_create(r, &d, &out[1])) != RN_OK)
+            rn_pipeline_destroy(&r->ctx, &out[0]);
     }
     return st;
 }
@@ -132,7 +152,8 @@ static inline void rn_pass_state_by_samples_destroy(rn_renderer *r, void *state)
 }
 
 /* The pipeline of out[2] (rn_pipelines_by_samples) for the frame's sample count. */
-static inline const rn_pipeline *rn_pipeline_for_samples(const rn_frame_ctx *fc, const rn_pipeline pipes[2]) {
+static inline const rn_pipeline *rn_pipeline_for_samples(const rn_frame_ctx *fc,
+                                                         const rn_pipeline pipes[2]) {
     return &pipes[fc->samples == VK_SAMPLE_COUNT_4_BIT ? 1 : 0];
 }
 

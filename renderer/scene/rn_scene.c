@@ -21,7 +21,8 @@ static bool grow(void **p, uint32_t *cap, uint32_t need, size_t elem) {
 bool rn_sb_reserve(rn_sb *b, uint32_t add_vertices, uint32_t add_indices) {
     if (b->oom) return false;
     rn_scene *s = b->s;
-    if (!grow((void **)&s->vertices, &b->cap_v, s->vertex_count + add_vertices, sizeof(rn_vertex)) ||
+    if (!grow((void **)&s->vertices, &b->cap_v, s->vertex_count + add_vertices,
+              sizeof(rn_vertex)) ||
         !grow((void **)&s->indices, &b->cap_i, s->index_count + add_indices, sizeof(uint32_t))) {
         b->oom = true;
         return false;
@@ -65,11 +66,13 @@ uint32_t rn_sb_mesh_end(rn_sb *b, const char *name, uint32_t material, bool cast
     return s->mesh_count++;
 }
 
-bool rn_sb_mesh_lod(rn_sb *b, uint32_t parent, float parent_detail_m, uint32_t level, float detail_m) {
+bool rn_sb_mesh_lod(rn_sb *b, uint32_t parent, float parent_detail_m, uint32_t level,
+                    float detail_m) {
     rn_scene *s = b->s;
     if (parent >= s->mesh_count || level >= s->mesh_count) return false;
     rn_mesh *p = &s->meshes[parent], *l = &s->meshes[level];
-    if (p->lod_child || level != parent + 1u + p->lod_count || p->lod_count == UINT8_MAX) return false;
+    if (p->lod_child || level != parent + 1u + p->lod_count || p->lod_count == UINT8_MAX)
+        return false;
     if (!p->lod_count) p->lod_first = level;
     p->lod_count++;
     p->detail_m = parent_detail_m;
@@ -221,7 +224,8 @@ void rn_vnoise2_row_add(float x0, float dx, float y, int per, uint32_t seed, flo
     }
 }
 
-void rn_fbm2_row(float x0, float dx, float y, int per, int oct, uint32_t seed, int count, float *out) {
+void rn_fbm2_row(float x0, float dx, float y, int per, int oct, uint32_t seed, int count,
+                 float *out) {
     float amp = 0.5f, norm = 0.0f;
     for (int i = 0; i < count; i++) out[i] = 0.0f;
     for (int o = 0; o < oct; o++) {
@@ -238,8 +242,8 @@ void rn_fbm2_row(float x0, float dx, float y, int per, int oct, uint32_t seed, i
 }
 
 /* feature point of lattice cell (gx, gy) (unwrapped; hashed at its wrapped coordinate) */
-static inline void feature(int gx, int gy, int per, uint32_t seed, float jitter, float *px, float *py,
-                           uint32_t *h) {
+static inline void feature(int gx, int gy, int per, uint32_t seed, float jitter, float *px,
+                           float *py, uint32_t *h) {
     uint32_t hh = rn_hash3i(wrapi(gx, per), wrapi(gy, per), (int)seed);
     *px = (float)gx + 0.5f + jitter * (rn_hash01(hh) - 0.5f);
     *py = (float)gy + 0.5f + jitter * (rn_hash01(rn_hash_u32(hh)) - 0.5f);
@@ -278,7 +282,8 @@ void rn_worley2(float x, float y, int per, uint32_t seed, float jitter, float *f
     uint32_t fh[3][3];
     for (int j = 0; j < 3; j++)
         for (int i = 0; i < 3; i++)
-            feature(ix + i - 1, iy + j - 1, per, seed, jitter, &fp[j][i][0], &fp[j][i][1], &fh[j][i]);
+            feature(ix + i - 1, iy + j - 1, per, seed, jitter, &fp[j][i][0], &fp[j][i][1],
+                    &fh[j][i]);
     worley_pick(fp, fh, x, y, f1, f2, id, cx, cy);
 }
 

@@ -16,18 +16,18 @@
 typedef struct rn_vertex {
     float pos[3];
     float normal[3];
-    float tangent[4];   /* xyz tangent along +u, w = bitangent sign */
+    float tangent[4]; /* xyz tangent along +u, w = bitangent sign */
     float uv[2];
 } rn_vertex;
 
 enum {
-    RN_MAT_SKIN = 1u << 0,       /* forward skin / SSS later; deferred for now */
+    RN_MAT_SKIN = 1u << 0, /* forward skin / SSS later; deferred for now */
     RN_MAT_EMISSIVE = 1u << 1,
-    RN_MAT_WET = 1u << 2,        /* two-layer wet material: puddles from the height texture */
-    RN_MAT_AFTER_DOF = 1u << 3,  /* composed after depth of field */
+    RN_MAT_WET = 1u << 2,       /* two-layer wet material: puddles from the height texture */
+    RN_MAT_AFTER_DOF = 1u << 3, /* composed after depth of field */
     RN_MAT_EYE = 1u << 4,
     RN_MAT_HAIR = 1u << 5,
-    RN_MAT_UNLIT = 1u << 6,      /* emissive only (calibration spheres, sky objects) */
+    RN_MAT_UNLIT = 1u << 6, /* emissive only (calibration spheres, sky objects) */
 };
 
 #define RN_TEX_NONE (-1)
@@ -35,17 +35,17 @@ enum {
 typedef struct rn_material {
     char name[32];
     uint32_t flags;
-    float albedo[3];       /* linear, multiplies the albedo texture */
-    float spec_color[3];   /* F0 */
-    float spec_power;      /* Blinn-Phong exponent (glossiness), 1..8192 */
-    float wetness;         /* 0..1: how wet (darkening + water layer); puddles add to it */
-    float emissive[3];     /* cd/m^2, multiplies the emissive texture (or constant) */
-    float sss_color[3];    /* scatter colour (skin) */
-    float sss_radius_m;    /* world-space scatter radius */
-    float uv_scale;        /* texture repeats per UV unit */
-    int32_t albedo_tex;    /* layer in the sRGB texture array, or RN_TEX_NONE */
-    int32_t normal_tex;    /* layer in the linear array: rg = normal xy, b = height, a = puddle */
-    int32_t emissive_tex;  /* layer in the sRGB array (rgb, multiplied by emissive) */
+    float albedo[3];      /* linear, multiplies the albedo texture */
+    float spec_color[3];  /* F0 */
+    float spec_power;     /* Blinn-Phong exponent (glossiness), 1..8192 */
+    float wetness;        /* 0..1: how wet (darkening + water layer); puddles add to it */
+    float emissive[3];    /* cd/m^2, multiplies the emissive texture (or constant) */
+    float sss_color[3];   /* scatter colour (skin) */
+    float sss_radius_m;   /* world-space scatter radius */
+    float uv_scale;       /* texture repeats per UV unit */
+    int32_t albedo_tex;   /* layer in the sRGB texture array, or RN_TEX_NONE */
+    int32_t normal_tex;   /* layer in the linear array: rg = normal xy, b = height, a = puddle */
+    int32_t emissive_tex; /* layer in the sRGB array (rgb, multiplied by emissive) */
 } rn_material;
 
 typedef struct rn_mesh {
@@ -69,18 +69,17 @@ typedef struct rn_mesh {
     bool lod_child;
 } rn_mesh;
 
-
 typedef enum rn_light_type { RN_LIGHT_SPOT = 0, RN_LIGHT_POINT } rn_light_type;
 
 typedef struct rn_light {
     rn_light_type type;
     float pos[3];
-    float dir[3];          /* spot: unit direction */
-    float color[3];        /* linear, max component 1 */
-    float intensity_cd;    /* candela */
+    float dir[3];               /* spot: unit direction */
+    float color[3];             /* linear, max component 1 */
+    float intensity_cd;         /* candela */
     float inner_deg, outer_deg; /* spot cone half-angles */
-    float radius_m;        /* source radius (soft shadow size, spec energy) */
-    float range_m;         /* attenuation window */
+    float radius_m;             /* source radius (soft shadow size, spec energy) */
+    float range_m;              /* attenuation window */
     bool cast_shadow;
 } rn_light;
 
@@ -92,8 +91,8 @@ typedef struct rn_camera_preset {
 
 typedef struct rn_texture {
     char name[32];
-    bool srgb;             /* albedo/emissive array, else the linear (normal/height) array */
-    uint8_t *rgba;         /* tex_size^2 * 4 */
+    bool srgb;     /* albedo/emissive array, else the linear (normal/height) array */
+    uint8_t *rgba; /* tex_size^2 * 4 */
 } rn_texture;
 
 typedef struct rn_scene {
@@ -110,13 +109,13 @@ typedef struct rn_scene {
     uint32_t light_count;
     rn_camera_preset presets[NC_PRESET_COUNT];
     uint32_t preset_count;
-    rn_texture *textures;  /* all tex_size x tex_size */
+    rn_texture *textures; /* all tex_size x tex_size */
     uint32_t texture_count;
     uint32_t tex_size;
     float bounds_min[3], bounds_max[3];
     /* sky: night gradient, city glow at the horizon */
     float sky_zenith[3], sky_horizon[3]; /* cd/m^2 */
-    float ambient[3];      /* uniform fill (cd/m^2 per unit albedo) standing in for IBL */
+    float ambient[3]; /* uniform fill (cd/m^2 per unit albedo) standing in for IBL */
     bool has_sky;
 } rn_scene;
 

@@ -20,14 +20,17 @@ static inline float smin(float a, float b, float k) {
 }
 static inline float smax(float a, float b, float k) { return -smin(-a, -b, k); }
 
-static float ellipsoid(const float p[3], float cx, float cy, float cz, float rx, float ry, float rz) {
+static float ellipsoid(const float p[3], float cx, float cy, float cz, float rx, float ry,
+                       float rz) {
     float x = p[0] - cx, y = p[1] - cy, z = p[2] - cz;
     float k0 = sqrtf(x * x / (rx * rx) + y * y / (ry * ry) + z * z / (rz * rz));
-    float k1 = sqrtf(x * x / (rx * rx * rx * rx) + y * y / (ry * ry * ry * ry) + z * z / (rz * rz * rz * rz));
+    float k1 = sqrtf(x * x / (rx * rx * rx * rx) + y * y / (ry * ry * ry * ry) +
+                     z * z / (rz * rz * rz * rz));
     return k1 > 1e-12f ? k0 * (k0 - 1.0f) / k1 : -rn_minf(rx, rn_minf(ry, rz));
 }
 static float capsule(const float p[3], const float a[3], const float b[3], float r) {
-    float pa[3] = {p[0] - a[0], p[1] - a[1], p[2] - a[2]}, ba[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+    float pa[3] = {p[0] - a[0], p[1] - a[1], p[2] - a[2]},
+          ba[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
     float t = rn_clampf(rn_dot3(pa, ba) / rn_dot3(ba, ba), 0.0f, 1.0f);
     float d[3] = {pa[0] - ba[0] * t, pa[1] - ba[1] * t, pa[2] - ba[2] * t};
     return rn_len3(d) - r;
@@ -41,13 +44,15 @@ static inline float sphere_lb(const float p[3], float cx, float cy, float cz, fl
 /* Blend a feature in only where it can matter (smin changes nothing when the gap exceeds k). */
 #define ADD_ELL(d, k, cx, cy, cz, rx, ry, rz)                                                      \
     do {                                                                                           \
-        float r_ = rn_maxf(rx, rn_maxf(ry, rz));                                                       \
-        if (sphere_lb(q, cx, cy, cz, r_) < (d) + (k)) (d) = smin((d), ellipsoid(q, cx, cy, cz, rx, ry, rz), k); \
+        float r_ = rn_maxf(rx, rn_maxf(ry, rz));                                                   \
+        if (sphere_lb(q, cx, cy, cz, r_) < (d) + (k))                                              \
+            (d) = smin((d), ellipsoid(q, cx, cy, cz, rx, ry, rz), k);                              \
     } while (0)
 #define SUB_ELL(d, k, cx, cy, cz, rx, ry, rz)                                                      \
     do {                                                                                           \
-        float r_ = rn_maxf(rx, rn_maxf(ry, rz));                                                       \
-        if (sphere_lb(q, cx, cy, cz, r_) < -(d) + (k)) (d) = smax((d), -ellipsoid(q, cx, cy, cz, rx, ry, rz), k); \
+        float r_ = rn_maxf(rx, rn_maxf(ry, rz));                                                   \
+        if (sphere_lb(q, cx, cy, cz, r_) < -(d) + (k))                                             \
+            (d) = smax((d), -ellipsoid(q, cx, cy, cz, rx, ry, rz), k);                             \
     } while (0)
 
 static float head_sdf(const float pw[3], const void *user) {
@@ -64,11 +69,11 @@ static float head_sdf(const float pw[3], const void *user) {
     }
     /* mirror symmetry: paired features are evaluated at |x| */
     q[0] = ax;
-    ADD_ELL(d, 0.02f, 0.0f, -0.079f, 0.028f, 0.054f, 0.036f, 0.062f);        /* jaw */
-    ADD_ELL(d, 0.025f, 0.034f, -0.084f, 0.02f, 0.02f, 0.02f, 0.04f);          /* jaw angle */
-    ADD_ELL(d, 0.018f, 0.0f, -0.104f, 0.076f, 0.024f, 0.019f, 0.021f);         /* chin */
-    ADD_ELL(d, 0.016f, 0.043f, -0.013f, 0.063f, 0.02f, 0.013f, 0.021f);       /* cheekbone */
-    ADD_ELL(d, 0.02f, 0.0f, -0.062f, 0.074f, 0.034f, 0.028f, 0.028f);         /* muzzle */
+    ADD_ELL(d, 0.02f, 0.0f, -0.079f, 0.028f, 0.054f, 0.036f, 0.062f);   /* jaw */
+    ADD_ELL(d, 0.025f, 0.034f, -0.084f, 0.02f, 0.02f, 0.02f, 0.04f);    /* jaw angle */
+    ADD_ELL(d, 0.018f, 0.0f, -0.104f, 0.076f, 0.024f, 0.019f, 0.021f);  /* chin */
+    ADD_ELL(d, 0.016f, 0.043f, -0.013f, 0.063f, 0.02f, 0.013f, 0.021f); /* cheekbone */
+    ADD_ELL(d, 0.02f, 0.0f, -0.062f, 0.074f, 0.034f, 0.028f, 0.028f);   /* muzzle */
     /* brow ridge */
     if (sphere_lb(q, 0.02f, 0.024f, 0.085f, 0.05f) < d + 0.012f) {
         float a[3] = {0.0f, 0.025f, 0.084f}, b[3] = {0.037f, 0.024f, 0.08f};
@@ -80,7 +85,8 @@ static float head_sdf(const float pw[3], const void *user) {
         float ex = q[0] - EYE_X, ey = q[1] - 0.0006f - 0.0015f * (ex / 0.012f);
         float lid = sphere_lb(q, EYE_X, 0.0f, EYE_Z, EYE_R + 0.0013f);
         /* almond-shaped opening, cut as an extrusion along z */
-        float ox = ex / 0.0125f, oy = ey / (0.0052f * (1.0f - 0.35f * ox * ox > 0.2f ? 1.0f - 0.35f * ox * ox : 0.2f));
+        float ox = ex / 0.0125f,
+              oy = ey / (0.0052f * (1.0f - 0.35f * ox * ox > 0.2f ? 1.0f - 0.35f * ox * ox : 0.2f));
         float almond = (sqrtf(ox * ox + oy * oy) - 1.0f) * 0.005f;
         lid = smax(lid, -almond, 0.0015f);
         d = smin(d, lid, 0.004f);
@@ -153,7 +159,8 @@ static float coat_sdf(const float p[3], const void *user) {
     }
     /* arms, hands in the pockets */
     {
-        float a[3] = {0.205f, 1.36f, -0.035f}, b[3] = {0.235f, 1.08f, -0.045f}, c[3] = {0.205f, 0.84f, 0.035f};
+        float a[3] = {0.205f, 1.36f, -0.035f}, b[3] = {0.235f, 1.08f, -0.045f},
+              c[3] = {0.205f, 0.84f, 0.035f};
         float arm = rn_minf(capsule(q, a, b, 0.056f), capsule(q, b, c, 0.05f));
         d = smin(d, arm, 0.02f);
     }
@@ -189,8 +196,12 @@ static float collar_sdf(const float p[3], const void *user) {
 /* Shadow stand-ins sit a little inside the real surfaces: a coarser surface that bulged
  * outside its detailed mesh would shadow that mesh's own skin (acne); a few millimetres inside,
  * the outline still matches to within a shadow-map texel. */
-static float head_shadow_sdf(const float p[3], const void *user) { return head_sdf(p, user) + 0.005f; }
-static float coat_shadow_sdf(const float p[3], const void *user) { return coat_sdf(p, user) + 0.012f; }
+static float head_shadow_sdf(const float p[3], const void *user) {
+    return head_sdf(p, user) + 0.005f;
+}
+static float coat_shadow_sdf(const float p[3], const void *user) {
+    return coat_sdf(p, user) + 0.012f;
+}
 
 static void coat_uv(const float p[3], const float n[3], float uv[2], float t[4], const void *user) {
     (void)user;
@@ -203,7 +214,8 @@ static void coat_uv(const float p[3], const float n[3], float uv[2], float t[4],
 }
 
 /* One mesh polygonised from d. */
-static uint32_t sdf_mesh(rn_sb *b, const rn_sdf_desc *d, const char *name, uint32_t material, bool cast_shadow) {
+static uint32_t sdf_mesh(rn_sb *b, const rn_sdf_desc *d, const char *name, uint32_t material,
+                         bool cast_shadow) {
     rn_sb_mesh_begin(b);
     rn_sdf_mesh(b, d);
     return rn_sb_mesh_end(b, name, material, cast_shadow);
@@ -217,8 +229,8 @@ static uint32_t sdf_mesh(rn_sb *b, const rn_sdf_desc *d, const char *name, uint3
  * features shade the pixels they fall in (the face: nostrils, lips and eye sockets dropped at
  * half a pixel still changed its few pixels by up to 200/255 at the street preset's 17 m,
  * where the head spans 12 pixels and all its 31k triangles only cost rasterisation). */
-static uint32_t sdf_mesh_lod(rn_sb *b, const rn_sdf_desc *d, const char *name, uint32_t material, bool cast_shadow,
-                             int levels, float relief) {
+static uint32_t sdf_mesh_lod(rn_sb *b, const rn_sdf_desc *d, const char *name, uint32_t material,
+                             bool cast_shadow, int levels, float relief) {
     uint32_t i = sdf_mesh(b, d, name, material, cast_shadow);
     rn_sdf_desc c = *d;
     for (int l = 1; l <= levels && i != UINT32_MAX; l++) {
@@ -232,8 +244,8 @@ static uint32_t sdf_mesh_lod(rn_sb *b, const rn_sdf_desc *d, const char *name, u
 }
 
 /* A coarse shadow-only stand-in of d's surface: `sdf` (a little inside it) at `cell`. */
-static void shadow_stand_in(rn_sb *b, const rn_sdf_desc *d, rn_sdf_fn sdf, float cell, const char *name,
-                            uint32_t material) {
+static void shadow_stand_in(rn_sb *b, const rn_sdf_desc *d, rn_sdf_fn sdf, float cell,
+                            const char *name, uint32_t material) {
     rn_sdf_desc s = *d;
     s.sdf = sdf;
     s.cell = cell;
@@ -281,9 +293,13 @@ void rn_scene_bust(rn_sb *b, const rn_tex_ids *t) {
     coat.normal_tex = t->coat_nrm;
     uint32_t m_coat = rn_sb_material(b, &coat);
 
-    rn_sdf_desc hd = {.sdf = head_sdf, .uv = head_uv, .user = NULL,
-                      .lo = {-0.105f, 1.325f, -0.12f}, .hi = {0.105f, 1.765f, 0.14f},
-                      .cell = 0.0042f, .u_wrap = 1.0f};
+    rn_sdf_desc hd = {.sdf = head_sdf,
+                      .uv = head_uv,
+                      .user = NULL,
+                      .lo = {-0.105f, 1.325f, -0.12f},
+                      .hi = {0.105f, 1.765f, 0.14f},
+                      .cell = 0.0042f,
+                      .u_wrap = 1.0f};
     sdf_mesh_lod(b, &hd, "head", m_skin, false, 4, 2.0f);
     /* shadow stand-in of the head: the same surface at 2.5x the cell */
     shadow_stand_in(b, &hd, head_shadow_sdf, 0.0105f, "head_shadow", m_skin);
@@ -304,17 +320,27 @@ void rn_scene_bust(rn_sb *b, const rn_tex_ids *t) {
             uint32_t m = rn_sb_mesh_end(b, lod_name, m_eye, l == 0);
             float detail = 2.0f * (float)M_PI * EYE_R / (float)seg;
             if (l == 0) eye_mesh = m;
-            else if (m == UINT32_MAX || !rn_sb_mesh_lod(b, eye_mesh, 2.0f * (float)M_PI * EYE_R / 40.0f, m, detail)) break;
+            else if (m == UINT32_MAX ||
+                     !rn_sb_mesh_lod(b, eye_mesh, 2.0f * (float)M_PI * EYE_R / 40.0f, m, detail))
+                break;
         }
     }
 
-    rn_sdf_desc cd = {.sdf = coat_sdf, .uv = coat_uv, .user = NULL,
-                      .lo = {-0.33f, -0.01f, -0.23f}, .hi = {0.33f, 1.53f, 0.21f},
-                      .cell = 0.0125f, .u_wrap = 1.2f};
+    rn_sdf_desc cd = {.sdf = coat_sdf,
+                      .uv = coat_uv,
+                      .user = NULL,
+                      .lo = {-0.33f, -0.01f, -0.23f},
+                      .hi = {0.33f, 1.53f, 0.21f},
+                      .cell = 0.0125f,
+                      .u_wrap = 1.2f};
     sdf_mesh_lod(b, &cd, "coat", m_coat, false, 3, 1.0f);
-    rn_sdf_desc cl = {.sdf = collar_sdf, .uv = coat_uv, .user = NULL,
-                      .lo = {-0.11f, 1.39f, -0.14f}, .hi = {0.11f, 1.52f, 0.08f},
-                      .cell = 0.0042f, .u_wrap = 1.2f};
+    rn_sdf_desc cl = {.sdf = collar_sdf,
+                      .uv = coat_uv,
+                      .user = NULL,
+                      .lo = {-0.11f, 1.39f, -0.14f},
+                      .hi = {0.11f, 1.52f, 0.08f},
+                      .cell = 0.0042f,
+                      .u_wrap = 1.2f};
     sdf_mesh_lod(b, &cl, "collar", m_coat, true, 1, 1.0f);
     shadow_stand_in(b, &cd, coat_shadow_sdf, 0.03f, "coat_shadow", m_coat);
 }

@@ -33,7 +33,8 @@ void rn_scene_calibration(rn_sb *b) {
     }
     /* one layer in each texture array so the renderer never has to create an empty array */
     uint8_t *px;
-    if (rn_sb_texture(b, "black", true, &px) >= 0) memset(px, 0, (size_t)s->tex_size * s->tex_size * 4);
+    if (rn_sb_texture(b, "black", true, &px) >= 0)
+        memset(px, 0, (size_t)s->tex_size * s->tex_size * 4);
     if (rn_sb_texture(b, "flat_normal", false, &px) >= 0)
         for (size_t i = 0; i < (size_t)s->tex_size * s->tex_size; i++) {
             px[i * 4 + 0] = 128;

@@ -66,12 +66,12 @@ void rn_geom_box(rn_sb *b, const float lo[3], const float hi[3], float uv_per_m,
     float dx = hi[0] - lo[0], dy = hi[1] - lo[1], dz = hi[2] - lo[2];
     /* each face: origin, u edge, v edge, chosen so u x v points outward */
     const float f[6][9] = {
-        {lo[0], lo[1], lo[2], 0, 0, dz, 0, dy, 0},   /* -x */
-        {hi[0], lo[1], hi[2], 0, 0, -dz, 0, dy, 0},  /* +x */
-        {lo[0], lo[1], lo[2], dx, 0, 0, 0, 0, dz},   /* -y */
-        {lo[0], hi[1], hi[2], dx, 0, 0, 0, 0, -dz},  /* +y */
-        {hi[0], lo[1], lo[2], -dx, 0, 0, 0, dy, 0},  /* -z */
-        {lo[0], lo[1], hi[2], dx, 0, 0, 0, dy, 0},   /* +z */
+        {lo[0], lo[1], lo[2], 0, 0, dz, 0, dy, 0},  /* -x */
+        {hi[0], lo[1], hi[2], 0, 0, -dz, 0, dy, 0}, /* +x */
+        {lo[0], lo[1], lo[2], dx, 0, 0, 0, 0, dz},  /* -y */
+        {lo[0], hi[1], hi[2], dx, 0, 0, 0, 0, -dz}, /* +y */
+        {hi[0], lo[1], lo[2], -dx, 0, 0, 0, dy, 0}, /* -z */
+        {lo[0], lo[1], hi[2], dx, 0, 0, 0, dy, 0},  /* +z */
     };
     for (int i = 0; i < 6; i++) {
         if (skip & (1u << i)) continue;
@@ -121,8 +121,9 @@ void rn_geom_cylinder(rn_sb *b, const float a[3], const float c[3], float r, int
         const float *q = e ? c : a;
         float n[3] = {e ? ax[0] : -ax[0], e ? ax[1] : -ax[1], e ? ax[2] : -ax[2]}, t[4];
         rn_tangent_from(n, u, NULL, t);
-        uint32_t cidx = rn_sb_vertex(b, &(rn_vertex){{q[0], q[1], q[2]}, {n[0], n[1], n[2]},
-                                                    {t[0], t[1], t[2], t[3]}, {0.5f, 0.5f}});
+        uint32_t cidx = rn_sb_vertex(
+            b, &(rn_vertex){
+                   {q[0], q[1], q[2]}, {n[0], n[1], n[2]}, {t[0], t[1], t[2], t[3]}, {0.5f, 0.5f}});
         uint32_t first = UINT32_MAX;
         for (int i = 0; i <= seg; i++) {
             float ang = 6.2831853f * (float)i / (float)seg, cs = cosf(ang), sn = sinf(ang), p[3];
@@ -132,10 +133,8 @@ void rn_geom_cylinder(rn_sb *b, const float a[3], const float c[3], float r, int
             if (first == UINT32_MAX) first = id;
         }
         for (int i = 0; i < seg; i++) {
-            if (e)
-                rn_sb_tri(b, cidx, first + (uint32_t)i, first + (uint32_t)i + 1);
-            else
-                rn_sb_tri(b, cidx, first + (uint32_t)i + 1, first + (uint32_t)i);
+            if (e) rn_sb_tri(b, cidx, first + (uint32_t)i, first + (uint32_t)i + 1);
+            else rn_sb_tri(b, cidx, first + (uint32_t)i + 1, first + (uint32_t)i);
         }
     }
 }
@@ -152,7 +151,7 @@ void rn_geom_sphere(rn_sb *b, const float c[3], float r, const float axis[3], in
             float n[3], p[3], t[4], td[3], bh[3];
             for (int k = 0; k < 3; k++) {
                 n[k] = axis[k] * ct + (u[k] * cp + w[k] * sp) * st;
-                td[k] = -u[k] * sp + w[k] * cp;               /* d/dphi */
+                td[k] = -u[k] * sp + w[k] * cp;                       /* d/dphi */
                 bh[k] = -axis[k] * st + (u[k] * cp + w[k] * sp) * ct; /* d/dtheta */
                 p[k] = c[k] + n[k] * r;
             }
@@ -175,12 +174,13 @@ void rn_geom_icosphere(rn_sb *b, const float c[3], float r, int subdiv) {
     /* subdivided icosahedron, each face split into subdiv^2 triangles, projected to the sphere;
      * vertices are not shared between faces (tiny meshes, simpler). */
     const float g = 1.6180340f;
-    const float iv[12][3] = {{-1, g, 0}, {1, g, 0}, {-1, -g, 0}, {1, -g, 0}, {0, -1, g}, {0, 1, g},
-                             {0, -1, -g}, {0, 1, -g}, {g, 0, -1}, {g, 0, 1}, {-g, 0, -1}, {-g, 0, 1}};
-    const int fi[20][3] = {{0, 11, 5}, {0, 5, 1}, {0, 1, 7}, {0, 7, 10}, {0, 10, 11},
-                           {1, 5, 9}, {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
-                           {3, 9, 4}, {3, 4, 2}, {3, 2, 6}, {3, 6, 8}, {3, 8, 9},
-                           {4, 9, 5}, {2, 4, 11}, {6, 2, 10}, {8, 6, 7}, {9, 8, 1}};
+    const float iv[12][3] = {{-1, g, 0}, {1, g, 0}, {-1, -g, 0}, {1, -g, 0},
+                             {0, -1, g}, {0, 1, g}, {0, -1, -g}, {0, 1, -g},
+                             {g, 0, -1}, {g, 0, 1}, {-g, 0, -1}, {-g, 0, 1}};
+    const int fi[20][3] = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
+                           {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
+                           {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
+                           {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
     int n = subdiv < 1 ? 1 : subdiv;
     for (int f = 0; f < 20; f++) {
         const float *A = iv[fi[f][0]], *B = iv[fi[f][1]], *C = iv[fi[f][2]];
@@ -196,7 +196,8 @@ void rn_geom_icosphere(rn_sb *b, const float c[3], float r, int subdiv) {
                 float up[3] = {0, 1, 0}, td[3];
                 rn_cross3(up, nn, td);
                 rn_tangent_from(nn, td, up, t);
-                float uu = 0.5f + atan2f(nn[0], nn[2]) * 0.15915494f, vv = acosf(nn[1]) * 0.31830989f;
+                float uu = 0.5f + atan2f(nn[0], nn[2]) * 0.15915494f,
+                      vv = acosf(nn[1]) * 0.31830989f;
                 rn_vertex v = mkv(p, nn, t, uu, vv);
                 uint32_t id = rn_sb_vertex(b, &v);
                 if (j == 0) row_start[i] = id;

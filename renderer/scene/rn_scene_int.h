@@ -20,7 +20,7 @@ typedef struct rn_sb {
     rn_scene *s;
     uint32_t cap_v, cap_i, cap_mesh, cap_mat, cap_light, cap_tex;
     bool oom;
-    uint32_t cur_first_index;   /* open mesh: first index, vertex offset */
+    uint32_t cur_first_index; /* open mesh: first index, vertex offset */
     uint32_t cur_vertex_offset;
     bool mesh_open;
 } rn_sb;
@@ -33,7 +33,8 @@ uint32_t rn_sb_mesh_end(rn_sb *b, const char *name, uint32_t material, bool cast
 /* Makes mesh `level`, the last one built, the next coarser level of detail of mesh `parent`
  * (whose levels so far are the meshes just before it); detail_m is each one's triangle edge
  * (rn_mesh). False when level does not follow parent's last level. */
-bool rn_sb_mesh_lod(rn_sb *b, uint32_t parent, float parent_detail_m, uint32_t level, float detail_m);
+bool rn_sb_mesh_lod(rn_sb *b, uint32_t parent, float parent_detail_m, uint32_t level,
+                    float detail_m);
 /* Local index (relative to the open mesh) of the appended vertex; UINT32_MAX on OOM. */
 uint32_t rn_sb_vertex(rn_sb *b, const rn_vertex *v);
 void rn_sb_tri(rn_sb *b, uint32_t a, uint32_t c, uint32_t d);
@@ -52,7 +53,8 @@ void rn_geom_quad(rn_sb *b, const float o[3], const float eu[3], const float ev[
 void rn_geom_quad_uv(rn_sb *b, const float o[3], const float eu[3], const float ev[3], float u0,
                      float v0, float u1, float v1);
 /* Axis-aligned box [lo,hi], all six faces (skip_mask bit i skips face i: -x,+x,-y,+y,-z,+z). */
-void rn_geom_box(rn_sb *b, const float lo[3], const float hi[3], float uv_per_m, unsigned skip_mask);
+void rn_geom_box(rn_sb *b, const float lo[3], const float hi[3], float uv_per_m,
+                 unsigned skip_mask);
 /* Cylinder from a to b (caps optional), radius r, seg segments around. */
 void rn_geom_cylinder(rn_sb *b, const float a[3], const float c[3], float r, int seg, bool caps);
 /* UV sphere centre c radius r, pole along `axis` (unit); v = polar angle / pi from the pole. */
@@ -66,7 +68,7 @@ typedef void (*rn_uv_fn)(const float p[3], const float n[3], float uv[2], float 
                          const void *user);
 typedef struct rn_sdf_desc {
     rn_sdf_fn sdf;
-    rn_uv_fn uv;        /* uv + tangent (xyz, w) for a surface point with normal n */
+    rn_uv_fn uv; /* uv + tangent (xyz, w) for a surface point with normal n */
     const void *user;
     float lo[3], hi[3]; /* grid domain */
     float cell;         /* cell size (m) */
@@ -127,7 +129,8 @@ void rn_worley2(float x, float y, int per, uint32_t seed, float jitter, float *f
  * out[i]; rn_fbm2_row overwrites out[i]; rn_worley2_row writes f1/f2 (and id when not NULL). */
 void rn_vnoise2_row_add(float x0, float dx, float y, int per, uint32_t seed, float amp, int count,
                         float *out);
-void rn_fbm2_row(float x0, float dx, float y, int per, int oct, uint32_t seed, int count, float *out);
+void rn_fbm2_row(float x0, float dx, float y, int per, int oct, uint32_t seed, int count,
+                 float *out);
 void rn_worley2_row(float x0, float dx, float y, int per, uint32_t seed, float jitter, int count,
                     float *f1, float *f2, uint32_t *id);
 
@@ -141,7 +144,8 @@ static inline float rn_dot3(const float a[3], const float c[3]) {
     return a[0] * c[0] + a[1] * c[1] + a[2] * c[2];
 }
 static inline void rn_cross3(const float a[3], const float c[3], float o[3]) {
-    float x = a[1] * c[2] - a[2] * c[1], y = a[2] * c[0] - a[0] * c[2], z = a[0] * c[1] - a[1] * c[0];
+    float x = a[1] * c[2] - a[2] * c[1], y = a[2] * c[0] - a[0] * c[2],
+          z = a[0] * c[1] - a[1] * c[0];
     o[0] = x;
     o[1] = y;
     o[2] = z;

@@ -11,7 +11,8 @@ static cJSON *vec3(const float v[3]) {
 }
 
 static cJSON *flag_names(uint32_t f) {
-    static const char *const names[] = {"skin", "emissive", "wet", "after_dof", "eye", "hair", "unlit"};
+    static const char *const names[] = {"skin", "emissive", "wet",  "after_dof",
+                                        "eye",  "hair",     "unlit"};
     cJSON *a = cJSON_CreateArray();
     for (unsigned i = 0; a && i < sizeof names / sizeof names[0]; i++)
         if (f & (1u << i)) cJSON_AddItemToArray(a, cJSON_CreateString(names[i]));
@@ -23,8 +24,8 @@ char *rn_scene_to_json(const rn_scene *s) {
     static const char *const scene_names[NC_SCENE_COUNT] = {"street", "calibration"};
     cJSON *root = cJSON_CreateObject();
     if (!root) return NULL;
-    cJSON_AddStringToObject(root, "scene",
-                            (int)s->id >= 0 && s->id < NC_SCENE_COUNT ? scene_names[s->id] : "unknown");
+    cJSON_AddStringToObject(
+        root, "scene", (int)s->id >= 0 && s->id < NC_SCENE_COUNT ? scene_names[s->id] : "unknown");
     cJSON *bounds = cJSON_AddObjectToObject(root, "bounds");
     if (bounds) {
         cJSON_AddItemToObject(bounds, "min", vec3(s->bounds_min));

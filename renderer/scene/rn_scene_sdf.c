@@ -11,9 +11,9 @@
 #define BLK 4
 
 typedef struct sdf_grid {
-    int nx, ny, nz;   /* points */
-    float *val;       /* point values */
-    uint32_t *vid;    /* per cell: local vertex index or UINT32_MAX */
+    int nx, ny, nz; /* points */
+    float *val;     /* point values */
+    uint32_t *vid;  /* per cell: local vertex index or UINT32_MAX */
 } sdf_grid;
 
 static void gradient(const rn_sdf_desc *d, const float p[3], float e, float g[3]) {
@@ -152,7 +152,8 @@ bool rn_sdf_mesh(rn_sb *b, const rn_sdf_desc *d) {
                                 float *slot = &g.val[PT(pi, pj, pk)];
                                 if (!isnan(*slot)) continue;
                                 if (pass == 0) {
-                                    float p[3] = {d->lo[0] + (float)pi * h, d->lo[1] + (float)pj * h,
+                                    float p[3] = {d->lo[0] + (float)pi * h,
+                                                  d->lo[1] + (float)pj * h,
                                                   d->lo[2] + (float)pk * h};
                                     *slot = d->sdf(p, d->user);
                                 } else {
@@ -167,7 +168,8 @@ bool rn_sdf_mesh(rn_sb *b, const rn_sdf_desc *d) {
     for (int k = 0; k < cz && !b->oom; k++)
         for (int j = 0; j < cy; j++)
             for (int i = 0; i < cx; i++) {
-                if (!active[(size_t)(i / BLK) + (size_t)bx * ((size_t)(j / BLK) + (size_t)by * (k / BLK))])
+                if (!active[(size_t)(i / BLK) +
+                            (size_t)bx * ((size_t)(j / BLK) + (size_t)by * (k / BLK))])
                     continue;
                 float c[8];
                 int inside = 0;
@@ -183,8 +185,10 @@ bool rn_sdf_mesh(rn_sb *b, const rn_sdf_desc *d) {
                     if ((c[a] < 0.0f) == (c[z] < 0.0f)) continue;
                     float t = c[a] / (c[a] - c[z]);
                     acc[0] += (float)(a & 1) + ((float)(z & 1) - (float)(a & 1)) * t;
-                    acc[1] += (float)((a >> 1) & 1) + ((float)((z >> 1) & 1) - (float)((a >> 1) & 1)) * t;
-                    acc[2] += (float)((a >> 2) & 1) + ((float)((z >> 2) & 1) - (float)((a >> 2) & 1)) * t;
+                    acc[1] +=
+                        (float)((a >> 1) & 1) + ((float)((z >> 1) & 1) - (float)((a >> 1) & 1)) * t;
+                    acc[2] +=
+                        (float)((a >> 2) & 1) + ((float)((z >> 2) & 1) - (float)((a >> 2) & 1)) * t;
                     ne++;
                 }
                 float l[3] = {acc[0] / (float)ne, acc[1] / (float)ne, acc[2] / (float)ne};
@@ -197,14 +201,18 @@ bool rn_sdf_mesh(rn_sb *b, const rn_sdf_desc *d) {
                 {
                     float x0 = 1.0f - l[0], y0 = 1.0f - l[1], z0 = 1.0f - l[2];
                     gr[0] = ((c[1] - c[0]) * y0 * z0 + (c[3] - c[2]) * l[1] * z0 +
-                             (c[5] - c[4]) * y0 * l[2] + (c[7] - c[6]) * l[1] * l[2]) / h;
+                             (c[5] - c[4]) * y0 * l[2] + (c[7] - c[6]) * l[1] * l[2]) /
+                            h;
                     gr[1] = ((c[2] - c[0]) * x0 * z0 + (c[3] - c[1]) * l[0] * z0 +
-                             (c[6] - c[4]) * x0 * l[2] + (c[7] - c[5]) * l[0] * l[2]) / h;
+                             (c[6] - c[4]) * x0 * l[2] + (c[7] - c[5]) * l[0] * l[2]) /
+                            h;
                     gr[2] = ((c[4] - c[0]) * x0 * y0 + (c[5] - c[1]) * l[0] * y0 +
-                             (c[6] - c[2]) * x0 * l[1] + (c[7] - c[3]) * l[0] * l[1]) / h;
+                             (c[6] - c[2]) * x0 * l[1] + (c[7] - c[3]) * l[0] * l[1]) /
+                            h;
                 }
                 float gl2 = rn_dot3(gr, gr);
-                if (gl2 > 0.04f) { /* |grad| > 0.2: a usable direction (the SDFs are ~1-Lipschitz) */
+                if (gl2 >
+                    0.04f) { /* |grad| > 0.2: a usable direction (the SDFs are ~1-Lipschitz) */
                     float v = d->sdf(p, d->user), s = v / gl2;
                     if (fabsf(s) * sqrtf(gl2) < 0.5f * h) {
                         for (int q = 0; q < 3; q++) p[q] -= gr[q] * s;

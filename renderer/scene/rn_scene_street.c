@@ -9,7 +9,8 @@
 
 typedef struct street_mats {
     uint32_t cobble, asphalt, sidewalk, kerb, brick, plaster, trim, window, shop, door, neon,
-        neon_board, lamp_metal, lamp_glass_warm, lamp_glass_white, lamp_flare_warm, lamp_flare_white;
+        neon_board, lamp_metal, lamp_glass_warm, lamp_glass_white, lamp_flare_warm,
+        lamp_flare_white;
 } street_mats;
 
 static rn_material mat(const char *name, uint32_t flags, float alb, float f0, float power) {
@@ -97,10 +98,12 @@ static void make_materials(rn_sb *b, const rn_tex_ids *t, street_mats *M) {
     M->lamp_glass_white = rn_sb_material(b, &m);
     /* the lamps' lens glow: composed after depth of field (the talk's shader-graph node), so it
      * stays sharp however far out of focus the lamp is; radiance at the sprite's centre */
-    m = mat("lamp_flare_sodium", RN_MAT_EMISSIVE | RN_MAT_UNLIT | RN_MAT_AFTER_DOF, 0.0f, 0.0f, 1.0f);
+    m = mat("lamp_flare_sodium", RN_MAT_EMISSIVE | RN_MAT_UNLIT | RN_MAT_AFTER_DOF, 0.0f, 0.0f,
+            1.0f);
     rn_v3set(m.emissive, 300.0f, 180.0f, 84.0f);
     M->lamp_flare_warm = rn_sb_material(b, &m);
-    m = mat("lamp_flare_white", RN_MAT_EMISSIVE | RN_MAT_UNLIT | RN_MAT_AFTER_DOF, 0.0f, 0.0f, 1.0f);
+    m = mat("lamp_flare_white", RN_MAT_EMISSIVE | RN_MAT_UNLIT | RN_MAT_AFTER_DOF, 0.0f, 0.0f,
+            1.0f);
     rn_v3set(m.emissive, 300.0f, 270.0f, 234.0f);
     M->lamp_flare_white = rn_sb_material(b, &m);
 }
@@ -119,14 +122,16 @@ static void ground(rn_sb *b, const street_mats *M) {
                  1.0f, (float[2]){-40, 2.5f});
     rn_sb_mesh_end(b, "road_asphalt", M->asphalt, true);
     rn_sb_mesh_begin(b);
-    rn_geom_box(b, (float[3]){-40, 0, 4.0f}, (float[3]){40, 0.15f, 4.25f}, 1.0f, 0x1 | 0x2 | 0x4 | 0x20);
-    rn_geom_box(b, (float[3]){-40, 0, -4.25f}, (float[3]){40, 0.15f, -4.0f}, 1.0f, 0x1 | 0x2 | 0x4 | 0x10);
+    rn_geom_box(b, (float[3]){-40, 0, 4.0f}, (float[3]){40, 0.15f, 4.25f}, 1.0f,
+                0x1 | 0x2 | 0x4 | 0x20);
+    rn_geom_box(b, (float[3]){-40, 0, -4.25f}, (float[3]){40, 0.15f, -4.0f}, 1.0f,
+                0x1 | 0x2 | 0x4 | 0x10);
     rn_sb_mesh_end(b, "kerbs", M->kerb, true);
     rn_sb_mesh_begin(b);
-    rn_geom_quad(b, (float[3]){-40, 0.15f, 7.0f}, (float[3]){80, 0, 0}, (float[3]){0, 0, -2.75f}, 40, 2,
-                 1.0f, (float[2]){-40, -7.0f});
-    rn_geom_quad(b, (float[3]){-40, 0.15f, -4.25f}, (float[3]){80, 0, 0}, (float[3]){0, 0, -2.75f}, 40,
-                 2, 1.0f, (float[2]){-40, 4.25f});
+    rn_geom_quad(b, (float[3]){-40, 0.15f, 7.0f}, (float[3]){80, 0, 0}, (float[3]){0, 0, -2.75f},
+                 40, 2, 1.0f, (float[2]){-40, -7.0f});
+    rn_geom_quad(b, (float[3]){-40, 0.15f, -4.25f}, (float[3]){80, 0, 0}, (float[3]){0, 0, -2.75f},
+                 40, 2, 1.0f, (float[2]){-40, 4.25f});
     rn_sb_mesh_end(b, "sidewalks", M->sidewalk, true);
 }
 
@@ -134,7 +139,7 @@ static void ground(rn_sb *b, const street_mats *M) {
 
 /* A point on a facade: a along the facade (street-facing right), y up, d out of the wall. */
 typedef struct facade {
-    float zf, side;   /* wall plane z; side = +1 for the wall at z=-7 (faces +z), -1 at z=+7 */
+    float zf, side; /* wall plane z; side = +1 for the wall at z=-7 (faces +z), -1 at z=+7 */
 } facade;
 static void fpt(const facade *f, float a, float y, float d, float o[3]) {
     rn_v3set(o, f->side * a, y, f->zf + f->side * d);
@@ -152,7 +157,8 @@ static void fwall(rn_sb *b, const facade *f, float a0, float y0, float a1, float
     rn_geom_quad(b, o, eu, ev, 1, 1, 1.0f, (float[2]){a0, -y0});
 }
 /* an opening [a0,a1]x[y0,y1] recessed by `depth`: the four reveals (in the open mesh) */
-static void reveals(rn_sb *b, const facade *f, float a0, float y0, float a1, float y1, float depth) {
+static void reveals(rn_sb *b, const facade *f, float a0, float y0, float a1, float y1,
+                    float depth) {
     float o[3], eu[3], ev[3];
     /* left reveal faces +a, right faces -a, top faces -y, sill faces +y */
     fpt(f, a0, y0, 0, o);
@@ -206,7 +212,8 @@ static void building(rn_sb *b, const street_mats *M, const facade *f, float a0, 
                 bool door = (c == (int)(rn_hash_u32(seed * 3u) % (uint32_t)cols));
                 if (door) o = (opening){ca - 0.6f, ca + 0.6f, 0.15f, 2.55f, 0.35f, 2};
                 else if (rn_hash01(h) < 0.6f)
-                    o = (opening){ca - pitch * 0.5f + 0.3f, ca + pitch * 0.5f - 0.3f, 0.65f, 2.35f, 0.22f, 1};
+                    o = (opening){
+                        ca - pitch * 0.5f + 0.3f, ca + pitch * 0.5f - 0.3f, 0.65f, 2.35f, 0.22f, 1};
                 else o = (opening){ca - 0.6f, ca + 0.6f, 0.95f, 2.35f, 0.2f, 0};
             } else {
                 o = (opening){ca - 0.6f, ca + 0.6f, fy + 0.85f, fy + 2.55f, 0.18f, 0};
@@ -296,7 +303,12 @@ static void building(rn_sb *b, const street_mats *M, const facade *f, float a0, 
                     bool door = (c == (int)(rn_hash_u32(seed * 3u) % (uint32_t)cols));
                     if (door) o = (opening){ca - 0.6f, ca + 0.6f, 0.15f, 2.55f, 0.35f, 2};
                     else if (rn_hash01(h) < 0.6f)
-                        o = (opening){ca - pitch * 0.5f + 0.3f, ca + pitch * 0.5f - 0.3f, 0.65f, 2.35f, 0.22f, 1};
+                        o = (opening){ca - pitch * 0.5f + 0.3f,
+                                      ca + pitch * 0.5f - 0.3f,
+                                      0.65f,
+                                      2.35f,
+                                      0.22f,
+                                      1};
                     else o = (opening){ca - 0.6f, ca + 0.6f, 0.95f, 2.35f, 0.2f, 0};
                 } else {
                     o = (opening){ca - 0.6f, ca + 0.6f, fy + 0.85f, fy + 2.55f, 0.18f, 0};
@@ -323,7 +335,10 @@ static void building(rn_sb *b, const street_mats *M, const facade *f, float a0, 
                 rn_geom_quad_uv(b, p, eu, ev, u0 + 0.005f, v0 + 0.245f, u0 + 0.245f, v0 + 0.005f);
             }
         }
-        snprintf(name, sizeof name, "%s_%c%d", pass == 0 ? "windows" : pass == 1 ? "shops" : "doors",
+        snprintf(name, sizeof name, "%s_%c%d",
+                 pass == 0   ? "windows"
+                 : pass == 1 ? "shops"
+                             : "doors",
                  f->side > 0 ? 'n' : 's', index);
         rn_sb_mesh_end(b, name, pass == 0 ? M->window : pass == 1 ? M->shop : M->door, pass == 2);
     }
@@ -356,15 +371,22 @@ static void neon_sign(rn_sb *b, const street_mats *M) {
     rn_sb_mesh_end(b, "neon_sign", M->neon, false);
     rn_sb_mesh_begin(b);
     /* the board's face stays 2 cm behind the sign so the two layers never compete for depth */
-    rn_geom_box(b, (float[3]){x0 - 0.08f, y0 - 0.08f, -7.0f}, (float[3]){x1 + 0.08f, y1 + 0.08f, z - 0.02f},
-                1.0f, 0x10);
+    rn_geom_box(b, (float[3]){x0 - 0.08f, y0 - 0.08f, -7.0f},
+                (float[3]){x1 + 0.08f, y1 + 0.08f, z - 0.02f}, 1.0f, 0x10);
     /* two brackets */
-    rn_geom_box(b, (float[3]){x0 + 0.3f, y1 + 0.08f, -7.0f}, (float[3]){x0 + 0.36f, y1 + 0.4f, z - 0.01f}, 1.0f, 0x10);
-    rn_geom_box(b, (float[3]){x1 - 0.36f, y1 + 0.08f, -7.0f}, (float[3]){x1 - 0.3f, y1 + 0.4f, z - 0.01f}, 1.0f, 0x10);
+    rn_geom_box(b, (float[3]){x0 + 0.3f, y1 + 0.08f, -7.0f},
+                (float[3]){x0 + 0.36f, y1 + 0.4f, z - 0.01f}, 1.0f, 0x10);
+    rn_geom_box(b, (float[3]){x1 - 0.36f, y1 + 0.08f, -7.0f},
+                (float[3]){x1 - 0.3f, y1 + 0.4f, z - 0.01f}, 1.0f, 0x10);
     rn_sb_mesh_end(b, "neon_board", M->neon_board, true);
-    rn_light l = {.type = RN_LIGHT_POINT, .pos = {-4.2f, 3.05f, -6.3f}, .dir = {0, 0, 1},
-                  .color = {1.0f, 0.3f, 0.7f}, .intensity_cd = 90.0f, .radius_m = 0.5f,
-                  .range_m = 8.0f, .cast_shadow = false};
+    rn_light l = {.type = RN_LIGHT_POINT,
+                  .pos = {-4.2f, 3.05f, -6.3f},
+                  .dir = {0, 0, 1},
+                  .color = {1.0f, 0.3f, 0.7f},
+                  .intensity_cd = 90.0f,
+                  .radius_m = 0.5f,
+                  .range_m = 8.0f,
+                  .cast_shadow = false};
     rn_sb_light(b, &l);
     l.pos[0] = -2.6f;
     rn_v3set(l.color, 0.2f, 0.85f, 1.0f);
@@ -380,7 +402,9 @@ static void neon_sign(rn_sb *b, const street_mats *M) {
 static void flare_sprite(rn_sb *b, const float c[3], float rx, float ry) {
     uint32_t v[4];
     for (int k = 0; k < 4; k++) {
-        rn_vertex x = {.pos = {c[0], c[1], c[2]}, .normal = {0, 0, 1}, .tangent = {1, 0, 0, 1},
+        rn_vertex x = {.pos = {c[0], c[1], c[2]},
+                       .normal = {0, 0, 1},
+                       .tangent = {1, 0, 0, 1},
                        .uv = {(k & 1) ? rx : -rx, (k & 2) ? ry : -ry}};
         v[k] = rn_sb_vertex(b, &x);
     }
@@ -396,20 +420,21 @@ typedef struct lamp_desc {
 
 static void lamps(rn_sb *b, const street_mats *M) {
     const lamp_desc L[5] = {
-        {2.2f, 1.0f, {0.9f, 0.0f, 2.0f}, false},   /* key light of the close-up */
+        {2.2f, 1.0f, {0.9f, 0.0f, 2.0f}, false},    /* key light of the close-up */
         {-3.0f, -1.0f, {-2.0f, 0.0f, -2.0f}, true}, /* rim from behind the bust */
-        {-20.0f, 1.0f, {-20.0f, 0.0f, 2.5f}, true},
-        {17.0f, -1.0f, {17.0f, 0.0f, -2.5f}, true},
+        {-20.0f, 1.0f, {-20.0f, 0.0f, 2.5f}, true}, {17.0f, -1.0f, {17.0f, 0.0f, -2.5f}, true},
         {30.0f, 1.0f, {30.0f, 0.0f, 2.5f}, false},
     };
     const float pole_h = 4.9f, arm = 1.1f;
     rn_sb_mesh_begin(b);
     for (int i = 0; i < 5; i++) {
         float zp = L[i].zside * 5.7f, za = zp - L[i].zside * arm;
-        rn_geom_cylinder(b, (float[3]){L[i].x, 0.15f, zp}, (float[3]){L[i].x, 0.6f, zp}, 0.12f, 16, true);
-        rn_geom_cylinder(b, (float[3]){L[i].x, 0.6f, zp}, (float[3]){L[i].x, pole_h, zp}, 0.06f, 12, true);
-        rn_geom_cylinder(b, (float[3]){L[i].x, pole_h - 0.05f, zp}, (float[3]){L[i].x, pole_h - 0.05f, za},
-                         0.035f, 10, true);
+        rn_geom_cylinder(b, (float[3]){L[i].x, 0.15f, zp}, (float[3]){L[i].x, 0.6f, zp}, 0.12f, 16,
+                         true);
+        rn_geom_cylinder(b, (float[3]){L[i].x, 0.6f, zp}, (float[3]){L[i].x, pole_h, zp}, 0.06f, 12,
+                         true);
+        rn_geom_cylinder(b, (float[3]){L[i].x, pole_h - 0.05f, zp},
+                         (float[3]){L[i].x, pole_h - 0.05f, za}, 0.035f, 10, true);
         float lo[3] = {L[i].x - 0.22f, pole_h - 0.2f, fminf(za - 0.15f, za + 0.15f)};
         float hi[3] = {L[i].x + 0.22f, pole_h + 0.02f, fmaxf(za - 0.15f, za + 0.15f)};
         rn_geom_box(b, lo, hi, 1.0f, 0x4);
@@ -440,9 +465,14 @@ static void lamps(rn_sb *b, const street_mats *M) {
     }
     for (int i = 0; i < 5; i++) {
         float za = L[i].zside * (5.7f - arm);
-        rn_light l = {.type = RN_LIGHT_SPOT, .pos = {L[i].x, pole_h - 0.25f, za},
-                      .intensity_cd = L[i].sodium ? 2200.0f : 2600.0f, .inner_deg = 35.0f,
-                      .outer_deg = 55.0f, .radius_m = 0.12f, .range_m = 25.0f, .cast_shadow = true};
+        rn_light l = {.type = RN_LIGHT_SPOT,
+                      .pos = {L[i].x, pole_h - 0.25f, za},
+                      .intensity_cd = L[i].sodium ? 2200.0f : 2600.0f,
+                      .inner_deg = 35.0f,
+                      .outer_deg = 55.0f,
+                      .radius_m = 0.12f,
+                      .range_m = 25.0f,
+                      .cast_shadow = true};
         for (int k = 0; k < 3; k++) l.dir[k] = L[i].aim[k] - l.pos[k];
         rn_norm3(l.dir);
         if (L[i].sodium) rn_v3set(l.color, 1.0f, 0.6f, 0.28f);
@@ -450,9 +480,14 @@ static void lamps(rn_sb *b, const street_mats *M) {
         rn_sb_light(b, &l);
     }
     /* warm spill from two shop fronts near the action */
-    rn_light s = {.type = RN_LIGHT_POINT, .pos = {1.5f, 1.6f, -6.2f}, .dir = {0, 0, 1},
-                  .color = {1.0f, 0.7f, 0.4f}, .intensity_cd = 60.0f, .radius_m = 0.8f,
-                  .range_m = 7.0f, .cast_shadow = false};
+    rn_light s = {.type = RN_LIGHT_POINT,
+                  .pos = {1.5f, 1.6f, -6.2f},
+                  .dir = {0, 0, 1},
+                  .color = {1.0f, 0.7f, 0.4f},
+                  .intensity_cd = 60.0f,
+                  .radius_m = 0.8f,
+                  .range_m = 7.0f,
+                  .cast_shadow = false};
     rn_sb_light(b, &s);
     s.pos[0] = -8.0f;
     s.pos[2] = 6.2f;
@@ -463,16 +498,16 @@ static void presets(rn_scene *s) {
     const float eye[3] = {0.0f, 1.63f, 0.075f};
     rn_camera_preset *p = s->presets;
     memset(p, 0, sizeof s->presets);
-    p[NC_PRESET_CLOSEUP] = (rn_camera_preset){"closeup", {0.30f, 1.665f, 0.80f}, {0.0f, 1.64f, 0.05f},
-                                              30.0f, 0.0f, 2.0f};
+    p[NC_PRESET_CLOSEUP] = (rn_camera_preset){
+        "closeup", {0.30f, 1.665f, 0.80f}, {0.0f, 1.64f, 0.05f}, 30.0f, 0.0f, 2.0f};
     float d[3] = {eye[0] - p[0].pos[0], eye[1] - p[0].pos[1], eye[2] - p[0].pos[2]};
     p[NC_PRESET_CLOSEUP].focus_m = rn_len3(d);
-    p[NC_PRESET_STREET] = (rn_camera_preset){"street", {-17.0f, 1.7f, 2.2f}, {8.0f, 2.6f, -1.2f},
-                                             55.0f, 10.0f, 2.0f};
-    p[NC_PRESET_PUDDLE] = (rn_camera_preset){"puddle", {-1.0f, 0.3f, 3.4f}, {-4.5f, 1.2f, -7.0f},
-                                             50.0f, 4.0f, 2.0f};
-    p[NC_PRESET_OVERVIEW] = (rn_camera_preset){"overview", {-22.0f, 16.0f, 2.0f}, {4.0f, 0.0f, -0.5f},
-                                               50.0f, 27.0f, 1.0f};
+    p[NC_PRESET_STREET] =
+        (rn_camera_preset){"street", {-17.0f, 1.7f, 2.2f}, {8.0f, 2.6f, -1.2f}, 55.0f, 10.0f, 2.0f};
+    p[NC_PRESET_PUDDLE] =
+        (rn_camera_preset){"puddle", {-1.0f, 0.3f, 3.4f}, {-4.5f, 1.2f, -7.0f}, 50.0f, 4.0f, 2.0f};
+    p[NC_PRESET_OVERVIEW] = (rn_camera_preset){
+        "overview", {-22.0f, 16.0f, 2.0f}, {4.0f, 0.0f, -0.5f}, 50.0f, 27.0f, 1.0f};
     s->preset_count = NC_PRESET_COUNT;
 }
 

@@ -9,9 +9,9 @@
 #include "rn_scene_int.h"
 
 typedef struct texctx {
-    int n;        /* texture size */
-    float *h;     /* scratch height field, n*n */
-    float *aux;   /* scratch, n*n */
+    int n;         /* texture size */
+    float *h;      /* scratch height field, n*n */
+    float *aux;    /* scratch, n*n */
     float *row[4]; /* per-row noise scratch, n each */
     uint32_t *rid; /* per-row cell ids, n */
 } texctx;
@@ -72,7 +72,8 @@ static void tex_cobble(const texctx *c, uint8_t *alb, uint8_t *nrm) {
             c->aux[(size_t)y * n + x] = rn_smoothstepf(level + 0.04f, level - 0.04f, hh);
             float tint = 0.75f + 0.35f * rnd, g2 = 0.85f + 0.3f * grain[x];
             float br = (0.30f + 0.05f * rn_hash01(id * 7u)) * tint * g2, gap = 1.0f - stone;
-            float r = br * (1.02f + 0.1f * (rn_hash01(id * 13u) - 0.5f)), g = br * 0.97f, b = br * 0.92f;
+            float r = br * (1.02f + 0.1f * (rn_hash01(id * 13u) - 0.5f)), g = br * 0.97f,
+                  b = br * 0.92f;
             r = rn_mixf(r, 0.12f, gap * 0.8f);
             g = rn_mixf(g, 0.10f, gap * 0.8f);
             b = rn_mixf(b, 0.08f, gap * 0.8f);
@@ -94,10 +95,12 @@ static void tex_asphalt(const texctx *c, uint8_t *alb, uint8_t *nrm) {
         rn_fbm2_row(0.0f, 4.0f * inv, v * 4.0f, 4, 3, 11u, n, dip);
         for (int x = 0; x < n; x++) {
             float fine = rn_hash01(rn_hash3i(x, y, 77));
-            float hh = 0.5f + 0.05f * (fine - 0.5f) + 0.08f * (mid[x] - 0.5f) + 0.55f * (dip[x] - 0.5f);
+            float hh =
+                0.5f + 0.05f * (fine - 0.5f) + 0.08f * (mid[x] - 0.5f) + 0.55f * (dip[x] - 0.5f);
             c->h[(size_t)y * n + x] = rn_clampf(hh, 0.0f, 1.0f);
             c->aux[(size_t)y * n + x] = rn_smoothstepf(0.42f, 0.36f, hh);
-            float g = 0.10f + 0.05f * fine + 0.04f * mid[x] + 0.04f * rn_smoothstepf(0.5f, 0.8f, dip[x]);
+            float g =
+                0.10f + 0.05f * fine + 0.04f * mid[x] + 0.04f * rn_smoothstepf(0.5f, 0.8f, dip[x]);
             put(alb, n, x, y, g, g, g * 1.02f, 1.0f);
         }
     }
@@ -152,7 +155,8 @@ static void tex_plaster(const texctx *c, uint8_t *alb, uint8_t *nrm) {
         rn_vnoise2_row_add(0.0f, 24.0f * inv, v * 1.5f, 24, 47u, 1.0f, n, streak);
         for (int x = 0; x < n; x++) {
             c->h[(size_t)y * n + x] = f[x];
-            float k = (0.72f + 0.2f * f[x]) * (0.75f + 0.35f * stain[x]) * (0.9f + 0.15f * streak[x]);
+            float k =
+                (0.72f + 0.2f * f[x]) * (0.75f + 0.35f * stain[x]) * (0.9f + 0.15f * streak[x]);
             put(alb, n, x, y, 0.62f * k, 0.56f * k, 0.47f * k, 1.0f);
         }
     }
@@ -169,8 +173,8 @@ static void tex_windows(const texctx *c, uint8_t *emi, uint8_t *unused) {
         float v = (float)(y % cs) / cs;
         zero_row(fine, n);
         for (int ci = 0; ci < 4; ci++)
-            rn_vnoise2_row_add((float)(cj * 4 + ci) * 3.0f, 20.0f / (float)cs, v * 20.0f, 1 << 12, 5u, 1.0f,
-                               cs, fine + ci * cs);
+            rn_vnoise2_row_add((float)(cj * 4 + ci) * 3.0f, 20.0f / (float)cs, v * 20.0f, 1 << 12,
+                               5u, 1.0f, cs, fine + ci * cs);
         for (int x = 0; x < n; x++) {
             int ci = x / cs, cell = cj * 4 + ci;
             float u = (float)(x % cs) / cs;
@@ -180,11 +184,13 @@ static void tex_windows(const texctx *c, uint8_t *emi, uint8_t *unused) {
             float mull = (fabsf(u - 0.5f) < 0.025f || fabsf(v - 0.62f) < 0.02f) ? 1.0f : 0.0f;
             float r = 0, g = 0, b = 0, fn = fine[x];
             if (!frame && !mull) {
-                if (kind == 0 || kind == 3) { /* warm interior, lamp hotspot, curtains at the sides */
+                if (kind == 0 ||
+                    kind == 3) { /* warm interior, lamp hotspot, curtains at the sides */
                     float hx = 0.3f + 0.4f * rn_hash01(h), hy = 0.35f + 0.3f * rn_hash01(h >> 3);
                     float d2 = (u - hx) * (u - hx) + (v - hy) * (v - hy);
                     float k = 0.35f + 0.65f * expf(-d2 * 6.0f);
-                    float curtain = kind == 3 ? rn_smoothstepf(0.28f, 0.18f, fminf(u, 1.0f - u)) : 0.0f;
+                    float curtain =
+                        kind == 3 ? rn_smoothstepf(0.28f, 0.18f, fminf(u, 1.0f - u)) : 0.0f;
                     float fold = 0.7f + 0.3f * sinf(u * 60.0f);
                     r = k * 1.0f;
                     g = k * (0.62f + 0.1f * rn_hash01(h >> 7));
@@ -214,7 +220,9 @@ static void tex_windows(const texctx *c, uint8_t *emi, uint8_t *unused) {
 
 /* ---- neon sign: "NOCTURNE" in pink tubes inside a cyan frame; the layer maps onto a 4:1
  * quad, so distances are measured in sign units (x 0..4, y 0..1). */
-typedef struct seg { float ax, ay, bx, by; } seg;
+typedef struct seg {
+    float ax, ay, bx, by;
+} seg;
 /* squared distance from (px, py) to segment s */
 static float dseg2(float px, float py, const seg *s) {
     float vx = s->bx - s->ax, vy = s->by - s->ay, wx = px - s->ax, wy = py - s->ay;
@@ -224,19 +232,57 @@ static float dseg2(float px, float py, const seg *s) {
 }
 static int letter_segs(char ch, seg *o) {
     int n = 0;
-#define S(a, b, c, d) o[n++] = (seg){a, b, c, d}
+#define S(a, b, c, d)                                                                              \
+    o[n++] = (seg) { a, b, c, d }
     switch (ch) {
-    case 'N': S(0, 0, 0, 1); S(0, 1, 1, 0); S(1, 0, 1, 1); break;
-    case 'O': S(0, 0.15f, 0, 0.85f); S(0.15f, 1, 0.85f, 1); S(1, 0.85f, 1, 0.15f); S(0.85f, 0, 0.15f, 0);
-        S(0, 0.85f, 0.15f, 1); S(0.85f, 1, 1, 0.85f); S(1, 0.15f, 0.85f, 0); S(0.15f, 0, 0, 0.15f); break;
-    case 'C': S(1, 1, 0.15f, 1); S(0.15f, 1, 0, 0.85f); S(0, 0.85f, 0, 0.15f); S(0, 0.15f, 0.15f, 0);
-        S(0.15f, 0, 1, 0); break;
-    case 'T': S(0, 1, 1, 1); S(0.5f, 1, 0.5f, 0); break;
-    case 'U': S(0, 1, 0, 0.15f); S(0, 0.15f, 0.15f, 0); S(0.15f, 0, 0.85f, 0); S(0.85f, 0, 1, 0.15f);
-        S(1, 0.15f, 1, 1); break;
-    case 'R': S(0, 0, 0, 1); S(0, 1, 0.85f, 1); S(0.85f, 1, 1, 0.85f); S(1, 0.85f, 1, 0.65f);
-        S(1, 0.65f, 0.85f, 0.5f); S(0.85f, 0.5f, 0, 0.5f); S(0.45f, 0.5f, 1, 0); break;
-    case 'E': S(1, 1, 0, 1); S(0, 1, 0, 0); S(0, 0, 1, 0); S(0, 0.5f, 0.75f, 0.5f); break;
+    case 'N':
+        S(0, 0, 0, 1);
+        S(0, 1, 1, 0);
+        S(1, 0, 1, 1);
+        break;
+    case 'O':
+        S(0, 0.15f, 0, 0.85f);
+        S(0.15f, 1, 0.85f, 1);
+        S(1, 0.85f, 1, 0.15f);
+        S(0.85f, 0, 0.15f, 0);
+        S(0, 0.85f, 0.15f, 1);
+        S(0.85f, 1, 1, 0.85f);
+        S(1, 0.15f, 0.85f, 0);
+        S(0.15f, 0, 0, 0.15f);
+        break;
+    case 'C':
+        S(1, 1, 0.15f, 1);
+        S(0.15f, 1, 0, 0.85f);
+        S(0, 0.85f, 0, 0.15f);
+        S(0, 0.15f, 0.15f, 0);
+        S(0.15f, 0, 1, 0);
+        break;
+    case 'T':
+        S(0, 1, 1, 1);
+        S(0.5f, 1, 0.5f, 0);
+        break;
+    case 'U':
+        S(0, 1, 0, 0.15f);
+        S(0, 0.15f, 0.15f, 0);
+        S(0.15f, 0, 0.85f, 0);
+        S(0.85f, 0, 1, 0.15f);
+        S(1, 0.15f, 1, 1);
+        break;
+    case 'R':
+        S(0, 0, 0, 1);
+        S(0, 1, 0.85f, 1);
+        S(0.85f, 1, 1, 0.85f);
+        S(1, 0.85f, 1, 0.65f);
+        S(1, 0.65f, 0.85f, 0.5f);
+        S(0.85f, 0.5f, 0, 0.5f);
+        S(0.45f, 0.5f, 1, 0);
+        break;
+    case 'E':
+        S(1, 1, 0, 1);
+        S(0, 1, 0, 0);
+        S(0, 0, 1, 0);
+        S(0, 0.5f, 0.75f, 0.5f);
+        break;
     default: break;
     }
 #undef S
@@ -271,12 +317,16 @@ static void tex_neon(const texctx *c, uint8_t *emi, uint8_t *unused) {
             dl = sqrtf(dl);
             /* frame: rounded rectangle outline */
             float fx = fabsf(px - 2.0f) - 1.9f, fy = fabsf(py - 0.5f) - 0.42f;
-            float df = fabsf(fx > 0 || fy > 0 ? sqrtf(fmaxf(fx, 0) * fmaxf(fx, 0) + fmaxf(fy, 0) * fmaxf(fy, 0)) +
-                                                 fminf(fmaxf(fx, fy), 0.0f)
-                                               : fmaxf(fx, fy));
+            float df =
+                fabsf(fx > 0 || fy > 0
+                          ? sqrtf(fmaxf(fx, 0) * fmaxf(fx, 0) + fmaxf(fy, 0) * fmaxf(fy, 0)) +
+                                fminf(fmaxf(fx, fy), 0.0f)
+                          : fmaxf(fx, fy));
             /* glows beyond 0.35 units are below half an 8-bit step: skip their exp */
-            float cl = rn_smoothstepf(tube, tube * 0.4f, dl), gl = dl < 0.35f ? 0.35f * expf(-dl / 0.05f) : 0.0f;
-            float cf = rn_smoothstepf(tube, tube * 0.4f, df), gf = df < 0.35f ? 0.3f * expf(-df / 0.05f) : 0.0f;
+            float cl = rn_smoothstepf(tube, tube * 0.4f, dl),
+                  gl = dl < 0.35f ? 0.35f * expf(-dl / 0.05f) : 0.0f;
+            float cf = rn_smoothstepf(tube, tube * 0.4f, df),
+                  gf = df < 0.35f ? 0.3f * expf(-df / 0.05f) : 0.0f;
             /* tube cores run hot (whitish), glows keep the hue */
             float r = cl * 1.0f + gl * 1.0f + cf * 0.6f + gf * 0.05f;
             float g = cl * 0.55f + gl * 0.12f + cf * 1.0f + gf * 0.8f;
@@ -313,7 +363,8 @@ static void tex_skin(const texctx *c, uint8_t *alb, uint8_t *nrm) {
             float r = 0.80f * k * (1.0f + 0.03f * lo), g = 0.575f * k * (1.0f - 0.02f * bl),
                   b = 0.47f * k * (1.0f - 0.03f * lo);
             /* cheeks, nose tip and ears flush redder */
-            float cheek = expf(-((aa - 0.55f) * (aa - 0.55f)) / 0.035f - ((yl + 0.03f) * (yl + 0.03f)) / 0.0008f);
+            float cheek = expf(-((aa - 0.55f) * (aa - 0.55f)) / 0.035f -
+                               ((yl + 0.03f) * (yl + 0.03f)) / 0.0008f);
             float nose = expf(-(aa * aa) / 0.008f - ((yl + 0.033f) * (yl + 0.033f)) / 0.0003f);
             float flush = fminf(0.5f * cheek + 0.3f * nose, 0.6f);
             r = rn_mixf(r, 0.84f, flush);
@@ -328,7 +379,8 @@ static void tex_skin(const texctx *c, uint8_t *alb, uint8_t *nrm) {
             /* stubble: jaw, chin and upper lip, a soft cool shadow with a faint grain */
             float jaw = rn_smoothstepf(-0.035f, -0.06f, yl) * rn_smoothstepf(-0.14f, -0.11f, yl) *
                         rn_smoothstepf(1.6f, 1.2f, aa);
-            float upper = rn_smoothstepf(0.25f, 0.15f, aa) * rn_smoothstepf(0.013f, 0.005f, fabsf(yl + 0.056f));
+            float upper = rn_smoothstepf(0.25f, 0.15f, aa) *
+                          rn_smoothstepf(0.013f, 0.005f, fabsf(yl + 0.056f));
             float stub = fmaxf(jaw * (1.0f - lip), upper) * (0.85f + 0.3f * (grain[x] - 0.5f));
             r = rn_mixf(r, 0.45f, 0.35f * stub);
             g = rn_mixf(g, 0.38f, 0.35f * stub);

@@ -83,27 +83,32 @@ int main(int argc, char **argv) {
                 char q[256];
                 snprintf(q, sizeof q, "%s:%s", presets[a], fstops[b]);
                 if (only && strcmp(only, q)) continue;
-                snprintf(q, sizeof q, "width=%d&height=%d&preset=%s&fstop=%s&ev100=auto", w, h, presets[a], fstops[b]);
+                snprintf(q, sizeof q, "width=%d&height=%d&preset=%s&fstop=%s&ev100=auto", w, h,
+                         presets[a], fstops[b]);
                 /* naive f/1.4 costs seconds a frame: one repetition is plenty */
                 t[mode][a][b] = measure(r, q, mode ? 1 : reps);
             }
         rn_renderer_destroy(r);
     }
     printf("%dx%d, dof passes (prepare+scatter+resolve), GPU ms, best of %d\n", w, h, reps);
-    printf("%-8s %-6s %10s %10s %12s %12s %8s\n", "preset", "fstop", "dof", "scatter", "naive dof", "naive scat", "ratio");
+    printf("%-8s %-6s %10s %10s %12s %12s %8s\n", "preset", "fstop", "dof", "scatter", "naive dof",
+           "naive scat", "ratio");
     for (int a = 0; a < 2; a++)
         for (int b = 0; b < 2; b++) {
             if (naive)
-                printf("%-8s f/%-4s %10.1f %10.1f %12.1f %12.1f %8.3f\n", presets[a], fstops[b], t[0][a][b].dof,
-                       t[0][a][b].scatter, t[1][a][b].dof, t[1][a][b].scatter, t[0][a][b].dof / t[1][a][b].dof);
+                printf("%-8s f/%-4s %10.1f %10.1f %12.1f %12.1f %8.3f\n", presets[a], fstops[b],
+                       t[0][a][b].dof, t[0][a][b].scatter, t[1][a][b].dof, t[1][a][b].scatter,
+                       t[0][a][b].dof / t[1][a][b].dof);
             else
-                printf("%-8s f/%-4s %10.1f %10.1f\n", presets[a], fstops[b], t[0][a][b].dof, t[0][a][b].scatter);
+                printf("%-8s f/%-4s %10.1f %10.1f\n", presets[a], fstops[b], t[0][a][b].dof,
+                       t[0][a][b].scatter);
         }
     printf("heuristic passes, GPU ms (of the best repetition)\n");
-    printf("%-8s %-6s %10s %10s %10s %10s\n", "preset", "fstop", "prepare", "classify", "scatter", "resolve");
+    printf("%-8s %-6s %10s %10s %10s %10s\n", "preset", "fstop", "prepare", "classify", "scatter",
+           "resolve");
     for (int a = 0; a < 2; a++)
         for (int b = 0; b < 2; b++)
-            printf("%-8s f/%-4s %10.1f %10.1f %10.1f %10.1f\n", presets[a], fstops[b], t[0][a][b].prepare,
-                   t[0][a][b].classify, t[0][a][b].scatter, t[0][a][b].resolve);
+            printf("%-8s f/%-4s %10.1f %10.1f %10.1f %10.1f\n", presets[a], fstops[b],
+                   t[0][a][b].prepare, t[0][a][b].classify, t[0][a][b].scatter, t[0][a][b].resolve);
     return 0;
 }

@@ -134,14 +134,16 @@ static void run_load(int w, int h, int conns) {
         free(s.d);
         curl_easy_cleanup(c);
     }
-    double r_sum0 = metric("nocturne_render_seconds_sum"), r_n0 = metric("nocturne_render_seconds_count");
+    double r_sum0 = metric("nocturne_render_seconds_sum"),
+           r_n0 = metric("nocturne_render_seconds_count");
     double t0 = now_s();
     L.t_end = t0 + g_seconds;
     pthread_t th[64];
     for (int i = 0; i < conns; i++) pthread_create(&th[i], NULL, load_main, &L);
     for (int i = 0; i < conns; i++) pthread_join(th[i], NULL);
     double wall = now_s() - t0;
-    double r_sum = metric("nocturne_render_seconds_sum") - r_sum0, r_n = metric("nocturne_render_seconds_count") - r_n0;
+    double r_sum = metric("nocturne_render_seconds_sum") - r_sum0,
+           r_n = metric("nocturne_render_seconds_count") - r_n0;
     qsort(L.lat, L.nlat, sizeof *L.lat, cmp_d);
     double rps = (double)L.nlat / wall;
     double p50 = L.nlat ? L.lat[L.nlat / 2] * 1e3 : 0;
@@ -149,7 +151,8 @@ static void run_load(int w, int h, int conns) {
     double render_only = r_sum > 0 ? r_n / r_sum : 0;
     printf("%4dx%-4d png  conns %2d: %6.2f req/s  p50 %8.1f ms  p99 %8.1f ms  errors %d  "
            "render-only %6.2f frames/s  ratio %.2f\n",
-           w, h, conns, rps, p50, p99, L.errors, render_only, render_only > 0 ? rps / render_only : 0);
+           w, h, conns, rps, p50, p99, L.errors, render_only,
+           render_only > 0 ? rps / render_only : 0);
     fflush(stdout);
     free(L.lat);
     pthread_mutex_destroy(&L.mu);
@@ -167,7 +170,7 @@ static size_t on_stream(char *p, size_t sz, size_t nm, void *user) {
     for (size_t i = 0; i + 15 <= n; i++)
         if (p[i] == '-' && !memcmp(p + i, "--nocturneframe", 15)) {
             s->delims++;
-            if (s->delims == 2) s->t_first = now_s();        /* first part complete */
+            if (s->delims == 2) s->t_first = now_s(); /* first part complete */
             else if (s->delims > 2) s->parts_after_first++;
         }
     return now_s() < s->t_end ? n : 0;
@@ -180,7 +183,8 @@ static void run_stream(void) {
     snprintf(url, sizeof url, "%s/v1/sessions", g_url);
     curl_easy_setopt(c, CURLOPT_URL, url);
     curl_easy_setopt(c, CURLOPT_POSTFIELDS,
-                     "{\"width\":640,\"height\":360,\"camera\":{\"preset\":\"closeup\"},\"animate\":true,\"fps\":60}");
+                     "{\"width\":640,\"height\":360,\"camera\":{\"preset\":\"closeup\"},"
+                     "\"animate\":true,\"fps\":60}");
     struct curl_slist *hl = curl_slist_append(NULL, "Content-Type: application/json");
     curl_easy_setopt(c, CURLOPT_HTTPHEADER, hl);
     curl_easy_setopt(c, CURLOPT_WRITEFUNCTION, on_data);
@@ -196,17 +200,21 @@ static void run_stream(void) {
     snprintf(id, sizeof id, "%.32s", k + 6);
     curl_easy_reset(c);
     snprintf(url, sizeof url, "%s/v1/sessions/%s/stream", g_url, id);
-    double r_sum0 = metric("nocturne_render_seconds_sum"), r_n0 = metric("nocturne_render_seconds_count");
+    double r_sum0 = metric("nocturne_render_seconds_sum"),
+           r_n0 = metric("nocturne_render_seconds_count");
     stream_count sc = {.t_end = now_s() + g_seconds + 5};
     curl_easy_setopt(c, CURLOPT_URL, url);
     curl_easy_setopt(c, CURLOPT_WRITEFUNCTION, on_stream);
     curl_easy_setopt(c, CURLOPT_WRITEDATA, &sc);
     curl_easy_perform(c);
     double dt = now_s() - sc.t_first;
-    double r_sum = metric("nocturne_render_seconds_sum") - r_sum0, r_n = metric("nocturne_render_seconds_count") - r_n0;
+    double r_sum = metric("nocturne_render_seconds_sum") - r_sum0,
+           r_n = metric("nocturne_render_seconds_count") - r_n0;
     double fps = dt > 0 ? sc.parts_after_first / dt : 0, render_only = r_sum > 0 ? r_n / r_sum : 0;
-    printf("stream 640x360 closeup animate: %d parts in %.1f s after the first: %.2f fps  render-only %.2f "
-           "frames/s  ratio %.2f\n", sc.parts_after_first, dt, fps, render_only, render_only > 0 ? fps / render_only : 0);
+    printf("stream 640x360 closeup animate: %d parts in %.1f s after the first: %.2f fps  "
+           "render-only %.2f "
+           "frames/s  ratio %.2f\n",
+           sc.parts_after_first, dt, fps, render_only, render_only > 0 ? fps / render_only : 0);
     curl_easy_reset(c);
     snprintf(url, sizeof url, "%s/v1/sessions/%s", g_url, id);
     curl_easy_setopt(c, CURLOPT_URL, url);
@@ -226,7 +234,8 @@ static pid_t start_server(const char *bin) {
     if (pid == 0) {
         dup2(fds[1], 2);
         close(fds[0]);
-        execl(bin, bin, "serve", "--listen", "127.0.0.1", "--port", "0", "--queue", "64", (char *)NULL);
+        execl(bin, bin, "serve", "--listen", "127.0.0.1", "--port", "0", "--queue", "64",
+              (char *)NULL);
         _exit(127);
     }
     close(fds[1]);
@@ -259,7 +268,8 @@ int main(int argc, char **argv) {
         else if (!strcmp(argv[i], "--only")) only = argv[i + 1];
     }
     if (!server && !g_url[0]) {
-        fprintf(stderr, "usage: bench_http --server PATH/nocturne | --url URL [--seconds S] [--only load|stream]\n");
+        fprintf(stderr, "usage: bench_http --server PATH/nocturne | --url URL [--seconds S] "
+                        "[--only load|stream]\n");
         return 2;
     }
     curl_global_init(CURL_GLOBAL_DEFAULT);

@@ -38,8 +38,8 @@ static double pass_ms(const rn_frame *f, const char *prefix) {
     return t;
 }
 
-static void run(rn_renderer *r, const char *query, bool reference, int n, double *light_med, double *light_min,
-                double *frame_med, double *frame_min, pass_table *passes) {
+static void run(rn_renderer *r, const char *query, bool reference, int n, double *light_med,
+                double *light_min, double *frame_med, double *frame_min, pass_table *passes) {
     nc_frame_params p;
     api_params_defaults(&p);
     api_errors e;
@@ -59,7 +59,8 @@ static void run(rn_renderer *r, const char *query, bool reference, int n, double
         if (rn_render(r, &p, &f) != RN_OK) exit(1);
         double t = now_ms() - t0;
         if (i >= 0) {
-            lt[i] = pass_ms(&f, "lighting") + pass_ms(&f, "edge list"); /* pass 1 (with the heuristic), list, pass 2 */
+            lt[i] = pass_ms(&f, "lighting") +
+                    pass_ms(&f, "edge list"); /* pass 1 (with the heuristic), list, pass 2 */
             ft[i] = t;
             if (passes && i == 0) {
                 np = f.pass_count < MAX_PASSES ? f.pass_count : MAX_PASSES;
@@ -111,7 +112,8 @@ int main(int argc, char **argv) {
     rn_renderer *r;
     rn_renderer_desc d = {0};
     if (rn_renderer_create(&d, &r) != RN_OK) return 1;
-    printf("device: %s; 1280x720, dof off, %d warm runs (median / min, ms)\n\n", rn_renderer_device_name(r), n);
+    printf("device: %s; 1280x720, dof off, %d warm runs (median / min, ms)\n\n",
+           rn_renderer_device_name(r), n);
     const char *presets[] = {"closeup", "street"};
     for (int i = 0; i < 2; i++) {
         char q4[128], q1[128];
@@ -128,7 +130,8 @@ int main(int argc, char **argv) {
         printf("  %-28s %4.0f/%4.0f %4.0f/%4.0f\n", "4x all samples (reference)", lr, lrn, fr, frn);
         printf("  %-28s %4.0f/%4.0f %4.0f/%4.0f\n", "1x", l1, l1n, f1, f1n);
         printf("  ratios (medians): edge-optimised / all-samples lighting %.2f (target <= 0.40); "
-               "4x / 1x frame %.2f (target <= 1.50)\n", lo / lr, fo / f1);
+               "4x / 1x frame %.2f (target <= 1.50)\n",
+               lo / lr, fo / f1);
         /* where the 4x frame's extra time goes: each pass at 4x (edge-optimised) and at 1x */
         printf("  per pass (GPU medians)           4x      1x   4x-1x\n");
         double extra = 0;
@@ -147,8 +150,8 @@ int main(int argc, char **argv) {
         double x, xn, g4, g4n, g1, g1n;
         run(r, d4, false, n, &x, &xn, &g4, &g4n, NULL);
         run(r, d1, false, n, &x, &xn, &g1, &g1n, NULL);
-        printf("  default frame (all effects, dof on): 4x %.0f/%.0f, 1x %.0f/%.0f, ratio %.2f\n\n", g4, g4n, g1,
-               g1n, g4 / g1);
+        printf("  default frame (all effects, dof on): 4x %.0f/%.0f, 1x %.0f/%.0f, ratio %.2f\n\n",
+               g4, g4n, g1, g1n, g4 / g1);
     }
     rn_renderer_destroy(r);
     return 0;

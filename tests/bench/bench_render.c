@@ -32,8 +32,7 @@ static double median(double *v, int n) {
 
 static double minimum(const double *v, int n) {
     double m = v[0];
-    for (int i = 1; i < n; i++)
-        m = v[i] < m ? v[i] : m;
+    for (int i = 1; i < n; i++) m = v[i] < m ? v[i] : m;
     return m;
 }
 

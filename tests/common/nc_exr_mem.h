@@ -11,8 +11,9 @@ typedef struct nc_exr_mem {
     size_t size;
 } nc_exr_mem;
 
-static inline int64_t nc_exr_mem_read(exr_const_context_t ctxt, void *user, void *buffer, uint64_t sz,
-                                      uint64_t offset, exr_stream_error_func_ptr_t error_cb) {
+static inline int64_t nc_exr_mem_read(exr_const_context_t ctxt, void *user, void *buffer,
+                                      uint64_t sz, uint64_t offset,
+                                      exr_stream_error_func_ptr_t error_cb) {
     (void)ctxt, (void)error_cb;
     const nc_exr_mem *m = user;
     if (offset >= m->size) return 0;
@@ -27,7 +28,8 @@ static inline int64_t nc_exr_mem_size(exr_const_context_t ctxt, void *user) {
 }
 
 /* exr_start_read on src (which must outlive ctx) with the given context flags. */
-static inline exr_result_t nc_exr_mem_open(exr_context_t *ctx, nc_exr_mem *src, int flags, const char *name) {
+static inline exr_result_t nc_exr_mem_open(exr_context_t *ctx, nc_exr_mem *src, int flags,
+                                           const char *name) {
     exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
     init.user_data = src;
     init.read_fn = nc_exr_mem_read;

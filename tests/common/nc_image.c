@@ -93,17 +93,14 @@ double nc_srgb_to_linear(double c) {
     return c <= 0.04045 ? c / 12.92 : pow((c + 0.055) / 1.055, 2.4);
 }
 
-double nc_luminance(double r, double g, double b) {
-    return 0.2126 * r + 0.7152 * g + 0.0722 * b;
-}
+double nc_luminance(double r, double g, double b) { return 0.2126 * r + 0.7152 * g + 0.0722 * b; }
 
 double nc_mean_luminance(const uint8_t *rgba, int w, int h, int x, int y, int rw, int rh) {
     int x0 = x < 0 ? 0 : x, y0 = y < 0 ? 0 : y;
     int x1 = x + rw > w ? w : x + rw, y1 = y + rh > h ? h : y + rh;
     if (x1 <= x0 || y1 <= y0) return -1.0;
     double lut[256];
-    for (int i = 0; i < 256; i++)
-        lut[i] = nc_srgb_to_linear(i / 255.0);
+    for (int i = 0; i < 256; i++) lut[i] = nc_srgb_to_linear(i / 255.0);
     double sum = 0;
     for (int yy = y0; yy < y1; yy++)
         for (int xx = x0; xx < x1; xx++) {

@@ -23,14 +23,14 @@ static inline bool nc_params_same(const nc_frame_params *a, const nc_frame_param
               nc_dbl_same(a->focal_length_mm, b->focal_length_mm) && a->bokeh == b->bokeh &&
               a->bokeh_blades == b->bokeh_blades &&
               nc_dbl_same(a->bokeh_rotation_deg, b->bokeh_rotation_deg) &&
-              a->ev100_auto == b->ev100_auto &&
-              nc_dbl_same(a->ev100, b->ev100) && a->effects == b->effects &&
-              nc_dbl_same(a->time_s, b->time_s) && a->seed == b->seed &&
+              a->ev100_auto == b->ev100_auto && nc_dbl_same(a->ev100, b->ev100) &&
+              a->effects == b->effects && nc_dbl_same(a->time_s, b->time_s) && a->seed == b->seed &&
               a->accumulate == b->accumulate && a->view == b->view && a->format == b->format &&
               a->quality == b->quality && a->exr_compression == b->exr_compression &&
               a->exr_layers == b->exr_layers && a->animate == b->animate && a->fps == b->fps;
     for (int i = 0; i < 3 && ok; i++)
-        ok = nc_dbl_same(a->cam_pos[i], b->cam_pos[i]) && nc_dbl_same(a->cam_target[i], b->cam_target[i]);
+        ok = nc_dbl_same(a->cam_pos[i], b->cam_pos[i]) &&
+             nc_dbl_same(a->cam_target[i], b->cam_target[i]);
     return ok;
 }
 
@@ -74,8 +74,11 @@ static inline void nc_fuzz_check_accepted(const nc_frame_params *p) {
 static inline bool nc_utf8_ok(const char *s) {
     const unsigned char *u = (const unsigned char *)s;
     while (*u) {
-        int n = *u < 0x80 ? 0 : (*u >= 0xC2 && *u <= 0xDF) ? 1 : (*u >= 0xE0 && *u <= 0xEF) ? 2
-                                : (*u >= 0xF0 && *u <= 0xF4) ? 3 : -1;
+        int n = *u < 0x80                    ? 0
+                : (*u >= 0xC2 && *u <= 0xDF) ? 1
+                : (*u >= 0xE0 && *u <= 0xEF) ? 2
+                : (*u >= 0xF0 && *u <= 0xF4) ? 3
+                                             : -1;
         if (n < 0) return false;
         unsigned cp = n == 0 ? *u : *u & (0x3F >> n);
         for (int i = 1; i <= n; i++) {

@@ -98,8 +98,7 @@ static size_t on_data(char *p, size_t sz, size_t nm, void *user) {
     size_t n = sz * nm;
     if (b->n + n + 1 > b->cap) {
         size_t cap = b->cap ? b->cap * 2 : 65536;
-        while (cap < b->n + n + 1)
-            cap *= 2;
+        while (cap < b->n + n + 1) cap *= 2;
         char *d = realloc(b->d, cap);
         if (!d) return 0;
         b->d = d;
@@ -129,11 +128,9 @@ static size_t on_header(char *p, size_t sz, size_t nm, void *user) {
     size_t n = sz * nm;
     if (n > 6 && !strncasecmp(p, "ETag:", 5)) {
         const char *v = p + 5;
-        while (*v == ' ')
-            v++;
+        while (*v == ' ') v++;
         size_t k = n - (size_t)(v - p);
-        while (k && (v[k - 1] == '\r' || v[k - 1] == '\n' || v[k - 1] == ' '))
-            k--;
+        while (k && (v[k - 1] == '\r' || v[k - 1] == '\n' || v[k - 1] == ' ')) k--;
         if (k >= sizeof b->etag) k = sizeof b->etag - 1;
         memcpy(b->etag, v, k);
         b->etag[k] = 0;
@@ -534,10 +531,8 @@ static void *client_main(void *arg) {
     CURL *c = curl_easy_init(), *c2 = curl_easy_init();
     unsigned seed = (unsigned)wk->index * 7919u + (unsigned)wk->rounds;
     for (int r = 0; r < wk->rounds; r++) {
-        if (one(c, c2, (wk->index + r) % KINDS, &seed))
-            atomic_fetch_add(&g_ok, 1);
-        else
-            atomic_fetch_add(&g_bad, 1);
+        if (one(c, c2, (wk->index + r) % KINDS, &seed)) atomic_fetch_add(&g_ok, 1);
+        else atomic_fetch_add(&g_bad, 1);
     }
     curl_easy_cleanup(c2);
     curl_easy_cleanup(c);
@@ -551,8 +546,7 @@ static void run_round(int rounds) {
         wk[i] = (worker){i, rounds};
         pthread_create(&th[i], NULL, client_main, &wk[i]);
     }
-    for (int i = 0; i < CLIENTS; i++)
-        pthread_join(th[i], NULL);
+    for (int i = 0; i < CLIENTS; i++) pthread_join(th[i], NULL);
 }
 
 static long rss_kb(const char *pid) {

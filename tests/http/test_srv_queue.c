@@ -13,7 +13,7 @@
 
 typedef struct fake {
     int delay_ms;
-    atomic_int in_render;  /* renders running now: must never exceed 1 */
+    atomic_int in_render; /* renders running now: must never exceed 1 */
     atomic_int max_in_render;
     pthread_t render_thread;
     atomic_int thread_mismatch;
@@ -52,19 +52,41 @@ static void f_release(void *impl, rn_frame *fr) {
     free(fr->rgba8);
     memset(fr, 0, sizeof *fr);
 }
-static const char *f_name(void *impl) { (void)impl; return "fake device"; }
-static const char *f_build(void *impl) { (void)impl; return "fake-build"; }
-static char *f_scene(void *impl, nc_scene_id s) { (void)impl; (void)s; return NULL; }
-static uint32_t f_fx(void *impl) { (void)impl; return 0x3; }
-static bool f_lost(void *impl) { (void)impl; return false; }
+static const char *f_name(void *impl) {
+    (void)impl;
+    return "fake device";
+}
+static const char *f_build(void *impl) {
+    (void)impl;
+    return "fake-build";
+}
+static char *f_scene(void *impl, nc_scene_id s) {
+    (void)impl;
+    (void)s;
+    return NULL;
+}
+static uint32_t f_fx(void *impl) {
+    (void)impl;
+    return 0x3;
+}
+static bool f_lost(void *impl) {
+    (void)impl;
+    return false;
+}
 static void f_destroy(void *impl) { (void)impl; }
 
 static rn_status f_open(const srv_backend_desc *d, srv_backend *out) {
     (void)d;
     g_fake.render_thread = pthread_self();
-    *out = (srv_backend){.impl = &g_fake, .render = f_render, .frame_release = f_release, .device_name = f_name,
-                        .build_id = f_build, .scene_json = f_scene, .effects_implemented = f_fx,
-                        .device_lost = f_lost, .destroy = f_destroy};
+    *out = (srv_backend){.impl = &g_fake,
+                         .render = f_render,
+                         .frame_release = f_release,
+                         .device_name = f_name,
+                         .build_id = f_build,
+                         .scene_json = f_scene,
+                         .effects_implemented = f_fx,
+                         .device_lost = f_lost,
+                         .destroy = f_destroy};
     return RN_OK;
 }
 static rn_status f_open_fail(const srv_backend_desc *d, srv_backend *out) {
@@ -154,7 +176,8 @@ static void test_ready_after_hook(void) {
 
 static void test_fifo_single_thread(void) {
     reset(5, 0);
-    srv_queue *q = srv_queue_create(&(srv_queue_desc){.open = f_open, .capacity = 64, .encode_threads = 1});
+    srv_queue *q =
+        srv_queue_create(&(srv_queue_desc){.open = f_open, .capacity = 64, .encode_threads = 1});
     NC_REQUIRE(q);
     NC_CHECK(wait_ready(q));
     NC_CHECK(!strcmp(srv_queue_device_name(q), "fake device"));
@@ -162,7 +185,8 @@ static void test_fifo_single_thread(void) {
     for (int i = 0; i < 20; i++) NC_CHECK(srv_queue_submit(q, mk_job(i)) == SRV_QUEUE_OK);
     wait_done(20);
     NC_CHECK(g_log.n == 20);
-    for (int i = 0; i < g_log.n; i++) NC_CHECKF(g_log.seeds[i] == i, "job %d got seed %d", i, g_log.seeds[i]);
+    for (int i = 0; i < g_log.n; i++)
+        NC_CHECKF(g_log.seeds[i] == i, "job %d got seed %d", i, g_log.seeds[i]);
     NC_CHECK(atomic_load(&g_fake.max_in_render) == 1);
     NC_CHECK(atomic_load(&g_fake.thread_mismatch) == 0);
     NC_CHECK(srv_queue_rendered(q) == 20);
@@ -195,7 +219,8 @@ static void test_bound(void) {
 /* With encode as slow as render, N frames take about N*render, not N*(render+encode). */
 static void test_encode_overlaps_render(void) {
     reset(40, 40);
-    srv_queue *q = srv_queue_create(&(srv_queue_desc){.open = f_open, .capacity = 16, .encode_threads = 2});
+    srv_queue *q =
+        srv_queue_create(&(srv_queue_desc){.open = f_open, .capacity = 16, .encode_threads = 2});
     NC_REQUIRE(q);
     double t0 = srv_now_ms();
     for (int i = 0; i < 8; i++) NC_CHECK(srv_queue_submit(q, mk_job(i)) == SRV_QUEUE_OK);

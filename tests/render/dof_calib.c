@@ -56,11 +56,11 @@ static double lum(const rn_frame *f, int x, int y) {
 }
 
 typedef struct bokeh_meas {
-    double energy;     /* summed luminance in the window */
-    double cx, cy;     /* light centroid */
+    double energy; /* summed luminance in the window */
+    double cx, cy; /* light centroid */
     double peak;
-    double diameter;   /* of the area above half the plateau, as an equivalent circle */
-    double iou;        /* with the ideal aperture of the expected diameter at the centroid */
+    double diameter; /* of the area above half the plateau, as an equivalent circle */
+    double iou;      /* with the ideal aperture of the expected diameter at the centroid */
 } bokeh_meas;
 
 /* Inside test of the aperture (circumradius 1, y down, first vertex up, then turned clockwise

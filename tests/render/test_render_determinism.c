@@ -154,8 +154,10 @@ static void test_cli_formats(void) {
         memcpy(txt, gd, gn);
         const char *head = strstr(txt, "frame graph: "), *gb = strstr(txt, ". gbuffer\n"),
                    *tm = strstr(txt, ". tonemap\n");
-        NC_CHECKF(head && gb && tm && gb < tm, "--graph printed no graph with gbuffer before "
-                  "tonemap:\n%s", txt);
+        NC_CHECKF(head && gb && tm && gb < tm,
+                  "--graph printed no graph with gbuffer before "
+                  "tonemap:\n%s",
+                  txt);
         free(txt);
         free(gd);
     } else {
@@ -256,10 +258,13 @@ static void test_accumulate_preserves_radiance(void) {
                 }
             }
         printf("  accumulate=%d on the near sphere: %ld inside pixels, worst |radiance - 1000| "
-               "%.3g; summed light %.4f of one frame's\n", ns[t], inside, worst, sum / sum1);
+               "%.3g; summed light %.4f of one frame's\n",
+               ns[t], inside, worst, sum / sum1);
         NC_CHECKF(inside > 150, "only %ld pixels inside the sphere", inside);
-        NC_CHECKF(off == 0, "accumulate=%d: %ld channels inside the sphere are not 1000 (worst "
-                  "off by %.3g)", ns[t], off, worst);
+        NC_CHECKF(off == 0,
+                  "accumulate=%d: %ld channels inside the sphere are not 1000 (worst "
+                  "off by %.3g)",
+                  ns[t], off, worst);
         NC_CHECKF(fabs(sum / sum1 - 1) <= 0.01, "accumulate=%d: summed light %.4f of one frame's",
                   ns[t], sum / sum1);
         rn_frame_release(&acc);
@@ -298,14 +303,16 @@ static void test_memory_reuse(void) {
         rn_frame_release(&f);
     }
     rn_renderer_memory_stats(rt_r, &b);
-    printf("  device memory: %u blocks, %.1f MB reserved, %.1f MB live; transients created %llu -> %llu\n",
+    printf("  device memory: %u blocks, %.1f MB reserved, %.1f MB live; transients created %llu -> "
+           "%llu\n",
            b.device_blocks, b.bytes_reserved / 1048576.0, b.bytes_live / 1048576.0,
            (unsigned long long)a.transients_created, (unsigned long long)b.transients_created);
-    NC_CHECKF(b.transients_created == a.transients_created, "repeated frame sizes created %llu new transients",
+    NC_CHECKF(b.transients_created == a.transients_created,
+              "repeated frame sizes created %llu new transients",
               (unsigned long long)(b.transients_created - a.transients_created));
     /* (older sizes from earlier tests may be evicted meanwhile, so these can only shrink) */
-    NC_CHECKF(b.device_blocks <= a.device_blocks, "device blocks %u -> %u over repeated frames", a.device_blocks,
-              b.device_blocks);
+    NC_CHECKF(b.device_blocks <= a.device_blocks, "device blocks %u -> %u over repeated frames",
+              a.device_blocks, b.device_blocks);
     NC_CHECKF(b.bytes_live <= a.bytes_live, "live bytes %llu -> %llu over repeated frames",
               (unsigned long long)a.bytes_live, (unsigned long long)b.bytes_live);
     /* far fewer device allocations than resources: dozens of images and buffers share them */
@@ -314,7 +321,8 @@ static void test_memory_reuse(void) {
     NC_REQUIRE(rt_render_q(&f, NULL, "preset=street&width=96&height=64"));
     rn_frame_release(&f);
     rn_renderer_memory_stats(rt_r, &c);
-    NC_CHECKF(c.transients_created > b.transients_created, "a new frame size reused old transients");
+    NC_CHECKF(c.transients_created > b.transients_created,
+              "a new frame size reused old transients");
 }
 
 int main(void) {

@@ -273,8 +273,7 @@ static void test_layer_subset(void) {
         if (Z && f.depth) NC_CHECK(memcmp(Z, f.depth, sizeof(float) * 160 * 90) == 0);
         /* the street: sky pixels have no surface, Z = +inf */
         long inf = 0;
-        for (int k = 0; Z && k < 160 * 90; k++)
-            inf += isinf(Z[k]) && Z[k] > 0;
+        for (int k = 0; Z && k < 160 * 90; k++) inf += isinf(Z[k]) && Z[k] > 0;
         NC_CHECKF(inf > 0, "no sky in the street view's Z");
         nc_exr_image_free(&im);
         exr_finish(&ctx);

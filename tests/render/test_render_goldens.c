@@ -184,8 +184,7 @@ static bool write_golden(const char *path, const rn_frame *f, const nc_frame_par
 /* Mean Rec.709 luminance of the RGB planes. */
 static double planes_mean_lum(const float *const c[3], size_t n) {
     double s = 0;
-    for (size_t k = 0; k < n; k++)
-        s += nc_luminance(c[0][k], c[1][k], c[2][k]);
+    for (size_t k = 0; k < n; k++) s += nc_luminance(c[0][k], c[1][k], c[2][k]);
     return s / (double)n;
 }
 

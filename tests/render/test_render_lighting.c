@@ -38,8 +38,7 @@ static double dot3(const double a[3], const double b[3]) {
 }
 static void norm3(double a[3]) {
     double l = sqrt(dot3(a, a));
-    for (int k = 0; k < 3; k++)
-        a[k] /= l;
+    for (int k = 0; k < 3; k++) a[k] /= l;
 }
 
 /* The spot lights as the renderer publishes them (GET /v1/scene). */
@@ -72,8 +71,7 @@ static void test_scene_lights(void) {
     cJSON_Delete(root);
     /* the issue: at least three street lamps as harsh shadow-casting spot lights */
     int shadowed = 0;
-    for (int i = 0; i < nspots; i++)
-        shadowed += spots[i].shadow;
+    for (int i = 0; i < nspots; i++) shadowed += spots[i].shadow;
     NC_CHECKF(shadowed >= 3, "%d shadow-casting spot lights", shadowed);
 }
 
@@ -89,8 +87,7 @@ static bool cone_ground_point(const spot *s, double ang, double az, double out[3
         d[k] = cos(ang) * a[k] + sin(ang) * (cos(az) * h[k] + sin(az) * v[k]);
     if (d[1] >= -1e-3) return false;
     double t = -s->pos[1] / d[1];
-    for (int k = 0; k < 3; k++)
-        out[k] = s->pos[k] + t * d[k];
+    for (int k = 0; k < 3; k++) out[k] = s->pos[k] + t * d[k];
     out[1] = 0;
     return true;
 }
@@ -246,14 +243,12 @@ static void test_bust_shadow(void) {
     shadow_mask(&sc, s->pos, mask);
     rn_scene_free(&sc);
     /* chessboard distance to the nearest lit cell, two passes */
-    for (int k = 0; k < GRID * GRID; k++)
-        dist[k] = mask[k] ? GRID : 0;
+    for (int k = 0; k < GRID * GRID; k++) dist[k] = mask[k] ? GRID : 0;
     for (int j = 0; j < GRID; j++)
         for (int i = 0; i < GRID; i++) {
             int *d = &dist[j * GRID + i];
             if (!*d) continue;
-            if (i == 0 || j == 0)
-                *d = 1;
+            if (i == 0 || j == 0) *d = 1;
             else {
                 int m = dist[j * GRID + i - 1];
                 m = fmin(m, dist[(j - 1) * GRID + i]);
@@ -267,8 +262,7 @@ static void test_bust_shadow(void) {
         for (int i = GRID - 1; i >= 0; i--) {
             int *d = &dist[j * GRID + i];
             if (!*d) continue;
-            if (i == GRID - 1 || j == GRID - 1)
-                *d = 1;
+            if (i == GRID - 1 || j == GRID - 1) *d = 1;
             else {
                 int m = dist[j * GRID + i + 1];
                 m = fmin(m, dist[(j + 1) * GRID + i]);
@@ -284,8 +278,7 @@ static void test_bust_shadow(void) {
             if (*d > bd) bd = *d, bi = i, bj = j;
         }
     long cells = 0;
-    for (int k = 0; k < GRID * GRID; k++)
-        cells += mask[k];
+    for (int k = 0; k < GRID * GRID; k++) cells += mask[k];
     free(mask);
     free(dist);
     NC_REQUIRE(bi >= 0 && bd >= 4); /* at least 8 cm deep inside the shadow */
@@ -365,9 +358,10 @@ static void test_cull_keeps_every_reaching_light(void) {
             rn_renderer_set_light_cull(rt_r, true);
             NC_REQUIRE(ok);
             long differ = 0;
-            for (size_t k = 0; k < (size_t)a.width * a.height * 4; k++) differ += a.hdr[k] != b.hdr[k];
-            NC_CHECKF(differ == 0, "%s msaa=%d: %ld HDR values differ with light culling off", presets[i], msaa,
-                      differ);
+            for (size_t k = 0; k < (size_t)a.width * a.height * 4; k++)
+                differ += a.hdr[k] != b.hdr[k];
+            NC_CHECKF(differ == 0, "%s msaa=%d: %ld HDR values differ with light culling off",
+                      presets[i], msaa, differ);
             rn_frame_release(&a);
             rn_frame_release(&b);
         }
@@ -390,7 +384,8 @@ static void test_toggles(void) {
     for (int e = 0; e < NC_FX_COUNT; e++) {
         rn_frame f;
         bool dof = e == NC_FX_DOF;
-        if (!rt_render_q(&f, NULL, "%s&effects=-%s", dof ? dof_base : base, nc_effect_names[e])) continue;
+        if (!rt_render_q(&f, NULL, "%s&effects=-%s", dof ? dof_base : base, nc_effect_names[e]))
+            continue;
         const rn_frame *ref = dof ? &dof_all : &all;
         nc_img_diff d = nc_image_compare(ref->rgba8, f.rgba8, f.width, f.height, 2);
         bool on = impl & NC_FX_BIT(e);
@@ -468,8 +463,7 @@ static void test_views(void) {
             rn_frame_release(&e);
         }
     }
-    for (int i = 0; i < NC_VIEW_COUNT; i++)
-        rn_frame_release(&v[i]);
+    for (int i = 0; i < NC_VIEW_COUNT; i++) rn_frame_release(&v[i]);
 }
 
 static bool has_pass(const rn_frame *f, const char *name) {
@@ -527,10 +521,10 @@ static void test_shadow_cache(void) {
     NC_CHECK(rt_same_rgba(&f0, &f1));
     NC_CHECK(rt_same_rgba(&f0, &f2));
     NC_CHECK(has_pass(&g, "shadow") && !has_pass(&fc, "shadow") && has_pass(&fe, "shadow"));
-    NC_CHECKF(rt_same_rgba(&fc, &solo_c), "%s after %s differs from its uncached frame (%ld px)",
-              c, a, rt_count_diff_pixels(fc.rgba8, solo_c.rgba8, fc.width, fc.height, 0));
-    NC_CHECKF(rt_same_rgba(&fe, &solo_e), "%s after %s differs from its uncached frame (%ld px)",
-              e, c, rt_count_diff_pixels(fe.rgba8, solo_e.rgba8, fe.width, fe.height, 0));
+    NC_CHECKF(rt_same_rgba(&fc, &solo_c), "%s after %s differs from its uncached frame (%ld px)", c,
+              a, rt_count_diff_pixels(fc.rgba8, solo_c.rgba8, fc.width, fc.height, 0));
+    NC_CHECKF(rt_same_rgba(&fe, &solo_e), "%s after %s differs from its uncached frame (%ld px)", e,
+              c, rt_count_diff_pixels(fe.rgba8, solo_e.rgba8, fe.width, fe.height, 0));
     rn_frame *all[] = {&f0, &f1, &g, &f2, &fc, &fe, &solo_c, &solo_e};
     for (size_t i = 0; i < sizeof all / sizeof all[0]; i++) rn_frame_release(all[i]);
     NC_CHECK(rn_renderer_validation_errors(fresh) == 0);

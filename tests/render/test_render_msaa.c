@@ -155,12 +155,15 @@ static void test_edges_and_statistics(void) {
          * 160x90 and 480x270 (closeup and street alike), so up to 7.5 rows. */
         unsigned long long inv0 = f.lighting_invocations[0], inv1 = f.lighting_invocations[1];
         unsigned long long want1 = 64ull * (unsigned long long)((edges + 15) / 16);
-        NC_CHECKF(inv1 == want1, "%s: pass 2 pipeline statistics %llu compute invocations, "
-                  "%ld edge pixels need %llu", presets[i], inv1, edges, want1);
+        NC_CHECKF(inv1 == want1,
+                  "%s: pass 2 pipeline statistics %llu compute invocations, "
+                  "%ld edge pixels need %llu",
+                  presets[i], inv1, edges, want1);
         NC_CHECKF(inv0 >= (unsigned long long)px &&
                       2 * inv0 <= 2ull * (unsigned long long)px + 15ull * (unsigned)e.width,
                   "%s: pass 1 pipeline statistics %llu fragment invocations for %ld pixels "
-                  "(%ld non-edge)", presets[i], inv0, px, px - edges);
+                  "(%ld non-edge)",
+                  presets[i], inv0, px, px - edges);
         rn_frame_release(&e);
         rn_frame_release(&f);
     }
@@ -176,7 +179,9 @@ static void test_edges_and_statistics(void) {
  * depth allowance is at most 0.1% + 3.4% of the depth at 320x180 (slope capped at 8, msaa.glsl),
  * so no sample rule can excuse it; a pixel whose samples are all sky or all on one surface
  * within that spread is not counted. */
-typedef struct sil_count { long sil, missed, missed_depth, sky_mix; } sil_count;
+typedef struct sil_count {
+    long sil, missed, missed_depth, sky_mix;
+} sil_count;
 
 static sil_count silhouettes_missed(const rn_frame *hi, const uint8_t *mask, int w, int h,
                                     double rel) {
@@ -201,8 +206,10 @@ static sil_count silhouettes_missed(const rn_frame *hi, const uint8_t *mask, int
                 c.missed++;
                 c.missed_depth += !mix;
                 if (c.missed <= 5)
-                    fprintf(stderr, "    missed silhouette pixel (%d, %d): %d samples on geometry, "
-                                    "depth %.3f..%.3f m\n", x, y, finite, zmin, zmax);
+                    fprintf(stderr,
+                            "    missed silhouette pixel (%d, %d): %d samples on geometry, "
+                            "depth %.3f..%.3f m\n",
+                            x, y, finite, zmin, zmax);
             }
         }
     return c;
@@ -245,7 +252,9 @@ static double two_albedo_groups(const float *al[4]) {
     return best;
 }
 
-typedef struct id_count { long boundary, missed; } id_count;
+typedef struct id_count {
+    long boundary, missed;
+} id_count;
 
 static id_count surface_boundaries_missed(const rn_frame *hi, const uint8_t *mask, int w, int h) {
     static const int sx[4] = {1, 3, 0, 2}, sy[4] = {0, 1, 2, 3};
@@ -280,8 +289,10 @@ static void test_edges_contain_every_silhouette(void) {
     for (int i = 0; i < 4; i++) {
         rn_frame e, hi;
         if (!rt_render_q(&e, NULL, "preset=%s&width=320&height=180&view=edges", presets[i])) break;
-        if (!rt_render_q(&hi, NULL, "preset=%s&width=1280&height=720&effects=-msaa,-dof"
-                                    "&format=exr&layers=z,albedo", presets[i]) ||
+        if (!rt_render_q(&hi, NULL,
+                         "preset=%s&width=1280&height=720&effects=-msaa,-dof"
+                         "&format=exr&layers=z,albedo",
+                         presets[i]) ||
             !hi.depth || !hi.albedo) {
             NC_CHECKF(false, "%s: no Z or albedo layer at 1280x720", presets[i]);
             rn_frame_release(&e);
@@ -292,7 +303,8 @@ static void test_edges_contain_every_silhouette(void) {
         NC_REQUIRE(mask);
         sil_count c = silhouettes_missed(&hi, mask, e.width, e.height, 0.10);
         printf("  %-8s %ld silhouette pixels (%ld of them part sky) from the 4x-size depth, %ld "
-               "not in the %ld edge pixels\n", presets[i], c.sil, c.sky_mix, c.missed, edges);
+               "not in the %ld edge pixels\n",
+               presets[i], c.sil, c.sky_mix, c.missed, edges);
         NC_CHECKF(c.sil >= 100, "%s: only %ld silhouette pixels", presets[i], c.sil);
         /* A depth silhouette (every sample on geometry) is never missed. Where one sample
          * sees sky at one size and geometry at the other, the two rasterisations disagree: a
@@ -322,8 +334,9 @@ static void test_edges_contain_every_silhouette(void) {
  * at 320x180: each pixel's EXR radiance must equal the mean of its four samples taken from a 1x
  * frame at four times the size (pixels (1, 0), (3, 1), (0, 2), (2, 3) of its 4x4 block, as in
  * the silhouette test), i.e. 250 x the covered samples, to half-float rounding. */
-#define RESOLVE_Q "scene=calibration&cam_pos=-0.1,0,-0.9&cam_target=-0.1,0,-1&fov=10&format=exr" \
-                  "&layers=rgba"
+#define RESOLVE_Q                                                                                  \
+    "scene=calibration&cam_pos=-0.1,0,-0.9&cam_target=-0.1,0,-1&fov=10&format=exr"                 \
+    "&layers=rgba"
 
 static void test_resolve_is_sample_mean(void) {
     static const int sx[4] = {1, 3, 0, 2}, sy[4] = {0, 1, 2, 3};
@@ -353,7 +366,8 @@ static void test_resolve_is_sample_mean(void) {
             }
         }
     printf("  near sphere: %ld pixels fully covered, %ld partly; resolve vs the mean of the four "
-           "samples: worst %.3g, %ld channels off\n", full, partial, worst, bad);
+           "samples: worst %.3g, %ld channels off\n",
+           full, partial, worst, bad);
     NC_CHECKF(full > 500 && partial > 60, "sphere: %ld full, %ld partial pixels", full, partial);
     NC_CHECKF(bad == 0, "%ld channels differ from the mean of their samples (worst %.3g)", bad,
               worst);
@@ -441,7 +455,8 @@ static void test_sky_shows_no_earlier_frame(void) {
         }
         printf("  street after a frame covering every pixel: %ld sky pixels, %ld values differ "
                "from the street after a frame with sky, %ld sky pixels not black in the debug "
-               "views\n", sky, differ, lit_sky);
+               "views\n",
+               sky, differ, lit_sky);
         NC_CHECKF(sky > 0, "no sky in the street preset");
         NC_CHECKF(differ == 0, "%ld values show the earlier frame", differ);
         NC_CHECKF(lit_sky == 0, "%ld sky pixels of the albedo and edges views are not black",

@@ -203,11 +203,13 @@ static void test_lod_matches_full_detail(void) {
         bool ok = rt_render_q(&b, NULL, "preset=%s&width=640&height=360", presets[i]);
         rn_renderer_set_lod(rt_r, true);
         NC_REQUIRE(ok);
-        long n = (long)a.width * a.height, beyond = rt_count_diff_pixels(a.rgba8, b.rgba8, a.width, a.height, GOLD_TOL),
+        long n = (long)a.width * a.height,
+             beyond = rt_count_diff_pixels(a.rgba8, b.rgba8, a.width, a.height, GOLD_TOL),
              changed = rt_count_diff_pixels(a.rgba8, b.rgba8, a.width, a.height, 0);
-        printf("  %-8s: levels of detail change %ld pixels, %ld beyond %d/255\n", presets[i], changed, beyond, GOLD_TOL);
-        NC_CHECKF(beyond <= n / 2000, "%s: %ld pixels beyond %d/255 of the full-detail frame", presets[i], beyond,
-                  GOLD_TOL);
+        printf("  %-8s: levels of detail change %ld pixels, %ld beyond %d/255\n", presets[i],
+               changed, beyond, GOLD_TOL);
+        NC_CHECKF(beyond <= n / 2000, "%s: %ld pixels beyond %d/255 of the full-detail frame",
+                  presets[i], beyond, GOLD_TOL);
         if (i < 2) NC_CHECKF(changed > 0, "%s: the character is drawn at full detail", presets[i]);
         rn_frame_release(&a);
         rn_frame_release(&b);

@@ -59,7 +59,9 @@ static void test_ev_sweep(void) {
 /* A bright exposure of the close-up (lamp-lit face and window glow well above 1 after
  * exposure): tonemap off clips, tonemap on compresses. HDR radiance from an EXR render of the
  * same view tells which pixels are highlights and how they are ordered. */
-typedef struct yc { double y, code; } yc; /* a highlight: HDR luminance, tonemapped code */
+typedef struct yc {
+    double y, code;
+} yc; /* a highlight: HDR luminance, tonemapped code */
 
 static int cmp_yc(const void *a, const void *b) {
     double x = ((const yc *)a)->y, y = ((const yc *)b)->y;
@@ -220,13 +222,17 @@ static void test_ev_stop_doubles(void) {
         for (int i = 0; i < EV_N; i++) ev[i] = base[b] - 3 + i;
         rn_frame hdr, png[EV_N];
         memset(png, 0, sizeof png);
-        NC_REQUIRE(rt_render_q(&hdr, NULL, "preset=street&width=320&height=180&effects=-tonemap"
-                                           "&ev100=%g&format=exr&layers=rgba", base[b]));
+        NC_REQUIRE(rt_render_q(&hdr, NULL,
+                               "preset=street&width=320&height=180&effects=-tonemap"
+                               "&ev100=%g&format=exr&layers=rgba",
+                               base[b]));
         NC_REQUIRE(hdr.hdr);
         bool ok = true;
         for (int i = 0; i < EV_N && ok; i++)
-            ok = rt_render_q(&png[i], NULL, "preset=street&width=320&height=180&effects=-tonemap"
-                                            "&ev100=%g", ev[i]);
+            ok = rt_render_q(&png[i], NULL,
+                             "preset=street&width=320&height=180&effects=-tonemap"
+                             "&ev100=%g",
+                             ev[i]);
         if (ok) {
             double out[EV_N], lin[EV_N];
             long n = 0;

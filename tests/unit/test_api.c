@@ -45,7 +45,7 @@ static void dump_errors(void) {
 #define ACCEPT(s)                                                                                  \
     do {                                                                                           \
         bool ok_ = q(s);                                                                           \
-        NC_CHECKF(ok_ && E.status == 0, "query should be accepted: %s", s);                        \
+        NC_CHECKF(ok_ &&E.status == 0, "query should be accepted: %s", s);                         \
         if (!ok_) dump_errors();                                                                   \
     } while (0)
 
@@ -61,7 +61,7 @@ static void dump_errors(void) {
 #define JACCEPT(s)                                                                                 \
     do {                                                                                           \
         bool ok_ = j(s);                                                                           \
-        NC_CHECKF(ok_ && E.status == 0, "JSON should be accepted: %s", s);                         \
+        NC_CHECKF(ok_ &&E.status == 0, "JSON should be accepted: %s", s);                          \
         if (!ok_) dump_errors();                                                                   \
     } while (0)
 
@@ -104,8 +104,19 @@ static void test_names(void) {
     NC_CHECK(strcmp(nc_view_names[NC_VIEW_REFLECTIONS], "reflections") == 0);
     NC_CHECK(strcmp(nc_format_names[NC_FORMAT_EXR], "exr") == 0);
     NC_CHECK(strcmp(nc_exr_compression_names[NC_EXR_ZIPS], "zips") == 0);
-    const char *fx[] = {"tessellation", "hair", "msaa", "sss", "shadows", "ibl", "planar_reflections",
-                        "billboard_reflections", "reflection_shadows", "wet", "rain", "dof", "tonemap"};
+    const char *fx[] = {"tessellation",
+                        "hair",
+                        "msaa",
+                        "sss",
+                        "shadows",
+                        "ibl",
+                        "planar_reflections",
+                        "billboard_reflections",
+                        "reflection_shadows",
+                        "wet",
+                        "rain",
+                        "dof",
+                        "tonemap"};
     for (int i = 0; i < NC_FX_COUNT; i++) {
         NC_CHECK(strcmp(nc_effect_names[i], fx[i]) == 0);
         NC_CHECK(nc_effect_descriptions[i] && strlen(nc_effect_descriptions[i]) > 10);
@@ -235,8 +246,9 @@ static void test_bounds(void) {
 }
 
 static void test_numbers_strict(void) {
-    const char *bad[] = {"NaN", "nan", "inf", "-inf", "+inf", "infinity", "-Infinity", "0x10", "0x1p3",
-                         " 1", "1 ", "+ 1", "1,", "1e", "e5", "--1", "1..2", "1e5e5", "abc", "1f", "٣"};
+    const char *bad[] = {"NaN",  "nan",   "inf",  "-inf",  "+inf", "infinity", "-Infinity",
+                         "0x10", "0x1p3", " 1",   "1 ",    "+ 1",  "1,",       "1e",
+                         "e5",   "--1",   "1..2", "1e5e5", "abc",  "1f",       "٣"};
     char s[128];
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
         snprintf(s, sizeof s, "fov=%s", bad[i]);
@@ -250,8 +262,8 @@ static void test_numbers_strict(void) {
     REJECT("ev100=1e999", "ev100", NULL);
     REJECT("fov=", "fov", "empty");
     REJECT("width=", "width", "empty");
-    REJECT("fov=%2030", "fov", NULL);      /* leading space */
-    REJECT("fov=30+", "fov", NULL);        /* '+' decodes to a trailing space */
+    REJECT("fov=%2030", "fov", NULL); /* leading space */
+    REJECT("fov=30+", "fov", NULL);   /* '+' decodes to a trailing space */
     REJECT("width=1.5", "width", "integer");
     REJECT("width=1e3", "width", "integer");
     REJECT("width=100.0", "width", "integer");
@@ -302,7 +314,8 @@ static void test_bokeh_ev_bool(void) {
     REJECT("bokeh=square", "bokeh", "circle");
     REJECT("bokeh=Circle", "bokeh", NULL);
     ACCEPT("bokeh_rotation=30");
-    NC_CHECK(P.bokeh_rotation_deg == 30 && P.bokeh == NC_BOKEH_HEXAGON); /* the shape is its own parameter */
+    NC_CHECK(P.bokeh_rotation_deg == 30 &&
+             P.bokeh == NC_BOKEH_HEXAGON); /* the shape is its own parameter */
     ACCEPT("bokeh=blades:5&bokeh_rotation=12.5");
     NC_CHECK(P.bokeh == NC_BOKEH_BLADES && P.bokeh_blades == 5 && P.bokeh_rotation_deg == 12.5);
     ACCEPT("bokeh_rotation=-0");
@@ -398,17 +411,17 @@ static void test_query_escapes(void) {
 }
 
 static void test_query_utf8(void) {
-    REJECT("scene=%C3%A9", "scene", "one of");          /* valid UTF-8, unknown name */
-    REJECT("scene=%C0%AF", "scene", "UTF-8");           /* overlong '/' */
-    REJECT("scene=%E0%80%AF", "scene", "UTF-8");        /* overlong 3-byte */
-    REJECT("scene=%F0%80%80%AF", "scene", "UTF-8");     /* overlong 4-byte */
-    REJECT("scene=%ED%A0%80", "scene", "UTF-8");        /* surrogate U+D800 */
-    REJECT("scene=%ED%BF%BF", "scene", "UTF-8");        /* surrogate U+DFFF */
-    REJECT("scene=%F4%90%80%80", "scene", "UTF-8");     /* above U+10FFFF */
+    REJECT("scene=%C3%A9", "scene", "one of");      /* valid UTF-8, unknown name */
+    REJECT("scene=%C0%AF", "scene", "UTF-8");       /* overlong '/' */
+    REJECT("scene=%E0%80%AF", "scene", "UTF-8");    /* overlong 3-byte */
+    REJECT("scene=%F0%80%80%AF", "scene", "UTF-8"); /* overlong 4-byte */
+    REJECT("scene=%ED%A0%80", "scene", "UTF-8");    /* surrogate U+D800 */
+    REJECT("scene=%ED%BF%BF", "scene", "UTF-8");    /* surrogate U+DFFF */
+    REJECT("scene=%F4%90%80%80", "scene", "UTF-8"); /* above U+10FFFF */
     REJECT("scene=%FF", "scene", "UTF-8");
-    REJECT("scene=%E2%82", "scene", "UTF-8");           /* truncated */
-    REJECT("scene=%80", "scene", "UTF-8");              /* lone continuation */
-    REJECT("scene=\xC3\x28", "scene", "UTF-8");         /* raw invalid bytes */
+    REJECT("scene=%E2%82", "scene", "UTF-8");                    /* truncated */
+    REJECT("scene=%80", "scene", "UTF-8");                       /* lone continuation */
+    REJECT("scene=\xC3\x28", "scene", "UTF-8");                  /* raw invalid bytes */
     REJECT("effects=%F0%9F%98%80", "effects", "unknown effect"); /* 4-byte emoji is valid */
     q("%FF%FE=1");
     NC_CHECK(E.count == 1 && strcmp(E.params[0].name, "??") == 0);
@@ -434,7 +447,8 @@ static void test_query_lengths(void) {
     size_t big = 1u << 20;
     char *m = malloc(big);
     NC_REQUIRE(m);
-    for (size_t i = 0; i < big; i += 10) memcpy(m + i, i + 10 <= big ? "width=100&" : "wwwwwwwwww", i + 10 <= big ? 10 : big - i);
+    for (size_t i = 0; i < big; i += 10)
+        memcpy(m + i, i + 10 <= big ? "width=100&" : "wwwwwwwwww", i + 10 <= big ? 10 : big - i);
     api_params_defaults(&P);
     api_errors_clear(&E);
     NC_CHECK(!api_params_parse_query(m, big, &P, &E));
@@ -462,18 +476,21 @@ static void test_query_lengths(void) {
 static void test_all_errors_collected(void) {
     NC_CHECK(!q("width=5&fov=abc&seed=-1"));
     NC_CHECK(E.status == 400 && E.count == 3);
-    NC_CHECK(named("width", "between 16 and 4096") && named("fov", "not a number") && named("seed", NULL));
+    NC_CHECK(named("width", "between 16 and 4096") && named("fov", "not a number") &&
+             named("seed", NULL));
     NC_CHECK(!q("zoom=1&width=1&width=2&scene=moon&effects=-x&layers=q&quality=0&fps=100"));
     NC_CHECK(E.count == 8);
     NC_CHECK(named("zoom", "unknown") && named("width", "between") && named("scene", NULL));
-    NC_CHECK(named("effects", NULL) && named("layers", NULL) && named("quality", NULL) && named("fps", NULL));
+    NC_CHECK(named("effects", NULL) && named("layers", NULL) && named("quality", NULL) &&
+             named("fps", NULL));
     NC_CHECK(named("width", "twice"));
     /* Problem detail summarises them. */
     char *body = api_problem_json(&E, NULL, NULL);
     NC_REQUIRE(body);
     cJSON *doc = cJSON_Parse(body);
     NC_CHECK(doc && cJSON_GetArraySize(cJSON_GetObjectItem(doc, "invalid_params")) == 8);
-    NC_CHECK(doc && strstr(cJSON_GetStringValue(cJSON_GetObjectItem(doc, "detail")), "8 invalid parameters"));
+    NC_CHECK(doc && strstr(cJSON_GetStringValue(cJSON_GetObjectItem(doc, "detail")),
+                           "8 invalid parameters"));
     cJSON_Delete(doc);
     free(body);
 }
@@ -503,8 +520,8 @@ static void test_cross_field(void) {
         api_params_defaults(&p);
         p.bokeh_rotation_deg = bad_rot[i];
         api_errors_clear(&E);
-        NC_CHECKF(!api_params_validate(&p, &E) && E.count == 1 && named("bokeh_rotation", "between") &&
-                      E.status == 400,
+        NC_CHECKF(!api_params_validate(&p, &E) && E.count == 1 &&
+                      named("bokeh_rotation", "between") && E.status == 400,
                   "bokeh_rotation %g validated", bad_rot[i]);
     }
     api_params_defaults(&p);
@@ -512,7 +529,8 @@ static void test_cross_field(void) {
     p.has_fov = true, p.fov_deg = INFINITY, p.quality = 0, p.ev100_auto = true;
     api_errors_clear(&E);
     NC_CHECK(!api_params_validate(&p, &E));
-    NC_CHECK(named("view", NULL) && named("layers", NULL) && named("fstop", NULL) && named("effects", NULL));
+    NC_CHECK(named("view", NULL) && named("layers", NULL) && named("fstop", NULL) &&
+             named("effects", NULL));
     NC_CHECK(named("fov", NULL) && named("quality", NULL) && named("ev100", NULL) && E.count == 7);
     api_params_defaults(&p);
     p.has_cam_pos = p.has_cam_target = true;
@@ -545,11 +563,13 @@ static void test_args(void) {
     char *rot[] = {"bokeh=octagon", "bokeh_rotation=22.5"};
     api_params_defaults(&P);
     api_errors_clear(&E);
-    NC_CHECK(api_params_parse_args(2, rot, &P, &E) && P.bokeh == NC_BOKEH_OCTAGON && P.bokeh_rotation_deg == 22.5);
+    NC_CHECK(api_params_parse_args(2, rot, &P, &E) && P.bokeh == NC_BOKEH_OCTAGON &&
+             P.bokeh_rotation_deg == 22.5);
     char *badrot[] = {"bokeh_rotation=400"};
     api_params_defaults(&P);
     api_errors_clear(&E);
-    NC_CHECK(!api_params_parse_args(1, badrot, &P, &E) && E.count == 1 && named("bokeh_rotation", "between"));
+    NC_CHECK(!api_params_parse_args(1, badrot, &P, &E) && E.count == 1 &&
+             named("bokeh_rotation", "between"));
 }
 
 /* ---------------------------------------------------------------- JSON */
@@ -558,19 +578,25 @@ static void test_json_valid(void) {
     JACCEPT("{}");
     NC_CHECK(P.width == 1280);
     JACCEPT(" {\"width\": 640, \"height\": 360, \"scene\": \"calibration\",\n"
-            " \"camera\": {\"preset\": \"street\", \"position\": [1, 2, 3], \"target\": [0, 0, -1], \"fov\": 30},\n"
-            " \"lens\": {\"focus_distance\": 4, \"f_stop\": 1.8, \"bokeh\": \"blades:7\", \"bokeh_rotation\": 7.5},\n"
+            " \"camera\": {\"preset\": \"street\", \"position\": [1, 2, 3], \"target\": [0, 0, "
+            "-1], \"fov\": 30},\n"
+            " \"lens\": {\"focus_distance\": 4, \"f_stop\": 1.8, \"bokeh\": \"blades:7\", "
+            "\"bokeh_rotation\": 7.5},\n"
             " \"exposure\": {\"ev100\": \"auto\"}, \"effects\": {\"dof\": false, \"rain\": true},\n"
             " \"time\": 3.5, \"seed\": 4294967295, \"accumulate\": 8,\n"
-            " \"output\": {\"view\": \"depth\", \"format\": \"exr\", \"quality\": 90, \"exr_compression\": \"piz\",\n"
+            " \"output\": {\"view\": \"depth\", \"format\": \"exr\", \"quality\": 90, "
+            "\"exr_compression\": \"piz\",\n"
             "   \"layers\": [\"RGBA\", \"z\"]}, \"animate\": true, \"fps\": 24} \r\n");
     NC_CHECK(P.width == 640 && P.height == 360 && P.scene == NC_SCENE_CALIBRATION);
-    NC_CHECK(P.preset == NC_PRESET_STREET && P.has_cam_pos && P.cam_pos[1] == 2 && P.cam_target[2] == -1);
+    NC_CHECK(P.preset == NC_PRESET_STREET && P.has_cam_pos && P.cam_pos[1] == 2 &&
+             P.cam_target[2] == -1);
     NC_CHECK(P.has_fov && P.fov_deg == 30 && P.has_focus && P.focus_m == 4 && P.fstop == 1.8);
     NC_CHECK(P.bokeh == NC_BOKEH_BLADES && P.bokeh_blades == 7 && P.has_ev100 && P.ev100_auto);
     NC_CHECK(P.bokeh_rotation_deg == 7.5);
-    NC_CHECK(P.effects == (NC_FX_ALL & ~NC_FX_BIT(NC_FX_DOF)) && P.time_s == 3.5 && P.seed == 4294967295u);
-    NC_CHECK(P.accumulate == 8 && P.view == NC_VIEW_DEPTH && P.format == NC_FORMAT_EXR && P.quality == 90);
+    NC_CHECK(P.effects == (NC_FX_ALL & ~NC_FX_BIT(NC_FX_DOF)) && P.time_s == 3.5 &&
+             P.seed == 4294967295u);
+    NC_CHECK(P.accumulate == 8 && P.view == NC_VIEW_DEPTH && P.format == NC_FORMAT_EXR &&
+             P.quality == 90);
     NC_CHECK(P.exr_compression == NC_EXR_PIZ && P.exr_layers == (NC_LAYER_RGBA | NC_LAYER_Z));
     NC_CHECK(P.animate && P.fps == 24);
     JACCEPT("{\"lens\": {\"focal_length_mm\": 85}, \"exposure\": {\"ev100\": -3.25}}");
@@ -594,9 +620,9 @@ static void test_json_malformed(void) {
     JREJECT("null", 400, NULL, NULL);
     JREJECT("\"width\"", 400, NULL, NULL);
     JREJECT("{'width': 100}", 400, NULL, NULL);
-    JREJECT("{\"scene\": \"\xC0\xAF\"}", 400, NULL, NULL);      /* overlong */
-    JREJECT("{\"scene\": \"\xED\xA0\x80\"}", 400, NULL, NULL);  /* surrogate */
-    JREJECT("{\"scene\": \"\\ud800\"}", 400, NULL, NULL);       /* lone escaped surrogate */
+    JREJECT("{\"scene\": \"\xC0\xAF\"}", 400, NULL, NULL);       /* overlong */
+    JREJECT("{\"scene\": \"\xED\xA0\x80\"}", 400, NULL, NULL);   /* surrogate */
+    JREJECT("{\"scene\": \"\\ud800\"}", 400, NULL, NULL);        /* lone escaped surrogate */
     JREJECT("{\"scene\": \"street\\u0000x\"}", 400, NULL, NULL); /* would truncate to "street" */
     NC_CHECK(strstr(E.detail, "u0000"));
     /* Raw NUL inside the given length. */
@@ -653,8 +679,10 @@ static void test_json_422(void) {
     JREJECT("{\"camera\": {\"position\": [1, 2, 3, 4]}}", 422, "camera.position", NULL);
     JREJECT("{\"camera\": {\"position\": {\"x\": 1}}}", 422, "camera.position", NULL);
     JREJECT("{\"camera\": {\"position\": [1, 2, 1e400]}}", 422, "camera.position", "finite");
-    JREJECT("{\"camera\": {\"position\": [1, 2, 3], \"target\": [1, 2, 3]}}", 422, "camera.target", "differ");
-    JREJECT("{\"camera\": {\"fov\": 30}, \"lens\": {\"focal_length_mm\": 50}}", 422, "lens.focal_length_mm", "either");
+    JREJECT("{\"camera\": {\"position\": [1, 2, 3], \"target\": [1, 2, 3]}}", 422, "camera.target",
+            "differ");
+    JREJECT("{\"camera\": {\"fov\": 30}, \"lens\": {\"focal_length_mm\": 50}}", 422,
+            "lens.focal_length_mm", "either");
     NC_CHECK(named("camera.fov", "either"));
     JREJECT("{\"lens\": {\"f_stop\": 0.5}}", 422, "lens.f_stop", "between");
     JREJECT("{\"lens\": {\"f_stop\": null, \"fstop\": 2}}", 422, "lens.fstop", "unknown");
@@ -663,10 +691,12 @@ static void test_json_422(void) {
     JREJECT("{\"lens\": {\"bokeh_rotation\": \"30\"}}", 422, "lens.bokeh_rotation", "number");
     JREJECT("{\"lens\": {\"bokeh_rotation\": true}}", 422, "lens.bokeh_rotation", "number");
     JREJECT("{\"lens\": {\"bokeh_rotation\": [30]}}", 422, "lens.bokeh_rotation", "number");
-    JREJECT("{\"lens\": {\"bokeh_rotation\": -1}}", 422, "lens.bokeh_rotation", "between 0 and 360");
-    JREJECT("{\"lens\": {\"bokeh_rotation\": 361}}", 422, "lens.bokeh_rotation", "between 0 and 360");
+    JREJECT("{\"lens\": {\"bokeh_rotation\": -1}}", 422, "lens.bokeh_rotation",
+            "between 0 and 360");
+    JREJECT("{\"lens\": {\"bokeh_rotation\": 361}}", 422, "lens.bokeh_rotation",
+            "between 0 and 360");
     JREJECT("{\"lens\": {\"bokeh_rotation\": 1e999}}", 422, "lens.bokeh_rotation", "finite");
-    JREJECT("{\"lens\": {\"bokeh_rotation\": NaN}}", 400, NULL, NULL); /* not JSON at all */
+    JREJECT("{\"lens\": {\"bokeh_rotation\": NaN}}", 400, NULL, NULL);     /* not JSON at all */
     JREJECT("{\"bokeh_rotation\": 30}", 422, "bokeh_rotation", "unknown"); /* it lives under lens */
     JREJECT("{\"exposure\": {\"ev100\": \"bright\"}}", 422, "exposure.ev100", "auto");
     JREJECT("{\"exposure\": {\"ev100\": 21}}", 422, "exposure.ev100", "between");
@@ -689,7 +719,8 @@ static void test_json_422(void) {
     JREJECT("{\"width\": 4096, \"height\": 4096}", 422, "height", "pixels");
     NC_CHECK(named("width", "pixels"));
     /* All collected. */
-    NC_CHECK(!j("{\"width\": 1, \"camera\": {\"fov\": \"x\", \"up\": 1}, \"seed\": 0.5, \"zz\": 0}"));
+    NC_CHECK(
+        !j("{\"width\": 1, \"camera\": {\"fov\": \"x\", \"up\": 1}, \"seed\": 0.5, \"zz\": 0}"));
     NC_CHECK(E.status == 422 && E.count == 5);
     NC_CHECK(named("width", NULL) && named("camera.fov", NULL) && named("camera.up", NULL));
     NC_CHECK(named("seed", NULL) && named("zz", NULL));
@@ -698,7 +729,8 @@ static void test_json_422(void) {
 static void test_merge_patch(void) {
     nc_frame_params p, before;
     api_params_defaults(&p);
-    const char *s = "{\"camera\": {\"fov\": 30, \"position\": [1, 2, 3]}, \"effects\": {\"dof\": false}}";
+    const char *s =
+        "{\"camera\": {\"fov\": 30, \"position\": [1, 2, 3]}, \"effects\": {\"dof\": false}}";
     api_errors_clear(&E);
     NC_REQUIRE(api_params_merge_patch(&p, s, strlen(s), &E));
     NC_CHECK(p.has_fov && p.fov_deg == 30 && p.has_cam_pos && !(p.effects & NC_FX_BIT(NC_FX_DOF)));
@@ -717,7 +749,8 @@ static void test_merge_patch(void) {
     s = "{\"camera\": null, \"effects\": null, \"width\": 800}";
     api_errors_clear(&E);
     NC_REQUIRE(api_params_merge_patch(&p, s, strlen(s), &E));
-    NC_CHECK(!p.has_cam_pos && p.preset == NC_PRESET_CLOSEUP && p.effects == NC_FX_ALL && p.width == 800);
+    NC_CHECK(!p.has_cam_pos && p.preset == NC_PRESET_CLOSEUP && p.effects == NC_FX_ALL &&
+             p.width == 800);
     s = "{\"width\": null}";
     api_errors_clear(&E);
     NC_REQUIRE(api_params_merge_patch(&p, s, strlen(s), &E));
@@ -728,7 +761,8 @@ static void test_merge_patch(void) {
     s = "{\"width\": 640, \"lens\": {\"f_stop\": 8}, \"height\": 1}";
     before = p;
     api_errors_clear(&E);
-    NC_CHECK(!api_params_merge_patch(&p, s, strlen(s), &E) && E.status == 422 && named("height", NULL));
+    NC_CHECK(!api_params_merge_patch(&p, s, strlen(s), &E) && E.status == 422 &&
+             named("height", NULL));
     NC_CHECK(nc_params_same(&p, &before));
     s = "{\"width\": 640";
     api_errors_clear(&E);
@@ -741,7 +775,8 @@ static void test_merge_patch(void) {
     before = p;
     s = "{\"lens\": {\"focal_length_mm\": 35}}";
     api_errors_clear(&E);
-    NC_CHECK(!api_params_merge_patch(&p, s, strlen(s), &E) && named("lens.focal_length_mm", "either"));
+    NC_CHECK(!api_params_merge_patch(&p, s, strlen(s), &E) &&
+             named("lens.focal_length_mm", "either"));
     NC_CHECK(nc_params_same(&p, &before));
     s = "{\"lens\": {\"focal_length_mm\": 35}, \"camera\": {\"fov\": null}}";
     api_errors_clear(&E);
@@ -778,14 +813,16 @@ static void test_merge_patch(void) {
     s = "{\"lens\": {\"bokeh_rotation\": null}}";
     api_errors_clear(&E);
     NC_REQUIRE(api_params_merge_patch(&p, s, strlen(s), &E));
-    NC_CHECK(p.bokeh_rotation_deg == 0 && !signbit(p.bokeh_rotation_deg) && p.bokeh_blades == 5 && p.fstop == 4);
+    NC_CHECK(p.bokeh_rotation_deg == 0 && !signbit(p.bokeh_rotation_deg) && p.bokeh_blades == 5 &&
+             p.fstop == 4);
     s = "{\"lens\": {\"bokeh_rotation\": 45}}";
     api_errors_clear(&E);
     NC_REQUIRE(api_params_merge_patch(&p, s, strlen(s), &E) && p.bokeh_rotation_deg == 45);
     s = "{\"lens\": null}";
     api_errors_clear(&E);
     NC_REQUIRE(api_params_merge_patch(&p, s, strlen(s), &E));
-    NC_CHECK(p.bokeh_rotation_deg == 0 && p.bokeh == NC_BOKEH_HEXAGON && p.fstop == API_FSTOP_DEFAULT);
+    NC_CHECK(p.bokeh_rotation_deg == 0 && p.bokeh == NC_BOKEH_HEXAGON &&
+             p.fstop == API_FSTOP_DEFAULT);
 }
 
 /* ---------------------------------------------------------------- canonical and to_json */
@@ -819,13 +856,16 @@ static void random_params(nc_frame_params *p) {
         for (int i = 0; i < 3; i++) p->cam_target[i] = rnd_in(-1e-3, 1e-3) + 7;
     }
     if (rnd() & 1) p->has_fov = true, p->fov_deg = rnd_in(API_FOV_MIN, API_FOV_MAX);
-    else if (rnd() & 1) p->has_focal_length = true, p->focal_length_mm = rnd_in(API_FOCAL_MIN, API_FOCAL_MAX);
+    else if (rnd() & 1)
+        p->has_focal_length = true, p->focal_length_mm = rnd_in(API_FOCAL_MIN, API_FOCAL_MAX);
     if (rnd() & 1) p->has_focus = true, p->focus_m = rnd_in(API_FOCUS_MIN, API_FOCUS_MAX);
     if (rnd() & 1) p->fstop = rnd_in(API_FSTOP_MIN, API_FSTOP_MAX);
     switch (rnd() % 5) {
     case 0: p->bokeh = NC_BOKEH_CIRCLE, p->bokeh_blades = 0; break;
     case 1: p->bokeh = NC_BOKEH_OCTAGON, p->bokeh_blades = 8; break;
-    case 2: p->bokeh = NC_BOKEH_BLADES, p->bokeh_blades = API_BLADES_MIN + (int32_t)(rnd() % 14); break;
+    case 2:
+        p->bokeh = NC_BOKEH_BLADES, p->bokeh_blades = API_BLADES_MIN + (int32_t)(rnd() % 14);
+        break;
     default: break;
     }
     if (rnd() & 1) p->bokeh_rotation_deg = rnd_in(API_BOKEH_ROTATION_MIN, API_BOKEH_ROTATION_MAX);
@@ -853,7 +893,8 @@ static void test_canonical_examples(void) {
     NC_CHECK(api_params_canonical(&P, c, sizeof c) > 0 && strcmp(c, "width=640&fstop=8") == 0);
     ACCEPT("fov=0.1e2&time=1e4&cam_pos=0.1,-0,1e21&effects=-dof,-hair");
     NC_CHECK(api_params_canonical(&P, c, sizeof c) > 0);
-    NC_CHECKF(strcmp(c, "cam_pos=0.1,0,1e21&fov=10&effects=-hair,-dof&time=10000") == 0, "got %s", c);
+    NC_CHECKF(strcmp(c, "cam_pos=0.1,0,1e21&fov=10&effects=-hair,-dof&time=10000") == 0, "got %s",
+              c);
     ACCEPT("effects=none,dof");
     NC_CHECK(api_params_canonical(&P, c, sizeof c) > 0 && strcmp(c, "effects=none,dof") == 0);
     ACCEPT("effects=none,all");
@@ -889,7 +930,8 @@ static void test_canonical_examples(void) {
     NC_CHECKF(strcmp(c, c2) == 0, "%s vs %s", c, c2);
     ACCEPT("bokeh=blades:5&bokeh_rotation=15.000001");
     api_params_canonical(&P, c2, sizeof c2);
-    NC_CHECKF(strcmp(c, c2) != 0 && api_hash64(c, strlen(c), 0) != api_hash64(c2, strlen(c2), 0), "%s vs %s", c, c2);
+    NC_CHECKF(strcmp(c, c2) != 0 && api_hash64(c, strlen(c), 0) != api_hash64(c2, strlen(c2), 0),
+              "%s vs %s", c, c2);
     /* Too small a buffer. */
     ACCEPT("width=640");
     NC_CHECK(api_params_canonical(&P, c, 9) == -1);
@@ -912,7 +954,8 @@ static void test_roundtrip_random(void) {
         nc_frame_params r;
         api_params_defaults(&r);
         api_errors_clear(&E);
-        NC_CHECKF(api_params_parse_query(cs[i], (size_t)len, &r, &E), "canonical rejected: %s", cs[i]);
+        NC_CHECKF(api_params_parse_query(cs[i], (size_t)len, &r, &E), "canonical rejected: %s",
+                  cs[i]);
         NC_CHECKF(nc_params_same(p, &r), "canonical round trip differs: %s", cs[i]);
         char *js = api_params_to_json(p);
         NC_REQUIRE(js);
@@ -940,24 +983,29 @@ static void test_roundtrip_random(void) {
     api_params_defaults(&d);
     char c[256];
     x = d, x.fstop = nextafter(2.8, 3);
-    NC_CHECK(api_params_canonical(&x, c, sizeof c) > 0 && strcmp(c, "fstop=2.8000000000000003") == 0);
+    NC_CHECK(api_params_canonical(&x, c, sizeof c) > 0 &&
+             strcmp(c, "fstop=2.8000000000000003") == 0);
     x = d, x.bokeh_rotation_deg = nextafter(0, 1);
     NC_CHECK(api_params_canonical(&x, c, sizeof c) > 0 && strcmp(c, "bokeh_rotation=5e-324") == 0);
     x = d, x.bokeh_rotation_deg = nextafter(360, 0);
-    NC_CHECK(api_params_canonical(&x, c, sizeof c) > 0 && strcmp(c, "bokeh_rotation=359.99999999999994") == 0);
+    NC_CHECK(api_params_canonical(&x, c, sizeof c) > 0 &&
+             strcmp(c, "bokeh_rotation=359.99999999999994") == 0);
     x = d, x.effects = NC_FX_ALL & ~1u;
     NC_CHECK(api_params_canonical(&x, c, sizeof c) > 0 && strcmp(c, "effects=-tessellation") == 0);
     /* The longest canonical form stays far below what servers allocate (4096) for it. */
     x = d;
     x.width = x.height = 2047, x.scene = NC_SCENE_CALIBRATION, x.preset = NC_PRESET_OVERVIEW;
     x.has_cam_pos = x.has_cam_target = x.has_focus = x.has_fov = x.has_ev100 = true;
-    for (int i = 0; i < 3; i++) x.cam_pos[i] = -1.2345678901234567e-300, x.cam_target[i] = -2.2250738585072014e-308;
+    for (int i = 0; i < 3; i++)
+        x.cam_pos[i] = -1.2345678901234567e-300, x.cam_target[i] = -2.2250738585072014e-308;
     x.fov_deg = 5.000000000000001, x.focus_m = 0.050000000000000003, x.fstop = 0.70000000000000007;
     x.bokeh = NC_BOKEH_BLADES, x.bokeh_blades = 16, x.ev100 = -9.9999999999999982;
     x.bokeh_rotation_deg = 359.99999999999994;
     x.effects = 0x0aaa, x.time_s = 86399.999999999985, x.seed = 4294967295u, x.accumulate = 256;
-    x.view = NC_VIEW_REFLECTIONS, x.format = NC_FORMAT_JPEG, x.quality = 100, x.exr_compression = NC_EXR_ZIPS;
-    x.exr_layers = NC_LAYER_RGBA | NC_LAYER_Z | NC_LAYER_N | NC_LAYER_ALBEDO, x.animate = true, x.fps = 60;
+    x.view = NC_VIEW_REFLECTIONS, x.format = NC_FORMAT_JPEG, x.quality = 100,
+    x.exr_compression = NC_EXR_ZIPS;
+    x.exr_layers = NC_LAYER_RGBA | NC_LAYER_Z | NC_LAYER_N | NC_LAYER_ALBEDO, x.animate = true,
+    x.fps = 60;
     char longc[2048];
     int ln = api_params_canonical(&x, longc, sizeof longc);
     NC_CHECKF(ln > 0 && ln < 1024, "%d: %s", ln, longc);
@@ -978,7 +1026,8 @@ static void test_to_json_shape(void) {
     NC_REQUIRE(d);
     NC_CHECK(cJSON_GetNumberValue(cJSON_GetObjectItem(d, "width")) == 1280);
     cJSON *cam = cJSON_GetObjectItem(d, "camera");
-    NC_CHECK(cJSON_IsNull(cJSON_GetObjectItem(cam, "fov")) && cJSON_IsNull(cJSON_GetObjectItem(cam, "position")));
+    NC_CHECK(cJSON_IsNull(cJSON_GetObjectItem(cam, "fov")) &&
+             cJSON_IsNull(cJSON_GetObjectItem(cam, "position")));
     NC_CHECK(strcmp(cJSON_GetStringValue(cJSON_GetObjectItem(cam, "preset")), "closeup") == 0);
     cJSON *lens = cJSON_GetObjectItem(d, "lens");
     NC_CHECK(cJSON_GetNumberValue(cJSON_GetObjectItem(lens, "f_stop")) == 2.8);
@@ -987,7 +1036,8 @@ static void test_to_json_shape(void) {
              cJSON_GetNumberValue(cJSON_GetObjectItem(lens, "bokeh_rotation")) == 0);
     NC_CHECK(cJSON_GetArraySize(cJSON_GetObjectItem(d, "effects")) == NC_FX_COUNT);
     NC_CHECK(cJSON_IsTrue(cJSON_GetObjectItem(cJSON_GetObjectItem(d, "effects"), "dof")));
-    NC_CHECK(cJSON_GetArraySize(cJSON_GetObjectItem(cJSON_GetObjectItem(d, "output"), "layers")) == 5);
+    NC_CHECK(cJSON_GetArraySize(cJSON_GetObjectItem(cJSON_GetObjectItem(d, "output"), "layers")) ==
+             5);
     NC_CHECK(cJSON_IsNull(cJSON_GetObjectItem(cJSON_GetObjectItem(d, "exposure"), "ev100")));
     cJSON_Delete(d);
     free(js);
@@ -1020,13 +1070,16 @@ static void test_problem_json(void) {
     NC_CHECK(strcmp(cJSON_GetStringValue(cJSON_GetObjectItem(d, "type")),
                     "https://nocturne.dev/problems/invalid-params") == 0);
     NC_CHECK(cJSON_GetStringValue(cJSON_GetObjectItem(d, "title")) != NULL);
-    NC_CHECK(strcmp(cJSON_GetStringValue(cJSON_GetObjectItem(d, "instance")), "/v1/frame?x=\"</script>?") == 0);
+    NC_CHECK(strcmp(cJSON_GetStringValue(cJSON_GetObjectItem(d, "instance")),
+                    "/v1/frame?x=\"</script>?") == 0);
     NC_CHECK(strcmp(cJSON_GetStringValue(cJSON_GetObjectItem(d, "request_id")), "req\"1") == 0);
     cJSON *ip = cJSON_GetObjectItem(d, "invalid_params");
     NC_REQUIRE(cJSON_GetArraySize(ip) == 2);
     cJSON *p0 = cJSON_GetArrayItem(ip, 0), *p1 = cJSON_GetArrayItem(ip, 1);
-    NC_CHECK(strcmp(cJSON_GetStringValue(cJSON_GetObjectItem(p0, "name")), "camera.\"fov\"\\") == 0);
-    NC_CHECK(strcmp(cJSON_GetStringValue(cJSON_GetObjectItem(p0, "reason")), "bad \"x?y\" ??") == 0);
+    NC_CHECK(strcmp(cJSON_GetStringValue(cJSON_GetObjectItem(p0, "name")), "camera.\"fov\"\\") ==
+             0);
+    NC_CHECK(strcmp(cJSON_GetStringValue(cJSON_GetObjectItem(p0, "reason")), "bad \"x?y\" ??") ==
+             0);
     NC_CHECK(strcmp(cJSON_GetStringValue(cJSON_GetObjectItem(p1, "name")), "???name") == 0);
     NC_CHECK(strcmp(cJSON_GetStringValue(cJSON_GetObjectItem(p1, "reason")), "??") == 0);
     cJSON_Delete(d);
@@ -1059,7 +1112,8 @@ static void test_problem_json(void) {
     NC_REQUIRE(d);
     NC_CHECK(cJSON_GetNumberValue(cJSON_GetObjectItem(d, "status")) == 404);
     NC_CHECK(strcmp(cJSON_GetStringValue(cJSON_GetObjectItem(d, "title")), "Not Found") == 0);
-    NC_CHECK(strcmp(cJSON_GetStringValue(cJSON_GetObjectItem(d, "detail")), "no session \"abc\"") == 0);
+    NC_CHECK(strcmp(cJSON_GetStringValue(cJSON_GetObjectItem(d, "detail")), "no session \"abc\"") ==
+             0);
     NC_CHECK(cJSON_GetArraySize(cJSON_GetObjectItem(d, "invalid_params")) == 0);
     cJSON_Delete(d);
     free(b);
@@ -1094,20 +1148,31 @@ static void test_openapi(void) {
     cJSON *paths = cJSON_GetObjectItem(d, "paths");
     struct {
         const char *path, *method;
-    } eps[] = {{"/v1/frame", "get"}, {"/v1/frame", "post"}, {"/v1/scene", "get"}, {"/v1/effects", "get"},
-               {"/v1/sessions", "post"}, {"/v1/sessions/{id}", "get"}, {"/v1/sessions/{id}", "patch"},
-               {"/v1/sessions/{id}", "delete"}, {"/v1/sessions/{id}/frame", "get"},
-               {"/v1/sessions/{id}/stream", "get"}, {"/", "get"}, {"/livez", "get"}, {"/readyz", "get"},
-               {"/metrics", "get"}, {"/openapi.json", "get"}};
+    } eps[] = {{"/v1/frame", "get"},
+               {"/v1/frame", "post"},
+               {"/v1/scene", "get"},
+               {"/v1/effects", "get"},
+               {"/v1/sessions", "post"},
+               {"/v1/sessions/{id}", "get"},
+               {"/v1/sessions/{id}", "patch"},
+               {"/v1/sessions/{id}", "delete"},
+               {"/v1/sessions/{id}/frame", "get"},
+               {"/v1/sessions/{id}/stream", "get"},
+               {"/", "get"},
+               {"/livez", "get"},
+               {"/readyz", "get"},
+               {"/metrics", "get"},
+               {"/openapi.json", "get"}};
     for (size_t i = 0; i < sizeof eps / sizeof eps[0]; i++)
         NC_CHECKF(cJSON_GetObjectItem(cJSON_GetObjectItem(paths, eps[i].path), eps[i].method),
                   "%s %s", eps[i].method, eps[i].path);
-    cJSON *params = cJSON_GetObjectItem(cJSON_GetObjectItem(cJSON_GetObjectItem(paths, "/v1/frame"), "get"),
-                                        "parameters");
-    const char *names[] = {"width", "height", "scene", "preset", "cam_pos", "cam_target", "fov", "focus",
-                           "fstop", "focal_length", "bokeh", "bokeh_rotation", "ev100", "effects", "time", "seed",
-                           "accumulate",
-                           "view", "format", "quality", "animate", "fps", "exr_compression", "layers"};
+    cJSON *params = cJSON_GetObjectItem(
+        cJSON_GetObjectItem(cJSON_GetObjectItem(paths, "/v1/frame"), "get"), "parameters");
+    const char *names[] = {
+        "width",  "height",  "scene",   "preset",       "cam_pos",         "cam_target",
+        "fov",    "focus",   "fstop",   "focal_length", "bokeh",           "bokeh_rotation",
+        "ev100",  "effects", "time",    "seed",         "accumulate",      "view",
+        "format", "quality", "animate", "fps",          "exr_compression", "layers"};
     for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
         cJSON *p = find_param(params, names[i]);
         NC_CHECKF(p && cJSON_GetObjectItem(p, "schema"), "parameter %s", names[i]);
@@ -1128,21 +1193,27 @@ static void test_openapi(void) {
     NC_CHECK(strcmp(cJSON_GetStringValue(cJSON_GetObjectItem(br, "type")), "number") == 0);
     NC_CHECK(cJSON_GetNumberValue(cJSON_GetObjectItem(br, "minimum")) == API_BOKEH_ROTATION_MIN);
     NC_CHECK(cJSON_GetNumberValue(cJSON_GetObjectItem(br, "maximum")) == API_BOKEH_ROTATION_MAX);
-    NC_CHECK(cJSON_GetNumberValue(cJSON_GetObjectItem(br, "default")) == API_BOKEH_ROTATION_DEFAULT);
+    NC_CHECK(cJSON_GetNumberValue(cJSON_GetObjectItem(br, "default")) ==
+             API_BOKEH_ROTATION_DEFAULT);
     cJSON *sd = cJSON_GetObjectItem(find_param(params, "seed"), "schema");
     NC_CHECK(cJSON_GetNumberValue(cJSON_GetObjectItem(sd, "maximum")) == 4294967295.0);
-    cJSON *sc = cJSON_GetObjectItem(cJSON_GetObjectItem(find_param(params, "scene"), "schema"), "enum");
+    cJSON *sc =
+        cJSON_GetObjectItem(cJSON_GetObjectItem(find_param(params, "scene"), "schema"), "enum");
     NC_CHECK(cJSON_GetArraySize(sc) == NC_SCENE_COUNT);
     cJSON *schemas = cJSON_GetObjectItem(cJSON_GetObjectItem(d, "components"), "schemas");
-    NC_CHECK(cJSON_GetObjectItem(schemas, "Problem") && cJSON_GetObjectItem(schemas, "FrameParams"));
+    NC_CHECK(cJSON_GetObjectItem(schemas, "Problem") &&
+             cJSON_GetObjectItem(schemas, "FrameParams"));
     cJSON *fx = cJSON_GetObjectItem(
-        cJSON_GetObjectItem(cJSON_GetObjectItem(cJSON_GetObjectItem(schemas, "FrameParams"), "properties"),
-                            "effects"),
+        cJSON_GetObjectItem(
+            cJSON_GetObjectItem(cJSON_GetObjectItem(schemas, "FrameParams"), "properties"),
+            "effects"),
         "properties");
     for (int i = 0; i < NC_FX_COUNT; i++) NC_CHECK(cJSON_GetObjectItem(fx, nc_effect_names[i]));
     cJSON *lr = cJSON_GetObjectItem(
         cJSON_GetObjectItem(
-            cJSON_GetObjectItem(cJSON_GetObjectItem(cJSON_GetObjectItem(schemas, "FrameParams"), "properties"), "lens"),
+            cJSON_GetObjectItem(
+                cJSON_GetObjectItem(cJSON_GetObjectItem(schemas, "FrameParams"), "properties"),
+                "lens"),
             "properties"),
         "bokeh_rotation");
     NC_CHECK(cJSON_GetNumberValue(cJSON_GetObjectItem(lr, "maximum")) == API_BOKEH_ROTATION_MAX);
@@ -1162,7 +1233,9 @@ static void test_openapi(void) {
     }
     NC_CHECK(refs > 10);
     cJSON *resp = cJSON_GetObjectItem(
-        cJSON_GetObjectItem(cJSON_GetObjectItem(cJSON_GetObjectItem(paths, "/v1/frame"), "get"), "responses"), "200");
+        cJSON_GetObjectItem(cJSON_GetObjectItem(cJSON_GetObjectItem(paths, "/v1/frame"), "get"),
+                            "responses"),
+        "200");
     cJSON *ct = cJSON_GetObjectItem(resp, "content");
     NC_CHECK(cJSON_GetObjectItem(ct, "image/png") && cJSON_GetObjectItem(ct, "image/jpeg") &&
              cJSON_GetObjectItem(ct, "image/x-exr"));

@@ -51,8 +51,7 @@ static uint32_t crc32_bytes(const uint8_t *p, size_t n) {
     uint32_t c = 0xffffffffu;
     for (size_t i = 0; i < n; i++) {
         c ^= p[i];
-        for (int k = 0; k < 8; k++)
-            c = (c >> 1) ^ (0xedb88320u & (0u - (c & 1)));
+        for (int k = 0; k < 8; k++) c = (c >> 1) ^ (0xedb88320u & (0u - (c & 1)));
     }
     return c ^ 0xffffffffu;
 }
@@ -75,12 +74,8 @@ static void png_roundtrip(int opaque) {
     free(back), free(png), free(src);
 }
 
-static void test_png_roundtrip_rgb(void) {
-    png_roundtrip(1);
-}
-static void test_png_roundtrip_rgba(void) {
-    png_roundtrip(0);
-}
+static void test_png_roundtrip_rgb(void) { png_roundtrip(1); }
+static void test_png_roundtrip_rgba(void) { png_roundtrip(0); }
 
 static void test_png_levels_and_options(void) {
     const int w = 31, h = 20;
@@ -145,8 +140,7 @@ static void test_png_decode_rejects(void) {
     uint8_t junk[4096];
     for (int t = 0; t < 200; t++) {
         size_t n = 1 + rng(&seed) % sizeof junk;
-        for (size_t i = 0; i < n; i++)
-            junk[i] = (uint8_t)rng(&seed);
+        for (size_t i = 0; i < n; i++) junk[i] = (uint8_t)rng(&seed);
         if (t % 2) memcpy(junk, png, n < 8 ? n : 8);
         if (t % 4 == 3 && n > 33) memcpy(junk, png, 33); /* valid IHDR, garbage after */
         NC_CHECK(rn_png_decode(junk, n, &out, &bw, &bh) != RN_OK);
@@ -155,10 +149,8 @@ static void test_png_decode_rejects(void) {
     /* every truncation before IEND fails; the rest, if accepted, must be the full image */
     for (size_t n = 0; n < size; n++) {
         rn_status st = rn_png_decode(png, n, &out, &bw, &bh);
-        if (n < size - 12)
-            NC_CHECKF(st != RN_OK, "prefix of %zu/%zu bytes accepted", n, size);
-        else if (st == RN_OK)
-            NC_CHECK(memcmp(out, src, (size_t)w * h * 4) == 0);
+        if (n < size - 12) NC_CHECKF(st != RN_OK, "prefix of %zu/%zu bytes accepted", n, size);
+        else if (st == RN_OK) NC_CHECK(memcmp(out, src, (size_t)w * h * 4) == 0);
         free(out);
         out = NULL;
     }
@@ -235,8 +227,7 @@ static void jpeg_roundtrip(int w, int h) {
     jpeg_errors(src, back, w, h, &mean, &max);
     NC_CHECKF(mean < 2.5 && max <= 40, "%dx%d: mean error %.2f, max %d", w, h, mean, max);
     int alpha_ok = 1;
-    for (int i = 0; i < w * h; i++)
-        alpha_ok &= back[i * 4 + 3] == 255;
+    for (int i = 0; i < w * h; i++) alpha_ok &= back[i * 4 + 3] == 255;
     NC_CHECK(alpha_ok);
     free(src), free(jpg), free(back);
 }
@@ -282,8 +273,7 @@ static void test_jpeg_decode_rejects(void) {
     uint8_t junk[4096];
     for (int t = 0; t < 200; t++) {
         size_t n = 1 + rng(&seed) % sizeof junk;
-        for (size_t i = 0; i < n; i++)
-            junk[i] = (uint8_t)rng(&seed);
+        for (size_t i = 0; i < n; i++) junk[i] = (uint8_t)rng(&seed);
         if (t % 2) memcpy(junk, jpg, n < 2 ? n : 2);       /* SOI, then garbage */
         if (t % 4 == 3 && n > 200) memcpy(junk, jpg, 200); /* tables and SOF, garbage scan */
         NC_CHECK(rn_jpeg_decode(junk, n, &out, &bw, &bh) != RN_OK);
@@ -293,10 +283,8 @@ static void test_jpeg_decode_rejects(void) {
     }
     for (size_t n = 0; n < size; n++) {
         rn_status st = rn_jpeg_decode(jpg, n, &out, &bw, &bh);
-        if (n < size - 2)
-            NC_CHECKF(st != RN_OK, "prefix of %zu/%zu bytes accepted", n, size);
-        else if (st == RN_OK)
-            NC_CHECK(memcmp(out, full, (size_t)w * h * 4) == 0);
+        if (n < size - 2) NC_CHECKF(st != RN_OK, "prefix of %zu/%zu bytes accepted", n, size);
+        else if (st == RN_OK) NC_CHECK(memcmp(out, full, (size_t)w * h * 4) == 0);
         free(out);
         out = NULL;
     }
@@ -385,17 +373,13 @@ static rn_exr_desc desc_for(const frame *f, int compression, unsigned layers) {
     return d;
 }
 
-
 /* Our own half decoder, so the test does not trust the library's conversion both ways. */
 static float half_to_float(uint16_t h) {
     int s = h >> 15, e = (h >> 10) & 31, m = h & 1023;
     float v;
-    if (e == 0)
-        v = ldexpf((float)m, -24);
-    else if (e == 31)
-        v = m ? NAN : INFINITY;
-    else
-        v = ldexpf((float)(m | 1024), e - 25);
+    if (e == 0) v = ldexpf((float)m, -24);
+    else if (e == 31) v = m ? NAN : INFINITY;
+    else v = ldexpf((float)(m | 1024), e - 25);
     return s ? -v : v;
 }
 
@@ -472,8 +456,9 @@ static int exr_verify(const uint8_t *data, size_t size, const frame *f, const rn
     int before = nc_test_failures_;
     nc_exr_mem src = {data, size};
     exr_context_t ctx = NULL;
-    exr_result_t rv = nc_exr_mem_open(&ctx, &src, EXR_CONTEXT_FLAG_STRICT_HEADER | EXR_CONTEXT_FLAG_DISABLE_CHUNK_RECONSTRUCTION,
-                                      "memory.exr");
+    exr_result_t rv = nc_exr_mem_open(
+        &ctx, &src, EXR_CONTEXT_FLAG_STRICT_HEADER | EXR_CONTEXT_FLAG_DISABLE_CHUNK_RECONSTRUCTION,
+        "memory.exr");
     NC_CHECKF(rv == EXR_ERR_SUCCESS, "exr_start_read: %s", exr_get_default_error_message(rv));
     if (rv != EXR_ERR_SUCCESS) return nc_test_failures_ - before;
 
@@ -516,8 +501,7 @@ static int exr_verify(const uint8_t *data, size_t size, const frame *f, const rn
     /* Decode every chunk into raw per-channel planes (half stays 16-bit, converted below). */
     size_t npix = (size_t)f->w * f->h;
     uint8_t *planes[12] = {0};
-    for (int c = 0; c < nex; c++)
-        planes[c] = calloc(npix, 4);
+    for (int c = 0; c < nex; c++) planes[c] = calloc(npix, 4);
     int32_t lines = 0;
     NC_CHECK(exr_get_scanlines_per_chunk(ctx, 0, &lines) == EXR_ERR_SUCCESS && lines > 0);
     exr_decode_pipeline_t dec;
@@ -580,8 +564,7 @@ static int exr_verify(const uint8_t *data, size_t size, const frame *f, const rn
         NC_CHECKF(bad == 0, "channel %s: %ld of %zu pixels wrong (worst error %g)", ex[c].name, bad,
                   npix, worst);
     }
-    for (int c = 0; c < nex; c++)
-        free(planes[c]);
+    for (int c = 0; c < nex; c++) free(planes[c]);
 out:
     exr_finish(&ctx);
     return nc_test_failures_ - before;
@@ -589,16 +572,11 @@ out:
 
 static exr_compression_t exr_comp_of(int rn) {
     switch (rn) {
-    case RN_EXR_NONE:
-        return EXR_COMPRESSION_NONE;
-    case RN_EXR_PIZ:
-        return EXR_COMPRESSION_PIZ;
-    case RN_EXR_RLE:
-        return EXR_COMPRESSION_RLE;
-    case RN_EXR_ZIPS:
-        return EXR_COMPRESSION_ZIPS;
-    default:
-        return EXR_COMPRESSION_ZIP;
+    case RN_EXR_NONE: return EXR_COMPRESSION_NONE;
+    case RN_EXR_PIZ: return EXR_COMPRESSION_PIZ;
+    case RN_EXR_RLE: return EXR_COMPRESSION_RLE;
+    case RN_EXR_ZIPS: return EXR_COMPRESSION_ZIPS;
+    default: return EXR_COMPRESSION_ZIP;
     }
 }
 
@@ -640,8 +618,7 @@ static void test_exr_each_compression(void) {
         NC_CHECK(size > 4 && be32(out) == 0x762f3101u); /* magic 20000630 little-endian */
         NC_CHECKF(exr_verify(out, size, &f, &d, modes[m].exr, d.cap_date) == 0, "compression %d",
                   modes[m].rn);
-        if (modes[m].rn == RN_EXR_NONE)
-            none_size = size;
+        if (modes[m].rn == RN_EXR_NONE) none_size = size;
         else if (none_size)
             NC_CHECKF(size < none_size, "compression %d: %zu bytes, none %zu", modes[m].rn, size,
                       none_size);

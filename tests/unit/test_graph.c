@@ -145,8 +145,7 @@ static int check_graph(const rn_graph *g) {
     uint32_t kept = 0;
     for (uint32_t p = 0; p < g->pass_count; p++) {
         uint32_t pos = position_of(g, p), seen = 0;
-        for (uint32_t o = 0; o < g->order_count; o++)
-            seen += g->order[o] == p;
+        for (uint32_t o = 0; o < g->order_count; o++) seen += g->order[o] == p;
         if (!g->passes[p].culled) kept++;
         if (g->passes[p].culled ? seen != 0 : seen != 1)
             BAD("pass %s in order %u times", g->passes[p].name, seen);
@@ -156,8 +155,7 @@ static int check_graph(const rn_graph *g) {
 
     /* 2. dependencies respected */
     uint32_t prev[RN_GRAPH_MAX_VERSIONS], tip[RN_GRAPH_MAX_RESOURCES];
-    for (uint32_t r = 0; r < g->resource_count; r++)
-        tip[r] = RN_GRAPH_NONE;
+    for (uint32_t r = 0; r < g->resource_count; r++) tip[r] = RN_GRAPH_NONE;
     for (uint32_t v = 0; v < g->version_count; v++) {
         prev[v] = tip[g->versions[v].resource];
         tip[g->versions[v].resource] = v;
@@ -205,8 +203,7 @@ static int check_graph(const rn_graph *g) {
         }
     }
     uint32_t slot_prev[RN_GRAPH_MAX_RESOURCES]; /* previous alias in the slot, by execution */
-    for (uint32_t r = 0; r < g->resource_count; r++)
-        slot_prev[r] = RN_GRAPH_NONE;
+    for (uint32_t r = 0; r < g->resource_count; r++) slot_prev[r] = RN_GRAPH_NONE;
     for (uint32_t r = 0; r < g->resource_count; r++) {
         const rn_graph_resource *a = &g->resources[r];
         if (!a->used || a->imported) {
@@ -554,8 +551,7 @@ static void test_barriers_chain(void) {
     NC_REQUIRE(rn_graph_compile(g));
     NC_CHECKF(!g->error[0], "%s", g->error);
     NC_REQUIRE(g->order_count == 8);
-    for (uint32_t i = 0; i < 8; i++)
-        NC_CHECK(g->order[i] == i);
+    for (uint32_t i = 0; i < 8; i++) NC_CHECK(g->order[i] == i);
 
     NC_CHECK(g->passes[p_shadow].barrier_count == 1);
     EXPECT_BARRIER(g, p_shadow, r_shadow, 0, 0, ST_TESTS, AC_DSR | AC_DSW, L_UNDEF, L_DS);
@@ -1157,8 +1153,7 @@ static void declare_frame(rn_graph *g, view v, bool reverse_passes, frame_ids *i
     rn_graph_read(g, id->edges, normal, RN_ACCESS_SAMPLED_FRAGMENT);
     depth = rn_graph_write(g, id->edges, depth, RN_ACCESS_DEPTH_RW);
     rn_res gb[4] = {albedo, spec, normal, specn};
-    for (int i = 0; i < 4; i++)
-        rn_graph_read(g, id->lighting, gb[i], RN_ACCESS_SAMPLED_FRAGMENT);
+    for (int i = 0; i < 4; i++) rn_graph_read(g, id->lighting, gb[i], RN_ACCESS_SAMPLED_FRAGMENT);
     rn_graph_read(g, id->lighting, shadow, RN_ACCESS_SAMPLED_FRAGMENT);
     rn_graph_read(g, id->lighting, depth, RN_ACCESS_DEPTH_READ);
     rn_graph_read(g, id->lighting, lights, RN_ACCESS_UNIFORM_READ);
@@ -1175,10 +1170,8 @@ static void declare_frame(rn_graph *g, view v, bool reverse_passes, frame_ids *i
     if (v != VIEW_FINAL) {
         rn_res dbg = rn_graph_create_image(g, "debug", &RGBA8);
         id->r_debug = rn_graph_resource_of(g, dbg);
-        if (v == VIEW_NORMALS)
-            rn_graph_read(g, id->debug, normal, RN_ACCESS_SAMPLED_FRAGMENT);
-        else
-            rn_graph_read(g, id->debug, shadow, RN_ACCESS_SAMPLED_FRAGMENT);
+        if (v == VIEW_NORMALS) rn_graph_read(g, id->debug, normal, RN_ACCESS_SAMPLED_FRAGMENT);
+        else rn_graph_read(g, id->debug, shadow, RN_ACCESS_SAMPLED_FRAGMENT);
         shown = rn_graph_write(g, id->debug, dbg, RN_ACCESS_COLOR_WRITE);
     }
     rn_graph_read(g, id->readback, shown, RN_ACCESS_TRANSFER_SRC);
@@ -1281,13 +1274,11 @@ static void test_reset_reuse(void) {
     uint32_t order1[RN_GRAPH_MAX_PASSES], n1 = g->order_count, phys1 = g->physical_count;
     memcpy(order1, g->order, sizeof order1);
     uint32_t barriers1 = 0;
-    for (uint32_t p = 0; p < g->pass_count; p++)
-        barriers1 += g->passes[p].barrier_count;
+    for (uint32_t p = 0; p < g->pass_count; p++) barriers1 += g->passes[p].barrier_count;
 
     NC_REQUIRE(rn_graph_compile(g)); /* recompiling the same declarations */
     uint32_t barriers2 = 0;
-    for (uint32_t p = 0; p < g->pass_count; p++)
-        barriers2 += g->passes[p].barrier_count;
+    for (uint32_t p = 0; p < g->pass_count; p++) barriers2 += g->passes[p].barrier_count;
     NC_CHECK(g->order_count == n1 && !memcmp(order1, g->order, n1 * sizeof(uint32_t)));
     NC_CHECK(barriers1 == barriers2 && g->physical_count == phys1);
     NC_CHECK(check_graph(g) == 0);

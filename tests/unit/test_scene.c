@@ -32,7 +32,8 @@ static void test_build_and_time(void) {
            street.light_count, street.texture_count);
     for (uint32_t i = 0; i < street.mesh_count; i++)
         if (street.meshes[i].index_count / 3 > 2000)
-            printf("  mesh %-20s %7u triangles\n", street.meshes[i].name, street.meshes[i].index_count / 3);
+            printf("  mesh %-20s %7u triangles\n", street.meshes[i].name,
+                   street.meshes[i].index_count / 3);
     /* the head's surface-nets cell is 4.2 mm (25-40k triangles), the rest of the scene ~35k */
     uint32_t tris = street.index_count / 3;
     NC_CHECKF(tris >= 50000 && tris <= 250000, "%u triangles", tris);
@@ -58,7 +59,8 @@ static void test_deterministic(void) {
     if (b.texture_count == street.texture_count)
         for (uint32_t i = 0; i < b.texture_count; i++)
             NC_CHECKF(memcmp(b.textures[i].rgba, street.textures[i].rgba,
-                             (size_t)b.tex_size * b.tex_size * 4) == 0, "texture %s", b.textures[i].name);
+                             (size_t)b.tex_size * b.tex_size * 4) == 0,
+                      "texture %s", b.textures[i].name);
     NC_CHECK(memcmp(b.lights, street.lights, sizeof(rn_light) * b.light_count) == 0);
     rn_scene_free(&b);
     NC_CHECK(b.vertices == NULL && b.vertex_count == 0);
@@ -75,16 +77,20 @@ static void check_meshes(const rn_scene *s) {
     for (uint32_t m = 0; m < s->mesh_count; m++) {
         const rn_mesh *me = &s->meshes[m];
         NC_CHECKF(me->material < s->material_count, "mesh %s material %u", me->name, me->material);
-        NC_CHECKF((uint64_t)me->first_index + me->index_count <= s->index_count, "mesh %s", me->name);
+        NC_CHECKF((uint64_t)me->first_index + me->index_count <= s->index_count, "mesh %s",
+                  me->name);
         NC_CHECK(me->index_count % 3 == 0 && me->index_count > 0);
         for (int k = 0; k < 3; k++) {
-            NC_CHECK(me->bounds_min[k] >= s->bounds_min[k] && me->bounds_max[k] <= s->bounds_max[k]);
+            NC_CHECK(me->bounds_min[k] >= s->bounds_min[k] &&
+                     me->bounds_max[k] <= s->bounds_max[k]);
         }
-        for (uint32_t i = 0; i + 2 < me->index_count && me->first_index + i + 2 < s->index_count; i += 3) {
+        for (uint32_t i = 0; i + 2 < me->index_count && me->first_index + i + 2 < s->index_count;
+             i += 3) {
             const rn_vertex *v[3];
             int ok = 1;
             for (int c = 0; c < 3; c++) {
-                uint64_t gi = (uint64_t)s->indices[me->first_index + i + c] + (uint64_t)me->vertex_offset;
+                uint64_t gi =
+                    (uint64_t)s->indices[me->first_index + i + c] + (uint64_t)me->vertex_offset;
                 if (gi >= s->vertex_count) {
                     bad_idx++;
                     ok = 0;
@@ -92,7 +98,8 @@ static void check_meshes(const rn_scene *s) {
                 }
                 v[c] = &s->vertices[gi];
                 for (int k = 0; k < 3; k++)
-                    if (v[c]->pos[k] < me->bounds_min[k] - 1e-5f || v[c]->pos[k] > me->bounds_max[k] + 1e-5f)
+                    if (v[c]->pos[k] < me->bounds_min[k] - 1e-5f ||
+                        v[c]->pos[k] > me->bounds_max[k] + 1e-5f)
                         bad_bounds++;
             }
             if (!ok) continue;
@@ -113,15 +120,21 @@ static void check_meshes(const rn_scene *s) {
     }
     for (uint32_t i = 0; i < s->vertex_count; i++) {
         const rn_vertex *v = &s->vertices[i];
-        if (!finite3(v->pos, 3) || !finite3(v->normal, 3) || !finite3(v->tangent, 4) || !finite3(v->uv, 2)) {
+        if (!finite3(v->pos, 3) || !finite3(v->normal, 3) || !finite3(v->tangent, 4) ||
+            !finite3(v->uv, 2)) {
             nan++;
             continue;
         }
-        float nl = sqrtf(v->normal[0] * v->normal[0] + v->normal[1] * v->normal[1] + v->normal[2] * v->normal[2]);
-        float tl = sqrtf(v->tangent[0] * v->tangent[0] + v->tangent[1] * v->tangent[1] + v->tangent[2] * v->tangent[2]);
-        float d = v->normal[0] * v->tangent[0] + v->normal[1] * v->tangent[1] + v->normal[2] * v->tangent[2];
+        float nl = sqrtf(v->normal[0] * v->normal[0] + v->normal[1] * v->normal[1] +
+                         v->normal[2] * v->normal[2]);
+        float tl = sqrtf(v->tangent[0] * v->tangent[0] + v->tangent[1] * v->tangent[1] +
+                         v->tangent[2] * v->tangent[2]);
+        float d = v->normal[0] * v->tangent[0] + v->normal[1] * v->tangent[1] +
+                  v->normal[2] * v->tangent[2];
         if (fabsf(nl - 1.0f) > 1e-3f) bad_n++;
-        if (fabsf(tl - 1.0f) > 1e-3f || fabsf(d) > 1e-3f || fabsf(fabsf(v->tangent[3]) - 1.0f) > 0.0f) bad_t++;
+        if (fabsf(tl - 1.0f) > 1e-3f || fabsf(d) > 1e-3f ||
+            fabsf(fabsf(v->tangent[3]) - 1.0f) > 0.0f)
+            bad_t++;
         for (int k = 0; k < 3; k++)
             if (v->pos[k] < s->bounds_min[k] || v->pos[k] > s->bounds_max[k]) bad_bounds++;
     }
@@ -131,7 +144,8 @@ static void check_meshes(const rn_scene *s) {
     NC_CHECKF(bad_t == 0, "%u tangents not unit/orthogonal", bad_t);
     NC_CHECKF(bad_bounds == 0, "%u vertices outside bounds", bad_bounds);
     /* winding agrees with the normals (counter-clockwise seen from outside) */
-    NC_CHECKF(flipped <= tris / 1000, "%u of %u triangles wound against their normals", flipped, tris);
+    NC_CHECKF(flipped <= tris / 1000, "%u of %u triangles wound against their normals", flipped,
+              tris);
 }
 
 static void test_meshes_street(void) {
@@ -141,9 +155,12 @@ static void test_meshes_street(void) {
         const rn_material *m = &street.materials[i];
         int32_t ns = 0, nl = 0;
         for (uint32_t t = 0; t < street.texture_count; t++) street.textures[t].srgb ? ns++ : nl++;
-        NC_CHECKF(m->albedo_tex == RN_TEX_NONE || (m->albedo_tex >= 0 && m->albedo_tex < ns), "%s", m->name);
-        NC_CHECKF(m->emissive_tex == RN_TEX_NONE || (m->emissive_tex >= 0 && m->emissive_tex < ns), "%s", m->name);
-        NC_CHECKF(m->normal_tex == RN_TEX_NONE || (m->normal_tex >= 0 && m->normal_tex < nl), "%s", m->name);
+        NC_CHECKF(m->albedo_tex == RN_TEX_NONE || (m->albedo_tex >= 0 && m->albedo_tex < ns), "%s",
+                  m->name);
+        NC_CHECKF(m->emissive_tex == RN_TEX_NONE || (m->emissive_tex >= 0 && m->emissive_tex < ns),
+                  "%s", m->name);
+        NC_CHECKF(m->normal_tex == RN_TEX_NONE || (m->normal_tex >= 0 && m->normal_tex < nl), "%s",
+                  m->name);
         NC_CHECKF(m->spec_power >= 1.0f && m->spec_power <= 8192.0f, "%s", m->name);
         NC_CHECK(m->uv_scale > 0.0f);
     }
@@ -208,20 +225,25 @@ static void test_lod(void) {
         children += m->lod_child;
         if (!m->lod_count) continue;
         parents++;
-        NC_CHECKF(!m->lod_child && m->lod_first == i + 1 && m->detail_m > 0.0f, "%s: levels", m->name);
+        NC_CHECKF(!m->lod_child && m->lod_first == i + 1 && m->detail_m > 0.0f, "%s: levels",
+                  m->name);
         const rn_mesh *prev = m;
         for (uint32_t l = 0; l < m->lod_count; l++) {
             const rn_mesh *c = &street.meshes[m->lod_first + l];
             referenced++;
-            NC_CHECKF(c->lod_child && !c->lod_count && !c->cast_shadow && !c->shadow_only && c->material == m->material,
+            NC_CHECKF(c->lod_child && !c->lod_count && !c->cast_shadow && !c->shadow_only &&
+                          c->material == m->material,
                       "%s: level flags", c->name);
-            NC_CHECKF(c->index_count > 0 && c->index_count < prev->index_count, "%s: %u triangles after %u", c->name,
-                      c->index_count / 3, prev->index_count / 3);
-            NC_CHECKF(fabsf(c->detail_m / prev->detail_m - 2.0f) < 0.01f, "%s: detail %g after %g", c->name,
-                      c->detail_m, prev->detail_m);
+            NC_CHECKF(c->index_count > 0 && c->index_count < prev->index_count,
+                      "%s: %u triangles after %u", c->name, c->index_count / 3,
+                      prev->index_count / 3);
+            NC_CHECKF(fabsf(c->detail_m / prev->detail_m - 2.0f) < 0.01f, "%s: detail %g after %g",
+                      c->name, c->detail_m, prev->detail_m);
             for (int k = 0; k < 3; k++)
-                NC_CHECKF(c->bounds_min[k] >= m->bounds_min[k] && c->bounds_max[k] <= m->bounds_max[k] &&
-                              c->bounds_max[k] - c->bounds_min[k] > 0.5f * (m->bounds_max[k] - m->bounds_min[k]),
+                NC_CHECKF(c->bounds_min[k] >= m->bounds_min[k] &&
+                              c->bounds_max[k] <= m->bounds_max[k] &&
+                              c->bounds_max[k] - c->bounds_min[k] >
+                                  0.5f * (m->bounds_max[k] - m->bounds_min[k]),
                           "%s: bounds axis %d", c->name, k);
             prev = c;
         }
@@ -234,15 +256,15 @@ static void test_lod(void) {
             uint32_t j = rn_lod_select(&street, i, 1000.0f, d);
             NC_CHECK(j == i || (j >= m->lod_first && j < m->lod_first + m->lod_count));
             float px = street.meshes[j].detail_m * 1000.0f / d;
-            NC_CHECKF(j == i || px <= RN_LOD_MAX_PX, "%s at %g m: level %s, %.2f px", m->name, d, street.meshes[j].name,
-                      px);
+            NC_CHECKF(j == i || px <= RN_LOD_MAX_PX, "%s at %g m: level %s, %.2f px", m->name, d,
+                      street.meshes[j].name, px);
             /* the next finer level would have been within the limit too: this is the coarsest */
             if (j + 1 < m->lod_first + m->lod_count)
                 NC_CHECK(street.meshes[j + 1].detail_m * 1000.0f / d > RN_LOD_MAX_PX);
         }
     }
-    NC_CHECKF(parents >= 3 && children == referenced, "%u meshes with levels, %u levels, %u referenced", parents,
-              children, referenced);
+    NC_CHECKF(parents >= 3 && children == referenced,
+              "%u meshes with levels, %u levels, %u referenced", parents, children, referenced);
     /* the character at the street preset (17 m, 1280x720) is drawn coarser, at closeup finest */
     for (uint32_t i = 0; i < street.mesh_count; i++) {
         const rn_mesh *m = &street.meshes[i];
@@ -250,7 +272,8 @@ static void test_lod(void) {
         for (int p = 0; p < NC_PRESET_COUNT; p++) {
             const rn_camera_preset *cp = &street.presets[p];
             float px_per_m_at_1m = 0.5f * 720.0f / tanf(cp->fov_deg * (float)M_PI / 360.0f);
-            uint32_t j = rn_lod_select(&street, i, px_per_m_at_1m, box_dist(cp->pos, m->bounds_min, m->bounds_max));
+            uint32_t j = rn_lod_select(&street, i, px_per_m_at_1m,
+                                       box_dist(cp->pos, m->bounds_min, m->bounds_max));
             printf("  head at preset %-8s: %s (%u triangles)\n", cp->name, street.meshes[j].name,
                    street.meshes[j].index_count / 3);
             if (!strcmp(cp->name, "closeup")) NC_CHECK(j == i);
@@ -289,15 +312,18 @@ static void test_lights_presets(void) {
     const rn_camera_preset *c = &street.presets[NC_PRESET_CLOSEUP];
     float d[3] = {c->target[0] - c->pos[0], c->target[1] - c->pos[1], c->target[2] - c->pos[2]};
     /* the face region: the front half of the head above the chin */
-    float lo[3] = {head->bounds_min[0], 1.5f, 0.0f}, hi[3] = {head->bounds_max[0], head->bounds_max[1], head->bounds_max[2]};
+    float lo[3] = {head->bounds_min[0], 1.5f, 0.0f},
+          hi[3] = {head->bounds_max[0], head->bounds_max[1], head->bounds_max[2]};
     NC_CHECK(ray_box(c->pos, d, lo, hi));
     NC_CHECK(c->pos[2] > 0.5f && c->pos[2] < 1.0f);
     NC_CHECK(c->focus_m > 0.6f && c->focus_m < 1.0f);
-    NC_CHECKF(head->bounds_max[1] > 1.70f && head->bounds_max[1] < 1.80f, "top of head %.3f", head->bounds_max[1]);
-    NC_CHECKF(head->index_count / 3 >= 25000 && head->index_count / 3 <= 40000, "head has %u triangles",
-              head->index_count / 3);
+    NC_CHECKF(head->bounds_max[1] > 1.70f && head->bounds_max[1] < 1.80f, "top of head %.3f",
+              head->bounds_max[1]);
+    NC_CHECKF(head->index_count / 3 >= 25000 && head->index_count / 3 <= 40000,
+              "head has %u triangles", head->index_count / 3);
     /* head is the densest mesh: triangles per bounding-box area */
-    NC_CHECK(find_mesh(&street, "eye_l") && find_mesh(&street, "eye_r") && find_mesh(&street, "coat"));
+    NC_CHECK(find_mesh(&street, "eye_l") && find_mesh(&street, "eye_r") &&
+             find_mesh(&street, "coat"));
     NC_CHECK(street.has_sky && street.sky_horizon[0] > street.sky_zenith[0]);
 }
 
@@ -311,25 +337,31 @@ static void test_calibration(void) {
     for (uint32_t i = 0; i < calib.mesh_count && i < 5; i++) {
         const rn_mesh *m = &calib.meshes[i];
         const rn_material *mat = &calib.materials[m->material];
-        NC_CHECK((mat->flags & (RN_MAT_UNLIT | RN_MAT_EMISSIVE)) == (RN_MAT_UNLIT | RN_MAT_EMISSIVE));
-        NC_CHECK(mat->emissive[0] == 1000.0f && mat->emissive[1] == 1000.0f && mat->emissive[2] == 1000.0f);
+        NC_CHECK((mat->flags & (RN_MAT_UNLIT | RN_MAT_EMISSIVE)) ==
+                 (RN_MAT_UNLIT | RN_MAT_EMISSIVE));
+        NC_CHECK(mat->emissive[0] == 1000.0f && mat->emissive[1] == 1000.0f &&
+                 mat->emissive[2] == 1000.0f);
         NC_CHECK(m->index_count / 3 <= 1000);
         double want[3] = {-0.5 * dd[i] * kk[i], 0.0, -dd[i]}, c[3] = {0, 0, 0};
         uint32_t n = 0;
         double rmin = 1e9, rmax = 0;
         /* the vertices this mesh references */
         for (uint32_t j = 0; j < m->index_count; j++) {
-            const rn_vertex *vx = &calib.vertices[calib.indices[m->first_index + j] + (uint32_t)m->vertex_offset];
-            double r = sqrt(pow(vx->pos[0] - want[0], 2) + pow(vx->pos[1] - want[1], 2) + pow(vx->pos[2] - want[2], 2));
+            const rn_vertex *vx =
+                &calib.vertices[calib.indices[m->first_index + j] + (uint32_t)m->vertex_offset];
+            double r = sqrt(pow(vx->pos[0] - want[0], 2) + pow(vx->pos[1] - want[1], 2) +
+                            pow(vx->pos[2] - want[2], 2));
             rmin = r < rmin ? r : rmin;
             rmax = r > rmax ? r : rmax;
             for (int k = 0; k < 3; k++) c[k] += vx->pos[k];
             n++;
         }
         for (int k = 0; k < 3; k++) c[k] /= n;
-        NC_CHECKF(fabs(c[0] - want[0]) < 1e-5 && fabs(c[1] - want[1]) < 1e-5 && fabs(c[2] - want[2]) < 1e-5,
+        NC_CHECKF(fabs(c[0] - want[0]) < 1e-5 && fabs(c[1] - want[1]) < 1e-5 &&
+                      fabs(c[2] - want[2]) < 1e-5,
                   "sphere %u at %g %g %g", i, c[0], c[1], c[2]);
-        NC_CHECKF(fabs(rmin - 0.002) < 1e-6 && fabs(rmax - 0.002) < 1e-6, "radius %g..%g", rmin, rmax);
+        NC_CHECKF(fabs(rmin - 0.002) < 1e-6 && fabs(rmax - 0.002) < 1e-6, "radius %g..%g", rmin,
+                  rmax);
     }
     for (int i = 0; i < NC_PRESET_COUNT; i++) {
         const rn_camera_preset *p = &calib.presets[i];
