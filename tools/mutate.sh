@@ -46,7 +46,10 @@ field() { sed -n "s/^$2:[[:space:]]*//p" "$1" | head -n 1 | tr -d '\r'; }
 # The Quick: field's first word, which must be yes or no.
 quick_of() {
     q=$(field "$1" Quick | awk '{ print $1 }')
-    case "$q" in yes | no) echo "$q" ;; *) echo "mutate: $1: Quick: must be yes or no" >&2; exit 2 ;; esac
+    case "$q" in
+    yes | no) echo "$q" ;;
+    *) echo "mutate: $1: Quick: must be yes or no" >&2; exit 2 ;;
+    esac
 }
 
 chosen=""
@@ -68,7 +71,8 @@ done
 
 if [ "$list" -eq 1 ]; then
     for n in $chosen; do
-        printf '%-40s %-5s %s\n' "$n" "$(quick_of "$mdir/$n.patch")" "$(field "$mdir/$n.patch" Tests)"
+        f="$mdir/$n.patch"
+        printf '%-40s %-5s %s\n' "$n" "$(quick_of "$f")" "$(field "$f" Tests)"
         printf '    %s\n' "$(field "$mdir/$n.patch" Mutation)"
     done
     exit 0
@@ -99,8 +103,9 @@ sync_tree() {
         sed 's#^\./##' | sort) >"$work/have"
     comm -23 "$work/have" "$work/files.sorted" | while IFS= read -r f; do rm -f "$src/$f"; done
     # test-only npm packages (ignored by git) for the web-viewer tests
-    if [ -d "$top/clients/web/test/node_modules" ] && [ ! -e "$src/clients/web/test/node_modules" ]; then
-        ln -s "$top/clients/web/test/node_modules" "$src/clients/web/test/node_modules"
+    nm=clients/web/test/node_modules
+    if [ -d "$top/$nm" ] && [ ! -e "$src/$nm" ]; then
+        ln -s "$top/$nm" "$src/$nm"
     fi
     # ../shared (API.md, which http_bad_requests checks against) beside the copy, as beside the tree
     if [ -d "$top/../shared" ] && [ ! -e "$work/shared" ]; then
@@ -121,8 +126,8 @@ run_tests() { # limit_s tests...
     rc=0
     timeout -k 10 "$lim" ctest --test-dir "$bld" -R "^($re)\$" -j2 --output-on-failure \
         --no-tests=error >"$work/test.log" 2>&1 || rc=$?
-    failed=$(sed -n '/tests FAILED:/,$ s/^[[:space:]]*[0-9]* - \([^ ]*\) (.*)$/\1/p' "$work/test.log" |
-        paste -sd' ')
+    failed=$(sed -n '/tests FAILED:/,$ s/^[[:space:]]*[0-9]* - \([^ ]*\) (.*)$/\1/p' \
+        "$work/test.log" | paste -sd' ')
     [ "$rc" -eq 0 ] && return 0
     [ -n "$failed" ] && return 1 # a test failed, even if another then ran into the limit
     if [ "$rc" -eq 124 ] || [ "$rc" -eq 137 ]; then return 124; fi
@@ -143,7 +148,8 @@ t0=$(now)
 echo "mutate: syncing $src"
 sync_tree
 if [ ! -f "$bld/CMakeCache.txt" ]; then
-    cmake -S "$src" -B "$bld" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DNC_WERROR=ON >"$work/cmake.log" 2>&1 ||
+    cmake -S "$src" -B "$bld" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DNC_WERROR=ON \
+        >"$work/cmake.log" 2>&1 ||
         { cat "$work/cmake.log"; exit 1; }
 fi
 echo "mutate: building the unmutated copy"
@@ -154,13 +160,15 @@ echo "mutate: built in $(since "$t0")s"
 ctest --test-dir "$bld" -N | sed -n 's/^ *Test *#[0-9]*: *//p' >"$work/known_tests"
 for n in $chosen; do
     for t in $(field "$mdir/$n.patch" Tests); do
-        grep -qxF "$t" "$work/known_tests" || { echo "mutate: $n names no such test: $t" >&2; exit 2; }
+        grep -qxF "$t" "$work/known_tests" ||
+            { echo "mutate: $n names no such test: $t" >&2; exit 2; }
     done
 done
 
 # Every named test must pass without a mutation, or a "caught" would mean nothing. Its time
 # sets the limit of each mutated run.
-all_tests=$(for n in $chosen; do field "$mdir/$n.patch" Tests; done | tr ' ' '\n' | sed '/^$/d' | sort -u)
+all_tests=$(for n in $chosen; do field "$mdir/$n.patch" Tests; done | tr ' ' '\n' | sed '/^$/d' |
+    sort -u)
 echo "mutate: baseline run of" $all_tests
 tb=$(now)
 if ! run_tests 1800 $all_tests; then

@@ -28,12 +28,14 @@ typedef struct view {
     float r[3], u[3], f[3], c[3], half_w;
 } view;
 
-static void raster(img *im, const rn_scene *s, const view *v, const char *only_prefix, const float L[3]) {
+static void raster(img *im, const rn_scene *s, const view *v, const char *only_prefix,
+                   const float L[3]) {
     for (uint32_t m = 0; m < s->mesh_count; m++) {
         const rn_mesh *me = &s->meshes[m];
         if (only_prefix && strncmp(me->name, only_prefix, strlen(only_prefix)) != 0 &&
             !(strcmp(only_prefix, "bust") == 0 &&
-              (!strcmp(me->name, "head") || !strncmp(me->name, "eye", 3) || !strcmp(me->name, "coat"))))
+              (!strcmp(me->name, "head") || !strncmp(me->name, "eye", 3) ||
+               !strcmp(me->name, "coat"))))
             continue;
         const rn_material *mat = &s->materials[me->material];
         const rn_texture *tex = NULL;
@@ -48,8 +50,10 @@ static void raster(img *im, const rn_scene *s, const view *v, const char *only_p
             float sx[3], sy[3], sz[3];
             const rn_vertex *V[3];
             for (int c = 0; c < 3; c++) {
-                V[c] = &s->vertices[s->indices[me->first_index + i + c] + (uint32_t)me->vertex_offset];
-                float d[3] = {V[c]->pos[0] - v->c[0], V[c]->pos[1] - v->c[1], V[c]->pos[2] - v->c[2]};
+                V[c] =
+                    &s->vertices[s->indices[me->first_index + i + c] + (uint32_t)me->vertex_offset];
+                float d[3] = {V[c]->pos[0] - v->c[0], V[c]->pos[1] - v->c[1],
+                              V[c]->pos[2] - v->c[2]};
                 sx[c] = rn_dot3(d, v->r) * scale + (float)im->w * 0.5f;
                 sy[c] = -rn_dot3(d, v->u) * scale + (float)im->h * 0.5f;
                 sz[c] = rn_dot3(d, v->f);
@@ -72,19 +76,23 @@ static void raster(img *im, const rn_scene *s, const view *v, const char *only_p
                     if (z >= im->z[pi]) continue;
                     im->z[pi] = z;
                     float n[3], uv[2];
-                    for (int k = 0; k < 3; k++) n[k] = w0 * V[0]->normal[k] + w1 * V[1]->normal[k] + w2 * V[2]->normal[k];
-                    for (int k = 0; k < 2; k++) uv[k] = w0 * V[0]->uv[k] + w1 * V[1]->uv[k] + w2 * V[2]->uv[k];
+                    for (int k = 0; k < 3; k++)
+                        n[k] = w0 * V[0]->normal[k] + w1 * V[1]->normal[k] + w2 * V[2]->normal[k];
+                    for (int k = 0; k < 2; k++)
+                        uv[k] = w0 * V[0]->uv[k] + w1 * V[1]->uv[k] + w2 * V[2]->uv[k];
                     rn_norm3(n);
                     float lam = fmaxf(0.0f, rn_dot3(n, L)) * 0.8f + 0.2f;
                     float alb[3] = {0.8f, 0.8f, 0.8f};
                     if (tex) {
                         int N = (int)s->tex_size;
                         float us = uv[0] * mat->uv_scale, vs = uv[1] * mat->uv_scale;
-                        int tx = ((int)floorf((us - floorf(us)) * N)) % N, ty = ((int)floorf((vs - floorf(vs)) * N)) % N;
+                        int tx = ((int)floorf((us - floorf(us)) * N)) % N,
+                            ty = ((int)floorf((vs - floorf(vs)) * N)) % N;
                         const uint8_t *t = tex->rgba + ((size_t)ty * N + tx) * 4;
                         for (int k = 0; k < 3; k++) alb[k] = (float)t[k] / 255.0f;
                     }
-                    for (int k = 0; k < 3; k++) im->rgb[pi * 3 + k] = (uint8_t)fminf(255.0f, alb[k] * lam * 255.0f);
+                    for (int k = 0; k < 3; k++)
+                        im->rgb[pi * 3 + k] = (uint8_t)fminf(255.0f, alb[k] * lam * 255.0f);
                 }
         }
     }
@@ -100,8 +108,8 @@ static int save_png(const char *path, const img *im) {
         return -1;
     }
     png_init_io(p, f);
-    png_set_IHDR(p, info, (png_uint_32)im->w, (png_uint_32)im->h, 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
-                 PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+    png_set_IHDR(p, info, (png_uint_32)im->w, (png_uint_32)im->h, 8, PNG_COLOR_TYPE_RGB,
+                 PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
     png_write_info(p, info);
     for (int y = 0; y < im->h; y++) png_write_row(p, im->rgb + (size_t)y * im->w * 3);
     png_write_end(p, NULL);
@@ -110,8 +118,8 @@ static int save_png(const char *path, const img *im) {
     return 0;
 }
 
-static void render(const char *dir, const char *name, const rn_scene *s, const view *v, const char *only, int w,
-                   int h) {
+static void render(const char *dir, const char *name, const rn_scene *s, const view *v,
+                   const char *only, int w, int h) {
     img im = {w, h, malloc(sizeof(float) * (size_t)w * h), calloc((size_t)w * h, 3)};
     for (int i = 0; i < w * h; i++) im.z[i] = INFINITY;
     for (int i = 0; i < w * h * 3; i++) im.rgb[i] = 40;

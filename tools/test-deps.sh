@@ -22,7 +22,8 @@ if ! command -v npm >/dev/null 2>&1; then
   $SUDO apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends nodejs npm
 fi
-if [ ! -d clients/web/test/node_modules/playwright-core ] || [ ! -d clients/web/test/node_modules/puppeteer-core ]; then
+nm=clients/web/test/node_modules
+if [ ! -d $nm/playwright-core ] || [ ! -d $nm/puppeteer-core ]; then
   echo "test-deps: installing playwright-core and puppeteer-core"
   (cd clients/web/test && PUPPETEER_SKIP_DOWNLOAD=1 npm ci --no-audit --no-fund --ignore-scripts)
 fi
