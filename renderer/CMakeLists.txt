@@ -3,6 +3,10 @@
 add_library(rn_status STATIC rn_status.c)
 target_include_directories(rn_status PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
+# Process-wide malloc tuning, for the programs that want it (never called by the library).
+add_library(rn_heap STATIC rn_heap.c)
+target_include_directories(rn_heap PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
 # Frame-graph compiler: CPU only (uses Vulkan's headers for enums, never a device).
 add_library(rn_graph STATIC core/rn_graph.c core/rn_graph_dump.c)
 target_include_directories(rn_graph PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/core)

@@ -24,7 +24,7 @@ target_link_libraries(nc_server PRIVATE nc_api rn_status PkgConfig::MHD PkgConfi
                       Threads::Threads)
 if(TARGET nc_renderer)
   add_executable(nocturne main.c)
-  target_link_libraries(nocturne PRIVATE nc_server nc_srv_queue nc_renderer nc_api rn_capture
+  target_link_libraries(nocturne PRIVATE rn_heap nc_server nc_srv_queue nc_renderer nc_api rn_capture
                         PkgConfig::MHD PkgConfig::CJSON Threads::Threads m)
 else()
   message(STATUS "nc_renderer not available yet: the nocturne executable is not built")

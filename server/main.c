@@ -4,6 +4,8 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "rn_heap.h"
+
 int nc_cmd_render(int argc, char **argv);
 int nc_cmd_serve(int argc, char **argv);
 
@@ -16,6 +18,7 @@ static void usage(FILE *f) {
 }
 
 int main(int argc, char **argv) {
+    rn_heap_tune(); /* both commands render on lavapipe where there is no GPU */
     if (argc < 2) {
         usage(stderr);
         return 2;

@@ -10,6 +10,7 @@
 
 #include "api/nc_params.h"
 #include "renderer/rn.h"
+#include "renderer/rn_heap.h"
 
 static void quiet(void *u, rn_log_level l, const char *m) {
     (void)u;
@@ -52,6 +53,7 @@ static timing measure(rn_renderer *r, const char *q, int reps) {
 }
 
 int main(int argc, char **argv) {
+    rn_heap_tune();
     int reps = 3, w = 1280, h = 720;
     bool naive = true;
     int pos = 0;

@@ -11,6 +11,7 @@
 #include <time.h>
 
 #include "renderer/rn.h"
+#include "renderer/rn_heap.h"
 
 static double now_ms(void) {
     struct timespec t;
@@ -107,6 +108,7 @@ static double edge_share(rn_renderer *r, const char *preset) {
 }
 
 int main(int argc, char **argv) {
+    rn_heap_tune();
     int n = argc > 1 ? atoi(argv[1]) : 5;
     if (n < 1) n = 1;
     rn_renderer *r;

@@ -11,6 +11,7 @@
 #include <time.h>
 
 #include "renderer/rn.h"
+#include "renderer/rn_heap.h"
 
 #define MAXRUNS 64
 
@@ -53,6 +54,7 @@ static void quiet_log(void *user, rn_log_level level, const char *msg) {
 }
 
 int main(int argc, char **argv) {
+    rn_heap_tune();
     int runs = argc > 1 ? atoi(argv[1]) : 5;
     int W = argc > 3 ? atoi(argv[2]) : 1280, H = argc > 3 ? atoi(argv[3]) : 720;
     if (runs < 1 || runs > MAXRUNS || W < 16 || H < 16) {

@@ -2,9 +2,9 @@
 # frame, readback, encodes, peak RSS); built, never run by CTest (timings are noisy).
 if(TARGET nc_renderer)
   add_executable(bench_render ${CMAKE_CURRENT_LIST_DIR}/bench_render.c)
-  target_link_libraries(bench_render PRIVATE nc_renderer m)
+  target_link_libraries(bench_render PRIVATE nc_renderer rn_heap m)
 endif()
 if(TARGET nc_renderer)
   add_executable(bench_msaa ${CMAKE_CURRENT_LIST_DIR}/bench_msaa.c)
-  target_link_libraries(bench_msaa PRIVATE nc_renderer m)
+  target_link_libraries(bench_msaa PRIVATE nc_renderer rn_heap m)
 endif()

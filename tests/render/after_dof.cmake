@@ -4,7 +4,7 @@
 if(TARGET nc_renderer AND TARGET nc_testimg)
   function(nc_after_dof_test name)
     add_executable(test_render_${name} ${CMAKE_CURRENT_LIST_DIR}/test_render_${name}.c)
-    target_link_libraries(test_render_${name} PRIVATE nc_renderer nc_testimg nc_testlib rn_scene m)
+    target_link_libraries(test_render_${name} PRIVATE nc_renderer rn_heap nc_testimg nc_testlib rn_scene m)
     target_compile_definitions(test_render_${name} PRIVATE
                                RT_OUT_DIR="${CMAKE_CURRENT_BINARY_DIR}/render-out")
     add_test(NAME render.${name} COMMAND test_render_${name})

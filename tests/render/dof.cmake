@@ -4,7 +4,7 @@
 if(TARGET nc_renderer AND TARGET nc_testimg)
   foreach(name dof_calib dof_scene)
     add_executable(test_render_${name} ${CMAKE_CURRENT_LIST_DIR}/${name}.c)
-    target_link_libraries(test_render_${name} PRIVATE nc_renderer nc_testimg nc_testlib m)
+    target_link_libraries(test_render_${name} PRIVATE nc_renderer rn_heap nc_testimg nc_testlib m)
     add_test(NAME render.${name} COMMAND test_render_${name})
     set_tests_properties(render.${name} PROPERTIES LABELS render SKIP_RETURN_CODE 77 TIMEOUT 600)
   endforeach()

@@ -5,7 +5,7 @@ if(TARGET nc_renderer AND TARGET nc_testimg)
   set(RT_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR}/render-out)
   function(nc_render_test name)
     add_executable(test_render_${name} ${CMAKE_CURRENT_LIST_DIR}/test_render_${name}.c)
-    target_link_libraries(test_render_${name} PRIVATE nc_renderer nc_testimg nc_testlib m)
+    target_link_libraries(test_render_${name} PRIVATE nc_renderer rn_heap nc_testimg nc_testlib m)
     target_compile_definitions(test_render_${name} PRIVATE RT_OUT_DIR="${RT_OUT_DIR}"
                                RT_GOLDEN_DIR="${CMAKE_CURRENT_LIST_DIR}/golden")
     add_test(NAME render.${name} COMMAND test_render_${name})

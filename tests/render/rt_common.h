@@ -20,6 +20,7 @@
 #include "nc_test.h"
 #include "renderer/capture/rn_capture.h"
 #include "renderer/rn.h"
+#include "renderer/rn_heap.h"
 
 static rn_renderer *rt_r;
 
@@ -56,6 +57,7 @@ static inline double rt_now_ms(void) {
 /* Create the validating renderer. Exits 77 only for RN_ERR_NO_DEVICE; any other failure is a
  * test failure (exit 1). */
 static inline void rt_begin(void) {
+    rn_heap_tune(); /* as the nocturne command does: the same heap behaviour, timings, growth */
     signal(SIGALRM, rt_watchdog);
     alarm(RT_WATCHDOG_S);
     rn_renderer_desc d = {.validate = true, .log = rt_log};

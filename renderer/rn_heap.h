@@ -1,0 +1,12 @@
+/* rn_heap.h — process-wide malloc tuning for a program that renders on a software Vulkan device.
+ * The renderer library never changes process state itself; the programs that want this (the
+ * nocturne command, the render tests and the benchmarks) call it first thing in main(). */
+#ifndef RN_HEAP_H
+#define RN_HEAP_H
+
+/* Keep freed heap memory (glibc: trim above 512 MiB, grow 64 MiB at a time, blocks up to 32 MiB
+ * from the heap). Does nothing where the environment tunes malloc itself (GLIBC_TUNABLES,
+ * MALLOC_*_) or the C library is not glibc. Not thread-safe: call before starting threads. */
+void rn_heap_tune(void);
+
+#endif
