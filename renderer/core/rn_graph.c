@@ -151,7 +151,7 @@ static bool access_fits_kind(rn_access a, rn_res_kind kind) {
     }
 }
 
-static bool format_is_depth(VkFormat f) {
+bool rn_format_is_depth(VkFormat f) {
     switch (f) {
     case VK_FORMAT_D16_UNORM:
     case VK_FORMAT_X8_D24_UNORM_PACK32:
@@ -163,6 +163,13 @@ static bool format_is_depth(VkFormat f) {
     default: return false;
     }
 }
+
+bool rn_format_has_stencil(VkFormat f) {
+    return f == VK_FORMAT_S8_UINT || f == VK_FORMAT_D16_UNORM_S8_UINT ||
+           f == VK_FORMAT_D24_UNORM_S8_UINT || f == VK_FORMAT_D32_SFLOAT_S8_UINT;
+}
+
+bool rn_format_has_depth(VkFormat f) { return rn_format_is_depth(f) && f != VK_FORMAT_S8_UINT; }
 
 /* ---------------------------------------------------------------------------------------------
  * Declaration
@@ -317,7 +324,7 @@ static rn_graph_pass *check_access(rn_graph *g, const char *what, uint32_t pass,
         return NULL;
     }
     if (res->kind == RN_RES_IMAGE && res->image.format != VK_FORMAT_UNDEFINED) {
-        bool depth_fmt = format_is_depth(res->image.format);
+        bool depth_fmt = rn_format_is_depth(res->image.format);
         bool depth_acc = rn_access_info_get(a).depth;
         bool color_acc =
             a == RN_ACCESS_COLOR_WRITE || a == RN_ACCESS_COLOR_RW || a == RN_ACCESS_RESOLVE_DST;
@@ -424,7 +431,7 @@ static VkImageLayout access_layout(const rn_graph *g, uint32_t resource, rn_acce
     rn_access_info info = rn_access_info_get(a);
     /* A depth image sampled in the read-only depth layout can also be depth-tested in the same
      * pass (e.g. soft particles, deferred lighting with depth-bounds style culling). */
-    if (info.image_usage == VK_IMAGE_USAGE_SAMPLED_BIT && format_is_depth(res->image.format))
+    if (info.image_usage == VK_IMAGE_USAGE_SAMPLED_BIT && rn_format_is_depth(res->image.format))
         return VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL;
     return info.layout;
 }

@@ -72,6 +72,12 @@ typedef struct rn_access_info {
     bool depth; /* depth/stencil aspect */
 } rn_access_info;
 
+/* The one definition of depth/stencil formats (the graph's layouts, image aspects, attachments):
+ * any depth and/or stencil format; those with a stencil aspect; those with a depth aspect. */
+bool rn_format_is_depth(VkFormat f);
+bool rn_format_has_stencil(VkFormat f);
+bool rn_format_has_depth(VkFormat f);
+
 /* Stage/access/layout of an access; for depth accesses `depth` is set and the layout is the
  * depth/stencil one. */
 rn_access_info rn_access_info_get(rn_access a);

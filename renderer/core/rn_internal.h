@@ -149,9 +149,6 @@ typedef struct rn_buffer {
     VkDeviceSize size;
 } rn_buffer;
 
-bool rn_format_is_depth(VkFormat f);
-bool rn_format_has_stencil(VkFormat f);
-bool rn_format_has_depth(VkFormat f);
 rn_status rn_image_create(rn_ctx *ctx, const rn_image_desc *d, VkImageUsageFlags usage,
                           const char *name, rn_image *out);
 void rn_image_destroy(rn_ctx *ctx, rn_image *img);

@@ -168,18 +168,6 @@ void rn_allocator_destroy(rn_ctx *ctx) {
     memset(A, 0, sizeof *A);
 }
 
-bool rn_format_is_depth(VkFormat f) {
-    return f == VK_FORMAT_D32_SFLOAT || f == VK_FORMAT_D32_SFLOAT_S8_UINT ||
-           f == VK_FORMAT_D24_UNORM_S8_UINT || f == VK_FORMAT_D16_UNORM || f == VK_FORMAT_S8_UINT;
-}
-
-bool rn_format_has_stencil(VkFormat f) {
-    return f == VK_FORMAT_D32_SFLOAT_S8_UINT || f == VK_FORMAT_D24_UNORM_S8_UINT ||
-           f == VK_FORMAT_S8_UINT;
-}
-
-bool rn_format_has_depth(VkFormat f) { return rn_format_is_depth(f) && f != VK_FORMAT_S8_UINT; }
-
 rn_status rn_image_create(rn_ctx *ctx, const rn_image_desc *d, VkImageUsageFlags usage,
                           const char *name, rn_image *out) {
     rn_status st = RN_OK;

@@ -1383,6 +1383,31 @@ static void test_dump(void) {
     free(dot);
 }
 
+/* One definition of depth/stencil formats: every depth and stencil format Vulkan has in core,
+ * and which aspects each carries; colour formats are neither. */
+static void test_depth_formats(void) {
+    static const struct {
+        VkFormat f;
+        bool depth, stencil;
+    } fmts[] = {
+        {VK_FORMAT_D16_UNORM, true, false},         {VK_FORMAT_X8_D24_UNORM_PACK32, true, false},
+        {VK_FORMAT_D32_SFLOAT, true, false},        {VK_FORMAT_S8_UINT, false, true},
+        {VK_FORMAT_D16_UNORM_S8_UINT, true, true},  {VK_FORMAT_D24_UNORM_S8_UINT, true, true},
+        {VK_FORMAT_D32_SFLOAT_S8_UINT, true, true},
+    };
+    for (size_t i = 0; i < sizeof fmts / sizeof fmts[0]; i++) {
+        NC_CHECKF(rn_format_is_depth(fmts[i].f), "format %d", (int)fmts[i].f);
+        NC_CHECKF(rn_format_has_depth(fmts[i].f) == fmts[i].depth, "format %d", (int)fmts[i].f);
+        NC_CHECKF(rn_format_has_stencil(fmts[i].f) == fmts[i].stencil, "format %d", (int)fmts[i].f);
+    }
+    static const VkFormat colour[] = {VK_FORMAT_R8G8B8A8_UNORM, VK_FORMAT_R16G16B16A16_SFLOAT,
+                                      VK_FORMAT_R32_SFLOAT, VK_FORMAT_R8_UNORM,
+                                      VK_FORMAT_UNDEFINED};
+    for (size_t i = 0; i < sizeof colour / sizeof colour[0]; i++)
+        NC_CHECK(!rn_format_is_depth(colour[i]) && !rn_format_has_depth(colour[i]) &&
+                 !rn_format_has_stencil(colour[i]));
+}
+
 int main(void) {
     NC_RUN(test_access_table);
     NC_RUN(test_order_reversed);
@@ -1397,5 +1422,6 @@ int main(void) {
     NC_RUN(test_full_frame);
     NC_RUN(test_reset_reuse);
     NC_RUN(test_dump);
+    NC_RUN(test_depth_formats);
     return nc_test_finish();
 }
