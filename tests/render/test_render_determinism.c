@@ -50,10 +50,12 @@ static void test_same_params_twice(void) {
 }
 
 #ifdef RT_NOCTURNE
-/* Run `nocturne render ARGS -o path --validate --quiet`; returns its exit status. */
-static int run_cli(const char *args, const char *path) {
-    char cmd[2048];
-    snprintf(cmd, sizeof cmd, "'%s' render %s -o '%s' --validate --quiet", RT_NOCTURNE, args, path);
+/* Run `nocturne render ARGS -o path --validate --quiet REDIRECT` (REDIRECT: shell redirections,
+ * e.g. "2>'file'", or ""); returns its exit status. */
+static int run_cli(const char *args, const char *path, const char *redirect) {
+    char cmd[4096];
+    snprintf(cmd, sizeof cmd, "'%s' render %s -o '%s' --validate --quiet %s", RT_NOCTURNE, args,
+             path, redirect);
     int rc = system(cmd);
     return rc == -1 ? -1 : WIFEXITED(rc) ? WEXITSTATUS(rc) : 128;
 }
@@ -67,7 +69,7 @@ static void test_across_processes(void) {
     remove(f1);
     remove(f2);
     const char *args = "preset=street width=160 height=90 seed=7";
-    int rc1 = run_cli(args, f1), rc2 = run_cli(args, f2);
+    int rc1 = run_cli(args, f1, ""), rc2 = run_cli(args, f2, "");
     if (rc1 == NC_SKIP && rc2 == NC_SKIP) {
         NC_CHECKF(false, "the CLI found no device although this process did");
         return;
@@ -103,14 +105,6 @@ static void test_across_processes(void) {
 /* The CLI's output format: from the file's suffix, unless format= says otherwise; a bad
  * parameter or option is exit status 2 with the culprit named, and writes no file; --device picks
  * by index, and a device that does not exist fails; --graph prints the compiled frame graph. */
-static int run_cli_err(const char *args, const char *path, const char *errpath) {
-    char cmd[4096];
-    snprintf(cmd, sizeof cmd, "'%s' render %s -o '%s' --quiet 2>'%s'", RT_NOCTURNE, args, path,
-             errpath);
-    int rc = system(cmd);
-    return rc == -1 ? -1 : WIFEXITED(rc) ? WEXITSTATUS(rc) : 128;
-}
-
 static void test_cli_formats(void) {
     static const struct {
         const char *args, *file, *magic;
@@ -120,12 +114,13 @@ static void test_cli_formats(void) {
         {"width=32 height=18", "cli.EXR", "\x76\x2f\x31\x01", 4},
         {"width=32 height=18 format=png --device 0", "cli_png.jpeg", "\x89PNG", 4},
     };
-    char path[1024], err[1024];
+    char path[1024], err[1024], to_err[1100];
     snprintf(err, sizeof err, "%s/cli.stderr", RT_OUT_DIR);
+    snprintf(to_err, sizeof to_err, "2>'%s'", err);
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         snprintf(path, sizeof path, "%s/%s", RT_OUT_DIR, cases[i].file);
         remove(path);
-        int rc = run_cli_err(cases[i].args, path, err);
+        int rc = run_cli(cases[i].args, path, to_err);
         uint8_t *d = NULL;
         size_t n = 0;
         NC_CHECKF(rc == 0, "nocturne render %s -o %s: exit %d", cases[i].args, cases[i].file, rc);
@@ -139,12 +134,11 @@ static void test_cli_formats(void) {
         free(d);
     }
     /* --graph prints the frame's compiled graph on stdout (its format: unit.graph) */
-    char gout[1024], cmd[4096];
+    char gout[1024], to_out[1100];
     snprintf(gout, sizeof gout, "%s/cli_graph.txt", RT_OUT_DIR);
+    snprintf(to_out, sizeof to_out, ">'%s' 2>&1", gout);
     snprintf(path, sizeof path, "%s/cli_graph.png", RT_OUT_DIR);
-    snprintf(cmd, sizeof cmd, "'%s' render width=32 height=18 --graph --quiet -o '%s' >'%s' 2>&1",
-             RT_NOCTURNE, path, gout);
-    int grc = system(cmd);
+    int grc = run_cli("width=32 height=18 --graph", path, to_out);
     uint8_t *gd = NULL;
     size_t gn = 0;
     NC_CHECKF(grc == 0, "nocturne render --graph: status %d", grc);
@@ -175,7 +169,7 @@ static void test_cli_formats(void) {
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
         snprintf(path, sizeof path, "%s/cli_bad.png", RT_OUT_DIR);
         remove(path);
-        int rc = run_cli_err(bad[i].args, path, err);
+        int rc = run_cli(bad[i].args, path, to_err);
         uint8_t *e = NULL, *d = NULL;
         size_t n = 0, nd = 0;
         /* a device that does not exist is not a usage error, but a failure all the same */

@@ -1343,6 +1343,7 @@ static void test_dump(void) {
     rn_graph_write(g, p_dead, unused, RN_ACCESS_COLOR_WRITE);
     rn_graph_output(g, out);
     NC_REQUIRE(rn_graph_compile(g));
+    NC_CHECK(check_graph(g) == 0);
     /* first [draw, blur] and second [blur, compose] overlap at blur: two slots */
     NC_REQUIRE(g->physical_count == 2);
     char *t = dump_of(g, RN_GRAPH_DUMP_TEXT);
