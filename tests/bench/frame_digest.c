@@ -3,8 +3,8 @@
  * reported EV100 and lighting counters. Diff the output of two trees to prove a refactor leaves
  * every preset, view and EXR layer bit-identical. All four presets x every view, every EXR layer
  * set, msaa off, accumulate, auto exposure, each effect off, the calibration scene; small frames
- * so the whole set takes about a minute on lavapipe. Usage: frame_digest [WIDTH HEIGHT [--validate]].
- * Not a CTest test (it compares two builds). */
+ * so the whole set takes about a minute on lavapipe. Usage: frame_digest [WIDTH HEIGHT
+ * [--validate]]. Not a CTest test (it compares two builds). */
 #include <stdbool.h>
 #include <stdio.h>
 #include <stdlib.h>
