@@ -57,6 +57,9 @@ typedef struct rn_frame {
      * every rasterised pixel. */
     uint64_t lighting_shaded[2];
     int samples; /* G-buffer sample count used */
+    /* NC_FX_BIT()s the request asked for that this frame was rendered without (a resource of
+     * the effect failed to build; the log says why): not the full frame */
+    uint32_t effects_missing;
 
     /* Camera of the frame, for EXR attributes and tests. */
     float world_to_camera[16], world_to_ndc[16]; /* row-major */

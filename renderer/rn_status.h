@@ -13,6 +13,7 @@ typedef enum rn_status {
     RN_ERR_UNSUPPORTED, /* the device lacks a needed feature, or a feature is not built */
     RN_ERR_ENCODE,      /* an image encoder failed */
     RN_ERR_IO,          /* file or shader I/O */
+    RN_ERR_INTERNAL,    /* a broken invariant of ours (a graph that does not compile, ...) */
     RN_STATUS_COUNT
 } rn_status;
 

@@ -287,6 +287,44 @@ uint32_t rn_graph_add_pass(rn_graph *g, const char *name, rn_graph_record_fn rec
     return g->pass_count++;
 }
 
+void *rn_graph_alloc(rn_graph *g, size_t size) {
+    if (!g) return NULL;
+    size_t need = (size + 15) & ~(size_t)15;
+    if (!size || need > sizeof g->arena - g->arena_used) {
+        graph_fail(g, "%zu bytes of pass data do not fit the arena (%zu left)", size,
+                   sizeof g->arena - g->arena_used);
+        return NULL;
+    }
+    void *p = g->arena + g->arena_used;
+    g->arena_used += need;
+    memset(p, 0, need);
+    return p;
+}
+
+void rn_graph_pass_attach(rn_graph *g, uint32_t pass, void *data) {
+    if (!g) return;
+    if (pass >= g->pass_count) {
+        graph_fail(g, "pass_attach: invalid pass handle %u", pass);
+        return;
+    }
+    g->passes[pass].data = data;
+}
+
+void *rn_graph_pass_data(rn_graph *g, uint32_t pass, size_t size) {
+    if (!g) return NULL;
+    if (pass >= g->pass_count) {
+        graph_fail(g, "pass_data: invalid pass handle %u", pass);
+        return NULL;
+    }
+    rn_graph_pass *p = &g->passes[pass];
+    if (!p->data) p->data = rn_graph_alloc(g, size); /* a second call: the same block */
+    return p->data;
+}
+
+bool rn_graph_pass_kept(const rn_graph *g, uint32_t pass) {
+    return g && pass < g->pass_count && !g->passes[pass].culled;
+}
+
 void rn_graph_side_effect(rn_graph *g, uint32_t pass) {
     if (!g) return;
     if (pass >= g->pass_count) {

@@ -89,12 +89,19 @@ typedef struct rn_barrier {
     VkImageLayout old_layout, new_layout; /* images; UNDEFINED old = contents discarded */
 } rn_barrier;
 
-typedef void (*rn_graph_record_fn)(void *user, void *cmd);
+/* A pass's record step: ctx is the renderer's typed record context (rn_record_ctx: renderer,
+ * frame, command buffer; opaque here), state the pass's persistent state given to
+ * rn_graph_add_pass, data its per-frame data (rn_graph_pass_data; NULL if it took none). */
+struct rn_record_ctx;
+typedef void (*rn_graph_record_fn)(const struct rn_record_ctx *ctx, void *state, void *data);
+
+#define RN_GRAPH_ARENA_BYTES 16384 /* per-frame pass data, all passes together */
 
 typedef struct rn_graph_pass {
     char name[32];
     rn_graph_record_fn record;
-    void *user;
+    void *user;       /* the pass's persistent state */
+    void *data;       /* its per-frame data, in the graph's arena */
     bool side_effect; /* never culled (e.g. readback copies, timestamps) */
     uint32_t access_count;
     struct {
@@ -147,6 +154,8 @@ typedef struct rn_graph {
     uint32_t final_barrier_count; /* export transitions after the last pass */
     rn_barrier final_barriers[RN_GRAPH_MAX_RESOURCES];
     char error[128]; /* first declaration/compile error */
+    size_t arena_used;
+    _Alignas(16) unsigned char arena[RN_GRAPH_ARENA_BYTES];
 } rn_graph;
 
 /* Start a new frame's declarations (the graph object is reused across frames). */
@@ -162,6 +171,17 @@ rn_res rn_graph_import_buffer(rn_graph *g, const char *name, uint64_t size, void
 
 uint32_t rn_graph_add_pass(rn_graph *g, const char *name, rn_graph_record_fn record, void *user);
 void rn_graph_side_effect(rn_graph *g, uint32_t pass);
+/* Per-frame data of a pass (what its record step needs from declare: resource handles, sizes,
+ * modes), `size` zeroed bytes from the graph's arena, handed to its record callback and valid
+ * until the next reset. NULL, with g->error, when the arena is full or the pass is invalid; a
+ * second call returns the same block (size must not grow). */
+void *rn_graph_pass_data(rn_graph *g, uint32_t pass, size_t size);
+/* The same for a technique whose passes share one block: `size` zeroed bytes of the arena
+ * (NULL with g->error when full), then attached to each pass that records from it. */
+void *rn_graph_alloc(rn_graph *g, size_t size);
+void rn_graph_pass_attach(rn_graph *g, uint32_t pass, void *data);
+/* After compile: whether a pass runs (declared and not culled). */
+bool rn_graph_pass_kept(const rn_graph *g, uint32_t pass);
 /* Pass reads version r. */
 void rn_graph_read(rn_graph *g, uint32_t pass, rn_res r, rn_access a);
 /* Pass writes (or read-modify-writes) version r; returns the new version. */

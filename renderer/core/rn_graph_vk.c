@@ -115,8 +115,7 @@ void rn_graph_vk_destroy(rn_renderer *r) {
     for (uint32_t t = 0; t < RN_MAX_TRANSIENTS; t++)
         if (r->transients[t].in_use) transient_free(r, &r->transients[t]);
     if (r->timestamps) vkDestroyQueryPool(r->ctx.device, r->timestamps, NULL);
-    if (r->stats) vkDestroyQueryPool(r->ctx.device, r->stats, NULL);
-    r->timestamps = r->stats = VK_NULL_HANDLE;
+    r->timestamps = VK_NULL_HANDLE;
 }
 
 rn_image *rn_graph_vk_image(rn_renderer *r, rn_res res) {
@@ -182,7 +181,7 @@ static void emit_barriers(rn_renderer *r, VkCommandBuffer cmd, const rn_barrier 
     vkCmdPipelineBarrier2(cmd, &di);
 }
 
-rn_status rn_graph_vk_execute(rn_renderer *r, VkCommandBuffer cmd) {
+rn_status rn_graph_vk_execute(rn_renderer *r, const rn_frame_ctx *fc, VkCommandBuffer cmd) {
     rn_graph *g = &r->graph;
     RN_TRY(bind_slots(r));
     if (!r->timestamps) {
@@ -196,8 +195,7 @@ rn_status rn_graph_vk_execute(rn_renderer *r, VkCommandBuffer cmd) {
         RN_NAME(&r->ctx, VK_OBJECT_TYPE_QUERY_POOL, r->timestamps, "pass timestamps");
     }
     vkCmdResetQueryPool(cmd, r->timestamps, 0, r->ts_capacity);
-    if (r->stats) vkCmdResetQueryPool(cmd, r->stats, 0, 2);
-    r->stats_used[0] = r->stats_used[1] = false;
+    const rn_record_ctx rc = {.r = r, .fc = fc, .cmd = cmd};
     for (uint32_t k = 0; k < g->order_count; k++) {
         rn_graph_pass *p = &g->passes[g->order[k]];
         emit_barriers(r, cmd, p->barriers, p->barrier_count);
@@ -207,7 +205,7 @@ rn_status rn_graph_vk_execute(rn_renderer *r, VkCommandBuffer cmd) {
             vkCmdBeginDebugUtilsLabelEXT(cmd, &label);
         }
         vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, r->timestamps, 2 * k);
-        if (p->record) p->record(p->user, cmd);
+        if (p->record) p->record(&rc, p->user, p->data);
         vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, r->timestamps, 2 * k + 1);
         if (r->ctx.debug_utils && vkCmdEndDebugUtilsLabelEXT) vkCmdEndDebugUtilsLabelEXT(cmd);
     }

@@ -286,69 +286,114 @@ typedef struct rn_gpu_scene {
     bool uploaded;
 } rn_gpu_scene;
 
-/* Resources of the frame being built, shared between passes (the blackboard). */
-typedef struct rn_blackboard {
-    rn_res shadow; /* D32 array, one layer per shadowed light */
-    rn_res gb_albedo, gb_spec, gb_normal, depth;
-    rn_res hdr;      /* lit scene, RGBA16F */
-    rn_res accum;    /* accumulation over sub-frames (imported) */
-    rn_res exposure; /* auto-exposure buffer */
-    rn_res ldr;      /* final 8-bit output */
-    rn_res readback; /* readback buffer (imported) */
-    rn_res depth_resolved, normal_resolved, albedo_resolved; /* 1x versions for readback */
-    rn_res light_tiles;                                      /* per-tile light masks */
-    rn_res edges;     /* 4x S8: MSAA pass 1's stencil, 0 on edge pixels (else RN_GRAPH_NONE) */
-    rn_res edge_list; /* edge pixel count, a dispatch per window, then x | y << 16 each */
-} rn_blackboard;
+/* ---- the blackboard: resources of the frame shared between passes ----
+ * One row per slot: its enum and what it holds. A pass's descriptor names the slots its declare
+ * reads and writes (rn_pass_desc.reads/.writes), which orders the declares (rn_pass_order), and
+ * rn_bb_get/rn_bb_set check every access against those masks. A slot only one pass uses is not a
+ * slot: that pass keeps the handle in its own per-frame data. */
+#define RN_BB_SLOTS(X)                                                                             \
+    X(SHADOW, "shadow maps: D32 array, one layer per shadowed light")                              \
+    X(GB_ALBEDO, "G-buffer albedo (sqrt-encoded) + SSS mask, frame samples")                       \
+    X(GB_SPEC, "G-buffer specular colour + power")                                                 \
+    X(GB_NORMAL, "G-buffer normals: two octahedral codes")                                         \
+    X(DEPTH, "depth, frame samples (reverse Z)")                                                   \
+    X(DEPTH_RESOLVED, "1x depth: the G-buffer's at 1x, the light cull's nearest sample at 4x")     \
+    X(NORMAL_RESOLVED, "1x normals for readback and debug views")                                  \
+    X(ALBEDO_RESOLVED, "1x albedo for readback and debug views")                                   \
+    X(LIGHT_TILES, "per-tile light masks")                                                         \
+    X(HDR, "the scene's HDR colour: lit, then each pass after lighting modifies it in turn")       \
+    X(EXPOSURE, "auto-exposure buffer (metered EV100)")                                            \
+    X(LDR, "the 8-bit output: the tonemapped frame or a debug view")
 
-/* Per-frame state handed to every pass. */
+typedef enum rn_bb_slot {
+#define RN_BB_ENUM(name, what) RN_BB_##name,
+    RN_BB_SLOTS(RN_BB_ENUM)
+#undef RN_BB_ENUM
+        RN_BB_COUNT
+} rn_bb_slot;
+#define RN_BB_BIT(slot) (1u << RN_BB_##slot)
+_Static_assert(RN_BB_COUNT <= 32, "blackboard masks are 32-bit");
+extern const char *const rn_bb_names[RN_BB_COUNT];
+
+struct rn_pass_desc;
+
+/* Per-frame state handed to every pass. Lives on rn_render's stack for one frame; passes never
+ * keep a pointer to it (their record step gets it back through rn_record_ctx). */
 typedef struct rn_frame_ctx {
     struct rn_renderer *r;
     const nc_frame_params *params;
+    rn_frame *out; /* the result: passes' finish steps fill their parts */
     rn_camera cam;
     uint32_t width, height;
     VkSampleCountFlagBits samples;
     uint32_t effects; /* effective: requested & implemented */
     uint32_t sub_frame, sub_frames;
-    rn_blackboard bb;
+    bool last_sub_frame;    /* sub_frame + 1 == sub_frames: the one the outputs come from */
+    rn_res bb[RN_BB_COUNT]; /* the blackboard (RN_GRAPH_NONE = not declared this sub-frame) */
     rn_graph *graph;
     VkBuffer frame_ubo;
     VkDeviceSize frame_ubo_offset;
     uint32_t light_count;               /* lights that can reach the view */
     uint32_t light_list[RN_MAX_LIGHTS]; /* scene light index of each */
+    /* the shadowed lights, chosen by the shadow pass's prepare (the frame uniforms carry each
+     * light's layer and matrix) */
     uint32_t shadow_count;
     uint32_t shadow_light[RN_MAX_SHADOWS]; /* light index per shadow layer */
     rn_mat4 shadow_mats[RN_MAX_SHADOWS];
-    bool shadow_cached;   /* the renderer's shadow cache already holds these maps */
-    uint32_t shadow_pass; /* the graph pass rendering them this frame, else UINT32_MAX */
-    /* readback layout, filled by the readback pass */
-    uint32_t readback_count;
-    rn_res readback_res[4];
-    VkFormat readback_format[4];
-    VkDeviceSize readback_offset[4];
-    VkDeviceSize readback_size;
+    /* blackboard checking: the pass whose declare runs, and the first violation */
+    const struct rn_pass_desc *declaring;
+    uint32_t bb_set_mask; /* slots set this sub-frame */
+    rn_status bb_error;
 } rn_frame_ctx;
 
-static inline VkDeviceSize rn_readback_texel_size(VkFormat f) {
-    switch (f) {
-    case VK_FORMAT_R32G32B32A32_SFLOAT: return 16;
-    case VK_FORMAT_R16G16B16A16_SFLOAT:
-    case VK_FORMAT_R16G16B16A16_SNORM: return 8;
-    default: return 4; /* RGBA8, R32F, D32 depth aspect */
-    }
-}
+/* What a pass's record step gets (rn_graph_record_fn's ctx). */
+typedef struct rn_record_ctx {
+    struct rn_renderer *r;
+    const rn_frame_ctx *fc;
+    VkCommandBuffer cmd;
+} rn_record_ctx;
 
-/* ---- the pass interface: one file per pass exports one of these ---- */
+/* The blackboard, checked: reading a slot the pass's descriptor does not list in .reads, or
+ * writing one not in .writes, or a second creator (a pass that writes a slot without reading
+ * it) setting a slot already set this sub-frame, logs the pass and slot and fails the frame
+ * with RN_ERR_INTERNAL: the declared masks are what orders the passes, so they must be true. */
+rn_res rn_bb_get(rn_frame_ctx *fc, rn_bb_slot slot);
+void rn_bb_set(rn_frame_ctx *fc, rn_bb_slot slot, rn_res res);
 
+/* ---- the pass interface: one file per technique exports one (or a few) of these ----
+ * Per frame, for each pass in rn_pass_order: prepare (once), then per sub-frame declare; after
+ * each sub-frame's fence, finish. State that outlives a frame (pipelines, caches, persistent
+ * images) is the pass's `state`; what a frame needs between steps lives in `frame` (frame_size
+ * zeroed bytes per frame) or, for the record step, in the graph pass's data
+ * (rn_graph_pass_data). */
 typedef struct rn_pass_desc {
     const char *name;
-    /* Create pipelines; *state receives the pass's private state. */
+    uint32_t effects;  /* NC_FX_BIT()s this pass implements (listed by /v1/effects) */
+    uint32_t views;    /* RN_VIEW_BIT()s of the debug views (or final) it draws */
+    uint32_t view_fx;  /* effects those views need (e.g. edges: msaa) */
+    uint32_t reads;    /* RN_BB_BIT()s of the slots its declare reads */
+    uint32_t writes;   /* and writes (both: it modifies the slot in turn) */
+    size_t frame_size; /* per-frame bytes handed to prepare/declare/finish */
+    /* Create pipelines and persistent resources; *state receives the pass's private state. */
     rn_status (*create)(struct rn_renderer *r, void **state);
-    /* Declare the pass (or passes) into fc->graph for this frame, reading and writing the
-     * blackboard. May declare nothing (effect off). */
-    void (*declare)(void *state, rn_frame_ctx *fc);
+    /* Optional: which of .effects work on this device (default all). */
+    uint32_t (*device_effects)(const struct rn_renderer *r, void *state);
+    /* Optional, once per frame before any declare (choices the frame uniforms need, caches). */
+    rn_status (*prepare)(void *state, void *frame, rn_frame_ctx *fc);
+    /* Declare this sub-frame's passes into fc->graph (or nothing: effect off, culled). */
+    rn_status (*declare)(void *state, void *frame, rn_frame_ctx *fc);
+    /* Optional, after each sub-frame's fence: readback, counters, cache bookkeeping. */
+    rn_status (*finish)(void *state, void *frame, rn_frame_ctx *fc);
     void (*destroy)(struct rn_renderer *r, void *state);
 } rn_pass_desc;
+#define RN_VIEW_BIT(v) (1u << (v))
+
+/* Order a pass list by its blackboard dependencies (rn_passes.c): a slot's creators (write,
+ * don't read) before its modifiers (read and write; among themselves in list order: the HDR
+ * chain) before its readers; otherwise list order. Writes n indices into order; false (with a
+ * message in err) on a cycle. */
+bool rn_pass_order(const rn_pass_desc *const *list, uint32_t n, uint32_t *order, char *err,
+                   size_t err_cap);
 
 /* Called from a pass's record callback: resolve a graph resource to its GPU object. */
 rn_image *rn_graph_vk_image(struct rn_renderer *r, rn_res res);
@@ -392,6 +437,7 @@ typedef struct rn_transient {
 typedef struct rn_pass_entry {
     const rn_pass_desc *desc;
     void *state;
+    size_t frame_offset; /* its frame_size bytes in frame_scratch */
 } rn_pass_entry;
 
 struct rn_renderer {
@@ -402,22 +448,11 @@ struct rn_renderer {
 
     VkSampler samp_linear_repeat, samp_linear_clamp, samp_nearest_clamp, samp_shadow;
     rn_buffer frame_ubo; /* host-visible, one rn_gpu_frame */
-    rn_buffer readback;  /* host-visible, grows */
-    rn_image accum;      /* RGBA32F accumulation (persistent, resized on demand) */
-    /* Shadow maps kept across frames: they depend on the scene, its (static) casters and the
-     * shadowed lights, not on the camera, so a frame whose shadowed lights are the cached
-     * ones' renders none (nothing in the scenes moves with time; anything that does must
-     * clear shadow_valid). */
-    rn_image shadow_cache;
-    VkImageLayout shadow_layout;
-    bool shadow_valid;
-    uint32_t shadow_scene, shadow_key_count, shadow_key[RN_MAX_SHADOWS];
-    VkImageLayout accum_layout;
-    rn_buffer exposure_buf; /* auto-exposure result (persistent, host-visible) */
-    rn_buffer counters;     /* lighting invocation counters (host-visible) */
 
-    rn_pass_entry passes[RN_MAX_PASSES];
+    rn_pass_entry passes[RN_MAX_PASSES]; /* in rn_pass_order's order */
     uint32_t pass_count;
+    size_t frame_scratch_size; /* all passes' frame_size, each rounded to 16 */
+    void *frame_scratch;
 
     rn_graph graph;
     rn_transient transients[RN_MAX_TRANSIENTS];
@@ -428,15 +463,10 @@ struct rn_renderer {
 
     VkCommandBuffer cmd;
     VkQueryPool timestamps;
-    VkQueryPool stats; /* 2 pipeline-statistics queries: MSAA lighting pass 1, pass 2 */
-    bool stats_used[2];
     bool msaa_reference;
     bool light_cull_off; /* rn_renderer_set_light_cull: every tile keeps every light */
     bool lod_off;        /* rn_renderer_set_lod: every mesh at its finest level */
     uint32_t ts_capacity;
-
-    float *half_lut;       /* 65536 entries: half -> float, for EXR readback */
-    float albedo_lut[256]; /* 8-bit G-buffer albedo code -> linear (albedo_decode) */
 
     /* per-pass timing of the last executed graph */
     rn_pass_time last_times[RN_MAX_PASSES];
@@ -451,7 +481,7 @@ void rn_gpu_scene_destroy(rn_renderer *r, rn_gpu_scene *s);
 
 /* Graph realisation (rn_graph_vk.c): allocate/reuse transients for the compiled graph, record
  * every pass with barriers, labels and timestamps into cmd. */
-rn_status rn_graph_vk_execute(rn_renderer *r, VkCommandBuffer cmd);
+rn_status rn_graph_vk_execute(rn_renderer *r, const rn_frame_ctx *fc, VkCommandBuffer cmd);
 rn_status rn_graph_vk_collect_times(rn_renderer *r);
 void rn_graph_vk_trim(rn_renderer *r);
 void rn_graph_vk_destroy(rn_renderer *r);
@@ -461,7 +491,7 @@ void rn_camera_setup(rn_camera *cam, const rn_scene *scene, const nc_frame_param
                      uint32_t h);
 float rn_camera_coc_px(const rn_camera *cam, float depth_m, uint32_t image_h);
 
-/* The pass list (passes/rn_passes.c). */
+/* The pass list (passes/rn_passes.c), NULL-terminated, in the frame order of DESIGN.md. */
 extern const rn_pass_desc *const rn_pass_list[];
 
 #endif

@@ -1,7 +1,8 @@
 /* rn_renderer.c — the renderer object and one frame: camera and lights into the frame uniform
- * block, the pass list declared into the frame graph (once per sub-frame for accumulate=N),
- * compile, record, submit, wait, per-pass GPU times, and conversion of the readback into the
- * rn_frame the caller asked for. Single-threaded: the server's render thread owns it. */
+ * block, then the pass list run in rn_pass_order (prepare once; per sub-frame declare into the
+ * frame graph, compile, record, submit, wait, finish), per-pass GPU times. What a technique
+ * keeps across frames (shadow maps, accumulation, exposure, counters, the readback) is its
+ * pass's. Single-threaded: the server's render thread owns it. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -11,8 +12,6 @@
 #include "rn_internal.h"
 #include "rn_pass_util.h"
 #include "nc_shaders_all.h"
-
-#define RN_SHADOW_SIZE 1024
 
 static rn_status make_sampler(rn_ctx *ctx, VkFilter filter, VkSamplerAddressMode mode, bool compare,
                               bool aniso, const char *name, VkSampler *out) {
@@ -38,15 +37,6 @@ static rn_status make_sampler(rn_ctx *ctx, VkFilter filter, VkSamplerAddressMode
     return RN_OK;
 }
 
-static float half_to_float(uint16_t h) {
-    uint32_t s = (h >> 15) & 1, e = (h >> 10) & 31, m = h & 1023;
-    float v;
-    if (e == 0) v = ldexpf((float)m, -24);
-    else if (e == 31) v = m ? NAN : INFINITY;
-    else v = ldexpf((float)(m | 1024), (int)e - 25);
-    return s ? -v : v;
-}
-
 static rn_status create_scene_layout(rn_renderer *r) {
     VkDescriptorSetLayoutBinding b[3] = {
         {0, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_ALL, NULL},
@@ -62,6 +52,43 @@ static rn_status create_scene_layout(rn_renderer *r) {
     RN_VK(&r->ctx, vkCreateDescriptorSetLayout(r->ctx.device, &ci, NULL, &l));
     RN_NAME(&r->ctx, VK_OBJECT_TYPE_DESCRIPTOR_SET_LAYOUT, l, "scene set layout");
     for (int i = 0; i < NC_SCENE_COUNT; i++) r->scenes[i].set_layout = l;
+    return RN_OK;
+}
+
+/* The pass list in dependency order (rn_pass_order), each created, its per-frame scratch placed,
+ * and the effects the available ones implement. */
+static rn_status create_passes(rn_renderer *r) {
+    uint32_t n = 0;
+    while (rn_pass_list[n]) n++;
+    if (n > RN_MAX_PASSES) {
+        rn_logf(&r->ctx.log, RN_LOG_ERROR, "pass list: %u passes (max %d)", n, RN_MAX_PASSES);
+        return RN_ERR_INTERNAL;
+    }
+    uint32_t order[RN_MAX_PASSES];
+    char err[160];
+    if (!rn_pass_order(rn_pass_list, n, order, err, sizeof err)) {
+        rn_logf(&r->ctx.log, RN_LOG_ERROR, "pass list: %s", err);
+        return RN_ERR_INTERNAL;
+    }
+    size_t scratch = 0;
+    for (uint32_t k = 0; k < n; k++) {
+        const rn_pass_desc *d = rn_pass_list[order[k]];
+        rn_pass_entry *e = &r->passes[k];
+        e->desc = d;
+        rn_status st = d->create(r, &e->state);
+        if (st != RN_OK) {
+            rn_logf(&r->ctx.log, RN_LOG_ERROR, "pass %s: create failed: %s", d->name,
+                    rn_status_str(st));
+            return st;
+        }
+        r->pass_count = k + 1;
+        r->implemented |=
+            d->device_effects ? d->device_effects(r, e->state) & d->effects : d->effects;
+        e->frame_offset = scratch;
+        scratch += (d->frame_size + 15) & ~(size_t)15;
+    }
+    r->frame_scratch_size = scratch;
+    if (scratch && !(r->frame_scratch = calloc(1, scratch))) return RN_ERR_NO_MEMORY;
     return RN_OK;
 }
 
@@ -102,39 +129,12 @@ rn_status rn_renderer_create(const rn_renderer_desc *desc, rn_renderer **out) {
                                    VK_MEMORY_PROPERTY_HOST_COHERENT_BIT,
                                "frame uniforms", &r->frame_ubo)) != RN_OK)
         goto fail;
-    if ((st = rn_buffer_create(
-             ctx, 256, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
-             VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT, "exposure",
-             &r->exposure_buf)) != RN_OK)
-        goto fail;
-    memset(r->exposure_buf.mem.mapped, 0, 256);
-    if ((st = rn_buffer_create(ctx, 16, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
-                               VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT |
-                                   VK_MEMORY_PROPERTY_HOST_COHERENT_BIT,
-                               "lighting counters", &r->counters)) != RN_OK)
-        goto fail;
     if ((st = create_scene_layout(r)) != RN_OK) goto fail;
-    r->half_lut = malloc(65536 * sizeof(float));
-    if (!r->half_lut) {
-        st = RN_ERR_NO_MEMORY;
-        goto fail;
-    }
-    for (uint32_t i = 0; i < 65536; i++) r->half_lut[i] = half_to_float((uint16_t)i);
-    for (int i = 0; i < 256; i++)
-        r->albedo_lut[i] = (float)(i * i) / (255.f * 255.f); /* albedo_decode */
     double tl = rn_now_ms();
     if ((st = rn_gpu_scene_load(r, NC_SCENE_STREET)) != RN_OK) goto fail;
     rn_logf(&ctx->log, RN_LOG_DEBUG, "street scene: %.1f ms", rn_now_ms() - tl);
     tl = rn_now_ms();
-    for (uint32_t i = 0; rn_pass_list[i]; i++) {
-        r->passes[i].desc = rn_pass_list[i];
-        if ((st = rn_pass_list[i]->create(r, &r->passes[i].state)) != RN_OK) {
-            rn_logf(&ctx->log, RN_LOG_ERROR, "pass %s: create failed: %s", rn_pass_list[i]->name,
-                    rn_status_str(st));
-            goto fail;
-        }
-        r->pass_count = i + 1;
-    }
+    if ((st = create_passes(r)) != RN_OK) goto fail;
     rn_logf(&ctx->log, RN_LOG_DEBUG, "pipelines: %.1f ms", rn_now_ms() - tl);
     VkCommandBufferAllocateInfo ai = {
         .sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO,
@@ -144,26 +144,6 @@ rn_status rn_renderer_create(const rn_renderer_desc *desc, rn_renderer **out) {
     };
     RN_VK_GOTO(ctx, vkAllocateCommandBuffers(ctx->device, &ai, &r->cmd), st);
     RN_NAME(ctx, VK_OBJECT_TYPE_COMMAND_BUFFER, r->cmd, "frame commands");
-    if (ctx->color_samples & VK_SAMPLE_COUNT_4_BIT) {
-        VkPhysicalDeviceFeatures feats;
-        vkGetPhysicalDeviceFeatures(ctx->phys, &feats);
-        if (feats.pipelineStatisticsQuery) {
-            VkQueryPoolCreateInfo qi = {
-                .sType = VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO,
-                .queryType = VK_QUERY_TYPE_PIPELINE_STATISTICS,
-                .queryCount = 2,
-                /* pass 1 is a fragment pass, pass 2 a compute dispatch */
-                .pipelineStatistics = VK_QUERY_PIPELINE_STATISTIC_FRAGMENT_SHADER_INVOCATIONS_BIT |
-                                      VK_QUERY_PIPELINE_STATISTIC_COMPUTE_SHADER_INVOCATIONS_BIT,
-            };
-            RN_VK_GOTO(ctx, vkCreateQueryPool(ctx->device, &qi, NULL, &r->stats), st);
-            RN_NAME(ctx, VK_OBJECT_TYPE_QUERY_POOL, r->stats, "msaa lighting statistics");
-        }
-        r->implemented |= NC_FX_BIT(NC_FX_MSAA);
-    }
-    r->implemented |= NC_FX_BIT(NC_FX_SHADOWS) | NC_FX_BIT(NC_FX_IBL) | NC_FX_BIT(NC_FX_WET) |
-                      NC_FX_BIT(NC_FX_TONEMAP);
-    r->implemented |= NC_FX_BIT(NC_FX_DOF);
     /* build id: version + a hash of every embedded shader, so ETags change when pixels can */
     uint64_t h = api_hash64(NC_VERSION, strlen(NC_VERSION), 0);
     for (size_t i = 0; i < nc_shader_count; i++)
@@ -182,7 +162,7 @@ void rn_renderer_destroy(rn_renderer *r) {
     rn_ctx *ctx = &r->ctx;
     if (ctx->device) {
         vkDeviceWaitIdle(ctx->device);
-        for (uint32_t i = 0; i < r->pass_count; i++)
+        for (uint32_t i = r->pass_count; i-- > 0;)
             r->passes[i].desc->destroy(r, r->passes[i].state);
         rn_graph_vk_destroy(r);
         for (int i = 0; i < NC_SCENE_COUNT; i++) rn_gpu_scene_destroy(r, &r->scenes[i]);
@@ -193,15 +173,10 @@ void rn_renderer_destroy(rn_renderer *r) {
         for (int i = 0; i < 4; i++)
             if (samps[i]) vkDestroySampler(ctx->device, samps[i], NULL);
         rn_buffer_destroy(ctx, &r->frame_ubo);
-        rn_buffer_destroy(ctx, &r->exposure_buf);
-        rn_buffer_destroy(ctx, &r->counters);
-        rn_buffer_destroy(ctx, &r->readback);
-        rn_image_destroy(ctx, &r->accum);
-        rn_image_destroy(ctx, &r->shadow_cache);
         if (r->cmd) vkFreeCommandBuffers(ctx->device, ctx->cmd_pool, 1, &r->cmd);
     }
     rn_ctx_destroy(ctx);
-    free(r->half_lut);
+    free(r->frame_scratch);
     free(r);
 }
 
@@ -223,24 +198,65 @@ void rn_renderer_memory_stats(const rn_renderer *r, rn_memory_stats *out) {
     out->transients_created = r->transients_created;
 }
 
+/* From the pass list: a view no pass draws is not implemented; one whose pass needs effects the
+ * request switched off says which. */
 const char *rn_view_unsupported(const nc_frame_params *p) {
-    switch (p->view) {
-    case NC_VIEW_FINAL:
-    case NC_VIEW_ALBEDO:
-    case NC_VIEW_NORMAL:
-    case NC_VIEW_DEPTH:
-    case NC_VIEW_SHADOW:
-    case NC_VIEW_COC: return NULL;
-    case NC_VIEW_EDGES:
-        /* every Vulkan device has 4x MSAA, so only the request can switch it off */
-        return (p->effects & NC_FX_BIT(NC_FX_MSAA))
-                   ? NULL
-                   : "view 'edges' shows the MSAA edge mask: it needs the msaa effect";
-    case NC_VIEW_SSS: return "view 'sss' is not implemented yet (no subsurface scattering pass)";
-    case NC_VIEW_REFLECTIONS:
-        return "view 'reflections' is not implemented yet (no reflection passes)";
-    default: return "unknown view";
+    static _Thread_local char why[160];
+    if ((unsigned)p->view >= NC_VIEW_COUNT) return "unknown view";
+    const char *name = nc_view_names[p->view];
+    for (uint32_t i = 0; rn_pass_list[i]; i++) {
+        const rn_pass_desc *d = rn_pass_list[i];
+        if (!(d->views & RN_VIEW_BIT(p->view))) continue;
+        uint32_t off = d->view_fx & ~p->effects;
+        if (!off) return NULL;
+        int n = snprintf(why, sizeof why, "view '%s' (drawn by the %s pass) needs the effect%s",
+                         name, d->name, (off & (off - 1)) ? "s" : "");
+        for (int e = 0; e < NC_FX_COUNT && n > 0 && (size_t)n < sizeof why; e++)
+            if (off & NC_FX_BIT(e))
+                n += snprintf(why + n, sizeof why - (size_t)n, " %s", nc_effect_names[e]);
+        return why;
     }
+    snprintf(why, sizeof why, "view '%s' is not implemented yet (no pass draws it)", name);
+    return why;
+}
+
+const char *const rn_bb_names[RN_BB_COUNT] = {
+#define RN_BB_NAME(name, what) #name,
+    RN_BB_SLOTS(RN_BB_NAME)
+#undef RN_BB_NAME
+};
+
+static void bb_fail(rn_frame_ctx *fc, rn_bb_slot slot, const char *what) {
+    const char *pass = fc->declaring ? fc->declaring->name : "?";
+    rn_logf(&fc->r->ctx.log, RN_LOG_ERROR, "pass %s: %s blackboard slot %s", pass, what,
+            (unsigned)slot < RN_BB_COUNT ? rn_bb_names[slot] : "?");
+    if (fc->bb_error == RN_OK) fc->bb_error = RN_ERR_INTERNAL;
+}
+
+rn_res rn_bb_get(rn_frame_ctx *fc, rn_bb_slot slot) {
+    if ((unsigned)slot >= RN_BB_COUNT) {
+        bb_fail(fc, slot, "reads an unknown");
+        return RN_GRAPH_NONE;
+    }
+    if (fc->declaring && !(fc->declaring->reads & (1u << slot)))
+        bb_fail(fc, slot, "reads (without listing it in .reads) the");
+    return fc->bb[slot];
+}
+
+void rn_bb_set(rn_frame_ctx *fc, rn_bb_slot slot, rn_res res) {
+    if ((unsigned)slot >= RN_BB_COUNT) {
+        bb_fail(fc, slot, "writes an unknown");
+        return;
+    }
+    const rn_pass_desc *d = fc->declaring;
+    if (d && !(d->writes & (1u << slot)))
+        bb_fail(fc, slot, "writes (without listing it in .writes) the");
+    /* a creator (writes, doesn't read) finding the slot set: two creators ran in one sub-frame,
+     * and which one wins would depend on the order the masks do not fix */
+    if (d && !(d->reads & (1u << slot)) && (fc->bb_set_mask & (1u << slot)))
+        bb_fail(fc, slot, "creates the already created");
+    fc->bb[slot] = res;
+    fc->bb_set_mask |= 1u << slot;
 }
 
 void rn_renderer_set_msaa_reference(rn_renderer *r, bool on) {
@@ -259,18 +275,6 @@ char *rn_scene_json(rn_renderer *r, nc_scene_id scene) {
     if (!r || (unsigned)scene >= NC_SCENE_COUNT) return NULL;
     if (rn_gpu_scene_load(r, scene) != RN_OK) return NULL;
     return rn_scene_to_json(&r->scenes[scene].cpu);
-}
-
-/* Spot-light shadow frustum: a perspective wide enough for the outer cone. */
-static rn_mat4 spot_shadow_matrix(const rn_light *L) {
-    rn_vec3 pos = rn_v3(L->pos[0], L->pos[1], L->pos[2]);
-    rn_vec3 dir = rn_v3_norm(rn_v3(L->dir[0], L->dir[1], L->dir[2]));
-    rn_vec3 up = fabsf(dir.y) > 0.9f ? rn_v3(0, 0, 1) : rn_v3(0, 1, 0);
-    rn_mat4 view = rn_m4_look_at(pos, rn_v3_add(pos, dir), up);
-    float fov = fminf(2.f * L->outer_deg + 4.f, 170.f) * (float)M_PI / 180.f;
-    float range = L->range_m > 0 ? L->range_m : 30.f;
-    rn_mat4 proj = rn_m4_perspective(fov, 1.f, 0.1f, range);
-    return rn_m4_mul(proj, view);
 }
 
 static void fill_frame_ubo(rn_renderer *r, rn_frame_ctx *fc, uint32_t sub) {
@@ -342,129 +346,6 @@ static void fill_frame_ubo(rn_renderer *r, rn_frame_ctx *fc, uint32_t sub) {
     fc->frame_ubo_offset = 0;
 }
 
-static rn_status ensure_readback(rn_renderer *r, VkDeviceSize size) {
-    if (r->readback.buffer && r->readback.size >= size) return RN_OK;
-    rn_buffer_destroy(&r->ctx, &r->readback);
-    VkDeviceSize cap = size;
-    return rn_buffer_create(&r->ctx, cap, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
-                            VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT |
-                                VK_MEMORY_PROPERTY_HOST_COHERENT_BIT |
-                                VK_MEMORY_PROPERTY_HOST_CACHED_BIT,
-                            "readback", &r->readback);
-}
-
-static rn_status ensure_accum(rn_renderer *r, uint32_t w, uint32_t h) {
-    if (r->accum.image && r->accum.desc.width == w && r->accum.desc.height == h) return RN_OK;
-    rn_image_destroy(&r->ctx, &r->accum);
-    rn_image_desc d = {.format = VK_FORMAT_R32G32B32A32_SFLOAT, .width = w, .height = h};
-    r->accum_layout = VK_IMAGE_LAYOUT_UNDEFINED;
-    return rn_image_create(&r->ctx, &d,
-                           VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_SAMPLED_BIT |
-                               VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
-                           "accumulation", &r->accum);
-}
-
-/* The persistent shadow array for `layers` shadowed lights (recreated, and invalid, when the
- * count changes). */
-static rn_status ensure_shadow_cache(rn_renderer *r, uint32_t layers) {
-    if (r->shadow_cache.image && r->shadow_cache.desc.layers == layers) return RN_OK;
-    rn_image_destroy(&r->ctx, &r->shadow_cache);
-    r->shadow_valid = false;
-    r->shadow_layout = VK_IMAGE_LAYOUT_UNDEFINED;
-    rn_image_desc d = {.format = RN_SHADOW_FORMAT,
-                       .width = RN_SHADOW_SIZE,
-                       .height = RN_SHADOW_SIZE,
-                       .layers = layers};
-    return rn_image_create(&r->ctx, &d,
-                           VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT,
-                           "shadow maps (cached)", &r->shadow_cache);
-}
-
-static bool shadow_key_matches(const rn_renderer *r, const rn_frame_ctx *fc) {
-    if (!r->shadow_valid || r->shadow_scene != (uint32_t)fc->params->scene ||
-        r->shadow_key_count != fc->shadow_count)
-        return false;
-    return !memcmp(r->shadow_key, fc->shadow_light, fc->shadow_count * sizeof fc->shadow_light[0]);
-}
-
-static void oct_decode(float x, float y, float n[3]) {
-    float z = 1.f - fabsf(x) - fabsf(y);
-    if (z < 0) {
-        float ox = (1.f - fabsf(y)) * (x >= 0 ? 1.f : -1.f);
-        float oy = (1.f - fabsf(x)) * (y >= 0 ? 1.f : -1.f);
-        x = ox, y = oy;
-    }
-    float l = sqrtf(x * x + y * y + z * z);
-    if (l <= 0) l = 1;
-    n[0] = x / l, n[1] = y / l, n[2] = z / l;
-}
-
-/* Convert the mapped readback into the frame's host buffers. */
-static rn_status convert_readback(rn_renderer *r, const rn_frame_ctx *fc, rn_frame *f) {
-    const uint8_t *base = r->readback.mem.mapped;
-    size_t npx = (size_t)fc->width * fc->height;
-    rn_graph *g = &r->graph;
-    for (uint32_t i = 0; i < fc->readback_count; i++) {
-        const uint8_t *src = base + fc->readback_offset[i];
-        VkFormat fmt = fc->readback_format[i];
-        rn_res res = fc->readback_res[i];
-        uint32_t ri = rn_graph_resource_of(g, res);
-        if (res == fc->bb.ldr || (fc->params->format != NC_FORMAT_EXR && i == 0)) {
-            f->rgba8 = malloc(npx * 4);
-            if (!f->rgba8) return RN_ERR_NO_MEMORY;
-            memcpy(f->rgba8, src, npx * 4);
-        } else if (ri == rn_graph_resource_of(g, fc->bb.hdr)) {
-            f->hdr = malloc(npx * 4 * sizeof(float));
-            if (!f->hdr) return RN_ERR_NO_MEMORY;
-            if (fmt == VK_FORMAT_R32G32B32A32_SFLOAT) {
-                memcpy(f->hdr, src, npx * 16);
-            } else {
-                const uint16_t *h = (const uint16_t *)src;
-                for (size_t k = 0; k < npx * 4; k++) f->hdr[k] = r->half_lut[h[k]];
-            }
-            for (size_t k = 0; k < npx; k++) f->hdr[k * 4 + 3] = 1.f;
-        } else if (ri == rn_graph_resource_of(g, fc->bb.depth_resolved)) {
-            /* D32 at 1x (the G-buffer's), R32F at 4x (the light cull's) */
-            const float *d = (const float *)src;
-            f->depth = malloc(npx * sizeof(float));
-            if (!f->depth) return RN_ERR_NO_MEMORY;
-            for (size_t k = 0; k < npx; k++)
-                f->depth[k] = d[k] > 0.f ? fc->cam.near / d[k] : INFINITY;
-            if (fc->params->exr_layers & NC_LAYER_COC) {
-                f->coc = malloc(npx * sizeof(float));
-                if (!f->coc) return RN_ERR_NO_MEMORY;
-                for (size_t k = 0; k < npx; k++)
-                    f->coc[k] = rn_camera_coc_px(&fc->cam, f->depth[k], fc->height);
-            }
-            if (!(fc->params->exr_layers & NC_LAYER_Z)) {
-                free(f->depth);
-                f->depth = NULL;
-            }
-        } else if (ri == rn_graph_resource_of(g, fc->bb.normal_resolved)) {
-            f->normal = malloc(npx * 3 * sizeof(float));
-            if (!f->normal) return RN_ERR_NO_MEMORY;
-            if (fmt == VK_FORMAT_R16G16B16A16_SNORM) {
-                const int16_t *h = (const int16_t *)src; /* max(c / 32767, -1) */
-                for (size_t k = 0; k < npx; k++)
-                    oct_decode(fmaxf(h[k * 4] / 32767.f, -1.f), fmaxf(h[k * 4 + 1] / 32767.f, -1.f),
-                               &f->normal[k * 3]);
-            } else {
-                const uint16_t *h = (const uint16_t *)src; /* RGBA16F */
-                for (size_t k = 0; k < npx; k++)
-                    oct_decode(r->half_lut[h[k * 4]], r->half_lut[h[k * 4 + 1]], &f->normal[k * 3]);
-            }
-        } else if (ri == rn_graph_resource_of(g, fc->bb.albedo_resolved)) {
-            f->albedo = malloc(npx * 3 * sizeof(float));
-            if (!f->albedo) return RN_ERR_NO_MEMORY;
-            for (size_t k = 0; k < npx; k++)
-                for (int c = 0; c < 3; c++) f->albedo[k * 3 + c] = r->albedo_lut[src[k * 4 + c]];
-        }
-    }
-    /* sky pixels carry the zero codes (cleared at 1x, written by the 4x resolve): albedo 0, and
-     * the normal the zero octahedral code decodes to */
-    return RN_OK;
-}
-
 /* Sphere against the frustum's side and near planes (Gribb-Hartmann planes of view_proj; the
  * far plane is at infinity). */
 static bool sphere_visible(const rn_mat4 *vp, const float c[3], float radius) {
@@ -497,17 +378,84 @@ static void select_lights(rn_renderer *r, rn_frame_ctx *fc) {
     }
 }
 
-static void select_shadows(rn_renderer *r, rn_frame_ctx *fc) {
-    const rn_scene *s = &r->scenes[fc->params->scene].cpu;
-    fc->shadow_count = 0;
-    for (uint32_t li = 0; li < fc->light_count && fc->shadow_count < RN_MAX_SHADOWS; li++) {
-        uint32_t i = fc->light_list[li];
-        const rn_light *L = &s->lights[i];
-        if (!L->cast_shadow || L->type != RN_LIGHT_SPOT) continue;
-        fc->shadow_light[fc->shadow_count] = i;
-        fc->shadow_mats[fc->shadow_count] = spot_shadow_matrix(L);
-        fc->shadow_count++;
+/* Run one step of every available pass, in order; the first failure stops the frame. */
+typedef enum { STEP_PREPARE, STEP_DECLARE, STEP_FINISH } pass_step;
+
+static rn_status run_passes(rn_renderer *r, rn_frame_ctx *fc, pass_step step) {
+    for (uint32_t i = 0; i < r->pass_count; i++) {
+        const rn_pass_entry *e = &r->passes[i];
+        void *frame = e->desc->frame_size ? (char *)r->frame_scratch + e->frame_offset : NULL;
+        rn_status st = RN_OK;
+        fc->declaring = e->desc;
+        if (step == STEP_PREPARE && e->desc->prepare) st = e->desc->prepare(e->state, frame, fc);
+        else if (step == STEP_DECLARE) st = e->desc->declare(e->state, frame, fc);
+        else if (step == STEP_FINISH && e->desc->finish) st = e->desc->finish(e->state, frame, fc);
+        fc->declaring = NULL;
+        if (st == RN_OK) st = fc->bb_error;
+        if (st != RN_OK) {
+            rn_logf(&r->ctx.log, st == RN_ERR_INTERNAL ? RN_LOG_ERROR : RN_LOG_WARN,
+                    "pass %s: %s failed: %s", e->desc->name,
+                    step == STEP_PREPARE   ? "prepare"
+                    : step == STEP_DECLARE ? "declare"
+                                           : "finish",
+                    rn_status_str(st));
+            return st;
+        }
     }
+    return RN_OK;
+}
+
+/* One sub-frame: declare, compile, record, submit, wait, finish. */
+static rn_status render_sub_frame(rn_renderer *r, rn_frame_ctx *fc, double *cpu_ms,
+                                  double *gpu_wall) {
+    rn_ctx *ctx = &r->ctx;
+    rn_graph *g = &r->graph;
+    double c0 = rn_now_ms();
+    for (uint32_t k = 0; k < RN_BB_COUNT; k++) fc->bb[k] = RN_GRAPH_NONE;
+    fc->bb_set_mask = 0;
+    fc->last_sub_frame = fc->sub_frame + 1 == fc->sub_frames;
+    rn_graph_reset(g);
+    fill_frame_ubo(r, fc, fc->sub_frame);
+    RN_TRY(run_passes(r, fc, STEP_DECLARE));
+    if (!rn_graph_compile(g)) {
+        rn_logf(&ctx->log, RN_LOG_ERROR, "frame graph: %s", g->error);
+        return RN_ERR_INTERNAL;
+    }
+    RN_VK(ctx, vkResetCommandBuffer(r->cmd, 0));
+    VkCommandBufferBeginInfo bi = {.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO,
+                                   .flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT};
+    RN_VK(ctx, vkBeginCommandBuffer(r->cmd, &bi));
+    rn_status st = rn_graph_vk_execute(r, fc, r->cmd);
+    if (st != RN_OK) {
+        vkEndCommandBuffer(r->cmd);
+        return st;
+    }
+    /* shader writes outside the graph (counters) become visible to the host after the fence */
+    VkMemoryBarrier2 hb = {
+        .sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER_2,
+        .srcStageMask = VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT,
+        .srcAccessMask = VK_ACCESS_2_MEMORY_WRITE_BIT,
+        .dstStageMask = VK_PIPELINE_STAGE_2_HOST_BIT,
+        .dstAccessMask = VK_ACCESS_2_HOST_READ_BIT,
+    };
+    VkDependencyInfo hdi = {.sType = VK_STRUCTURE_TYPE_DEPENDENCY_INFO,
+                            .memoryBarrierCount = 1,
+                            .pMemoryBarriers = &hb};
+    vkCmdPipelineBarrier2(r->cmd, &hdi);
+    RN_VK(ctx, vkEndCommandBuffer(r->cmd));
+    *cpu_ms += rn_now_ms() - c0;
+    double s0 = rn_now_ms();
+    VkSubmitInfo si = {.sType = VK_STRUCTURE_TYPE_SUBMIT_INFO,
+                       .commandBufferCount = 1,
+                       .pCommandBuffers = &r->cmd};
+    RN_VK(ctx, vkResetFences(ctx->device, 1, &ctx->fence));
+    RN_VK(ctx, vkQueueSubmit(ctx->queue, 1, &si, ctx->fence));
+    RN_VK(ctx, vkWaitForFences(ctx->device, 1, &ctx->fence, VK_TRUE, UINT64_MAX));
+    *gpu_wall += rn_now_ms() - s0;
+    rn_logf(&ctx->log, RN_LOG_DEBUG, "sub-frame %u: record %.1f ms, execute %.1f ms", fc->sub_frame,
+            s0 - c0, rn_now_ms() - s0);
+    RN_TRY(rn_graph_vk_collect_times(r));
+    return run_passes(r, fc, STEP_FINISH);
 }
 
 rn_status rn_render(rn_renderer *r, const nc_frame_params *p, rn_frame *out) {
@@ -531,124 +479,36 @@ rn_status rn_render(rn_renderer *r, const nc_frame_params *p, rn_frame *out) {
     }
     rn_status st = rn_gpu_scene_load(r, p->scene);
     if (st != RN_OK) return st;
-    rn_ctx *ctx = &r->ctx;
     rn_frame_ctx fc = {
         .r = r,
         .params = p,
+        .out = out,
         .width = (uint32_t)p->width,
         .height = (uint32_t)p->height,
         .samples = msaa ? VK_SAMPLE_COUNT_4_BIT : VK_SAMPLE_COUNT_1_BIT,
         .effects = p->effects & r->implemented,
         .sub_frames = (uint32_t)p->accumulate,
         .graph = &r->graph,
-        .shadow_pass = UINT32_MAX,
     };
     rn_camera_setup(&fc.cam, &r->scenes[p->scene].cpu, p, fc.width, fc.height);
     select_lights(r, &fc);
-    select_shadows(r, &fc);
-    if ((fc.effects & NC_FX_BIT(NC_FX_SHADOWS)) && fc.shadow_count > 0) {
-        if ((st = ensure_shadow_cache(r, fc.shadow_count)) != RN_OK) return st;
-        fc.shadow_cached = shadow_key_matches(r, &fc);
-    }
-    if (fc.sub_frames > 1 && (st = ensure_accum(r, fc.width, fc.height)) != RN_OK) return st;
-    r->last_time_count = 0;
-    double cpu_ms = 0, gpu_wall = 0;
-    uint64_t invocations[2] = {0, 0}, shaded[2] = {0, 0};
-    for (uint32_t sub = 0; sub < fc.sub_frames; sub++) {
-        double c0 = rn_now_ms();
-        fc.sub_frame = sub;
-        memset(&fc.bb, 0xff, sizeof fc.bb);
-        rn_graph *g = &r->graph;
-        rn_graph_reset(g);
-        fc.bb.exposure =
-            rn_graph_import_buffer(g, "exposure", r->exposure_buf.size, &r->exposure_buf);
-        if (fc.sub_frames > 1) {
-            rn_image_desc ad = r->accum.desc;
-            fc.bb.accum = rn_graph_import_image(g, "accumulation", &ad, &r->accum, r->accum_layout,
-                                                VK_IMAGE_LAYOUT_GENERAL);
-        }
-        /* the readback buffer's size is only known after the readback pass declares; size it for
-         * the largest case (RGBA32F + 3 more images) up front */
-        VkDeviceSize px = (VkDeviceSize)fc.width * fc.height;
-        VkDeviceSize need = p->format != NC_FORMAT_EXR
-                                ? px * 4 + 256
-                                : px * ((fc.sub_frames > 1 ? 16 : 8) + 4 + 8 + 4) + 1024;
-        if ((st = ensure_readback(r, need)) != RN_OK) return st;
-        fc.bb.readback = rn_graph_import_buffer(g, "readback", r->readback.size, &r->readback);
-        fill_frame_ubo(r, &fc, sub);
-        for (uint32_t i = 0; i < r->pass_count; i++) {
-            r->passes[i].desc->declare(r->passes[i].state, &fc);
-        }
-        if (!rn_graph_compile(g)) {
-            rn_logf(&ctx->log, RN_LOG_ERROR, "frame graph: %s", g->error);
-            return RN_ERR_INVALID;
-        }
-        RN_VK(ctx, vkResetCommandBuffer(r->cmd, 0));
-        VkCommandBufferBeginInfo bi = {.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO,
-                                       .flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT};
-        RN_VK(ctx, vkBeginCommandBuffer(r->cmd, &bi));
-        memset(r->counters.mem.mapped, 0, 16);
-        if ((st = rn_graph_vk_execute(r, r->cmd)) != RN_OK) {
-            vkEndCommandBuffer(r->cmd);
-            return st;
-        }
-        /* shader writes outside the graph (counters) become visible to the host after the fence */
-        VkMemoryBarrier2 hb = {
-            .sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER_2,
-            .srcStageMask = VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT,
-            .srcAccessMask = VK_ACCESS_2_MEMORY_WRITE_BIT,
-            .dstStageMask = VK_PIPELINE_STAGE_2_HOST_BIT,
-            .dstAccessMask = VK_ACCESS_2_HOST_READ_BIT,
-        };
-        VkDependencyInfo hdi = {.sType = VK_STRUCTURE_TYPE_DEPENDENCY_INFO,
-                                .memoryBarrierCount = 1,
-                                .pMemoryBarriers = &hb};
-        vkCmdPipelineBarrier2(r->cmd, &hdi);
-        RN_VK(ctx, vkEndCommandBuffer(r->cmd));
-        cpu_ms += rn_now_ms() - c0;
-        double s0 = rn_now_ms();
-        VkSubmitInfo si = {.sType = VK_STRUCTURE_TYPE_SUBMIT_INFO,
-                           .commandBufferCount = 1,
-                           .pCommandBuffers = &r->cmd};
-        RN_VK(ctx, vkResetFences(ctx->device, 1, &ctx->fence));
-        /* maps being rendered over are no longer the old lights' (valid again after the fence) */
-        bool shadows_rendered = fc.shadow_pass != UINT32_MAX && !g->passes[fc.shadow_pass].culled;
-        if (shadows_rendered) r->shadow_valid = false;
-        RN_VK(ctx, vkQueueSubmit(ctx->queue, 1, &si, ctx->fence));
-        RN_VK(ctx, vkWaitForFences(ctx->device, 1, &ctx->fence, VK_TRUE, UINT64_MAX));
-        gpu_wall += rn_now_ms() - s0;
-        rn_logf(&ctx->log, RN_LOG_DEBUG, "sub-frame %u: record %.1f ms, execute %.1f ms", sub,
-                rn_now_ms() - c0 - (rn_now_ms() - s0), rn_now_ms() - s0);
-        if (fc.sub_frames > 1) r->accum_layout = VK_IMAGE_LAYOUT_GENERAL;
-        if (shadows_rendered) {
-            /* rendered (and left sampleable) this sub-frame: the next frames with these lights
-             * reuse them */
-            r->shadow_layout = VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL;
-            r->shadow_valid = true;
-            r->shadow_scene = (uint32_t)fc.params->scene;
-            r->shadow_key_count = fc.shadow_count;
-            memcpy(r->shadow_key, fc.shadow_light, fc.shadow_count * sizeof fc.shadow_light[0]);
-            fc.shadow_cached = true;
-        }
-        RN_TRY(rn_graph_vk_collect_times(r));
-        for (uint32_t q = 0; q < 2; q++) shaded[q] += ((const uint32_t *)r->counters.mem.mapped)[q];
-        for (uint32_t q = 0; q < 2; q++) {
-            if (!r->stats || !r->stats_used[q]) continue;
-            uint64_t v[2] = {0, 0}; /* fragment, compute invocations (bit order) */
-            RN_VK(ctx, vkGetQueryPoolResults(ctx->device, r->stats, q, 1, sizeof v, v, sizeof v,
-                                             VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
-            invocations[q] += v[0] + v[1];
-        }
-    }
-    double rb0 = rn_now_ms();
     out->width = p->width;
     out->height = p->height;
-    st = convert_readback(r, &fc, out);
+    out->samples = (int)fc.samples;
+    out->ev100 = fc.cam.ev100; /* the exposure pass reports the metered one */
+    if (r->frame_scratch) memset(r->frame_scratch, 0, r->frame_scratch_size);
+    r->last_time_count = 0;
+    double cpu_ms = 0, gpu_wall = 0;
+    st = run_passes(r, &fc, STEP_PREPARE);
+    for (uint32_t sub = 0; st == RN_OK && sub < fc.sub_frames; sub++) {
+        fc.sub_frame = sub;
+        st = render_sub_frame(r, &fc, &cpu_ms, &gpu_wall);
+    }
     if (st != RN_OK) {
         rn_frame_release(out);
+        memset(out, 0, sizeof *out);
         return st;
     }
-    out->readback_ms = rn_now_ms() - rb0;
     rn_graph_vk_trim(r);
     out->pass_count = (int)r->last_time_count;
     for (uint32_t i = 0; i < r->last_time_count; i++) {
@@ -656,11 +516,6 @@ rn_status rn_render(rn_renderer *r, const nc_frame_params *p, rn_frame *out) {
         out->gpu_ms += r->last_times[i].gpu_ms;
     }
     out->frame_ms = gpu_wall;
-    out->lighting_invocations[0] = invocations[0];
-    out->lighting_invocations[1] = invocations[1];
-    out->lighting_shaded[0] = fc.samples == VK_SAMPLE_COUNT_1_BIT ? 0 : shaded[0];
-    out->lighting_shaded[1] = fc.samples == VK_SAMPLE_COUNT_1_BIT ? 0 : shaded[1];
-    out->samples = (int)fc.samples;
     out->cpu_ms = cpu_ms;
     /* camera for EXR attributes: OpenEXR's matrices are row-vector (p * M), i.e. the transpose
      * of our column-major column-vector matrices, which is the same memory layout read
@@ -672,7 +527,6 @@ rn_status rn_render(rn_renderer *r, const nc_frame_params *p, rn_frame *out) {
     out->focus_m = fc.cam.focus_m;
     out->fstop = fc.cam.fstop;
     out->focal_length_mm = fc.cam.focal_mm;
-    out->ev100 = fc.cam.ev100_auto ? ((float *)r->exposure_buf.mem.mapped)[1] : fc.cam.ev100;
     return RN_OK;
 }
 

@@ -18,10 +18,12 @@
 typedef struct after_dof_state {
     rn_pipeline pipe;
     bool disabled; /* NOCTURNE_AFTER_DOF=0 */
-    rn_frame_ctx *fc;
-    rn_res copy_src, copy_dst; /* the blit that makes a colour-attachable copy of bb.hdr */
-    rn_res hdr, depth;
 } after_dof_state;
+
+typedef struct after_dof_data {
+    rn_res copy_src, copy_dst; /* the blit that makes a colour-attachable copy of the HDR slot */
+    rn_res hdr, depth;
+} after_dof_data;
 
 static rn_status create(rn_renderer *r, void **state) {
     after_dof_state *s = calloc(1, sizeof *s);
@@ -57,15 +59,16 @@ static bool after_dof_mesh(const rn_scene *sc, const rn_mesh *m) {
            (sc->materials[m->material].flags & RN_MAT_AFTER_DOF);
 }
 
-/* bb.hdr is the imported RGBA32F accumulation when DoF is off and accumulate > 1: a storage
+/* The HDR slot is the imported RGBA32F accumulation when DoF is off and accumulate > 1: a storage
  * image that cannot be a colour attachment, so it is first blitted (exact, nearest) into an
  * RGBA16F image the sprites can blend onto. */
-static void record_copy(void *user, void *cmdp) {
-    after_dof_state *s = user;
-    VkCommandBuffer cmd = cmdp;
-    rn_frame_ctx *fc = s->fc;
-    rn_renderer *r = fc->r;
-    rn_image *src = rn_graph_vk_image(r, s->copy_src), *dst = rn_graph_vk_image(r, s->copy_dst);
+static void record_copy(const rn_record_ctx *rc, void *state, void *data) {
+    (void)state;
+    const after_dof_data *d = data;
+    VkCommandBuffer cmd = rc->cmd;
+    const rn_frame_ctx *fc = rc->fc;
+    rn_renderer *r = rc->r;
+    rn_image *src = rn_graph_vk_image(r, d->copy_src), *dst = rn_graph_vk_image(r, d->copy_dst);
     VkImageBlit2 region = {
         .sType = VK_STRUCTURE_TYPE_IMAGE_BLIT_2,
         .srcSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1},
@@ -86,17 +89,18 @@ static void record_copy(void *user, void *cmdp) {
     vkCmdBlitImage2(cmd, &bi);
 }
 
-static void record(void *user, void *cmdp) {
-    after_dof_state *s = user;
-    VkCommandBuffer cmd = cmdp;
-    rn_frame_ctx *fc = s->fc;
-    rn_renderer *r = fc->r;
+static void record(const rn_record_ctx *rc, void *state, void *data) {
+    after_dof_state *s = state;
+    const after_dof_data *d = data;
+    VkCommandBuffer cmd = rc->cmd;
+    const rn_frame_ctx *fc = rc->fc;
+    rn_renderer *r = rc->r;
     rn_gpu_scene *sc = &r->scenes[fc->params->scene];
-    rn_attach c = {.res = s->hdr, .load = VK_ATTACHMENT_LOAD_OP_LOAD};
+    rn_attach c = {.res = d->hdr, .load = VK_ATTACHMENT_LOAD_OP_LOAD};
     rn_begin_rendering(r, cmd, &c, 1, NULL, false, fc->width, fc->height);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, s->pipe.pipeline);
     rn_write w[2] = {rn_write_frame(fc),
-                     rn_write_sampled(1, rn_graph_vk_image(r, s->depth), r->samp_nearest_clamp)};
+                     rn_write_sampled(1, rn_graph_vk_image(r, d->depth), r->samp_nearest_clamp)};
     rn_push_descriptors(cmd, &s->pipe, w, 2);
     rn_bind_scene(cmd, &s->pipe, sc);
     /* a handful of sprites: no culling (their bounds are their centres; the quads are not) and no
@@ -108,28 +112,35 @@ static void record(void *user, void *cmdp) {
     vkCmdEndRendering(cmd);
 }
 
-static void declare(void *state, rn_frame_ctx *fc) {
+static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
+    (void)frame;
     after_dof_state *s = state;
-    s->fc = fc;
-    if (s->disabled || fc->sub_frame + 1 < fc->sub_frames) return;
+    if (s->disabled || !fc->last_sub_frame) return RN_OK;
     const rn_scene *sc = &fc->r->scenes[fc->params->scene].cpu;
     bool any = false;
     for (uint32_t i = 0; i < sc->mesh_count && !any; i++) any = after_dof_mesh(sc, &sc->meshes[i]);
-    if (!any) return; /* scenes without such materials keep their frames bit for bit */
+    if (!any) return RN_OK; /* scenes without such materials keep their frames bit for bit */
     rn_graph *g = fc->graph;
-    const rn_graph_resource *hr = &g->resources[rn_graph_resource_of(g, fc->bb.hdr)];
+    after_dof_data *d = rn_graph_alloc(g, sizeof *d);
+    if (!d) return RN_ERR_INTERNAL;
+    rn_res hdr = rn_bb_get(fc, RN_BB_HDR);
+    const rn_graph_resource *hr = &g->resources[rn_graph_resource_of(g, hdr)];
     if (hr->imported || hr->image.format != RN_HDR_FORMAT) {
         uint32_t cp = rn_graph_add_pass(g, "after dof copy", record_copy, s);
-        s->copy_src = fc->bb.hdr;
-        rn_graph_read(g, cp, fc->bb.hdr, RN_ACCESS_TRANSFER_SRC);
-        rn_image_desc d = {.format = RN_HDR_FORMAT, .width = fc->width, .height = fc->height};
-        s->copy_dst = fc->bb.hdr = rn_graph_write(
-            g, cp, rn_graph_create_image(g, "hdr after dof", &d), RN_ACCESS_TRANSFER_DST);
+        rn_graph_pass_attach(g, cp, d);
+        d->copy_src = hdr;
+        rn_graph_read(g, cp, hdr, RN_ACCESS_TRANSFER_SRC);
+        rn_image_desc id = {.format = RN_HDR_FORMAT, .width = fc->width, .height = fc->height};
+        d->copy_dst = hdr = rn_graph_write(g, cp, rn_graph_create_image(g, "hdr after dof", &id),
+                                           RN_ACCESS_TRANSFER_DST);
     }
     uint32_t p = rn_graph_add_pass(g, "after dof", record, s);
-    s->depth = fc->bb.depth_resolved;
-    rn_graph_read(g, p, s->depth, RN_ACCESS_SAMPLED_VERTEX);
-    s->hdr = fc->bb.hdr = rn_graph_write(g, p, fc->bb.hdr, RN_ACCESS_COLOR_RW);
+    rn_graph_pass_attach(g, p, d);
+    d->depth = rn_bb_get(fc, RN_BB_DEPTH_RESOLVED);
+    rn_graph_read(g, p, d->depth, RN_ACCESS_SAMPLED_VERTEX);
+    d->hdr = rn_graph_write(g, p, hdr, RN_ACCESS_COLOR_RW);
+    rn_bb_set(fc, RN_BB_HDR, d->hdr);
+    return RN_OK;
 }
 
 static void destroy(rn_renderer *r, void *state) {
@@ -139,4 +150,11 @@ static void destroy(rn_renderer *r, void *state) {
     free(s);
 }
 
-const rn_pass_desc rn_pass_after_dof = {"after_dof", create, declare, destroy};
+const rn_pass_desc rn_pass_after_dof = {
+    .name = "after_dof",
+    .reads = RN_BB_BIT(HDR) | RN_BB_BIT(DEPTH_RESOLVED),
+    .writes = RN_BB_BIT(HDR),
+    .create = create,
+    .declare = declare,
+    .destroy = destroy,
+};

@@ -5,9 +5,11 @@
 
 typedef struct debug_state {
     rn_pipeline pipe;
-    rn_frame_ctx *fc;
-    rn_res in[4], out;
 } debug_state;
+
+typedef struct debug_data {
+    rn_res in[4], out;
+} debug_data;
 
 static rn_status create(rn_renderer *r, void **state) {
     rn_pipeline_desc d = {
@@ -24,40 +26,51 @@ static rn_status create(rn_renderer *r, void **state) {
     return rn_pass_state_with_pipeline(r, sizeof(debug_state), &d, state);
 }
 
-static void record(void *user, void *cmdp) {
-    debug_state *s = user;
-    VkCommandBuffer cmd = cmdp;
-    rn_frame_ctx *fc = s->fc;
-    rn_renderer *r = fc->r;
-    rn_attach c = {.res = s->out, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE};
-    rn_write w[5] = {rn_write_frame(fc)};
-    for (int i = 0; i < 3; i++)
-        w[1 + i] = rn_write_sampled(1 + i, rn_graph_vk_image(r, s->in[i]), r->samp_nearest_clamp);
-    w[4] = rn_write_sampled_array(4, rn_graph_vk_image(r, s->in[3]), r->samp_shadow);
-    rn_draw_fullscreen(r, cmd, &s->pipe, &c, 1, NULL, w, 5, fc->width, fc->height);
-}
-
-static bool handles(nc_view v) {
-    return v == NC_VIEW_ALBEDO || v == NC_VIEW_NORMAL || v == NC_VIEW_DEPTH || v == NC_VIEW_SHADOW;
-}
-
-static void declare(void *state, rn_frame_ctx *fc) {
+static void record(const rn_record_ctx *rc, void *state, void *data) {
     debug_state *s = state;
-    s->fc = fc;
-    if (fc->sub_frame + 1 < fc->sub_frames || !handles(fc->params->view)) return;
+    const debug_data *d = data;
+    rn_renderer *r = rc->r;
+    rn_attach c = {.res = d->out, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE};
+    rn_write w[5] = {rn_write_frame(rc->fc)};
+    for (int i = 0; i < 3; i++)
+        w[1 + i] = rn_write_sampled(1 + i, rn_graph_vk_image(r, d->in[i]), r->samp_nearest_clamp);
+    w[4] = rn_write_sampled_array(4, rn_graph_vk_image(r, d->in[3]), r->samp_shadow);
+    rn_draw_fullscreen(r, rc->cmd, &s->pipe, &c, 1, NULL, w, 5, rc->fc->width, rc->fc->height);
+}
+
+#define VIEWS                                                                                      \
+    (RN_VIEW_BIT(NC_VIEW_ALBEDO) | RN_VIEW_BIT(NC_VIEW_NORMAL) | RN_VIEW_BIT(NC_VIEW_DEPTH) |      \
+     RN_VIEW_BIT(NC_VIEW_SHADOW))
+
+static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
+    (void)frame;
+    if (!fc->last_sub_frame || !(VIEWS & RN_VIEW_BIT(fc->params->view))) return RN_OK;
     rn_graph *g = fc->graph;
-    uint32_t p = rn_graph_add_pass(g, "debug view", record, s);
-    rn_res ins[4] = {fc->bb.albedo_resolved, fc->bb.normal_resolved, fc->bb.depth_resolved,
-                     fc->bb.shadow};
+    uint32_t p = rn_graph_add_pass(g, "debug view", record, state);
+    debug_data *d = rn_graph_pass_data(g, p, sizeof *d);
+    if (!d) return RN_ERR_INTERNAL;
+    const rn_bb_slot ins[4] = {RN_BB_ALBEDO_RESOLVED, RN_BB_NORMAL_RESOLVED, RN_BB_DEPTH_RESOLVED,
+                               RN_BB_SHADOW};
     for (int i = 0; i < 4; i++) {
-        s->in[i] = ins[i];
-        rn_graph_read(g, p, ins[i], RN_ACCESS_SAMPLED_FRAGMENT);
+        d->in[i] = rn_bb_get(fc, ins[i]);
+        rn_graph_read(g, p, d->in[i], RN_ACCESS_SAMPLED_FRAGMENT);
     }
-    rn_image_desc d = {.format = RN_LDR_FORMAT, .width = fc->width, .height = fc->height};
-    rn_res ldr = rn_graph_create_image(g, "ldr", &d);
-    s->out = fc->bb.ldr = rn_graph_write(g, p, ldr, RN_ACCESS_COLOR_WRITE);
+    rn_image_desc id = {.format = RN_LDR_FORMAT, .width = fc->width, .height = fc->height};
+    rn_res ldr = rn_graph_create_image(g, "ldr", &id);
+    d->out = rn_graph_write(g, p, ldr, RN_ACCESS_COLOR_WRITE);
+    rn_bb_set(fc, RN_BB_LDR, d->out);
+    return RN_OK;
 }
 
 static void destroy(rn_renderer *r, void *state) { rn_pass_state_destroy(r, state); }
 
-const rn_pass_desc rn_pass_debug_view = {"debug view", create, declare, destroy};
+const rn_pass_desc rn_pass_debug_view = {
+    .name = "debug view",
+    .views = VIEWS,
+    .reads = RN_BB_BIT(ALBEDO_RESOLVED) | RN_BB_BIT(NORMAL_RESOLVED) | RN_BB_BIT(DEPTH_RESOLVED) |
+             RN_BB_BIT(SHADOW),
+    .writes = RN_BB_BIT(LDR),
+    .create = create,
+    .declare = declare,
+    .destroy = destroy,
+};

@@ -55,11 +55,15 @@ typedef struct dof_state {
     float bokeh_rotation_deg; /* its rotation, degrees clockwise (0 for the circle) */
     float bokeh_mean;         /* mean texel value of level 0 (the shape's share of the area) */
     int naive; /* bench references: 1 = one full-res quad per pixel, 4 = never merge */
-    rn_frame_ctx *fc;
+} dof_state;
+
+/* What the DoF passes of a frame record from. */
+typedef struct dof_data {
     uint32_t scale, hw, hh; /* full-res pixels per texel, texels of one layer */
+    bool on;                /* the effect (else only the coc view) */
     rn_res in_hdr, in_depth, half_colour, half_cocz, block, block_sum, layers, out;
     rn_res view_out;
-} dof_state;
+} dof_data;
 
 /* ---- the aperture ---- */
 
@@ -343,161 +347,167 @@ fail:
     return st;
 }
 
-static dof_push push_for(const dof_state *s, int32_t mode) {
+static dof_push push_for(const dof_state *s, const dof_data *d, int32_t mode) {
     return (dof_push){
-        .size = {(int32_t)s->hw, (int32_t)s->hh, (int32_t)s->scale, mode},
+        .size = {(int32_t)d->hw, (int32_t)d->hh, (int32_t)d->scale, mode},
         .misc = {s->bokeh_mean > 0 ? 1.f / s->bokeh_mean : 0.f,
                  (float)(DOF_BOKEH_SIZE - 2 * DOF_BOKEH_MARGIN) / (float)DOF_BOKEH_SIZE,
                  (float)DOF_BOKEH_SIZE, 0.f},
     };
 }
 
-static void record_prepare(void *user, void *cmdp) {
-    dof_state *s = user;
-    VkCommandBuffer cmd = cmdp;
-    rn_frame_ctx *fc = s->fc;
-    rn_renderer *r = fc->r;
-    rn_attach c[2] = {{.res = s->half_colour, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE},
-                      {.res = s->half_cocz, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE}};
-    rn_begin_rendering(r, cmd, c, 2, NULL, false, s->hw, s->hh);
+static void record_prepare(const rn_record_ctx *rc, void *state, void *data) {
+    dof_state *s = state;
+    const dof_data *d = data;
+    VkCommandBuffer cmd = rc->cmd;
+    const rn_frame_ctx *fc = rc->fc;
+    rn_renderer *r = rc->r;
+    rn_attach c[2] = {{.res = d->half_colour, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE},
+                      {.res = d->half_cocz, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE}};
+    rn_begin_rendering(r, cmd, c, 2, NULL, false, d->hw, d->hh);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, s->prepare.pipeline);
     rn_write w[4] = {rn_write_frame(fc),
-                     rn_write_sampled(1, rn_graph_vk_image(r, s->in_hdr), r->samp_nearest_clamp),
-                     rn_write_sampled(2, rn_graph_vk_image(r, s->in_depth), r->samp_nearest_clamp),
+                     rn_write_sampled(1, rn_graph_vk_image(r, d->in_hdr), r->samp_nearest_clamp),
+                     rn_write_sampled(2, rn_graph_vk_image(r, d->in_depth), r->samp_nearest_clamp),
                      rn_write_sampled(3, &s->bokeh_norm, r->samp_nearest_clamp)};
     rn_push_descriptors(cmd, &s->prepare, w, 4);
-    dof_push pc = push_for(s, 0);
+    dof_push pc = push_for(s, d, 0);
     vkCmdPushConstants(cmd, s->prepare.layout, VK_SHADER_STAGE_ALL, 0, sizeof pc, &pc);
     vkCmdDraw(cmd, 3, 1, 0, 0);
     vkCmdEndRendering(cmd);
 }
 
-static void record_classify(void *user, void *cmdp) {
-    dof_state *s = user;
-    VkCommandBuffer cmd = cmdp;
-    rn_frame_ctx *fc = s->fc;
-    rn_renderer *r = fc->r;
-    rn_attach c[2] = {{.res = s->block, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE},
-                      {.res = s->block_sum, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE}};
-    rn_begin_rendering(r, cmd, c, 2, NULL, false, (s->hw + 1) / 2, (s->hh + 1) / 2);
+static void record_classify(const rn_record_ctx *rc, void *state, void *data) {
+    dof_state *s = state;
+    const dof_data *d = data;
+    VkCommandBuffer cmd = rc->cmd;
+    const rn_frame_ctx *fc = rc->fc;
+    rn_renderer *r = rc->r;
+    rn_attach c[2] = {{.res = d->block, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE},
+                      {.res = d->block_sum, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE}};
+    rn_begin_rendering(r, cmd, c, 2, NULL, false, (d->hw + 1) / 2, (d->hh + 1) / 2);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, s->classify.pipeline);
     rn_write w[4] = {
         rn_write_frame(fc),
-        rn_write_sampled(1, rn_graph_vk_image(r, s->half_colour), r->samp_nearest_clamp),
-        rn_write_sampled(2, rn_graph_vk_image(r, s->half_cocz), r->samp_nearest_clamp),
+        rn_write_sampled(1, rn_graph_vk_image(r, d->half_colour), r->samp_nearest_clamp),
+        rn_write_sampled(2, rn_graph_vk_image(r, d->half_cocz), r->samp_nearest_clamp),
         rn_write_sampled(3, &s->bokeh_norm, r->samp_nearest_clamp)};
     rn_push_descriptors(cmd, &s->classify, w, 4);
-    dof_push pc = push_for(s, s->naive == 4 ? 1 : 0);
+    dof_push pc = push_for(s, d, s->naive == 4 ? 1 : 0);
     vkCmdPushConstants(cmd, s->classify.layout, VK_SHADER_STAGE_ALL, 0, sizeof pc, &pc);
     vkCmdDraw(cmd, 3, 1, 0, 0);
     vkCmdEndRendering(cmd);
 }
 
-static void record_scatter(void *user, void *cmdp) {
-    dof_state *s = user;
-    VkCommandBuffer cmd = cmdp;
-    rn_frame_ctx *fc = s->fc;
-    rn_renderer *r = fc->r;
-    rn_attach c = {.res = s->layers, .load = VK_ATTACHMENT_LOAD_OP_CLEAR};
-    rn_begin_rendering(r, cmd, &c, 1, NULL, false, 2 * s->hw, s->hh);
-    VkViewport vp = {0.f, 0.f, (float)(2 * s->hw), (float)s->hh, 0.f, 1.f};
-    VkRect2D sc = {{0, 0}, {2 * s->hw, s->hh}};
+static void record_scatter(const rn_record_ctx *rc, void *state, void *data) {
+    dof_state *s = state;
+    const dof_data *d = data;
+    VkCommandBuffer cmd = rc->cmd;
+    const rn_frame_ctx *fc = rc->fc;
+    rn_renderer *r = rc->r;
+    rn_attach c = {.res = d->layers, .load = VK_ATTACHMENT_LOAD_OP_CLEAR};
+    rn_begin_rendering(r, cmd, &c, 1, NULL, false, 2 * d->hw, d->hh);
+    VkViewport vp = {0.f, 0.f, (float)(2 * d->hw), (float)d->hh, 0.f, 1.f};
+    VkRect2D sc = {{0, 0}, {2 * d->hw, d->hh}};
     vkCmdSetViewport(cmd, 0, 1, &vp);
     vkCmdSetScissor(cmd, 0, 1, &sc);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, s->scatter.pipeline);
     rn_write w[6] = {
         rn_write_frame(fc),
-        rn_write_sampled(1, rn_graph_vk_image(r, s->half_colour), r->samp_nearest_clamp),
-        rn_write_sampled(2, rn_graph_vk_image(r, s->half_cocz), r->samp_nearest_clamp),
+        rn_write_sampled(1, rn_graph_vk_image(r, d->half_colour), r->samp_nearest_clamp),
+        rn_write_sampled(2, rn_graph_vk_image(r, d->half_cocz), r->samp_nearest_clamp),
         rn_write_sampled(3, &s->bokeh, s->samp_bokeh),
-        rn_write_sampled(4, rn_graph_vk_image(r, s->block), r->samp_nearest_clamp),
-        rn_write_sampled(5, rn_graph_vk_image(r, s->block_sum), r->samp_nearest_clamp)};
+        rn_write_sampled(4, rn_graph_vk_image(r, d->block), r->samp_nearest_clamp),
+        rn_write_sampled(5, rn_graph_vk_image(r, d->block_sum), r->samp_nearest_clamp)};
     rn_push_descriptors(cmd, &s->scatter, w, 6);
-    dof_push pc = push_for(s, s->naive == 1 ? 1 : 0);
+    dof_push pc = push_for(s, d, s->naive == 1 ? 1 : 0);
     vkCmdPushConstants(cmd, s->scatter.layout, VK_SHADER_STAGE_ALL, 0, sizeof pc, &pc);
-    uint32_t points = s->naive == 1 ? s->hw * s->hh : ((s->hw + 1) / 2) * ((s->hh + 1) / 2);
+    uint32_t points = s->naive == 1 ? d->hw * d->hh : ((d->hw + 1) / 2) * ((d->hh + 1) / 2);
     vkCmdDraw(cmd, points, 1, 0, 0);
     vkCmdEndRendering(cmd);
 }
 
-static void record_resolve(void *user, void *cmdp) {
-    dof_state *s = user;
-    VkCommandBuffer cmd = cmdp;
-    rn_frame_ctx *fc = s->fc;
-    rn_renderer *r = fc->r;
-    rn_attach c = {.res = s->out, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE};
+static void record_resolve(const rn_record_ctx *rc, void *state, void *data) {
+    dof_state *s = state;
+    const dof_data *d = data;
+    VkCommandBuffer cmd = rc->cmd;
+    const rn_frame_ctx *fc = rc->fc;
+    rn_renderer *r = rc->r;
+    rn_attach c = {.res = d->out, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE};
     rn_begin_rendering(r, cmd, &c, 1, NULL, false, fc->width, fc->height);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, s->resolve.pipeline);
     rn_write w[4] = {rn_write_frame(fc),
-                     rn_write_sampled(1, rn_graph_vk_image(r, s->in_hdr), r->samp_nearest_clamp),
-                     rn_write_sampled(2, rn_graph_vk_image(r, s->in_depth), r->samp_nearest_clamp),
-                     rn_write_sampled(3, rn_graph_vk_image(r, s->layers), r->samp_linear_clamp)};
+                     rn_write_sampled(1, rn_graph_vk_image(r, d->in_hdr), r->samp_nearest_clamp),
+                     rn_write_sampled(2, rn_graph_vk_image(r, d->in_depth), r->samp_nearest_clamp),
+                     rn_write_sampled(3, rn_graph_vk_image(r, d->layers), r->samp_linear_clamp)};
     rn_push_descriptors(cmd, &s->resolve, w, 4);
-    dof_push pc = push_for(s, 0);
+    dof_push pc = push_for(s, d, 0);
     vkCmdPushConstants(cmd, s->resolve.layout, VK_SHADER_STAGE_ALL, 0, sizeof pc, &pc);
     vkCmdDraw(cmd, 3, 1, 0, 0);
     vkCmdEndRendering(cmd);
 }
 
-static void record_coc_view(void *user, void *cmdp) {
-    dof_state *s = user;
-    VkCommandBuffer cmd = cmdp;
-    rn_frame_ctx *fc = s->fc;
-    rn_renderer *r = fc->r;
-    rn_attach c = {.res = s->view_out, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE};
+static void record_coc_view(const rn_record_ctx *rc, void *state, void *data) {
+    dof_state *s = state;
+    const dof_data *d = data;
+    VkCommandBuffer cmd = rc->cmd;
+    const rn_frame_ctx *fc = rc->fc;
+    rn_renderer *r = rc->r;
+    rn_attach c = {.res = d->view_out, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE};
     rn_begin_rendering(r, cmd, &c, 1, NULL, false, fc->width, fc->height);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, s->coc_view.pipeline);
     rn_write w[5] = {
         rn_write_frame(fc),
-        rn_write_sampled(1, rn_graph_vk_image(r, s->in_depth), r->samp_nearest_clamp),
-        rn_write_sampled(2, rn_graph_vk_image(r, s->half_colour), r->samp_nearest_clamp),
-        rn_write_sampled(3, rn_graph_vk_image(r, s->half_cocz), r->samp_nearest_clamp),
-        rn_write_sampled(4, rn_graph_vk_image(r, s->block), r->samp_nearest_clamp)};
+        rn_write_sampled(1, rn_graph_vk_image(r, d->in_depth), r->samp_nearest_clamp),
+        rn_write_sampled(2, rn_graph_vk_image(r, d->half_colour), r->samp_nearest_clamp),
+        rn_write_sampled(3, rn_graph_vk_image(r, d->half_cocz), r->samp_nearest_clamp),
+        rn_write_sampled(4, rn_graph_vk_image(r, d->block), r->samp_nearest_clamp)};
     rn_push_descriptors(cmd, &s->coc_view, w, 5);
-    bool on = (fc->effects & NC_FX_BIT(NC_FX_DOF)) != 0;
-    dof_push pc = push_for(s, !on ? 0 : s->naive == 1 ? 2 : 1);
+    dof_push pc = push_for(s, d, !d->on ? 0 : s->naive == 1 ? 2 : 1);
     vkCmdPushConstants(cmd, s->coc_view.layout, VK_SHADER_STAGE_ALL, 0, sizeof pc, &pc);
     vkCmdDraw(cmd, 3, 1, 0, 0);
     vkCmdEndRendering(cmd);
 }
 
-static void declare_prepare(dof_state *s, rn_frame_ctx *fc) {
+static void declare_prepare(dof_state *s, dof_data *d, rn_frame_ctx *fc) {
     rn_graph *g = fc->graph;
-    s->scale = s->naive ? 1 : 2;
-    s->hw = (fc->width + s->scale - 1) / s->scale;
-    s->hh = (fc->height + s->scale - 1) / s->scale;
+    d->scale = s->naive ? 1 : 2;
+    d->hw = (fc->width + d->scale - 1) / d->scale;
+    d->hh = (fc->height + d->scale - 1) / d->scale;
     uint32_t p = rn_graph_add_pass(g, "dof prepare", record_prepare, s);
-    s->in_hdr = fc->bb.hdr;
-    s->in_depth = fc->bb.depth_resolved;
-    rn_graph_read(g, p, s->in_hdr, RN_ACCESS_SAMPLED_FRAGMENT);
-    rn_graph_read(g, p, s->in_depth, RN_ACCESS_SAMPLED_FRAGMENT);
-    rn_image_desc d = {.format = DOF_HALF_COLOUR_FORMAT, .width = s->hw, .height = s->hh};
-    s->half_colour = rn_graph_write(g, p, rn_graph_create_image(g, "dof half colour", &d),
+    rn_graph_pass_attach(g, p, d);
+    d->in_hdr = rn_bb_get(fc, RN_BB_HDR);
+    d->in_depth = rn_bb_get(fc, RN_BB_DEPTH_RESOLVED);
+    rn_graph_read(g, p, d->in_hdr, RN_ACCESS_SAMPLED_FRAGMENT);
+    rn_graph_read(g, p, d->in_depth, RN_ACCESS_SAMPLED_FRAGMENT);
+    rn_image_desc id = {.format = DOF_HALF_COLOUR_FORMAT, .width = d->hw, .height = d->hh};
+    d->half_colour = rn_graph_write(g, p, rn_graph_create_image(g, "dof half colour", &id),
                                     RN_ACCESS_COLOR_WRITE);
-    d.format = DOF_HALF_COCZ_FORMAT;
-    s->half_cocz =
-        rn_graph_write(g, p, rn_graph_create_image(g, "dof half coc", &d), RN_ACCESS_COLOR_WRITE);
+    id.format = DOF_HALF_COCZ_FORMAT;
+    d->half_cocz =
+        rn_graph_write(g, p, rn_graph_create_image(g, "dof half coc", &id), RN_ACCESS_COLOR_WRITE);
 
     p = rn_graph_add_pass(g, "dof classify", record_classify, s);
-    rn_graph_read(g, p, s->half_colour, RN_ACCESS_SAMPLED_FRAGMENT);
-    rn_graph_read(g, p, s->half_cocz, RN_ACCESS_SAMPLED_FRAGMENT);
+    rn_graph_pass_attach(g, p, d);
+    rn_graph_read(g, p, d->half_colour, RN_ACCESS_SAMPLED_FRAGMENT);
+    rn_graph_read(g, p, d->half_cocz, RN_ACCESS_SAMPLED_FRAGMENT);
     rn_image_desc bd = {
-        .format = DOF_BLOCK_FORMAT, .width = (s->hw + 1) / 2, .height = (s->hh + 1) / 2};
-    s->block =
+        .format = DOF_BLOCK_FORMAT, .width = (d->hw + 1) / 2, .height = (d->hh + 1) / 2};
+    d->block =
         rn_graph_write(g, p, rn_graph_create_image(g, "dof blocks", &bd), RN_ACCESS_COLOR_WRITE);
     bd.format = DOF_BLOCK_SUM_FORMAT;
-    s->block_sum = rn_graph_write(g, p, rn_graph_create_image(g, "dof block sums", &bd),
+    d->block_sum = rn_graph_write(g, p, rn_graph_create_image(g, "dof block sums", &bd),
                                   RN_ACCESS_COLOR_WRITE);
 }
 
-static void declare(void *state, rn_frame_ctx *fc) {
+static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
+    (void)frame;
     dof_state *s = state;
-    s->fc = fc;
-    if (fc->sub_frame + 1 < fc->sub_frames) return;
+    if (!fc->last_sub_frame) return RN_OK;
     const nc_frame_params *prm = fc->params;
     bool on = (fc->effects & NC_FX_BIT(NC_FX_DOF)) != 0;
     bool view = prm->view == NC_VIEW_COC;
-    if (!on && !view) return;
+    if (!on && !view) return RN_OK;
     rn_graph *g = fc->graph;
     /* the shape and its normalisation table, which the prepare pass reads (the coc view too) */
     int blades = prm->bokeh == NC_BOKEH_CIRCLE ? 0 : prm->bokeh_blades;
@@ -506,40 +516,49 @@ static void declare(void *state, rn_frame_ctx *fc) {
         rn_status st = bokeh_make(fc->r, s, blades, rot);
         if (st != RN_OK) {
             /* the frame goes on without DoF rather than fail (the coc view, if asked, with the
-             * previous shape's table); the log says why */
+             * previous shape's table); the log says why, and the frame that it lacks DoF */
             rn_logf(&fc->r->ctx.log, RN_LOG_ERROR, "dof: bokeh texture: %s", rn_status_str(st));
-            if (!view || !s->bokeh_norm.image) return;
+            if (on) fc->out->effects_missing |= NC_FX_BIT(NC_FX_DOF);
+            if (!view || !s->bokeh_norm.image) return RN_OK;
             on = false;
         }
     }
-    declare_prepare(s, fc);
+    dof_data *d = rn_graph_alloc(g, sizeof *d);
+    if (!d) return RN_ERR_INTERNAL;
+    d->on = on;
+    declare_prepare(s, d, fc);
     if (view) {
         uint32_t p = rn_graph_add_pass(g, "dof coc view", record_coc_view, s);
-        rn_graph_read(g, p, s->in_depth, RN_ACCESS_SAMPLED_FRAGMENT);
-        rn_graph_read(g, p, s->half_colour, RN_ACCESS_SAMPLED_FRAGMENT);
-        rn_graph_read(g, p, s->half_cocz, RN_ACCESS_SAMPLED_FRAGMENT);
-        rn_graph_read(g, p, s->block, RN_ACCESS_SAMPLED_FRAGMENT);
-        rn_image_desc d = {.format = RN_LDR_FORMAT, .width = fc->width, .height = fc->height};
-        s->view_out = fc->bb.ldr =
-            rn_graph_write(g, p, rn_graph_create_image(g, "ldr", &d), RN_ACCESS_COLOR_WRITE);
-        if (!on) return;
+        rn_graph_pass_attach(g, p, d);
+        rn_graph_read(g, p, d->in_depth, RN_ACCESS_SAMPLED_FRAGMENT);
+        rn_graph_read(g, p, d->half_colour, RN_ACCESS_SAMPLED_FRAGMENT);
+        rn_graph_read(g, p, d->half_cocz, RN_ACCESS_SAMPLED_FRAGMENT);
+        rn_graph_read(g, p, d->block, RN_ACCESS_SAMPLED_FRAGMENT);
+        rn_image_desc id = {.format = RN_LDR_FORMAT, .width = fc->width, .height = fc->height};
+        d->view_out =
+            rn_graph_write(g, p, rn_graph_create_image(g, "ldr", &id), RN_ACCESS_COLOR_WRITE);
+        rn_bb_set(fc, RN_BB_LDR, d->view_out);
+        if (!on) return RN_OK;
     }
     uint32_t p = rn_graph_add_pass(g, "dof scatter", record_scatter, s);
-    rn_graph_read(g, p, s->half_colour, RN_ACCESS_SAMPLED_VERTEX);
-    rn_graph_read(g, p, s->half_cocz, RN_ACCESS_SAMPLED_VERTEX);
-    rn_graph_read(g, p, s->block, RN_ACCESS_SAMPLED_VERTEX);
-    rn_graph_read(g, p, s->block_sum, RN_ACCESS_SAMPLED_VERTEX);
-    rn_image_desc ld = {.format = DOF_LAYER_FORMAT, .width = 2 * s->hw, .height = s->hh};
-    s->layers =
+    rn_graph_pass_attach(g, p, d);
+    rn_graph_read(g, p, d->half_colour, RN_ACCESS_SAMPLED_VERTEX);
+    rn_graph_read(g, p, d->half_cocz, RN_ACCESS_SAMPLED_VERTEX);
+    rn_graph_read(g, p, d->block, RN_ACCESS_SAMPLED_VERTEX);
+    rn_graph_read(g, p, d->block_sum, RN_ACCESS_SAMPLED_VERTEX);
+    rn_image_desc ld = {.format = DOF_LAYER_FORMAT, .width = 2 * d->hw, .height = d->hh};
+    d->layers =
         rn_graph_write(g, p, rn_graph_create_image(g, "dof layers", &ld), RN_ACCESS_COLOR_WRITE);
 
     p = rn_graph_add_pass(g, "dof resolve", record_resolve, s);
-    rn_graph_read(g, p, s->in_hdr, RN_ACCESS_SAMPLED_FRAGMENT);
-    rn_graph_read(g, p, s->in_depth, RN_ACCESS_SAMPLED_FRAGMENT);
-    rn_graph_read(g, p, s->layers, RN_ACCESS_SAMPLED_FRAGMENT);
+    rn_graph_pass_attach(g, p, d);
+    rn_graph_read(g, p, d->in_hdr, RN_ACCESS_SAMPLED_FRAGMENT);
+    rn_graph_read(g, p, d->in_depth, RN_ACCESS_SAMPLED_FRAGMENT);
+    rn_graph_read(g, p, d->layers, RN_ACCESS_SAMPLED_FRAGMENT);
     rn_image_desc od = {.format = RN_HDR_FORMAT, .width = fc->width, .height = fc->height};
-    s->out = fc->bb.hdr =
-        rn_graph_write(g, p, rn_graph_create_image(g, "hdr dof", &od), RN_ACCESS_COLOR_WRITE);
+    d->out = rn_graph_write(g, p, rn_graph_create_image(g, "hdr dof", &od), RN_ACCESS_COLOR_WRITE);
+    rn_bb_set(fc, RN_BB_HDR, d->out);
+    return RN_OK;
 }
 
 static void destroy(rn_renderer *r, void *state) {
@@ -556,4 +575,13 @@ static void destroy(rn_renderer *r, void *state) {
     free(s);
 }
 
-const rn_pass_desc rn_pass_dof = {"dof", create, declare, destroy};
+const rn_pass_desc rn_pass_dof = {
+    .name = "dof",
+    .effects = NC_FX_BIT(NC_FX_DOF),
+    .views = RN_VIEW_BIT(NC_VIEW_COC),
+    .reads = RN_BB_BIT(HDR) | RN_BB_BIT(DEPTH_RESOLVED),
+    .writes = RN_BB_BIT(HDR) | RN_BB_BIT(LDR),
+    .create = create,
+    .declare = declare,
+    .destroy = destroy,
+};

@@ -8,16 +8,20 @@
  * (reverse Z) with a bias of a few units of depth precision toward the camera, not EQUAL: two
  * pipelines need not rasterise bit-identical depths, and no surface lies that close in front
  * of a glowing one. */
+#include <string.h>
+
 #include "rn_pass_util.h"
 #include "nc_shaders_all.h"
 
 typedef struct emissive_state {
     rn_pipeline pipe[2]; /* by sample count: [0] = 1x, [1] = 4x */
-    rn_frame_ctx *fc;
-    rn_res depth, out;
-    uint32_t order[RN_MAX_DRAWS];
-    uint32_t count;
 } emissive_state;
+
+typedef struct emissive_data {
+    rn_res depth, out;
+    uint32_t count;
+    uint32_t order[RN_MAX_DRAWS];
+} emissive_data;
 
 static rn_status create(rn_renderer *r, void **state) {
     rn_pipeline_desc d = rn_mesh_pipeline_desc("emissive", RN_SPV(spv_emissive_frag));
@@ -28,14 +32,15 @@ static rn_status create(rn_renderer *r, void **state) {
     return rn_pass_state_by_samples(r, sizeof(emissive_state), d, "emissive 4x", state);
 }
 
-static void record(void *user, void *cmdp) {
-    emissive_state *s = user;
-    VkCommandBuffer cmd = cmdp;
-    rn_frame_ctx *fc = s->fc;
-    rn_renderer *r = fc->r;
+static void record(const rn_record_ctx *rc, void *state, void *data) {
+    emissive_state *s = state;
+    const emissive_data *d = data;
+    VkCommandBuffer cmd = rc->cmd;
+    const rn_frame_ctx *fc = rc->fc;
+    rn_renderer *r = rc->r;
     rn_gpu_scene *sc = &r->scenes[fc->params->scene];
-    rn_attach c = {.res = s->out, .load = VK_ATTACHMENT_LOAD_OP_LOAD};
-    rn_attach depth = {.res = s->depth, .load = VK_ATTACHMENT_LOAD_OP_LOAD};
+    rn_attach c = {.res = d->out, .load = VK_ATTACHMENT_LOAD_OP_LOAD};
+    rn_attach depth = {.res = d->depth, .load = VK_ATTACHMENT_LOAD_OP_LOAD};
     rn_begin_rendering(r, cmd, &c, 1, &depth, true, fc->width, fc->height);
     const rn_pipeline *p = rn_pipeline_for_samples(fc, s->pipe);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->pipeline);
@@ -43,23 +48,36 @@ static void record(void *user, void *cmdp) {
     rn_write w[1] = {rn_write_frame(fc)};
     rn_push_descriptors(cmd, p, w, 1);
     rn_bind_scene(cmd, p, sc);
-    for (uint32_t k = 0; k < s->count; k++) rn_draw_mesh(cmd, p, sc, s->order[k]);
+    for (uint32_t k = 0; k < d->count; k++) rn_draw_mesh(cmd, p, sc, d->order[k]);
     vkCmdEndRendering(cmd);
 }
 
-static void declare(void *state, rn_frame_ctx *fc) {
-    emissive_state *s = state;
-    s->fc = fc;
+static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
+    (void)frame;
     rn_gpu_scene *sc = &fc->r->scenes[fc->params->scene];
-    s->count = rn_visible_meshes(fc, sc, true, s->order);
-    if (!s->count) return; /* nothing glows in view */
+    uint32_t order[RN_MAX_DRAWS];
+    uint32_t count = rn_visible_meshes(fc, sc, true, order);
+    if (!count) return RN_OK; /* nothing glows in view */
     rn_graph *g = fc->graph;
-    uint32_t p = rn_graph_add_pass(g, "emissive", record, s);
-    s->depth = fc->bb.depth;
-    rn_graph_read(g, p, fc->bb.depth, RN_ACCESS_DEPTH_READ);
-    s->out = fc->bb.hdr = rn_graph_write(g, p, fc->bb.hdr, RN_ACCESS_COLOR_RW);
+    uint32_t p = rn_graph_add_pass(g, "emissive", record, state);
+    emissive_data *d = rn_graph_pass_data(g, p, sizeof *d);
+    if (!d) return RN_ERR_INTERNAL;
+    d->count = count;
+    memcpy(d->order, order, count * sizeof order[0]);
+    d->depth = rn_bb_get(fc, RN_BB_DEPTH);
+    rn_graph_read(g, p, d->depth, RN_ACCESS_DEPTH_READ);
+    d->out = rn_graph_write(g, p, rn_bb_get(fc, RN_BB_HDR), RN_ACCESS_COLOR_RW);
+    rn_bb_set(fc, RN_BB_HDR, d->out);
+    return RN_OK;
 }
 
 static void destroy(rn_renderer *r, void *state) { rn_pass_state_by_samples_destroy(r, state); }
 
-const rn_pass_desc rn_pass_emissive = {"emissive", create, declare, destroy};
+const rn_pass_desc rn_pass_emissive = {
+    .name = "emissive",
+    .reads = RN_BB_BIT(DEPTH) | RN_BB_BIT(HDR),
+    .writes = RN_BB_BIT(HDR),
+    .create = create,
+    .declare = declare,
+    .destroy = destroy,
+};

@@ -7,9 +7,11 @@
 
 typedef struct gbuffer_state {
     rn_pipeline pipe[2]; /* by sample count: [0] = 1x, [1] = 4x */
-    rn_frame_ctx *fc;
-    rn_res out[4];
 } gbuffer_state;
+
+typedef struct gbuffer_data {
+    rn_res out[4];
+} gbuffer_data;
 
 /* What the passes drawing the scene's meshes through gbuffer.vert share (the G-buffer and the
  * emissive forward pass): the frame UBO, the scene set, {material, mesh} push constants, the mesh
@@ -81,11 +83,12 @@ uint32_t rn_visible_meshes(const rn_frame_ctx *fc, const rn_gpu_scene *sc, bool 
     return n;
 }
 
-static void record(void *user, void *cmdp) {
-    gbuffer_state *s = user;
-    VkCommandBuffer cmd = cmdp;
-    rn_frame_ctx *fc = s->fc;
-    rn_renderer *r = fc->r;
+static void record(const rn_record_ctx *rc, void *state, void *data) {
+    gbuffer_state *s = state;
+    const gbuffer_data *gd = data;
+    VkCommandBuffer cmd = rc->cmd;
+    const rn_frame_ctx *fc = rc->fc;
+    rn_renderer *r = rc->r;
     rn_gpu_scene *sc = &r->scenes[fc->params->scene];
     /* At 4x the colour targets are not cleared (only depth): every reader of a sample that no
      * surface covered (depth 0) ignores its colour — lighting shades the sky there, and the
@@ -94,9 +97,10 @@ static void record(void *user, void *cmdp) {
     bool ms = fc->samples != VK_SAMPLE_COUNT_1_BIT;
     VkAttachmentLoadOp load = ms ? VK_ATTACHMENT_LOAD_OP_DONT_CARE : VK_ATTACHMENT_LOAD_OP_CLEAR;
     rn_attach colors[3];
-    for (int i = 0; i < 3; i++) colors[i] = (rn_attach){.res = s->out[i], .load = load};
-    rn_attach depth = {
-        .res = s->out[3], .load = VK_ATTACHMENT_LOAD_OP_CLEAR, .clear = {.depthStencil = {0.f, 0}}};
+    for (int i = 0; i < 3; i++) colors[i] = (rn_attach){.res = gd->out[i], .load = load};
+    rn_attach depth = {.res = gd->out[3],
+                       .load = VK_ATTACHMENT_LOAD_OP_CLEAR,
+                       .clear = {.depthStencil = {0.f, 0}}};
     rn_begin_rendering(r, cmd, colors, 3, &depth, false, fc->width, fc->height);
     const rn_pipeline *p = rn_pipeline_for_samples(fc, s->pipe);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->pipeline);
@@ -109,32 +113,43 @@ static void record(void *user, void *cmdp) {
     vkCmdEndRendering(cmd);
 }
 
-static void declare(void *state, rn_frame_ctx *fc) {
-    gbuffer_state *s = state;
-    s->fc = fc;
+static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
+    (void)frame;
     rn_graph *g = fc->graph;
-    rn_image_desc d = {.width = fc->width, .height = fc->height, .samples = fc->samples};
+    rn_image_desc id = {.width = fc->width, .height = fc->height, .samples = fc->samples};
     const VkFormat fmts[4] = {RN_GBUF_ALBEDO_FORMAT, RN_GBUF_SPEC_FORMAT,
                               RN_GBUF_NORMAL_FORMAT(fc->r), RN_DEPTH_FORMAT};
     static const char *const names[4] = {"gbuffer albedo", "gbuffer specular", "gbuffer normals",
                                          "depth"};
-    uint32_t p = rn_graph_add_pass(g, "gbuffer", record, s);
+    static const rn_bb_slot slots[4] = {RN_BB_GB_ALBEDO, RN_BB_GB_SPEC, RN_BB_GB_NORMAL,
+                                        RN_BB_DEPTH};
+    uint32_t p = rn_graph_add_pass(g, "gbuffer", record, state);
+    gbuffer_data *d = rn_graph_pass_data(g, p, sizeof *d);
+    if (!d) return RN_ERR_INTERNAL;
     for (int i = 0; i < 4; i++) {
-        d.format = fmts[i];
-        rn_res res = rn_graph_create_image(g, names[i], &d);
-        s->out[i] =
+        id.format = fmts[i];
+        rn_res res = rn_graph_create_image(g, names[i], &id);
+        d->out[i] =
             rn_graph_write(g, p, res, i < 3 ? RN_ACCESS_COLOR_WRITE : RN_ACCESS_DEPTH_WRITE);
+        rn_bb_set(fc, slots[i], d->out[i]);
     }
-    fc->bb.gb_albedo = s->out[0];
-    fc->bb.gb_spec = s->out[1];
-    fc->bb.gb_normal = s->out[2];
-    fc->bb.depth = s->out[3];
-    /* single-sampled: the G-buffer itself is what readback and the 1x passes use */
-    fc->bb.depth_resolved = fc->bb.depth;
-    fc->bb.normal_resolved = fc->bb.gb_normal;
-    fc->bb.albedo_resolved = fc->bb.gb_albedo;
+    /* single-sampled: the G-buffer itself is what readback and the 1x passes use (at 4x the
+     * gbuffer resolve and the light cull provide them) */
+    if (fc->samples == VK_SAMPLE_COUNT_1_BIT) {
+        rn_bb_set(fc, RN_BB_DEPTH_RESOLVED, d->out[3]);
+        rn_bb_set(fc, RN_BB_NORMAL_RESOLVED, d->out[2]);
+        rn_bb_set(fc, RN_BB_ALBEDO_RESOLVED, d->out[0]);
+    }
+    return RN_OK;
 }
 
 static void destroy(rn_renderer *r, void *state) { rn_pass_state_by_samples_destroy(r, state); }
 
-const rn_pass_desc rn_pass_gbuffer = {"gbuffer", create, declare, destroy};
+const rn_pass_desc rn_pass_gbuffer = {
+    .name = "gbuffer",
+    .writes = RN_BB_BIT(GB_ALBEDO) | RN_BB_BIT(GB_SPEC) | RN_BB_BIT(GB_NORMAL) | RN_BB_BIT(DEPTH) |
+              RN_BB_BIT(DEPTH_RESOLVED) | RN_BB_BIT(NORMAL_RESOLVED) | RN_BB_BIT(ALBEDO_RESOLVED),
+    .create = create,
+    .declare = declare,
+    .destroy = destroy,
+};

@@ -8,9 +8,11 @@
 
 typedef struct rg_state {
     rn_pipeline pipe;
-    rn_frame_ctx *fc;
-    rn_res in[3], out[2];
 } rg_state;
+
+typedef struct rg_data {
+    rn_res in[3], out[2];
+} rg_data;
 
 static rn_status create(rn_renderer *r, void **state) {
     rn_pipeline_desc c = {
@@ -27,39 +29,49 @@ static rn_status create(rn_renderer *r, void **state) {
     return rn_pass_state_with_pipeline(r, sizeof(rg_state), &c, state);
 }
 
-static void record(void *user, void *cmdp) {
-    rg_state *s = user;
-    rn_renderer *r = s->fc->r;
-    rn_attach c[2] = {{.res = s->out[0], .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE},
-                      {.res = s->out[1], .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE}};
-    rn_write w[4] = {rn_write_frame(s->fc)};
+static void record(const rn_record_ctx *rc, void *state, void *data) {
+    rg_state *s = state;
+    const rg_data *d = data;
+    rn_renderer *r = rc->r;
+    rn_attach c[2] = {{.res = d->out[0], .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE},
+                      {.res = d->out[1], .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE}};
+    rn_write w[4] = {rn_write_frame(rc->fc)};
     for (int i = 0; i < 3; i++)
-        w[1 + i] = rn_write_sampled(1 + i, rn_graph_vk_image(r, s->in[i]), r->samp_nearest_clamp);
-    rn_draw_fullscreen(r, cmdp, &s->pipe, c, 2, NULL, w, 4, s->fc->width, s->fc->height);
+        w[1 + i] = rn_write_sampled(1 + i, rn_graph_vk_image(r, d->in[i]), r->samp_nearest_clamp);
+    rn_draw_fullscreen(r, rc->cmd, &s->pipe, c, 2, NULL, w, 4, rc->fc->width, rc->fc->height);
 }
 
-static void declare(void *state, rn_frame_ctx *fc) {
-    rg_state *s = state;
-    s->fc = fc;
-    if (fc->samples == VK_SAMPLE_COUNT_1_BIT) return;
+static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
+    (void)frame;
+    if (fc->samples == VK_SAMPLE_COUNT_1_BIT) return RN_OK;
     rn_graph *g = fc->graph;
-    rn_res ins[3] = {fc->bb.gb_albedo, fc->bb.gb_normal, fc->bb.depth};
+    const rn_bb_slot ins[3] = {RN_BB_GB_ALBEDO, RN_BB_GB_NORMAL, RN_BB_DEPTH};
+    const rn_bb_slot outs[2] = {RN_BB_ALBEDO_RESOLVED, RN_BB_NORMAL_RESOLVED};
     const VkFormat fmts[2] = {RN_GBUF_ALBEDO_FORMAT, RN_GBUF_NORMAL_FORMAT(fc->r)};
     static const char *const names[2] = {"albedo 1x", "normals 1x"};
-    uint32_t p = rn_graph_add_pass(g, "gbuffer resolve", record, s);
+    uint32_t p = rn_graph_add_pass(g, "gbuffer resolve", record, state);
+    rg_data *d = rn_graph_pass_data(g, p, sizeof *d);
+    if (!d) return RN_ERR_INTERNAL;
     for (int i = 0; i < 3; i++) {
-        s->in[i] = ins[i];
-        rn_graph_read(g, p, ins[i], RN_ACCESS_SAMPLED_FRAGMENT);
+        d->in[i] = rn_bb_get(fc, ins[i]);
+        rn_graph_read(g, p, d->in[i], RN_ACCESS_SAMPLED_FRAGMENT);
     }
     for (int i = 0; i < 2; i++) {
-        rn_image_desc d = {.format = fmts[i], .width = fc->width, .height = fc->height};
-        rn_res res = rn_graph_create_image(g, names[i], &d);
-        s->out[i] = rn_graph_write(g, p, res, RN_ACCESS_COLOR_WRITE);
+        rn_image_desc id = {.format = fmts[i], .width = fc->width, .height = fc->height};
+        rn_res res = rn_graph_create_image(g, names[i], &id);
+        d->out[i] = rn_graph_write(g, p, res, RN_ACCESS_COLOR_WRITE);
+        rn_bb_set(fc, outs[i], d->out[i]);
     }
-    fc->bb.albedo_resolved = s->out[0];
-    fc->bb.normal_resolved = s->out[1];
+    return RN_OK;
 }
 
 static void destroy(rn_renderer *r, void *state) { rn_pass_state_destroy(r, state); }
 
-const rn_pass_desc rn_pass_resolve_gbuffer = {"gbuffer resolve", create, declare, destroy};
+const rn_pass_desc rn_pass_resolve_gbuffer = {
+    .name = "gbuffer resolve",
+    .reads = RN_BB_BIT(GB_ALBEDO) | RN_BB_BIT(GB_NORMAL) | RN_BB_BIT(DEPTH),
+    .writes = RN_BB_BIT(ALBEDO_RESOLVED) | RN_BB_BIT(NORMAL_RESOLVED),
+    .create = create,
+    .declare = declare,
+    .destroy = destroy,
+};

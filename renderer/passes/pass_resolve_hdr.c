@@ -5,9 +5,11 @@
 
 typedef struct rh_state {
     rn_pipeline pipe;
-    rn_frame_ctx *fc;
-    rn_res in, out;
 } rh_state;
+
+typedef struct rh_data {
+    rn_res in, out;
+} rh_data;
 
 static rn_status create(rn_renderer *r, void **state) {
     rn_pipeline_desc d = {
@@ -22,30 +24,39 @@ static rn_status create(rn_renderer *r, void **state) {
     return rn_pass_state_with_pipeline(r, sizeof(rh_state), &d, state);
 }
 
-static void record(void *user, void *cmdp) {
-    rh_state *s = user;
-    VkCommandBuffer cmd = cmdp;
-    rn_frame_ctx *fc = s->fc;
-    rn_renderer *r = fc->r;
-    rn_attach c = {.res = s->out, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE};
-    rn_write w[2] = {rn_write_frame(fc),
-                     rn_write_sampled(1, rn_graph_vk_image(r, s->in), r->samp_nearest_clamp)};
-    rn_draw_fullscreen(r, cmd, &s->pipe, &c, 1, NULL, w, 2, fc->width, fc->height);
+static void record(const rn_record_ctx *rc, void *state, void *data) {
+    rh_state *s = state;
+    const rh_data *d = data;
+    rn_renderer *r = rc->r;
+    rn_attach c = {.res = d->out, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE};
+    rn_write w[2] = {rn_write_frame(rc->fc),
+                     rn_write_sampled(1, rn_graph_vk_image(r, d->in), r->samp_nearest_clamp)};
+    rn_draw_fullscreen(r, rc->cmd, &s->pipe, &c, 1, NULL, w, 2, rc->fc->width, rc->fc->height);
 }
 
-static void declare(void *state, rn_frame_ctx *fc) {
-    rh_state *s = state;
-    s->fc = fc;
-    if (fc->samples == VK_SAMPLE_COUNT_1_BIT) return;
+static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
+    (void)frame;
+    if (fc->samples == VK_SAMPLE_COUNT_1_BIT) return RN_OK;
     rn_graph *g = fc->graph;
-    uint32_t p = rn_graph_add_pass(g, "hdr resolve", record, s);
-    s->in = fc->bb.hdr;
-    rn_graph_read(g, p, fc->bb.hdr, RN_ACCESS_SAMPLED_FRAGMENT);
-    rn_image_desc d = {.format = RN_HDR_FORMAT, .width = fc->width, .height = fc->height};
-    rn_res res = rn_graph_create_image(g, "hdr 1x", &d);
-    s->out = fc->bb.hdr = rn_graph_write(g, p, res, RN_ACCESS_COLOR_WRITE);
+    uint32_t p = rn_graph_add_pass(g, "hdr resolve", record, state);
+    rh_data *d = rn_graph_pass_data(g, p, sizeof *d);
+    if (!d) return RN_ERR_INTERNAL;
+    d->in = rn_bb_get(fc, RN_BB_HDR);
+    rn_graph_read(g, p, d->in, RN_ACCESS_SAMPLED_FRAGMENT);
+    rn_image_desc id = {.format = RN_HDR_FORMAT, .width = fc->width, .height = fc->height};
+    rn_res res = rn_graph_create_image(g, "hdr 1x", &id);
+    d->out = rn_graph_write(g, p, res, RN_ACCESS_COLOR_WRITE);
+    rn_bb_set(fc, RN_BB_HDR, d->out);
+    return RN_OK;
 }
 
 static void destroy(rn_renderer *r, void *state) { rn_pass_state_destroy(r, state); }
 
-const rn_pass_desc rn_pass_resolve_hdr = {"hdr resolve", create, declare, destroy};
+const rn_pass_desc rn_pass_resolve_hdr = {
+    .name = "hdr resolve",
+    .reads = RN_BB_BIT(HDR),
+    .writes = RN_BB_BIT(HDR),
+    .create = create,
+    .declare = declare,
+    .destroy = destroy,
+};

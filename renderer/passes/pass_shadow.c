@@ -1,15 +1,38 @@
 /* pass_shadow.c — frame step 2: depth-only shadow maps for the harsh lights (spot lamps),
- * one layer of a D32 array per shadowed light, casters culled per light frustum. The array is
- * the renderer's, kept across frames: a frame whose shadowed lights are those it already holds
- * (rn_renderer.c, shadow_key_matches) declares no pass and samples it as it is. */
+ * one layer of a D32 array per shadowed light, casters culled per light frustum. Its prepare
+ * picks the shadowed lights (the frame uniforms carry their layers and matrices). The array is
+ * this pass's, kept across frames: a frame whose shadowed lights are those it already holds
+ * declares no pass and samples it as it is. */
 #include "rn_pass_util.h"
+#include <math.h>
+#include <string.h>
+
 #include "nc_shaders_all.h"
+
+#define SHADOW_SIZE 1024
 
 typedef struct shadow_state {
     rn_pipeline pipe;
-    rn_frame_ctx *fc;
-    rn_res out;
+    /* Shadow maps kept across frames: they depend on the scene, its (static) casters and the
+     * shadowed lights, not on the camera, so a frame whose shadowed lights are the cached
+     * ones' renders none (nothing in the scenes moves with time; anything that does must
+     * clear valid). */
+    rn_image cache;
+    VkImageLayout layout;
+    bool valid;
+    uint32_t scene, key_count, key[RN_MAX_SHADOWS];
 } shadow_state;
+
+typedef struct shadow_frame {
+    bool on;           /* shadows asked for and some light casts them */
+    bool cached;       /* the cache already holds this frame's maps */
+    uint32_t pass;     /* the graph pass rendering them this sub-frame, else RN_GRAPH_NONE */
+    bool valid_before; /* the cache's validity before that pass was declared */
+} shadow_frame;
+
+typedef struct shadow_data {
+    rn_res out;
+} shadow_data;
 
 static rn_status create(rn_renderer *r, void **state) {
     rn_pipeline_desc d = {
@@ -29,13 +52,14 @@ static rn_status create(rn_renderer *r, void **state) {
     return rn_pass_state_with_pipeline(r, sizeof(shadow_state), &d, state);
 }
 
-static void record(void *user, void *cmdp) {
-    shadow_state *s = user;
-    VkCommandBuffer cmd = cmdp;
-    rn_frame_ctx *fc = s->fc;
-    rn_renderer *r = fc->r;
+static void record(const rn_record_ctx *rc, void *state, void *data) {
+    shadow_state *s = state;
+    const shadow_data *d = data;
+    VkCommandBuffer cmd = rc->cmd;
+    const rn_frame_ctx *fc = rc->fc;
+    rn_renderer *r = rc->r;
     rn_gpu_scene *sc = &r->scenes[fc->params->scene];
-    rn_image *img = rn_graph_vk_image(r, s->out);
+    rn_image *img = rn_graph_vk_image(r, d->out);
     uint32_t layers = img->desc.layers;
     for (uint32_t l = 0; l < layers; l++) {
         VkRenderingAttachmentInfo da = {
@@ -74,23 +98,73 @@ static void record(void *user, void *cmdp) {
     }
 }
 
-static void declare(void *state, rn_frame_ctx *fc) {
+/* Spot-light shadow frustum: a perspective wide enough for the outer cone. */
+static rn_mat4 spot_shadow_matrix(const rn_light *L) {
+    rn_vec3 pos = rn_v3(L->pos[0], L->pos[1], L->pos[2]);
+    rn_vec3 dir = rn_v3_norm(rn_v3(L->dir[0], L->dir[1], L->dir[2]));
+    rn_vec3 up = fabsf(dir.y) > 0.9f ? rn_v3(0, 0, 1) : rn_v3(0, 1, 0);
+    rn_mat4 view = rn_m4_look_at(pos, rn_v3_add(pos, dir), up);
+    float fov = fminf(2.f * L->outer_deg + 4.f, 170.f) * (float)M_PI / 180.f;
+    float range = L->range_m > 0 ? L->range_m : 30.f;
+    rn_mat4 proj = rn_m4_perspective(fov, 1.f, 0.1f, range);
+    return rn_m4_mul(proj, view);
+}
+
+/* The persistent shadow array for `layers` shadowed lights (recreated, and invalid, when the
+ * count changes). */
+static rn_status ensure_cache(rn_renderer *r, shadow_state *s, uint32_t layers) {
+    if (s->cache.image && s->cache.desc.layers == layers) return RN_OK;
+    rn_image_destroy(&r->ctx, &s->cache);
+    s->valid = false;
+    s->layout = VK_IMAGE_LAYOUT_UNDEFINED;
+    rn_image_desc d = {
+        .format = RN_SHADOW_FORMAT, .width = SHADOW_SIZE, .height = SHADOW_SIZE, .layers = layers};
+    return rn_image_create(&r->ctx, &d,
+                           VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT,
+                           "shadow maps (cached)", &s->cache);
+}
+
+static bool key_matches(const shadow_state *s, const rn_frame_ctx *fc) {
+    if (!s->valid || s->scene != (uint32_t)fc->params->scene || s->key_count != fc->shadow_count)
+        return false;
+    return !memcmp(s->key, fc->shadow_light, fc->shadow_count * sizeof fc->shadow_light[0]);
+}
+
+/* The shadowed lights: spot lamps that cast and can reach the view, up to RN_MAX_SHADOWS. */
+static rn_status prepare(void *state, void *frame, rn_frame_ctx *fc) {
     shadow_state *s = state;
-    s->fc = fc;
-    bool on = (fc->effects & NC_FX_BIT(NC_FX_SHADOWS)) && fc->shadow_count > 0;
-    if (!on) fc->shadow_count = 0;
+    shadow_frame *f = frame;
+    const rn_scene *sc = &fc->r->scenes[fc->params->scene].cpu;
+    fc->shadow_count = 0;
+    if (!(fc->effects & NC_FX_BIT(NC_FX_SHADOWS))) return RN_OK;
+    for (uint32_t li = 0; li < fc->light_count && fc->shadow_count < RN_MAX_SHADOWS; li++) {
+        uint32_t i = fc->light_list[li];
+        const rn_light *L = &sc->lights[i];
+        if (!L->cast_shadow || L->type != RN_LIGHT_SPOT) continue;
+        fc->shadow_light[fc->shadow_count] = i;
+        fc->shadow_mats[fc->shadow_count] = spot_shadow_matrix(L);
+        fc->shadow_count++;
+    }
+    f->on = fc->shadow_count > 0;
+    if (!f->on) return RN_OK;
+    RN_TRY(ensure_cache(fc->r, s, fc->shadow_count));
+    f->cached = key_matches(s, fc);
+    return RN_OK;
+}
+
+static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
+    shadow_state *s = state;
+    shadow_frame *f = frame;
     rn_graph *g = fc->graph;
-    rn_renderer *r = fc->r;
-    fc->shadow_pass = UINT32_MAX;
+    f->pass = RN_GRAPH_NONE;
     rn_res img;
-    if (on) {
-        /* the renderer's persistent maps: when they already show these lights, nothing to render */
-        img = rn_graph_import_image(g, "shadow maps", &r->shadow_cache.desc, &r->shadow_cache,
-                                    r->shadow_layout,
+    if (f->on) {
+        /* the persistent maps: when they already show these lights, nothing to render */
+        img = rn_graph_import_image(g, "shadow maps", &s->cache.desc, &s->cache, s->layout,
                                     VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL);
-        if (fc->shadow_cached) {
-            s->out = fc->bb.shadow = img;
-            return;
+        if (f->cached) {
+            rn_bb_set(fc, RN_BB_SHADOW, img);
+            return RN_OK;
         }
     } else {
         /* one small cleared layer for the sampler */
@@ -98,10 +172,53 @@ static void declare(void *state, rn_frame_ctx *fc) {
         img = rn_graph_create_image(g, "shadow maps", &d);
     }
     uint32_t p = rn_graph_add_pass(g, "shadow", record, s);
-    if (on) fc->shadow_pass = p;
-    s->out = fc->bb.shadow = rn_graph_write(g, p, img, RN_ACCESS_DEPTH_WRITE);
+    shadow_data *d = rn_graph_pass_data(g, p, sizeof *d);
+    if (!d) return RN_ERR_INTERNAL;
+    d->out = rn_graph_write(g, p, img, RN_ACCESS_DEPTH_WRITE);
+    rn_bb_set(fc, RN_BB_SHADOW, d->out);
+    if (f->on) {
+        /* maps being rendered over are no longer the old lights' (valid again in finish) */
+        f->pass = p;
+        f->valid_before = s->valid;
+        s->valid = false;
+    }
+    return RN_OK;
 }
 
-static void destroy(rn_renderer *r, void *state) { rn_pass_state_destroy(r, state); }
+static rn_status finish(void *state, void *frame, rn_frame_ctx *fc) {
+    shadow_state *s = state;
+    shadow_frame *f = frame;
+    if (f->pass == RN_GRAPH_NONE) return RN_OK;
+    if (!rn_graph_pass_kept(fc->graph, f->pass)) {
+        s->valid = f->valid_before; /* culled: the maps were not touched */
+        return RN_OK;
+    }
+    /* rendered (and left sampleable) this sub-frame: the next frames with these lights reuse
+     * them */
+    s->layout = VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL;
+    s->valid = true;
+    s->scene = (uint32_t)fc->params->scene;
+    s->key_count = fc->shadow_count;
+    memcpy(s->key, fc->shadow_light, fc->shadow_count * sizeof fc->shadow_light[0]);
+    f->cached = true;
+    return RN_OK;
+}
 
-const rn_pass_desc rn_pass_shadow = {"shadow", create, declare, destroy};
+static void destroy(rn_renderer *r, void *state) {
+    shadow_state *s = state;
+    if (!s) return;
+    rn_image_destroy(&r->ctx, &s->cache);
+    rn_pass_state_destroy(r, state);
+}
+
+const rn_pass_desc rn_pass_shadow = {
+    .name = "shadow",
+    .effects = NC_FX_BIT(NC_FX_SHADOWS),
+    .writes = RN_BB_BIT(SHADOW),
+    .frame_size = sizeof(shadow_frame),
+    .create = create,
+    .prepare = prepare,
+    .declare = declare,
+    .finish = finish,
+    .destroy = destroy,
+};

@@ -5,9 +5,11 @@
 
 typedef struct tonemap_state {
     rn_pipeline pipe;
-    rn_frame_ctx *fc;
-    rn_res in, exposure, out;
 } tonemap_state;
+
+typedef struct tonemap_data {
+    rn_res in, exposure, out;
+} tonemap_data;
 
 static rn_status create(rn_renderer *r, void **state) {
     rn_pipeline_desc d = {
@@ -23,33 +25,45 @@ static rn_status create(rn_renderer *r, void **state) {
     return rn_pass_state_with_pipeline(r, sizeof(tonemap_state), &d, state);
 }
 
-static void record(void *user, void *cmdp) {
-    tonemap_state *s = user;
-    VkCommandBuffer cmd = cmdp;
-    rn_frame_ctx *fc = s->fc;
-    rn_renderer *r = fc->r;
-    rn_attach c = {.res = s->out, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE};
+static void record(const rn_record_ctx *rc, void *state, void *data) {
+    tonemap_state *s = state;
+    const tonemap_data *d = data;
+    rn_renderer *r = rc->r;
+    rn_attach c = {.res = d->out, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE};
     rn_write w[3] = {
-        rn_write_frame(fc), rn_write_sampled(1, rn_graph_vk_image(r, s->in), r->samp_nearest_clamp),
-        rn_write_buffer(2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, rn_graph_vk_buffer(r, s->exposure))};
-    rn_draw_fullscreen(r, cmd, &s->pipe, &c, 1, NULL, w, 3, fc->width, fc->height);
+        rn_write_frame(rc->fc),
+        rn_write_sampled(1, rn_graph_vk_image(r, d->in), r->samp_nearest_clamp),
+        rn_write_buffer(2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, rn_graph_vk_buffer(r, d->exposure))};
+    rn_draw_fullscreen(r, rc->cmd, &s->pipe, &c, 1, NULL, w, 3, rc->fc->width, rc->fc->height);
 }
 
-static void declare(void *state, rn_frame_ctx *fc) {
-    tonemap_state *s = state;
-    s->fc = fc;
-    if (fc->sub_frame + 1 < fc->sub_frames || fc->params->view != NC_VIEW_FINAL) return;
+static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
+    (void)frame;
+    if (!fc->last_sub_frame || fc->params->view != NC_VIEW_FINAL) return RN_OK;
     rn_graph *g = fc->graph;
-    uint32_t p = rn_graph_add_pass(g, "tonemap", record, s);
-    s->in = fc->bb.hdr;
-    s->exposure = fc->bb.exposure;
-    rn_graph_read(g, p, fc->bb.hdr, RN_ACCESS_SAMPLED_FRAGMENT);
-    rn_graph_read(g, p, fc->bb.exposure, RN_ACCESS_STORAGE_READ_FRAGMENT);
-    rn_image_desc d = {.format = RN_LDR_FORMAT, .width = fc->width, .height = fc->height};
-    rn_res ldr = rn_graph_create_image(g, "ldr", &d);
-    s->out = fc->bb.ldr = rn_graph_write(g, p, ldr, RN_ACCESS_COLOR_WRITE);
+    uint32_t p = rn_graph_add_pass(g, "tonemap", record, state);
+    tonemap_data *d = rn_graph_pass_data(g, p, sizeof *d);
+    if (!d) return RN_ERR_INTERNAL;
+    d->in = rn_bb_get(fc, RN_BB_HDR);
+    d->exposure = rn_bb_get(fc, RN_BB_EXPOSURE);
+    rn_graph_read(g, p, d->in, RN_ACCESS_SAMPLED_FRAGMENT);
+    rn_graph_read(g, p, d->exposure, RN_ACCESS_STORAGE_READ_FRAGMENT);
+    rn_image_desc id = {.format = RN_LDR_FORMAT, .width = fc->width, .height = fc->height};
+    rn_res ldr = rn_graph_create_image(g, "ldr", &id);
+    d->out = rn_graph_write(g, p, ldr, RN_ACCESS_COLOR_WRITE);
+    rn_bb_set(fc, RN_BB_LDR, d->out);
+    return RN_OK;
 }
 
 static void destroy(rn_renderer *r, void *state) { rn_pass_state_destroy(r, state); }
 
-const rn_pass_desc rn_pass_tonemap = {"tonemap", create, declare, destroy};
+const rn_pass_desc rn_pass_tonemap = {
+    .name = "tonemap",
+    .effects = NC_FX_BIT(NC_FX_TONEMAP),
+    .views = RN_VIEW_BIT(NC_VIEW_FINAL),
+    .reads = RN_BB_BIT(HDR) | RN_BB_BIT(EXPOSURE),
+    .writes = RN_BB_BIT(LDR),
+    .create = create,
+    .declare = declare,
+    .destroy = destroy,
+};

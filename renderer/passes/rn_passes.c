@@ -1,30 +1,78 @@
-/* rn_passes.c — the pass list, in the Samaritan frame order of DESIGN.md. Adding a pass is one
- * line here plus its file and shaders; the frame graph culls what a request doesn't need. */
+/* rn_passes.c — the pass list, in the Samaritan frame order of DESIGN.md, and the order the
+ * renderer runs it in. Adding a technique is one line here plus its file(s) and shaders: its
+ * descriptor says which effects and views it provides and which blackboard slots it reads and
+ * writes, and rn_pass_order puts it after what it reads; the frame graph culls what a request
+ * doesn't need. */
+#include <stdio.h>
+#include <string.h>
+
 #include "rn_internal.h"
 
-extern const rn_pass_desc rn_pass_shadow, rn_pass_light_cull, rn_pass_resolve_gbuffer,
-    rn_pass_edges, rn_pass_resolve_hdr, rn_pass_gbuffer, rn_pass_lighting, rn_pass_lighting_edges,
-    rn_pass_emissive, rn_pass_accumulate, rn_pass_exposure, rn_pass_tonemap, rn_pass_debug_view,
-    rn_pass_readback;
-extern const rn_pass_desc rn_pass_dof, rn_pass_after_dof;
+extern const rn_pass_desc rn_pass_shadow, rn_pass_gbuffer, rn_pass_resolve_gbuffer,
+    rn_pass_light_cull, rn_pass_lighting, rn_pass_edges, rn_pass_emissive, rn_pass_resolve_hdr,
+    rn_pass_accumulate, rn_pass_dof, rn_pass_after_dof, rn_pass_exposure, rn_pass_tonemap,
+    rn_pass_debug_view, rn_pass_readback;
+#ifdef RN_TEST_PASSES
+#include "rn_test_passes.h" /* a test build's extra passes (tests/passes/) */
+#endif
 
 const rn_pass_desc *const rn_pass_list[] = {
     &rn_pass_shadow,          /* 2. shadow maps */
     &rn_pass_gbuffer,         /* 3. G-buffer */
     &rn_pass_resolve_gbuffer, /* 3b. 1x albedo and normals of the 4x G-buffer */
     &rn_pass_light_cull,      /* 5a. tiled light culling (msaa: and the 1x depth) */
-    &rn_pass_lighting, /* 4.+5. deferred lighting; msaa: pass 1 (edge heuristic, discard, stencil)
-                        */
-    &rn_pass_edges,    /* 5b. msaa: the pixels pass 1 left, listed */
-    &rn_pass_lighting_edges, /* 5c. msaa: pass 2, per sample */
-    &rn_pass_emissive,       /* 6. forward: emissive surfaces */
-    &rn_pass_resolve_hdr,    /* 8. resolve to 1x HDR */
-    &rn_pass_accumulate,     /* accumulate=N sub-frames */
-    &rn_pass_dof,            /* 10. bokeh depth of field (HDR, last sub-frame) */
-    &rn_pass_after_dof,      /* 11. translucency composed after DoF (lens flares) */
-    &rn_pass_exposure,       /* ev100=auto metering */
-    &rn_pass_tonemap,        /* 12. filmic tonemap */
-    &rn_pass_debug_view,     /* view= debug outputs */
-    &rn_pass_readback,       /* 13. readback */
-    NULL,
+    &rn_pass_lighting,        /* 4.+5. deferred lighting; msaa: pass 1, edge list, pass 2 */
+    &rn_pass_edges,           /* view=edges */
+    &rn_pass_emissive,        /* 6. forward: emissive surfaces */
+    &rn_pass_resolve_hdr,     /* 8. resolve to 1x HDR */
+    &rn_pass_accumulate,      /* accumulate=N sub-frames */
+    &rn_pass_dof,             /* 10. bokeh depth of field (HDR, last sub-frame) */
+    &rn_pass_after_dof,       /* 11. translucency composed after DoF (lens flares) */
+    &rn_pass_exposure,        /* ev100=auto metering */
+    &rn_pass_tonemap,         /* 12. filmic tonemap */
+    &rn_pass_debug_view,      /* view= debug outputs */
+    &rn_pass_readback,        /* 13. readback */
+#ifdef RN_TEST_PASSES
+    RN_TEST_PASSES
+#endif
+        NULL,
 };
+
+/* Kahn's algorithm over "a must declare before b" edges, the lowest list index first among the
+ * ready ones, so a list already in dependency order keeps its order. */
+bool rn_pass_order(const rn_pass_desc *const *list, uint32_t n, uint32_t *order, char *err,
+                   size_t err_cap) {
+    enum { MAXN = 64 };
+    if (n > MAXN) {
+        snprintf(err, err_cap, "%u passes (max %d)", n, MAXN);
+        return false;
+    }
+    uint64_t before[MAXN] = {0}; /* before[b] bit a: a must come before b */
+    for (uint32_t a = 0; a < n; a++)
+        for (uint32_t b = 0; b < n; b++) {
+            if (a == b) continue;
+            uint32_t ra = list[a]->reads, wa = list[a]->writes;
+            uint32_t rb = list[b]->reads, wb = list[b]->writes;
+            uint32_t create_a = wa & ~ra, modify_a = wa & ra, modify_b = wb & rb;
+            /* a creates what b reads or modifies; a modifies what b only reads; two modifiers
+             * of one slot in list order */
+            if ((create_a & rb) || (modify_a & rb & ~wb) || ((modify_a & modify_b) && a < b))
+                before[b] |= 1ull << a;
+        }
+    uint64_t done = 0;
+    for (uint32_t k = 0; k < n; k++) {
+        uint32_t pick = UINT32_MAX;
+        for (uint32_t i = 0; i < n && pick == UINT32_MAX; i++)
+            if (!(done >> i & 1) && (before[i] & ~done) == 0) pick = i;
+        if (pick == UINT32_MAX) {
+            size_t o = (size_t)snprintf(err, err_cap, "the blackboard masks form a cycle among:");
+            for (uint32_t i = 0; i < n && o < err_cap; i++)
+                if (!(done >> i & 1))
+                    o += (size_t)snprintf(err + o, err_cap - o, " %s", list[i]->name);
+            return false;
+        }
+        order[k] = pick;
+        done |= 1ull << pick;
+    }
+    return true;
+}

@@ -320,9 +320,10 @@ static int check_graph(const rn_graph *g) {
     return bad;
 }
 
-static void nop_record(void *user, void *cmd) {
-    (void)user;
-    (void)cmd;
+static void nop_record(const struct rn_record_ctx *ctx, void *state, void *data) {
+    (void)ctx;
+    (void)state;
+    (void)data;
 }
 
 /* ---------------------------------------------------------------------------------------------
