@@ -97,6 +97,10 @@ void rn_renderer_memory_stats(const rn_renderer *r, rn_memory_stats *out);
  * or NULL when it can; rn_render answers RN_ERR_UNSUPPORTED exactly when this is non-NULL.
  * Pure: safe from any thread. */
 const char *rn_view_unsupported(const nc_frame_params *p);
+/* The views some pass draws (bit v = NC_VIEW v), and the effects view v needs; from the pass
+ * list, so pure like rn_view_unsupported. */
+uint32_t rn_views_implemented(void);
+uint32_t rn_view_effects_needed(nc_view v);
 
 /* Test/bench knob: shade every sample of every pixel (the MSAA reference) instead of per pixel
  * on non-edges and per sample on edges. */

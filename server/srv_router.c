@@ -179,6 +179,21 @@ static MHD_RESULT_ effects_get(srv_req *rq) {
         cJSON_AddBoolToObject(o, "implemented", (impl & NC_FX_BIT(i)) != 0);
         cJSON_AddItemToArray(arr, o);
     }
+    /* the debug views (API.md: "listed by /v1/effects"): which a pass draws, and the effects
+     * each needs switched on */
+    uint32_t views = rn_views_implemented();
+    cJSON *va = cJSON_AddArrayToObject(doc, "views");
+    for (int v = 0; v < NC_VIEW_COUNT; v++) {
+        cJSON *o = cJSON_CreateObject();
+        cJSON_AddStringToObject(o, "name", nc_view_names[v]);
+        cJSON_AddBoolToObject(o, "implemented", (views >> v & 1u) != 0);
+        cJSON *needs = cJSON_AddArrayToObject(o, "needs");
+        uint32_t fx = rn_view_effects_needed((nc_view)v);
+        for (int i = 0; i < NC_FX_COUNT; i++)
+            if (fx & NC_FX_BIT(i))
+                cJSON_AddItemToArray(needs, cJSON_CreateString(nc_effect_names[i]));
+        cJSON_AddItemToArray(va, o);
+    }
     return answer_json(rq, 200, doc);
 }
 

@@ -8,7 +8,7 @@ endif()
 file(GLOB NC_TEST_CMAKE_FILES CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cmake ${CMAKE_CURRENT_SOURCE_DIR}/render/*.cmake
      ${CMAKE_CURRENT_SOURCE_DIR}/http/*.cmake ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/*.cmake
-     ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cmake)
+     ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cmake ${CMAKE_CURRENT_SOURCE_DIR}/passes/*.cmake)
 list(SORT NC_TEST_CMAKE_FILES)
 foreach(f ${NC_TEST_CMAKE_FILES})
   include(${f})

@@ -220,6 +220,18 @@ const char *rn_view_unsupported(const nc_frame_params *p) {
     return why;
 }
 
+uint32_t rn_views_implemented(void) {
+    uint32_t v = 0;
+    for (uint32_t i = 0; rn_pass_list[i]; i++) v |= rn_pass_list[i]->views;
+    return v;
+}
+
+uint32_t rn_view_effects_needed(nc_view v) {
+    for (uint32_t i = 0; rn_pass_list[i]; i++)
+        if (rn_pass_list[i]->views & RN_VIEW_BIT(v)) return rn_pass_list[i]->view_fx;
+    return 0;
+}
+
 const char *const rn_bb_names[RN_BB_COUNT] = {
 #define RN_BB_NAME(name, what) #name,
     RN_BB_SLOTS(RN_BB_NAME)

@@ -12,7 +12,7 @@ extern const rn_pass_desc rn_pass_shadow, rn_pass_gbuffer, rn_pass_resolve_gbuff
     rn_pass_light_cull, rn_pass_lighting, rn_pass_edges, rn_pass_emissive, rn_pass_resolve_hdr,
     rn_pass_accumulate, rn_pass_dof, rn_pass_after_dof, rn_pass_exposure, rn_pass_tonemap,
     rn_pass_debug_view, rn_pass_readback;
-#ifdef RN_TEST_PASSES
+#ifdef RN_WITH_TEST_PASSES
 #include "rn_test_passes.h" /* a test build's extra passes (tests/passes/) */
 #endif
 

@@ -329,6 +329,31 @@ static void nop_record(const struct rn_record_ctx *ctx, void *state, void *data)
 /* ---------------------------------------------------------------------------------------------
  * Tests
  * ------------------------------------------------------------------------------------------- */
+/* Per-frame pass data: zeroed, 16-aligned, the same block on a second call, shared by attach,
+ * gone (NULL) on reset, and a full arena is an error, not an overflow. */
+static void test_pass_data(void) {
+    rn_graph *g = &G;
+    rn_graph_reset(g);
+    uint32_t a = rn_graph_add_pass(g, "a", nop_record, NULL);
+    uint32_t b = rn_graph_add_pass(g, "b", nop_record, NULL);
+    unsigned char *d = rn_graph_pass_data(g, a, 24);
+    NC_REQUIRE(d);
+    NC_CHECK(((uintptr_t)d & 15) == 0);
+    int zero = 1;
+    for (int i = 0; i < 24; i++) zero &= d[i] == 0;
+    NC_CHECK(zero);
+    memset(d, 0xab, 24);
+    NC_CHECK(rn_graph_pass_data(g, a, 24) == (void *)d);
+    rn_graph_pass_attach(g, b, d);
+    NC_CHECK(g->passes[b].data == d && g->passes[a].data == d);
+    NC_CHECK(rn_graph_pass_data(g, 99, 8) == NULL && g->error[0]);
+    rn_graph_reset(g);
+    uint32_t c = rn_graph_add_pass(g, "c", nop_record, NULL);
+    NC_CHECK(g->passes[c].data == NULL);
+    unsigned char *e = rn_graph_pass_data(g, c, 8);
+    NC_CHECK(e && e[0] == 0); /* reset: the arena starts over, zeroed */
+    NC_CHECK(rn_graph_alloc(g, RN_GRAPH_ARENA_BYTES) == NULL && strstr(g->error, "arena"));
+}
 
 static void test_access_table(void) {
     rn_access_info i = rn_access_info_get(RN_ACCESS_COLOR_WRITE);
@@ -1425,5 +1450,6 @@ int main(void) {
     NC_RUN(test_reset_reuse);
     NC_RUN(test_dump);
     NC_RUN(test_depth_formats);
+    NC_RUN(test_pass_data);
     return nc_test_finish();
 }
