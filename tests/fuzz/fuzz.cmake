@@ -37,6 +37,7 @@ if(NC_FUZZ_CLANG)
               ${NC_FUZZ_LIBS} -lm -o ${bin}
       DEPENDS ${NC_FUZZ_API_SOURCES} ${NC_FUZZ_DIR}/fuzz_${t}.c ${NC_FUZZ_DIR}/fuzz_common.h
               ${PROJECT_SOURCE_DIR}/api/nc_params.h ${PROJECT_SOURCE_DIR}/api/api_limits.h
+              ${PROJECT_SOURCE_DIR}/api/api_int.h
       COMMENT "clang libFuzzer target fuzz_${t}"
       VERBATIM)
     list(APPEND NC_FUZZ_BINS ${bin})
