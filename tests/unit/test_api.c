@@ -1,12 +1,15 @@
 /* test_api.c — unit tests of the request model (api/): query and CLI parsing of every
  * parameter and its bounds, malformed input, error collection, JSON parsing, merge patch,
- * canonical form, JSON output, problem+json and the OpenAPI document. */
+ * canonical form, JSON output, problem+json and the OpenAPI document; and the private parameter
+ * table (api_int.h): every row's offsets and kind match nc_frame_params, every member belongs
+ * to exactly one row, and the generic copy / compare / reset / format / validate see each. */
 #include <cjson/cJSON.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "api_int.h"
 #include "api_limits.h"
 #include "nc_params.h"
 #include "nc_test.h"
@@ -1242,6 +1245,300 @@ static void test_openapi(void) {
     cJSON_Delete(d);
 }
 
+/* ---------------------------------------------------------------- the parameter table */
+
+/* Every member of nc_frame_params: what the table's rows must cover, each exactly once. */
+#define MEM(m)                                                                                     \
+    { offsetof(nc_frame_params, m), sizeof(((nc_frame_params *)0)->m), #m }
+static const struct member {
+    size_t off, size;
+    const char *name;
+} members[] = {
+    MEM(width),
+    MEM(height),
+    MEM(scene),
+    MEM(preset),
+    MEM(has_cam_pos),
+    MEM(has_cam_target),
+    MEM(has_fov),
+    MEM(has_focus),
+    MEM(has_focal_length),
+    MEM(has_ev100),
+    MEM(cam_pos),
+    MEM(cam_target),
+    MEM(fov_deg),
+    MEM(focus_m),
+    MEM(fstop),
+    MEM(focal_length_mm),
+    MEM(bokeh),
+    MEM(bokeh_blades),
+    MEM(bokeh_rotation_deg),
+    MEM(ev100_auto),
+    MEM(ev100),
+    MEM(effects),
+    MEM(time_s),
+    MEM(seed),
+    MEM(accumulate),
+    MEM(view),
+    MEM(format),
+    MEM(quality),
+    MEM(exr_compression),
+    MEM(exr_layers),
+    MEM(animate),
+    MEM(fps),
+};
+#define N_MEMBERS ((int)(sizeof members / sizeof members[0]))
+
+/* The member at exactly (off, size), or -1. */
+static int member_at(size_t off, size_t size) {
+    for (int i = 0; i < N_MEMBERS; i++)
+        if (members[i].off == off && members[i].size == size) return i;
+    return -1;
+}
+
+/* Whether member i is one field f owns (its value, has_* flag or aux member). */
+static bool owns(api_fid f, int i) {
+    const api_field *fd = &api_fields[f];
+    return member_at(fd->off, fd->size) == i ||
+           (fd->has1 && member_at(fd->has1 - 1, sizeof(bool)) == i) ||
+           (fd->aux1 && member_at(fd->aux1 - 1, fd->aux_size) == i);
+}
+
+/* Valid params where every member differs from its default (set by hand, not via the table). */
+static void all_changed(nc_frame_params *p) {
+    api_params_defaults(p);
+    p->width = 640, p->height = 480;
+    p->scene = NC_SCENE_CALIBRATION, p->preset = NC_PRESET_PUDDLE;
+    p->has_cam_pos = true, p->cam_pos[0] = 1, p->cam_pos[1] = 2, p->cam_pos[2] = 3;
+    p->has_cam_target = true, p->cam_target[0] = 4, p->cam_target[1] = 5, p->cam_target[2] = 6;
+    p->has_fov = true, p->fov_deg = 40;
+    p->has_focus = true, p->focus_m = 3;
+    p->fstop = 8;
+    p->has_focal_length = true, p->focal_length_mm = 50;
+    p->bokeh = NC_BOKEH_BLADES, p->bokeh_blades = 7;
+    p->bokeh_rotation_deg = 45;
+    p->has_ev100 = true, p->ev100_auto = true, p->ev100 = 0;
+    p->effects = NC_FX_ALL & ~NC_FX_BIT(NC_FX_DOF);
+    p->time_s = 5.5;
+    p->seed = 4000000000u; /* above INT32_MAX: the unsigned path */
+    p->accumulate = 4;
+    p->view = NC_VIEW_DEPTH, p->format = NC_FORMAT_EXR, p->quality = 50;
+    p->exr_compression = NC_EXR_PIZ, p->exr_layers = NC_LAYER_Z | NC_LAYER_N;
+    p->animate = true, p->fps = 30;
+}
+
+/* Field f's members equal in a and b, byte for byte. */
+static bool owned_same(api_fid f, const nc_frame_params *a, const nc_frame_params *b) {
+    for (int i = 0; i < N_MEMBERS; i++)
+        if (owns(f, i) && memcmp((const char *)a + members[i].off, (const char *)b + members[i].off,
+                                 members[i].size) != 0)
+            return false;
+    return true;
+}
+
+static void test_table_rows(void) {
+    int owner[N_MEMBERS];
+    for (int i = 0; i < N_MEMBERS; i++) owner[i] = -1;
+    /* members[] is in declaration order and leaves no gap but alignment padding, so a member
+     * added to the struct and not here fails (short of one hiding in the tail padding) */
+    size_t end = 0;
+    for (int i = 0; i < N_MEMBERS; i++) {
+        size_t align = members[i].size >= 8 ? 8 : members[i].size;
+        size_t want = (end + align - 1) / align * align;
+        NC_CHECKF(members[i].off == want, "members[]: %s at %zu, not %zu: a member is missing",
+                  members[i].name, members[i].off, want);
+        end = members[i].off + members[i].size;
+    }
+    NC_CHECKF((end + 7) / 8 * 8 == sizeof(nc_frame_params),
+              "members[] ends at %zu of %zu bytes: a member is missing", end,
+              sizeof(nc_frame_params));
+    for (int f = 0; f < F_COUNT; f++) {
+        const api_field *fd = &api_fields[f];
+        NC_REQUIRE(fd->query && fd->json);
+        size_t want = 0;
+        switch (fd->kind) {
+        case K_INT:
+        case K_UINT:
+        case K_ENUM:
+        case K_BOKEH:
+        case K_EFFECTS:
+        case K_LAYERS: want = 4; break;
+        case K_NUM:
+        case K_EV100: want = sizeof(double); break;
+        case K_VEC3: want = 3 * sizeof(double); break;
+        case K_BOOL: want = sizeof(bool); break;
+        }
+        NC_CHECKF(fd->size == want, "%s: %zu bytes for its kind, not %zu", fd->query, want,
+                  fd->size);
+        NC_CHECKF((fd->aux1 != 0) == (fd->kind == K_BOKEH || fd->kind == K_EV100),
+                  "%s: an aux member exactly for bokeh (blades) and ev100 (auto)", fd->query);
+        if (fd->kind == K_BOKEH) NC_CHECK(fd->aux_size == sizeof(int32_t));
+        if (fd->kind == K_EV100) NC_CHECK(fd->aux_size == sizeof(bool) && fd->has1);
+        if (fd->kind == K_VEC3) NC_CHECKF(fd->has1, "%s: vectors are optional", fd->query);
+        if (fd->kind == K_ENUM || fd->kind == K_EFFECTS)
+            NC_CHECKF(fd->names && fd->nnames > 0, "%s: a name table", fd->query);
+        if (fd->kind == K_INT || fd->kind == K_UINT || fd->kind == K_NUM || fd->kind == K_EV100 ||
+            fd->kind == K_BOKEH)
+            NC_CHECKF(fd->min < fd->max, "%s: a range", fd->query);
+        /* each member the row names is a whole member of the struct, owned by no other row */
+        size_t offs[3] = {fd->off, fd->has1 ? fd->has1 - 1 : 0, fd->aux1 ? fd->aux1 - 1 : 0};
+        size_t sizes[3] = {fd->size, sizeof(bool), fd->aux_size};
+        bool used[3] = {true, fd->has1 != 0, fd->aux1 != 0};
+        for (int k = 0; k < 3; k++) {
+            if (!used[k]) continue;
+            int m = member_at(offs[k], sizes[k]);
+            NC_CHECKF(m >= 0, "%s: offset %zu size %zu is a member", fd->query, offs[k], sizes[k]);
+            if (m < 0) continue;
+            NC_CHECKF(owner[m] < 0, "%s: %s is also %s's", fd->query, members[m].name,
+                      owner[m] >= 0 ? api_fields[owner[m]].query : "");
+            owner[m] = f;
+        }
+        for (int g = 0; g < f; g++) {
+            NC_CHECKF(strcmp(api_fields[g].query, fd->query) != 0, "%s twice", fd->query);
+            NC_CHECKF(strcmp(api_fields[g].json, fd->json) != 0, "%s twice", fd->json);
+        }
+    }
+    for (int i = 0; i < N_MEMBERS; i++)
+        NC_CHECKF(owner[i] >= 0, "member %s belongs to no row of api_fields", members[i].name);
+}
+
+/* One field changed at a time: copy moves exactly its members, compare, canonical form and
+ * to_json notice it and no other field, both round trips keep it, reset undoes it. */
+static void table_ops_with(const nc_frame_params *x, int skip_member) {
+    nc_frame_params d;
+    api_params_defaults(&d);
+    for (int i = 0; i < N_MEMBERS; i++)
+        if (i != skip_member)
+            NC_CHECKF(memcmp((char *)&d + members[i].off, (char *)x + members[i].off,
+                             members[i].size) != 0,
+                      "all_changed changes %s", members[i].name);
+    char *dj = api_params_to_json(&d);
+    NC_REQUIRE(dj);
+    for (int fi = 0; fi < F_COUNT; fi++) {
+        api_fid f = (api_fid)fi;
+        const char *nm = api_fields[f].query;
+        nc_frame_params b = d;
+        api_field_copy(&b, x, f);
+        NC_CHECKF(owned_same(f, &b, x), "%s: copy moves every member it owns", nm);
+        for (int i = 0; i < N_MEMBERS; i++)
+            if (!owns(f, i))
+                NC_CHECKF(memcmp((char *)&b + members[i].off, (char *)&d + members[i].off,
+                                 members[i].size) == 0,
+                          "%s: copy leaves %s alone", nm, members[i].name);
+        NC_CHECKF(!api_field_equal(&d, &b, f), "%s: compare notices a change", nm);
+        for (int g = 0; g < F_COUNT; g++)
+            if (g != fi)
+                NC_CHECKF(api_field_equal(&d, &b, (api_fid)g), "%s: %s unchanged", nm,
+                          api_fields[g].query);
+
+        char canon[API_QUERY_MAX + 1];
+        int n = api_params_canonical(&b, canon, sizeof canon);
+        size_t nl = strlen(nm);
+        NC_CHECKF(n > (int)nl && strncmp(canon, nm, nl) == 0 && canon[nl] == '=' &&
+                      !strchr(canon, '&'),
+                  "%s: canonical form is that field alone: %s", nm, n >= 0 ? canon : "-");
+        nc_frame_params r;
+        api_params_defaults(&r);
+        api_errors_clear(&E);
+        NC_CHECKF(api_params_parse_query(canon, (size_t)n, &r, &E) && nc_params_same(&r, &b),
+                  "%s: canonical form parses back: %s", nm, canon);
+
+        char *js = api_params_to_json(&b);
+        NC_REQUIRE(js);
+        NC_CHECKF(strcmp(js, dj) != 0, "%s: to_json shows the change", nm);
+        api_params_defaults(&r);
+        api_errors_clear(&E);
+        NC_CHECKF(api_params_parse_json(js, strlen(js), &r, &E) && nc_params_same(&r, &b),
+                  "%s: to_json parses back", nm);
+        free(js);
+
+        api_field_reset(&b, f);
+        NC_CHECKF(nc_params_same(&b, &d), "%s: reset restores the default", nm);
+    }
+    free(dj);
+}
+
+static void test_table_generic_ops(void) {
+    nc_frame_params x;
+    all_changed(&x); /* ev100 auto: the number stays 0, as a parse leaves it */
+    table_ops_with(&x, member_at(offsetof(nc_frame_params, ev100), sizeof x.ev100));
+    x.ev100_auto = false, x.ev100 = 12;
+    table_ops_with(&x, member_at(offsetof(nc_frame_params, ev100_auto), sizeof x.ev100_auto));
+}
+
+/* Validation sees every field: a bad value written through the row's offset, on otherwise
+ * valid params, fails under that field's name. */
+static void test_table_validation(void) {
+    nc_frame_params x;
+    all_changed(&x);
+    x.has_focal_length = false; /* fov and focal length together are a cross-field error */
+    api_errors_clear(&E);
+    NC_REQUIRE(api_params_validate(&x, &E));
+    for (int fi = 0; fi < F_COUNT; fi++) {
+        const api_field *fd = &api_fields[fi];
+        nc_frame_params b = x;
+        char *v = (char *)&b + fd->off;
+        double big = fd->max + 1, nan = NAN;
+        int32_t bad32 = (int32_t)fd->max + 1;
+        uint32_t bits;
+        switch (fd->kind) {
+        case K_INT: memcpy(v, &bad32, 4); break;
+        case K_UINT: continue; /* every uint32_t is in 0..UINT32_MAX */
+        case K_NUM: memcpy(v, &big, sizeof big); break;
+        case K_EV100:
+            b.ev100_auto = false;
+            memcpy(v, &big, sizeof big);
+            break;
+        case K_VEC3: memcpy(v + sizeof(double), &nan, sizeof nan); break;
+        case K_ENUM: memcpy(v, &fd->nnames, 4); break;
+        case K_BOKEH: memcpy((char *)&b + fd->aux1 - 1, &bad32, 4); break;
+        case K_EFFECTS: bits = 1u << fd->nnames, memcpy(v, &bits, 4); break;
+        case K_LAYERS: bits = 0, memcpy(v, &bits, 4); break;
+        case K_BOOL: continue; /* a bool has no bad value */
+        }
+        if (fd->has1) memcpy((char *)&b + fd->has1 - 1, &(bool){true}, sizeof(bool));
+        api_errors_clear(&E);
+        /* fields are checked before the cross-field rules (focal_length set brings one) */
+        NC_CHECKF(!api_params_validate(&b, &E) && E.count >= 1 &&
+                      strcmp(E.params[0].name, fd->query) == 0,
+                  "%s: a bad value fails validation under its name", fd->query);
+    }
+}
+
+/* The exact bytes of to_json for the defaults: key order and number forms are part of the
+ * contract (the table's order decides both). */
+static void test_to_json_bytes(void) {
+    nc_frame_params p;
+    api_params_defaults(&p);
+    char *js = api_params_to_json(&p);
+    NC_REQUIRE(js);
+    NC_CHECKF(strcmp(js,
+                     "{\"width\":1280,\"height\":720,\"scene\":\"street\",\"camera\":{\"preset\":"
+                     "\"closeup\",\"position\":null,\"target\":null,\"fov\":null},\"lens\":{"
+                     "\"focus_distance\":null,\"f_stop\":2.8,\"focal_length_mm\":null,\"bokeh\":"
+                     "\"hexagon\",\"bokeh_rotation\":0},\"exposure\":{\"ev100\":null},\"effects\":{"
+                     "\"tessellation\":true,\"hair\":true,\"msaa\":true,\"sss\":true,\"shadows\":"
+                     "true,\"ibl\":true,\"planar_reflections\":true,\"billboard_reflections\":true,"
+                     "\"reflection_shadows\":true,\"wet\":true,\"rain\":true,\"dof\":true,"
+                     "\"tonemap\":true},\"time\":0,\"seed\":0,\"accumulate\":1,\"output\":{"
+                     "\"view\":\"final\",\"format\":\"png\",\"quality\":85,\"exr_compression\":"
+                     "\"zip\",\"layers\":[\"rgba\",\"z\",\"n\",\"albedo\",\"coc\"]},"
+                     "\"animate\":false,\"fps\":10}") == 0,
+              "to_json of the defaults: %s", js);
+    free(js);
+    all_changed(&p);
+    js = api_params_to_json(&p);
+    NC_REQUIRE(js);
+    NC_CHECKF(strstr(js, "\"camera\":{\"preset\":\"puddle\",\"position\":[1,2,3],\"target\":"
+                         "[4,5,6],\"fov\":40}") &&
+                  strstr(js, "\"bokeh\":\"blades:7\",\"bokeh_rotation\":45}") &&
+                  strstr(js, "\"exposure\":{\"ev100\":\"auto\"}") &&
+                  strstr(js, "\"seed\":4000000000") && strstr(js, "\"layers\":[\"z\",\"n\"]") &&
+                  strstr(js, "\"animate\":true,\"fps\":30}"),
+              "to_json of all_changed: %s", js);
+    free(js);
+}
+
 int main(void) {
     NC_RUN(test_defaults);
     NC_RUN(test_names);
@@ -1269,5 +1566,9 @@ int main(void) {
     NC_RUN(test_to_json_shape);
     NC_RUN(test_problem_json);
     NC_RUN(test_openapi);
+    NC_RUN(test_table_rows);
+    NC_RUN(test_table_generic_ops);
+    NC_RUN(test_table_validation);
+    NC_RUN(test_to_json_bytes);
     return nc_test_finish();
 }
