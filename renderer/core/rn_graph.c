@@ -3,7 +3,8 @@
  * Each frame the renderer declares passes and versioned resources here; rn_graph_compile then
  * derives everything rn_graph_vk.c needs to record the frame: the execution order, which passes
  * are culled, the sync2 barriers before each pass and after the last one, the usage flags of
- * every image/buffer, and the physical slots transient resources alias into. Nothing here
+ * every image/buffer, the physical slots transient resources alias into, and the load/store ops
+ * and layout of every attachment access (rn_graph_attachment_ops). Nothing here
  * touches a device, so all of it is unit-tested without a GPU (tests/unit/test_graph.c).
  *
  * Safe on any sequence of declaration calls: bad handles and full tables record the first error
@@ -134,6 +135,18 @@ rn_access_info rn_access_info_get(rn_access a) {
     return i;
 }
 
+bool rn_access_is_attachment(rn_access a) {
+    switch (a) {
+    case RN_ACCESS_COLOR_WRITE:
+    case RN_ACCESS_COLOR_RW:
+    case RN_ACCESS_DEPTH_WRITE:
+    case RN_ACCESS_DEPTH_RW:
+    case RN_ACCESS_DEPTH_READ:
+    case RN_ACCESS_RESOLVE_DST: return true;
+    default: return false;
+    }
+}
+
 /* Whether access `a` makes sense on a resource of `kind` (images: attachments and sampling;
  * buffers: uniform/vertex/indirect; both: storage and transfer). */
 static bool access_fits_kind(rn_access a, rn_res_kind kind) {
@@ -198,6 +211,24 @@ void rn_graph_reset(rn_graph *g) {
     memset(g, 0, sizeof *g);
 }
 
+void rn_graph_set_frame_size(rn_graph *g, uint32_t width, uint32_t height) {
+    if (!g) return;
+    if (!width || !height) {
+        graph_fail(g, "frame size %ux%u is empty", width, height);
+        return;
+    }
+    g->frame_width = width;
+    g->frame_height = height;
+}
+
+void rn_graph_rel_size(const rn_graph *g, rn_size_rel rel, uint32_t *width, uint32_t *height) {
+    /* Rounded up, so the texels of a reduced image cover every pixel of the frame. */
+    uint32_t div = rel == RN_SIZE_HALF ? 2 : rel == RN_SIZE_QUARTER ? 4 : 1;
+    uint32_t w = g ? g->frame_width : 0, h = g ? g->frame_height : 0;
+    if (width) *width = (w + div - 1) / div;
+    if (height) *height = (h + div - 1) / div;
+}
+
 static rn_res new_version(rn_graph *g, uint32_t resource, uint32_t writer) {
     if (g->version_count >= RN_GRAPH_MAX_VERSIONS) {
         graph_fail(g, "too many resource versions (max %d)", RN_GRAPH_MAX_VERSIONS);
@@ -227,6 +258,19 @@ static rn_res new_resource(rn_graph *g, const char *name, rn_res_kind kind, cons
         graph_fail(g, "too many resource versions (max %d)", RN_GRAPH_MAX_VERSIONS);
         return RN_GRAPH_NONE;
     }
+    if (kind == RN_RES_IMAGE && d->rel != RN_SIZE_ABSOLUTE) {
+        if ((unsigned)d->rel >= RN_SIZE_REL_COUNT) {
+            graph_fail(g, "image '%.31s' has an invalid relative size %u", name ? name : "",
+                       (unsigned)d->rel);
+            return RN_GRAPH_NONE;
+        }
+        if (!g->frame_width) {
+            graph_fail(g, "image '%.31s' is sized relative to the frame, but no frame size is set",
+                       name ? name : "");
+            return RN_GRAPH_NONE;
+        }
+    }
+    g->compiled = false;
     uint32_t ri = g->resource_count++;
     rn_graph_resource *res = &g->resources[ri];
     memset(res, 0, sizeof *res);
@@ -234,6 +278,10 @@ static rn_res new_resource(rn_graph *g, const char *name, rn_res_kind kind, cons
     res->kind = kind;
     if (kind == RN_RES_IMAGE) {
         res->image = *d;
+        /* Resolved now, so a pass can read the size it got at declare time; rel is kept for
+         * the dump. */
+        if (d->rel != RN_SIZE_ABSOLUTE)
+            rn_graph_rel_size(g, d->rel, &res->image.width, &res->image.height);
         /* Normalise the "0 = 1" defaults so descriptions compare equal when aliasing. */
         if (!res->image.layers) res->image.layers = 1;
         if (!res->image.mips) res->image.mips = 1;
@@ -279,6 +327,7 @@ uint32_t rn_graph_add_pass(rn_graph *g, const char *name, rn_graph_record_fn rec
         graph_fail(g, "too many passes (max %d) at '%.31s'", RN_GRAPH_MAX_PASSES, name ? name : "");
         return RN_GRAPH_NONE;
     }
+    g->compiled = false;
     rn_graph_pass *p = &g->passes[g->pass_count];
     memset(p, 0, sizeof *p);
     copy_name(p->name, name);
@@ -339,6 +388,7 @@ static rn_graph_pass *check_access(rn_graph *g, const char *what, uint32_t pass,
                    RN_GRAPH_MAX_ACCESSES);
         return NULL;
     }
+    g->compiled = false;
     return p;
 }
 
@@ -352,15 +402,16 @@ void rn_graph_read(rn_graph *g, uint32_t pass, rn_res r, rn_access a) {
         return;
     }
     uint32_t i = p->access_count++;
+    memset(&p->accesses[i], 0, sizeof p->accesses[i]);
     p->accesses[i].resource = g->versions[r].resource;
     p->accesses[i].version_in = r;
     p->accesses[i].version_out = RN_GRAPH_NONE;
     p->accesses[i].access = a;
 }
 
-rn_res rn_graph_write(rn_graph *g, uint32_t pass, rn_res r, rn_access a) {
-    if (!g) return RN_GRAPH_NONE;
-    rn_graph_pass *p = check_access(g, "write", pass, r, a);
+static rn_res write_access(rn_graph *g, uint32_t pass, rn_res r, rn_access a,
+                           const VkClearValue *clear) {
+    rn_graph_pass *p = check_access(g, clear ? "write_clear" : "write", pass, r, a);
     if (!p) return RN_GRAPH_NONE;
     uint32_t res = g->versions[r].resource;
     if (!rn_access_info_get(a).writes) {
@@ -381,11 +432,33 @@ rn_res rn_graph_write(rn_graph *g, uint32_t pass, rn_res r, rn_access a) {
     if (out == RN_GRAPH_NONE) return RN_GRAPH_NONE;
     bool rw = a == RN_ACCESS_COLOR_RW || a == RN_ACCESS_DEPTH_RW || a == RN_ACCESS_STORAGE_RW;
     uint32_t i = p->access_count++;
+    memset(&p->accesses[i], 0, sizeof p->accesses[i]);
     p->accesses[i].resource = res;
     p->accesses[i].version_in = rw ? r : RN_GRAPH_NONE;
     p->accesses[i].version_out = out;
     p->accesses[i].access = a;
+    if (clear) {
+        p->accesses[i].clear = true;
+        p->accesses[i].clear_value = *clear;
+    }
     return out;
+}
+
+rn_res rn_graph_write(rn_graph *g, uint32_t pass, rn_res r, rn_access a) {
+    if (!g) return RN_GRAPH_NONE;
+    return write_access(g, pass, r, a, NULL);
+}
+
+rn_res rn_graph_write_clear(rn_graph *g, uint32_t pass, rn_res r, rn_access a, VkClearValue clear) {
+    if (!g) return RN_GRAPH_NONE;
+    /* Only a write that discards the previous contents can start with a clear: an RW access
+     * loads them, and a resolve or transfer has no load op. */
+    if (a != RN_ACCESS_COLOR_WRITE && a != RN_ACCESS_DEPTH_WRITE) {
+        graph_fail(g, "write_clear: access %u cannot clear (COLOR_WRITE or DEPTH_WRITE only)",
+                   (unsigned)a);
+        return RN_GRAPH_NONE;
+    }
+    return write_access(g, pass, r, a, &clear);
 }
 
 void rn_graph_output(rn_graph *g, rn_res r) {
@@ -445,9 +518,16 @@ static bool desc_equal(const rn_graph_resource *a, const rn_graph_resource *b) {
 }
 
 static void clear_results(rn_graph *g) {
+    g->compiled = false;
     for (uint32_t p = 0; p < g->pass_count; p++) {
-        g->passes[p].culled = false;
-        g->passes[p].barrier_count = 0;
+        rn_graph_pass *pp = &g->passes[p];
+        pp->culled = false;
+        pp->barrier_count = 0;
+        for (uint32_t i = 0; i < pp->access_count; i++) {
+            pp->accesses[i].load = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
+            pp->accesses[i].store = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+            pp->accesses[i].layout = VK_IMAGE_LAYOUT_UNDEFINED;
+        }
     }
     for (uint32_t r = 0; r < g->resource_count; r++) {
         rn_graph_resource *res = &g->resources[r];
@@ -677,6 +757,69 @@ static void assign_slots(rn_graph *g, uint32_t alias_prev[RN_GRAPH_MAX_RESOURCES
     }
 }
 
+/* Load and store ops of the kept passes' attachment accesses. Contents are loaded only where
+ * the access reads them, and stored only where something after the pass can see them: a kept
+ * reader of the version produced, a frame output, or the image an imported resource is left
+ * with (it outlives the frame). Anything else is DONT_CARE, which tilers need not write back. */
+static void derive_attachment_ops(rn_graph *g, const bool kept[RN_GRAPH_MAX_PASSES]) {
+    bool read[RN_GRAPH_MAX_VERSIONS];
+    uint32_t last_kept[RN_GRAPH_MAX_RESOURCES]; /* last version a kept pass wrote */
+    memset(read, 0, sizeof(bool) * g->version_count);
+    for (uint32_t r = 0; r < g->resource_count; r++) last_kept[r] = RN_GRAPH_NONE;
+    for (uint32_t p = 0; p < g->pass_count; p++) {
+        if (!kept[p]) continue;
+        for (uint32_t i = 0; i < g->passes[p].access_count; i++) {
+            uint32_t vin = g->passes[p].accesses[i].version_in;
+            if (vin != RN_GRAPH_NONE) read[vin] = true;
+        }
+    }
+    /* Versions are numbered in creation order and only a chain's tip is written: the last
+     * kept writer's version is the resource's final contents. */
+    for (uint32_t v = 0; v < g->version_count; v++) {
+        uint32_t w = g->versions[v].writer;
+        if (w != RN_GRAPH_NONE && kept[w]) last_kept[g->versions[v].resource] = v;
+    }
+    for (uint32_t p = 0; p < g->pass_count; p++) {
+        if (!kept[p]) continue;
+        rn_graph_pass *pp = &g->passes[p];
+        for (uint32_t i = 0; i < pp->access_count; i++) {
+            rn_access a = pp->accesses[i].access;
+            if (!rn_access_is_attachment(a)) continue;
+            uint32_t r = pp->accesses[i].resource, vout = pp->accesses[i].version_out;
+            pp->accesses[i].layout = access_layout(g, r, a);
+            if (a == RN_ACCESS_COLOR_RW || a == RN_ACCESS_DEPTH_RW || a == RN_ACCESS_DEPTH_READ)
+                pp->accesses[i].load = VK_ATTACHMENT_LOAD_OP_LOAD;
+            else if (pp->accesses[i].clear) pp->accesses[i].load = VK_ATTACHMENT_LOAD_OP_CLEAR;
+            else pp->accesses[i].load = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
+            if (vout == RN_GRAPH_NONE) /* read-only depth: nothing written, nothing to store */
+                pp->accesses[i].store = VK_ATTACHMENT_STORE_OP_NONE;
+            else if (read[vout] || g->versions[vout].output ||
+                     (g->resources[r].imported && last_kept[r] == vout))
+                pp->accesses[i].store = VK_ATTACHMENT_STORE_OP_STORE;
+            else pp->accesses[i].store = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+        }
+    }
+}
+
+bool rn_graph_attachment_ops(const rn_graph *g, uint32_t pass, rn_res res,
+                             rn_graph_attachment *out) {
+    if (!g || !out || !g->compiled || pass >= g->pass_count || g->passes[pass].culled) return false;
+    uint32_t r = rn_graph_resource_of(g, res);
+    if (r == RN_GRAPH_NONE) return false;
+    const rn_graph_pass *p = &g->passes[pass];
+    for (uint32_t i = 0; i < p->access_count; i++) {
+        if (p->accesses[i].resource != r || !rn_access_is_attachment(p->accesses[i].access))
+            continue;
+        out->access = p->accesses[i].access;
+        out->load = p->accesses[i].load;
+        out->store = p->accesses[i].store;
+        out->layout = p->accesses[i].layout;
+        out->clear = p->accesses[i].clear_value;
+        return true;
+    }
+    return false;
+}
+
 bool rn_graph_compile(rn_graph *g) {
     if (!g) return false;
     if (g->error[0]) return false; /* a declaration already failed */
@@ -760,6 +903,8 @@ bool rn_graph_compile(rn_graph *g) {
         }
     }
 
+    derive_attachment_ops(g, kept);
+
     /* Export transitions after the last pass. */
     for (uint32_t r = 0; r < g->resource_count; r++) {
         const rn_graph_resource *res = &g->resources[r];
@@ -777,5 +922,6 @@ bool rn_graph_compile(rn_graph *g) {
         b->old_layout = s->layout;
         b->new_layout = res->export_layout;
     }
+    g->compiled = true;
     return true;
 }

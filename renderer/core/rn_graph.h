@@ -4,8 +4,10 @@
  * orders the passes (topologically, ties broken by declaration order), culls passes whose
  * outputs nobody reads, derives every barrier and layout transition, and assigns transient
  * resources to physical slots so that resources with disjoint lifetimes and equal descriptions
- * share one image. Nothing here touches a VkDevice: only Vulkan's enums and flags are used, so
- * the compiler is unit-tested without a GPU. rn_graph_vk.c realises a compiled graph.
+ * share one image; it also derives each attachment's load/store ops and layout from what the
+ * passes declared, so that passes need not hard-code them. Nothing here touches a VkDevice:
+ * only Vulkan's enums and flags are used, so the compiler is unit-tested without a GPU.
+ * rn_graph_vk.c realises a compiled graph.
  *
  * Resources are versioned: a handle names one version of a resource. Writing a resource takes
  * the version being overwritten (or modified) and returns the new version; reads name the
@@ -30,12 +32,23 @@ typedef uint32_t rn_res; /* a resource version handle; RN_GRAPH_NONE = none */
 
 typedef enum rn_res_kind { RN_RES_IMAGE = 0, RN_RES_BUFFER } rn_res_kind;
 
+/* An image size relative to the frame (rn_graph_set_frame_size), rounded up: half of 161 is 81,
+ * a quarter of it 41 (= half of the half, so a chain of halvings lands on the same size). */
+typedef enum rn_size_rel {
+    RN_SIZE_ABSOLUTE = 0, /* width/height as given */
+    RN_SIZE_FULL,         /* the frame's size */
+    RN_SIZE_HALF,
+    RN_SIZE_QUARTER,
+    RN_SIZE_REL_COUNT
+} rn_size_rel;
+
 typedef struct rn_image_desc {
     VkFormat format;
-    uint32_t width, height;
+    uint32_t width, height;        /* ignored (and filled in) when rel is not ABSOLUTE */
     uint32_t layers;               /* 0 = 1 */
     uint32_t mips;                 /* 0 = 1 */
     VkSampleCountFlagBits samples; /* 0 = 1 */
+    rn_size_rel rel;               /* 0 = absolute */
 } rn_image_desc;
 
 /* How a pass touches a resource. Each maps to (stage, access, layout, usage) in
@@ -78,6 +91,9 @@ bool rn_format_is_depth(VkFormat f);
 bool rn_format_has_stencil(VkFormat f);
 bool rn_format_has_depth(VkFormat f);
 
+/* The accesses with load/store ops at vkCmdBeginRendering: COLOR_*, DEPTH_*, RESOLVE_DST. */
+bool rn_access_is_attachment(rn_access a);
+
 /* Stage/access/layout of an access; for depth accesses `depth` is set and the layout is the
  * depth/stencil one. */
 rn_access_info rn_access_info_get(rn_access a);
@@ -91,6 +107,23 @@ typedef struct rn_barrier {
 
 typedef void (*rn_graph_record_fn)(void *user, void *cmd);
 
+/* What a pass's attachment access needs at vkCmdBeginRendering, derived by rn_graph_compile from
+ * the declared accesses (rn_graph_attachment_ops). */
+typedef struct rn_graph_attachment {
+    rn_access access;
+    /* LOAD when the access reads the previous version (COLOR_RW, DEPTH_RW, DEPTH_READ), CLEAR
+     * when declared with rn_graph_write_clear, else DONT_CARE. */
+    VkAttachmentLoadOp load;
+    /* NONE for a read-only depth access (DEPTH_READ); STORE when a kept pass reads the version
+     * produced, it is a frame output, or it is the last kept version of an imported image (its
+     * contents outlive the frame); else DONT_CARE. */
+    VkAttachmentStoreOp store;
+    /* The layout of the resource during the pass (DEPTH_STENCIL_READ_ONLY_OPTIMAL for DEPTH_READ,
+     * also when the pass samples the same image). */
+    VkImageLayout layout;
+    VkClearValue clear; /* for load == CLEAR */
+} rn_graph_attachment;
+
 typedef struct rn_graph_pass {
     char name[32];
     rn_graph_record_fn record;
@@ -102,6 +135,12 @@ typedef struct rn_graph_pass {
         uint32_t version_in;  /* version read (or RN_GRAPH_NONE) */
         uint32_t version_out; /* version produced (or RN_GRAPH_NONE) */
         rn_access access;
+        bool clear; /* declared with rn_graph_write_clear */
+        VkClearValue clear_value;
+        /* compile results, for attachment accesses (rn_graph_attachment_ops) */
+        VkAttachmentLoadOp load;
+        VkAttachmentStoreOp store;
+        VkImageLayout layout;
     } accesses[RN_GRAPH_MAX_ACCESSES];
     /* compile results */
     bool culled;
@@ -128,6 +167,7 @@ typedef struct rn_graph_resource {
 
 typedef struct rn_graph {
     uint32_t pass_count, resource_count, version_count;
+    uint32_t frame_width, frame_height; /* what RN_SIZE_* images are relative to; 0 = unset */
     rn_graph_pass passes[RN_GRAPH_MAX_PASSES];
     rn_graph_resource resources[RN_GRAPH_MAX_RESOURCES];
     struct {
@@ -136,6 +176,7 @@ typedef struct rn_graph {
         bool output;
     } versions[RN_GRAPH_MAX_VERSIONS];
     /* compile results */
+    bool compiled; /* the last rn_graph_compile succeeded and nothing was declared since */
     uint32_t order_count;
     uint32_t order[RN_GRAPH_MAX_PASSES]; /* pass indices in execution order */
     uint32_t physical_count;             /* transient slots */
@@ -149,8 +190,15 @@ typedef struct rn_graph {
     char error[128]; /* first declaration/compile error */
 } rn_graph;
 
-/* Start a new frame's declarations (the graph object is reused across frames). */
+/* Start a new frame's declarations (the graph object is reused across frames). Clears the frame
+ * size too. */
 void rn_graph_reset(rn_graph *g);
+/* The frame size that images declared with a relative size (rn_image_desc.rel) resolve against:
+ * set it after rn_graph_reset, before declaring them (declaring one without it is an error). */
+void rn_graph_set_frame_size(rn_graph *g, uint32_t width, uint32_t height);
+/* The size of `rel` for this graph's frame (rounded up); 0x0 when no frame size is set. For
+ * ABSOLUTE: the frame size. */
+void rn_graph_rel_size(const rn_graph *g, rn_size_rel rel, uint32_t *width, uint32_t *height);
 
 /* Declare a transient image/buffer; returns its first (empty) version. */
 rn_res rn_graph_create_image(rn_graph *g, const char *name, const rn_image_desc *d);
@@ -166,6 +214,9 @@ void rn_graph_side_effect(rn_graph *g, uint32_t pass);
 void rn_graph_read(rn_graph *g, uint32_t pass, rn_res r, rn_access a);
 /* Pass writes (or read-modify-writes) version r; returns the new version. */
 rn_res rn_graph_write(rn_graph *g, uint32_t pass, rn_res r, rn_access a);
+/* The same for COLOR_WRITE or DEPTH_WRITE, clearing the attachment to `clear` first (its load op
+ * becomes CLEAR). */
+rn_res rn_graph_write_clear(rn_graph *g, uint32_t pass, rn_res r, rn_access a, VkClearValue clear);
 /* Mark a version as a frame output: the passes producing it are kept. */
 void rn_graph_output(rn_graph *g, rn_res r);
 
@@ -174,6 +225,13 @@ uint32_t rn_graph_resource_of(const rn_graph *g, rn_res r);
 /* Order, cull, derive barriers, assign physical slots. Returns false (with g->error) on a
  * malformed graph: reading an unwritten transient, a cycle, overflow of a limit. */
 bool rn_graph_compile(rn_graph *g);
+
+/* The attachment ops of `pass`'s attachment access (COLOR_*, DEPTH_*, RESOLVE_DST) to the
+ * resource of `res` (any version of it: the one read or the one written) after a successful
+ * rn_graph_compile. False when the pass is culled or has no attachment access to it, or the
+ * graph is not compiled; *out is then untouched. */
+bool rn_graph_attachment_ops(const rn_graph *g, uint32_t pass, rn_res res,
+                             rn_graph_attachment *out);
 
 typedef enum rn_graph_dump_format {
     RN_GRAPH_DUMP_TEXT = 0,

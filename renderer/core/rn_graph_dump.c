@@ -1,7 +1,8 @@
 /* rn_graph_dump.c — a compiled frame graph as text or Graphviz dot (`nocturne render --graph`):
- * passes in execution order with what each reads and writes and the barriers placed before it,
- * culled passes, and the transient resources with the physical slot each was given (resources
- * sharing a slot share one image). CPU only, like the compiler. */
+ * passes in execution order with what each reads and writes (attachments with their derived
+ * load/store ops) and the barriers placed before it, culled passes, and the transient resources
+ * with their size (relative to the frame, where declared so) and the physical slot each was
+ * given (resources sharing a slot share one image). CPU only, like the compiler. */
 #include <stdio.h>
 
 #include "rn_graph.h"
@@ -45,6 +46,33 @@ static const char *layout_name(VkImageLayout l) {
     }
 }
 
+static const char *load_name(VkAttachmentLoadOp op) {
+    switch (op) {
+    case VK_ATTACHMENT_LOAD_OP_LOAD: return "load";
+    case VK_ATTACHMENT_LOAD_OP_CLEAR: return "clear";
+    case VK_ATTACHMENT_LOAD_OP_DONT_CARE: return "dont-care";
+    default: return "?";
+    }
+}
+
+static const char *store_name(VkAttachmentStoreOp op) {
+    switch (op) {
+    case VK_ATTACHMENT_STORE_OP_STORE: return "store";
+    case VK_ATTACHMENT_STORE_OP_DONT_CARE: return "dont-care";
+    case VK_ATTACHMENT_STORE_OP_NONE: return "none";
+    default: return "?";
+    }
+}
+
+static const char *rel_name(rn_size_rel rel) {
+    switch (rel) {
+    case RN_SIZE_FULL: return "full";
+    case RN_SIZE_HALF: return "half";
+    case RN_SIZE_QUARTER: return "quarter";
+    default: return "?";
+    }
+}
+
 /* The formats the renderer uses; others print their number. */
 static const char *format_name(VkFormat f, char buf[16]) {
     switch (f) {
@@ -73,6 +101,7 @@ static void describe_resource(FILE *out, const rn_graph_resource *res) {
     }
     const rn_image_desc *d = &res->image;
     fprintf(out, "%ux%u %s", d->width, d->height, format_name(d->format, fb));
+    if (d->rel != RN_SIZE_ABSOLUTE) fprintf(out, " (%s)", rel_name(d->rel));
     if (d->samples > 1) fprintf(out, " x%d samples", (int)d->samples);
     if (d->layers > 1) fprintf(out, " %u layers", d->layers);
     if (d->mips > 1) fprintf(out, " %u mips", d->mips);
@@ -103,8 +132,13 @@ static void dump_text(const rn_graph *g, FILE *out) {
         for (uint32_t a = 0; a < p->access_count; a++) {
             uint32_t r = p->accesses[a].resource;
             bool writes = p->accesses[a].version_out != RN_GRAPH_NONE;
-            fprintf(out, "      %-7s %-20s %s\n", writes ? "writes" : "reads", g->resources[r].name,
-                    access_name(p->accesses[a].access));
+            rn_access acc = p->accesses[a].access;
+            fprintf(out, "      %-7s %-20s %s", writes ? "writes" : "reads", g->resources[r].name,
+                    access_name(acc));
+            if (rn_access_is_attachment(acc))
+                fprintf(out, " (load %s, store %s)", load_name(p->accesses[a].load),
+                        store_name(p->accesses[a].store));
+            fprintf(out, "\n");
         }
     }
     for (uint32_t p = 0; p < g->pass_count; p++)
@@ -146,6 +180,8 @@ static void dump_dot(const rn_graph *g, FILE *out) {
         else
             fprintf(out, "%ux%u %s", res->image.width, res->image.height,
                     format_name(res->image.format, fb));
+        if (res->kind == RN_RES_IMAGE && res->image.rel != RN_SIZE_ABSOLUTE)
+            fprintf(out, " (%s)", rel_name(res->image.rel));
         if (!res->imported && res->used) fprintf(out, "\\nslot %u", res->physical);
         fprintf(out, "\"%s];\n", res->imported ? ", style=filled" : "");
     }
@@ -153,11 +189,18 @@ static void dump_dot(const rn_graph *g, FILE *out) {
         const rn_graph_pass *ps = &g->passes[p];
         for (uint32_t a = 0; a < ps->access_count; a++) {
             uint32_t r = ps->accesses[a].resource;
-            const char *an = access_name(ps->accesses[a].access);
-            if (ps->accesses[a].version_in != RN_GRAPH_NONE)
-                fprintf(out, "  r%u -> p%u [label=\"%s\"];\n", r, p, an);
-            if (ps->accesses[a].version_out != RN_GRAPH_NONE)
-                fprintf(out, "  p%u -> r%u [label=\"%s\"];\n", p, r, an);
+            rn_access acc = ps->accesses[a].access;
+            const char *an = access_name(acc);
+            bool in = ps->accesses[a].version_in != RN_GRAPH_NONE,
+                 outv = ps->accesses[a].version_out != RN_GRAPH_NONE;
+            /* A kept pass's load/store ops go on the edge of what it produces (read-only depth:
+             * on the edge it reads). */
+            char ops[48] = "";
+            if (rn_access_is_attachment(acc) && !ps->culled)
+                snprintf(ops, sizeof ops, "\\nload %s, store %s", load_name(ps->accesses[a].load),
+                         store_name(ps->accesses[a].store));
+            if (in) fprintf(out, "  r%u -> p%u [label=\"%s%s\"];\n", r, p, an, outv ? "" : ops);
+            if (outv) fprintf(out, "  p%u -> r%u [label=\"%s%s\"];\n", p, r, an, ops);
         }
     }
     fprintf(out, "}\n");

@@ -3,8 +3,11 @@
  * Exact expectations for small graphs (order, culling, every barrier field, slots), plus an
  * independent checker run on every compiled graph: it replays the barriers and verifies that
  * each access finds its resource in the right layout, ordered after (and seeing) the last
- * write, that writes wait for earlier reads, and that aliases never overlap; and the dump of a
- * compiled graph (text and dot).
+ * write, that writes wait for earlier reads, and that aliases never overlap; the load/store
+ * ops and layouts derived for every attachment access (clear / load / don't-care; store when a
+ * kept pass reads the version, for outputs and imports' final contents, else don't-care;
+ * read-only depth); images sized relative to the frame (rounding up, aliasing); and the dump
+ * of a compiled graph (text and dot), with those ops and sizes.
  */
 #include "renderer/core/rn_graph.h"
 
@@ -49,18 +52,19 @@
 /* The graph is ~300 KB: keep it off the stack. */
 static rn_graph G;
 
-static const rn_image_desc RGBA8 = {VK_FORMAT_R8G8B8A8_UNORM, 640, 360, 0, 0, 0};
-static const rn_image_desc RGBA16F = {VK_FORMAT_R16G16B16A16_SFLOAT, 640, 360, 1, 1,
-                                      VK_SAMPLE_COUNT_1_BIT};
-static const rn_image_desc R32U = {VK_FORMAT_R32_UINT, 640, 360, 0, 0, 0};
-static const rn_image_desc DEPTH = {VK_FORMAT_D32_SFLOAT_S8_UINT, 640, 360, 0, 0, 0};
-static const rn_image_desc SHADOW = {VK_FORMAT_D32_SFLOAT, 1024, 1024, 0, 0, 0};
-static const rn_image_desc RGBA8_MS = {VK_FORMAT_R8G8B8A8_UNORM, 640, 360, 0, 0,
-                                       VK_SAMPLE_COUNT_4_BIT};
-static const rn_image_desc RGBA16F_MS = {VK_FORMAT_R16G16B16A16_SFLOAT, 640, 360, 0, 0,
-                                         VK_SAMPLE_COUNT_4_BIT};
-static const rn_image_desc DEPTH_MS = {VK_FORMAT_D32_SFLOAT_S8_UINT, 640, 360, 0, 0,
-                                       VK_SAMPLE_COUNT_4_BIT};
+static const rn_image_desc RGBA8 = {VK_FORMAT_R8G8B8A8_UNORM, 640, 360, 0, 0, 0, RN_SIZE_ABSOLUTE};
+static const rn_image_desc RGBA16F = {
+    VK_FORMAT_R16G16B16A16_SFLOAT, 640, 360, 1, 1, VK_SAMPLE_COUNT_1_BIT, RN_SIZE_ABSOLUTE};
+static const rn_image_desc R32U = {VK_FORMAT_R32_UINT, 640, 360, 0, 0, 0, RN_SIZE_ABSOLUTE};
+static const rn_image_desc DEPTH = {
+    VK_FORMAT_D32_SFLOAT_S8_UINT, 640, 360, 0, 0, 0, RN_SIZE_ABSOLUTE};
+static const rn_image_desc SHADOW = {VK_FORMAT_D32_SFLOAT, 1024, 1024, 0, 0, 0, RN_SIZE_ABSOLUTE};
+static const rn_image_desc RGBA8_MS = {
+    VK_FORMAT_R8G8B8A8_UNORM, 640, 360, 0, 0, VK_SAMPLE_COUNT_4_BIT, RN_SIZE_ABSOLUTE};
+static const rn_image_desc RGBA16F_MS = {
+    VK_FORMAT_R16G16B16A16_SFLOAT, 640, 360, 0, 0, VK_SAMPLE_COUNT_4_BIT, RN_SIZE_ABSOLUTE};
+static const rn_image_desc DEPTH_MS = {
+    VK_FORMAT_D32_SFLOAT_S8_UINT, 640, 360, 0, 0, VK_SAMPLE_COUNT_4_BIT, RN_SIZE_ABSOLUTE};
 
 /* ---------------------------------------------------------------------------------------------
  * Helpers
@@ -223,8 +227,12 @@ static int check_graph(const rn_graph *g) {
             if (s == r || b->physical != a->physical) continue;
             if (!(b->last_pass < a->first_pass || a->last_pass < b->first_pass))
                 BAD("aliases %s and %s overlap", a->name, b->name);
+            /* the resolved descriptions: a half-size image may share a slot with an absolute
+             * one of the same size */
+            rn_image_desc ai = a->image, bi = b->image;
+            ai.rel = bi.rel = RN_SIZE_ABSOLUTE;
             if (a->kind != b->kind || a->buffer_size != b->buffer_size ||
-                memcmp(&a->image, &b->image, sizeof a->image))
+                memcmp(&ai, &bi, sizeof ai))
                 BAD("aliases %s and %s differ", a->name, b->name);
             if (b->last_pass < a->first_pass &&
                 (slot_prev[r] == RN_GRAPH_NONE ||
@@ -319,6 +327,34 @@ static int check_graph(const rn_graph *g) {
 #undef BAD
     return bad;
 }
+
+/* The derived attachment ops of (pass, res), printed when they differ from the expected. */
+static bool ops_are(const rn_graph *g, uint32_t pass, rn_res res, VkAttachmentLoadOp load,
+                    VkAttachmentStoreOp store, VkImageLayout layout) {
+    rn_graph_attachment a;
+    memset(&a, 0xab, sizeof a);
+    if (!rn_graph_attachment_ops(g, pass, res, &a)) {
+        fprintf(stderr, "  no attachment ops for pass %u, resource version %u\n", pass, res);
+        return false;
+    }
+    bool ok = a.load == load && a.store == store && a.layout == layout;
+    if (!ok)
+        fprintf(stderr,
+                "  pass '%s' res %u: load %d store %d layout %d; expected load %d store %d "
+                "layout %d\n",
+                g->passes[pass].name, res, (int)a.load, (int)a.store, (int)a.layout, (int)load,
+                (int)store, (int)layout);
+    return ok;
+}
+
+#define LD_LOAD VK_ATTACHMENT_LOAD_OP_LOAD
+#define LD_CLEAR VK_ATTACHMENT_LOAD_OP_CLEAR
+#define LD_DC VK_ATTACHMENT_LOAD_OP_DONT_CARE
+#define SO_STORE VK_ATTACHMENT_STORE_OP_STORE
+#define SO_DC VK_ATTACHMENT_STORE_OP_DONT_CARE
+#define SO_NONE VK_ATTACHMENT_STORE_OP_NONE
+#define EXPECT_OPS(g, pass, res, load, store, layout)                                              \
+    NC_CHECK(ops_are((g), (pass), (res), (load), (store), (layout)))
 
 static void nop_record(void *user, void *cmd) {
     (void)user;
@@ -779,8 +815,9 @@ static void test_imported(void) {
 static void test_aliasing(void) {
     rn_graph *g = &G;
     rn_graph_reset(g);
-    const rn_image_desc hdr_desc = {VK_FORMAT_R16G16B16A16_SFLOAT, 256, 256, 0, 0, 0};
-    const rn_image_desc ldr_desc = {VK_FORMAT_R8G8B8A8_UNORM, 256, 256, 0, 0, 0};
+    const rn_image_desc hdr_desc = {
+        VK_FORMAT_R16G16B16A16_SFLOAT, 256, 256, 0, 0, 0, RN_SIZE_ABSOLUTE};
+    const rn_image_desc ldr_desc = {VK_FORMAT_R8G8B8A8_UNORM, 256, 256, 0, 0, 0, RN_SIZE_ABSOLUTE};
     rn_res a = rn_graph_create_image(g, "a", &hdr_desc);
     rn_res b = rn_graph_create_image(g, "b", &hdr_desc);
     rn_res c = rn_graph_create_image(g, "c", &hdr_desc);
@@ -1119,8 +1156,13 @@ static void declare_frame(rn_graph *g, view v, bool reverse_passes, frame_ids *i
         if (k == 8 && v == VIEW_FINAL) continue;
         *slots[k] = rn_graph_add_pass(g, names[k], nop_record, NULL);
     }
-    const rn_image_desc rgb10 = {
-        VK_FORMAT_A2B10G10R10_UNORM_PACK32, 640, 360, 0, 0, VK_SAMPLE_COUNT_4_BIT};
+    const rn_image_desc rgb10 = {VK_FORMAT_A2B10G10R10_UNORM_PACK32,
+                                 640,
+                                 360,
+                                 0,
+                                 0,
+                                 VK_SAMPLE_COUNT_4_BIT,
+                                 RN_SIZE_ABSOLUTE};
     rn_res shadow = rn_graph_create_image(g, "shadow", &SHADOW);
     rn_res albedo = rn_graph_create_image(g, "gb_albedo", &RGBA8_MS);
     rn_res spec = rn_graph_create_image(g, "gb_spec", &RGBA8_MS);
@@ -1264,6 +1306,317 @@ static void test_full_frame(void) {
     NC_CHECK(g->physical_count == 2);
 }
 
+/* Load/store ops derived from the declared accesses: a clear where the pass asked for one, a
+ * load where the access reads the previous contents, else don't-care; a store where a kept pass
+ * reads the version produced, for outputs and the final contents of imports, else don't-care;
+ * read-only depth stores nothing. A deferred frame in miniature. */
+static void test_attachment_ops(void) {
+    rn_graph *g = &G;
+    rn_graph_reset(g);
+    const VkClearValue black = {.color = {{0.f, 0.f, 0.f, 1.f}}};
+    const VkClearValue far = {.depthStencil = {0.f, 0}};
+    rn_res albedo = rn_graph_create_image(g, "albedo", &RGBA8);
+    rn_res depth = rn_graph_create_image(g, "depth", &DEPTH);
+    rn_res velocity = rn_graph_create_image(g, "velocity", &RGBA16F); /* nobody reads it */
+    rn_res zprepass = rn_graph_create_image(g, "zscratch", &DEPTH);   /* nor this */
+    rn_res hdr = rn_graph_create_image(g, "hdr", &RGBA16F);
+    rn_res ldr = rn_graph_import_image(g, "swapchain", &RGBA8, NULL, L_UNDEF, L_TSRC);
+    rn_res dbg = rn_graph_create_image(g, "debug", &RGBA8);
+    uint32_t p_gbuf = rn_graph_add_pass(g, "gbuffer", NULL, NULL);
+    uint32_t p_light = rn_graph_add_pass(g, "lighting", NULL, NULL);
+    uint32_t p_emis = rn_graph_add_pass(g, "emissive", NULL, NULL);
+    uint32_t p_tone = rn_graph_add_pass(g, "tonemap", NULL, NULL);
+    uint32_t p_dbg = rn_graph_add_pass(g, "debug view", NULL, NULL); /* culled */
+    rn_res albedo1 = rn_graph_write_clear(g, p_gbuf, albedo, RN_ACCESS_COLOR_WRITE, black);
+    rn_res depth1 = rn_graph_write_clear(g, p_gbuf, depth, RN_ACCESS_DEPTH_WRITE, far);
+    rn_res velocity1 = rn_graph_write(g, p_gbuf, velocity, RN_ACCESS_COLOR_WRITE);
+    rn_res zscratch1 = rn_graph_write(g, p_gbuf, zprepass, RN_ACCESS_DEPTH_WRITE);
+    rn_graph_read(g, p_light, albedo1, RN_ACCESS_SAMPLED_FRAGMENT);
+    /* sampled and depth-tested in one pass: read-only depth for both */
+    rn_graph_read(g, p_light, depth1, RN_ACCESS_SAMPLED_FRAGMENT);
+    rn_graph_read(g, p_light, depth1, RN_ACCESS_DEPTH_READ);
+    rn_res hdr1 = rn_graph_write(g, p_light, hdr, RN_ACCESS_COLOR_WRITE);
+    rn_graph_read(g, p_emis, depth1, RN_ACCESS_DEPTH_READ);
+    rn_res hdr2 = rn_graph_write(g, p_emis, hdr1, RN_ACCESS_COLOR_RW);
+    rn_graph_read(g, p_tone, hdr2, RN_ACCESS_SAMPLED_FRAGMENT);
+    rn_res ldr1 = rn_graph_write(g, p_tone, ldr, RN_ACCESS_COLOR_WRITE);
+    rn_graph_read(g, p_dbg, velocity1, RN_ACCESS_SAMPLED_FRAGMENT);
+    rn_graph_read(g, p_dbg, albedo1, RN_ACCESS_SAMPLED_FRAGMENT);
+    rn_graph_write(g, p_dbg, dbg, RN_ACCESS_COLOR_WRITE);
+    rn_graph_output(g, ldr1);
+    NC_REQUIRE(!g->error[0]);
+    /* nothing before compiling */
+    rn_graph_attachment a;
+    NC_CHECK(!rn_graph_attachment_ops(g, p_gbuf, albedo1, &a));
+    NC_REQUIRE(rn_graph_compile(g));
+    NC_CHECK(check_graph(g) == 0);
+    NC_CHECK(g->passes[p_dbg].culled);
+
+    /* gbuffer: cleared targets that lighting reads are stored; the velocity target only the
+     * culled debug view reads, and the unsampled depth, are neither loaded nor stored */
+    EXPECT_OPS(g, p_gbuf, albedo1, LD_CLEAR, SO_STORE, L_COLOR);
+    EXPECT_OPS(g, p_gbuf, depth1, LD_CLEAR, SO_STORE, L_DS);
+    EXPECT_OPS(g, p_gbuf, velocity1, LD_DC, SO_DC, L_COLOR);
+    EXPECT_OPS(g, p_gbuf, zscratch1, LD_DC, SO_DC, L_DS);
+    NC_REQUIRE(rn_graph_attachment_ops(g, p_gbuf, albedo1, &a));
+    NC_CHECK(a.access == RN_ACCESS_COLOR_WRITE && a.clear.color.float32[3] == 1.f &&
+             a.clear.color.float32[0] == 0.f);
+    NC_REQUIRE(rn_graph_attachment_ops(g, p_gbuf, depth1, &a));
+    NC_CHECK(a.access == RN_ACCESS_DEPTH_WRITE && a.clear.depthStencil.depth == 0.f);
+    /* any version of the resource names it: the one written, or the one before */
+    EXPECT_OPS(g, p_gbuf, albedo, LD_CLEAR, SO_STORE, L_COLOR);
+
+    /* lighting: the depth read-only both as attachment and sampler (one barrier, one layout) */
+    EXPECT_OPS(g, p_light, depth1, LD_LOAD, SO_NONE, L_DSRO);
+    NC_REQUIRE(rn_graph_attachment_ops(g, p_light, depth1, &a));
+    NC_CHECK(a.access == RN_ACCESS_DEPTH_READ);
+    EXPECT_BARRIER(g, p_light, rn_graph_resource_of(g, depth), ST_TESTS, AC_DSW, ST_FRAG | ST_TESTS,
+                   AC_SAMP | AC_DSR, L_DS, L_DSRO);
+    EXPECT_OPS(g, p_light, hdr1, LD_DC, SO_STORE, L_COLOR); /* emissive blends onto it */
+    /* sampled only: no attachment ops */
+    NC_CHECK(!rn_graph_attachment_ops(g, p_light, albedo1, &a));
+
+    /* emissive: blends (loads), tests read-only; tonemap reads the result */
+    EXPECT_OPS(g, p_emis, hdr1, LD_LOAD, SO_STORE, L_COLOR);
+    EXPECT_OPS(g, p_emis, hdr2, LD_LOAD, SO_STORE, L_COLOR);
+    EXPECT_OPS(g, p_emis, depth1, LD_LOAD, SO_NONE, L_DSRO);
+    NC_CHECK(find_barrier(g, p_emis, rn_graph_resource_of(g, depth)) == NULL);
+
+    /* the frame output, an import written without being read first */
+    EXPECT_OPS(g, p_tone, ldr1, LD_DC, SO_STORE, L_COLOR);
+    NC_CHECK(!rn_graph_attachment_ops(g, p_tone, hdr2, &a));
+
+    /* culled passes, bad handles, other passes' resources: none */
+    NC_CHECK(!rn_graph_attachment_ops(g, p_dbg, dbg, &a));
+    NC_CHECK(!rn_graph_attachment_ops(g, p_tone, albedo1, &a));
+    NC_CHECK(!rn_graph_attachment_ops(g, 99, ldr1, &a));
+    NC_CHECK(!rn_graph_attachment_ops(g, p_tone, RN_GRAPH_NONE, &a));
+    NC_CHECK(!rn_graph_attachment_ops(NULL, p_tone, ldr1, &a));
+    /* a declaration after compiling makes the results stale */
+    rn_graph_add_pass(g, "late", NULL, NULL);
+    NC_CHECK(!rn_graph_attachment_ops(g, p_tone, ldr1, &a));
+    NC_REQUIRE(rn_graph_compile(g));
+    EXPECT_OPS(g, p_tone, ldr1, LD_DC, SO_STORE, L_COLOR);
+}
+
+/* Stores of versions nobody reads in the frame: transient outputs and the final contents of an
+ * imported image are stored, an import's earlier contents overwritten unread are not, nor are
+ * versions whose only reader was culled. Resolve targets and depth read-modify-write. */
+static void test_attachment_store(void) {
+    rn_graph *g = &G;
+    rn_graph_reset(g);
+    rn_res hist = rn_graph_import_image(g, "history", &RGBA16F, NULL, L_SRO, L_UNDEF);
+    rn_res shadow = rn_graph_import_image(g, "shadow", &SHADOW, NULL, L_UNDEF, L_DSRO);
+    rn_res out = rn_graph_create_image(g, "out", &RGBA8);
+    rn_res ms = rn_graph_create_image(g, "colour 4x", &RGBA8_MS);
+    rn_res resolved = rn_graph_create_image(g, "colour", &RGBA8);
+    rn_res depth = rn_graph_create_image(g, "depth", &DEPTH);
+    rn_res stencil = rn_graph_create_image(g, "stencil", &DEPTH_MS);
+    uint32_t p_a = rn_graph_add_pass(g, "history a", NULL, NULL);
+    uint32_t p_b = rn_graph_add_pass(g, "history b", NULL, NULL);
+    uint32_t p_c = rn_graph_add_pass(g, "history c", NULL, NULL);
+    uint32_t p_sh = rn_graph_add_pass(g, "shadow", NULL, NULL);
+    uint32_t p_draw = rn_graph_add_pass(g, "draw", NULL, NULL);
+    uint32_t p_decal = rn_graph_add_pass(g, "decals", NULL, NULL);
+    uint32_t p_mark = rn_graph_add_pass(g, "mark", NULL, NULL);
+    uint32_t p_use = rn_graph_add_pass(g, "use marks", NULL, NULL);
+    uint32_t p_peek = rn_graph_add_pass(g, "peek", NULL, NULL); /* culled reader */
+    /* history: overwritten unread (a), then overwritten again and blended onto (b, c) */
+    rn_res h1 = rn_graph_write(g, p_a, hist, RN_ACCESS_COLOR_WRITE);
+    rn_res h2 = rn_graph_write(g, p_b, h1, RN_ACCESS_COLOR_WRITE);
+    rn_res h3 = rn_graph_write(g, p_c, h2, RN_ACCESS_COLOR_RW);
+    rn_graph_side_effect(g, p_a);
+    rn_graph_side_effect(g, p_b);
+    rn_graph_side_effect(g, p_c);
+    rn_res s1 = rn_graph_write_clear(g, p_sh, shadow, RN_ACCESS_DEPTH_WRITE,
+                                     (VkClearValue){.depthStencil = {1.f, 0}});
+    rn_graph_side_effect(g, p_sh);
+    /* draw: 4x colour resolved in the pass, depth cleared, then loaded by decals */
+    rn_res ms1 = rn_graph_write(g, p_draw, ms, RN_ACCESS_COLOR_WRITE);
+    rn_res res1 = rn_graph_write(g, p_draw, resolved, RN_ACCESS_RESOLVE_DST);
+    rn_res d1 = rn_graph_write_clear(g, p_draw, depth, RN_ACCESS_DEPTH_WRITE,
+                                     (VkClearValue){.depthStencil = {0.f, 0}});
+    rn_res res2 = rn_graph_write(g, p_decal, res1, RN_ACCESS_COLOR_RW);
+    rn_res d2 = rn_graph_write(g, p_decal, d1, RN_ACCESS_DEPTH_RW);
+    rn_graph_read(g, p_peek, d2, RN_ACCESS_SAMPLED_FRAGMENT);
+    rn_graph_read(g, p_peek, ms1, RN_ACCESS_SAMPLED_FRAGMENT);
+    rn_graph_write(g, p_peek, out, RN_ACCESS_COLOR_WRITE);
+    rn_graph_output(g, res2);
+    /* the MSAA edge stencil: marked, then tested read-modify-write by its last user */
+    rn_res st1 = rn_graph_write_clear(g, p_mark, stencil, RN_ACCESS_DEPTH_WRITE,
+                                      (VkClearValue){.depthStencil = {0.f, 0}});
+    rn_res st2 = rn_graph_write(g, p_use, st1, RN_ACCESS_DEPTH_RW);
+    rn_graph_side_effect(g, p_use);
+    NC_REQUIRE(!g->error[0]);
+    NC_REQUIRE(rn_graph_compile(g));
+    NC_CHECK(check_graph(g) == 0);
+    NC_CHECK(g->passes[p_peek].culled && !g->passes[p_decal].culled);
+
+    EXPECT_OPS(g, p_a, h1, LD_DC, SO_DC, L_COLOR);      /* overwritten by b unread */
+    EXPECT_OPS(g, p_b, h2, LD_DC, SO_STORE, L_COLOR);   /* c loads it */
+    EXPECT_OPS(g, p_c, h3, LD_LOAD, SO_STORE, L_COLOR); /* the import's final contents */
+    EXPECT_OPS(g, p_sh, s1, LD_CLEAR, SO_STORE, L_DS);  /* persistent shadow maps */
+    EXPECT_OPS(g, p_draw, ms1, LD_DC, SO_DC, L_COLOR);  /* read only by the culled peek */
+    EXPECT_OPS(g, p_draw, res1, LD_DC, SO_STORE, L_COLOR);
+    EXPECT_OPS(g, p_draw, d1, LD_CLEAR, SO_STORE, L_DS);      /* decals load it */
+    EXPECT_OPS(g, p_decal, res2, LD_LOAD, SO_STORE, L_COLOR); /* a frame output */
+    EXPECT_OPS(g, p_decal, d2, LD_LOAD, SO_DC, L_DS);         /* its last (kept) user */
+    EXPECT_OPS(g, p_mark, st1, LD_CLEAR, SO_STORE, L_DS);
+    EXPECT_OPS(g, p_use, st2, LD_LOAD, SO_DC, L_DS);
+
+    /* an import whose last writer is culled: the kept write before it holds the final contents */
+    rn_graph_reset(g);
+    hist = rn_graph_import_image(g, "history", &RGBA16F, NULL, L_SRO, L_UNDEF);
+    p_a = rn_graph_add_pass(g, "kept", NULL, NULL);
+    p_b = rn_graph_add_pass(g, "culled", NULL, NULL);
+    h1 = rn_graph_write(g, p_a, hist, RN_ACCESS_COLOR_WRITE);
+    rn_graph_write(g, p_b, h1, RN_ACCESS_COLOR_RW);
+    rn_graph_side_effect(g, p_a);
+    NC_REQUIRE(rn_graph_compile(g));
+    NC_CHECK(g->passes[p_b].culled);
+    EXPECT_OPS(g, p_a, h1, LD_DC, SO_STORE, L_COLOR);
+
+    /* only a discarding write can clear */
+    rn_graph_reset(g);
+    rn_res c = rn_graph_create_image(g, "c", &RGBA8);
+    p_a = rn_graph_add_pass(g, "p", NULL, NULL);
+    c = rn_graph_write(g, p_a, c, RN_ACCESS_COLOR_WRITE);
+    NC_CHECK(rn_graph_write_clear(g, p_a, c, RN_ACCESS_COLOR_RW, (VkClearValue){0}) ==
+             RN_GRAPH_NONE);
+    NC_CHECK(error_has(g, "clear"));
+    rn_graph_reset(g);
+    c = rn_graph_create_image(g, "c", &RGBA8);
+    p_a = rn_graph_add_pass(g, "p", NULL, NULL);
+    NC_CHECK(rn_graph_write_clear(g, p_a, c, RN_ACCESS_RESOLVE_DST, (VkClearValue){0}) ==
+             RN_GRAPH_NONE);
+    NC_CHECK(rn_graph_write_clear(g, p_a, c, RN_ACCESS_STORAGE_WRITE, (VkClearValue){0}) ==
+             RN_GRAPH_NONE);
+    NC_CHECK(error_has(g, "clear"));
+    /* and a clear still checks the rest: a depth clear of a colour image */
+    rn_graph_reset(g);
+    c = rn_graph_create_image(g, "c", &RGBA8);
+    p_a = rn_graph_add_pass(g, "p", NULL, NULL);
+    NC_CHECK(rn_graph_write_clear(g, p_a, c, RN_ACCESS_DEPTH_WRITE, (VkClearValue){0}) ==
+             RN_GRAPH_NONE);
+    NC_CHECK(error_has(g, "depth access to colour image"));
+    NC_CHECK(rn_graph_write_clear(NULL, 0, 0, RN_ACCESS_COLOR_WRITE, (VkClearValue){0}) ==
+             RN_GRAPH_NONE);
+}
+
+/* Images sized relative to the frame: rounded up (half of 161 is 81), resolved at declaration,
+ * aliased like any image of the same resolved description; absolute sizes unchanged. */
+static void test_relative_sizes(void) {
+    rn_graph *g = &G;
+    rn_graph_reset(g);
+    rn_graph_set_frame_size(g, 161, 91);
+    uint32_t w = 0, h = 0;
+    rn_graph_rel_size(g, RN_SIZE_HALF, &w, &h);
+    NC_CHECK(w == 81 && h == 46);
+    rn_graph_rel_size(g, RN_SIZE_QUARTER, &w, &h);
+    NC_CHECK(w == 41 && h == 23);
+    rn_graph_rel_size(g, RN_SIZE_FULL, &w, &h);
+    NC_CHECK(w == 161 && h == 91);
+    const rn_image_desc half = {.format = VK_FORMAT_R16G16B16A16_SFLOAT, .rel = RN_SIZE_HALF};
+    const rn_image_desc quarter = {.format = VK_FORMAT_R16G16B16A16_SFLOAT,
+                                   .width = 7, /* ignored */
+                                   .rel = RN_SIZE_QUARTER};
+    const rn_image_desc full = {.format = VK_FORMAT_R8G8B8A8_UNORM, .rel = RN_SIZE_FULL};
+    const rn_image_desc abs81 = {
+        .format = VK_FORMAT_R16G16B16A16_SFLOAT, .width = 81, .height = 46};
+    rn_res a = rn_graph_create_image(g, "half a", &half);
+    rn_res b = rn_graph_create_image(g, "half b", &half);
+    rn_res q = rn_graph_create_image(g, "quarter", &quarter);
+    rn_res f = rn_graph_create_image(g, "full", &full);
+    rn_res x = rn_graph_create_image(g, "absolute", &abs81);
+    rn_res big = rn_graph_create_image(g, "absolute big", &RGBA8);
+    uint32_t ra = rn_graph_resource_of(g, a), rb = rn_graph_resource_of(g, b),
+             rq = rn_graph_resource_of(g, q), rf = rn_graph_resource_of(g, f),
+             rx = rn_graph_resource_of(g, x), rbig = rn_graph_resource_of(g, big);
+    NC_CHECK(g->resources[ra].image.width == 81 && g->resources[ra].image.height == 46);
+    NC_CHECK(g->resources[rq].image.width == 41 && g->resources[rq].image.height == 23);
+    NC_CHECK(g->resources[rf].image.width == 161 && g->resources[rf].image.height == 91);
+    NC_CHECK(g->resources[rbig].image.width == 640 && g->resources[rbig].image.height == 360 &&
+             g->resources[rbig].image.rel == RN_SIZE_ABSOLUTE);
+    NC_CHECK(g->resources[ra].image.rel == RN_SIZE_HALF && g->resources[ra].image.layers == 1);
+    /* a chain: half a -> quarter -> half b -> quarter 2 -> absolute 81x46 -> full. The three
+     * 81x46 ones (two relative, one absolute) have disjoint lifetimes: one slot; the quarters
+     * another */
+    rn_res q2 = rn_graph_create_image(g, "quarter 2", &quarter);
+    uint32_t rq2 = rn_graph_resource_of(g, q2);
+    uint32_t p0 = rn_graph_add_pass(g, "down", NULL, NULL);
+    uint32_t p1 = rn_graph_add_pass(g, "down more", NULL, NULL);
+    uint32_t p2 = rn_graph_add_pass(g, "up", NULL, NULL);
+    uint32_t p3 = rn_graph_add_pass(g, "down again", NULL, NULL);
+    uint32_t p4 = rn_graph_add_pass(g, "up again", NULL, NULL);
+    uint32_t p5 = rn_graph_add_pass(g, "compose", NULL, NULL);
+    a = rn_graph_write(g, p0, a, RN_ACCESS_COLOR_WRITE);
+    rn_graph_read(g, p1, a, RN_ACCESS_SAMPLED_FRAGMENT);
+    q = rn_graph_write(g, p1, q, RN_ACCESS_COLOR_WRITE);
+    rn_graph_read(g, p2, q, RN_ACCESS_SAMPLED_FRAGMENT);
+    b = rn_graph_write(g, p2, b, RN_ACCESS_COLOR_WRITE);
+    rn_graph_read(g, p3, b, RN_ACCESS_SAMPLED_FRAGMENT);
+    q2 = rn_graph_write(g, p3, q2, RN_ACCESS_COLOR_WRITE);
+    rn_graph_read(g, p4, q2, RN_ACCESS_SAMPLED_FRAGMENT);
+    x = rn_graph_write(g, p4, x, RN_ACCESS_COLOR_WRITE);
+    rn_graph_read(g, p5, x, RN_ACCESS_SAMPLED_FRAGMENT);
+    f = rn_graph_write(g, p5, f, RN_ACCESS_COLOR_WRITE);
+    rn_graph_output(g, f);
+    NC_REQUIRE(rn_graph_compile(g));
+    NC_CHECK(check_graph(g) == 0);
+    NC_CHECK(g->resources[ra].physical == g->resources[rb].physical);
+    NC_CHECK(g->resources[rx].physical == g->resources[ra].physical);
+    NC_CHECK(g->resources[rq].physical == g->resources[rq2].physical);
+    NC_CHECK(g->resources[rq].physical != g->resources[ra].physical);
+    NC_CHECK(g->physical_count == 3); /* 81x46, 41x23, 161x91 */
+
+    char *t = NULL;
+    size_t n = 0;
+    FILE *mf = open_memstream(&t, &n);
+    NC_REQUIRE(mf);
+    rn_graph_dump(g, mf, RN_GRAPH_DUMP_TEXT);
+    fclose(mf);
+    NC_REQUIRE(t);
+    NC_CHECK(strstr(t, "  half a               81x46 RGBA16F (half), slot 0, passes 1..2\n"));
+    NC_CHECK(strstr(t, "  half b               81x46 RGBA16F (half), slot 0, passes 3..4\n"));
+    NC_CHECK(strstr(t, "  quarter              41x23 RGBA16F (quarter), slot 1, passes 2..3\n"));
+    NC_CHECK(strstr(t, "  full                 161x91 RGBA8 (full), slot 2, passes 6..6\n"));
+    NC_CHECK(strstr(t, "  absolute             81x46 RGBA16F, slot 0, passes 5..6\n"));
+    free(t);
+
+    /* a half of an even size is exact, of 1 is 1; an imported image resolves too */
+    rn_graph_reset(g);
+    rn_graph_set_frame_size(g, 1, 2);
+    rn_graph_rel_size(g, RN_SIZE_QUARTER, &w, &h);
+    NC_CHECK(w == 1 && h == 1);
+    rn_graph_set_frame_size(g, 320, 180);
+    rn_res imp = rn_graph_import_image(g, "imp", &half, NULL, L_UNDEF, L_UNDEF);
+    NC_CHECK(g->resources[rn_graph_resource_of(g, imp)].image.width == 160 &&
+             g->resources[rn_graph_resource_of(g, imp)].image.height == 90);
+    NC_CHECK(!g->error[0]);
+
+    /* reset forgets the frame size: a relative image without one is an error */
+    rn_graph_reset(g);
+    NC_CHECK(g->frame_width == 0 && g->frame_height == 0);
+    rn_graph_rel_size(g, RN_SIZE_HALF, &w, &h);
+    NC_CHECK(w == 0 && h == 0);
+    NC_CHECK(rn_graph_create_image(g, "lost", &half) == RN_GRAPH_NONE);
+    NC_CHECK(error_has(g, "lost") && error_has(g, "frame size"));
+    NC_CHECK(!rn_graph_compile(g));
+    /* absolute images need none */
+    rn_graph_reset(g);
+    NC_CHECK(rn_graph_create_image(g, "fine", &RGBA8) != RN_GRAPH_NONE && !g->error[0]);
+    /* an empty frame size, an unknown relative size */
+    rn_graph_reset(g);
+    rn_graph_set_frame_size(g, 0, 90);
+    NC_CHECK(error_has(g, "frame size"));
+    rn_graph_reset(g);
+    rn_graph_set_frame_size(g, 160, 90);
+    rn_image_desc bad = half;
+    bad.rel = RN_SIZE_REL_COUNT;
+    NC_CHECK(rn_graph_create_image(g, "bad", &bad) == RN_GRAPH_NONE);
+    NC_CHECK(error_has(g, "relative size"));
+}
+
 /* One graph object reused across frames, including after a failed frame; compiling twice gives
  * the same result. */
 static void test_reset_reuse(void) {
@@ -1326,7 +1679,7 @@ static char *dump_of(const rn_graph *g, rn_graph_dump_format fmt) {
 static void test_dump(void) {
     rn_graph *g = &G;
     rn_graph_reset(g);
-    const rn_image_desc hdr = {VK_FORMAT_R16G16B16A16_SFLOAT, 256, 128, 0, 0, 0};
+    const rn_image_desc hdr = {VK_FORMAT_R16G16B16A16_SFLOAT, 256, 128, 0, 0, 0, RN_SIZE_ABSOLUTE};
     rn_res a = rn_graph_create_image(g, "first", &hdr);
     rn_res b = rn_graph_create_image(g, "second", &hdr);
     rn_res out = rn_graph_import_image(g, "out", &RGBA8, NULL, L_UNDEF, L_TSRC);
@@ -1359,7 +1712,7 @@ static void test_dump(void) {
     NC_CHECK(strstr(t, "culled: debug\n"));
     NC_CHECK(strstr(t, "barrier first                color-attachment -> shader-read\n"));
     NC_CHECK(strstr(t, "reads   first                sampled-fragment\n"));
-    NC_CHECK(strstr(t, "writes  out                  color-write\n"));
+    NC_CHECK(strstr(t, "writes  out                  color-write (load dont-care, store store)\n"));
     NC_CHECK(strstr(t, "  first                256x128 RGBA16F, slot 0, passes 1..2\n"));
     NC_CHECK(strstr(t, "  second               256x128 RGBA16F, slot 1, passes 2..3\n"));
     NC_CHECK(strstr(t, "  out                  640x360 RGBA8, imported\n"));
@@ -1373,14 +1726,69 @@ static void test_dump(void) {
     char want[96];
     snprintf(want, sizeof want, "  p%u [shape=box, label=\"debug\", style=dashed];\n", p_dead);
     NC_CHECK(strstr(dot, want));
-    snprintf(want, sizeof want, "  p%u -> r%u [label=\"color-write\"];\n", p_early,
+    snprintf(want, sizeof want,
+             "  p%u -> r%u [label=\"color-write\\nload dont-care, store store\"];\n", p_early,
              rn_graph_resource_of(g, a));
     NC_CHECK(strstr(dot, want));
     snprintf(want, sizeof want, "  r%u -> p%u [label=\"sampled-fragment\"];\n",
              rn_graph_resource_of(g, a), p_mid);
     NC_CHECK(strstr(dot, want));
+    snprintf(want, sizeof want, "  p%u -> r%u [label=\"color-write\"];\n", p_dead,
+             rn_graph_resource_of(g, unused)); /* a culled pass has no ops */
+    NC_CHECK(strstr(dot, want));
     size_t n = strlen(dot);
     NC_CHECK(n > 2 && !strcmp(dot + n - 2, "}\n"));
+    free(dot);
+
+    /* every attachment access shows its load and store ops (text), on the edge of what it
+     * writes, or reads for read-only depth (dot); sampling shows none */
+    rn_graph_reset(g);
+    rn_res col = rn_graph_create_image(g, "colour", &RGBA8);
+    rn_res z = rn_graph_create_image(g, "z", &DEPTH);
+    rn_res mask = rn_graph_create_image(g, "mask", &RGBA8);
+    rn_res fin = rn_graph_import_image(g, "final", &RGBA8, NULL, L_UNDEF, L_TSRC);
+    uint32_t p_draw = rn_graph_add_pass(g, "draw", NULL, NULL);
+    uint32_t p_blend = rn_graph_add_pass(g, "blend", NULL, NULL);
+    uint32_t p_post = rn_graph_add_pass(g, "post", NULL, NULL);
+    col = rn_graph_write_clear(g, p_draw, col, RN_ACCESS_COLOR_WRITE, (VkClearValue){0});
+    z = rn_graph_write_clear(g, p_draw, z, RN_ACCESS_DEPTH_WRITE, (VkClearValue){0});
+    rn_graph_write(g, p_draw, mask, RN_ACCESS_COLOR_WRITE);
+    rn_graph_read(g, p_blend, z, RN_ACCESS_DEPTH_READ);
+    col = rn_graph_write(g, p_blend, col, RN_ACCESS_COLOR_RW);
+    rn_graph_read(g, p_post, col, RN_ACCESS_SAMPLED_FRAGMENT);
+    rn_graph_output(g, rn_graph_write(g, p_post, fin, RN_ACCESS_COLOR_WRITE));
+    NC_REQUIRE(rn_graph_compile(g));
+    t = dump_of(g, RN_GRAPH_DUMP_TEXT);
+    NC_REQUIRE(t);
+    printf("%s", t);
+    NC_CHECK(strstr(t, "      writes  colour               color-write (load clear, store store)\n"
+                       "      writes  z                    depth-write (load clear, store store)\n"
+                       "      writes  mask                 color-write (load dont-care, store "
+                       "dont-care)\n"));
+    NC_CHECK(strstr(t, "      reads   z                    depth-read (load load, store none)\n"
+                       "      writes  colour               color-rw (load load, store store)\n"));
+    NC_CHECK(strstr(t, "      reads   colour               sampled-fragment\n"
+                       "      writes  final                color-write (load dont-care, store "
+                       "store)\n"));
+    NC_CHECK(strstr(t, "      barrier z                    depth-attachment -> depth-read-only\n"));
+    free(t);
+    dot = dump_of(g, RN_GRAPH_DUMP_DOT);
+    NC_REQUIRE(dot);
+    uint32_t rz = rn_graph_resource_of(g, z), rcol = rn_graph_resource_of(g, col);
+    snprintf(want, sizeof want, "  p%u -> r%u [label=\"depth-write\\nload clear, store store\"];\n",
+             p_draw, rz);
+    NC_CHECK(strstr(dot, want));
+    snprintf(want, sizeof want, "  r%u -> p%u [label=\"depth-read\\nload load, store none\"];\n",
+             rz, p_blend);
+    NC_CHECK(strstr(dot, want));
+    /* read-modify-write: the ops on the written edge only */
+    snprintf(want, sizeof want, "  r%u -> p%u [label=\"color-rw\"];\n", rcol, p_blend);
+    NC_CHECK(strstr(dot, want));
+    snprintf(want, sizeof want, "  p%u -> r%u [label=\"color-rw\\nload load, store store\"];\n",
+             p_blend, rcol);
+    NC_CHECK(strstr(dot, want));
+    snprintf(want, sizeof want, "  r%u -> p%u [label=\"sampled-fragment\"];\n", rcol, p_post);
+    NC_CHECK(strstr(dot, want));
     free(dot);
 }
 
@@ -1422,6 +1830,9 @@ int main(void) {
     NC_RUN(test_names);
     NC_RUN(test_full_frame);
     NC_RUN(test_reset_reuse);
+    NC_RUN(test_attachment_ops);
+    NC_RUN(test_attachment_store);
+    NC_RUN(test_relative_sizes);
     NC_RUN(test_dump);
     NC_RUN(test_depth_formats);
     return nc_test_finish();
