@@ -195,7 +195,8 @@ rn_status rn_graph_vk_execute(rn_renderer *r, const rn_frame_ctx *fc, VkCommandB
         RN_NAME(&r->ctx, VK_OBJECT_TYPE_QUERY_POOL, r->timestamps, "pass timestamps");
     }
     vkCmdResetQueryPool(cmd, r->timestamps, 0, r->ts_capacity);
-    const rn_record_ctx rc = {.r = r, .fc = fc, .cmd = cmd};
+    rn_record_ctx rc = {.r = r, .fc = fc, .cmd = cmd};
+    r->record_errors = 0;
     for (uint32_t k = 0; k < g->order_count; k++) {
         rn_graph_pass *p = &g->passes[g->order[k]];
         emit_barriers(r, cmd, p->barriers, p->barrier_count);
@@ -205,12 +206,13 @@ rn_status rn_graph_vk_execute(rn_renderer *r, const rn_frame_ctx *fc, VkCommandB
             vkCmdBeginDebugUtilsLabelEXT(cmd, &label);
         }
         vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, r->timestamps, 2 * k);
+        rc.pass = g->order[k];
         if (p->record) p->record(&rc, p->user, p->data);
         vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, r->timestamps, 2 * k + 1);
         if (r->ctx.debug_utils && vkCmdEndDebugUtilsLabelEXT) vkCmdEndDebugUtilsLabelEXT(cmd);
     }
     emit_barriers(r, cmd, g->final_barriers, g->final_barrier_count);
-    return RN_OK;
+    return r->record_errors ? RN_ERR_INTERNAL : RN_OK;
 }
 
 rn_status rn_graph_vk_collect_times(rn_renderer *r) {

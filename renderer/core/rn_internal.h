@@ -351,6 +351,7 @@ typedef struct rn_record_ctx {
     struct rn_renderer *r;
     const rn_frame_ctx *fc;
     VkCommandBuffer cmd;
+    uint32_t pass; /* the graph pass being recorded (its attachments' ops come from the graph) */
 } rn_record_ctx;
 
 /* The blackboard, checked: reading a slot the pass's descriptor does not list in .reads, or
@@ -399,21 +400,22 @@ bool rn_pass_order(const rn_pass_desc *const *list, uint32_t n, uint32_t *order,
 rn_image *rn_graph_vk_image(struct rn_renderer *r, rn_res res);
 rn_buffer *rn_graph_vk_buffer(struct rn_renderer *r, rn_res res);
 
-/* Helpers passes use while recording. */
-typedef struct rn_attach {
-    rn_res res;
-    VkAttachmentLoadOp load;
-    VkClearValue clear;
-} rn_attach;
-void rn_begin_rendering(struct rn_renderer *r, VkCommandBuffer cmd, const rn_attach *colors,
-                        uint32_t n, const rn_attach *depth, bool depth_read_only, uint32_t width,
-                        uint32_t height);
+/* Helpers passes use while recording. Begin dynamic rendering into the colour attachments and
+ * the depth/stencil one (RN_GRAPH_NONE: none) of the pass being recorded, with the load/store
+ * ops, clear values and layouts the graph derived from the pass's declared accesses
+ * (rn_graph_attachment_ops), and a viewport of width x height. */
+void rn_begin_rendering(const rn_record_ctx *rc, const rn_res *colors, uint32_t n, rn_res depth,
+                        uint32_t width, uint32_t height);
+/* The load/store ops, clear value and layout of one attachment of the pass being recorded; an
+ * attachment the pass did not declare is our bug: logged, counted (the frame fails with
+ * RN_ERR_INTERNAL) and given LOAD/STORE. */
+rn_graph_attachment rn_attachment_ops(const rn_record_ctx *rc, rn_res res);
 void rn_set_viewport(VkCommandBuffer cmd, float x, float y, float w, float h);
 /* The full-screen passes' whole record step: begin rendering into colors (and depth), bind p,
  * push set 0 = w, draw the full-screen triangle (fullscreen.vert), end. */
-void rn_draw_fullscreen(struct rn_renderer *r, VkCommandBuffer cmd, const rn_pipeline *p,
-                        const rn_attach *colors, uint32_t n, const rn_attach *depth,
-                        const rn_write *w, uint32_t nw, uint32_t width, uint32_t height);
+void rn_draw_fullscreen(const rn_record_ctx *rc, const rn_pipeline *p, const rn_res *colors,
+                        uint32_t n, rn_res depth, const rn_write *w, uint32_t nw, uint32_t width,
+                        uint32_t height);
 
 /* ---- the renderer ---- */
 
@@ -463,6 +465,7 @@ struct rn_renderer {
 
     VkCommandBuffer cmd;
     VkQueryPool timestamps;
+    uint32_t record_errors; /* broken invariants met while recording (rn_attachment_ops) */
     bool msaa_reference;
     bool light_cull_off; /* rn_renderer_set_light_cull: every tile keeps every light */
     bool lod_off;        /* rn_renderer_set_lod: every mesh at its finest level */

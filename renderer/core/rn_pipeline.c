@@ -269,36 +269,49 @@ void rn_set_viewport(VkCommandBuffer cmd, float x, float y, float w, float h) {
     vkCmdSetScissor(cmd, 0, 1, &sc);
 }
 
-void rn_begin_rendering(rn_renderer *r, VkCommandBuffer cmd, const rn_attach *colors, uint32_t n,
-                        const rn_attach *depth, bool depth_read_only, uint32_t width,
-                        uint32_t height) {
+rn_graph_attachment rn_attachment_ops(const rn_record_ctx *rc, rn_res res) {
+    rn_graph_attachment a;
+    if (rn_graph_attachment_ops(&rc->r->graph, rc->pass, res, &a)) return a;
+    rc->r->record_errors++;
+    rn_logf(&rc->r->ctx.log, RN_LOG_ERROR,
+            "pass '%s' renders into resource version %u it did not declare as an attachment",
+            rc->pass < rc->r->graph.pass_count ? rc->r->graph.passes[rc->pass].name : "?", res);
+    return (rn_graph_attachment){.load = VK_ATTACHMENT_LOAD_OP_LOAD,
+                                 .store = VK_ATTACHMENT_STORE_OP_STORE,
+                                 .layout = VK_IMAGE_LAYOUT_GENERAL};
+}
+
+void rn_begin_rendering(const rn_record_ctx *rc, const rn_res *colors, uint32_t n, rn_res depth,
+                        uint32_t width, uint32_t height) {
+    rn_renderer *r = rc->r;
     VkRenderingAttachmentInfo ca[8];
     for (uint32_t i = 0; i < n && i < 8; i++) {
-        rn_image *img = rn_graph_vk_image(r, colors[i].res);
+        rn_image *img = rn_graph_vk_image(r, colors[i]);
+        rn_graph_attachment a = rn_attachment_ops(rc, colors[i]);
         ca[i] = (VkRenderingAttachmentInfo){
             .sType = VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO,
             .imageView = img->view,
-            .imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
-            .loadOp = colors[i].load,
-            .storeOp = VK_ATTACHMENT_STORE_OP_STORE,
-            .clearValue = colors[i].clear,
+            .imageLayout = a.layout,
+            .loadOp = a.load,
+            .storeOp = a.store,
+            .clearValue = a.clear,
         };
     }
     VkRenderingAttachmentInfo da = {0}, sa = {0};
     bool stencil = false;
     bool has_depth = false;
-    if (depth) {
-        rn_image *img = rn_graph_vk_image(r, depth->res);
+    if (depth != RN_GRAPH_NONE) {
+        rn_image *img = rn_graph_vk_image(r, depth);
+        rn_graph_attachment a = rn_attachment_ops(rc, depth);
         stencil = rn_format_has_stencil(img->desc.format);
         has_depth = rn_format_has_depth(img->desc.format);
         da = (VkRenderingAttachmentInfo){
             .sType = VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO,
             .imageView = img->view,
-            .imageLayout = depth_read_only ? VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL
-                                           : VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL,
-            .loadOp = depth->load,
-            .storeOp = depth_read_only ? VK_ATTACHMENT_STORE_OP_NONE : VK_ATTACHMENT_STORE_OP_STORE,
-            .clearValue = depth->clear,
+            .imageLayout = a.layout,
+            .loadOp = a.load,
+            .storeOp = a.store,
+            .clearValue = a.clear,
         };
         sa = da;
     }
@@ -311,16 +324,16 @@ void rn_begin_rendering(rn_renderer *r, VkCommandBuffer cmd, const rn_attach *co
         .pDepthAttachment = has_depth ? &da : NULL,
         .pStencilAttachment = stencil ? &sa : NULL,
     };
-    vkCmdBeginRendering(cmd, &ri);
-    rn_set_viewport(cmd, 0, 0, (float)width, (float)height);
+    vkCmdBeginRendering(rc->cmd, &ri);
+    rn_set_viewport(rc->cmd, 0, 0, (float)width, (float)height);
 }
 
-void rn_draw_fullscreen(rn_renderer *r, VkCommandBuffer cmd, const rn_pipeline *p,
-                        const rn_attach *colors, uint32_t n, const rn_attach *depth,
-                        const rn_write *w, uint32_t nw, uint32_t width, uint32_t height) {
-    rn_begin_rendering(r, cmd, colors, n, depth, false, width, height);
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->pipeline);
-    rn_push_descriptors(cmd, p, w, nw);
-    vkCmdDraw(cmd, 3, 1, 0, 0);
-    vkCmdEndRendering(cmd);
+void rn_draw_fullscreen(const rn_record_ctx *rc, const rn_pipeline *p, const rn_res *colors,
+                        uint32_t n, rn_res depth, const rn_write *w, uint32_t nw, uint32_t width,
+                        uint32_t height) {
+    rn_begin_rendering(rc, colors, n, depth, width, height);
+    vkCmdBindPipeline(rc->cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->pipeline);
+    rn_push_descriptors(rc->cmd, p, w, nw);
+    vkCmdDraw(rc->cmd, 3, 1, 0, 0);
+    vkCmdEndRendering(rc->cmd);
 }

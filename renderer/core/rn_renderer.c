@@ -427,6 +427,7 @@ static rn_status render_sub_frame(rn_renderer *r, rn_frame_ctx *fc, double *cpu_
     fc->bb_set_mask = 0;
     fc->last_sub_frame = fc->sub_frame + 1 == fc->sub_frames;
     rn_graph_reset(g);
+    rn_graph_set_frame_size(g, fc->width, fc->height);
     fill_frame_ubo(r, fc, fc->sub_frame);
     RN_TRY(run_passes(r, fc, STEP_DECLARE));
     if (!rn_graph_compile(g)) {

@@ -96,8 +96,8 @@ static void record(const rn_record_ctx *rc, void *state, void *data) {
     const rn_frame_ctx *fc = rc->fc;
     rn_renderer *r = rc->r;
     rn_gpu_scene *sc = &r->scenes[fc->params->scene];
-    rn_attach c = {.res = d->hdr, .load = VK_ATTACHMENT_LOAD_OP_LOAD};
-    rn_begin_rendering(r, cmd, &c, 1, NULL, false, fc->width, fc->height);
+    rn_res c = d->hdr;
+    rn_begin_rendering(rc, &c, 1, RN_GRAPH_NONE, fc->width, fc->height);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, s->pipe.pipeline);
     rn_write w[2] = {rn_write_frame(fc),
                      rn_write_sampled(1, rn_graph_vk_image(r, d->depth), r->samp_nearest_clamp)};
@@ -130,7 +130,7 @@ static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
         rn_graph_pass_attach(g, cp, d);
         d->copy_src = hdr;
         rn_graph_read(g, cp, hdr, RN_ACCESS_TRANSFER_SRC);
-        rn_image_desc id = {.format = RN_HDR_FORMAT, .width = fc->width, .height = fc->height};
+        rn_image_desc id = {.format = RN_HDR_FORMAT, .rel = RN_SIZE_FULL};
         d->copy_dst = hdr = rn_graph_write(g, cp, rn_graph_create_image(g, "hdr after dof", &id),
                                            RN_ACCESS_TRANSFER_DST);
     }

@@ -30,12 +30,12 @@ static void record(const rn_record_ctx *rc, void *state, void *data) {
     debug_state *s = state;
     const debug_data *d = data;
     rn_renderer *r = rc->r;
-    rn_attach c = {.res = d->out, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE};
+    rn_res c = d->out;
     rn_write w[5] = {rn_write_frame(rc->fc)};
     for (int i = 0; i < 3; i++)
         w[1 + i] = rn_write_sampled(1 + i, rn_graph_vk_image(r, d->in[i]), r->samp_nearest_clamp);
     w[4] = rn_write_sampled_array(4, rn_graph_vk_image(r, d->in[3]), r->samp_shadow);
-    rn_draw_fullscreen(r, rc->cmd, &s->pipe, &c, 1, NULL, w, 5, rc->fc->width, rc->fc->height);
+    rn_draw_fullscreen(rc, &s->pipe, &c, 1, RN_GRAPH_NONE, w, 5, rc->fc->width, rc->fc->height);
 }
 
 #define VIEWS                                                                                      \
@@ -55,7 +55,7 @@ static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
         d->in[i] = rn_bb_get(fc, ins[i]);
         rn_graph_read(g, p, d->in[i], RN_ACCESS_SAMPLED_FRAGMENT);
     }
-    rn_image_desc id = {.format = RN_LDR_FORMAT, .width = fc->width, .height = fc->height};
+    rn_image_desc id = {.format = RN_LDR_FORMAT, .rel = RN_SIZE_FULL};
     rn_res ldr = rn_graph_create_image(g, "ldr", &id);
     d->out = rn_graph_write(g, p, ldr, RN_ACCESS_COLOR_WRITE);
     rn_bb_set(fc, RN_BB_LDR, d->out);

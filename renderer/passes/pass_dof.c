@@ -362,9 +362,8 @@ static void record_prepare(const rn_record_ctx *rc, void *state, void *data) {
     VkCommandBuffer cmd = rc->cmd;
     const rn_frame_ctx *fc = rc->fc;
     rn_renderer *r = rc->r;
-    rn_attach c[2] = {{.res = d->half_colour, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE},
-                      {.res = d->half_cocz, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE}};
-    rn_begin_rendering(r, cmd, c, 2, NULL, false, d->hw, d->hh);
+    rn_res c[2] = {d->half_colour, d->half_cocz};
+    rn_begin_rendering(rc, c, 2, RN_GRAPH_NONE, d->hw, d->hh);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, s->prepare.pipeline);
     rn_write w[4] = {rn_write_frame(fc),
                      rn_write_sampled(1, rn_graph_vk_image(r, d->in_hdr), r->samp_nearest_clamp),
@@ -383,9 +382,8 @@ static void record_classify(const rn_record_ctx *rc, void *state, void *data) {
     VkCommandBuffer cmd = rc->cmd;
     const rn_frame_ctx *fc = rc->fc;
     rn_renderer *r = rc->r;
-    rn_attach c[2] = {{.res = d->block, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE},
-                      {.res = d->block_sum, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE}};
-    rn_begin_rendering(r, cmd, c, 2, NULL, false, (d->hw + 1) / 2, (d->hh + 1) / 2);
+    rn_res c[2] = {d->block, d->block_sum};
+    rn_begin_rendering(rc, c, 2, RN_GRAPH_NONE, (d->hw + 1) / 2, (d->hh + 1) / 2);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, s->classify.pipeline);
     rn_write w[4] = {
         rn_write_frame(fc),
@@ -405,8 +403,8 @@ static void record_scatter(const rn_record_ctx *rc, void *state, void *data) {
     VkCommandBuffer cmd = rc->cmd;
     const rn_frame_ctx *fc = rc->fc;
     rn_renderer *r = rc->r;
-    rn_attach c = {.res = d->layers, .load = VK_ATTACHMENT_LOAD_OP_CLEAR};
-    rn_begin_rendering(r, cmd, &c, 1, NULL, false, 2 * d->hw, d->hh);
+    rn_res c = d->layers;
+    rn_begin_rendering(rc, &c, 1, RN_GRAPH_NONE, 2 * d->hw, d->hh);
     VkViewport vp = {0.f, 0.f, (float)(2 * d->hw), (float)d->hh, 0.f, 1.f};
     VkRect2D sc = {{0, 0}, {2 * d->hw, d->hh}};
     vkCmdSetViewport(cmd, 0, 1, &vp);
@@ -433,8 +431,8 @@ static void record_resolve(const rn_record_ctx *rc, void *state, void *data) {
     VkCommandBuffer cmd = rc->cmd;
     const rn_frame_ctx *fc = rc->fc;
     rn_renderer *r = rc->r;
-    rn_attach c = {.res = d->out, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE};
-    rn_begin_rendering(r, cmd, &c, 1, NULL, false, fc->width, fc->height);
+    rn_res c = d->out;
+    rn_begin_rendering(rc, &c, 1, RN_GRAPH_NONE, fc->width, fc->height);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, s->resolve.pipeline);
     rn_write w[4] = {rn_write_frame(fc),
                      rn_write_sampled(1, rn_graph_vk_image(r, d->in_hdr), r->samp_nearest_clamp),
@@ -453,8 +451,8 @@ static void record_coc_view(const rn_record_ctx *rc, void *state, void *data) {
     VkCommandBuffer cmd = rc->cmd;
     const rn_frame_ctx *fc = rc->fc;
     rn_renderer *r = rc->r;
-    rn_attach c = {.res = d->view_out, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE};
-    rn_begin_rendering(r, cmd, &c, 1, NULL, false, fc->width, fc->height);
+    rn_res c = d->view_out;
+    rn_begin_rendering(rc, &c, 1, RN_GRAPH_NONE, fc->width, fc->height);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, s->coc_view.pipeline);
     rn_write w[5] = {
         rn_write_frame(fc),
@@ -471,16 +469,19 @@ static void record_coc_view(const rn_record_ctx *rc, void *state, void *data) {
 
 static void declare_prepare(dof_state *s, dof_data *d, rn_frame_ctx *fc) {
     rn_graph *g = fc->graph;
+    /* half resolution (the bench's naive references: full), the blocks half of that, sized by
+     * the graph relative to the frame */
     d->scale = s->naive ? 1 : 2;
-    d->hw = (fc->width + d->scale - 1) / d->scale;
-    d->hh = (fc->height + d->scale - 1) / d->scale;
+    rn_size_rel half = s->naive ? RN_SIZE_FULL : RN_SIZE_HALF;
+    rn_size_rel block = s->naive ? RN_SIZE_HALF : RN_SIZE_QUARTER;
+    rn_graph_rel_size(g, half, &d->hw, &d->hh);
     uint32_t p = rn_graph_add_pass(g, "dof prepare", record_prepare, s);
     rn_graph_pass_attach(g, p, d);
     d->in_hdr = rn_bb_get(fc, RN_BB_HDR);
     d->in_depth = rn_bb_get(fc, RN_BB_DEPTH_RESOLVED);
     rn_graph_read(g, p, d->in_hdr, RN_ACCESS_SAMPLED_FRAGMENT);
     rn_graph_read(g, p, d->in_depth, RN_ACCESS_SAMPLED_FRAGMENT);
-    rn_image_desc id = {.format = DOF_HALF_COLOUR_FORMAT, .width = d->hw, .height = d->hh};
+    rn_image_desc id = {.format = DOF_HALF_COLOUR_FORMAT, .rel = half};
     d->half_colour = rn_graph_write(g, p, rn_graph_create_image(g, "dof half colour", &id),
                                     RN_ACCESS_COLOR_WRITE);
     id.format = DOF_HALF_COCZ_FORMAT;
@@ -491,8 +492,7 @@ static void declare_prepare(dof_state *s, dof_data *d, rn_frame_ctx *fc) {
     rn_graph_pass_attach(g, p, d);
     rn_graph_read(g, p, d->half_colour, RN_ACCESS_SAMPLED_FRAGMENT);
     rn_graph_read(g, p, d->half_cocz, RN_ACCESS_SAMPLED_FRAGMENT);
-    rn_image_desc bd = {
-        .format = DOF_BLOCK_FORMAT, .width = (d->hw + 1) / 2, .height = (d->hh + 1) / 2};
+    rn_image_desc bd = {.format = DOF_BLOCK_FORMAT, .rel = block};
     d->block =
         rn_graph_write(g, p, rn_graph_create_image(g, "dof blocks", &bd), RN_ACCESS_COLOR_WRITE);
     bd.format = DOF_BLOCK_SUM_FORMAT;
@@ -534,7 +534,7 @@ static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
         rn_graph_read(g, p, d->half_colour, RN_ACCESS_SAMPLED_FRAGMENT);
         rn_graph_read(g, p, d->half_cocz, RN_ACCESS_SAMPLED_FRAGMENT);
         rn_graph_read(g, p, d->block, RN_ACCESS_SAMPLED_FRAGMENT);
-        rn_image_desc id = {.format = RN_LDR_FORMAT, .width = fc->width, .height = fc->height};
+        rn_image_desc id = {.format = RN_LDR_FORMAT, .rel = RN_SIZE_FULL};
         d->view_out =
             rn_graph_write(g, p, rn_graph_create_image(g, "ldr", &id), RN_ACCESS_COLOR_WRITE);
         rn_bb_set(fc, RN_BB_LDR, d->view_out);
@@ -547,15 +547,15 @@ static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
     rn_graph_read(g, p, d->block, RN_ACCESS_SAMPLED_VERTEX);
     rn_graph_read(g, p, d->block_sum, RN_ACCESS_SAMPLED_VERTEX);
     rn_image_desc ld = {.format = DOF_LAYER_FORMAT, .width = 2 * d->hw, .height = d->hh};
-    d->layers =
-        rn_graph_write(g, p, rn_graph_create_image(g, "dof layers", &ld), RN_ACCESS_COLOR_WRITE);
+    d->layers = rn_graph_write_clear(g, p, rn_graph_create_image(g, "dof layers", &ld),
+                                     RN_ACCESS_COLOR_WRITE, (VkClearValue){0});
 
     p = rn_graph_add_pass(g, "dof resolve", record_resolve, s);
     rn_graph_pass_attach(g, p, d);
     rn_graph_read(g, p, d->in_hdr, RN_ACCESS_SAMPLED_FRAGMENT);
     rn_graph_read(g, p, d->in_depth, RN_ACCESS_SAMPLED_FRAGMENT);
     rn_graph_read(g, p, d->layers, RN_ACCESS_SAMPLED_FRAGMENT);
-    rn_image_desc od = {.format = RN_HDR_FORMAT, .width = fc->width, .height = fc->height};
+    rn_image_desc od = {.format = RN_HDR_FORMAT, .rel = RN_SIZE_FULL};
     d->out = rn_graph_write(g, p, rn_graph_create_image(g, "hdr dof", &od), RN_ACCESS_COLOR_WRITE);
     rn_bb_set(fc, RN_BB_HDR, d->out);
     return RN_OK;

@@ -31,13 +31,13 @@ static void record_view(const rn_record_ctx *rc, void *state, void *data) {
     edges_state *s = state;
     const edges_data *d = data;
     rn_renderer *r = rc->r;
-    rn_attach c = {.res = d->ldr, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE};
+    rn_res c = d->ldr;
     rn_write w[5] = {rn_write_frame(rc->fc),
                      rn_write_sampled(1, rn_graph_vk_image(r, d->depth), r->samp_nearest_clamp),
                      rn_write_sampled(2, rn_graph_vk_image(r, d->normal), r->samp_nearest_clamp),
                      rn_write_sampled(3, rn_graph_vk_image(r, d->albedo), r->samp_nearest_clamp),
                      rn_write_sampled(4, rn_graph_vk_image(r, d->spec), r->samp_nearest_clamp)};
-    rn_draw_fullscreen(r, rc->cmd, &s->view, &c, 1, NULL, w, 5, rc->fc->width, rc->fc->height);
+    rn_draw_fullscreen(rc, &s->view, &c, 1, RN_GRAPH_NONE, w, 5, rc->fc->width, rc->fc->height);
 }
 
 static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
@@ -57,7 +57,7 @@ static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
     rn_graph_read(g, p, d->normal, RN_ACCESS_SAMPLED_FRAGMENT);
     rn_graph_read(g, p, d->albedo, RN_ACCESS_SAMPLED_FRAGMENT);
     rn_graph_read(g, p, d->spec, RN_ACCESS_SAMPLED_FRAGMENT);
-    rn_image_desc id = {.format = RN_LDR_FORMAT, .width = fc->width, .height = fc->height};
+    rn_image_desc id = {.format = RN_LDR_FORMAT, .rel = RN_SIZE_FULL};
     rn_res ldr = rn_graph_create_image(g, "ldr", &id);
     d->ldr = rn_graph_write(g, p, ldr, RN_ACCESS_COLOR_WRITE);
     rn_bb_set(fc, RN_BB_LDR, d->ldr);

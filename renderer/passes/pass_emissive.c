@@ -39,9 +39,7 @@ static void record(const rn_record_ctx *rc, void *state, void *data) {
     const rn_frame_ctx *fc = rc->fc;
     rn_renderer *r = rc->r;
     rn_gpu_scene *sc = &r->scenes[fc->params->scene];
-    rn_attach c = {.res = d->out, .load = VK_ATTACHMENT_LOAD_OP_LOAD};
-    rn_attach depth = {.res = d->depth, .load = VK_ATTACHMENT_LOAD_OP_LOAD};
-    rn_begin_rendering(r, cmd, &c, 1, &depth, true, fc->width, fc->height);
+    rn_begin_rendering(rc, &d->out, 1, d->depth, fc->width, fc->height);
     const rn_pipeline *p = rn_pipeline_for_samples(fc, s->pipe);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->pipeline);
     vkCmdSetDepthBias(cmd, 4.f, 0.f, 0.f); /* 4 units of the triangle's depth precision, nearer */

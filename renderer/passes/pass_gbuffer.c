@@ -90,18 +90,7 @@ static void record(const rn_record_ctx *rc, void *state, void *data) {
     const rn_frame_ctx *fc = rc->fc;
     rn_renderer *r = rc->r;
     rn_gpu_scene *sc = &r->scenes[fc->params->scene];
-    /* At 4x the colour targets are not cleared (only depth): every reader of a sample that no
-     * surface covered (depth 0) ignores its colour — lighting shades the sky there, and the
-     * 1x resolve and the edges view write zero — and clearing three 4x targets cost ~3 ms at
-     * 1280x720. At 1x the debug views and the EXR layers read the targets themselves. */
-    bool ms = fc->samples != VK_SAMPLE_COUNT_1_BIT;
-    VkAttachmentLoadOp load = ms ? VK_ATTACHMENT_LOAD_OP_DONT_CARE : VK_ATTACHMENT_LOAD_OP_CLEAR;
-    rn_attach colors[3];
-    for (int i = 0; i < 3; i++) colors[i] = (rn_attach){.res = gd->out[i], .load = load};
-    rn_attach depth = {.res = gd->out[3],
-                       .load = VK_ATTACHMENT_LOAD_OP_CLEAR,
-                       .clear = {.depthStencil = {0.f, 0}}};
-    rn_begin_rendering(r, cmd, colors, 3, &depth, false, fc->width, fc->height);
+    rn_begin_rendering(rc, gd->out, 3, gd->out[3], fc->width, fc->height);
     const rn_pipeline *p = rn_pipeline_for_samples(fc, s->pipe);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->pipeline);
     rn_write w[1] = {rn_write_frame(fc)};
@@ -116,7 +105,7 @@ static void record(const rn_record_ctx *rc, void *state, void *data) {
 static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
     (void)frame;
     rn_graph *g = fc->graph;
-    rn_image_desc id = {.width = fc->width, .height = fc->height, .samples = fc->samples};
+    rn_image_desc id = {.rel = RN_SIZE_FULL, .samples = fc->samples};
     const VkFormat fmts[4] = {RN_GBUF_ALBEDO_FORMAT, RN_GBUF_SPEC_FORMAT,
                               RN_GBUF_NORMAL_FORMAT(fc->r), RN_DEPTH_FORMAT};
     static const char *const names[4] = {"gbuffer albedo", "gbuffer specular", "gbuffer normals",
@@ -126,11 +115,20 @@ static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
     uint32_t p = rn_graph_add_pass(g, "gbuffer", record, state);
     gbuffer_data *d = rn_graph_pass_data(g, p, sizeof *d);
     if (!d) return RN_ERR_INTERNAL;
+    /* At 4x the colour targets are not cleared (only depth): every reader of a sample that no
+     * surface covered (depth 0) ignores its colour — lighting shades the sky there, and the
+     * 1x resolve and the edges view write zero — and clearing three 4x targets cost ~3 ms at
+     * 1280x720. At 1x the debug views and the EXR layers read the targets themselves. */
+    bool ms = fc->samples != VK_SAMPLE_COUNT_1_BIT;
     for (int i = 0; i < 4; i++) {
         id.format = fmts[i];
         rn_res res = rn_graph_create_image(g, names[i], &id);
-        d->out[i] =
-            rn_graph_write(g, p, res, i < 3 ? RN_ACCESS_COLOR_WRITE : RN_ACCESS_DEPTH_WRITE);
+        if (i == 3)
+            d->out[i] = rn_graph_write_clear(g, p, res, RN_ACCESS_DEPTH_WRITE,
+                                             (VkClearValue){.depthStencil = {0.f, 0}});
+        else if (!ms)
+            d->out[i] = rn_graph_write_clear(g, p, res, RN_ACCESS_COLOR_WRITE, (VkClearValue){0});
+        else d->out[i] = rn_graph_write(g, p, res, RN_ACCESS_COLOR_WRITE);
         rn_bb_set(fc, slots[i], d->out[i]);
     }
     /* single-sampled: the G-buffer itself is what readback and the 1x passes use (at 4x the

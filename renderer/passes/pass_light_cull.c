@@ -78,8 +78,7 @@ static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
     d->out = rn_graph_write(g, p, buf, RN_ACCESS_STORAGE_WRITE);
     rn_bb_set(fc, RN_BB_LIGHT_TILES, d->out);
     if (fc->samples != VK_SAMPLE_COUNT_1_BIT) {
-        rn_image_desc id = {
-            .format = VK_FORMAT_R32_SFLOAT, .width = fc->width, .height = fc->height};
+        rn_image_desc id = {.format = VK_FORMAT_R32_SFLOAT, .rel = RN_SIZE_FULL};
         rn_res z = rn_graph_create_image(g, "depth 1x", &id);
         d->depth_1x = rn_graph_write(g, p, z, RN_ACCESS_STORAGE_WRITE);
         rn_bb_set(fc, RN_BB_DEPTH_RESOLVED, d->depth_1x);

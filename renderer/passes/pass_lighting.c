@@ -176,8 +176,7 @@ static void bind_inputs(const rn_record_ctx *rc, const lighting_state *s, const 
 
 static void record_1x(const rn_record_ctx *rc, void *state, void *data) {
     const lighting_data *d = data;
-    rn_attach c = {.res = d->out, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE};
-    rn_begin_rendering(rc->r, rc->cmd, &c, 1, NULL, false, rc->fc->width, rc->fc->height);
+    rn_begin_rendering(rc, &d->out, 1, RN_GRAPH_NONE, rc->fc->width, rc->fc->height);
     bind_inputs(rc, state, d, &((lighting_state *)state)->pipe[PIPE_1X]);
     vkCmdDraw(rc->cmd, 3, 1, 0, 0);
     vkCmdEndRendering(rc->cmd);
@@ -202,12 +201,8 @@ static void record_pass(const rn_record_ctx *rc, lighting_state *s, const lighti
                         int pipe) {
     VkCommandBuffer cmd = rc->cmd;
     if (s->stats && d->stats) vkCmdResetQueryPool(cmd, s->stats, 0, 2);
-    rn_attach c = {.res = d->out, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE};
-    rn_attach st = {.res = d->stencil,
-                    .load = VK_ATTACHMENT_LOAD_OP_CLEAR,
-                    .clear = {.depthStencil = {0.f, 0}}};
     bool stencil = pipe == PIPE_PIXEL;
-    rn_begin_rendering(rc->r, cmd, &c, 1, stencil ? &st : NULL, false, rc->fc->width,
+    rn_begin_rendering(rc, &d->out, 1, stencil ? d->stencil : RN_GRAPH_NONE, rc->fc->width,
                        rc->fc->height);
     bind_inputs(rc, s, d, &s->pipe[pipe]);
     if (stencil) vkCmdSetStencilReference(cmd, VK_STENCIL_FACE_FRONT_AND_BACK, 1);
@@ -302,18 +297,16 @@ static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
                                    s);
     rn_graph_pass_attach(g, p, d);
     read_inputs(g, d, p, false);
-    rn_image_desc hd = {
-        .format = RN_HDR_FORMAT, .width = fc->width, .height = fc->height, .samples = fc->samples};
+    rn_image_desc hd = {.format = RN_HDR_FORMAT, .rel = RN_SIZE_FULL, .samples = fc->samples};
     d->out = rn_graph_write(g, p, rn_graph_create_image(g, ms ? "hdr 4x" : "hdr", &hd),
                             RN_ACCESS_COLOR_WRITE);
     if (ms) f->pass[reference ? 1 : 0] = p;
     if (ms && !reference) {
-        rn_image_desc sd = {.format = RN_EDGE_STENCIL_FORMAT,
-                            .width = fc->width,
-                            .height = fc->height,
-                            .samples = fc->samples};
+        rn_image_desc sd = {
+            .format = RN_EDGE_STENCIL_FORMAT, .rel = RN_SIZE_FULL, .samples = fc->samples};
         rn_res st = rn_graph_create_image(g, "pass-1 stencil", &sd);
-        d->stencil = rn_graph_write(g, p, st, RN_ACCESS_DEPTH_WRITE);
+        d->stencil = rn_graph_write_clear(g, p, st, RN_ACCESS_DEPTH_WRITE,
+                                          (VkClearValue){.depthStencil = {0.f, 0}});
         /* the edge list: worst case every pixel is an edge */
         rn_res list = rn_graph_create_buffer(
             g, "edge list", RN_EDGE_LIST_HEADER + 4 * (uint64_t)fc->width * fc->height);

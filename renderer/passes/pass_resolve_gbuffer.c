@@ -33,12 +33,11 @@ static void record(const rn_record_ctx *rc, void *state, void *data) {
     rg_state *s = state;
     const rg_data *d = data;
     rn_renderer *r = rc->r;
-    rn_attach c[2] = {{.res = d->out[0], .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE},
-                      {.res = d->out[1], .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE}};
+    rn_res c[2] = {d->out[0], d->out[1]};
     rn_write w[4] = {rn_write_frame(rc->fc)};
     for (int i = 0; i < 3; i++)
         w[1 + i] = rn_write_sampled(1 + i, rn_graph_vk_image(r, d->in[i]), r->samp_nearest_clamp);
-    rn_draw_fullscreen(r, rc->cmd, &s->pipe, c, 2, NULL, w, 4, rc->fc->width, rc->fc->height);
+    rn_draw_fullscreen(rc, &s->pipe, c, 2, RN_GRAPH_NONE, w, 4, rc->fc->width, rc->fc->height);
 }
 
 static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
@@ -57,7 +56,7 @@ static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
         rn_graph_read(g, p, d->in[i], RN_ACCESS_SAMPLED_FRAGMENT);
     }
     for (int i = 0; i < 2; i++) {
-        rn_image_desc id = {.format = fmts[i], .width = fc->width, .height = fc->height};
+        rn_image_desc id = {.format = fmts[i], .rel = RN_SIZE_FULL};
         rn_res res = rn_graph_create_image(g, names[i], &id);
         d->out[i] = rn_graph_write(g, p, res, RN_ACCESS_COLOR_WRITE);
         rn_bb_set(fc, outs[i], d->out[i]);

@@ -28,10 +28,10 @@ static void record(const rn_record_ctx *rc, void *state, void *data) {
     rh_state *s = state;
     const rh_data *d = data;
     rn_renderer *r = rc->r;
-    rn_attach c = {.res = d->out, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE};
+    rn_res c = d->out;
     rn_write w[2] = {rn_write_frame(rc->fc),
                      rn_write_sampled(1, rn_graph_vk_image(r, d->in), r->samp_nearest_clamp)};
-    rn_draw_fullscreen(r, rc->cmd, &s->pipe, &c, 1, NULL, w, 2, rc->fc->width, rc->fc->height);
+    rn_draw_fullscreen(rc, &s->pipe, &c, 1, RN_GRAPH_NONE, w, 2, rc->fc->width, rc->fc->height);
 }
 
 static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
@@ -43,7 +43,7 @@ static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
     if (!d) return RN_ERR_INTERNAL;
     d->in = rn_bb_get(fc, RN_BB_HDR);
     rn_graph_read(g, p, d->in, RN_ACCESS_SAMPLED_FRAGMENT);
-    rn_image_desc id = {.format = RN_HDR_FORMAT, .width = fc->width, .height = fc->height};
+    rn_image_desc id = {.format = RN_HDR_FORMAT, .rel = RN_SIZE_FULL};
     rn_res res = rn_graph_create_image(g, "hdr 1x", &id);
     d->out = rn_graph_write(g, p, res, RN_ACCESS_COLOR_WRITE);
     rn_bb_set(fc, RN_BB_HDR, d->out);

@@ -61,14 +61,15 @@ static void record(const rn_record_ctx *rc, void *state, void *data) {
     rn_gpu_scene *sc = &r->scenes[fc->params->scene];
     rn_image *img = rn_graph_vk_image(r, d->out);
     uint32_t layers = img->desc.layers;
+    rn_graph_attachment ops = rn_attachment_ops(rc, d->out); /* clear to 1, store */
     for (uint32_t l = 0; l < layers; l++) {
         VkRenderingAttachmentInfo da = {
             .sType = VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO,
             .imageView = layers > 1 ? img->layer_views[l] : img->view,
-            .imageLayout = VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL,
-            .loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR,
-            .storeOp = VK_ATTACHMENT_STORE_OP_STORE,
-            .clearValue = {.depthStencil = {1.f, 0}},
+            .imageLayout = ops.layout,
+            .loadOp = ops.load,
+            .storeOp = ops.store,
+            .clearValue = ops.clear,
         };
         VkRenderingInfo ri = {
             .sType = VK_STRUCTURE_TYPE_RENDERING_INFO,
@@ -174,7 +175,8 @@ static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
     uint32_t p = rn_graph_add_pass(g, "shadow", record, s);
     shadow_data *d = rn_graph_pass_data(g, p, sizeof *d);
     if (!d) return RN_ERR_INTERNAL;
-    d->out = rn_graph_write(g, p, img, RN_ACCESS_DEPTH_WRITE);
+    d->out = rn_graph_write_clear(g, p, img, RN_ACCESS_DEPTH_WRITE,
+                                  (VkClearValue){.depthStencil = {1.f, 0}});
     rn_bb_set(fc, RN_BB_SHADOW, d->out);
     if (f->on) {
         /* maps being rendered over are no longer the old lights' (valid again in finish) */

@@ -29,12 +29,12 @@ static void record(const rn_record_ctx *rc, void *state, void *data) {
     tonemap_state *s = state;
     const tonemap_data *d = data;
     rn_renderer *r = rc->r;
-    rn_attach c = {.res = d->out, .load = VK_ATTACHMENT_LOAD_OP_DONT_CARE};
+    rn_res c = d->out;
     rn_write w[3] = {
         rn_write_frame(rc->fc),
         rn_write_sampled(1, rn_graph_vk_image(r, d->in), r->samp_nearest_clamp),
         rn_write_buffer(2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, rn_graph_vk_buffer(r, d->exposure))};
-    rn_draw_fullscreen(r, rc->cmd, &s->pipe, &c, 1, NULL, w, 3, rc->fc->width, rc->fc->height);
+    rn_draw_fullscreen(rc, &s->pipe, &c, 1, RN_GRAPH_NONE, w, 3, rc->fc->width, rc->fc->height);
 }
 
 static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
@@ -48,7 +48,7 @@ static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
     d->exposure = rn_bb_get(fc, RN_BB_EXPOSURE);
     rn_graph_read(g, p, d->in, RN_ACCESS_SAMPLED_FRAGMENT);
     rn_graph_read(g, p, d->exposure, RN_ACCESS_STORAGE_READ_FRAGMENT);
-    rn_image_desc id = {.format = RN_LDR_FORMAT, .width = fc->width, .height = fc->height};
+    rn_image_desc id = {.format = RN_LDR_FORMAT, .rel = RN_SIZE_FULL};
     rn_res ldr = rn_graph_create_image(g, "ldr", &id);
     d->out = rn_graph_write(g, p, ldr, RN_ACCESS_COLOR_WRITE);
     rn_bb_set(fc, RN_BB_LDR, d->out);

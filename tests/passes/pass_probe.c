@@ -22,8 +22,7 @@ static rn_status create(rn_renderer *r, void **state) {
 static void record_effect(const rn_record_ctx *rc, void *state, void *data) {
     (void)state;
     const probe_data *d = data;
-    rn_attach c = {.res = d->target, .load = VK_ATTACHMENT_LOAD_OP_LOAD};
-    rn_begin_rendering(rc->r, rc->cmd, &c, 1, NULL, false, rc->fc->width, rc->fc->height);
+    rn_begin_rendering(rc, &d->target, 1, RN_GRAPH_NONE, rc->fc->width, rc->fc->height);
     VkClearAttachment ca = {.aspectMask = VK_IMAGE_ASPECT_COLOR_BIT,
                             .colorAttachment = 0,
                             .clearValue = {.color = {.float32 = {4.f, 0.f, 4.f, 1.f}}}};
@@ -35,10 +34,7 @@ static void record_effect(const rn_record_ctx *rc, void *state, void *data) {
 static void record_view(const rn_record_ctx *rc, void *state, void *data) {
     (void)state;
     const probe_data *d = data;
-    rn_attach c = {.res = d->target,
-                   .load = VK_ATTACHMENT_LOAD_OP_CLEAR,
-                   .clear = {.color = {.float32 = {0.25f, 0.5f, 0.75f, 1.f}}}};
-    rn_begin_rendering(rc->r, rc->cmd, &c, 1, NULL, false, rc->fc->width, rc->fc->height);
+    rn_begin_rendering(rc, &d->target, 1, RN_GRAPH_NONE, rc->fc->width, rc->fc->height);
     vkCmdEndRendering(rc->cmd);
 }
 
@@ -60,9 +56,10 @@ static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
         uint32_t p = rn_graph_add_pass(g, "probe view", record_view, state);
         probe_data *d = rn_graph_pass_data(g, p, sizeof *d);
         if (!d) return RN_ERR_INTERNAL;
-        rn_image_desc id = {.format = RN_LDR_FORMAT, .width = fc->width, .height = fc->height};
-        d->target =
-            rn_graph_write(g, p, rn_graph_create_image(g, "ldr", &id), RN_ACCESS_COLOR_WRITE);
+        rn_image_desc id = {.format = RN_LDR_FORMAT, .rel = RN_SIZE_FULL};
+        VkClearValue probe = {.color = {.float32 = {0.25f, 0.5f, 0.75f, 1.f}}};
+        d->target = rn_graph_write_clear(g, p, rn_graph_create_image(g, "ldr", &id),
+                                         RN_ACCESS_COLOR_WRITE, probe);
         rn_bb_set(fc, RN_BB_LDR, d->target);
     }
     return RN_OK;

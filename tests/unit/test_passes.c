@@ -125,9 +125,7 @@ static void test_views_from_the_list(void) {
     }
 }
 
-static void quiet(void *u, rn_log_level l, const char *m) {
-    (void)u, (void)l, (void)m;
-}
+static void quiet(void *u, rn_log_level l, const char *m) { (void)u, (void)l, (void)m; }
 
 static void test_blackboard_checks(void) {
     rn_renderer *r = calloc(1, sizeof *r);
