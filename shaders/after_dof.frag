@@ -32,7 +32,7 @@ float streak(vec2 p) {
 void main() {
     Material m = materials[pc.material];
     uint flags = uint(m.tex.w);
-    vec3 e = (flags & MAT_EMISSIVE) != 0u ? m.emissive.rgb : vec3(0.0);
+    vec3 e = (flags & NC_GPU_MAT_EMISSIVE) != 0u ? m.emissive.rgb : vec3(0.0);
     float k = v_ext.x > 4.0 * v_ext.y ? streak(v_p) : glow(v_p);
     vec3 c = e * k;
     if (m.tex.z >= 0) c = e * texture(tex_srgb, vec3(v_p * 0.5 + 0.5, float(m.tex.z))).rgb;

@@ -1,58 +1,26 @@
-// common.glsl — declarations every nocturne shader shares: the per-frame uniform block
-// (mirrors rn_gpu_frame in renderer/core/rn_internal.h; keep in sync), the material record,
-// encodings of the G-buffer, colour helpers.
+// common.glsl — declarations every nocturne shader shares: the per-frame uniform block and the
+// constants the CPU shares (both from gpu_shared.h, one definition with the C side), encodings of
+// the G-buffer, colour helpers.
 #ifndef NC_COMMON_GLSL
 #define NC_COMMON_GLSL
 
-#define MAX_LIGHTS 16
+#include "gpu_shared.h"
+
 #define PI 3.14159265358979
 
-struct Light {
-    vec4 pos_radius;   // xyz, source radius
-    vec4 dir_type;     // spot direction, type (0 spot, 1 point)
-    vec4 color;        // rgb = colour * candela, w = range
-    vec4 cone;         // cos outer, cos inner, shadow layer (-1 none), spare
-    mat4 shadow_mat;   // world -> shadow clip
-};
-
 layout(std140, set = 0, binding = 0) uniform Frame {
-    mat4 view, proj, view_proj, inv_view_proj;
-    vec4 cam_pos;      // xyz, w = time
-    vec4 resolution;   // w, h, 1/w, 1/h
-    vec4 jitter;       // xy pixel jitter, z sub-frame, w sub-frames
-    vec4 exposure;     // x scale, y ev100, z auto, w tonemap on
-    vec4 sky_zenith, sky_horizon, ambient;
-    vec4 lens;         // focus m, f-stop, focal mm, coc px per mm on the sensor
-    uvec4 flags;       // x effects, y view, z light count, w seed
-    vec4 near_far;     // near, shadow bias
-    vec4 cam_axis;     // xyz: the camera's forward direction (world), w unused
-    Light lights[MAX_LIGHTS];
+    NC_GPU_MEMBERS(NC_GPU_FRAME_FIELDS)
 } frame;
 
-// effect bits (nc_effect order)
-#define FX_TESSELLATION 0
-#define FX_HAIR 1
-#define FX_MSAA 2
-#define FX_SSS 3
-#define FX_SHADOWS 4
-#define FX_IBL 5
-#define FX_PLANAR 6
-#define FX_BILLBOARD 7
-#define FX_REFL_SHADOWS 8
-#define FX_WET 9
-#define FX_RAIN 10
-#define FX_DOF 11
-#define FX_TONEMAP 12
+// e: an NC_GPU_FX_* bit position
 bool fx(int e) { return (frame.flags.x & (1u << uint(e))) != 0u; }
 
-// material flags (rn_scene.h)
-#define MAT_SKIN 1u
-#define MAT_EMISSIVE 2u
-#define MAT_WET 4u
-#define MAT_AFTER_DOF 8u
-#define MAT_EYE 16u
-#define MAT_HAIR 32u
-#define MAT_UNLIT 64u
+// Light.dir_type.w holds the light's type as a float: a spot below halfway between the two
+#define LIGHT_TYPE_SPLIT (0.5 * float(NC_GPU_LIGHT_SPOT + NC_GPU_LIGHT_POINT))
+#define LIGHT_IS_SPOT(L) ((L).dir_type.w < LIGHT_TYPE_SPLIT)
+#define LIGHT_IS_POINT(L) ((L).dir_type.w >= LIGHT_TYPE_SPLIT)
+// every light of the frame block (a tile's mask when none is culled)
+#define LIGHT_MASK_ALL ((1u << uint(NC_GPU_MAX_LIGHTS)) - 1u)
 
 // Octahedral normal encoding into [-1,1]^2.
 vec2 oct_encode(vec3 n) {

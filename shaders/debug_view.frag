@@ -11,23 +11,19 @@ layout(set = 0, binding = 1) uniform sampler2D g_albedo;
 layout(set = 0, binding = 2) uniform sampler2D g_normal;
 layout(set = 0, binding = 3) uniform sampler2D g_depth;
 layout(set = 0, binding = 4) uniform sampler2DArrayShadow g_shadow;
-#define VIEW_ALBEDO 1u
-#define VIEW_NORMAL 2u
-#define VIEW_DEPTH 3u
-#define VIEW_SHADOW 7u
 void main() {
     ivec2 pix = ivec2(gl_FragCoord.xy);
     float d = texelFetch(g_depth, pix, 0).r;
     uint view = frame.flags.y;
     vec3 c = vec3(0.0);
-    if (view == VIEW_ALBEDO) {
+    if (view == NC_GPU_VIEW_ALBEDO) {
         c = linear_to_srgb(albedo_decode(texelFetch(g_albedo, pix, 0).rgb));
-    } else if (view == VIEW_NORMAL) {
+    } else if (view == NC_GPU_VIEW_NORMAL) {
         c = d > 0.0 ? oct_decode(texelFetch(g_normal, pix, 0).xy) * 0.5 + 0.5 : vec3(0.0);
-    } else if (view == VIEW_DEPTH) {
+    } else if (view == NC_GPU_VIEW_DEPTH) {
         float z = linear_depth(d);
         c = vec3(d > 0.0 ? clamp(1.0 - log2(z / frame.near_far.x) / 16.0, 0.0, 1.0) : 0.0);
-    } else if (view == VIEW_SHADOW) {
+    } else if (view == NC_GPU_VIEW_SHADOW) {
         if (d > 0.0) {
             vec2 uv = (vec2(pix) + 0.5) * frame.resolution.zw;
             vec3 p = world_from_depth(uv, d);
@@ -39,8 +35,11 @@ void main() {
                 vec3 l;
                 float e = light_illuminance(L, p, l);
                 if (e <= 0.0 || dot(n, l) <= 0.0) continue;
-                float sh = fx(FX_SHADOWS) ? shadow_factor(g_shadow, int(L.cone.z), L.shadow_mat, p, n, l, uvec2(pix)) : 1.0;
-                float cone = L.dir_type.w < 0.5 ? smoothstep(L.cone.x, L.cone.y, dot(-l, L.dir_type.xyz)) : 1.0;
+                float sh = fx(NC_GPU_FX_SHADOWS)
+                               ? shadow_factor(g_shadow, int(L.cone.z), L.shadow_mat, p, n, l, uvec2(pix))
+                               : 1.0;
+                float cone =
+                    LIGHT_IS_SPOT(L) ? smoothstep(L.cone.x, L.cone.y, dot(-l, L.dir_type.xyz)) : 1.0;
                 lit += sh * cone * e;
                 total += cone * e;
             }

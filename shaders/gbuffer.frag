@@ -49,7 +49,7 @@ void main() {
     float power = m.spec.a;
     vec3 n_spec = n;
     float water = 0.0;
-    if ((flags & MAT_WET) != 0u && fx(FX_WET)) {
+    if ((flags & NC_GPU_MAT_WET) != 0u && fx(NC_GPU_FX_WET)) {
         float wet = clamp(m.albedo.a + puddle, 0.0, 1.0);
         // standing water where the puddle mask is set, thicker in low areas
         water = smoothstep(0.15, 0.6, puddle * (1.2 - height));
@@ -63,11 +63,11 @@ void main() {
         f0 = mix(f0, vec3(0.02), water);
         albedo *= mix(1.0, 0.6, water);
     }
-    if ((flags & MAT_UNLIT) != 0u) { albedo = vec3(0.0); f0 = vec3(0.0); }
+    if ((flags & NC_GPU_MAT_UNLIT) != 0u) { albedo = vec3(0.0); f0 = vec3(0.0); }
     // alpha: which mesh this sample belongs to, so MSAA edge
     // detection also finds intersections closer than any depth threshold (eyelid over eyeball),
     // and the SSS bit for the skin pass
-    uint id = (pc.surface % 127u) + 1u + ((flags & MAT_SKIN) != 0u ? 128u : 0u);
+    uint id = (pc.surface % 127u) + 1u + ((flags & NC_GPU_MAT_SKIN) != 0u ? 128u : 0u);
     o_albedo = vec4(albedo_encode(albedo), float(id) / 255.0);
     o_spec = vec4(sqrt(clamp(f0, 0.0, 1.0)), spec_power_encode(power));
     o_normal = vec4(oct_encode(n), oct_encode(n_spec));

@@ -1,23 +1,211 @@
-/* gpu_shared.h — constants shared by shaders (GLSL, #include) and the passes that size their
- * buffers and images (C): one definition, so the two cannot disagree. Plain integer #defines
- * only (valid in both languages). */
+/* gpu_shared.h — everything the CPU and the shaders share, defined once: every shader includes
+ * it (GLSL, through common.glsl) and so does the renderer (C). Constants are plain integer
+ * #defines (valid in both languages). Structs (the frame uniform block, its lights, the material
+ * record of the scene SSBO) are written once, as lists of (type, name) members that each language
+ * expands into its own declaration: C gets float[4] where GLSL gets vec4. Checked three ways:
+ * below, _Static_asserts prove every C member sits where std140 / std430 puts it; the C side's
+ * enums (NC_FX_*, NC_VIEW_*, RN_MAT_*, RN_LIGHT_*) are asserted equal to these values in
+ * renderer/core/rn_gpu_shared.c; and unit.gpu_shared compares the C offsets with glslang's own
+ * (the Offset decorations of the compiled SPIR-V). */
 #ifndef NC_GPU_SHARED_H
 #define NC_GPU_SHARED_H
 
-/* The MSAA edge list (edge_list.comp, lighting_edges.comp): a 16-byte count, then
- * NC_EDGE_WINDOWS dispatch commands of 16 bytes (x, y, z, pad), one per window of
- * NC_EDGE_WINDOW_GROUPS groups of NC_EDGE_GROUP_PIXELS pixels (4 samples each), then the pixels
- * (x | y << 16); 9 windows cover the largest frame, 4096 x 2048. */
+/* ---- limits ---- */
+
+/* Lights in the frame block; a tile's light mask is one uint (light_cull.comp), built with
+ * (1u << count) - 1u, so fewer than 32. */
+#define NC_GPU_MAX_LIGHTS 16
+/* Shadow-map layers; a light's layer is its cone.z, NC_GPU_SHADOW_NONE for none. */
+#define NC_GPU_MAX_SHADOWS 8
+#define NC_GPU_SHADOW_NONE (-1)
+
+/* ---- frame.flags.x: effect bits (bit i = nc_effect i, api/nc_params.h) ---- */
+
+#define NC_GPU_FX_TESSELLATION 0
+#define NC_GPU_FX_HAIR 1
+#define NC_GPU_FX_MSAA 2
+#define NC_GPU_FX_SSS 3
+#define NC_GPU_FX_SHADOWS 4
+#define NC_GPU_FX_IBL 5
+#define NC_GPU_FX_PLANAR_REFLECTIONS 6
+#define NC_GPU_FX_BILLBOARD_REFLECTIONS 7
+#define NC_GPU_FX_REFLECTION_SHADOWS 8
+#define NC_GPU_FX_WET 9
+#define NC_GPU_FX_RAIN 10
+#define NC_GPU_FX_DOF 11
+#define NC_GPU_FX_TONEMAP 12
+#define NC_GPU_FX_COUNT 13
+
+/* ---- frame.flags.y: the debug view (nc_view, api/nc_params.h) ---- */
+
+#define NC_GPU_VIEW_FINAL 0u
+#define NC_GPU_VIEW_ALBEDO 1u
+#define NC_GPU_VIEW_NORMAL 2u
+#define NC_GPU_VIEW_DEPTH 3u
+#define NC_GPU_VIEW_EDGES 4u
+#define NC_GPU_VIEW_SSS 5u
+#define NC_GPU_VIEW_COC 6u
+#define NC_GPU_VIEW_SHADOW 7u
+#define NC_GPU_VIEW_REFLECTIONS 8u
+#define NC_GPU_VIEW_COUNT 9u
+
+/* ---- Material.tex.w: material flags (RN_MAT_*, renderer/scene/rn_scene.h) ---- */
+
+#define NC_GPU_MAT_SKIN 1u
+#define NC_GPU_MAT_EMISSIVE 2u
+#define NC_GPU_MAT_WET 4u
+#define NC_GPU_MAT_AFTER_DOF 8u
+#define NC_GPU_MAT_EYE 16u
+#define NC_GPU_MAT_HAIR 32u
+#define NC_GPU_MAT_UNLIT 64u
+
+/* ---- Light.dir_type.w: the light's type (rn_light_type), stored as a float ---- */
+
+#define NC_GPU_LIGHT_SPOT 0
+#define NC_GPU_LIGHT_POINT 1
+
+/* ---- the MSAA edge list ---- */
+
+/* edge_list.comp, lighting_edges.comp: a 16-byte count, then NC_EDGE_WINDOWS dispatch commands
+ * of 16 bytes (x, y, z, pad), one per window of NC_EDGE_WINDOW_GROUPS groups of
+ * NC_EDGE_GROUP_PIXELS pixels (4 samples each), then the pixels (x | y << 16); 9 windows cover
+ * the largest frame, 4096 x 2048. */
 #define NC_EDGE_WINDOWS 9
 #define NC_EDGE_WINDOW_GROUPS 65535
 #define NC_EDGE_GROUP_PIXELS 16
 
-/* The DoF quad normalisation table (pass_dof.c bokeh_norm_table, dof.glsl dof_quad_side):
- * quad sides 1 + i / NC_DOF_NORM_STEPS texels up to NC_DOF_NORM_MAX_SIDE, rows = 4 x 4
- * quarter-texel phases of the centre, row NC_DOF_NORM_ROW_CENTRED = phase (1/2, 1/2). */
+/* ---- the DoF quad normalisation table ---- */
+
+/* pass_dof.c bokeh_norm_table, dof.glsl dof_quad_side: quad sides 1 + i / NC_DOF_NORM_STEPS
+ * texels up to NC_DOF_NORM_MAX_SIDE, rows = 4 x 4 quarter-texel phases of the centre, row
+ * NC_DOF_NORM_ROW_CENTRED = phase (1/2, 1/2). */
 #define NC_DOF_NORM_STEPS 16
 #define NC_DOF_NORM_MAX_SIDE 32
 #define NC_DOF_NORM_ROWS 16
 #define NC_DOF_NORM_ROW_CENTRED 10
+
+/* ---- structs: F(S, type, name) per member, in layout order ----
+ * Member types: vec4, uvec4, ivec4, mat4 (column-major) and light_array (Light[MAX_LIGHTS]).
+ * They lay out the same in std140 and std430 and have no padding in C; a type whose C and std140
+ * layouts differ (float, vec2, vec3, arrays of scalars) has no expansion below, so it does not
+ * compile until one is written (and checked). */
+
+/* One light of the frame block. */
+#define NC_GPU_LIGHT_FIELDS(F, S)                                                                  \
+    F(S, vec4, pos_radius) /* xyz position, w source radius (m) */                                 \
+    F(S, vec4, dir_type)   /* xyz spot direction (unit), w NC_GPU_LIGHT_SPOT / _POINT */           \
+    F(S, vec4, color)      /* rgb = colour * intensity (cd), w = range (m) */                      \
+    F(S, vec4, cone)       /* cos outer, cos inner, shadow layer or NC_GPU_SHADOW_NONE, unused */  \
+    F(S, mat4, shadow_mat) /* world -> shadow clip */
+
+/* The per-frame uniform block (std140, set 0 binding 0): GLSL `frame`, C rn_gpu_frame. */
+#define NC_GPU_FRAME_FIELDS(F, S)                                                                  \
+    F(S, mat4, view)                                                                               \
+    F(S, mat4, proj)                                                                               \
+    F(S, mat4, view_proj)                                                                          \
+    F(S, mat4, inv_view_proj)                                                                      \
+    F(S, vec4, cam_pos)     /* xyz, w = time (s) */                                                \
+    F(S, vec4, resolution)  /* w, h, 1/w, 1/h */                                                   \
+    F(S, vec4, jitter)      /* xy pixel jitter, z sub-frame, w sub-frames */                       \
+    F(S, vec4, exposure)    /* x scale, y ev100, z auto (1/0), w tonemap on */                     \
+    F(S, vec4, sky_zenith)  /* rgb cd/m^2 */                                                       \
+    F(S, vec4, sky_horizon) /* rgb cd/m^2 */                                                       \
+    F(S, vec4, ambient)     /* rgb uniform fill */                                                 \
+    F(S, vec4, lens)        /* focus m, f-stop, focal mm, coc px per mm on the sensor */           \
+    F(S, uvec4, flags)      /* x effect bits, y view, z light count, w seed */                     \
+    F(S, vec4, near_far)    /* near, shadow bias, unused, unused */                                \
+    F(S, vec4, cam_axis)    /* xyz the camera's forward direction (world), w unused */             \
+    F(S, light_array, lights)
+
+/* One material of the scene SSBO (std430, set 1 binding 0, `materials[]`). */
+#define NC_GPU_MATERIAL_FIELDS(F, S)                                                               \
+    F(S, vec4, albedo)   /* rgb linear tint, a = base wetness */                                   \
+    F(S, vec4, spec)     /* rgb F0, a = specular power */                                          \
+    F(S, vec4, emissive) /* rgb cd/m^2, a = uv scale */                                            \
+    F(S, vec4, sss)      /* rgb scatter colour, a = radius (m) */                                  \
+    F(S, ivec4, tex)     /* albedo layer, normal layer, emissive layer, NC_GPU_MAT_* flags */
+
+/* The members of one of the lists above, declared in the including language. */
+#define NC_GPU_MEMBERS(FIELDS) FIELDS(NC_GPU_DECLARE, _)
+#define NC_GPU_DECLARE(S, type, name) NC_GPU_TYPE_##type(name);
+
+#ifdef __STDC_VERSION__ /* C */
+#include <stddef.h>
+#include <stdint.h>
+
+#define NC_GPU_TYPE_vec4(n) float n[4]
+#define NC_GPU_TYPE_uvec4(n) uint32_t n[4]
+#define NC_GPU_TYPE_ivec4(n) int32_t n[4]
+#define NC_GPU_TYPE_mat4(n) float n[16] /* column-major */
+#define NC_GPU_TYPE_light_array(n) rn_gpu_light n[NC_GPU_MAX_LIGHTS]
+
+typedef struct rn_gpu_light {
+    NC_GPU_MEMBERS(NC_GPU_LIGHT_FIELDS)
+} rn_gpu_light;
+
+typedef struct rn_gpu_frame {
+    NC_GPU_MEMBERS(NC_GPU_FRAME_FIELDS)
+} rn_gpu_frame;
+
+typedef struct rn_gpu_material {
+    NC_GPU_MEMBERS(NC_GPU_MATERIAL_FIELDS)
+} rn_gpu_material;
+
+/* std140 (and, for these types, std430) size and base alignment of each member type; a struct
+ * is its members' sizes rounded up to 16 (its alignment, and its stride in an array). */
+#define NC_STD140_SIZE_vec4 16
+#define NC_STD140_ALIGN_vec4 16
+#define NC_STD140_SIZE_uvec4 16
+#define NC_STD140_ALIGN_uvec4 16
+#define NC_STD140_SIZE_ivec4 16
+#define NC_STD140_ALIGN_ivec4 16
+#define NC_STD140_SIZE_mat4 64 /* four vec4 columns */
+#define NC_STD140_ALIGN_mat4 16
+#define NC_STD140_SIZE_light_array (NC_GPU_MAX_LIGHTS * NC_STD140_SIZE_light)
+#define NC_STD140_ALIGN_light_array 16
+#define NC_STD140_PLUS_SIZE(S, type, name) +NC_STD140_SIZE_##type
+#define NC_STD140_STRUCT_SIZE(FIELDS) (((0 FIELDS(NC_STD140_PLUS_SIZE, _)) + 15) / 16 * 16)
+/* a struct nested in another: its own summing macro (a macro does not expand inside itself) */
+#define NC_STD140_PLUS_MEMBER_SIZE(S, type, name) +NC_STD140_SIZE_##type
+#define NC_STD140_SIZE_light                                                                       \
+    (((0 NC_GPU_LIGHT_FIELDS(NC_STD140_PLUS_MEMBER_SIZE, _)) + 15) / 16 * 16)
+
+/* Every member: the std140 size, at an offset that is a multiple of its std140 alignment; and
+ * the struct: the sum of its members (no C padding) rounded to 16. Together: member k's C offset
+ * is the sum of the sizes before it, which std140 rounds up to k's alignment, a no-op since that
+ * sum is a multiple of it. So every C offset equals the std140 offset. */
+#define NC_GPU_CHECK_MEMBER(S, type, name)                                                         \
+    _Static_assert(sizeof(((S *)0)->name) == NC_STD140_SIZE_##type,                                \
+                   #S "." #name ": not its std140 size");                                          \
+    _Static_assert(offsetof(S, name) % NC_STD140_ALIGN_##type == 0,                                \
+                   #S "." #name ": not at its std140 alignment");
+#define NC_GPU_CHECK_STRUCT(S, FIELDS)                                                             \
+    FIELDS(NC_GPU_CHECK_MEMBER, S)                                                                 \
+    _Static_assert(sizeof(S) == (0 FIELDS(NC_STD140_PLUS_SIZE, S)), #S ": C padding");             \
+    _Static_assert(sizeof(S) == NC_STD140_STRUCT_SIZE(FIELDS), #S ": not its std140 size");
+
+NC_GPU_CHECK_STRUCT(rn_gpu_light, NC_GPU_LIGHT_FIELDS)
+NC_GPU_CHECK_STRUCT(rn_gpu_frame, NC_GPU_FRAME_FIELDS)
+NC_GPU_CHECK_STRUCT(rn_gpu_material, NC_GPU_MATERIAL_FIELDS)
+_Static_assert(NC_GPU_MAX_LIGHTS < 32, "a tile's light mask is one uint: (1u << count) - 1u");
+_Static_assert(NC_GPU_FX_COUNT <= 32, "frame.flags.x holds every effect bit");
+
+#else /* GLSL */
+
+#define NC_GPU_TYPE_vec4(n) vec4 n
+#define NC_GPU_TYPE_uvec4(n) uvec4 n
+#define NC_GPU_TYPE_ivec4(n) ivec4 n
+#define NC_GPU_TYPE_mat4(n) mat4 n
+#define NC_GPU_TYPE_light_array(n) Light n[NC_GPU_MAX_LIGHTS]
+
+struct Light {
+    NC_GPU_MEMBERS(NC_GPU_LIGHT_FIELDS)
+};
+
+struct Material {
+    NC_GPU_MEMBERS(NC_GPU_MATERIAL_FIELDS)
+};
+
+#endif
 
 #endif

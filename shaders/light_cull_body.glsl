@@ -48,7 +48,7 @@ void main() {
 #endif
         }
     uint count = frame.flags.z;
-    uint mask = pc.keep_all != 0u ? (1u << count) - 1u : 0u; /* count <= MAX_LIGHTS = 16 */
+    uint mask = pc.keep_all != 0u ? (1u << count) - 1u : 0u; /* count <= NC_GPU_MAX_LIGHTS < 32 */
     if (dmax > 0.0 && pc.keep_all == 0u) {
         float zn = linear_depth(dmax), zf = linear_depth(dmin);
         // tile rectangle in NDC, widened by one pixel for jitter and filtering
@@ -84,7 +84,7 @@ void main() {
         // the frame UBO's light count, the process grew by 4 MB over 12 frames of a moving camera
         // (render.msaa's growth test; lavapipe inlines uniforms that bound loops and branches
         // and keeps a compiled variant per value)
-        for (uint t = 0u; t < uint(MAX_LIGHTS); t++) {
+        for (uint t = 0u; t < uint(NC_GPU_MAX_LIGHTS); t++) {
             Light L = frame.lights[t];
             vec3 lp = (frame.view * vec4(L.pos_radius.xyz, 1.0)).xyz;
             float range = L.color.w;
@@ -99,7 +99,7 @@ void main() {
                 float v1 = dot(v, ld);
                 float closest = cos_a * sqrt(max(vlen2 - v1 * v1, 0.0)) - v1 * sin_a;
                 bool in_cone = !(closest > radius[i] || v1 > radius[i] + range || v1 < -radius[i]);
-                keep = keep || (near && (L.dir_type.w >= 0.5 || in_cone));
+                keep = keep || (near && (LIGHT_IS_POINT(L) || in_cone));
             }
             mask |= keep && t < count ? 1u << t : 0u;
         }

@@ -39,7 +39,7 @@ float light_illuminance(Light L, vec3 p, out vec3 l) {
     l = d / max(dist, 1e-4);
     float r = L.pos_radius.w;
     float e = 1.0 / max(dist2 + r * r, 1e-4) * distance_window(dist, L.color.w);
-    if (L.dir_type.w < 0.5) {
+    if (LIGHT_IS_SPOT(L)) {
         float cd = dot(-l, L.dir_type.xyz);
         e *= smoothstep(L.cone.x, L.cone.y, cd);
     }

@@ -63,7 +63,7 @@ vec3 shade_gbuffer(ivec2 pix, vec2 uv, float d, vec3 albedo, vec4 gs, vec3 nd, v
     vec3 diffuse = vec3(0.0), specular = vec3(0.0);
     // only the lights the tile's culling kept (light_cull.comp)
     uint tiles_x = (uint(frame.resolution.x) + 15u) / 16u;
-    uint mask = tile_mask[(uint(pix.y) / 16u) * tiles_x + uint(pix.x) / 16u] & 0xffffu;
+    uint mask = tile_mask[(uint(pix.y) / 16u) * tiles_x + uint(pix.x) / 16u] & LIGHT_MASK_ALL;
     while (mask != 0u) {
         int i = findLSB(mask);
         mask &= mask - 1u;
@@ -74,7 +74,7 @@ vec3 shade_gbuffer(ivec2 pix, vec2 uv, float d, vec3 albedo, vec4 gs, vec3 nd, v
         float ndl = dot(nd, l), nsl = dot(ns, l);
         if (ndl <= 0.0 && nsl <= 0.0) continue;
         float sh = 1.0;
-        if (L.cone.z >= 0.0 && fx(FX_SHADOWS))
+        if (L.cone.z >= 0.0 && fx(NC_GPU_FX_SHADOWS))
             sh = shadow_factor(g_shadow, int(L.cone.z), L.shadow_mat, p, nd, l, uvec2(pix));
         vec3 E = L.color.rgb * e * sh;
         diffuse += E * max(ndl, 0.0);
@@ -84,7 +84,7 @@ vec3 shade_gbuffer(ivec2 pix, vec2 uv, float d, vec3 albedo, vec4 gs, vec3 nd, v
     // environment lighting: uniform ambient fill plus, with ibl, the sky as irradiance and as a
     // glossy reflection (Fresnel-weighted, roughness from the specular power)
     vec3 amb = frame.ambient.rgb;
-    if (fx(FX_IBL)) {
+    if (fx(NC_GPU_FX_IBL)) {
         vec3 irr = mix(frame.sky_horizon.rgb * 0.6, frame.sky_zenith.rgb, clamp(nd.y * 0.5 + 0.5, 0.0, 1.0));
         amb += irr;
         vec3 r = reflect(-v, ns);

@@ -22,7 +22,7 @@ void main() {
     vec3 c = texelFetch(u_hdr, pix, 0).rgb;
     float exposure = frame.exposure.z > 0.5 ? u_exp.exposure_auto : frame.exposure.x;
     c *= exposure;
-    if (fx(FX_TONEMAP)) {
+    if (fx(NC_GPU_FX_TONEMAP)) {
         c = ACES_OUT * rrt_odt_fit(ACES_IN * c);
     }
     c = clamp(c, 0.0, 1.0);

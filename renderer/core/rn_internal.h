@@ -237,35 +237,14 @@ void rn_push_descriptors(VkCommandBuffer cmd, const rn_pipeline *p, const rn_wri
 
 /* ---- per-frame data ---- */
 
-#define RN_MAX_LIGHTS 16
-#define RN_MAX_SHADOWS 8
+/* The frame uniform block (rn_gpu_frame, rn_gpu_light) and the limits: one definition with the
+ * shaders in gpu_shared.h, checked against std140 there. */
+#define RN_MAX_LIGHTS NC_GPU_MAX_LIGHTS
+#define RN_MAX_SHADOWS NC_GPU_MAX_SHADOWS
 /* The MSAA edge list: layout in gpu_shared.h */
 #define RN_EDGE_WINDOW                                                                             \
     ((uint32_t)NC_EDGE_WINDOW_GROUPS * NC_EDGE_GROUP_PIXELS) /* pixels per window */
 #define RN_EDGE_LIST_HEADER (16 + 16 * NC_EDGE_WINDOWS)
-
-/* std140 mirror of shaders/common.glsl `Frame`. Keep the two in sync. */
-typedef struct rn_gpu_light {
-    float pos_radius[4];  /* xyz position, w source radius */
-    float dir_type[4];    /* xyz direction (spot), w type (0 spot, 1 point) */
-    float color[4];       /* rgb = colour * intensity (cd), w = range */
-    float cone[4];        /* cos outer, cos inner, shadow layer (-1 none), unused */
-    float shadow_mat[16]; /* world -> shadow clip (column-major) */
-} rn_gpu_light;
-
-typedef struct rn_gpu_frame {
-    float view[16], proj[16], view_proj[16], inv_view_proj[16];
-    float cam_pos[4];    /* xyz, w = time */
-    float resolution[4]; /* w, h, 1/w, 1/h */
-    float jitter[4];     /* xy pixel jitter, z frame index, w accumulate count */
-    float exposure[4];   /* x exposure scale, y ev100, z auto (1/0), w tonemap on */
-    float sky_zenith[4], sky_horizon[4], ambient[4];
-    float lens[4];     /* focus m, fstop, focal mm, coc px per (mm) */
-    uint32_t flags[4]; /* x effects mask, y view, z light count, w seed */
-    float near_far[4]; /* near, shadow bias, unused, unused */
-    float cam_axis[4]; /* xyz the camera's forward direction (world), w unused */
-    rn_gpu_light lights[RN_MAX_LIGHTS];
-} rn_gpu_frame;
 
 typedef struct rn_camera {
     rn_vec3 pos, target, up;

@@ -8,14 +8,6 @@
 
 #include "rn_internal.h"
 
-typedef struct gpu_material {
-    float albedo[4];
-    float spec[4];
-    float emissive[4];
-    float sss[4];
-    int32_t tex[4];
-} gpu_material;
-
 static rn_status upload_buffer(rn_renderer *r, const void *data, VkDeviceSize size,
                                VkBufferUsageFlags usage, const char *name, rn_buffer *out) {
     rn_ctx *ctx = &r->ctx;
@@ -195,11 +187,11 @@ static rn_status gpu_scene_upload(rn_renderer *r, rn_gpu_scene *g, nc_scene_id i
     rn_status st = RN_OK;
     rn_scene *s = &g->cpu;
     /* a material's texture index is its layer within its own array (sRGB or linear) */
-    gpu_material *mats = calloc(s->material_count ? s->material_count : 1, sizeof *mats);
+    rn_gpu_material *mats = calloc(s->material_count ? s->material_count : 1, sizeof *mats);
     if (!mats) return RN_ERR_NO_MEMORY;
     for (uint32_t i = 0; i < s->material_count; i++) {
         const rn_material *m = &s->materials[i];
-        gpu_material *o = &mats[i];
+        rn_gpu_material *o = &mats[i];
         memcpy(o->albedo, m->albedo, 12);
         o->albedo[3] = m->wetness;
         memcpy(o->spec, m->spec_color, 12);
