@@ -3,7 +3,7 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
-layout(local_size_x = 8, local_size_y = 8) in;
+layout(local_size_x = NC_GPU_ACCUM_GROUP, local_size_y = NC_GPU_ACCUM_GROUP) in;
 layout(set = 0, binding = 1) uniform sampler2D u_hdr;
 layout(rgba32f, set = 0, binding = 2) uniform image2D u_accum;
 void main() {

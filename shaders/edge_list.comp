@@ -11,8 +11,7 @@
 #extension GL_KHR_shader_subgroup_ballot : require
 #extension GL_KHR_shader_subgroup_arithmetic : require
 #include "common.glsl"
-layout(local_size_x = 8, local_size_y = 8) in;
-#include "gpu_shared.h"
+layout(local_size_x = NC_EDGE_LIST_GROUP, local_size_y = NC_EDGE_LIST_GROUP) in;
 // a dispatch covers at most 65535 groups of 16 pixels: the list is split into windows of that
 // many pixels, each with its own dispatch (layout in gpu_shared.h)
 const uint WINDOW = uint(NC_EDGE_WINDOW_GROUPS) * uint(NC_EDGE_GROUP_PIXELS);
@@ -24,12 +23,12 @@ layout(std430, set = 0, binding = 2) buffer EdgeList {
     uint pixels[];
 };
 void main() {
-    // sixteen pixels in a row per invocation: a sixteenth of the invocations, each subgroup's
-    // atomic covering 128 pixels
-    ivec2 pix0 = ivec2(gl_GlobalInvocationID.x * 16u, gl_GlobalInvocationID.y);
+    // NC_EDGE_LIST_ROW (sixteen) pixels in a row per invocation: a sixteenth of the invocations,
+    // each subgroup's atomic covering 128 pixels
+    ivec2 pix0 = ivec2(gl_GlobalInvocationID.x * uint(NC_EDGE_LIST_ROW), gl_GlobalInvocationID.y);
     bool in_y = pix0.y < int(frame.resolution.y);
     uint edges = 0u, local = 0u; // bit i: pixel pix0 + (i, 0) is an edge
-    for (int i = 0; i < 16; i++) {
+    for (int i = 0; i < NC_EDGE_LIST_ROW; i++) {
         ivec2 pix = pix0 + ivec2(i, 0);
         if (in_y && pix.x < int(frame.resolution.x) && texelFetch(u_stencil, pix, 0).r == 0u) {
             edges |= 1u << uint(i);
@@ -52,6 +51,6 @@ void main() {
         }
     }
     uint k = subgroupBroadcastFirst(base) + subgroupExclusiveAdd(local);
-    for (int i = 0; i < 16; i++)
+    for (int i = 0; i < NC_EDGE_LIST_ROW; i++)
         if ((edges & (1u << uint(i))) != 0u) pixels[k++] = uint(pix0.x + i) | (uint(pix0.y) << 16);
 }

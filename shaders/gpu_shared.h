@@ -64,6 +64,19 @@
 #define NC_GPU_LIGHT_SPOT 0
 #define NC_GPU_LIGHT_POINT 1
 
+/* ---- compute grids: the dispatch sizes C derives from the frame size ---- */
+
+/* light_cull.comp: one invocation per NC_GPU_LIGHT_TILE^2-pixel tile, NC_GPU_LIGHT_CULL_GROUP^2
+ * tiles a group; the tile mask buffer (one uint per tile) is read by the lighting shaders. */
+#define NC_GPU_LIGHT_TILE 16
+#define NC_GPU_LIGHT_CULL_GROUP 8
+/* edge_list.comp: one invocation per NC_EDGE_LIST_ROW pixels of a row, NC_EDGE_LIST_GROUP^2
+ * invocations a group. */
+#define NC_EDGE_LIST_ROW 16
+#define NC_EDGE_LIST_GROUP 8
+/* accumulate.comp: one invocation per pixel, NC_GPU_ACCUM_GROUP^2 a group. */
+#define NC_GPU_ACCUM_GROUP 8
+
 /* ---- the MSAA edge list ---- */
 
 /* edge_list.comp, lighting_edges.comp: a 16-byte count, then NC_EDGE_WINDOWS dispatch commands
@@ -181,7 +194,8 @@ typedef struct rn_gpu_material {
                    #S "." #name ": not at its std140 alignment");
 #define NC_GPU_CHECK_STRUCT(S, FIELDS)                                                             \
     FIELDS(NC_GPU_CHECK_MEMBER, S)                                                                 \
-    _Static_assert(sizeof(S) == (0 FIELDS(NC_STD140_PLUS_SIZE, S)), #S ": C padding");             \
+    _Static_assert(sizeof(S) == (0 FIELDS(NC_STD140_PLUS_SIZE, S)),                                \
+                   #S ": C size is not its listed members' (padding, or a member off the list)");  \
     _Static_assert(sizeof(S) == NC_STD140_STRUCT_SIZE(FIELDS), #S ": not its std140 size");
 
 NC_GPU_CHECK_STRUCT(rn_gpu_light, NC_GPU_LIGHT_FIELDS)

@@ -1,14 +1,16 @@
 // light_cull.comp — tiled light culling (Andersson 2011, the same year as Samaritan): for each
-// 16x16 pixel tile, the depth range of its surfaces, a sphere bounding them, and the lights whose
-// range sphere and (for spots) cone reach it (cone test after Wronski 2017). The lighting pass
-// then loops only over the tile's mask, so a pixel pays for the lamps that can light it, not for
-// every lamp in view. One invocation per tile, looping over its pixels: a workgroup per tile
-// reducing through shared-memory atomics and barriers cost 14 ms at 1280x720 on lavapipe (18 at
-// 4x), this 2.5 (3.7); min and max need no particular order, so the result is deterministic.
-// Included by light_cull.comp (1x depth) and light_cull_ms.comp (every sample of 4x depth; it
-// also stores each pixel's nearest sample as the frame's 1x depth).
+// 16x16 pixel tile (NC_GPU_LIGHT_TILE), the depth range of its surfaces, a sphere bounding them,
+// and the lights whose range sphere and (for spots) cone reach it (cone test after Wronski 2017).
+// The lighting pass then loops only over the tile's mask, so a pixel pays for the lamps that can
+// light it, not for every lamp in view. One invocation per tile, looping over its pixels: a
+// workgroup per tile reducing through shared-memory atomics and barriers cost 14 ms at 1280x720 on
+// lavapipe (18 at 4x), this 2.5 (3.7); min and max need no particular order, so the result is
+// deterministic.
+// Included by light_cull.comp (1x depth) and light_cull_ms.comp (every sample of 4x depth; it also
+// stores each pixel's nearest sample as the frame's 1x depth).
 #include "common.glsl"
-layout(local_size_x = 8, local_size_y = 8) in;
+layout(local_size_x = NC_GPU_LIGHT_CULL_GROUP, local_size_y = NC_GPU_LIGHT_CULL_GROUP) in;
+const uint TILE = uint(NC_GPU_LIGHT_TILE);
 #define SLICES 4
 #ifdef MSAA
 layout(set = 0, binding = 1) uniform sampler2DMS u_depth;
@@ -28,9 +30,10 @@ layout(push_constant) uniform Push { uint keep_all; } pc; // rn_renderer_set_lig
 void main() {
     uvec2 tile = gl_GlobalInvocationID.xy;
     ivec2 size = ivec2(frame.resolution.xy);
-    uint tiles_x = (uint(size.x) + 15u) / 16u, tiles_y = (uint(size.y) + 15u) / 16u;
+    uint tiles_x = (uint(size.x) + (TILE - 1u)) / TILE;
+    uint tiles_y = (uint(size.y) + (TILE - 1u)) / TILE;
     if (tile.x >= tiles_x || tile.y >= tiles_y) return;
-    ivec2 p0i = ivec2(tile * 16u), p1i = min(p0i + 16, size);
+    ivec2 p0i = ivec2(tile * TILE), p1i = min(p0i + int(TILE), size);
     // the tile's depth range over every pixel (and sample) that sees a surface: reverse Z, so
     // the nearest surface has the largest depth value
     float dmin = 2.0, dmax = 0.0;
@@ -52,8 +55,8 @@ void main() {
     if (dmax > 0.0 && pc.keep_all == 0u) {
         float zn = linear_depth(dmax), zf = linear_depth(dmin);
         // tile rectangle in NDC, widened by one pixel for jitter and filtering
-        vec2 p0 = (vec2(tile * 16u) - 1.0) * frame.resolution.zw * 2.0 - 1.0;
-        vec2 p1 = (vec2(tile * 16u + 16u) + 1.0) * frame.resolution.zw * 2.0 - 1.0;
+        vec2 p0 = (vec2(tile * TILE) - 1.0) * frame.resolution.zw * 2.0 - 1.0;
+        vec2 p1 = (vec2(tile * TILE + TILE) + 1.0) * frame.resolution.zw * 2.0 - 1.0;
         float sx = 1.0 / frame.proj[0][0], sy = 1.0 / frame.proj[1][1];
         // the tile's frustum between zn and zf, cut into SLICES slabs of equal depth ratio, each
         // bounded by a sphere: a deep tile (a street running to the horizon, a silhouette against

@@ -62,8 +62,9 @@ vec3 shade_gbuffer(ivec2 pix, vec2 uv, float d, vec3 albedo, vec4 gs, vec3 nd, v
 
     vec3 diffuse = vec3(0.0), specular = vec3(0.0);
     // only the lights the tile's culling kept (light_cull.comp)
-    uint tiles_x = (uint(frame.resolution.x) + 15u) / 16u;
-    uint mask = tile_mask[(uint(pix.y) / 16u) * tiles_x + uint(pix.x) / 16u] & LIGHT_MASK_ALL;
+    const uint TILE = uint(NC_GPU_LIGHT_TILE);
+    uint tiles_x = (uint(frame.resolution.x) + (TILE - 1u)) / TILE;
+    uint mask = tile_mask[(uint(pix.y) / TILE) * tiles_x + uint(pix.x) / TILE] & LIGHT_MASK_ALL;
     while (mask != 0u) {
         int i = findLSB(mask);
         mask &= mask - 1u;
