@@ -17,9 +17,7 @@ layout(local_size_x = NC_EDGE_LIST_GROUP, local_size_y = NC_EDGE_LIST_GROUP) in;
 const uint WINDOW = uint(NC_EDGE_WINDOW_GROUPS) * uint(NC_EDGE_GROUP_PIXELS);
 layout(set = 0, binding = 1) uniform usampler2DMS u_stencil;
 layout(std430, set = 0, binding = 2) buffer EdgeList {
-    uint count;
-    uint pad0, pad1, pad2;
-    uvec4 dispatch[NC_EDGE_WINDOWS];  // per window: VkDispatchIndirectCommand (x, 1, 1) + padding
+    NC_GPU_MEMBERS(NC_GPU_EDGE_LIST_FIELDS) // count, pads, dispatch[NC_EDGE_WINDOWS]
     uint pixels[];
 };
 void main() {

@@ -7,7 +7,7 @@
 #include "common.glsl"
 layout(local_size_x = 256) in;
 layout(set = 0, binding = 1) uniform sampler2D u_hdr;
-layout(std430, set = 0, binding = 2) buffer Exposure { float avg_log2_lum; float ev100_auto; float exposure_auto; float pad; } u_exp;
+layout(std430, set = 0, binding = 2) buffer Exposure { NC_GPU_MEMBERS(NC_GPU_EXPOSURE_FIELDS) } u_exp;
 shared float partial[256];
 void main() {
     uint t = gl_LocalInvocationID.x;

@@ -98,10 +98,12 @@
 #define NC_DOF_NORM_ROW_CENTRED 10
 
 /* ---- structs: F(S, type, name) per member, in layout order ----
- * Member types: vec4, uvec4, ivec4, mat4 (column-major) and light_array (Light[MAX_LIGHTS]).
- * They lay out the same in std140 and std430 and have no padding in C; a type whose C and std140
- * layouts differ (float, vec2, vec3, arrays of scalars) has no expansion below, so it does not
- * compile until one is written (and checked). */
+ * Member types: float, uint, vec4, uvec4, ivec4, mat4 (column-major), light_array
+ * (Light[NC_GPU_MAX_LIGHTS]) and edge_dispatches (uvec4[NC_EDGE_WINDOWS]). Each has the same
+ * size in C as in std140 and std430 (which differ only for arrays of scalars and vec2, and in
+ * rounding structs, none of which is here); where std140 would pad before a member, C does not,
+ * and the alignment asserts below fail. A type not listed has no expansion, so it does not
+ * compile until one is written, with its std140 size and alignment. */
 
 /* One light of the frame block. */
 #define NC_GPU_LIGHT_FIELDS(F, S)                                                                  \
@@ -138,6 +140,23 @@
     F(S, vec4, sss)      /* rgb scatter colour, a = radius (m) */                                  \
     F(S, ivec4, tex)     /* albedo layer, normal layer, emissive layer, NC_GPU_MAT_* flags */
 
+/* The exposure buffer (std430, `u_exp`): exposure.comp meters into it, tonemap.frag and the CPU
+ * (the EV100 a frame reports) read it. */
+#define NC_GPU_EXPOSURE_FIELDS(F, S)                                                               \
+    F(S, float, avg_log2_lum)  /* mean log2 luminance of the metering grid */                      \
+    F(S, float, ev100_auto)    /* the metered EV100 */                                             \
+    F(S, float, exposure_auto) /* its exposure scale, 1 / (1.2 * 2^ev100_auto) */                  \
+    F(S, float, pad)
+
+/* The head of the MSAA edge list (std430, layout above; the pixels, uint pixels[], follow it):
+ * edge_list.comp fills it, lighting_edges.comp reads it, the CPU resets it each frame. */
+#define NC_GPU_EDGE_LIST_FIELDS(F, S)                                                              \
+    F(S, uint, count) /* edge pixels */                                                            \
+    F(S, uint, pad0)                                                                               \
+    F(S, uint, pad1)                                                                               \
+    F(S, uint, pad2)                                                                               \
+    F(S, edge_dispatches, dispatch) /* per window: VkDispatchIndirectCommand (x, 1, 1) + pad */
+
 /* The members of one of the lists above, declared in the including language. */
 #define NC_GPU_MEMBERS(FIELDS) FIELDS(NC_GPU_DECLARE, _)
 #define NC_GPU_DECLARE(S, type, name) NC_GPU_TYPE_##type(name);
@@ -146,11 +165,14 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#define NC_GPU_TYPE_float(n) float n
+#define NC_GPU_TYPE_uint(n) uint32_t n
 #define NC_GPU_TYPE_vec4(n) float n[4]
 #define NC_GPU_TYPE_uvec4(n) uint32_t n[4]
 #define NC_GPU_TYPE_ivec4(n) int32_t n[4]
 #define NC_GPU_TYPE_mat4(n) float n[16] /* column-major */
 #define NC_GPU_TYPE_light_array(n) rn_gpu_light n[NC_GPU_MAX_LIGHTS]
+#define NC_GPU_TYPE_edge_dispatches(n) uint32_t n[NC_EDGE_WINDOWS][4]
 
 typedef struct rn_gpu_light {
     NC_GPU_MEMBERS(NC_GPU_LIGHT_FIELDS)
@@ -164,8 +186,20 @@ typedef struct rn_gpu_material {
     NC_GPU_MEMBERS(NC_GPU_MATERIAL_FIELDS)
 } rn_gpu_material;
 
+typedef struct rn_gpu_exposure {
+    NC_GPU_MEMBERS(NC_GPU_EXPOSURE_FIELDS)
+} rn_gpu_exposure;
+
+typedef struct rn_gpu_edge_list {
+    NC_GPU_MEMBERS(NC_GPU_EDGE_LIST_FIELDS)
+} rn_gpu_edge_list;
+
 /* std140 (and, for these types, std430) size and base alignment of each member type; a struct
  * is its members' sizes rounded up to 16 (its alignment, and its stride in an array). */
+#define NC_STD140_SIZE_float 4
+#define NC_STD140_ALIGN_float 4
+#define NC_STD140_SIZE_uint 4
+#define NC_STD140_ALIGN_uint 4
 #define NC_STD140_SIZE_vec4 16
 #define NC_STD140_ALIGN_vec4 16
 #define NC_STD140_SIZE_uvec4 16
@@ -176,6 +210,8 @@ typedef struct rn_gpu_material {
 #define NC_STD140_ALIGN_mat4 16
 #define NC_STD140_SIZE_light_array (NC_GPU_MAX_LIGHTS * NC_STD140_SIZE_light)
 #define NC_STD140_ALIGN_light_array 16
+#define NC_STD140_SIZE_edge_dispatches (NC_EDGE_WINDOWS * 16)
+#define NC_STD140_ALIGN_edge_dispatches 16
 #define NC_STD140_PLUS_SIZE(S, type, name) +NC_STD140_SIZE_##type
 #define NC_STD140_STRUCT_SIZE(FIELDS) (((0 FIELDS(NC_STD140_PLUS_SIZE, _)) + 15) / 16 * 16)
 /* a struct nested in another: its own summing macro (a macro does not expand inside itself) */
@@ -201,16 +237,21 @@ typedef struct rn_gpu_material {
 NC_GPU_CHECK_STRUCT(rn_gpu_light, NC_GPU_LIGHT_FIELDS)
 NC_GPU_CHECK_STRUCT(rn_gpu_frame, NC_GPU_FRAME_FIELDS)
 NC_GPU_CHECK_STRUCT(rn_gpu_material, NC_GPU_MATERIAL_FIELDS)
+NC_GPU_CHECK_STRUCT(rn_gpu_exposure, NC_GPU_EXPOSURE_FIELDS)
+NC_GPU_CHECK_STRUCT(rn_gpu_edge_list, NC_GPU_EDGE_LIST_FIELDS)
 _Static_assert(NC_GPU_MAX_LIGHTS < 32, "a tile's light mask is one uint: (1u << count) - 1u");
 _Static_assert(NC_GPU_FX_COUNT <= 32, "frame.flags.x holds every effect bit");
 
 #else /* GLSL */
 
+#define NC_GPU_TYPE_float(n) float n
+#define NC_GPU_TYPE_uint(n) uint n
 #define NC_GPU_TYPE_vec4(n) vec4 n
 #define NC_GPU_TYPE_uvec4(n) uvec4 n
 #define NC_GPU_TYPE_ivec4(n) ivec4 n
 #define NC_GPU_TYPE_mat4(n) mat4 n
 #define NC_GPU_TYPE_light_array(n) Light n[NC_GPU_MAX_LIGHTS]
+#define NC_GPU_TYPE_edge_dispatches(n) uvec4 n[NC_EDGE_WINDOWS]
 
 struct Light {
     NC_GPU_MEMBERS(NC_GPU_LIGHT_FIELDS)

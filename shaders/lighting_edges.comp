@@ -15,9 +15,7 @@
 layout(local_size_x = NC_EDGE_GROUP_PIXELS * 4) in;
 #include "lighting_body.glsl"
 layout(std430, set = 0, binding = 8) readonly buffer EdgeList {
-    uint count;              // edge pixels
-    uint pad0, pad1, pad2;
-    uvec4 dispatch[NC_EDGE_WINDOWS]; // per window: its dispatch (gpu_shared.h, edge_list.comp)
+    NC_GPU_MEMBERS(NC_GPU_EDGE_LIST_FIELDS) // count, pads, dispatch[]: gpu_shared.h
     uint pixels[];           // x | y << 16
 };
 layout(set = 0, binding = 9, rgba16f) uniform image2DMS u_hdr;

@@ -7,7 +7,7 @@
 layout(location = 0) in vec2 v_uv;
 layout(location = 0) out vec4 o_color;
 layout(set = 0, binding = 1) uniform sampler2D u_hdr;
-layout(std430, set = 0, binding = 2) readonly buffer Exposure { float avg_log2_lum; float ev100_auto; float exposure_auto; float pad; } u_exp;
+layout(std430, set = 0, binding = 2) readonly buffer Exposure { NC_GPU_MEMBERS(NC_GPU_EXPOSURE_FIELDS) } u_exp;
 
 const mat3 ACES_IN = mat3(0.59719, 0.07600, 0.02840, 0.35458, 0.90834, 0.13383, 0.04823, 0.01566, 0.83777);
 const mat3 ACES_OUT = mat3(1.60475, -0.10208, -0.00327, -0.53108, 1.10813, -0.07276, -0.07367, -0.00605, 1.07602);

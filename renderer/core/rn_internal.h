@@ -241,10 +241,10 @@ void rn_push_descriptors(VkCommandBuffer cmd, const rn_pipeline *p, const rn_wri
  * shaders in gpu_shared.h, checked against std140 there. */
 #define RN_MAX_LIGHTS NC_GPU_MAX_LIGHTS
 #define RN_MAX_SHADOWS NC_GPU_MAX_SHADOWS
-/* The MSAA edge list: layout in gpu_shared.h */
+/* The MSAA edge list: layout in gpu_shared.h (its head: rn_gpu_edge_list, then the pixels) */
 #define RN_EDGE_WINDOW                                                                             \
     ((uint32_t)NC_EDGE_WINDOW_GROUPS * NC_EDGE_GROUP_PIXELS) /* pixels per window */
-#define RN_EDGE_LIST_HEADER (16 + 16 * NC_EDGE_WINDOWS)
+#define RN_EDGE_LIST_HEADER ((uint32_t)sizeof(rn_gpu_edge_list))
 
 typedef struct rn_camera {
     rn_vec3 pos, target, up;

@@ -3,11 +3,12 @@
  *
  * gpu_shared.h's _Static_asserts prove the C structs follow the std140 rules as written there;
  * this checks those rules against the compiler that lays out the shaders: in every module that
- * declares them, the Frame block, the Light struct and the Material struct must have exactly the
- * C members, in order, by name, with the SPIR-V type the member list names (vec4, uvec4, ivec4,
- * column-major mat4 with a 16-byte stride, Light[NC_GPU_MAX_LIGHTS]), at the C offset, and the
- * arrays' strides must be the C sizeof. A member added, retyped or reordered on one side only
- * (a GLSL-only field in a block, a row_major matrix) fails here.
+ * declares them, the Frame block, the Light and Material structs and the Exposure and EdgeList
+ * buffers must have exactly the C members, in order, by name, with the SPIR-V type the member
+ * list names (float, uint, vec4, uvec4, ivec4, column-major mat4 of stride 16, Light[16],
+ * uvec4[NC_EDGE_WINDOWS]), at the C offset, and the arrays' strides must be the C sizeof. A
+ * member added, retyped or reordered on one side only (a GLSL-only field in a block, a row_major
+ * matrix) fails here.
  */
 #include "gpu_shared.h"
 
@@ -29,6 +30,8 @@ typedef struct member {
 static const member frame_members[] = {NC_GPU_FRAME_FIELDS(ROW, rn_gpu_frame)};
 static const member light_members[] = {NC_GPU_LIGHT_FIELDS(ROW, rn_gpu_light)};
 static const member material_members[] = {NC_GPU_MATERIAL_FIELDS(ROW, rn_gpu_material)};
+static const member exposure_members[] = {NC_GPU_EXPOSURE_FIELDS(ROW, rn_gpu_exposure)};
+static const member edge_list_members[] = {NC_GPU_EDGE_LIST_FIELDS(ROW, rn_gpu_edge_list)};
 #define COUNT(a) (uint32_t)(sizeof(a) / sizeof(a[0]))
 
 /* ---- a SPIR-V module, just what layout needs ---- */
@@ -133,19 +136,34 @@ static const char *member_name(const module *m, uint32_t id, uint32_t k) {
     return "";
 }
 
+/* Whether type id is a 32-bit scalar: a float (kind OP_TYPE_FLOAT) or an int (OP_TYPE_INT, of
+ * the signedness given). */
+static int is_scalar(const module *m, uint32_t id, uint32_t kind, uint32_t is_signed) {
+    uint32_t op, n;
+    const uint32_t *c = def_of(m, id, &op, &n);
+    if (!c || op != kind || c[1] != 32) return 0;
+    return kind == OP_TYPE_FLOAT || (n >= 3 && c[2] == is_signed);
+}
+
+/* The length of array type id (its constant), 0 if it is not a sized array. */
+static uint32_t array_length(const module *m, uint32_t id) {
+    uint32_t op = 0, n = 0, cop = 0, cn = 0;
+    const uint32_t *t = def_of(m, id, &op, &n);
+    const uint32_t *len = t && op == OP_TYPE_ARRAY && n == 3 ? def_of(m, t[2], &cop, &cn) : NULL;
+    return len && cop == OP_CONSTANT && cn >= 3 ? len[2] : 0;
+}
+
 /* Whether type id is a 4-vector of 32-bit floats (kind OP_TYPE_FLOAT) or ints (OP_TYPE_INT, of
  * the signedness given). */
 static int is_vec4(const module *m, uint32_t id, uint32_t kind, uint32_t is_signed) {
     uint32_t op, n;
     const uint32_t *v = def_of(m, id, &op, &n);
     if (!v || op != OP_TYPE_VECTOR || n != 3 || v[2] != 4) return 0;
-    const uint32_t *c = def_of(m, v[1], &op, &n);
-    if (!c || op != kind || c[1] != 32) return 0;
-    return kind == OP_TYPE_FLOAT || (n >= 3 && c[2] == is_signed);
+    return is_scalar(m, v[1], kind, is_signed);
 }
 
 /* Mismatches found (printed unless quiet): the checker's result; and the structs checked. */
-static uint32_t mismatches, n_frame, n_light, n_material;
+static uint32_t mismatches, n_frame, n_light, n_material, n_exposure, n_edge_list;
 static int quiet;
 #define MISMATCH(...)                                                                              \
     do {                                                                                           \
@@ -170,6 +188,10 @@ static void check_member(const module *m, uint32_t id, uint32_t type_id, uint32_
     const uint32_t *t = def_of(m, type_id, &op, &n);
     int type_ok = 0;
     if (!t) {
+    } else if (strcmp(w->type, "float") == 0) {
+        type_ok = is_scalar(m, type_id, OP_TYPE_FLOAT, 0);
+    } else if (strcmp(w->type, "uint") == 0) {
+        type_ok = is_scalar(m, type_id, OP_TYPE_INT, 0);
     } else if (strcmp(w->type, "vec4") == 0) {
         type_ok = is_vec4(m, type_id, OP_TYPE_FLOAT, 0);
     } else if (strcmp(w->type, "uvec4") == 0) {
@@ -185,36 +207,52 @@ static void check_member(const module *m, uint32_t id, uint32_t type_id, uint32_
     } else if (strcmp(w->type, "light_array") == 0) {
         /* the element type itself: glslang also makes an undecorated copy of a struct (named
          * alike) for locals such as `Light L = frame.lights[i]` */
-        uint32_t cop = 0, cn = 0, light = op == OP_TYPE_ARRAY && n == 3 ? t[1] : 0;
-        const uint32_t *len = op == OP_TYPE_ARRAY && n == 3 ? def_of(m, t[2], &cop, &cn) : NULL;
-        type_ok = len && cop == OP_CONSTANT && cn >= 3 && len[2] == NC_GPU_MAX_LIGHTS &&
+        uint32_t light = op == OP_TYPE_ARRAY && n == 3 ? t[1] : 0;
+        type_ok = array_length(m, type_id) == NC_GPU_MAX_LIGHTS &&
                   strcmp(name_of(m, light), "Light") == 0 &&
                   id_dec(m, type_id, DEC_ARRAY_STRIDE) == (int64_t)sizeof(rn_gpu_light) &&
-                  (uint64_t)len[2] * sizeof(rn_gpu_light) == w->size;
+                  NC_GPU_MAX_LIGHTS * sizeof(rn_gpu_light) == w->size;
         if (type_ok) check_struct(m, light, "Light", light_members, COUNT(light_members));
         n_light += type_ok;
+    } else if (strcmp(w->type, "edge_dispatches") == 0) {
+        type_ok = array_length(m, type_id) == NC_EDGE_WINDOWS && is_vec4(m, t[1], OP_TYPE_INT, 0) &&
+                  id_dec(m, type_id, DEC_ARRAY_STRIDE) == 16 && NC_EDGE_WINDOWS * 16 == w->size;
     }
     if (!type_ok)
         MISMATCH("%s: %s.%s is not the %s (%u bytes) C declares", m->label, sname, w->name, w->type,
                  w->size);
 }
 
-/* Struct id of module m against the C members. */
+/* Struct id of module m against the C members; GLSL may end it with one runtime array more (the
+ * edge list's pixels[]), which C does not declare. */
 static void check_struct(const module *m, uint32_t id, const char *sname, const member *want,
                          uint32_t count) {
-    uint32_t op = 0, n = 0;
+    uint32_t op = 0, n = 0, top = 0, tn = 0;
     const uint32_t *s = def_of(m, id, &op, &n);
     if (!s || op != OP_TYPE_STRUCT) {
         MISMATCH("%s: %s is not a struct", m->label, sname);
         return;
     }
-    if (n - 1 != count) MISMATCH("%s: %s has %u members, C has %u", m->label, sname, n - 1, count);
+    uint32_t members = n - 1;
+    if (members == count + 1 && def_of(m, s[members], &top, &tn) && top == OP_TYPE_RUNTIME_ARRAY)
+        members--;
+    if (members != count)
+        MISMATCH("%s: %s has %u members, C has %u", m->label, sname, members, count);
     for (uint32_t k = 0; k < count && k + 1 < n; k++)
         check_member(m, id, s[k + 1], k, sname, &want[k]);
 }
 
 static void check_module(const module *m) {
     uint32_t frame = id_named(m, "Frame"), materials = id_named(m, "Materials");
+    uint32_t exposure = id_named(m, "Exposure"), edge_list = id_named(m, "EdgeList");
+    if (exposure) {
+        n_exposure++;
+        check_struct(m, exposure, "Exposure", exposure_members, COUNT(exposure_members));
+    }
+    if (edge_list) {
+        n_edge_list++;
+        check_struct(m, edge_list, "EdgeList", edge_list_members, COUNT(edge_list_members));
+    }
     if (frame) {
         n_frame++;
         check_struct(m, frame, "Frame", frame_members, COUNT(frame_members));
@@ -248,13 +286,16 @@ static void test_every_module(void) {
         NC_REQUIRE(m.n > 5 && m.w[0] == 0x07230203u);
         check_module(&m);
     }
-    printf("checked Frame in %u modules (Light in %u), Material in %u, of %zu: %u mismatches\n",
-           n_frame, n_light, n_material, nc_shader_count, mismatches);
+    printf("of %zu modules, checked Frame in %u (Light in %u), Material in %u, Exposure in %u, "
+           "EdgeList in %u: %u mismatches\n",
+           nc_shader_count, n_frame, n_light, n_material, n_exposure, n_edge_list, mismatches);
     NC_CHECK(mismatches == 0);
     /* not vacuous: the names are there to find (glslang keeps OpName unless told to strip) */
     NC_CHECK(n_frame >= 10);
     NC_CHECK(n_light == n_frame);
     NC_CHECK(n_material >= 3);
+    NC_CHECK(n_exposure >= 2);  /* exposure.comp, tonemap.frag */
+    NC_CHECK(n_edge_list >= 2); /* edge_list.comp, lighting_edges.comp */
 }
 
 /* The checker itself: a module whose Frame differs from C (hand-made: a block of one vec4 at
