@@ -12,7 +12,8 @@ layout(location = 1) out vec4 o_sum;    // merged rgb, coverage
 layout(set = 0, binding = 1) uniform sampler2D u_colour;
 layout(set = 0, binding = 2) uniform sampler2D u_cocz;
 layout(set = 0, binding = 3) uniform sampler2D u_norm;  // pass_dof.c bokeh_norm_table
-layout(push_constant) uniform Push { ivec4 size; vec4 misc; } pc;  // size.xy = texels, w = 1: never merge
+// size.xy = texels, w = 1: never merge (gpu_shared.h)
+layout(push_constant) uniform Push { NC_GPU_MEMBERS(NC_GPU_DOF_PUSH_FIELDS) } pc;
 
 void main() {
     ivec2 b = ivec2(gl_FragCoord.xy);

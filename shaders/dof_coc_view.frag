@@ -13,8 +13,8 @@ layout(set = 0, binding = 1) uniform sampler2D u_depth;
 layout(set = 0, binding = 2) uniform sampler2D u_colour;
 layout(set = 0, binding = 3) uniform sampler2D u_cocz;
 layout(set = 0, binding = 4) uniform sampler2D u_block;
-// size.xy = half-res texels, z = scale, w = 0 dof off / 1 heuristic / 2 naive
-layout(push_constant) uniform Push { ivec4 size; vec4 misc; } pc;
+// size.xy = half-res texels, z = scale, w = 0 dof off / 1 heuristic / 2 naive (gpu_shared.h)
+layout(push_constant) uniform Push { NC_GPU_MEMBERS(NC_GPU_DOF_PUSH_FIELDS) } pc;
 
 void main() {
     ivec2 p = ivec2(gl_FragCoord.xy);

@@ -15,7 +15,8 @@ layout(location = 1) out vec4 o_cocz;  // coc, z, quad normalisation
 layout(set = 0, binding = 1) uniform sampler2D u_hdr;
 layout(set = 0, binding = 2) uniform sampler2D u_depth;
 layout(set = 0, binding = 3) uniform sampler2D u_norm;  // pass_dof.c bokeh_norm_table
-layout(push_constant) uniform Push { ivec4 size; vec4 misc; } pc;  // size.z = scale
+// size.z = scale (gpu_shared.h)
+layout(push_constant) uniform Push { NC_GPU_MEMBERS(NC_GPU_DOF_PUSH_FIELDS) } pc;
 
 void main() {
     ivec2 hp = ivec2(gl_FragCoord.xy);

@@ -13,7 +13,8 @@ layout(location = 0) out vec4 o_color;
 layout(set = 0, binding = 1) uniform sampler2D u_hdr;
 layout(set = 0, binding = 2) uniform sampler2D u_depth;
 layout(set = 0, binding = 3) uniform sampler2D u_layers;  // fg | bg, side by side
-layout(push_constant) uniform Push { ivec4 size; vec4 misc; } pc;  // size.xy = one layer's texels, z = scale
+// size.xy = one layer's texels, z = scale (gpu_shared.h)
+layout(push_constant) uniform Push { NC_GPU_MEMBERS(NC_GPU_DOF_PUSH_FIELDS) } pc;
 
 vec4 layer(vec2 t, int index) {
     vec2 n = vec2(pc.size.xy);

@@ -18,8 +18,8 @@ layout(set = 0, binding = 2) uniform sampler2D u_cocz;
 layout(set = 0, binding = 4) uniform sampler2D u_block;
 layout(set = 0, binding = 5) uniform sampler2D u_sum;
 // size.xy = input texels, z = full-res pixels per texel, w = naive; misc.x = 1 / mean bokeh
-// texel, misc.y = share of the texture's width the shape spans, misc.z = its texels
-layout(push_constant) uniform Push { ivec4 size; vec4 misc; } pc;
+// texel, misc.y = share of the texture's width the shape spans, misc.z = its texels (gpu_shared.h)
+layout(push_constant) uniform Push { NC_GPU_MEMBERS(NC_GPU_DOF_PUSH_FIELDS) } pc;
 
 // norm: 1 for a merged block's quad, else its texel's entry of the normalisation table, exact
 // for a quad centred on its texel (dof_quad_side)

@@ -157,6 +157,11 @@
     F(S, uint, pad2)                                                                               \
     F(S, edge_dispatches, dispatch) /* per window: VkDispatchIndirectCommand (x, 1, 1) + pad */
 
+/* The push constants of every depth-of-field shader (pass_dof.c dof_push). */
+#define NC_GPU_DOF_PUSH_FIELDS(F, S)                                                               \
+    F(S, ivec4, size) /* texels x, y; full-res pixels per texel; mode flag */                      \
+    F(S, vec4, misc)  /* 1 / mean bokeh texel, shape share of the texture width, its width */
+
 /* The members of one of the lists above, declared in the including language. */
 #define NC_GPU_MEMBERS(FIELDS) FIELDS(NC_GPU_DECLARE, _)
 #define NC_GPU_DECLARE(S, type, name) NC_GPU_TYPE_##type(name);
@@ -193,6 +198,10 @@ typedef struct rn_gpu_exposure {
 typedef struct rn_gpu_edge_list {
     NC_GPU_MEMBERS(NC_GPU_EDGE_LIST_FIELDS)
 } rn_gpu_edge_list;
+
+typedef struct rn_gpu_dof_push {
+    NC_GPU_MEMBERS(NC_GPU_DOF_PUSH_FIELDS)
+} rn_gpu_dof_push;
 
 /* std140 (and, for these types, std430) size and base alignment of each member type; a struct
  * is its members' sizes rounded up to 16 (its alignment, and its stride in an array). */
@@ -239,6 +248,7 @@ NC_GPU_CHECK_STRUCT(rn_gpu_frame, NC_GPU_FRAME_FIELDS)
 NC_GPU_CHECK_STRUCT(rn_gpu_material, NC_GPU_MATERIAL_FIELDS)
 NC_GPU_CHECK_STRUCT(rn_gpu_exposure, NC_GPU_EXPOSURE_FIELDS)
 NC_GPU_CHECK_STRUCT(rn_gpu_edge_list, NC_GPU_EDGE_LIST_FIELDS)
+NC_GPU_CHECK_STRUCT(rn_gpu_dof_push, NC_GPU_DOF_PUSH_FIELDS)
 _Static_assert(NC_GPU_MAX_LIGHTS < 32, "a tile's light mask is one uint: (1u << count) - 1u");
 _Static_assert(NC_GPU_FX_COUNT <= 32, "frame.flags.x holds every effect bit");
 

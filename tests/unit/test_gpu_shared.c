@@ -4,11 +4,11 @@
  * gpu_shared.h's _Static_asserts prove the C structs follow the std140 rules as written there;
  * this checks those rules against the compiler that lays out the shaders: in every module that
  * declares them, the Frame block, the Light and Material structs and the Exposure and EdgeList
- * buffers must have exactly the C members, in order, by name, with the SPIR-V type the member
- * list names (float, uint, vec4, uvec4, ivec4, column-major mat4 of stride 16, Light[16],
- * uvec4[NC_EDGE_WINDOWS]), at the C offset, and the arrays' strides must be the C sizeof. A
- * member added, retyped or reordered on one side only (a GLSL-only field in a block, a row_major
- * matrix) fails here.
+ * buffers and the depth-of-field push constants must have exactly the C members, in order, by name,
+ * with the SPIR-V type the member list names (float, uint, vec4, uvec4, ivec4, column-major mat4 of
+ * stride 16, Light[16], uvec4[NC_EDGE_WINDOWS]), at the C offset, and the arrays' strides must be
+ * the C sizeof. A member added, retyped or reordered on one side only (a GLSL-only field in a
+ * block, a row_major matrix) fails here.
  */
 #include "gpu_shared.h"
 
@@ -32,6 +32,7 @@ static const member light_members[] = {NC_GPU_LIGHT_FIELDS(ROW, rn_gpu_light)};
 static const member material_members[] = {NC_GPU_MATERIAL_FIELDS(ROW, rn_gpu_material)};
 static const member exposure_members[] = {NC_GPU_EXPOSURE_FIELDS(ROW, rn_gpu_exposure)};
 static const member edge_list_members[] = {NC_GPU_EDGE_LIST_FIELDS(ROW, rn_gpu_edge_list)};
+static const member dof_push_members[] = {NC_GPU_DOF_PUSH_FIELDS(ROW, rn_gpu_dof_push)};
 #define COUNT(a) (uint32_t)(sizeof(a) / sizeof(a[0]))
 
 /* ---- a SPIR-V module, just what layout needs ---- */
@@ -163,7 +164,7 @@ static int is_vec4(const module *m, uint32_t id, uint32_t kind, uint32_t is_sign
 }
 
 /* Mismatches found (printed unless quiet): the checker's result; and the structs checked. */
-static uint32_t mismatches, n_frame, n_light, n_material, n_exposure, n_edge_list;
+static uint32_t mismatches, n_frame, n_light, n_material, n_exposure, n_edge_list, n_dof_push;
 static int quiet;
 #define MISMATCH(...)                                                                              \
     do {                                                                                           \
@@ -253,6 +254,12 @@ static void check_module(const module *m) {
         n_edge_list++;
         check_struct(m, edge_list, "EdgeList", edge_list_members, COUNT(edge_list_members));
     }
+    /* every shader's push block is "Push"; the depth-of-field ones start with size */
+    uint32_t push = id_named(m, "Push");
+    if (push && strcmp(member_name(m, push, 0), "size") == 0) {
+        n_dof_push++;
+        check_struct(m, push, "Push (depth of field)", dof_push_members, COUNT(dof_push_members));
+    }
     if (frame) {
         n_frame++;
         check_struct(m, frame, "Frame", frame_members, COUNT(frame_members));
@@ -287,8 +294,9 @@ static void test_every_module(void) {
         check_module(&m);
     }
     printf("of %zu modules, checked Frame in %u (Light in %u), Material in %u, Exposure in %u, "
-           "EdgeList in %u: %u mismatches\n",
-           nc_shader_count, n_frame, n_light, n_material, n_exposure, n_edge_list, mismatches);
+           "EdgeList in %u, the DoF Push in %u: %u mismatches\n",
+           nc_shader_count, n_frame, n_light, n_material, n_exposure, n_edge_list, n_dof_push,
+           mismatches);
     NC_CHECK(mismatches == 0);
     /* not vacuous: the names are there to find (glslang keeps OpName unless told to strip) */
     NC_CHECK(n_frame >= 10);
@@ -296,6 +304,7 @@ static void test_every_module(void) {
     NC_CHECK(n_material >= 3);
     NC_CHECK(n_exposure >= 2);  /* exposure.comp, tonemap.frag */
     NC_CHECK(n_edge_list >= 2); /* edge_list.comp, lighting_edges.comp */
+    NC_CHECK(n_dof_push >= 6);  /* prepare, classify, coc view, resolve, scatter (and naive) */
 }
 
 /* The checker itself: a module whose Frame differs from C (hand-made: a block of one vec4 at
