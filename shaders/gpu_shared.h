@@ -1,8 +1,9 @@
 /* gpu_shared.h — everything the CPU and the shaders share, defined once: every shader includes
  * it (GLSL, through common.glsl) and so does the renderer (C). Constants are plain integer
- * #defines (valid in both languages). Structs (the frame uniform block, its lights, the material
- * record of the scene SSBO) are written once, as lists of (type, name) members that each language
- * expands into its own declaration: C gets float[4] where GLSL gets vec4. Checked three ways:
+ * #defines (valid in both languages). Structs (the frame uniform block and its lights, the
+ * material record of the scene SSBO, the exposure buffer, the edge list's head, the DoF push
+ * constants) are written once, as lists of (type, name) members that each language expands into
+ * its own declaration: C gets float[4] where GLSL gets vec4. Checked three ways:
  * below, _Static_asserts prove every C member sits where std140 / std430 puts it; the C side's
  * enums (NC_FX_*, NC_VIEW_*, RN_MAT_*, RN_LIGHT_*) are asserted equal to these values in
  * renderer/core/rn_gpu_shared.c; and unit.gpu_shared compares the C offsets with glslang's own
