@@ -6,7 +6,7 @@
 # the named tests pass on the unmutated copy.
 #
 #   sh tools/mutate.sh              every mutation (75: about 13 minutes here)
-#   sh tools/mutate.sh --quick      those marked "Quick: yes" (19; what CI runs: about 5 minutes)
+#   sh tools/mutate.sh --quick      those marked "Quick: yes" (22; what CI runs: about 5 minutes)
 #   sh tools/mutate.sh NAME...      the named ones (file names without .patch)
 #   sh tools/mutate.sh --list       list them with their tests
 # (POSIX sh with GNU coreutils, patch and CMake, as on Debian.)

@@ -341,12 +341,12 @@ static void fill_frame_ubo(rn_renderer *r, rn_frame_ctx *fc, uint32_t sub) {
         g->pos_radius[3] = L->radius_m;
         rn_vec3 d = rn_v3_norm(rn_v3(L->dir[0], L->dir[1], L->dir[2]));
         g->dir_type[0] = d.x, g->dir_type[1] = d.y, g->dir_type[2] = d.z;
-        g->dir_type[3] = L->type == RN_LIGHT_SPOT ? 0.f : 1.f;
+        g->dir_type[3] = (float)(L->type == RN_LIGHT_SPOT ? NC_GPU_LIGHT_SPOT : NC_GPU_LIGHT_POINT);
         for (int k = 0; k < 3; k++) g->color[k] = L->color[k] * L->intensity_cd;
         g->color[3] = L->range_m > 0 ? L->range_m : 30.f;
         g->cone[0] = cosf(L->outer_deg * (float)M_PI / 180.f);
         g->cone[1] = cosf(L->inner_deg * (float)M_PI / 180.f);
-        g->cone[2] = -1.f;
+        g->cone[2] = (float)NC_GPU_SHADOW_NONE;
         for (uint32_t k = 0; k < fc->shadow_count; k++)
             if (fc->shadow_light[k] == i) {
                 g->cone[2] = (float)k;

@@ -35,7 +35,8 @@ static void record(const rn_record_ctx *rc, void *state, void *data) {
                      rn_write_sampled(1, rn_graph_vk_image(r, d->in), r->samp_nearest_clamp),
                      rn_write_storage_image(2, rn_graph_vk_image(r, d->out))};
     rn_push_descriptors(rc->cmd, &s->pipe, w, 3);
-    vkCmdDispatch(rc->cmd, (fc->width + 7) / 8, (fc->height + 7) / 8, 1);
+    const uint32_t gr = NC_GPU_ACCUM_GROUP;
+    vkCmdDispatch(rc->cmd, (fc->width + gr - 1) / gr, (fc->height + gr - 1) / gr, 1);
 }
 
 static rn_status prepare(void *state, void *frame, rn_frame_ctx *fc) {

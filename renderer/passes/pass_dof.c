@@ -41,10 +41,7 @@
 #define DOF_NORM_COUNT ((NC_DOF_NORM_MAX_SIDE - 1) * DOF_NORM_STEPS + 1)
 #define DOF_NORM_ROWS NC_DOF_NORM_ROWS
 
-typedef struct dof_push {
-    int32_t size[4]; /* texels x, y; full-res pixels per texel; mode flag */
-    float misc[4];   /* 1 / mean bokeh texel, shape share of the texture width, texture width */
-} dof_push;
+typedef rn_gpu_dof_push dof_push; /* gpu_shared.h: the one layout the shaders share */
 
 typedef struct dof_state {
     rn_pipeline prepare, classify, scatter, resolve, coc_view;

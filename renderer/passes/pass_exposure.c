@@ -76,7 +76,8 @@ static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
 static rn_status finish(void *state, void *frame, rn_frame_ctx *fc) {
     (void)frame;
     exposure_state *s = state;
-    if (fc->cam.ev100_auto && fc->last_sub_frame) fc->out->ev100 = ((float *)s->buf.mem.mapped)[1];
+    if (fc->cam.ev100_auto && fc->last_sub_frame)
+        fc->out->ev100 = ((const rn_gpu_exposure *)s->buf.mem.mapped)->ev100_auto;
     return RN_OK;
 }
 

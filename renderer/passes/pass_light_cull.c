@@ -60,8 +60,10 @@ static void record(const rn_record_ctx *rc, void *state, void *data) {
     rn_push_descriptors(cmd, p, w, nw);
     uint32_t keep_all = r->light_cull_off;
     vkCmdPushConstants(cmd, p->layout, VK_SHADER_STAGE_ALL, 0, 4, &keep_all);
-    /* one invocation per tile, 8 x 8 tiles a group */
-    vkCmdDispatch(cmd, ((fc->width + 15) / 16 + 7) / 8, ((fc->height + 15) / 16 + 7) / 8, 1);
+    /* one invocation per tile, NC_GPU_LIGHT_CULL_GROUP^2 tiles a group */
+    const uint32_t t = NC_GPU_LIGHT_TILE, gr = NC_GPU_LIGHT_CULL_GROUP;
+    vkCmdDispatch(cmd, ((fc->width + t - 1) / t + gr - 1) / gr,
+                  ((fc->height + t - 1) / t + gr - 1) / gr, 1);
 }
 
 static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
@@ -73,7 +75,8 @@ static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
     /* every sample's depth, so a tile's range covers both sides of its silhouettes */
     d->depth = rn_bb_get(fc, RN_BB_DEPTH);
     rn_graph_read(g, p, d->depth, RN_ACCESS_SAMPLED_COMPUTE);
-    uint64_t tiles = (uint64_t)((fc->width + 15) / 16) * ((fc->height + 15) / 16);
+    const uint32_t t = NC_GPU_LIGHT_TILE;
+    uint64_t tiles = (uint64_t)((fc->width + t - 1) / t) * ((fc->height + t - 1) / t);
     rn_res buf = rn_graph_create_buffer(g, "light tiles", tiles * 4);
     d->out = rn_graph_write(g, p, buf, RN_ACCESS_STORAGE_WRITE);
     rn_bb_set(fc, RN_BB_LIGHT_TILES, d->out);

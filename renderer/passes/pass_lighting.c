@@ -224,10 +224,10 @@ static void record_reference(const rn_record_ctx *rc, void *state, void *data) {
 static void record_list_reset(const rn_record_ctx *rc, void *state, void *data) {
     (void)state;
     const lighting_data *d = data;
-    uint32_t head[RN_EDGE_LIST_HEADER / 4] = {0};
-    for (int w = 0; w < NC_EDGE_WINDOWS; w++) head[4 + 4 * w + 1] = head[4 + 4 * w + 2] = 1;
+    rn_gpu_edge_list head = {0};
+    for (int w = 0; w < NC_EDGE_WINDOWS; w++) head.dispatch[w][1] = head.dispatch[w][2] = 1;
     const rn_buffer *b = rn_graph_vk_buffer(rc->r, d->list);
-    vkCmdUpdateBuffer(rc->cmd, b->buffer, 0, sizeof head, head);
+    vkCmdUpdateBuffer(rc->cmd, b->buffer, 0, sizeof head, &head);
 }
 
 /* The pixels pass 1 left (stencil still clear), compacted into the list. */
@@ -242,8 +242,9 @@ static void record_list(const rn_record_ctx *rc, void *state, void *data) {
         rn_write_sampled(1, rn_graph_vk_image(r, d->stencil), r->samp_nearest_clamp),
         rn_write_buffer(2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, rn_graph_vk_buffer(r, d->list))};
     rn_push_descriptors(rc->cmd, &s->list_pipe, w, 3);
-    /* 8 x 8 invocations a group, 16 pixels in a row each */
-    vkCmdDispatch(rc->cmd, (fc->width + 127) / 128, (fc->height + 7) / 8, 1);
+    /* NC_EDGE_LIST_GROUP^2 invocations a group, NC_EDGE_LIST_ROW pixels in a row each */
+    const uint32_t gx = NC_EDGE_LIST_ROW * NC_EDGE_LIST_GROUP, gy = NC_EDGE_LIST_GROUP;
+    vkCmdDispatch(rc->cmd, (fc->width + gx - 1) / gx, (fc->height + gy - 1) / gy, 1);
 }
 
 /* Pass 2: a compute dispatch over the edge list (the group count is in the list's header). */
