@@ -8,35 +8,36 @@
 
 #include "rn_internal.h"
 
-extern const rn_pass_desc rn_pass_shadow, rn_pass_gbuffer, rn_pass_resolve_gbuffer,
-    rn_pass_light_cull, rn_pass_lighting, rn_pass_edges, rn_pass_emissive, rn_pass_resolve_hdr,
-    rn_pass_accumulate, rn_pass_dof, rn_pass_after_dof, rn_pass_exposure, rn_pass_tonemap,
-    rn_pass_debug_view, rn_pass_readback;
+/* One line per technique: X(name) names its descriptor rn_pass_<name> (pass_<name>.c). */
+#define RN_PASSES(X)                                                                               \
+    X(shadow)          /* 2. shadow maps */                                                        \
+    X(gbuffer)         /* 3. G-buffer */                                                           \
+    X(resolve_gbuffer) /* 3b. 1x albedo and normals of the 4x G-buffer */                          \
+    X(light_cull)      /* 5a. tiled light culling (msaa: and the 1x depth) */                      \
+    X(lighting)        /* 4.+5. deferred lighting; msaa: pass 1, edge list, pass 2 */              \
+    X(edges)           /* view=edges */                                                            \
+    X(emissive)        /* 6. forward: emissive surfaces */                                         \
+    X(resolve_hdr)     /* 8. resolve to 1x HDR */                                                  \
+    X(accumulate)      /* accumulate=N sub-frames */                                               \
+    X(dof)             /* 10. bokeh depth of field (HDR, last sub-frame) */                        \
+    X(after_dof)       /* 11. translucency composed after DoF (lens flares) */                     \
+    X(exposure)        /* ev100=auto metering */                                                   \
+    X(tonemap)         /* 12. filmic tonemap */                                                    \
+    X(debug_view)      /* view= debug outputs */                                                   \
+    X(readback)        /* 13. readback */
+
 #ifdef RN_WITH_TEST_PASSES
-#include "rn_test_passes.h" /* a test build's extra passes (tests/passes/) */
+#include "rn_test_passes.h" /* a test build's extra passes (tests/passes/): RN_TEST_PASSES(X) */
+#else
+#define RN_TEST_PASSES(X)
 #endif
 
-const rn_pass_desc *const rn_pass_list[] = {
-    &rn_pass_shadow,          /* 2. shadow maps */
-    &rn_pass_gbuffer,         /* 3. G-buffer */
-    &rn_pass_resolve_gbuffer, /* 3b. 1x albedo and normals of the 4x G-buffer */
-    &rn_pass_light_cull,      /* 5a. tiled light culling (msaa: and the 1x depth) */
-    &rn_pass_lighting,        /* 4.+5. deferred lighting; msaa: pass 1, edge list, pass 2 */
-    &rn_pass_edges,           /* view=edges */
-    &rn_pass_emissive,        /* 6. forward: emissive surfaces */
-    &rn_pass_resolve_hdr,     /* 8. resolve to 1x HDR */
-    &rn_pass_accumulate,      /* accumulate=N sub-frames */
-    &rn_pass_dof,             /* 10. bokeh depth of field (HDR, last sub-frame) */
-    &rn_pass_after_dof,       /* 11. translucency composed after DoF (lens flares) */
-    &rn_pass_exposure,        /* ev100=auto metering */
-    &rn_pass_tonemap,         /* 12. filmic tonemap */
-    &rn_pass_debug_view,      /* view= debug outputs */
-    &rn_pass_readback,        /* 13. readback */
-#ifdef RN_TEST_PASSES
-    RN_TEST_PASSES
-#endif
-        NULL,
-};
+#define RN_PASS_EXTERN(name) extern const rn_pass_desc rn_pass_##name;
+#define RN_PASS_ENTRY(name) &rn_pass_##name,
+RN_PASSES(RN_PASS_EXTERN)
+RN_TEST_PASSES(RN_PASS_EXTERN)
+const rn_pass_desc *const rn_pass_list[] = {RN_PASSES(RN_PASS_ENTRY) RN_TEST_PASSES(RN_PASS_ENTRY)
+                                                NULL};
 
 /* Kahn's algorithm over "a must declare before b" edges, the lowest list index first among the
  * ready ones, so a list already in dependency order keeps its order. */
