@@ -494,13 +494,15 @@ static bool render_uncached(const char *q, rn_frame *f) {
  * view of the street) render theirs, and going back renders the first ones again, identically.
  * Two views along the street follow: the first reaches the lamps closeup reaches (it keeps their
  * maps), the second as many lamps but not the same ones (those behind each camera are out of
- * range), so it renders its own; each equals its frame from a renderer with no cache. */
+ * range), so it renders its own; each equals its frame from a renderer with no cache. Between
+ * the two, the second view's lights in a frame that reads no shadow map (view=edges: the graph
+ * culls the shadow pass): its maps are not rendered, so the cache must not claim them. */
 static void test_shadow_cache(void) {
     const char *a = "preset=closeup&width=160&height=90&effects=-dof",
                *b = "preset=overview&width=160&height=90",
                *c = "cam_pos=4,1.7,0.5&cam_target=-10,1.2,0&width=160&height=90&effects=-dof",
                *e = "cam_pos=9,1.7,0.5&cam_target=25,1.2,0&width=160&height=90&effects=-dof";
-    rn_frame f0, f1, g, f2, fc, fe, solo_c, solo_e;
+    rn_frame f0, f1, g, f2, fc, fcoc, fe, solo_c, solo_e;
     rn_renderer_desc d = {.validate = true, .log = rt_log};
     rn_renderer *fresh = NULL;
     NC_REQUIRE(rn_renderer_create(&d, &fresh) == RN_OK); /* a cache of its own, empty */
@@ -508,7 +510,8 @@ static void test_shadow_cache(void) {
     rt_r = fresh;
     bool ok = rt_render_q(&f0, NULL, "%s", a) && rt_render_q(&f1, NULL, "%s", a) &&
               rt_render_q(&g, NULL, "%s", b) && rt_render_q(&f2, NULL, "%s", a) &&
-              rt_render_q(&fc, NULL, "%s", c) && rt_render_q(&fe, NULL, "%s", e);
+              rt_render_q(&fc, NULL, "%s", c) && rt_render_q(&fcoc, NULL, "%s&view=edges", e) &&
+              rt_render_q(&fe, NULL, "%s", e);
     rt_r = keep;
     NC_REQUIRE(ok);
     NC_REQUIRE(render_uncached(c, &solo_c) && render_uncached(e, &solo_e));
@@ -521,11 +524,12 @@ static void test_shadow_cache(void) {
     NC_CHECK(rt_same_rgba(&f0, &f1));
     NC_CHECK(rt_same_rgba(&f0, &f2));
     NC_CHECK(has_pass(&g, "shadow") && !has_pass(&fc, "shadow") && has_pass(&fe, "shadow"));
+    NC_CHECKF(!has_pass(&fcoc, "shadow"), "view=edges reads no shadow map: its pass is culled");
     NC_CHECKF(rt_same_rgba(&fc, &solo_c), "%s after %s differs from its uncached frame (%ld px)", c,
               a, rt_count_diff_pixels(fc.rgba8, solo_c.rgba8, fc.width, fc.height, 0));
     NC_CHECKF(rt_same_rgba(&fe, &solo_e), "%s after %s differs from its uncached frame (%ld px)", e,
               c, rt_count_diff_pixels(fe.rgba8, solo_e.rgba8, fe.width, fe.height, 0));
-    rn_frame *all[] = {&f0, &f1, &g, &f2, &fc, &fe, &solo_c, &solo_e};
+    rn_frame *all[] = {&f0, &f1, &g, &f2, &fc, &fcoc, &fe, &solo_c, &solo_e};
     for (size_t i = 0; i < sizeof all / sizeof all[0]; i++) rn_frame_release(all[i]);
     NC_CHECK(rn_renderer_validation_errors(fresh) == 0);
     rn_renderer_destroy(fresh);

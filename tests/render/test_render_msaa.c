@@ -120,6 +120,34 @@ static void test_edge_pixels_match_reference_hdr(void) {
     }
 }
 
+/* accumulate=N runs both lighting passes once per sub-frame, and the frame reports the sum: pass 1
+ * shades nearly every pixel in each (the jitter moves only the edges), so three sub-frames count
+ * close to three times one frame's pass 1 (measured 3.01x on street at 160x90, pass 2 2.97x), and
+ * more than 2.5x whatever the jitter does to the few edge pixels; likewise the statistics queries.
+ */
+static void test_counters_sum_sub_frames(void) {
+    rn_frame one, three;
+    const char *q = "preset=street&width=160&height=90&effects=-dof";
+    NC_REQUIRE(rt_render_q(&one, NULL, "%s", q));
+    NC_REQUIRE(rt_render_q(&three, NULL, "%s&accumulate=3", q));
+    double r0 = (double)three.lighting_shaded[0] / (double)one.lighting_shaded[0];
+    double r1 = (double)three.lighting_shaded[1] / (double)(one.lighting_shaded[1] + 1);
+    printf("  accumulate=3 / 1: pass 1 shaded x%.3f, pass 2 x%.3f, pass 1 statistics x%.3f\n", r0,
+           r1, (double)three.lighting_invocations[0] / (double)(one.lighting_invocations[0] + 1));
+    NC_CHECKF(r0 > 2.5 && r0 < 3.1, "pass 1 shaded %llu over 3 sub-frames, %llu in one",
+              (unsigned long long)three.lighting_shaded[0],
+              (unsigned long long)one.lighting_shaded[0]);
+    NC_CHECKF(r1 > 1.5, "pass 2 shaded %llu over 3 sub-frames, %llu in one",
+              (unsigned long long)three.lighting_shaded[1],
+              (unsigned long long)one.lighting_shaded[1]);
+    NC_CHECKF(three.lighting_invocations[0] > 2 * one.lighting_invocations[0],
+              "pass 1 statistics %llu over 3 sub-frames, %llu in one",
+              (unsigned long long)three.lighting_invocations[0],
+              (unsigned long long)one.lighting_invocations[0]);
+    rn_frame_release(&one);
+    rn_frame_release(&three);
+}
+
 static void test_edges_and_statistics(void) {
     const char *presets[] = {"closeup", "street", "puddle", "overview"};
     for (int i = 0; i < 4; i++) {
@@ -531,6 +559,7 @@ int main(void) {
     RT_RUN(test_reference_equal);
     RT_RUN(test_edge_pixels_match_reference_hdr);
     RT_RUN(test_edges_and_statistics);
+    RT_RUN(test_counters_sum_sub_frames);
     RT_RUN(test_edges_contain_every_silhouette);
     RT_RUN(test_silhouette_antialiasing);
     RT_RUN(test_resolve_is_sample_mean);
