@@ -77,3 +77,37 @@ bool rn_pass_order(const rn_pass_desc *const *list, uint32_t n, uint32_t *order,
     }
     return true;
 }
+
+/* From the pass list: a view no pass draws is not implemented; one whose pass needs effects the
+ * request switched off says which. */
+const char *rn_view_unsupported(const nc_frame_params *p) {
+    static _Thread_local char why[160];
+    if ((unsigned)p->view >= NC_VIEW_COUNT) return "unknown view";
+    const char *name = nc_view_names[p->view];
+    for (uint32_t i = 0; rn_pass_list[i]; i++) {
+        const rn_pass_desc *d = rn_pass_list[i];
+        if (!(d->views & RN_VIEW_BIT(p->view))) continue;
+        uint32_t off = d->view_fx & ~p->effects;
+        if (!off) return NULL;
+        int n = snprintf(why, sizeof why, "view '%s' (drawn by the %s pass) needs the effect%s",
+                         name, d->name, (off & (off - 1)) ? "s" : "");
+        for (int e = 0; e < NC_FX_COUNT && n > 0 && (size_t)n < sizeof why; e++)
+            if (off & NC_FX_BIT(e))
+                n += snprintf(why + n, sizeof why - (size_t)n, " %s", nc_effect_names[e]);
+        return why;
+    }
+    snprintf(why, sizeof why, "view '%s' is not implemented yet (no pass draws it)", name);
+    return why;
+}
+
+uint32_t rn_views_implemented(void) {
+    uint32_t v = 0;
+    for (uint32_t i = 0; rn_pass_list[i]; i++) v |= rn_pass_list[i]->views;
+    return v;
+}
+
+uint32_t rn_view_effects_needed(nc_view v) {
+    for (uint32_t i = 0; rn_pass_list[i]; i++)
+        if (rn_pass_list[i]->views & RN_VIEW_BIT(v)) return rn_pass_list[i]->view_fx;
+    return 0;
+}
