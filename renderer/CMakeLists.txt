@@ -1,6 +1,6 @@
 # renderer/ — everything that makes pixels. Sub-libraries so CPU-only parts (graph compiler,
 # scene generation, encoders) are testable without Vulkan.
-add_library(rn_status STATIC rn_status.c)
+add_library(rn_status STATIC rn_status.c rn_fault.c)
 target_include_directories(rn_status PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 # Process-wide malloc tuning, for the programs that want it (never called by the library).
@@ -10,7 +10,7 @@ target_include_directories(rn_heap PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # Frame-graph compiler: CPU only (uses Vulkan's headers for enums, never a device).
 add_library(rn_graph STATIC core/rn_graph.c core/rn_graph_dump.c)
 target_include_directories(rn_graph PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/core)
-target_link_libraries(rn_graph PUBLIC Vulkan::Headers)
+target_link_libraries(rn_graph PUBLIC Vulkan::Headers rn_status)
 
 add_subdirectory(capture)
 add_subdirectory(scene)

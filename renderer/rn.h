@@ -22,6 +22,9 @@ typedef struct rn_renderer_desc {
     rn_log_fn log;      /* NULL = stderr */
     void *log_user;
     const char *head_gltf; /* optional user head mesh (glTF/GLB), NULL = the sculpted bust */
+    /* Longest a frame may run on the device before it is declared hung (lost: RN_ERR_DEVICE_LOST
+     * from then on). 0 = NOCTURNE_FENCE_TIMEOUT_S, else 20 s (300 s on a CPU device). */
+    double fence_timeout_s;
 } rn_renderer_desc;
 
 typedef struct rn_pass_time {
@@ -57,6 +60,13 @@ typedef struct rn_frame {
      * every rasterised pixel. */
     uint64_t lighting_shaded[2];
     int samples; /* G-buffer sample count used */
+
+    /* A frame that is not the full frame the request asked for: effects asked for (NC_FX_BIT)
+     * that are not in it, and whether the scene's textures were stand-ins (they could not be
+     * built; the renderer tries again on the next frame). Such a frame must not be cached as
+     * the full one (the server sends it without an ETag, and says what is missing). */
+    uint32_t effects_missing;
+    bool textures_missing;
 
     /* Camera of the frame, for EXR attributes and tests. */
     float world_to_camera[16], world_to_ndc[16]; /* row-major */

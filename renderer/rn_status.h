@@ -13,6 +13,8 @@ typedef enum rn_status {
     RN_ERR_UNSUPPORTED, /* the device lacks a needed feature, or a feature is not built */
     RN_ERR_ENCODE,      /* an image encoder failed */
     RN_ERR_IO,          /* file or shader I/O */
+    RN_ERR_INTERNAL,    /* our bug, not the caller's: a graph that does not compile, a pipeline
+                           the driver rejects, a broken invariant (NEVER/ALWAYS in rn_check.h) */
     RN_STATUS_COUNT
 } rn_status;
 

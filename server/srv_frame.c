@@ -8,6 +8,7 @@
 #include <string.h>
 #include <strings.h>
 
+#include "../renderer/rn_fault.h"
 #include "srv.h"
 
 static const char *const format_mime[NC_FORMAT_COUNT] = {"image/png", "image/jpeg", "image/x-exr"};
@@ -125,8 +126,9 @@ void srv_server_timing(const srv_job *job, double encode_ms, char *out, size_t c
 
 rn_status srv_encode(srv_ctx *ctx, const nc_frame_params *p, const rn_frame *f, uint8_t **out,
                      size_t *len) {
+    /* a rendered frame without its 8-bit image is the renderer's bug, not the request's */
     if ((p->format == NC_FORMAT_PNG || p->format == NC_FORMAT_JPEG) && !f->rgba8)
-        return RN_ERR_INVALID;
+        return RN_ERR_INTERNAL;
     return srv_queue_encode(ctx->queue, p, f, out, len);
 }
 
@@ -153,10 +155,14 @@ static struct MHD_Response *render_problem(frame_req *fr, rn_status st, const nc
     default: e.status = 500; break;
     }
     snprintf(e.title, sizeof e.title, "%s",
-             e.status == 503   ? "Renderer unavailable"
-             : e.status == 422 ? "Frame cannot be rendered"
-                               : "Render failed");
+             e.status == 503         ? "Renderer unavailable"
+             : e.status == 422       ? "Frame cannot be rendered"
+             : st == RN_ERR_INTERNAL ? "Internal error"
+                                     : "Render failed");
     if (why) snprintf(e.detail, sizeof e.detail, "%s", why);
+    else if (st == RN_ERR_INTERNAL)
+        snprintf(e.detail, sizeof e.detail,
+                 "an internal renderer fault (ours, not the request's); request id %s", fr->rid);
     else snprintf(e.detail, sizeof e.detail, "the renderer answered %s", rn_status_str(st));
     *status = e.status;
     srv_log(fr->ctx, e.status == 500 ? RN_LOG_ERROR : RN_LOG_WARN, fr->rid, "render failed: %s",
@@ -164,6 +170,24 @@ static struct MHD_Response *render_problem(frame_req *fr, rn_status st, const nc
     struct MHD_Response *r = srv_problem_response(&e, fr->path, fr->rid);
     if (r && e.status == 503) MHD_add_response_header(r, MHD_HTTP_HEADER_RETRY_AFTER, "5");
     return r;
+}
+
+/* What of the full frame f lacks, as the X-Nocturne-Effects-Missing value: the names of effects
+ * asked for but not rendered, and "textures" when the scene's were stand-ins. False when f is
+ * the full frame. */
+static bool frame_missing(const rn_frame *f, char *out, size_t cap) {
+    size_t n = 0;
+    out[0] = 0;
+    for (int i = 0; i < NC_FX_COUNT; i++)
+        if (f->effects_missing & NC_FX_BIT(i)) {
+            int w = snprintf(out + n, cap - n, "%s%s", n ? ", " : "", nc_effect_names[i]);
+            if (w > 0 && (size_t)w < cap - n) n += (size_t)w;
+        }
+    if (f->textures_missing) {
+        int w = snprintf(out + n, cap - n, "%stextures", n ? ", " : "");
+        if (w > 0 && (size_t)w < cap - n) n += (size_t)w;
+    }
+    return n > 0;
 }
 
 /* Encode worker: the frame is rendered (or failed); answer the parked request. */
@@ -195,8 +219,16 @@ static void frame_done(srv_job *job) {
                          format_ext[job->params.format]);
                 MHD_add_response_header(resp, MHD_HTTP_HEADER_CONTENT_TYPE,
                                         format_mime[job->params.format]);
-                MHD_add_response_header(resp, MHD_HTTP_HEADER_ETAG, fr->etag);
-                MHD_add_response_header(resp, MHD_HTTP_HEADER_CACHE_CONTROL, fr->cache_control);
+                char missing[256];
+                if (frame_missing(&job->frame, missing, sizeof missing)) {
+                    /* not the full frame: never under its ETag, never stored, and said so */
+                    MHD_add_response_header(resp, "X-Nocturne-Effects-Missing", missing);
+                    MHD_add_response_header(resp, MHD_HTTP_HEADER_CACHE_CONTROL, "no-store");
+                    srv_log(ctx, RN_LOG_WARN, fr->rid, "frame rendered without: %s", missing);
+                } else {
+                    MHD_add_response_header(resp, MHD_HTTP_HEADER_ETAG, fr->etag);
+                    MHD_add_response_header(resp, MHD_HTTP_HEADER_CACHE_CONTROL, fr->cache_control);
+                }
                 MHD_add_response_header(resp, "Server-Timing", timing);
                 MHD_add_response_header(resp, "X-Nocturne-Device", dev);
                 MHD_add_response_header(resp, "Content-Disposition", disp);
@@ -300,6 +332,11 @@ bool srv_on_open(srv_queue *q, srv_backend *b, void *user) {
     srv_log(ctx, ok ? RN_LOG_INFO : RN_LOG_ERROR, "render", "test render %dx%d: %s (%.1f ms)",
             p.width, p.height, ok ? "ok" : rn_status_str(st), srv_now_ms() - t0);
     ctx->test_render_ok = ok;
+    /* tests only: faults to inject into the renderer from the first request on (rn_fault.h) */
+    const char *fault = getenv("NOCTURNE_FAULT");
+    if (fault && *fault)
+        srv_log(ctx, RN_LOG_WARN, "render", "fault injection %s: %s",
+                rn_fault_arm_spec(fault) ? "armed" : "spec not understood", fault);
     return ok;
 }
 

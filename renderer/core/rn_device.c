@@ -98,7 +98,7 @@ static VKAPI_ATTR VkBool32 VKAPI_CALL debug_cb(VkDebugUtilsMessageSeverityFlagBi
 static bool has_layer(const char *name) {
     uint32_t n = 0;
     vkEnumerateInstanceLayerProperties(&n, NULL);
-    VkLayerProperties *props = calloc(n ? n : 1, sizeof *props);
+    VkLayerProperties *props = rn_calloc(n ? n : 1, sizeof *props);
     if (!props) return false;
     vkEnumerateInstanceLayerProperties(&n, props);
     bool found = false;
@@ -110,7 +110,7 @@ static bool has_layer(const char *name) {
 static bool has_instance_ext(const char *name) {
     uint32_t n = 0;
     vkEnumerateInstanceExtensionProperties(NULL, &n, NULL);
-    VkExtensionProperties *props = calloc(n ? n : 1, sizeof *props);
+    VkExtensionProperties *props = rn_calloc(n ? n : 1, sizeof *props);
     if (!props) return false;
     vkEnumerateInstanceExtensionProperties(NULL, &n, props);
     bool found = false;
@@ -209,6 +209,48 @@ static bool format_renders(VkPhysicalDevice phys, VkFormat fmt, VkImageUsageFlag
             phys, fmt, VK_IMAGE_TYPE_2D, VK_IMAGE_TILING_OPTIMAL, usage, 0, &ip) != VK_SUCCESS)
         return false;
     return (ip.sampleCounts & samples) == samples;
+}
+
+/* How long a frame may run on the device before it counts as hung: desc->fence_timeout_s, else
+ * NOCTURNE_FENCE_TIMEOUT_S, else 20 s on a GPU and 300 s on a CPU device (lavapipe takes seconds
+ * for one large DoF frame on two cores; declaring it lost would be sticky). */
+static uint64_t fence_timeout_ns(rn_ctx *ctx, const rn_renderer_desc *desc) {
+    double s = desc->fence_timeout_s;
+    const char *env = getenv("NOCTURNE_FENCE_TIMEOUT_S");
+    if (!(s > 0) && env && *env) s = strtod(env, NULL);
+    if (!(s > 0)) s = ctx->props.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU ? 300.0 : 20.0;
+    if (s > 1e6) s = 1e6;
+    return (uint64_t)(s * 1e9);
+}
+
+rn_status rn_wait_fence(rn_ctx *ctx) {
+    VkResult vr = rn_fault_hit(RN_FAULT_FENCE) ? VK_TIMEOUT
+                                               : vkWaitForFences(ctx->device, 1, &ctx->fence,
+                                                                 VK_TRUE, ctx->fence_timeout_ns);
+    if (vr == VK_SUCCESS) return RN_OK;
+    if (vr == VK_TIMEOUT) {
+        rn_logf(&ctx->log, RN_LOG_ERROR,
+                "the device did not finish a frame in %.1f s: hung, treating it as lost",
+                (double)ctx->fence_timeout_ns * 1e-9);
+        ctx->device_lost = true;
+        ctx->device_hung = true;
+        return RN_ERR_DEVICE_LOST;
+    }
+    return rn_vk_fail(ctx, vr, "vkWaitForFences", __FILE__, __LINE__);
+}
+
+void rn_device_idle(rn_ctx *ctx) {
+    if (!ctx->device) return;
+    /* a hung device never goes idle: give its last frame one more bounded wait, and if it has
+     * still not finished, tear down without waiting (the objects may be in use; on a truly hung
+     * device that is the lesser evil next to a shutdown that never ends) */
+    if (ctx->device_hung && ctx->fence &&
+        vkWaitForFences(ctx->device, 1, &ctx->fence, VK_TRUE, ctx->fence_timeout_ns) ==
+            VK_TIMEOUT) {
+        rn_logf(&ctx->log, RN_LOG_ERROR, "hung device: destroying without waiting for it");
+        return;
+    }
+    vkDeviceWaitIdle(ctx->device);
 }
 
 rn_status rn_ctx_create(rn_ctx *ctx, const rn_renderer_desc *desc) {
@@ -384,11 +426,12 @@ rn_status rn_ctx_create(rn_ctx *ctx, const rn_renderer_desc *desc) {
         .flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT,
         .queueFamilyIndex = ctx->queue_family,
     };
-    RN_VK_GOTO(ctx, vkCreateCommandPool(ctx->device, &pci, NULL, &ctx->cmd_pool), st);
+    RN_VK_GOTO(ctx, RN_FAULT_VK(vkCreateCommandPool(ctx->device, &pci, NULL, &ctx->cmd_pool)), st);
     RN_NAME(ctx, VK_OBJECT_TYPE_COMMAND_POOL, ctx->cmd_pool, "command pool");
     VkFenceCreateInfo fci = {.sType = VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-    RN_VK_GOTO(ctx, vkCreateFence(ctx->device, &fci, NULL, &ctx->fence), st);
+    RN_VK_GOTO(ctx, RN_FAULT_VK(vkCreateFence(ctx->device, &fci, NULL, &ctx->fence)), st);
     RN_NAME(ctx, VK_OBJECT_TYPE_FENCE, ctx->fence, "frame fence");
+    ctx->fence_timeout_ns = fence_timeout_ns(ctx, desc);
     return RN_OK;
 fail:
     rn_ctx_destroy(ctx);
@@ -398,7 +441,7 @@ fail:
 void rn_ctx_destroy(rn_ctx *ctx) {
     if (!ctx) return;
     if (ctx->device) {
-        vkDeviceWaitIdle(ctx->device);
+        rn_device_idle(ctx);
         rn_allocator_destroy(ctx);
         if (ctx->fence) vkDestroyFence(ctx->device, ctx->fence, NULL);
         if (ctx->cmd_pool) vkDestroyCommandPool(ctx->device, ctx->cmd_pool, NULL);

@@ -10,6 +10,7 @@
  * in g->error and return RN_GRAPH_NONE, and rn_graph_compile then refuses the graph.
  */
 #include "rn_graph.h"
+#include "rn_fault.h"
 
 #include <stdarg.h>
 #include <stdio.h>
@@ -679,7 +680,11 @@ static void assign_slots(rn_graph *g, uint32_t alias_prev[RN_GRAPH_MAX_RESOURCES
 
 bool rn_graph_compile(rn_graph *g) {
     if (!g) return false;
-    if (g->error[0]) return false; /* a declaration already failed */
+    if (g->error[0]) return false;      /* a declaration already failed */
+    if (rn_fault_hit(RN_FAULT_GRAPH)) { /* tests: the renderer's answer to its own bug */
+        snprintf(g->error, sizeof g->error, "injected compile failure (rn_fault)");
+        return false;
+    }
     clear_results(g);
 
     /* Reading a transient before anything wrote it is a declaration bug, culled or not. */

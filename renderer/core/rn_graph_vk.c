@@ -124,8 +124,10 @@ rn_image *rn_graph_vk_image(rn_renderer *r, rn_res res) {
     if (i == RN_GRAPH_NONE) return NULL;
     rn_graph_resource *gr = &r->graph.resources[i];
     if (gr->imported) return gr->external;
+    /* a declared, used resource always has a slot the binder filled */
+    if (NEVER(gr->physical >= RN_GRAPH_MAX_RESOURCES)) return NULL;
     uint32_t t = r->slot_to_transient[gr->physical];
-    return t == UINT32_MAX ? NULL : &r->transients[t].image;
+    return NEVER(t == UINT32_MAX) ? NULL : &r->transients[t].image;
 }
 
 rn_buffer *rn_graph_vk_buffer(rn_renderer *r, rn_res res) {
@@ -133,8 +135,9 @@ rn_buffer *rn_graph_vk_buffer(rn_renderer *r, rn_res res) {
     if (i == RN_GRAPH_NONE) return NULL;
     rn_graph_resource *gr = &r->graph.resources[i];
     if (gr->imported) return gr->external;
+    if (NEVER(gr->physical >= RN_GRAPH_MAX_RESOURCES)) return NULL;
     uint32_t t = r->slot_to_transient[gr->physical];
-    return t == UINT32_MAX ? NULL : &r->transients[t].buffer;
+    return NEVER(t == UINT32_MAX) ? NULL : &r->transients[t].buffer;
 }
 
 static void emit_barriers(rn_renderer *r, VkCommandBuffer cmd, const rn_barrier *bs, uint32_t n) {
@@ -154,8 +157,10 @@ static void emit_barriers(rn_renderer *r, VkCommandBuffer cmd, const rn_barrier 
             any_mem = true;
             continue;
         }
-        rn_image *img = res->imported ? res->external
-                                      : &r->transients[r->slot_to_transient[res->physical]].image;
+        uint32_t t = res->imported ? 0 : r->slot_to_transient[res->physical];
+        if (NEVER(!res->imported && t >= RN_MAX_TRANSIENTS)) continue; /* bind_slots filled it */
+        rn_image *img = res->imported ? res->external : &r->transients[t].image;
+        if (NEVER(!img)) continue;
         ib[ni++] = (VkImageMemoryBarrier2){
             .sType = VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2,
             .srcStageMask = b->src_stage ? b->src_stage : VK_PIPELINE_STAGE_2_NONE,
@@ -192,7 +197,7 @@ rn_status rn_graph_vk_execute(rn_renderer *r, VkCommandBuffer cmd) {
             .queryType = VK_QUERY_TYPE_TIMESTAMP,
             .queryCount = r->ts_capacity,
         };
-        RN_VK(&r->ctx, vkCreateQueryPool(r->ctx.device, &qi, NULL, &r->timestamps));
+        RN_VK(&r->ctx, RN_FAULT_VK(vkCreateQueryPool(r->ctx.device, &qi, NULL, &r->timestamps)));
         RN_NAME(&r->ctx, VK_OBJECT_TYPE_QUERY_POOL, r->timestamps, "pass timestamps");
     }
     vkCmdResetQueryPool(cmd, r->timestamps, 0, r->ts_capacity);

@@ -12,6 +12,8 @@
 #include <volk.h>
 
 #include "../rn.h"
+#include "../rn_check.h"
+#include "../rn_fault.h"
 #include "../scene/rn_scene.h"
 #include "rn_graph.h"
 #include "rn_math.h"
@@ -51,6 +53,8 @@ const char *rn_vk_result_str(VkResult r);
             goto fail;                                                                             \
         }                                                                                          \
     } while (0)
+/* A Vulkan object creation or memory allocation the fault injection (rn_fault.h) may fail. */
+#define RN_FAULT_VK(call) (rn_fault_hit(RN_FAULT_VULKAN) ? VK_ERROR_OUT_OF_DEVICE_MEMORY : (call))
 #define RN_TRY(expr)                                                                               \
     do {                                                                                           \
         rn_status rn_try_s_ = (expr);                                                              \
@@ -104,6 +108,8 @@ typedef struct rn_ctx {
     VkFence fence;
     char device_name[256];
     bool device_lost; /* sticky */
+    bool device_hung; /* device_lost because a fence wait timed out (rn_wait_fence) */
+    uint64_t fence_timeout_ns;
     uint32_t validation_errors;
     uint32_t validation_warnings;
     rn_allocator alloc;
@@ -113,6 +119,12 @@ typedef struct rn_ctx {
 } rn_ctx;
 
 rn_status rn_vk_fail(rn_ctx *ctx, VkResult r, const char *call, const char *file, int line);
+
+/* Wait for ctx->fence, at most ctx->fence_timeout_ns: a timeout means a hung device, which is
+ * marked lost (sticky) and answers RN_ERR_DEVICE_LOST, so no thread waits on it forever. */
+rn_status rn_wait_fence(rn_ctx *ctx);
+/* vkDeviceWaitIdle before destruction, skipped on a hung device (it would never return). */
+void rn_device_idle(rn_ctx *ctx);
 
 rn_status rn_ctx_create(rn_ctx *ctx, const rn_renderer_desc *desc);
 void rn_ctx_destroy(rn_ctx *ctx);
@@ -284,6 +296,7 @@ typedef struct rn_gpu_scene {
     VkDescriptorPool pool;
     VkDescriptorSet set;
     bool uploaded;
+    bool textures_missing; /* rendering with stand-in textures (rn_scene_gpu.c upload_textures) */
 } rn_gpu_scene;
 
 /* Resources of the frame being built, shared between passes (the blackboard). */
@@ -448,6 +461,8 @@ typedef struct rn_renderer rn_renderer;
 /* Scene upload (rn_scene_gpu.c). */
 rn_status rn_gpu_scene_load(rn_renderer *r, nc_scene_id id);
 void rn_gpu_scene_destroy(rn_renderer *r, rn_gpu_scene *s);
+/* What the frame lacks because of the scene (stand-in textures): into out's missing fields. */
+void rn_gpu_scene_report(const rn_gpu_scene *g, uint32_t effects, rn_frame *out);
 
 /* Graph realisation (rn_graph_vk.c): allocate/reuse transients for the compiled graph, record
  * every pass with barriers, labels and timestamps into cmd. */

@@ -12,7 +12,7 @@ static rn_status make_module(rn_renderer *r, rn_shader_code c, const char *name,
         .codeSize = c.size,
         .pCode = c.code,
     };
-    RN_VK(&r->ctx, vkCreateShaderModule(r->ctx.device, &ci, NULL, out));
+    RN_VK(&r->ctx, RN_FAULT_VK(vkCreateShaderModule(r->ctx.device, &ci, NULL, out)));
     RN_NAME(&r->ctx, VK_OBJECT_TYPE_SHADER_MODULE, *out, "%s.%s", name, stage);
     return RN_OK;
 }
@@ -40,7 +40,9 @@ rn_status rn_pipeline_create(rn_renderer *r, const rn_pipeline_desc *d, rn_pipel
         .bindingCount = d->binding_count,
         .pBindings = binds,
     };
-    RN_VK_GOTO(ctx, vkCreateDescriptorSetLayout(ctx->device, &sli, NULL, &out->set_layout), st);
+    RN_VK_GOTO(ctx,
+               RN_FAULT_VK(vkCreateDescriptorSetLayout(ctx->device, &sli, NULL, &out->set_layout)),
+               st);
     RN_NAME(ctx, VK_OBJECT_TYPE_DESCRIPTOR_SET_LAYOUT, out->set_layout, "%s set0", d->name);
     VkDescriptorSetLayout layouts[2] = {out->set_layout, r->scenes[0].set_layout};
     VkPushConstantRange pcr = {
@@ -52,7 +54,7 @@ rn_status rn_pipeline_create(rn_renderer *r, const rn_pipeline_desc *d, rn_pipel
         .pushConstantRangeCount = d->push_size ? 1 : 0,
         .pPushConstantRanges = &pcr,
     };
-    RN_VK_GOTO(ctx, vkCreatePipelineLayout(ctx->device, &pli, NULL, &out->layout), st);
+    RN_VK_GOTO(ctx, RN_FAULT_VK(vkCreatePipelineLayout(ctx->device, &pli, NULL, &out->layout)), st);
     RN_NAME(ctx, VK_OBJECT_TYPE_PIPELINE_LAYOUT, out->layout, "%s layout", d->name);
 
     if (d->cs.code) {
@@ -66,10 +68,10 @@ rn_status rn_pipeline_create(rn_renderer *r, const rn_pipeline_desc *d, rn_pipel
                       .pSpecializationInfo = d->spec},
             .layout = out->layout,
         };
-        RN_VK_GOTO(
-            ctx,
-            vkCreateComputePipelines(ctx->device, VK_NULL_HANDLE, 1, &cci, NULL, &out->pipeline),
-            st);
+        RN_VK_GOTO(ctx,
+                   RN_FAULT_VK(vkCreateComputePipelines(ctx->device, VK_NULL_HANDLE, 1, &cci, NULL,
+                                                        &out->pipeline)),
+                   st);
         out->bind_point = VK_PIPELINE_BIND_POINT_COMPUTE;
         RN_NAME(ctx, VK_OBJECT_TYPE_PIPELINE, out->pipeline, "%s", d->name);
         vkDestroyShaderModule(ctx->device, mods[0], NULL);
@@ -215,9 +217,10 @@ rn_status rn_pipeline_create(rn_renderer *r, const rn_pipeline_desc *d, rn_pipel
         .pDynamicState = &dys,
         .layout = out->layout,
     };
-    RN_VK_GOTO(
-        ctx, vkCreateGraphicsPipelines(ctx->device, VK_NULL_HANDLE, 1, &gci, NULL, &out->pipeline),
-        st);
+    RN_VK_GOTO(ctx,
+               RN_FAULT_VK(vkCreateGraphicsPipelines(ctx->device, VK_NULL_HANDLE, 1, &gci, NULL,
+                                                     &out->pipeline)),
+               st);
     RN_NAME(ctx, VK_OBJECT_TYPE_PIPELINE, out->pipeline, "%s", d->name);
     out->bind_point = VK_PIPELINE_BIND_POINT_GRAPHICS;
     for (uint32_t i = 0; i < nstages; i++) vkDestroyShaderModule(ctx->device, mods[i], NULL);
@@ -226,7 +229,9 @@ fail:
     for (uint32_t i = 0; i < 6; i++)
         if (mods[i]) vkDestroyShaderModule(ctx->device, mods[i], NULL);
     rn_pipeline_destroy(ctx, out);
-    return st;
+    /* out of memory and device loss are the device's; any other refusal of our embedded shaders
+     * and fixed state (VK_ERROR_UNKNOWN, an invalid shader) is a bug of ours */
+    return st == RN_ERR_VULKAN ? RN_ERR_INTERNAL : st;
 }
 
 void rn_pipeline_destroy(rn_ctx *ctx, rn_pipeline *p) {

@@ -75,7 +75,7 @@ rn_status rn_renderer_create(const rn_renderer_desc *desc, rn_renderer **out) {
                 "--head %s: importing a glTF head is not implemented yet", desc->head_gltf);
         return RN_ERR_UNSUPPORTED;
     }
-    rn_renderer *r = calloc(1, sizeof *r);
+    rn_renderer *r = rn_calloc(1, sizeof *r);
     if (!r) return RN_ERR_NO_MEMORY;
     rn_status st = rn_ctx_create(&r->ctx, desc);
     if (st != RN_OK) {
@@ -114,7 +114,7 @@ rn_status rn_renderer_create(const rn_renderer_desc *desc, rn_renderer **out) {
                                "lighting counters", &r->counters)) != RN_OK)
         goto fail;
     if ((st = create_scene_layout(r)) != RN_OK) goto fail;
-    r->half_lut = malloc(65536 * sizeof(float));
+    r->half_lut = rn_malloc(65536 * sizeof(float));
     if (!r->half_lut) {
         st = RN_ERR_NO_MEMORY;
         goto fail;
@@ -181,7 +181,7 @@ void rn_renderer_destroy(rn_renderer *r) {
     if (!r) return;
     rn_ctx *ctx = &r->ctx;
     if (ctx->device) {
-        vkDeviceWaitIdle(ctx->device);
+        rn_device_idle(ctx);
         for (uint32_t i = 0; i < r->pass_count; i++)
             r->passes[i].desc->destroy(r, r->passes[i].state);
         rn_graph_vk_destroy(r);
@@ -410,11 +410,11 @@ static rn_status convert_readback(rn_renderer *r, const rn_frame_ctx *fc, rn_fra
         rn_res res = fc->readback_res[i];
         uint32_t ri = rn_graph_resource_of(g, res);
         if (res == fc->bb.ldr || (fc->params->format != NC_FORMAT_EXR && i == 0)) {
-            f->rgba8 = malloc(npx * 4);
+            f->rgba8 = rn_malloc(npx * 4);
             if (!f->rgba8) return RN_ERR_NO_MEMORY;
             memcpy(f->rgba8, src, npx * 4);
         } else if (ri == rn_graph_resource_of(g, fc->bb.hdr)) {
-            f->hdr = malloc(npx * 4 * sizeof(float));
+            f->hdr = rn_malloc(npx * 4 * sizeof(float));
             if (!f->hdr) return RN_ERR_NO_MEMORY;
             if (fmt == VK_FORMAT_R32G32B32A32_SFLOAT) {
                 memcpy(f->hdr, src, npx * 16);
@@ -426,12 +426,12 @@ static rn_status convert_readback(rn_renderer *r, const rn_frame_ctx *fc, rn_fra
         } else if (ri == rn_graph_resource_of(g, fc->bb.depth_resolved)) {
             /* D32 at 1x (the G-buffer's), R32F at 4x (the light cull's) */
             const float *d = (const float *)src;
-            f->depth = malloc(npx * sizeof(float));
+            f->depth = rn_malloc(npx * sizeof(float));
             if (!f->depth) return RN_ERR_NO_MEMORY;
             for (size_t k = 0; k < npx; k++)
                 f->depth[k] = d[k] > 0.f ? fc->cam.near / d[k] : INFINITY;
             if (fc->params->exr_layers & NC_LAYER_COC) {
-                f->coc = malloc(npx * sizeof(float));
+                f->coc = rn_malloc(npx * sizeof(float));
                 if (!f->coc) return RN_ERR_NO_MEMORY;
                 for (size_t k = 0; k < npx; k++)
                     f->coc[k] = rn_camera_coc_px(&fc->cam, f->depth[k], fc->height);
@@ -441,7 +441,7 @@ static rn_status convert_readback(rn_renderer *r, const rn_frame_ctx *fc, rn_fra
                 f->depth = NULL;
             }
         } else if (ri == rn_graph_resource_of(g, fc->bb.normal_resolved)) {
-            f->normal = malloc(npx * 3 * sizeof(float));
+            f->normal = rn_malloc(npx * 3 * sizeof(float));
             if (!f->normal) return RN_ERR_NO_MEMORY;
             if (fmt == VK_FORMAT_R16G16B16A16_SNORM) {
                 const int16_t *h = (const int16_t *)src; /* max(c / 32767, -1) */
@@ -454,7 +454,7 @@ static rn_status convert_readback(rn_renderer *r, const rn_frame_ctx *fc, rn_fra
                     oct_decode(r->half_lut[h[k * 4]], r->half_lut[h[k * 4 + 1]], &f->normal[k * 3]);
             }
         } else if (ri == rn_graph_resource_of(g, fc->bb.albedo_resolved)) {
-            f->albedo = malloc(npx * 3 * sizeof(float));
+            f->albedo = rn_malloc(npx * 3 * sizeof(float));
             if (!f->albedo) return RN_ERR_NO_MEMORY;
             for (size_t k = 0; k < npx; k++)
                 for (int c = 0; c < 3; c++) f->albedo[k * 3 + c] = r->albedo_lut[src[k * 4 + c]];
@@ -581,7 +581,7 @@ rn_status rn_render(rn_renderer *r, const nc_frame_params *p, rn_frame *out) {
         }
         if (!rn_graph_compile(g)) {
             rn_logf(&ctx->log, RN_LOG_ERROR, "frame graph: %s", g->error);
-            return RN_ERR_INVALID;
+            return RN_ERR_INTERNAL;
         }
         RN_VK(ctx, vkResetCommandBuffer(r->cmd, 0));
         VkCommandBufferBeginInfo bi = {.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO,
@@ -615,7 +615,7 @@ rn_status rn_render(rn_renderer *r, const nc_frame_params *p, rn_frame *out) {
         bool shadows_rendered = fc.shadow_pass != UINT32_MAX && !g->passes[fc.shadow_pass].culled;
         if (shadows_rendered) r->shadow_valid = false;
         RN_VK(ctx, vkQueueSubmit(ctx->queue, 1, &si, ctx->fence));
-        RN_VK(ctx, vkWaitForFences(ctx->device, 1, &ctx->fence, VK_TRUE, UINT64_MAX));
+        RN_TRY(rn_wait_fence(ctx));
         gpu_wall += rn_now_ms() - s0;
         rn_logf(&ctx->log, RN_LOG_DEBUG, "sub-frame %u: record %.1f ms, execute %.1f ms", sub,
                 rn_now_ms() - c0 - (rn_now_ms() - s0), rn_now_ms() - s0);
@@ -673,6 +673,7 @@ rn_status rn_render(rn_renderer *r, const nc_frame_params *p, rn_frame *out) {
     out->fstop = fc.cam.fstop;
     out->focal_length_mm = fc.cam.focal_mm;
     out->ev100 = fc.cam.ev100_auto ? ((float *)r->exposure_buf.mem.mapped)[1] : fc.cam.ev100;
+    rn_gpu_scene_report(&r->scenes[p->scene], fc.effects, out);
     return RN_OK;
 }
 

@@ -81,6 +81,11 @@ rn_status rn_mem_alloc(rn_ctx *ctx, const VkMemoryRequirements *req, VkMemoryPro
     VkDeviceSize gran = ctx->props.limits.bufferImageGranularity;
     if (gran > align) align = gran; /* images and buffers share blocks */
     if (align == 0) align = 1;
+    /* every allocation counts for the fault injection, sub-allocations included (only a few
+     * create blocks) */
+    if (rn_fault_hit(RN_FAULT_VULKAN))
+        return rn_vk_fail(ctx, VK_ERROR_OUT_OF_DEVICE_MEMORY, "rn_mem_alloc (injected)", __FILE__,
+                          __LINE__);
     rn_allocator *A = &ctx->alloc;
     for (uint32_t i = 0; i < A->block_count; i++) {
         rn_mem_block *b = &A->blocks[i];
@@ -118,7 +123,7 @@ rn_status rn_mem_alloc(rn_ctx *ctx, const VkMemoryRequirements *req, VkMemoryPro
         .allocationSize = size,
         .memoryTypeIndex = type,
     };
-    RN_VK(ctx, vkAllocateMemory(ctx->device, &ai, NULL, &b->memory));
+    RN_VK(ctx, RN_FAULT_VK(vkAllocateMemory(ctx->device, &ai, NULL, &b->memory)));
     RN_NAME(ctx, VK_OBJECT_TYPE_DEVICE_MEMORY, b->memory, "memory block %u (type %u)", slot, type);
     b->size = size;
     b->type_index = type;
@@ -135,7 +140,7 @@ rn_status rn_mem_alloc(rn_ctx *ctx, const VkMemoryRequirements *req, VkMemoryPro
     b->free[0].size = size;
     A->bytes_reserved += size;
     VkDeviceSize off;
-    if (!block_take(b, req->size, align, &off)) return RN_ERR_NO_MEMORY;
+    if (NEVER(!block_take(b, req->size, align, &off))) return RN_ERR_INTERNAL; /* fresh block */
     out->block = slot;
     out->offset = off;
     out->size = req->size;
@@ -194,7 +199,7 @@ rn_status rn_image_create(rn_ctx *ctx, const rn_image_desc *d, VkImageUsageFlags
         .usage = usage,
         .initialLayout = VK_IMAGE_LAYOUT_UNDEFINED,
     };
-    RN_VK_GOTO(ctx, vkCreateImage(ctx->device, &ici, NULL, &out->image), st);
+    RN_VK_GOTO(ctx, RN_FAULT_VK(vkCreateImage(ctx->device, &ici, NULL, &out->image)), st);
     RN_NAME(ctx, VK_OBJECT_TYPE_IMAGE, out->image, "%s", name);
     VkMemoryRequirements req;
     vkGetImageMemoryRequirements(ctx->device, out->image, &req);
@@ -214,7 +219,7 @@ rn_status rn_image_create(rn_ctx *ctx, const rn_image_desc *d, VkImageUsageFlags
     if (usage &
         (VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_STORAGE_BIT |
          VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT)) {
-        RN_VK_GOTO(ctx, vkCreateImageView(ctx->device, &vci, NULL, &out->view), st);
+        RN_VK_GOTO(ctx, RN_FAULT_VK(vkCreateImageView(ctx->device, &vci, NULL, &out->view)), st);
         RN_NAME(ctx, VK_OBJECT_TYPE_IMAGE_VIEW, out->view, "%s view", name);
         if (depth && rn_format_has_depth(d->format) && (usage & VK_IMAGE_USAGE_SAMPLED_BIT)) {
             vci.subresourceRange.aspectMask = VK_IMAGE_ASPECT_DEPTH_BIT;
@@ -271,7 +276,7 @@ rn_status rn_buffer_create(rn_ctx *ctx, VkDeviceSize size, VkBufferUsageFlags us
         .size = size ? size : 16,
         .usage = usage,
     };
-    RN_VK_GOTO(ctx, vkCreateBuffer(ctx->device, &bci, NULL, &out->buffer), st);
+    RN_VK_GOTO(ctx, RN_FAULT_VK(vkCreateBuffer(ctx->device, &bci, NULL, &out->buffer)), st);
     RN_NAME(ctx, VK_OBJECT_TYPE_BUFFER, out->buffer, "%s", name);
     VkMemoryRequirements req;
     vkGetBufferMemoryRequirements(ctx->device, out->buffer, &req);
@@ -301,7 +306,7 @@ rn_status rn_cmd_begin_once(rn_ctx *ctx, VkCommandBuffer *cmd) {
         .level = VK_COMMAND_BUFFER_LEVEL_PRIMARY,
         .commandBufferCount = 1,
     };
-    RN_VK(ctx, vkAllocateCommandBuffers(ctx->device, &ai, cmd));
+    RN_VK(ctx, RN_FAULT_VK(vkAllocateCommandBuffers(ctx->device, &ai, cmd)));
     VkCommandBufferBeginInfo bi = {
         .sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO,
         .flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT,
@@ -321,7 +326,7 @@ rn_status rn_cmd_end_once(rn_ctx *ctx, VkCommandBuffer cmd) {
         .sType = VK_STRUCTURE_TYPE_SUBMIT_INFO, .commandBufferCount = 1, .pCommandBuffers = &cmd};
     RN_VK_GOTO(ctx, vkResetFences(ctx->device, 1, &ctx->fence), st);
     RN_VK_GOTO(ctx, vkQueueSubmit(ctx->queue, 1, &si, ctx->fence), st);
-    RN_VK_GOTO(ctx, vkWaitForFences(ctx->device, 1, &ctx->fence, VK_TRUE, UINT64_MAX), st);
+    if ((st = rn_wait_fence(ctx)) != RN_OK) goto fail;
 fail:
     vkFreeCommandBuffers(ctx->device, ctx->cmd_pool, 1, &cmd);
     return st;

@@ -45,12 +45,16 @@ static rn_status upload_buffer(rn_renderer *r, const void *data, VkDeviceSize si
     return st;
 }
 
-static rn_status upload_array(rn_renderer *r, const rn_scene *s, bool srgb, rn_image *out) {
+/* The scene's textures of one kind (sRGB or linear) as one mipmapped 2D array; with `fallback`,
+ * or when the scene has none, a 4x4 single-layer stand-in (white albedo, flat normal, no
+ * puddles: materials index past its one layer, which Vulkan clamps to it). */
+static rn_status upload_array(rn_renderer *r, const rn_scene *s, bool srgb, bool fallback,
+                              rn_image *out) {
     rn_ctx *ctx = &r->ctx;
     uint32_t size = s->tex_size ? s->tex_size : 4;
     uint32_t layers = 0;
     for (uint32_t i = 0; i < s->texture_count; i++) layers += s->textures[i].srgb == srgb;
-    bool dummy = layers == 0;
+    bool dummy = layers == 0 || fallback;
     if (dummy) {
         layers = 1;
         size = 4;
@@ -78,7 +82,7 @@ static rn_status upload_array(rn_renderer *r, const rn_scene *s, bool srgb, rn_i
             .format = d.format,
             .subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, mips, 0, 1},
         };
-        RN_VK(ctx, vkCreateImageView(ctx->device, &vci, NULL, &out->view));
+        RN_VK(ctx, RN_FAULT_VK(vkCreateImageView(ctx->device, &vci, NULL, &out->view)));
         RN_NAME(ctx, VK_OBJECT_TYPE_IMAGE_VIEW, out->view, "%s array view",
                 srgb ? "scene textures (sRGB)" : "scene textures (linear)");
     }
@@ -91,6 +95,9 @@ static rn_status upload_array(rn_renderer *r, const rn_scene *s, bool srgb, rn_i
     uint32_t l = 0;
     if (dummy) {
         memset(staging.mem.mapped, srgb ? 255 : 128, layer_bytes);
+        if (fallback && !srgb) /* alpha = puddle mask: none */
+            for (VkDeviceSize k = 3; k < layer_bytes; k += 4)
+                ((uint8_t *)staging.mem.mapped)[k] = 0;
     } else {
         for (uint32_t i = 0; i < s->texture_count; i++)
             if (s->textures[i].srgb == srgb)
@@ -176,11 +183,73 @@ done:
     return st;
 }
 
+static void write_texture_set(rn_renderer *r, rn_gpu_scene *g) {
+    VkDescriptorImageInfo ii[2] = {
+        {r->samp_linear_repeat, g->tex_srgb.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
+        {r->samp_linear_repeat, g->tex_linear.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
+    };
+    VkWriteDescriptorSet w[2];
+    for (uint32_t k = 0; k < 2; k++)
+        w[k] = (VkWriteDescriptorSet){.sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET,
+                                      .dstSet = g->set,
+                                      .dstBinding = 1 + k,
+                                      .descriptorCount = 1,
+                                      .descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER,
+                                      .pImageInfo = &ii[k]};
+    vkUpdateDescriptorSets(r->ctx.device, 2, w, 0, NULL);
+}
+
+/* Both texture arrays. A failure (device or host memory) does not fail the scene: it renders
+ * with the stand-ins (g->textures_missing, reported on every frame as missing textures and, when
+ * asked for, the wet effect whose puddles live in the normal textures) and the next frame tries
+ * again from the CPU pixels, kept until then. Only a lost device, or stand-ins that cannot be
+ * made either, fail. */
+static rn_status upload_textures(rn_renderer *r, rn_gpu_scene *g) {
+    rn_ctx *ctx = &r->ctx;
+    rn_scene *s = &g->cpu;
+    rn_image srgb = {.mem.block = UINT32_MAX}, lin = {.mem.block = UINT32_MAX};
+    rn_status st = upload_array(r, s, true, false, &srgb);
+    if (st == RN_OK) st = upload_array(r, s, false, false, &lin);
+    if (st == RN_OK) {
+        rn_image_destroy(ctx, &g->tex_srgb);
+        rn_image_destroy(ctx, &g->tex_linear);
+        g->tex_srgb = srgb;
+        g->tex_linear = lin;
+        if (g->set) write_texture_set(r, g);
+        if (g->textures_missing)
+            rn_logf(&ctx->log, RN_LOG_INFO, "scene %s: textures built", nc_scene_names[s->id]);
+        g->textures_missing = false;
+        /* the pixels live on the device now; keep the CPU scene's geometry and materials only */
+        for (uint32_t i = 0; i < s->texture_count; i++) {
+            free(s->textures[i].rgba);
+            s->textures[i].rgba = NULL;
+        }
+        return RN_OK;
+    }
+    rn_image_destroy(ctx, &srgb);
+    rn_image_destroy(ctx, &lin);
+    if (ctx->device_lost) return st;
+    if (g->textures_missing) return RN_OK; /* still the stand-ins */
+    rn_logf(&ctx->log, RN_LOG_WARN,
+            "scene %s: textures could not be built (%s): rendering without them until they can",
+            nc_scene_names[s->id], rn_status_str(st));
+    st = upload_array(r, s, true, true, &g->tex_srgb);
+    if (st == RN_OK) st = upload_array(r, s, false, true, &g->tex_linear);
+    if (st == RN_OK) g->textures_missing = true;
+    return st;
+}
+
+void rn_gpu_scene_report(const rn_gpu_scene *g, uint32_t effects, rn_frame *out) {
+    if (!g->textures_missing) return;
+    out->textures_missing = true;
+    out->effects_missing |= effects & NC_FX_BIT(NC_FX_WET);
+}
+
 static rn_status gpu_scene_upload(rn_renderer *r, rn_gpu_scene *g, nc_scene_id id);
 
 rn_status rn_gpu_scene_load(rn_renderer *r, nc_scene_id id) {
     rn_gpu_scene *g = &r->scenes[id];
-    if (g->uploaded) return RN_OK;
+    if (g->uploaded) return g->textures_missing ? upload_textures(r, g) : RN_OK;
     rn_status st = rn_scene_build(id, &g->cpu);
     if (st != RN_OK) return st;
     st = gpu_scene_upload(r, g, id);
@@ -195,7 +264,7 @@ static rn_status gpu_scene_upload(rn_renderer *r, rn_gpu_scene *g, nc_scene_id i
     rn_status st = RN_OK;
     rn_scene *s = &g->cpu;
     /* a material's texture index is its layer within its own array (sRGB or linear) */
-    gpu_material *mats = calloc(s->material_count ? s->material_count : 1, sizeof *mats);
+    gpu_material *mats = rn_calloc(s->material_count ? s->material_count : 1, sizeof *mats);
     if (!mats) return RN_ERR_NO_MEMORY;
     for (uint32_t i = 0; i < s->material_count; i++) {
         const rn_material *m = &s->materials[i];
@@ -229,14 +298,8 @@ static rn_status gpu_scene_upload(rn_renderer *r, rn_gpu_scene *g, nc_scene_id i
                            VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, name, &g->materials);
     }
     free(mats);
-    if (st == RN_OK) st = upload_array(r, s, true, &g->tex_srgb);
-    if (st == RN_OK) st = upload_array(r, s, false, &g->tex_linear);
+    if (st == RN_OK) st = upload_textures(r, g);
     if (st != RN_OK) return st;
-    /* the pixels live on the device now; keep the CPU scene's geometry and materials only */
-    for (uint32_t i = 0; i < s->texture_count; i++) {
-        free(s->textures[i].rgba);
-        s->textures[i].rgba = NULL;
-    }
 
     VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1},
                                      {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 2}};
@@ -246,7 +309,7 @@ static rn_status gpu_scene_upload(rn_renderer *r, rn_gpu_scene *g, nc_scene_id i
         .poolSizeCount = 2,
         .pPoolSizes = sizes,
     };
-    RN_VK(ctx, vkCreateDescriptorPool(ctx->device, &pci, NULL, &g->pool));
+    RN_VK(ctx, RN_FAULT_VK(vkCreateDescriptorPool(ctx->device, &pci, NULL, &g->pool)));
     RN_NAME(ctx, VK_OBJECT_TYPE_DESCRIPTOR_POOL, g->pool, "%s scene pool", nc_scene_names[id]);
     VkDescriptorSetAllocateInfo ai = {
         .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO,
@@ -254,7 +317,7 @@ static rn_status gpu_scene_upload(rn_renderer *r, rn_gpu_scene *g, nc_scene_id i
         .descriptorSetCount = 1,
         .pSetLayouts = &g->set_layout,
     };
-    RN_VK(ctx, vkAllocateDescriptorSets(ctx->device, &ai, &g->set));
+    RN_VK(ctx, RN_FAULT_VK(vkAllocateDescriptorSets(ctx->device, &ai, &g->set)));
     RN_NAME(ctx, VK_OBJECT_TYPE_DESCRIPTOR_SET, g->set, "%s scene set", nc_scene_names[id]);
     VkDescriptorBufferInfo bi = {g->materials.buffer, 0, VK_WHOLE_SIZE};
     VkDescriptorImageInfo ii[2] = {
@@ -298,4 +361,5 @@ void rn_gpu_scene_destroy(rn_renderer *r, rn_gpu_scene *g) {
     g->pool = VK_NULL_HANDLE;
     g->set = VK_NULL_HANDLE;
     g->uploaded = false;
+    g->textures_missing = false;
 }

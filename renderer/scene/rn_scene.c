@@ -11,7 +11,7 @@ static bool grow(void **p, uint32_t *cap, uint32_t need, size_t elem) {
     if (need <= *cap) return true;
     uint32_t nc = *cap ? *cap : 64;
     while (nc < need) nc = nc > 0x7fffffffu ? need : nc * 2;
-    void *q = realloc(*p, (size_t)nc * elem);
+    void *q = rn_realloc(*p, (size_t)nc * elem);
     if (!q) return false;
     *p = q;
     *cap = nc;
@@ -143,7 +143,7 @@ int32_t rn_sb_texture(rn_sb *b, const char *name, bool srgb, uint8_t **pixels) {
         b->oom = true;
         return -1;
     }
-    uint8_t *px = calloc((size_t)s->tex_size * s->tex_size, 4);
+    uint8_t *px = rn_calloc((size_t)s->tex_size * s->tex_size, 4);
     if (!px) {
         b->oom = true;
         return -1;

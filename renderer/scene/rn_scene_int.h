@@ -10,6 +10,7 @@
 #include <stdint.h>
 
 #include "rn_scene.h"
+#include "rn_fault.h" /* the generators allocate through rn_malloc & co. */
 
 #define RN_SCENE_TEX_SIZE 512u
 

@@ -103,9 +103,9 @@ bool rn_sdf_mesh(rn_sb *b, const rn_sdf_desc *d) {
     cz = bz * BLK;
     sdf_grid g = {cx + 1, cy + 1, cz + 1, NULL, NULL};
     size_t npts = (size_t)g.nx * g.ny * g.nz, ncells = (size_t)cx * cy * cz;
-    g.val = malloc(npts * sizeof(float));
-    g.vid = malloc(ncells * sizeof(uint32_t));
-    uint8_t *active = calloc((size_t)bx * by * bz, 1);
+    g.val = rn_malloc(npts * sizeof(float));
+    g.vid = rn_malloc(ncells * sizeof(uint32_t));
+    uint8_t *active = rn_calloc((size_t)bx * by * bz, 1);
     if (!g.val || !g.vid || !active) {
         free(g.val);
         free(g.vid);
@@ -119,7 +119,7 @@ bool rn_sdf_mesh(rn_sb *b, const rn_sdf_desc *d) {
 #define CELL(i, j, k) ((size_t)(i) + (size_t)cx * ((size_t)(j) + (size_t)cy * (size_t)(k)))
     /* coarse pass: a block is active when the surface may pass within its bounding sphere */
     const float half_diag = 0.8660254f * (float)BLK * h, margin = 1.25f * half_diag + h;
-    float *bcentre = malloc((size_t)bx * by * bz * sizeof(float));
+    float *bcentre = rn_malloc((size_t)bx * by * bz * sizeof(float));
     if (!bcentre) {
         free(g.val);
         free(g.vid);

@@ -520,11 +520,12 @@ static bool ctx_alloc(texctx *c, int n) {
     memset(c, 0, sizeof *c);
     c->n = n;
     size_t plane = (size_t)n * n * sizeof(float);
-    c->h = malloc(plane);
-    c->aux = malloc(plane);
-    c->rid = malloc((size_t)n * sizeof(uint32_t));
+    c->h = rn_malloc(plane);
+    c->aux = rn_malloc(plane);
+    c->rid = rn_malloc((size_t)n * sizeof(uint32_t));
     bool ok = c->h && c->aux && c->rid;
-    for (int i = 0; i < 4; i++) ok = (c->row[i] = malloc((size_t)n * sizeof(float))) != NULL && ok;
+    for (int i = 0; i < 4; i++)
+        ok = (c->row[i] = rn_malloc((size_t)n * sizeof(float))) != NULL && ok;
     return ok;
 }
 static void ctx_free(texctx *c) {
@@ -557,7 +558,7 @@ static void *worker_main(void *arg) {
 }
 
 rn_tex_work *rn_scene_textures_begin(rn_sb *b, rn_tex_ids *t) {
-    rn_tex_work *w = calloc(1, sizeof *w);
+    rn_tex_work *w = rn_calloc(1, sizeof *w);
     if (!w) {
         b->oom = true;
         return NULL;
