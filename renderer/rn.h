@@ -116,6 +116,11 @@ void rn_renderer_set_light_cull(rn_renderer *r, bool on);
 /* Test/bench knob: with levels of detail off every mesh is drawn at its finest level. */
 void rn_renderer_set_lod(rn_renderer *r, bool on);
 
+/* Give back every cache kept between frames (transient images and buffers, the readback buffer,
+ * accumulation and shadow maps; with `scenes`, the uploaded scenes too): the next frame makes
+ * them again, bit-identically. For memory pressure and the fault-injection test. */
+void rn_renderer_drop_caches(rn_renderer *r, bool scenes);
+
 /* Mask (NC_FX_BIT) of effects this renderer actually implements; the others are accepted by the
  * API and ignored. */
 uint32_t rn_renderer_effects_implemented(const rn_renderer *r);

@@ -1,8 +1,8 @@
 /* rn_fault.h — process-wide fault injection for tests: fail the Nth host allocation, the Nth
  * Vulkan object creation or memory allocation, the Nth fence wait (as a timeout) or the Nth
- * frame-graph compile, counted from when it is armed. Always compiled in: when nothing is armed a hook costs one relaxed
- * atomic load, and the tests then exercise the library the product links, not a special build.
- * Thread-safe (scene textures are generated on a second thread). */
+ * frame-graph compile, counted from when it is armed. Always compiled in: when nothing is armed a
+ * hook costs one relaxed atomic load, and the tests then exercise the library the product links,
+ * not a special build. Thread-safe (scene textures are generated on a second thread). */
 #ifndef RN_FAULT_H
 #define RN_FAULT_H
 

@@ -95,11 +95,13 @@ static VKAPI_ATTR VkBool32 VKAPI_CALL debug_cb(VkDebugUtilsMessageSeverityFlagBi
     return VK_FALSE;
 }
 
-static bool has_layer(const char *name) {
+/* 1 when the instance layer exists, 0 when not, -1 out of memory (which must not read as "not
+ * installed": a validating run would go on without validation). */
+static int has_layer(const char *name) {
     uint32_t n = 0;
     vkEnumerateInstanceLayerProperties(&n, NULL);
     VkLayerProperties *props = rn_calloc(n ? n : 1, sizeof *props);
-    if (!props) return false;
+    if (!props) return -1;
     vkEnumerateInstanceLayerProperties(&n, props);
     bool found = false;
     for (uint32_t i = 0; i < n; i++) found |= !strcmp(props[i].layerName, name);
@@ -107,11 +109,12 @@ static bool has_layer(const char *name) {
     return found;
 }
 
-static bool has_instance_ext(const char *name) {
+/* 1, 0 or -1 (out of memory), as has_layer. */
+static int has_instance_ext(const char *name) {
     uint32_t n = 0;
     vkEnumerateInstanceExtensionProperties(NULL, &n, NULL);
     VkExtensionProperties *props = rn_calloc(n ? n : 1, sizeof *props);
-    if (!props) return false;
+    if (!props) return -1;
     vkEnumerateInstanceExtensionProperties(NULL, &n, props);
     bool found = false;
     for (uint32_t i = 0; i < n; i++) found |= !strcmp(props[i].extensionName, name);
@@ -224,9 +227,11 @@ static uint64_t fence_timeout_ns(rn_ctx *ctx, const rn_renderer_desc *desc) {
 }
 
 rn_status rn_wait_fence(rn_ctx *ctx) {
-    VkResult vr = rn_fault_hit(RN_FAULT_FENCE) ? VK_TIMEOUT
-                                               : vkWaitForFences(ctx->device, 1, &ctx->fence,
-                                                                 VK_TRUE, ctx->fence_timeout_ns);
+    /* an injected timeout (tests) still lets the work finish first, as a lost device's pending
+     * work counts as done: what is tested is the answer to VK_TIMEOUT, not a driver's state */
+    bool injected = rn_fault_hit(RN_FAULT_FENCE);
+    VkResult vr = vkWaitForFences(ctx->device, 1, &ctx->fence, VK_TRUE, ctx->fence_timeout_ns);
+    if (injected && vr == VK_SUCCESS) vr = VK_TIMEOUT;
     if (vr == VK_SUCCESS) return RN_OK;
     if (vr == VK_TIMEOUT) {
         rn_logf(&ctx->log, RN_LOG_ERROR,
@@ -264,8 +269,9 @@ rn_status rn_ctx_create(rn_ctx *ctx, const rn_renderer_desc *desc) {
     const char *layers[1];
     uint32_t layer_count = 0;
     if (desc->validate) {
-        if (has_layer("VK_LAYER_KHRONOS_validation"))
-            layers[layer_count++] = "VK_LAYER_KHRONOS_validation";
+        int have = has_layer("VK_LAYER_KHRONOS_validation");
+        if (have < 0) return RN_ERR_NO_MEMORY;
+        if (have) layers[layer_count++] = "VK_LAYER_KHRONOS_validation";
         else {
             rn_logf(&ctx->log, RN_LOG_ERROR,
                     "--validate: VK_LAYER_KHRONOS_validation not installed");
@@ -274,7 +280,9 @@ rn_status rn_ctx_create(rn_ctx *ctx, const rn_renderer_desc *desc) {
     }
     const char *exts[2];
     uint32_t ext_count = 0;
-    ctx->debug_utils = has_instance_ext(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
+    int du = has_instance_ext(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
+    if (du < 0) return RN_ERR_NO_MEMORY;
+    ctx->debug_utils = du == 1;
     if (ctx->debug_utils) exts[ext_count++] = VK_EXT_DEBUG_UTILS_EXTENSION_NAME;
 
     VkApplicationInfo app = {

@@ -189,6 +189,9 @@ static void emit_barriers(rn_renderer *r, VkCommandBuffer cmd, const rn_barrier 
 
 rn_status rn_graph_vk_execute(rn_renderer *r, VkCommandBuffer cmd) {
     rn_graph *g = &r->graph;
+    /* a pass may have lost the device while declaring (its one-shot uploads wait on the fence,
+     * and declare cannot fail yet): record nothing, so the frame fails instead of rendering */
+    if (r->ctx.device_lost) return RN_ERR_DEVICE_LOST;
     RN_TRY(bind_slots(r));
     if (!r->timestamps) {
         r->ts_capacity = 2 * RN_GRAPH_MAX_PASSES;

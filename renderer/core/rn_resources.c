@@ -326,7 +326,8 @@ rn_status rn_cmd_end_once(rn_ctx *ctx, VkCommandBuffer cmd) {
         .sType = VK_STRUCTURE_TYPE_SUBMIT_INFO, .commandBufferCount = 1, .pCommandBuffers = &cmd};
     RN_VK_GOTO(ctx, vkResetFences(ctx->device, 1, &ctx->fence), st);
     RN_VK_GOTO(ctx, vkQueueSubmit(ctx->queue, 1, &si, ctx->fence), st);
-    if ((st = rn_wait_fence(ctx)) != RN_OK) goto fail;
+    if ((st = rn_wait_fence(ctx)) != RN_OK && ctx->device_hung)
+        return st; /* still pending on a hung device: the pool frees it when it is destroyed */
 fail:
     vkFreeCommandBuffers(ctx->device, ctx->cmd_pool, 1, &cmd);
     return st;
