@@ -2,6 +2,10 @@
  * on the render thread by srv_queue, which is then the only thread that calls into it. */
 #include "srv_backend.h"
 
+#include <stdlib.h>
+
+#include "../renderer/rn_fault.h"
+
 static rn_status b_render(void *impl, const nc_frame_params *p, rn_frame *out) {
     return rn_render(impl, p, out);
 }
@@ -28,6 +32,10 @@ rn_status srv_backend_rn_open(const srv_backend_desc *desc, srv_backend *out) {
         .log_user = desc->log_user,
         .head_gltf = desc->head_gltf,
     };
+    /* tests only: faults to inject from the renderer's creation on (rn_fault.h) */
+    const char *fault = getenv("NOCTURNE_FAULT_OPEN");
+    if (fault && *fault && !rn_fault_arm_spec(fault) && desc->log)
+        desc->log(desc->log_user, RN_LOG_ERROR, "NOCTURNE_FAULT_OPEN: spec not understood");
     rn_renderer *r = NULL;
     rn_status st = rn_renderer_create(&rd, &r);
     if (st != RN_OK) return st;

@@ -208,7 +208,10 @@ static rn_status upload_textures(rn_renderer *r, rn_gpu_scene *g) {
     rn_ctx *ctx = &r->ctx;
     rn_scene *s = &g->cpu;
     rn_image srgb = {.mem.block = UINT32_MAX}, lin = {.mem.block = UINT32_MAX};
-    rn_status st = upload_array(r, s, true, false, &srgb);
+    /* (a scene without textures has nothing to miss, and no fault to inject) */
+    rn_status st = s->texture_count && rn_fault_hit(RN_FAULT_TEXTURES)
+                       ? RN_ERR_NO_MEMORY
+                       : upload_array(r, s, true, false, &srgb);
     if (st == RN_OK) st = upload_array(r, s, false, false, &lin);
     if (st == RN_OK) {
         rn_image_destroy(ctx, &g->tex_srgb);

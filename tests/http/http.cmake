@@ -19,7 +19,7 @@ if(TARGET nocturne)
     find_program(NC_PYTHON3 python3 REQUIRED)
   endif()
   set(NC_HTTP_DIR ${CMAKE_CURRENT_LIST_DIR})
-  foreach(t api bad_requests web)
+  foreach(t api bad_requests web faults)
     add_test(NAME http_${t}
              COMMAND ${NC_PYTHON3} ${NC_HTTP_DIR}/test_${t}.py $<TARGET_FILE:nocturne>)
     set_tests_properties(http_${t} PROPERTIES LABELS http TIMEOUT 600 SKIP_RETURN_CODE 77

@@ -33,7 +33,7 @@ static req reqs[] = {
 #define NREQ (sizeof reqs / sizeof reqs[0])
 
 static uint64_t points[RN_FAULT_KIND_COUNT]; /* allocation points hit, summed over requests */
-static unsigned tried[RN_FAULT_KIND_COUNT];   /* of which faulted */
+static unsigned tried[RN_FAULT_KIND_COUNT];  /* of which faulted */
 
 /* Quick mode (the ASan/UBSan build, or RT_FAULT_QUICK=1): few enough points for the sanitizer
  * run to stay near 30 s, where one cold frame (scene rebuilt) takes 2.5 s. */
@@ -46,14 +46,14 @@ static bool quick(void) { return quick_build || getenv("RT_FAULT_QUICK"); }
 
 /* Which N to fault next. RT_FAULT_STRIDE=1: every one (minutes: each cold frame rebuilds the
  * scene, ~0.7 s). Default: the first four, then every 7th on a cold scene and every 3rd on a
- * warm one. Quick: 1, 41, 81... on a cold scene; 1, 2, 10, 18... on a warm one. */
+ * warm one. Quick: 1, 61, 121... on a cold scene; 1, 2, 10, 18... on a warm one. */
 static uint64_t next_n(uint64_t n, bool cold) {
     const char *e = getenv("RT_FAULT_STRIDE");
     if (e && atoi(e) > 0) {
         if (atoi(e) == 1) alarm(3600); /* exhaustive: past the per-test watchdog */
         return n + (uint64_t)atoi(e);
     }
-    if (quick()) return cold ? n + 40 : n < 2 ? n + 1 : n + 8;
+    if (quick()) return cold ? n + 60 : n < 2 ? n + 1 : n + 8;
     return n < 4 ? n + 1 : n + (cold ? 7 : 3);
 }
 
@@ -77,7 +77,8 @@ static uint64_t live_bytes(void) {
     return m.bytes_live;
 }
 
-static const char *const kind_names[RN_FAULT_KIND_COUNT] = {"host", "vulkan", "fence", "graph"};
+static const char *const kind_names[RN_FAULT_KIND_COUNT] = {"host", "vulkan", "fence", "graph",
+                                                            "textures"};
 
 static void fault_frames(rn_fault_kind kind) {
     rn_renderer_drop_caches(rt_r, true);
@@ -110,21 +111,23 @@ static void fault_frames(rn_fault_kind kind) {
              * does its jobs) and the frame is whole, or textures are stand-ins and it says so */
             tried[kind]++;
             bool degraded = st == RN_OK && f.textures_missing;
-            NC_CHECKF(st == RN_ERR_NO_MEMORY || degraded || (st == RN_OK && same_frame(&f, &R->ref)),
+            NC_CHECKF(st == RN_ERR_NO_MEMORY || degraded ||
+                          (st == RN_OK && same_frame(&f, &R->ref)),
                       "%s, %s fault %llu: %s%s", R->name, kind_names[kind], (unsigned long long)n,
                       rn_status_str(st), st == RN_OK ? ", a different frame" : "");
             if (degraded)
                 NC_CHECKF((f.effects_missing & NC_FX_BIT(NC_FX_WET)) != 0,
                           "%s: textures missing but wet not reported", R->name);
             rn_frame_release(&f);
-            NC_CHECKF(!rn_renderer_device_lost(rt_r), "%s, %s fault %llu lost the device",
-                      R->name, kind_names[kind], (unsigned long long)n);
+            NC_CHECKF(!rn_renderer_device_lost(rt_r), "%s, %s fault %llu lost the device", R->name,
+                      kind_names[kind], (unsigned long long)n);
             if (R->cold_scene) {
                 /* nothing of the failed frame may stay allocated */
                 rn_renderer_drop_caches(rt_r, true);
-                NC_CHECKF(live_bytes() == base, "%s, %s fault %llu: %llu bytes of device memory "
-                          "left after dropping the caches (baseline %llu)", R->name,
-                          kind_names[kind], (unsigned long long)n,
+                NC_CHECKF(live_bytes() == base,
+                          "%s, %s fault %llu: %llu bytes of device memory "
+                          "left after dropping the caches (baseline %llu)",
+                          R->name, kind_names[kind], (unsigned long long)n,
                           (unsigned long long)live_bytes(), (unsigned long long)base);
             }
             /* the next frame renders, exactly as before any fault */
