@@ -75,6 +75,7 @@ static rn_status upload_array(rn_renderer *r, const rn_scene *s, bool srgb, bool
     /* the layered image's full view must be an array even with one layer */
     if (layers == 1) {
         vkDestroyImageView(ctx->device, out->view, NULL);
+        out->view = VK_NULL_HANDLE; /* a failed create below must not leave it to be freed twice */
         VkImageViewCreateInfo vci = {
             .sType = VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO,
             .image = out->image,
