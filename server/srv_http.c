@@ -76,7 +76,8 @@ static void add_common_headers(srv_req *rq, struct MHD_Response *resp) {
         MHD_add_response_header(resp, "Vary", "Origin");
         MHD_add_response_header(
             resp, "Access-Control-Expose-Headers",
-            "ETag, Server-Timing, X-Nocturne-Device, X-Request-Id, Location, Retry-After");
+            "ETag, Server-Timing, X-Nocturne-Device, X-Nocturne-Effects-Missing, X-Request-Id, "
+            "Location, Retry-After");
         if (!strcmp(rq->method, "OPTIONS")) {
             MHD_add_response_header(resp, "Access-Control-Allow-Methods",
                                     "GET, POST, PATCH, DELETE, OPTIONS");
