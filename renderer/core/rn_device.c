@@ -95,11 +95,13 @@ static VKAPI_ATTR VkBool32 VKAPI_CALL debug_cb(VkDebugUtilsMessageSeverityFlagBi
     return VK_FALSE;
 }
 
-static bool has_layer(const char *name) {
+/* 1 when the instance layer exists, 0 when not, -1 out of memory (which must not read as "not
+ * installed": a validating run would go on without validation). */
+static int has_layer(const char *name) {
     uint32_t n = 0;
     vkEnumerateInstanceLayerProperties(&n, NULL);
-    VkLayerProperties *props = calloc(n ? n : 1, sizeof *props);
-    if (!props) return false;
+    VkLayerProperties *props = rn_calloc(n ? n : 1, sizeof *props);
+    if (!props) return -1;
     vkEnumerateInstanceLayerProperties(&n, props);
     bool found = false;
     for (uint32_t i = 0; i < n; i++) found |= !strcmp(props[i].layerName, name);
@@ -107,11 +109,12 @@ static bool has_layer(const char *name) {
     return found;
 }
 
-static bool has_instance_ext(const char *name) {
+/* 1, 0 or -1 (out of memory), as has_layer. */
+static int has_instance_ext(const char *name) {
     uint32_t n = 0;
     vkEnumerateInstanceExtensionProperties(NULL, &n, NULL);
-    VkExtensionProperties *props = calloc(n ? n : 1, sizeof *props);
-    if (!props) return false;
+    VkExtensionProperties *props = rn_calloc(n ? n : 1, sizeof *props);
+    if (!props) return -1;
     vkEnumerateInstanceExtensionProperties(NULL, &n, props);
     bool found = false;
     for (uint32_t i = 0; i < n; i++) found |= !strcmp(props[i].extensionName, name);
@@ -211,6 +214,50 @@ static bool format_renders(VkPhysicalDevice phys, VkFormat fmt, VkImageUsageFlag
     return (ip.sampleCounts & samples) == samples;
 }
 
+/* How long a frame may run on the device before it counts as hung: desc->fence_timeout_s, else
+ * NOCTURNE_FENCE_TIMEOUT_S, else 20 s on a GPU and 300 s on a CPU device (lavapipe takes seconds
+ * for one large DoF frame on two cores; declaring it lost would be sticky). */
+static uint64_t fence_timeout_ns(rn_ctx *ctx, const rn_renderer_desc *desc) {
+    double s = desc->fence_timeout_s;
+    const char *env = getenv("NOCTURNE_FENCE_TIMEOUT_S");
+    if (!(s > 0) && env && *env) s = strtod(env, NULL);
+    if (!(s > 0)) s = ctx->props.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU ? 300.0 : 20.0;
+    if (s > 1e6) s = 1e6;
+    return (uint64_t)(s * 1e9);
+}
+
+rn_status rn_wait_fence(rn_ctx *ctx) {
+    /* an injected timeout (tests) still lets the work finish first, as a lost device's pending
+     * work counts as done: what is tested is the answer to VK_TIMEOUT, not a driver's state */
+    bool injected = rn_fault_hit(RN_FAULT_FENCE);
+    VkResult vr = vkWaitForFences(ctx->device, 1, &ctx->fence, VK_TRUE, ctx->fence_timeout_ns);
+    if (injected && vr == VK_SUCCESS) vr = VK_TIMEOUT;
+    if (vr == VK_SUCCESS) return RN_OK;
+    if (vr == VK_TIMEOUT) {
+        rn_logf(&ctx->log, RN_LOG_ERROR,
+                "the device did not finish a frame in %.1f s: hung, treating it as lost",
+                (double)ctx->fence_timeout_ns * 1e-9);
+        ctx->device_lost = true;
+        ctx->device_hung = true;
+        return RN_ERR_DEVICE_LOST;
+    }
+    return rn_vk_fail(ctx, vr, "vkWaitForFences", __FILE__, __LINE__);
+}
+
+void rn_device_idle(rn_ctx *ctx) {
+    if (!ctx->device) return;
+    /* a hung device never goes idle: give its last frame one more bounded wait, and if it has
+     * still not finished, tear down without waiting (the objects may be in use; on a truly hung
+     * device that is the lesser evil next to a shutdown that never ends) */
+    if (ctx->device_hung && ctx->fence &&
+        vkWaitForFences(ctx->device, 1, &ctx->fence, VK_TRUE, ctx->fence_timeout_ns) ==
+            VK_TIMEOUT) {
+        rn_logf(&ctx->log, RN_LOG_ERROR, "hung device: destroying without waiting for it");
+        return;
+    }
+    vkDeviceWaitIdle(ctx->device);
+}
+
 rn_status rn_ctx_create(rn_ctx *ctx, const rn_renderer_desc *desc) {
     rn_status st = RN_OK;
     ctx->log.fn = desc->log;
@@ -222,8 +269,9 @@ rn_status rn_ctx_create(rn_ctx *ctx, const rn_renderer_desc *desc) {
     const char *layers[1];
     uint32_t layer_count = 0;
     if (desc->validate) {
-        if (has_layer("VK_LAYER_KHRONOS_validation"))
-            layers[layer_count++] = "VK_LAYER_KHRONOS_validation";
+        int have = has_layer("VK_LAYER_KHRONOS_validation");
+        if (have < 0) return RN_ERR_NO_MEMORY;
+        if (have) layers[layer_count++] = "VK_LAYER_KHRONOS_validation";
         else {
             rn_logf(&ctx->log, RN_LOG_ERROR,
                     "--validate: VK_LAYER_KHRONOS_validation not installed");
@@ -232,7 +280,9 @@ rn_status rn_ctx_create(rn_ctx *ctx, const rn_renderer_desc *desc) {
     }
     const char *exts[2];
     uint32_t ext_count = 0;
-    ctx->debug_utils = has_instance_ext(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
+    int du = has_instance_ext(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
+    if (du < 0) return RN_ERR_NO_MEMORY;
+    ctx->debug_utils = du == 1;
     if (ctx->debug_utils) exts[ext_count++] = VK_EXT_DEBUG_UTILS_EXTENSION_NAME;
 
     VkApplicationInfo app = {
@@ -384,11 +434,12 @@ rn_status rn_ctx_create(rn_ctx *ctx, const rn_renderer_desc *desc) {
         .flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT,
         .queueFamilyIndex = ctx->queue_family,
     };
-    RN_VK_GOTO(ctx, vkCreateCommandPool(ctx->device, &pci, NULL, &ctx->cmd_pool), st);
+    RN_VK_GOTO(ctx, RN_FAULT_VK(vkCreateCommandPool(ctx->device, &pci, NULL, &ctx->cmd_pool)), st);
     RN_NAME(ctx, VK_OBJECT_TYPE_COMMAND_POOL, ctx->cmd_pool, "command pool");
     VkFenceCreateInfo fci = {.sType = VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-    RN_VK_GOTO(ctx, vkCreateFence(ctx->device, &fci, NULL, &ctx->fence), st);
+    RN_VK_GOTO(ctx, RN_FAULT_VK(vkCreateFence(ctx->device, &fci, NULL, &ctx->fence)), st);
     RN_NAME(ctx, VK_OBJECT_TYPE_FENCE, ctx->fence, "frame fence");
+    ctx->fence_timeout_ns = fence_timeout_ns(ctx, desc);
     return RN_OK;
 fail:
     rn_ctx_destroy(ctx);
@@ -398,7 +449,7 @@ fail:
 void rn_ctx_destroy(rn_ctx *ctx) {
     if (!ctx) return;
     if (ctx->device) {
-        vkDeviceWaitIdle(ctx->device);
+        rn_device_idle(ctx);
         rn_allocator_destroy(ctx);
         if (ctx->fence) vkDestroyFence(ctx->device, ctx->fence, NULL);
         if (ctx->cmd_pool) vkDestroyCommandPool(ctx->device, ctx->cmd_pool, NULL);

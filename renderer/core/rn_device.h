@@ -10,6 +10,8 @@
 #include <volk.h>
 
 #include "../rn.h"
+#include "../rn_check.h"
+#include "../rn_fault.h"
 
 /* Monotonic wall clock in milliseconds (CPU-side timings of a frame). */
 static inline double rn_now_ms(void) {
@@ -46,6 +48,8 @@ const char *rn_vk_result_str(VkResult r);
             goto fail;                                                                             \
         }                                                                                          \
     } while (0)
+/* A Vulkan object creation or memory allocation the fault injection (rn_fault.h) may fail. */
+#define RN_FAULT_VK(call) (rn_fault_hit(RN_FAULT_VULKAN) ? VK_ERROR_OUT_OF_DEVICE_MEMORY : (call))
 #define RN_TRY(expr)                                                                               \
     do {                                                                                           \
         rn_status rn_try_s_ = (expr);                                                              \
@@ -99,6 +103,8 @@ typedef struct rn_ctx {
     VkFence fence;
     char device_name[256];
     bool device_lost; /* sticky */
+    bool device_hung; /* device_lost because a fence wait timed out (rn_wait_fence) */
+    uint64_t fence_timeout_ns;
     uint32_t validation_errors;
     uint32_t validation_warnings;
     rn_allocator alloc;
@@ -108,6 +114,12 @@ typedef struct rn_ctx {
 } rn_ctx;
 
 rn_status rn_vk_fail(rn_ctx *ctx, VkResult r, const char *call, const char *file, int line);
+
+/* Wait for ctx->fence, at most ctx->fence_timeout_ns: a timeout means a hung device, which is
+ * marked lost (sticky) and answers RN_ERR_DEVICE_LOST, so no thread waits on it forever. */
+rn_status rn_wait_fence(rn_ctx *ctx);
+/* vkDeviceWaitIdle before destruction, skipped on a hung device (it would never return). */
+void rn_device_idle(rn_ctx *ctx);
 
 rn_status rn_ctx_create(rn_ctx *ctx, const rn_renderer_desc *desc);
 void rn_ctx_destroy(rn_ctx *ctx);

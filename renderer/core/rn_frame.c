@@ -221,7 +221,7 @@ static rn_status render_sub_frame(rn_renderer *r, rn_frame_ctx *fc, double *cpu_
                        .pCommandBuffers = &r->cmd};
     RN_VK(ctx, vkResetFences(ctx->device, 1, &ctx->fence));
     RN_VK(ctx, vkQueueSubmit(ctx->queue, 1, &si, ctx->fence));
-    RN_VK(ctx, vkWaitForFences(ctx->device, 1, &ctx->fence, VK_TRUE, UINT64_MAX));
+    RN_TRY(rn_wait_fence(ctx));
     *gpu_wall += rn_now_ms() - s0;
     rn_logf(&ctx->log, RN_LOG_DEBUG, "sub-frame %u: record %.1f ms, execute %.1f ms", fc->sub_frame,
             s0 - c0, rn_now_ms() - s0);
@@ -298,6 +298,7 @@ rn_status rn_render(rn_renderer *r, const nc_frame_params *p, rn_frame *out) {
     out->focus_m = fc.cam.focus_m;
     out->fstop = fc.cam.fstop;
     out->focal_length_mm = fc.cam.focal_mm;
+    rn_gpu_scene_report(&r->scenes[p->scene], fc.effects, out);
     return RN_OK;
 }
 

@@ -126,6 +126,9 @@ typedef struct rn_pass_desc {
     rn_status (*declare)(void *state, void *frame, rn_frame_ctx *fc);
     /* Optional, after each sub-frame's fence: readback, counters, cache bookkeeping. */
     rn_status (*finish)(void *state, void *frame, rn_frame_ctx *fc);
+    /* Optional: give back what it keeps between frames (caches, persistent images) so the next
+     * frame builds it again (rn_renderer_drop_caches; the device is idle). */
+    void (*drop_caches)(struct rn_renderer *r, void *state);
     void (*destroy)(struct rn_renderer *r, void *state);
 } rn_pass_desc;
 #define RN_VIEW_BIT(v) (1u << (v))

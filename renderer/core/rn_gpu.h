@@ -126,6 +126,7 @@ typedef struct rn_gpu_scene {
     VkDescriptorPool pool;
     VkDescriptorSet set;
     bool uploaded;
+    bool textures_missing; /* rendering with stand-in textures (rn_scene_gpu.c upload_textures) */
 } rn_gpu_scene;
 
 #endif

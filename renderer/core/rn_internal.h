@@ -74,6 +74,8 @@ typedef struct rn_renderer rn_renderer;
 /* Scene upload (rn_scene_gpu.c). */
 rn_status rn_gpu_scene_load(rn_renderer *r, nc_scene_id id);
 void rn_gpu_scene_destroy(rn_renderer *r, rn_gpu_scene *s);
+/* What the frame lacks because of the scene (stand-in textures): into out's missing fields. */
+void rn_gpu_scene_report(const rn_gpu_scene *g, uint32_t effects, rn_frame *out);
 
 /* Graph realisation (rn_graph_vk.c): allocate/reuse transients for the compiled graph, record
  * every pass with barriers, labels and timestamps into cmd. */

@@ -87,7 +87,7 @@ static rn_status create_passes(rn_renderer *r) {
         scratch += (d->frame_size + 15) & ~(size_t)15;
     }
     r->frame_scratch_size = scratch;
-    if (scratch && !(r->frame_scratch = calloc(1, scratch))) return RN_ERR_NO_MEMORY;
+    if (scratch && !(r->frame_scratch = rn_calloc(1, scratch))) return RN_ERR_NO_MEMORY;
     return RN_OK;
 }
 
@@ -101,7 +101,7 @@ rn_status rn_renderer_create(const rn_renderer_desc *desc, rn_renderer **out) {
                 "--head %s: importing a glTF head is not implemented yet", desc->head_gltf);
         return RN_ERR_UNSUPPORTED;
     }
-    rn_renderer *r = calloc(1, sizeof *r);
+    rn_renderer *r = rn_calloc(1, sizeof *r);
     if (!r) return RN_ERR_NO_MEMORY;
     rn_status st = rn_ctx_create(&r->ctx, desc);
     if (st != RN_OK) {
@@ -160,7 +160,7 @@ void rn_renderer_destroy(rn_renderer *r) {
     if (!r) return;
     rn_ctx *ctx = &r->ctx;
     if (ctx->device) {
-        vkDeviceWaitIdle(ctx->device);
+        rn_device_idle(ctx);
         for (uint32_t i = r->pass_count; i-- > 0;)
             r->passes[i].desc->destroy(r, r->passes[i].state);
         rn_graph_vk_destroy(r);

@@ -82,6 +82,12 @@ static rn_status finish(void *state, void *frame, rn_frame_ctx *fc) {
     return RN_OK;
 }
 
+static void drop_caches(rn_renderer *r, void *state) {
+    accum_state *s = state;
+    rn_image_destroy(&r->ctx, &s->accum);
+    s->layout = VK_IMAGE_LAYOUT_UNDEFINED;
+}
+
 static void destroy(rn_renderer *r, void *state) {
     accum_state *s = state;
     if (!s) return;
@@ -97,5 +103,6 @@ const rn_pass_desc rn_pass_accumulate = {
     .prepare = prepare,
     .declare = declare,
     .finish = finish,
+    .drop_caches = drop_caches,
     .destroy = destroy,
 };

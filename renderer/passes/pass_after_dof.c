@@ -26,7 +26,7 @@ typedef struct after_dof_data {
 } after_dof_data;
 
 static rn_status create(rn_renderer *r, void **state) {
-    after_dof_state *s = calloc(1, sizeof *s);
+    after_dof_state *s = rn_calloc(1, sizeof *s);
     if (!s) return RN_ERR_NO_MEMORY;
     const char *e = getenv("NOCTURNE_AFTER_DOF");
     s->disabled = e && strcmp(e, "0") == 0;

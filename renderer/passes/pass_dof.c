@@ -263,7 +263,7 @@ static rn_status scatter_pipeline(rn_renderer *r, bool naive, rn_pipeline *out) 
 static void destroy(rn_renderer *r, void *state);
 
 static rn_status create(rn_renderer *r, void **state) {
-    dof_state *s = calloc(1, sizeof *s);
+    dof_state *s = rn_calloc(1, sizeof *s);
     if (!s) return RN_ERR_NO_MEMORY;
     s->bokeh_blades = -1;
     const char *e = getenv("NOCTURNE_DOF_NAIVE");

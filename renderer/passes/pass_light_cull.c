@@ -15,7 +15,7 @@ typedef struct cull_data {
 } cull_data;
 
 static rn_status create(rn_renderer *r, void **state) {
-    cull_state *s = calloc(1, sizeof *s);
+    cull_state *s = rn_calloc(1, sizeof *s);
     if (!s) return RN_ERR_NO_MEMORY;
     rn_pipeline_desc d = {
         .name = "light cull",

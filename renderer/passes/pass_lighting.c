@@ -48,7 +48,7 @@ static void destroy(rn_renderer *r, void *state) {
 }
 
 static rn_status create(rn_renderer *r, void **state) {
-    lighting_state *s = calloc(1, sizeof *s);
+    lighting_state *s = rn_calloc(1, sizeof *s);
     if (!s) return RN_ERR_NO_MEMORY;
     rn_status st = RN_OK;
     rn_ctx *ctx = &r->ctx;

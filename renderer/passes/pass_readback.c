@@ -36,6 +36,10 @@ static float half_to_float(uint16_t h) {
     return s ? -v : v;
 }
 
+static void drop_caches(rn_renderer *r, void *state) {
+    rn_buffer_destroy(&r->ctx, &((readback_state *)state)->buf);
+}
+
 static void destroy(rn_renderer *r, void *state) {
     readback_state *s = state;
     if (!s) return;
@@ -46,9 +50,9 @@ static void destroy(rn_renderer *r, void *state) {
 
 static rn_status create(rn_renderer *r, void **state) {
     (void)r;
-    readback_state *s = calloc(1, sizeof *s);
+    readback_state *s = rn_calloc(1, sizeof *s);
     if (!s) return RN_ERR_NO_MEMORY;
-    s->half_lut = malloc(65536 * sizeof(float));
+    s->half_lut = rn_malloc(65536 * sizeof(float));
     if (!s->half_lut) {
         free(s);
         return RN_ERR_NO_MEMORY;
@@ -184,11 +188,11 @@ static rn_status finish(void *state, void *frame, rn_frame_ctx *fc) {
         VkFormat fmt = f->format[i];
         switch (f->what[i]) {
         case RB_LDR:
-            if (!(out->rgba8 = malloc(npx * 4))) return RN_ERR_NO_MEMORY;
+            if (!(out->rgba8 = rn_malloc(npx * 4))) return RN_ERR_NO_MEMORY;
             memcpy(out->rgba8, src, npx * 4);
             break;
         case RB_HDR:
-            if (!(out->hdr = malloc(npx * 4 * sizeof(float)))) return RN_ERR_NO_MEMORY;
+            if (!(out->hdr = rn_malloc(npx * 4 * sizeof(float)))) return RN_ERR_NO_MEMORY;
             if (fmt == VK_FORMAT_R32G32B32A32_SFLOAT) {
                 memcpy(out->hdr, src, npx * 16);
             } else {
@@ -200,11 +204,11 @@ static rn_status finish(void *state, void *frame, rn_frame_ctx *fc) {
         case RB_DEPTH: {
             /* D32 at 1x (the G-buffer's), R32F at 4x (the light cull's) */
             const float *d = (const float *)src;
-            if (!(out->depth = malloc(npx * sizeof(float)))) return RN_ERR_NO_MEMORY;
+            if (!(out->depth = rn_malloc(npx * sizeof(float)))) return RN_ERR_NO_MEMORY;
             for (size_t k = 0; k < npx; k++)
                 out->depth[k] = d[k] > 0.f ? fc->cam.near / d[k] : INFINITY;
             if (fc->params->exr_layers & NC_LAYER_COC) {
-                if (!(out->coc = malloc(npx * sizeof(float)))) return RN_ERR_NO_MEMORY;
+                if (!(out->coc = rn_malloc(npx * sizeof(float)))) return RN_ERR_NO_MEMORY;
                 for (size_t k = 0; k < npx; k++)
                     out->coc[k] = rn_camera_coc_px(&fc->cam, out->depth[k], fc->height);
             }
@@ -215,7 +219,7 @@ static rn_status finish(void *state, void *frame, rn_frame_ctx *fc) {
             break;
         }
         case RB_NORMAL:
-            if (!(out->normal = malloc(npx * 3 * sizeof(float)))) return RN_ERR_NO_MEMORY;
+            if (!(out->normal = rn_malloc(npx * 3 * sizeof(float)))) return RN_ERR_NO_MEMORY;
             if (fmt == VK_FORMAT_R16G16B16A16_SNORM) {
                 const int16_t *h = (const int16_t *)src; /* max(c / 32767, -1) */
                 for (size_t k = 0; k < npx; k++)
@@ -229,7 +233,7 @@ static rn_status finish(void *state, void *frame, rn_frame_ctx *fc) {
             }
             break;
         case RB_ALBEDO:
-            if (!(out->albedo = malloc(npx * 3 * sizeof(float)))) return RN_ERR_NO_MEMORY;
+            if (!(out->albedo = rn_malloc(npx * 3 * sizeof(float)))) return RN_ERR_NO_MEMORY;
             for (size_t k = 0; k < npx; k++)
                 for (int c = 0; c < 3; c++) out->albedo[k * 3 + c] = s->albedo_lut[src[k * 4 + c]];
             break;
@@ -247,5 +251,6 @@ const rn_pass_desc rn_pass_readback = {
     .create = create,
     .declare = declare,
     .finish = finish,
+    .drop_caches = drop_caches,
     .destroy = destroy,
 };

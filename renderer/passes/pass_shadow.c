@@ -206,6 +206,13 @@ static rn_status finish(void *state, void *frame, rn_frame_ctx *fc) {
     return RN_OK;
 }
 
+static void drop_caches(rn_renderer *r, void *state) {
+    shadow_state *s = state;
+    rn_image_destroy(&r->ctx, &s->cache);
+    s->valid = false;
+    s->layout = VK_IMAGE_LAYOUT_UNDEFINED;
+}
+
 static void destroy(rn_renderer *r, void *state) {
     shadow_state *s = state;
     if (!s) return;
@@ -222,5 +229,6 @@ const rn_pass_desc rn_pass_shadow = {
     .prepare = prepare,
     .declare = declare,
     .finish = finish,
+    .drop_caches = drop_caches,
     .destroy = destroy,
 };

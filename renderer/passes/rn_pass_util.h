@@ -71,7 +71,7 @@ static inline rn_write rn_write_buffer(uint32_t binding, VkDescriptorType type,
  * bytes, zeroed), create the pipeline into it, hand it out; on failure nothing is left behind. */
 static inline rn_status rn_pass_state_with_pipeline(rn_renderer *r, size_t size,
                                                     const rn_pipeline_desc *d, void **state) {
-    rn_pipeline *s = calloc(1, size);
+    rn_pipeline *s = rn_calloc(1, size);
     if (!s) return RN_ERR_NO_MEMORY;
     rn_status st = rn_pipeline_create(r, d, s);
     if (st != RN_OK) {
@@ -132,7 +132,7 @@ static inline rn_status rn_pipelines_by_samples(rn_renderer *r, rn_pipeline_desc
  * (size bytes, zeroed) begins with rn_pipeline pipe[2], filled by rn_pipelines_by_samples. */
 static inline rn_status rn_pass_state_by_samples(rn_renderer *r, size_t size, rn_pipeline_desc d,
                                                  const char *name4x, void **state) {
-    rn_pipeline *s = calloc(1, size);
+    rn_pipeline *s = rn_calloc(1, size);
     if (!s) return RN_ERR_NO_MEMORY;
     rn_status st = rn_pipelines_by_samples(r, d, name4x, s);
     if (st != RN_OK) {
