@@ -64,12 +64,16 @@ static rn_status create(rn_renderer *r, void **state) {
     return RN_OK;
 }
 
+/* Bytes per texel of the formats the readback copies; 0 for one it cannot decode. */
 static VkDeviceSize texel_size(VkFormat f) {
     switch (f) {
     case VK_FORMAT_R32G32B32A32_SFLOAT: return 16;
     case VK_FORMAT_R16G16B16A16_SFLOAT:
     case VK_FORMAT_R16G16B16A16_SNORM: return 8;
-    default: return 4; /* RGBA8, R32F, D32 depth aspect */
+    case VK_FORMAT_R8G8B8A8_UNORM:
+    case VK_FORMAT_R32_SFLOAT:
+    case VK_FORMAT_D32_SFLOAT: return 4; /* the depth aspect */
+    default: return 0;
     }
 }
 
@@ -145,6 +149,8 @@ static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
             return RN_ERR_INTERNAL;
         }
         f->format[i] = g->resources[ri].image.format;
+        /* a slot's producer changed its format without teaching finish to decode it */
+        if (NEVER(texel_size(f->format[i]) == 0)) return RN_ERR_INTERNAL;
         f->offset[i] = off;
         off += (VkDeviceSize)fc->width * fc->height * texel_size(f->format[i]);
         off = (off + 255) & ~(VkDeviceSize)255;
