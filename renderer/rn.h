@@ -4,6 +4,7 @@
 #ifndef RN_H
 #define RN_H
 
+#include <stdatomic.h>
 #include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -80,6 +81,12 @@ void rn_renderer_destroy(rn_renderer *r);
  * On failure *out is zeroed. Returns RN_ERR_DEVICE_LOST forever once the device is lost. */
 rn_status rn_render(rn_renderer *r, const nc_frame_params *p, rn_frame *out);
 void rn_frame_release(rn_frame *f);
+/* Cancellation: while *flag is true, rn_render stops at its next sub-frame boundary (before each
+ * sub-frame is recorded, the first one included) and answers RN_ERR_CANCELLED with *out zeroed;
+ * work already submitted to the device always completes first, so the renderer stays
+ * consistent. The flag is the caller's (another thread may set it at any time); NULL = never
+ * cancelled. Render thread only, like rn_render. */
+void rn_renderer_set_cancel(rn_renderer *r, const atomic_bool *flag);
 
 const char *rn_renderer_device_name(const rn_renderer *r);
 const char *rn_renderer_build_id(const rn_renderer *r); /* version + shader hash */

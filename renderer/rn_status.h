@@ -15,6 +15,7 @@ typedef enum rn_status {
     RN_ERR_IO,          /* file or shader I/O */
     RN_ERR_INTERNAL,    /* our bug, not the caller's: a graph that does not compile, a pipeline
                            the driver rejects, a broken invariant (NEVER/ALWAYS in rn_check.h) */
+    RN_ERR_CANCELLED,   /* the caller's cancel flag was set (rn_renderer_set_cancel) */
     RN_STATUS_COUNT
 } rn_status;
 

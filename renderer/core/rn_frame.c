@@ -272,6 +272,14 @@ rn_status rn_render(rn_renderer *r, const nc_frame_params *p, rn_frame *out) {
     double cpu_ms = 0, gpu_wall = 0;
     st = run_passes(r, &fc, STEP_PREPARE);
     for (uint32_t sub = 0; st == RN_OK && sub < fc.sub_frames; sub++) {
+        /* between sub-frames the device is idle and nothing is half-recorded: the one place a
+         * frame can stop early and leave every cache valid for the next */
+        if (r->cancel && atomic_load(r->cancel)) {
+            rn_logf(&r->ctx.log, RN_LOG_INFO, "frame cancelled before sub-frame %u of %u", sub,
+                    fc.sub_frames);
+            st = RN_ERR_CANCELLED;
+            break;
+        }
         fc.sub_frame = sub;
         st = render_sub_frame(r, &fc, &cpu_ms, &gpu_wall);
     }
@@ -300,6 +308,10 @@ rn_status rn_render(rn_renderer *r, const nc_frame_params *p, rn_frame *out) {
     out->focal_length_mm = fc.cam.focal_mm;
     rn_gpu_scene_report(&r->scenes[p->scene], fc.effects, out);
     return RN_OK;
+}
+
+void rn_renderer_set_cancel(rn_renderer *r, const atomic_bool *flag) {
+    if (r) r->cancel = flag;
 }
 
 void rn_frame_release(rn_frame *f) {

@@ -6,6 +6,8 @@
 #ifndef RN_INTERNAL_H
 #define RN_INTERNAL_H
 
+#include <stdatomic.h>
+
 #include "rn_device.h"
 #include "rn_frame.h"
 #include "rn_gpu.h"
@@ -63,6 +65,7 @@ struct rn_renderer {
     bool light_cull_off; /* rn_renderer_set_light_cull: every tile keeps every light */
     bool lod_off;        /* rn_renderer_set_lod: every mesh at its finest level */
     uint32_t ts_capacity;
+    const atomic_bool *cancel; /* rn_renderer_set_cancel: checked between sub-frames */
 
     /* per-pass timing of the last executed graph */
     rn_pass_time last_times[RN_MAX_PASSES];
