@@ -5,6 +5,7 @@
 #ifndef SRV_BACKEND_H
 #define SRV_BACKEND_H
 
+#include <stdatomic.h>
 #include <stdbool.h>
 #include <stdint.h>
 
@@ -32,6 +33,9 @@ typedef struct srv_backend {
     /* Encode a frame as p->format (rn_frame_encode); safe on any thread (encode workers). */
     rn_status (*encode)(void *impl, const nc_frame_params *p, const rn_frame *f, uint8_t **out,
                         size_t *len);
+    /* Once, right after open: render stops at its next sub-frame with RN_ERR_CANCELLED while
+     * *flag is true (rn_renderer_set_cancel). May be NULL: renders then always run to the end. */
+    void (*set_cancel)(void *impl, const atomic_bool *flag);
 } srv_backend;
 
 /* Opens a backend on the calling thread (the render thread) and fills *out. */

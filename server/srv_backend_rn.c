@@ -24,6 +24,10 @@ static rn_status b_encode(void *impl, const nc_frame_params *p, const rn_frame *
     return rn_frame_encode(impl, p, f, out, len, NULL);
 }
 
+static void b_set_cancel(void *impl, const atomic_bool *flag) {
+    rn_renderer_set_cancel(impl, flag);
+}
+
 rn_status srv_backend_rn_open(const srv_backend_desc *desc, srv_backend *out) {
     rn_renderer_desc rd = {
         .device = desc->device,
@@ -50,6 +54,7 @@ rn_status srv_backend_rn_open(const srv_backend_desc *desc, srv_backend *out) {
         .device_lost = b_device_lost,
         .destroy = b_destroy,
         .encode = b_encode,
+        .set_cancel = b_set_cancel,
     };
     return RN_OK;
 }

@@ -1,5 +1,6 @@
-/* srv_queue.c — bounded render queue, the one render thread that owns the backend, and the
- * encode worker pool. Lock order: q->mu only; callbacks run with no lock held. */
+/* srv_queue.c — bounded render queue (two cost classes, srv_queue.h), the one render thread that
+ * owns the backend, cancellation, and the encode worker pool. Lock order: q->mu only; callbacks
+ * run with no lock held. */
 #include "srv_queue.h"
 
 #include <pthread.h>
@@ -23,9 +24,14 @@ struct srv_queue {
     pthread_cond_t cv_render; /* render thread waits for jobs */
     pthread_cond_t cv_encode; /* encode workers wait for rendered jobs */
     pthread_cond_t cv_opened;
-    srv_job *rhead, *rtail; /* waiting to render */
+    pthread_cond_t cv_idle;       /* a job left the queue for good (srv_queue_wait_idle) */
+    srv_job *rhead[2], *rtail[2]; /* waiting to render: [0] small, [1] large */
     int rcount;
+    int small_streak;       /* small jobs started in a row while a large one waited */
+    srv_job *running;       /* the job the render thread renders now */
+    atomic_bool cancel;     /* the backend's cancel flag: set to stop `running` */
     srv_job *ehead, *etail; /* rendered, waiting to encode */
+    int encoding;           /* jobs in their done callbacks now */
     bool closed;            /* no new submissions */
     bool stop_render, stop_encode;
     uint64_t rendered;
@@ -43,6 +49,11 @@ double srv_now_ms(void) {
 
 srv_job *srv_job_new(void) { return calloc(1, sizeof(srv_job)); }
 
+uint64_t srv_job_cost(const nc_frame_params *p) {
+    uint64_t w = p->width > 0 ? (uint64_t)p->width : 0, h = p->height > 0 ? (uint64_t)p->height : 0;
+    return w * h * (p->accumulate > 1 ? (uint64_t)p->accumulate : 1u);
+}
+
 void srv_job_free(srv_job *job) {
     if (!job) return;
     if (job->queue && job->status == RN_OK && job->queue->backend.frame_release)
@@ -50,14 +61,50 @@ void srv_job_free(srv_job *job) {
     free(job);
 }
 
-static void push_encode(srv_queue *q, srv_job *job) {
-    pthread_mutex_lock(&q->mu);
+/* q->mu held. */
+static void push_encode_locked(srv_queue *q, srv_job *job) {
     job->next = NULL;
     if (q->etail) q->etail->next = job;
     else q->ehead = job;
     q->etail = job;
     pthread_cond_signal(&q->cv_encode);
-    pthread_mutex_unlock(&q->mu);
+}
+
+/* q->mu held: the next job to render, by class (srv_queue.h), or NULL. */
+static srv_job *pop_next_locked(srv_queue *q) {
+    int c;
+    if (!q->rhead[0] && !q->rhead[1]) return NULL;
+    if (!q->rhead[1]) c = 0;
+    else if (!q->rhead[0]) c = 1;
+    else c = q->small_streak >= q->desc.small_burst ? 1 : 0;
+    /* the streak counts only small jobs that overtook a waiting large one */
+    q->small_streak = c == 0 && q->rhead[1] ? q->small_streak + 1 : 0;
+    srv_job *job = q->rhead[c];
+    q->rhead[c] = job->next;
+    if (!q->rhead[c]) q->rtail[c] = NULL;
+    q->rcount--;
+    job->next = NULL;
+    return job;
+}
+
+/* q->mu held: take job out of the waiting lists; false when it is not waiting. */
+static bool unlink_waiting_locked(srv_queue *q, srv_job *job) {
+    int c = job->large ? 1 : 0;
+    srv_job *prev = NULL;
+    for (srv_job *j = q->rhead[c]; j; prev = j, j = j->next) {
+        if (j != job) continue;
+        if (prev) prev->next = j->next;
+        else q->rhead[c] = j->next;
+        if (q->rtail[c] == j) q->rtail[c] = prev;
+        q->rcount--;
+        j->next = NULL;
+        return true;
+    }
+    return false;
+}
+
+static bool idle_locked(const srv_queue *q) {
+    return !q->rcount && !q->running && !q->ehead && !q->encoding;
 }
 
 static void *render_main(void *arg) {
@@ -71,6 +118,7 @@ static void *render_main(void *arg) {
         snprintf(q->device_name, sizeof q->device_name, "%s", dn ? dn : "");
         snprintf(q->build_id, sizeof q->build_id, "%s", bi ? bi : "");
         q->effects = b.effects_implemented ? b.effects_implemented(b.impl) : 0;
+        if (b.set_cancel) b.set_cancel(b.impl, &q->cancel);
     }
     /* Creators stop waiting once the backend is open; the (possibly slow) first-render hook
      * runs after, and readiness follows it. Jobs submitted meanwhile wait in the queue. */
@@ -89,15 +137,14 @@ static void *render_main(void *arg) {
 
     for (;;) {
         pthread_mutex_lock(&q->mu);
-        while (!q->rhead && !q->stop_render) pthread_cond_wait(&q->cv_render, &q->mu);
-        srv_job *job = q->rhead;
+        while (!q->rcount && !q->stop_render) pthread_cond_wait(&q->cv_render, &q->mu);
+        srv_job *job = pop_next_locked(q);
         if (!job) { /* stop requested and the queue is drained */
             pthread_mutex_unlock(&q->mu);
             break;
         }
-        q->rhead = job->next;
-        if (!q->rhead) q->rtail = NULL;
-        q->rcount--;
+        q->running = job;
+        atomic_store(&q->cancel, false); /* a late cancel of the previous job must not stop this */
         pthread_mutex_unlock(&q->mu);
 
         job->t_render_start = srv_now_ms();
@@ -113,11 +160,12 @@ static void *render_main(void *arg) {
             job->status = q->open_status;
         }
         job->t_render_end = srv_now_ms();
-        pthread_mutex_lock(&q->mu);
-        q->rendered++;
-        pthread_mutex_unlock(&q->mu);
         if (q->desc.on_rendered) q->desc.on_rendered(job, q->desc.user);
-        push_encode(q, job);
+        pthread_mutex_lock(&q->mu);
+        if (job->status != RN_ERR_CANCELLED) q->rendered++;
+        q->running = NULL;
+        push_encode_locked(q, job);
+        pthread_mutex_unlock(&q->mu);
     }
     if (q->backend_open && q->backend.destroy) q->backend.destroy(q->backend.impl);
     return NULL;
@@ -135,11 +183,16 @@ static void *encode_main(void *arg) {
         }
         q->ehead = job->next;
         if (!q->ehead) q->etail = NULL;
+        q->encoding++;
         pthread_mutex_unlock(&q->mu);
         job->next = NULL;
         job->t_done = srv_now_ms();
         if (job->done) job->done(job);
         else srv_job_free(job);
+        pthread_mutex_lock(&q->mu);
+        q->encoding--;
+        if (idle_locked(q)) pthread_cond_broadcast(&q->cv_idle);
+        pthread_mutex_unlock(&q->mu);
     }
     return NULL;
 }
@@ -150,7 +203,11 @@ srv_queue *srv_queue_create(const srv_queue_desc *desc) {
     q->desc = *desc;
     if (q->desc.capacity <= 0) q->desc.capacity = 16;
     if (q->desc.encode_threads <= 0) q->desc.encode_threads = 2;
+    if (!q->desc.small_cost) q->desc.small_cost = SRV_QUEUE_SMALL_COST;
+    if (q->desc.small_burst <= 0) q->desc.small_burst = 4;
+    atomic_init(&q->cancel, false);
     pthread_mutex_init(&q->mu, NULL);
+    pthread_cond_init(&q->cv_idle, NULL);
     pthread_cond_init(&q->cv_render, NULL);
     pthread_cond_init(&q->cv_encode, NULL);
     pthread_cond_init(&q->cv_opened, NULL);
@@ -178,6 +235,7 @@ fail:
     pthread_cond_destroy(&q->cv_render);
     pthread_cond_destroy(&q->cv_encode);
     pthread_cond_destroy(&q->cv_opened);
+    pthread_cond_destroy(&q->cv_idle);
     free(q);
     return NULL;
 }
@@ -186,6 +244,50 @@ void srv_queue_close(srv_queue *q) {
     pthread_mutex_lock(&q->mu);
     q->closed = true;
     pthread_mutex_unlock(&q->mu);
+}
+
+static void cancel_locked(srv_queue *q, srv_job *job) {
+    job->status = RN_ERR_CANCELLED;
+    job->t_render_start = job->t_render_end = srv_now_ms();
+    memset(&job->frame, 0, sizeof job->frame);
+    push_encode_locked(q, job);
+}
+
+bool srv_queue_cancel(srv_queue *q, srv_job *job) {
+    pthread_mutex_lock(&q->mu);
+    bool found = true;
+    if (unlink_waiting_locked(q, job)) cancel_locked(q, job);
+    else if (q->running == job) atomic_store(&q->cancel, true);
+    else found = false;
+    pthread_mutex_unlock(&q->mu);
+    return found;
+}
+
+int srv_queue_cancel_all(srv_queue *q) {
+    pthread_mutex_lock(&q->mu);
+    q->closed = true;
+    int n = 0;
+    for (srv_job *job; (job = pop_next_locked(q)); n++) cancel_locked(q, job);
+    if (q->running) {
+        atomic_store(&q->cancel, true);
+        n++;
+    }
+    pthread_mutex_unlock(&q->mu);
+    return n;
+}
+
+bool srv_queue_wait_idle(srv_queue *q, double timeout_ms) {
+    struct timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts);
+    long long ns = ts.tv_nsec + (long long)(timeout_ms * 1e6);
+    ts.tv_sec += (time_t)(ns / 1000000000LL);
+    ts.tv_nsec = (long)(ns % 1000000000LL);
+    pthread_mutex_lock(&q->mu);
+    while (!idle_locked(q))
+        if (pthread_cond_timedwait(&q->cv_idle, &q->mu, &ts)) break;
+    bool idle = idle_locked(q);
+    pthread_mutex_unlock(&q->mu);
+    return idle;
 }
 
 void srv_queue_destroy(srv_queue *q) {
@@ -206,6 +308,7 @@ void srv_queue_destroy(srv_queue *q) {
     pthread_cond_destroy(&q->cv_render);
     pthread_cond_destroy(&q->cv_encode);
     pthread_cond_destroy(&q->cv_opened);
+    pthread_cond_destroy(&q->cv_idle);
     free(q);
 }
 
@@ -223,9 +326,12 @@ int srv_queue_submit(srv_queue *q, srv_job *job) {
     job->status = RN_OK;
     job->t_submit = srv_now_ms();
     job->next = NULL;
-    if (q->rtail) q->rtail->next = job;
-    else q->rhead = job;
-    q->rtail = job;
+    job->cost = srv_job_cost(&job->params);
+    job->large = job->cost > q->desc.small_cost;
+    int c = job->large ? 1 : 0;
+    if (q->rtail[c]) q->rtail[c]->next = job;
+    else q->rhead[c] = job;
+    q->rtail[c] = job;
     q->rcount++;
     pthread_cond_signal(&q->cv_render);
     pthread_mutex_unlock(&q->mu);

@@ -1,7 +1,16 @@
 /* srv_queue.h — the bounded render queue, its single render thread (which owns the backend, and
  * so the rn_renderer) and the encode workers. Submitters never block: a full queue answers
  * SRV_QUEUE_FULL at once (the HTTP layer turns it into 429 + Retry-After). A rendered frame is
- * handed to an encode worker, so encoding frame N overlaps rendering frame N+1. */
+ * handed to an encode worker, so encoding frame N overlaps rendering frame N+1.
+ *
+ * Order: two cost classes (cost = width x height x accumulate). Small jobs (cost <= small_cost)
+ * go first, so a thumbnail never waits behind a queue of huge frames; but after small_burst small
+ * jobs in a row started while a large one waited, the oldest large one goes next, so large ones
+ * are never starved either. FIFO within a class.
+ *
+ * Cancellation: a job nobody waits for any more (srv_queue_cancel), or every job at shutdown
+ * (srv_queue_cancel_all), leaves the queue at once, or stops at its running render's next
+ * sub-frame; either way its done callback still runs, once, with RN_ERR_CANCELLED. */
 #ifndef SRV_QUEUE_H
 #define SRV_QUEUE_H
 
@@ -29,14 +38,18 @@ struct srv_job {
     rn_status status;
     rn_frame frame;
     double t_submit, t_render_start, t_render_end, t_done; /* srv_now_ms() clock */
+    uint64_t cost;                                         /* srv_job_cost(&params) */
+    bool large;                                            /* cost class: cost > small_cost */
     srv_job *next;
 };
 
 typedef struct srv_queue_desc {
     srv_backend_open_fn open; /* srv_backend_rn_open in production */
     srv_backend_desc backend;
-    int capacity;       /* jobs waiting to render; 0 = 16 */
-    int encode_threads; /* 0 = 2 */
+    int capacity;        /* jobs waiting to render; 0 = 16 */
+    int encode_threads;  /* 0 = 2 */
+    uint64_t small_cost; /* the small cost class's bound; 0 = SRV_QUEUE_SMALL_COST */
+    int small_burst;     /* small jobs started in a row before a waiting large one; 0 = 4 */
     /* Run once on the render thread right after the backend opened (e.g. test render, scene
      * JSON cache). Its return value becomes srv_queue_ready(). NULL = ready when opened. */
     bool (*on_open)(srv_queue *q, srv_backend *b, void *user);
@@ -46,6 +59,13 @@ typedef struct srv_queue_desc {
 } srv_queue_desc;
 
 enum { SRV_QUEUE_OK = 0, SRV_QUEUE_FULL = 1, SRV_QUEUE_CLOSED = 2 };
+
+/* One 1080p frame: the default frame (1280x720) and anything up to a 1080p single frame are
+ * small; accumulated or larger frames are large. */
+#define SRV_QUEUE_SMALL_COST (1920ull * 1080ull)
+
+/* What a frame costs the render thread: pixels x sub-frames (render time is about linear in it). */
+uint64_t srv_job_cost(const nc_frame_params *p);
 
 /* Starts the render thread and the encode workers, and waits until the backend is open (or
  * failed). Returns NULL only when threads or memory cannot be had; a backend that failed to open
@@ -59,6 +79,17 @@ void srv_queue_destroy(srv_queue *q);
 int srv_queue_submit(srv_queue *q, srv_job *job);
 /* Refuse new work from now on (shutdown); accepted jobs still finish. */
 void srv_queue_close(srv_queue *q);
+/* Any thread: nobody waits for job any more. A waiting job leaves the queue (its done callback
+ * runs on an encode worker with RN_ERR_CANCELLED); the running one stops at its next sub-frame
+ * (RN_ERR_CANCELLED unless it had finished). False when job is neither waiting nor rendering
+ * (already rendered: its done callback runs as usual). job must not have been handed to its done
+ * callback yet (the caller knows: the callback is what ends its interest). */
+bool srv_queue_cancel(srv_queue *q, srv_job *job);
+/* Shutdown: close, and cancel every waiting job and the running render as above. Returns how
+ * many jobs were cancelled. */
+int srv_queue_cancel_all(srv_queue *q);
+/* Wait up to timeout_ms until no job waits, renders or waits to be encoded. True when idle. */
+bool srv_queue_wait_idle(srv_queue *q, double timeout_ms);
 
 srv_job *srv_job_new(void);
 void srv_job_free(srv_job *job);

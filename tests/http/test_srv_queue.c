@@ -1,7 +1,9 @@
 /* test_srv_queue.c — unit test of the render queue (server/srv_queue.c) with a deterministic
  * fake backend whose render time is controlled by the test: FIFO order, one render at a time on
  * one thread, the bound (SRV_QUEUE_FULL), encode overlapping the next render, failure statuses
- * passed through, close refusing new work while accepted work finishes. No GPU, no HTTP. */
+ * passed through, close refusing new work while accepted work finishes; cost classes (small jobs
+ * overtake large ones, but never more than small_burst in a row), cancellation of a waiting and
+ * of the running job, and shutdown's cancel_all. No GPU, no HTTP. */
 #include <pthread.h>
 #include <stdatomic.h>
 #include <string.h>
@@ -19,6 +21,8 @@ typedef struct fake {
     atomic_int thread_mismatch;
     atomic_int renders;
     atomic_int fail_next;
+    const atomic_bool *cancel; /* the queue's flag (set_cancel), checked every "sub-frame" */
+    atomic_int cancelled;      /* renders that stopped on it */
 } fake;
 
 static fake g_fake; /* the fake backend's state; only this test's backend uses it */
@@ -33,8 +37,19 @@ static rn_status f_render(void *impl, const nc_frame_params *p, rn_frame *out) {
     if (!pthread_equal(pthread_self(), f->render_thread)) atomic_fetch_add(&f->thread_mismatch, 1);
     int now = atomic_fetch_add(&f->in_render, 1) + 1;
     if (now > atomic_load(&f->max_in_render)) atomic_store(&f->max_in_render, now);
-    sleep_ms(f->delay_ms);
+    /* sub-frames of 5 ms (or one of delay_ms when shorter), with the cancel flag between */
+    bool stop = false;
+    int delay = f->delay_ms; /* as it was when the render began: tests change it meanwhile */
+    for (int t = 0; t < delay && !stop; t += 5) {
+        if (f->cancel && atomic_load(f->cancel)) stop = true;
+        else sleep_ms(delay - t < 5 ? delay - t : 5);
+    }
     atomic_fetch_sub(&f->in_render, 1);
+    if (stop) {
+        atomic_fetch_add(&f->cancelled, 1);
+        memset(out, 0, sizeof *out);
+        return RN_ERR_CANCELLED;
+    }
     atomic_fetch_add(&f->renders, 1);
     if (atomic_exchange(&f->fail_next, 0)) return RN_ERR_VULKAN;
     memset(out, 0, sizeof *out);
@@ -74,6 +89,7 @@ static bool f_lost(void *impl) {
     return false;
 }
 static void f_destroy(void *impl) { (void)impl; }
+static void f_set_cancel(void *impl, const atomic_bool *flag) { ((fake *)impl)->cancel = flag; }
 
 static rn_status f_open(const srv_backend_desc *d, srv_backend *out) {
     (void)d;
@@ -86,7 +102,8 @@ static rn_status f_open(const srv_backend_desc *d, srv_backend *out) {
                          .scene_json = f_scene,
                          .effects_implemented = f_fx,
                          .device_lost = f_lost,
-                         .destroy = f_destroy};
+                         .destroy = f_destroy,
+                         .set_cancel = f_set_cancel};
     return RN_OK;
 }
 static rn_status f_open_fail(const srv_backend_desc *d, srv_backend *out) {
@@ -124,6 +141,15 @@ static srv_job *mk_job(int seed) {
     j->params.height = 16;
     j->params.seed = (uint32_t)seed;
     j->done = on_done;
+    return j;
+}
+
+/* A job of cost w x h x accumulate (the queue's class bound is set per test). */
+static srv_job *mk_cost_job(int seed, int w, int h, int accumulate) {
+    srv_job *j = mk_job(seed);
+    j->params.width = w;
+    j->params.height = h;
+    j->params.accumulate = accumulate;
     return j;
 }
 
@@ -272,6 +298,89 @@ static void test_open_failure(void) {
     srv_queue_destroy(q);
 }
 
+/* Small jobs overtake waiting large ones, at most small_burst in a row; FIFO within a class; every
+ * large one still renders. A blocker job holds the render thread while the queue fills. */
+static void test_cost_classes(void) {
+    reset(30, 0);
+    srv_queue *q = srv_queue_create(&(srv_queue_desc){
+        .open = f_open, .capacity = 64, .encode_threads = 1, .small_cost = 1000, .small_burst = 2});
+    NC_REQUIRE(q);
+    NC_CHECK(wait_ready(q));
+    NC_CHECK(srv_queue_submit(q, mk_cost_job(0, 16, 16, 1)) == SRV_QUEUE_OK); /* the blocker */
+    sleep_ms(10);
+    g_fake.delay_ms = 1;
+    /* large 100..102 first, then small 1..6 */
+    for (int i = 0; i < 3; i++)
+        NC_CHECK(srv_queue_submit(q, mk_cost_job(100 + i, 32, 32, 2)) == SRV_QUEUE_OK);
+    for (int i = 1; i <= 6; i++)
+        NC_CHECK(srv_queue_submit(q, mk_cost_job(i, 16, 16, 1)) == SRV_QUEUE_OK);
+    wait_done(10);
+    NC_CHECK(g_log.n == 10);
+    /* two small, one large, two small, one large, two small, the last large */
+    static const int want[10] = {0, 1, 2, 100, 3, 4, 101, 5, 6, 102};
+    for (int i = 0; i < g_log.n; i++)
+        NC_CHECKF(g_log.seeds[i] == want[i], "position %d: seed %d, want %d", i, g_log.seeds[i],
+                  want[i]);
+    NC_CHECK(srv_job_cost(&(nc_frame_params){.width = 10, .height = 20, .accumulate = 3}) == 600);
+    NC_CHECK(srv_job_cost(&(nc_frame_params){.width = 10, .height = 20, .accumulate = 0}) == 200);
+    srv_queue_destroy(q);
+}
+
+/* A waiting job cancelled leaves the queue at once (done with RN_ERR_CANCELLED, never rendered);
+ * the running one stops at its next sub-frame; a job already done is not found. */
+static void test_cancel(void) {
+    reset(2000, 0);
+    srv_queue *q = srv_queue_create(&(srv_queue_desc){.open = f_open, .encode_threads = 1});
+    NC_REQUIRE(q);
+    NC_CHECK(wait_ready(q));
+    srv_job *running = mk_job(1), *waiting = mk_job(2);
+    NC_CHECK(srv_queue_submit(q, running) == SRV_QUEUE_OK);
+    for (int i = 0; i < 200 && atomic_load(&g_fake.in_render) == 0; i++) sleep_ms(2);
+    NC_CHECK(srv_queue_submit(q, waiting) == SRV_QUEUE_OK);
+    NC_CHECK(srv_queue_submit(q, mk_job(3)) == SRV_QUEUE_OK);
+    NC_CHECK(srv_queue_depth(q) == 2);
+    double t0 = srv_now_ms();
+    NC_CHECK(srv_queue_cancel(q, waiting));
+    wait_done(1);
+    NC_CHECK(g_log.n == 1 && g_log.seeds[0] == -1 && g_log.status[0] == RN_ERR_CANCELLED);
+    NC_CHECK(srv_queue_depth(q) == 1);
+    NC_CHECK(srv_queue_cancel(q, running));
+    wait_done(2);
+    double dt = srv_now_ms() - t0;
+    NC_CHECK(g_log.n >= 2 && g_log.status[1] == RN_ERR_CANCELLED);
+    NC_CHECKF(dt < 500, "the running 2 s job took %.0f ms to stop", dt);
+    NC_CHECK(atomic_load(&g_fake.cancelled) == 1);
+    g_fake.delay_ms = 1;
+    wait_done(3); /* the next job is not cancelled by the flag left from the last */
+    NC_CHECK(g_log.n == 3 && g_log.status[2] == RN_OK && g_log.seeds[2] == 3);
+    NC_CHECK(srv_queue_rendered(q) == 1); /* cancelled ones are not rendered frames */
+    NC_CHECK(srv_queue_wait_idle(q, 1000));
+    srv_queue_destroy(q);
+}
+
+/* Shutdown: cancel_all closes, cancels the waiting jobs and the running render; every done
+ * callback runs, and the queue is idle within a sub-frame, not after the renders. */
+static void test_cancel_all(void) {
+    reset(3000, 0);
+    srv_queue *q = srv_queue_create(&(srv_queue_desc){.open = f_open});
+    NC_REQUIRE(q);
+    NC_CHECK(wait_ready(q));
+    for (int i = 0; i < 4; i++) NC_CHECK(srv_queue_submit(q, mk_job(i)) == SRV_QUEUE_OK);
+    for (int i = 0; i < 200 && atomic_load(&g_fake.in_render) == 0; i++) sleep_ms(2);
+    NC_CHECK(!srv_queue_wait_idle(q, 20));
+    double t0 = srv_now_ms();
+    NC_CHECK(srv_queue_cancel_all(q) == 4);
+    srv_job *j = mk_job(9);
+    NC_CHECK(srv_queue_submit(q, j) == SRV_QUEUE_CLOSED);
+    srv_job_free(j);
+    NC_CHECK(srv_queue_wait_idle(q, 2000));
+    double dt = srv_now_ms() - t0;
+    NC_CHECKF(dt < 500, "idle %.0f ms after cancel_all", dt);
+    NC_CHECK(g_log.n == 4);
+    for (int i = 0; i < g_log.n; i++) NC_CHECK(g_log.status[i] == RN_ERR_CANCELLED);
+    srv_queue_destroy(q);
+}
+
 int main(void) {
     NC_RUN(test_fifo_single_thread);
     NC_RUN(test_ready_after_hook);
@@ -280,5 +389,8 @@ int main(void) {
     NC_RUN(test_failure_passes_through);
     NC_RUN(test_close_drains);
     NC_RUN(test_open_failure);
+    NC_RUN(test_cost_classes);
+    NC_RUN(test_cancel);
+    NC_RUN(test_cancel_all);
     return nc_test_finish();
 }
