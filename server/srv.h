@@ -37,7 +37,11 @@ typedef struct srv_config {
     int encode_threads;
     int max_sessions;
     int max_streams;
+    uint64_t max_cost; /* --max-cost: pixels x sub-frames a request may ask for (422 above) */
 } srv_config;
+
+/* --max-cost's default: 1920x1080 with 16 sub-frames, about 10-15 s on lavapipe with 2 cores. */
+#define SRV_MAX_COST_DEFAULT (1920ull * 1080ull * 16ull)
 
 typedef struct srv_ctx srv_ctx;
 typedef struct srv_req srv_req;
@@ -45,6 +49,7 @@ typedef struct srv_session srv_session;
 typedef struct srv_sessions srv_sessions;
 typedef struct srv_streams srv_streams;
 typedef struct srv_metrics srv_metrics;
+typedef struct srv_frames srv_frames;
 
 /* ---- logging: every line carries a request id ("-" when none) ---- */
 
@@ -61,6 +66,7 @@ struct srv_ctx {
     srv_sessions *sessions;
     srv_streams *streams;
     srv_metrics *metrics;
+    srv_frames *frames;               /* parked frame requests (srv_frame.c) */
     char *scene_json[NC_SCENE_COUNT]; /* cached on the render thread at startup */
     bool test_render_ok;
     atomic_bool stopping;
@@ -141,6 +147,11 @@ rn_status srv_encode(srv_ctx *ctx, const nc_frame_params *p, const rn_frame *f, 
 /* Server-Timing value for a frame (one entry per pass + queue + encode). */
 void srv_server_timing(const srv_job *job, double encode_ms, char *out, size_t cap);
 bool srv_on_open(srv_queue *q, srv_backend *b, void *user);
+/* The parked frame requests: a watcher cancels the job of a client that has gone; shutdown
+ * answers every one still waiting with 503 at once, whatever the renderer is doing. */
+srv_frames *srv_frames_create(srv_ctx *ctx);
+void srv_frames_shutdown(srv_frames *fs); /* answer all with 503, stop the watcher */
+void srv_frames_destroy(srv_frames *fs);
 void srv_on_rendered(srv_job *job, void *user);
 
 /* ---- sessions (srv_sessions.c) ---- */

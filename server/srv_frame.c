@@ -1,12 +1,19 @@
-/* srv_frame.c — one frame from request to bytes: content negotiation, ETag / If-None-Match,
- * parking the connection on the render queue, and (on an encode worker) PNG/JPEG/EXR encoding
- * (the renderer's rn_frame_encode) with the Server-Timing, ETag and device headers. Also the render
+/* srv_frame.c — one frame from request to bytes: content negotiation, the cost bound
+ * (--max-cost), ETag / If-None-Match, parking the connection on the render queue, and (on an
+ * encode worker) PNG/JPEG/EXR encoding (the renderer's rn_frame_encode) with the Server-Timing,
+ * ETag and device headers. The parked requests are kept in a registry (srv_frames): a watcher
+ * cancels the job of a client that has hung up, and shutdown answers them all. Also the render
  * thread's startup hook. */
 #include <ctype.h>
+#include <errno.h>
+#include <poll.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <sys/socket.h>
+#include <time.h>
 
 #include "../renderer/rn_fault.h"
 #include "srv.h"
@@ -132,14 +139,148 @@ rn_status srv_encode(srv_ctx *ctx, const nc_frame_params *p, const rn_frame *f, 
     return srv_queue_encode(ctx->queue, p, f, out, len);
 }
 
-typedef struct frame_req {
+typedef struct frame_req frame_req;
+struct frame_req {
     srv_req *rq;
     srv_ctx *ctx;
     char etag[24];
     char rid[24];
     char path[64];
     const char *cache_control;
-} frame_req;
+    /* in the registry (fs->mu) from parking until frame_done */
+    srv_job *job;
+    int fd;         /* the client's socket, watched for a hang-up; -1 = unknown */
+    bool answered;  /* shutdown answered rq already: frame_done must not touch it */
+    bool cancelled; /* the client hung up and the job was cancelled */
+    frame_req *prev, *next;
+};
+
+/* Lock order: fs->mu, then the queue's lock (srv_queue_cancel). */
+struct srv_frames {
+    srv_ctx *ctx;
+    pthread_mutex_t mu;
+    pthread_cond_t cv;
+    frame_req *head;
+    bool stop;
+    bool watching;
+    pthread_t watcher;
+};
+
+#define WATCH_MS 100 /* how often parked clients are checked for a hang-up */
+
+static void registry_add(srv_frames *fs, frame_req *fr) {
+    pthread_mutex_lock(&fs->mu);
+    fr->prev = NULL;
+    fr->next = fs->head;
+    if (fs->head) fs->head->prev = fr;
+    fs->head = fr;
+    pthread_mutex_unlock(&fs->mu);
+}
+
+/* Returns whether shutdown answered fr's request already. */
+static bool registry_remove(srv_frames *fs, frame_req *fr) {
+    pthread_mutex_lock(&fs->mu);
+    if (fr->prev) fr->prev->next = fr->next;
+    else if (fs->head == fr) fs->head = fr->next;
+    if (fr->next) fr->next->prev = fr->prev;
+    fr->prev = fr->next = NULL;
+    bool answered = fr->answered;
+    pthread_mutex_unlock(&fs->mu);
+    return answered;
+}
+
+/* Whether the peer of a parked connection has gone. libmicrohttpd does not poll a suspended
+ * connection, so it cannot tell us; we peek: EOF or an error means the client hung up, while
+ * pending bytes (a pipelined request) or nothing mean it may still wait. A client that only
+ * half-closes its sending side reads as gone too: HTTP clients wait with the socket open. */
+static bool peer_gone(int fd) {
+    if (fd < 0) return false;
+    struct pollfd pfd = {.fd = fd, .events = POLLIN};
+    if (poll(&pfd, 1, 0) <= 0) return false;
+    if (pfd.revents & POLLNVAL) return false;
+    if (pfd.revents & (POLLERR | POLLHUP)) return true;
+    char c;
+    ssize_t n = recv(fd, &c, 1, MSG_PEEK | MSG_DONTWAIT);
+    return n == 0 || (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR);
+}
+
+static void *watch_main(void *arg) {
+    srv_frames *fs = arg;
+    pthread_mutex_lock(&fs->mu);
+    while (!fs->stop) {
+        for (frame_req *fr = fs->head; fr; fr = fr->next) {
+            if (fr->answered || fr->cancelled || !peer_gone(fr->fd)) continue;
+            fr->cancelled = true;
+            /* one job per request: its client was its only waiter */
+            bool found = srv_queue_cancel(fs->ctx->queue, fr->job);
+            srv_log(fs->ctx, RN_LOG_INFO, fr->rid, "client hung up: %s",
+                    found ? "frame cancelled" : "frame already rendered");
+        }
+        struct timespec ts;
+        clock_gettime(CLOCK_REALTIME, &ts);
+        ts.tv_nsec += WATCH_MS * 1000000L;
+        if (ts.tv_nsec >= 1000000000L) ts.tv_sec++, ts.tv_nsec -= 1000000000L;
+        pthread_cond_timedwait(&fs->cv, &fs->mu, &ts);
+    }
+    pthread_mutex_unlock(&fs->mu);
+    return NULL;
+}
+
+srv_frames *srv_frames_create(srv_ctx *ctx) {
+    srv_frames *fs = calloc(1, sizeof *fs);
+    if (!fs) return NULL;
+    fs->ctx = ctx;
+    pthread_mutex_init(&fs->mu, NULL);
+    pthread_cond_init(&fs->cv, NULL);
+    if (pthread_create(&fs->watcher, NULL, watch_main, fs)) {
+        pthread_mutex_destroy(&fs->mu);
+        pthread_cond_destroy(&fs->cv);
+        free(fs);
+        return NULL;
+    }
+    fs->watching = true;
+    return fs;
+}
+
+static struct MHD_Response *shutdown_problem(const char *instance, const char *rid) {
+    api_errors e;
+    api_errors_clear(&e);
+    e.status = 503;
+    snprintf(e.title, sizeof e.title, "Shutting down");
+    snprintf(e.detail, sizeof e.detail, "the server is shutting down; the frame was not rendered");
+    struct MHD_Response *r = srv_problem_response(&e, instance, rid);
+    if (r) MHD_add_response_header(r, MHD_HTTP_HEADER_RETRY_AFTER, "5");
+    return r;
+}
+
+void srv_frames_shutdown(srv_frames *fs) {
+    if (!fs) return;
+    pthread_mutex_lock(&fs->mu);
+    fs->stop = true;
+    pthread_cond_broadcast(&fs->cv);
+    int n = 0;
+    for (frame_req *fr = fs->head; fr; fr = fr->next) {
+        if (fr->answered) continue;
+        struct MHD_Response *resp = shutdown_problem(fr->path, fr->rid);
+        if (!resp) resp = MHD_create_response_from_buffer(0, (void *)"", MHD_RESPMEM_PERSISTENT);
+        fr->answered = true;
+        srv_req_finish(fr->rq, 503, resp);
+        fr->rq = NULL;
+        n++;
+    }
+    pthread_mutex_unlock(&fs->mu);
+    if (n) srv_log(fs->ctx, RN_LOG_WARN, NULL, "%d frame requests answered 503 at shutdown", n);
+    if (fs->watching) pthread_join(fs->watcher, NULL);
+    fs->watching = false;
+}
+
+void srv_frames_destroy(srv_frames *fs) {
+    if (!fs) return;
+    srv_frames_shutdown(fs);
+    pthread_mutex_destroy(&fs->mu);
+    pthread_cond_destroy(&fs->cv);
+    free(fs);
+}
 
 static struct MHD_Response *render_problem(frame_req *fr, rn_status st, const nc_frame_params *p,
                                            int *status) {
@@ -148,6 +289,7 @@ static struct MHD_Response *render_problem(frame_req *fr, rn_status st, const nc
     const char *why = st == RN_ERR_UNSUPPORTED ? rn_view_unsupported(p) : NULL;
     if (why) api_errors_add(&e, 422, "view", "%s", why);
     switch (st) {
+    case RN_ERR_CANCELLED: /* shutdown, or nobody waits any more */
     case RN_ERR_DEVICE_LOST:
     case RN_ERR_NO_DEVICE: e.status = 503; break;
     case RN_ERR_INVALID:
@@ -155,18 +297,26 @@ static struct MHD_Response *render_problem(frame_req *fr, rn_status st, const nc
     default: e.status = 500; break;
     }
     snprintf(e.title, sizeof e.title, "%s",
-             e.status == 503         ? "Renderer unavailable"
+             st == RN_ERR_CANCELLED  ? "Render cancelled"
+             : e.status == 503       ? "Renderer unavailable"
              : e.status == 422       ? "Frame cannot be rendered"
              : st == RN_ERR_INTERNAL ? "Internal error"
                                      : "Render failed");
     if (why) snprintf(e.detail, sizeof e.detail, "%s", why);
+    else if (st == RN_ERR_CANCELLED)
+        snprintf(e.detail, sizeof e.detail, "%s",
+                 atomic_load(&fr->ctx->stopping) ? "the server is shutting down"
+                                                 : "the render was cancelled");
     else if (st == RN_ERR_INTERNAL)
         snprintf(e.detail, sizeof e.detail,
                  "an internal renderer fault (ours, not the request's); request id %s", fr->rid);
     else snprintf(e.detail, sizeof e.detail, "the renderer answered %s", rn_status_str(st));
     *status = e.status;
-    srv_log(fr->ctx, e.status == 500 ? RN_LOG_ERROR : RN_LOG_WARN, fr->rid, "render failed: %s",
-            rn_status_str(st));
+    srv_log(fr->ctx,
+            e.status == 500          ? RN_LOG_ERROR
+            : st == RN_ERR_CANCELLED ? RN_LOG_INFO
+                                     : RN_LOG_WARN,
+            fr->rid, "render failed: %s", rn_status_str(st));
     struct MHD_Response *r = srv_problem_response(&e, fr->path, fr->rid);
     if (r && e.status == 503) MHD_add_response_header(r, MHD_HTTP_HEADER_RETRY_AFTER, "5");
     return r;
@@ -194,6 +344,12 @@ static bool frame_missing(const rn_frame *f, char *out, size_t cap) {
 static void frame_done(srv_job *job) {
     frame_req *fr = job->user;
     srv_ctx *ctx = fr->ctx;
+    if (registry_remove(ctx->frames, fr)) { /* answered 503 at shutdown; the client has that */
+        srv_metrics_frame(ctx->metrics, job, 0, job->params.format, 503);
+        free(fr);
+        srv_job_free(job);
+        return;
+    }
     int status = 200;
     struct MHD_Response *resp = NULL;
     double t0 = srv_now_ms();
@@ -255,6 +411,24 @@ MHD_RESULT_ srv_frame_request(srv_req *rq, nc_frame_params *p, bool explicit_for
                                 explicit_format
                                     ? "Accept does not admit the requested format"
                                     : "Accept admits none of image/png, image/jpeg, image/x-exr");
+    uint64_t cost = srv_job_cost(p);
+    if (ctx->cfg.max_cost && cost > ctx->cfg.max_cost) {
+        /* reject before any work: one request must not hold the only render thread for minutes */
+        api_errors e;
+        api_errors_clear(&e);
+        e.status = 422;
+        snprintf(e.title, sizeof e.title, "Frame too expensive");
+        snprintf(e.detail, sizeof e.detail,
+                 "width x height x accumulate = %dx%dx%d = %llu exceeds this server's limit of "
+                 "%llu (--max-cost)",
+                 p->width, p->height, p->accumulate, (unsigned long long)cost,
+                 (unsigned long long)ctx->cfg.max_cost);
+        const char *why = "width x height x accumulate over the server's --max-cost";
+        api_errors_add(&e, 422, "width", "%s", why);
+        api_errors_add(&e, 422, "height", "%s", why);
+        if (p->accumulate > 1) api_errors_add(&e, 422, "accumulate", "%s", why);
+        return srv_answer_problem(rq, &e, NULL, 0);
+    }
     if (atomic_load(&ctx->stopping))
         return srv_answer_error(rq, 503, "Shutting down", NULL, "the server is shutting down");
     if (!srv_queue_ready(ctx->queue))
@@ -290,10 +464,19 @@ MHD_RESULT_ srv_frame_request(srv_req *rq, nc_frame_params *p, bool explicit_for
     job->done = frame_done;
     job->user = fr;
     snprintf(job->rid, sizeof job->rid, "%s", rq->rid);
-    /* Park before submitting so a fast worker can never resume a connection not yet suspended. */
+    const union MHD_ConnectionInfo *ci =
+        MHD_get_connection_info(rq->conn, MHD_CONNECTION_INFO_CONNECTION_FD);
+    fr->fd = ci ? ci->connect_fd : -1;
+    fr->job = job;
+    /* Park before submitting so a fast worker can never resume a connection not yet suspended;
+     * registered before too, so shutdown answers it whichever side of the close it falls on. */
     srv_req_park(rq);
+    registry_add(ctx->frames, fr);
     int rc = srv_queue_submit(ctx->queue, job);
-    if (rc != SRV_QUEUE_OK) {
+    if (rc != SRV_QUEUE_OK && registry_remove(ctx->frames, fr)) { /* shutdown answered it */
+        free(fr);
+        free(job);
+    } else if (rc != SRV_QUEUE_OK) {
         api_errors e;
         api_errors_clear(&e);
         e.status = rc == SRV_QUEUE_FULL ? 429 : 503;

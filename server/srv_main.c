@@ -1,6 +1,8 @@
 /* srv_main.c — `nocturne serve`: options, startup (render queue first, so /readyz is truthful
- * from the first request), the signal wait, and a clean shutdown that stops accepting, ends the
- * streams, lets every accepted frame finish, and only then stops MHD and the render thread. */
+ * from the first request), the signal wait, and a bounded shutdown: stop accepting, end the
+ * streams, cancel the queued frames and the running render (it stops at its next sub-frame),
+ * answer every waiting client (503), and only then stop MHD (never with a connection suspended)
+ * and the render thread. */
 #include <errno.h>
 #include <signal.h>
 #include <stdio.h>
@@ -18,12 +20,15 @@ static void serve_usage(FILE *f) {
             "usage: nocturne serve [--listen ADDR] [--port N] [--token T] [--allow-origin LIST]\n"
             "                      [--device D] [--validate] [--head FILE] [--max-connections N]\n"
             "                      [--timeout S] [--threads N] [--queue N] [--encode-threads N]\n"
-            "                      [--max-sessions N] [--max-streams N]\n"
+            "                      [--max-sessions N] [--max-streams N] [--max-cost N]\n"
             "  --listen ADDR        address to bind (default 127.0.0.1)\n"
             "  --port N             port (default 8080; 0 picks a free one and logs it)\n"
             "  --token T            require `Authorization: Bearer T` (or NOCTURNE_TOKEN) on all "
             "but /livez\n"
-            "  --allow-origin LIST  comma-separated origins allowed by CORS (off by default)\n");
+            "  --allow-origin LIST  comma-separated origins allowed by CORS (off by default)\n"
+            "  --max-cost N         most width x height x accumulate a frame may ask for (422 "
+            "above;\n"
+            "                       default 33177600 = 1920x1080x16; 0 = no limit)\n");
 }
 
 static void renderer_log(void *user, rn_log_level level, const char *msg) {
@@ -42,6 +47,25 @@ static bool int_opt(const char *name, const char *v, int lo, int hi, int *out) {
     return true;
 }
 
+static bool u64_opt(const char *name, const char *v, uint64_t hi, uint64_t *out) {
+    char *end = NULL;
+    errno = 0;
+    unsigned long long x = v && *v != '-' ? strtoull(v, &end, 10) : 0;
+    if (!v || *v == '-' || errno || !end || end == v || *end || x > hi) {
+        fprintf(stderr, "nocturne serve: %s needs an integer in 0..%llu\n", name,
+                (unsigned long long)hi);
+        return false;
+    }
+    *out = x;
+    return true;
+}
+
+/* Shutdown's bounds: how long cancelled and finishing frames get to answer for themselves (the
+ * running render stops at its next sub-frame) before the rest are answered 503 regardless, and
+ * how long the render thread then gets to stop before the process exits without it. */
+#define SHUTDOWN_ANSWER_MS 2000.0
+#define SHUTDOWN_RENDER_MS 10000.0
+
 int nc_cmd_serve(int argc, char **argv) {
     srv_ctx *ctx = calloc(1, sizeof *ctx);
     if (!ctx) return 1;
@@ -58,8 +82,10 @@ int nc_cmd_serve(int argc, char **argv) {
         .encode_threads = 2,
         .max_sessions = 256,
         .max_streams = 64,
+        .max_cost = SRV_MAX_COST_DEFAULT,
     };
     int rc = 1;
+    double t_sig = 0;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         const char *v = i + 1 < argc ? argv[i + 1] : NULL;
@@ -88,6 +114,8 @@ int nc_cmd_serve(int argc, char **argv) {
         else if (!strcmp(a, "--encode-threads")) ok = int_opt(a, v, 1, 64, &c->encode_threads);
         else if (!strcmp(a, "--max-sessions")) ok = int_opt(a, v, 1, 100000, &c->max_sessions);
         else if (!strcmp(a, "--max-streams")) ok = int_opt(a, v, 1, 10000, &c->max_streams);
+        else if (!strcmp(a, "--max-cost"))
+            ok = u64_opt(a, v, (uint64_t)API_PIXELS_MAX * API_ACCUM_MAX, &c->max_cost);
         else {
             fprintf(stderr, "nocturne serve: unknown option '%s'\n", a);
             ok = false;
@@ -117,7 +145,8 @@ int nc_cmd_serve(int argc, char **argv) {
     atomic_init(&ctx->suspended, 0);
     ctx->metrics = srv_metrics_create();
     ctx->sessions = srv_sessions_create(c->max_sessions);
-    if (!ctx->metrics || !ctx->sessions) goto fail;
+    ctx->frames = srv_frames_create(ctx);
+    if (!ctx->metrics || !ctx->sessions || !ctx->frames) goto fail;
 
     srv_log(ctx, RN_LOG_INFO, NULL, "nocturne %s starting the renderer", NC_VERSION);
     srv_queue_desc qd = {
@@ -154,11 +183,16 @@ int nc_cmd_serve(int argc, char **argv) {
     sigwait(&set, &sig);
     srv_log(ctx, RN_LOG_INFO, NULL, "%s: shutting down", sig == SIGINT ? "SIGINT" : "SIGTERM");
     atomic_store(&ctx->stopping, true);
+    t_sig = srv_now_ms();
     srv_http_quiesce(ctx);
     srv_streams_shutdown(ctx->streams);
-    srv_queue_close(ctx->queue);
-    /* accepted frames finish and are answered; give them a bounded time */
-    for (int i = 0; i < 600 && atomic_load(&ctx->suspended) > 0; i++) {
+    int cancelled = srv_queue_cancel_all(ctx->queue);
+    if (cancelled) srv_log(ctx, RN_LOG_INFO, NULL, "%d frames cancelled", cancelled);
+    /* cancelled frames answer 503 themselves; a sub-frame can outlast this, so then whoever
+     * still waits is answered 503 here, and no connection stays suspended for MHD_stop_daemon */
+    srv_queue_wait_idle(ctx->queue, SHUTDOWN_ANSWER_MS);
+    srv_frames_shutdown(ctx->frames);
+    for (int i = 0; i < 40 && atomic_load(&ctx->suspended) > 0; i++) {
         struct timespec d = {0, 50 * 1000000L};
         nanosleep(&d, NULL);
     }
@@ -172,10 +206,20 @@ int nc_cmd_serve(int argc, char **argv) {
     rc = 0;
 fail:
     srv_http_stop(ctx);
+    if (ctx->queue && !srv_queue_wait_idle(ctx->queue, SHUTDOWN_RENDER_MS)) {
+        /* every client has its answer; a render that ignores its cancel flag (a single sub-frame
+         * longer than this) must not hold the exit */
+        srv_log(ctx, RN_LOG_WARN, NULL,
+                "render still running %.0f ms after the signal: exiting "
+                "without it",
+                srv_now_ms() - t_sig);
+        _exit(rc);
+    }
     srv_queue_destroy(ctx->queue);
     srv_streams_destroy(ctx->streams);
     for (int s = 0; s < NC_SCENE_COUNT; s++) free(ctx->scene_json[s]);
     srv_sessions_destroy(ctx->sessions);
+    srv_frames_destroy(ctx->frames);
     srv_metrics_destroy(ctx->metrics);
     srv_log(ctx, RN_LOG_INFO, NULL, "stopped");
     pthread_mutex_destroy(&ctx->log_mu);
