@@ -61,8 +61,9 @@ static bool u64_opt(const char *name, const char *v, uint64_t hi, uint64_t *out)
 }
 
 /* Shutdown's bounds: how long cancelled and finishing frames get to answer for themselves (the
- * running render stops at its next sub-frame) before the rest are answered 503 regardless, and
- * how long the render thread then gets to stop before the process exits without it. */
+ * running render stops at its next sub-frame) before the rest are answered 503 regardless
+ * (NOCTURNE_SHUTDOWN_GRACE_MS, tests only, shortens it to reach that path with small frames),
+ * and how long the render thread then gets to stop before the process exits without it. */
 #define SHUTDOWN_ANSWER_MS 2000.0
 #define SHUTDOWN_RENDER_MS 10000.0
 
@@ -190,7 +191,10 @@ int nc_cmd_serve(int argc, char **argv) {
     if (cancelled) srv_log(ctx, RN_LOG_INFO, NULL, "%d frames cancelled", cancelled);
     /* cancelled frames answer 503 themselves; a sub-frame can outlast this, so then whoever
      * still waits is answered 503 here, and no connection stays suspended for MHD_stop_daemon */
-    srv_queue_wait_idle(ctx->queue, SHUTDOWN_ANSWER_MS);
+    const char *grace = getenv("NOCTURNE_SHUTDOWN_GRACE_MS");
+    double grace_ms = grace && *grace ? strtod(grace, NULL) : SHUTDOWN_ANSWER_MS;
+    srv_queue_wait_idle(
+        ctx->queue, grace_ms >= 0 && grace_ms < SHUTDOWN_ANSWER_MS ? grace_ms : SHUTDOWN_ANSWER_MS);
     srv_frames_shutdown(ctx->frames);
     for (int i = 0; i < 40 && atomic_load(&ctx->suspended) > 0; i++) {
         struct timespec d = {0, 50 * 1000000L};

@@ -4,7 +4,9 @@
 here) so each case runs in seconds; bounds are generous for 2 shared cores.
 
 - Shutdown: SIGTERM while a long render runs and another waits: both clients get a 503
-  problem+json answer, and the process exits 0, all within a few seconds (not after the renders).
+  problem+json answer, and the process exits 0, all within a few seconds (not after the renders);
+  again with no grace for the cancelled frames (NOCTURNE_SHUTDOWN_GRACE_MS=0), so that shutdown
+  answers the waiting clients itself before it stops libmicrohttpd.
 - Cancellation: clients that hang up on a running and a queued heavy frame cost the next client
   nothing: its small frame answers at once, and the log says the frames were cancelled.
 - Cost bound: `--max-cost` answers 422 problem+json naming width, height (and accumulate when
@@ -53,8 +55,12 @@ def drop_after(s, path, seconds):
     sk.close()
 
 
-def test_sigterm_during_long_render():
-    s = Server(BIN).start()
+def test_sigterm_during_long_render(grace_ms=None):
+    env = dict(os.environ)
+    env.pop("NOCTURNE_TOKEN", None)
+    if grace_ms is not None:  # no time for cancelled frames to answer: shutdown answers them
+        env["NOCTURNE_SHUTDOWN_GRACE_MS"] = str(grace_ms)
+    s = Server(BIN, env=env).start()
     try:
         out = {}
         threads = [request_async(s, HEAVY % 1, out, "running")]
@@ -80,6 +86,9 @@ def test_sigterm_during_long_render():
                 C.check(h.get("content-type") == "application/problem+json",
                         "%s: type %r" % (k, h.get("content-type")))
                 C.check(h.get("retry-after"), "%s: no Retry-After" % k)
+        if grace_ms is not None:
+            C.check(any("answered 503 at shutdown" in ln for ln in s.lines),
+                    "shutdown did not answer the waiting clients itself")
         if C.cur:
             print(s.log())
     finally:
@@ -165,6 +174,7 @@ def main():
         C.run(test_dropped_heavy_request_is_cancelled)
         C.run(test_small_frame_not_starved)
         C.run(test_sigterm_during_long_render)
+        C.run(test_sigterm_during_long_render, 0)
     except Skip as e:
         print("skip: %s" % e)
         return SKIP
