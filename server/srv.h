@@ -136,6 +136,9 @@ MHD_RESULT_ srv_route(srv_req *rq);
  * format (query/JSON), else Accept decides. cache_control: header value. */
 MHD_RESULT_ srv_frame_request(srv_req *rq, nc_frame_params *p, bool explicit_format,
                               const char *cache_control, srv_session *sess);
+/* The --max-cost bound: false with e filled (422 naming width, height and accumulate when above
+ * 1) when p costs more than the server renders. */
+bool srv_frame_cost_ok(const srv_ctx *ctx, const nc_frame_params *p, api_errors *e);
 /* Strong ETag (with quotes) of p on this server's renderer and device. */
 void srv_etag(srv_ctx *ctx, const nc_frame_params *p, char out[24]);
 /* Content negotiation: pick the format from Accept (when !explicit_format) or check that

@@ -402,6 +402,25 @@ static void frame_done(srv_job *job) {
     srv_job_free(job);
 }
 
+bool srv_frame_cost_ok(const srv_ctx *ctx, const nc_frame_params *p, api_errors *e) {
+    api_errors_clear(e);
+    uint64_t cost = srv_job_cost(p);
+    if (!ctx->cfg.max_cost || cost <= ctx->cfg.max_cost) return true;
+    /* rejected before any work: one request must not hold the only render thread for minutes */
+    e->status = 422;
+    snprintf(e->title, sizeof e->title, "Frame too expensive");
+    snprintf(e->detail, sizeof e->detail,
+             "width x height x accumulate = %dx%dx%d = %llu exceeds this server's limit of %llu "
+             "(--max-cost)",
+             p->width, p->height, p->accumulate, (unsigned long long)cost,
+             (unsigned long long)ctx->cfg.max_cost);
+    const char *why = "width x height x accumulate over the server's --max-cost";
+    api_errors_add(e, 422, "width", "%s", why);
+    api_errors_add(e, 422, "height", "%s", why);
+    if (p->accumulate > 1) api_errors_add(e, 422, "accumulate", "%s", why);
+    return false;
+}
+
 MHD_RESULT_ srv_frame_request(srv_req *rq, nc_frame_params *p, bool explicit_format,
                               const char *cache_control, srv_session *sess) {
     (void)sess;
@@ -411,24 +430,8 @@ MHD_RESULT_ srv_frame_request(srv_req *rq, nc_frame_params *p, bool explicit_for
                                 explicit_format
                                     ? "Accept does not admit the requested format"
                                     : "Accept admits none of image/png, image/jpeg, image/x-exr");
-    uint64_t cost = srv_job_cost(p);
-    if (ctx->cfg.max_cost && cost > ctx->cfg.max_cost) {
-        /* reject before any work: one request must not hold the only render thread for minutes */
-        api_errors e;
-        api_errors_clear(&e);
-        e.status = 422;
-        snprintf(e.title, sizeof e.title, "Frame too expensive");
-        snprintf(e.detail, sizeof e.detail,
-                 "width x height x accumulate = %dx%dx%d = %llu exceeds this server's limit of "
-                 "%llu (--max-cost)",
-                 p->width, p->height, p->accumulate, (unsigned long long)cost,
-                 (unsigned long long)ctx->cfg.max_cost);
-        const char *why = "width x height x accumulate over the server's --max-cost";
-        api_errors_add(&e, 422, "width", "%s", why);
-        api_errors_add(&e, 422, "height", "%s", why);
-        if (p->accumulate > 1) api_errors_add(&e, 422, "accumulate", "%s", why);
-        return srv_answer_problem(rq, &e, NULL, 0);
-    }
+    api_errors ce;
+    if (!srv_frame_cost_ok(ctx, p, &ce)) return srv_answer_problem(rq, &ce, NULL, 0);
     if (atomic_load(&ctx->stopping))
         return srv_answer_error(rq, 503, "Shutting down", NULL, "the server is shutting down");
     if (!srv_queue_ready(ctx->queue))

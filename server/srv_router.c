@@ -285,6 +285,7 @@ static MHD_RESULT_ sessions_post(srv_req *rq) {
                                     "the body must be application/json");
         if (!api_params_parse_json(rq->body, rq->body_len, &p, &e)) return body_problem(rq, &e);
     }
+    if (!srv_frame_cost_ok(ctx, &p, &e)) return srv_answer_problem(rq, &e, NULL, 0);
     srv_session *s = srv_sessions_add(ctx->sessions, &p);
     if (!s)
         return srv_answer_error(rq, 429, "Too many sessions", "sessions",

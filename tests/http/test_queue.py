@@ -130,6 +130,9 @@ def test_max_cost():
         C.check(st == 200, "within the bound: %d" % st)
         st, _, _ = s.request("POST", "/v1/frame", body={"width": 320, "height": 180, "accumulate": 4})
         C.check(st == 422, "POST over the bound: %d, want 422" % st)
+        st, _, body = s.request("POST", "/v1/sessions", body={"width": 320, "height": 180,
+                                                              "accumulate": 4})
+        C.check(st == 422, "a session over the bound: %d, want 422" % st)
     with Server(BIN) as s:  # the default admits a 1080p frame with 16 sub-frames, not 17
         st, _, body = s.request("GET", "/v1/frame?width=1920&height=1080&accumulate=17")
         C.check(st == 422, "1920x1080x17 under the default bound: %d, want 422" % st)
