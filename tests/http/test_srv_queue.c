@@ -14,7 +14,7 @@
 #include "srv_queue.h"
 
 typedef struct fake {
-    int delay_ms;
+    atomic_int delay_ms;  /* tests change it while the render thread reads it */
     atomic_int in_render; /* renders running now: must never exceed 1 */
     atomic_int max_in_render;
     pthread_t render_thread;
