@@ -460,6 +460,17 @@ static cJSON *build(void) {
     cJSON_AddItemToObject(ssp, "id", typed("string", NULL));
     cJSON_AddItemToObject(ssp, "version", typed("integer", NULL));
     cJSON_AddItemToObject(ssp, "params", ref("#/components/schemas/FrameParams"));
+    static const char *const num_or_null[] = {"number", "null"};
+    cJSON *ttl = obj(), *left = obj();
+    cJSON_AddItemToObject(ttl, "type", cJSON_CreateStringArray(num_or_null, 2));
+    cJSON_AddStringToObject(ttl, "description",
+                            "idle seconds after which the session expires (--session-ttl; any use "
+                            "and an open stream refresh it); null: sessions never expire");
+    cJSON_AddItemToObject(left, "type", cJSON_CreateStringArray(num_or_null, 2));
+    cJSON_AddStringToObject(left, "description",
+                            "seconds left once this answer is sent, if nothing uses the session");
+    cJSON_AddItemToObject(ssp, "ttl_s", ttl);
+    cJSON_AddItemToObject(ssp, "expires_in_s", left);
     cJSON_AddItemToObject(schemas, "Session", sess);
     return doc;
 }

@@ -37,6 +37,8 @@ typedef struct srv_config {
     int encode_threads;
     int max_sessions;
     int max_streams;
+    int session_ttl_s;          /* idle sessions expire after this (0 = never) */
+    int stream_write_timeout_s; /* a stream reader that takes nothing this long is dropped */
 } srv_config;
 
 typedef struct srv_ctx srv_ctx;
@@ -156,9 +158,11 @@ struct srv_session {
     char timing[1024]; /* Server-Timing of the latest stream part */
     double last_part_ms;
     uint64_t parts;
+    double last_used_ms; /* last taken or released (the idle clock of --session-ttl) */
 };
 
-srv_sessions *srv_sessions_create(int max_sessions);
+/* ttl_s: idle sessions expire (0 = never); ctx only for the expiry log line (may be NULL). */
+srv_sessions *srv_sessions_create(srv_ctx *ctx, int max_sessions, int ttl_s);
 void srv_sessions_destroy(srv_sessions *s);
 /* Returns a new session (one reference for the caller) or NULL when the table is full. */
 srv_session *srv_sessions_add(srv_sessions *s, const nc_frame_params *p);
@@ -177,6 +181,11 @@ void srv_session_get_timing(srv_sessions *s, srv_session *sess, char *out, size_
                             uint64_t *parts);
 int srv_sessions_count(srv_sessions *s);
 void srv_session_id_new(char out[33]);
+void srv_sessions_sweep(srv_sessions *s);         /* remove the expired ones now */
+double srv_sessions_ttl_s(const srv_sessions *s); /* 0 = never expire */
+/* Seconds until sess expires if nobody uses it again (the full TTL while it is in use, as the
+ * clock restarts when the last user lets go); negative when sessions never expire. */
+double srv_session_expires_in_s(srv_sessions *s, srv_session *sess);
 
 /* ---- streams (srv_stream.c) ---- */
 

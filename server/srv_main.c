@@ -19,11 +19,15 @@ static void serve_usage(FILE *f) {
             "                      [--device D] [--validate] [--head FILE] [--max-connections N]\n"
             "                      [--timeout S] [--threads N] [--queue N] [--encode-threads N]\n"
             "                      [--max-sessions N] [--max-streams N]\n"
+            "                      [--session-ttl S] [--stream-write-timeout S]\n"
             "  --listen ADDR        address to bind (default 127.0.0.1)\n"
             "  --port N             port (default 8080; 0 picks a free one and logs it)\n"
             "  --token T            require `Authorization: Bearer T` (or NOCTURNE_TOKEN) on all "
             "but /livez\n"
-            "  --allow-origin LIST  comma-separated origins allowed by CORS (off by default)\n");
+            "  --allow-origin LIST  comma-separated origins allowed by CORS (off by default)\n"
+            "  --session-ttl S      idle sessions expire after S seconds (default 600; 0 never)\n"
+            "  --stream-write-timeout S  drop a stream reader that takes nothing for S seconds "
+            "(default 15)\n");
 }
 
 static void renderer_log(void *user, rn_log_level level, const char *msg) {
@@ -58,6 +62,8 @@ int nc_cmd_serve(int argc, char **argv) {
         .encode_threads = 2,
         .max_sessions = 256,
         .max_streams = 64,
+        .session_ttl_s = 600,
+        .stream_write_timeout_s = 15,
     };
     int rc = 1;
     for (int i = 1; i < argc; i++) {
@@ -88,6 +94,9 @@ int nc_cmd_serve(int argc, char **argv) {
         else if (!strcmp(a, "--encode-threads")) ok = int_opt(a, v, 1, 64, &c->encode_threads);
         else if (!strcmp(a, "--max-sessions")) ok = int_opt(a, v, 1, 100000, &c->max_sessions);
         else if (!strcmp(a, "--max-streams")) ok = int_opt(a, v, 1, 10000, &c->max_streams);
+        else if (!strcmp(a, "--session-ttl")) ok = int_opt(a, v, 0, 2592000, &c->session_ttl_s);
+        else if (!strcmp(a, "--stream-write-timeout"))
+            ok = int_opt(a, v, 1, 3600, &c->stream_write_timeout_s);
         else {
             fprintf(stderr, "nocturne serve: unknown option '%s'\n", a);
             ok = false;
@@ -116,7 +125,7 @@ int nc_cmd_serve(int argc, char **argv) {
     atomic_init(&ctx->stopping, false);
     atomic_init(&ctx->suspended, 0);
     ctx->metrics = srv_metrics_create();
-    ctx->sessions = srv_sessions_create(c->max_sessions);
+    ctx->sessions = srv_sessions_create(ctx, c->max_sessions, c->session_ttl_s);
     if (!ctx->metrics || !ctx->sessions) goto fail;
 
     srv_log(ctx, RN_LOG_INFO, NULL, "nocturne %s starting the renderer", NC_VERSION);

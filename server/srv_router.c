@@ -270,6 +270,14 @@ static cJSON *session_doc(srv_ctx *ctx, srv_session *s) {
     cJSON_AddStringToObject(doc, "stream", url);
     snprintf(url, sizeof url, "/v1/sessions/%s/frame", s->id);
     cJSON_AddStringToObject(doc, "frame", url);
+    /* --session-ttl: the idle lifetime, and what is left of it once this answer is sent (null
+     * when sessions never expire) */
+    double ttl = srv_sessions_ttl_s(ctx->sessions);
+    double left = srv_session_expires_in_s(ctx->sessions, s);
+    if (ttl > 0) cJSON_AddNumberToObject(doc, "ttl_s", ttl);
+    else cJSON_AddNullToObject(doc, "ttl_s");
+    if (left >= 0) cJSON_AddNumberToObject(doc, "expires_in_s", (double)(long long)left);
+    else cJSON_AddNullToObject(doc, "expires_in_s");
     return doc;
 }
 

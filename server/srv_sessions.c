@@ -1,6 +1,10 @@
 /* srv_sessions.c — the session table: id -> parameter set + version, JSON merge patch through
- * api_params_merge_patch, deletion. One lock guards the table and every session in it; sessions
- * are reference counted because streams and in-flight frames outlive a DELETE. */
+ * api_params_merge_patch, deletion and idle expiry. One lock guards the table and every session
+ * in it; sessions are reference counted because streams and in-flight frames outlive a DELETE.
+ * Expiry: a session that only the table holds (no request, stream or render has it) and that
+ * nobody has taken or released for the TTL is removed, exactly as a DELETE would; the table is
+ * swept on every add, lookup, removal and count, and by the stream scheduler about once a second,
+ * so an expired id answers 404 at once and its slot is free for the next POST. */
 #include <fcntl.h>
 #include <math.h>
 #include <pthread.h>
@@ -16,6 +20,8 @@ struct srv_sessions {
     pthread_mutex_t mu;
     srv_session **slots;
     int cap, count;
+    double ttl_ms; /* 0 = sessions never expire */
+    srv_ctx *ctx;  /* for the expiry log line; may be NULL */
 };
 
 void srv_session_id_new(char out[33]) {
@@ -33,9 +39,11 @@ void srv_session_id_new(char out[33]) {
     for (int i = 0; i < 16; i++) snprintf(out + 2 * i, 3, "%02x", b[i]);
 }
 
-srv_sessions *srv_sessions_create(int max_sessions) {
+srv_sessions *srv_sessions_create(srv_ctx *ctx, int max_sessions, int ttl_s) {
     srv_sessions *s = calloc(1, sizeof *s);
     if (!s) return NULL;
+    s->ctx = ctx;
+    s->ttl_ms = ttl_s > 0 ? ttl_s * 1000.0 : 0;
     s->cap = max_sessions > 0 ? max_sessions : 256;
     s->slots = calloc((size_t)s->cap, sizeof *s->slots);
     if (!s->slots) {
@@ -54,6 +62,51 @@ void srv_sessions_destroy(srv_sessions *s) {
     free(s);
 }
 
+/* Caller holds s->mu. Drops the table's reference of slot i, as DELETE does. */
+static void remove_slot_locked(srv_sessions *s, int i) {
+    srv_session *ss = s->slots[i];
+    s->slots[i] = NULL;
+    s->count--;
+    ss->deleted = true;
+    if (--ss->refs == 0) free(ss);
+}
+
+/* Caller holds s->mu. refs == 1: only the table holds it, so no request, stream or render is
+ * using it (an open stream keeps its session however long it runs). */
+static bool expired_locked(const srv_sessions *s, const srv_session *ss, double now) {
+    return s->ttl_ms > 0 && ss->refs == 1 && now - ss->last_used_ms >= s->ttl_ms;
+}
+
+/* Caller holds s->mu. srv_log takes only the log lock, a leaf, so it may be called here. */
+static void sweep_locked(srv_sessions *s) {
+    if (s->ttl_ms <= 0) return;
+    double now = srv_now_ms();
+    for (int i = 0; i < s->cap; i++) {
+        srv_session *ss = s->slots[i];
+        if (!ss || !expired_locked(s, ss, now)) continue;
+        if (s->ctx)
+            srv_log(s->ctx, RN_LOG_INFO, NULL, "session %s expired after %.0f s idle", ss->id,
+                    (now - ss->last_used_ms) / 1000.0);
+        remove_slot_locked(s, i);
+    }
+}
+
+void srv_sessions_sweep(srv_sessions *s) {
+    pthread_mutex_lock(&s->mu);
+    sweep_locked(s);
+    pthread_mutex_unlock(&s->mu);
+}
+
+double srv_sessions_ttl_s(const srv_sessions *s) { return s->ttl_ms / 1000.0; }
+
+double srv_session_expires_in_s(srv_sessions *s, srv_session *ss) {
+    if (s->ttl_ms <= 0) return -1;
+    pthread_mutex_lock(&s->mu);
+    double left = ss->refs > 1 ? s->ttl_ms : s->ttl_ms - (srv_now_ms() - ss->last_used_ms);
+    pthread_mutex_unlock(&s->mu);
+    return left > 0 ? left / 1000.0 : 0;
+}
+
 static void anim_reset(srv_session *ss) {
     ss->anim_t0_ms = srv_now_ms();
     ss->anim_base_s = ss->params.time_s;
@@ -67,7 +120,9 @@ srv_session *srv_sessions_add(srv_sessions *s, const nc_frame_params *p) {
     ss->version = 1;
     ss->refs = 2; /* the table and the caller */
     anim_reset(ss);
+    ss->last_used_ms = srv_now_ms();
     pthread_mutex_lock(&s->mu);
+    sweep_locked(s); /* an expired session's slot is free for this one */
     for (int i = 0; i < s->cap; i++) {
         if (!s->slots[i]) {
             s->slots[i] = ss;
@@ -83,10 +138,12 @@ srv_session *srv_sessions_add(srv_sessions *s, const nc_frame_params *p) {
 
 srv_session *srv_sessions_get(srv_sessions *s, const char *id) {
     pthread_mutex_lock(&s->mu);
+    sweep_locked(s); /* an expired id is unknown from the moment it expires */
     for (int i = 0; i < s->cap; i++) {
         srv_session *ss = s->slots[i];
         if (ss && !strcmp(ss->id, id)) {
             ss->refs++;
+            ss->last_used_ms = srv_now_ms();
             pthread_mutex_unlock(&s->mu);
             return ss;
         }
@@ -98,6 +155,7 @@ srv_session *srv_sessions_get(srv_sessions *s, const char *id) {
 void srv_session_unref(srv_sessions *s, srv_session *ss) {
     if (!ss) return;
     pthread_mutex_lock(&s->mu);
+    ss->last_used_ms = srv_now_ms(); /* the idle time runs from the end of the last use */
     bool last = --ss->refs == 0;
     pthread_mutex_unlock(&s->mu);
     if (last) free(ss);
@@ -105,15 +163,12 @@ void srv_session_unref(srv_sessions *s, srv_session *ss) {
 
 bool srv_sessions_remove(srv_sessions *s, const char *id) {
     pthread_mutex_lock(&s->mu);
+    sweep_locked(s); /* DELETE of an expired session answers 404, like any unknown id */
     for (int i = 0; i < s->cap; i++) {
         srv_session *ss = s->slots[i];
         if (ss && !strcmp(ss->id, id)) {
-            s->slots[i] = NULL;
-            s->count--;
-            ss->deleted = true;
-            bool last = --ss->refs == 0;
+            remove_slot_locked(s, i);
             pthread_mutex_unlock(&s->mu);
-            if (last) free(ss);
             return true;
         }
     }
@@ -174,6 +229,7 @@ void srv_session_get_timing(srv_sessions *s, srv_session *ss, char *out, size_t 
 
 int srv_sessions_count(srv_sessions *s) {
     pthread_mutex_lock(&s->mu);
+    sweep_locked(s);
     int n = s->count;
     pthread_mutex_unlock(&s->mu);
     return n;
