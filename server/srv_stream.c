@@ -5,6 +5,10 @@
  * the encode workers; each stream keeps only its latest part. The content reader runs on MHD
  * threads and parks the connection when it has nothing to send. Each part is followed at once by
  * the next boundary, so browsers (Chrome) show it without waiting for the next frame.
+ * A reader that takes nothing for --stream-write-timeout is dropped, so non-readers cannot hold
+ * the --max-streams slots: while parked, by the scheduler watching the socket's send queue not
+ * shrink (MHD does not time out a suspended connection); while MHD itself waits to write, by the
+ * connection's own MHD timeout, set to the same value.
  * Lock order: st->mu, then the sessions lock. */
 #include <errno.h>
 #include <math.h>
@@ -35,7 +39,10 @@ struct srv_stream {
     char *overrides; /* the stream's query (e.g. width/height), applied on each render */
     int refs;        /* connection + in-flight render */
     bool closed, parked, inflight, failed, preamble_sent;
-    bool gone; /* the peer closed its end while the connection was parked */
+    bool gone;    /* the peer closed its end while the connection was parked */
+    bool stalled; /* the reader took nothing for the write timeout: the connection is dropped */
+    double stall_since_ms; /* since when the send queue has not shrunk (0 = it is draining) */
+    int stall_unsent;      /* its size then */
     int fd;
     bool have_rendered;
     uint64_t rendered_version;
@@ -80,6 +87,10 @@ static ssize_t stream_read(void *cls, uint64_t pos, char *buf, size_t max) {
     size_t n = 0;
     bool finished_part = false;
     pthread_mutex_lock(&st->mu);
+    if (s->stalled) { /* an error end: MHD closes at once rather than write the last chunk */
+        pthread_mutex_unlock(&st->mu);
+        return MHD_CONTENT_READER_END_WITH_ERROR;
+    }
     if (!s->preamble_sent && max >= sizeof preamble) {
         memcpy(buf, preamble, sizeof preamble - 1);
         n = sizeof preamble - 1;
@@ -201,23 +212,59 @@ static void stream_done(srv_job *job) {
     srv_job_free(job);
 }
 
+/* Caller holds st->mu; s is parked and its reader has not taken `unsent` bytes. Returns true
+ * when the reader has taken nothing for the write timeout: the stream is then marked stalled, to
+ * be ended with an error on resume, and its socket set to reset on close (so the kernel does not
+ * keep the unsent bytes of an orphaned socket either). */
+static bool stall_check(srv_stream *s, int unsent, double now, double *wake) {
+    double timeout_ms = s->st->ctx->cfg.stream_write_timeout_s * 1000.0;
+    if (unsent <= UNSENT_MAX) {
+        s->stall_since_ms = 0;
+        return false;
+    }
+    if (s->stall_since_ms == 0 || unsent < s->stall_unsent) { /* new, or the reader took some */
+        s->stall_since_ms = now;
+        s->stall_unsent = unsent;
+    }
+    if (timeout_ms <= 0 || now - s->stall_since_ms < timeout_ms) {
+        if (s->stall_since_ms + timeout_ms < *wake) *wake = s->stall_since_ms + timeout_ms;
+        return false;
+    }
+    s->stalled = true;
+    struct linger lg = {.l_onoff = 1, .l_linger = 0};
+    setsockopt(s->fd, SOL_SOCKET, SO_LINGER, &lg, sizeof lg);
+    srv_log(s->st->ctx, RN_LOG_WARN, s->rid,
+            "stream of session %s dropped: its reader took nothing for %.1f s (%d bytes unsent)",
+            s->sess->id, (now - s->stall_since_ms) / 1000.0, unsent);
+    return true;
+}
+
 static void *scheduler_main(void *arg) {
     srv_streams *st = arg;
     srv_ctx *ctx = st->ctx;
+    double next_sweep = 0;
     pthread_mutex_lock(&st->mu);
     while (!st->stop) {
         double now = srv_now_ms();
         double wake = now + 250;
+        if (now >= next_sweep) { /* expired sessions go even when nobody asks for any */
+            srv_sessions_sweep(ctx->sessions);
+            next_sweep = now + 1000;
+        }
         for (srv_stream *s = st->head; s; s = s->next) {
             if (s->closed) continue;
+            /* Bytes the reader has not taken yet: a reader that stops reading gets no renders. */
+            int unsent = 0;
+            if (s->fd < 0 || ioctl(s->fd, SIOCOUTQ, &unsent) != 0) unsent = 0;
             /* MHD does not watch a parked socket, so notice a reader that went away here. */
             if (s->parked && s->fd >= 0) {
                 char c;
                 ssize_t r = recv(s->fd, &c, 1, MSG_PEEK | MSG_DONTWAIT);
                 if (r == 0 || (r < 0 && errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR))
                     s->gone = true;
+                else if (!s->stalled) stall_check(s, unsent, now, &wake);
             }
-            if (stream_ending(s)) {
+            if (s->stalled || stream_ending(s)) {
                 if (s->parked) {
                     s->parked = false;
                     MHD_resume_connection(s->conn);
@@ -225,9 +272,7 @@ static void *scheduler_main(void *arg) {
                 continue;
             }
             if (s->inflight || s->latest) continue;
-            /* Bytes the reader has not taken yet: a reader that stops reading gets no renders. */
-            int unsent = 0;
-            if (s->fd >= 0 && ioctl(s->fd, SIOCOUTQ, &unsent) == 0 && unsent > UNSENT_MAX) {
+            if (unsent > UNSENT_MAX) {
                 if (now + 50 < wake) wake = now + 50;
                 continue;
             }
@@ -390,6 +435,9 @@ MHD_RESULT_ srv_stream_start(srv_req *rq, srv_session *sess) {
         int sz = 256 * 1024;
         setsockopt(ci->connect_fd, SOL_SOCKET, SO_SNDBUF, &sz, sizeof sz);
     }
+    /* While MHD itself waits to write (not parked), its idle timeout is the write timeout. */
+    MHD_set_connection_option(rq->conn, MHD_CONNECTION_OPTION_TIMEOUT,
+                              (unsigned)ctx->cfg.stream_write_timeout_s);
     srv_log(ctx, RN_LOG_INFO, rq->rid, "stream of session %s started", sess->id);
     MHD_RESULT_ r = srv_answer(rq, 200, resp);
     srv_streams_kick(st);
