@@ -3,10 +3,13 @@
 (issue 14, defect 11: such readers kept their --max-streams slots forever). Against `nocturne
 serve --max-streams 4 --stream-write-timeout 3`: two readers that read and two that never read
 (raw sockets with a tiny receive buffer) fill the limit, and a fifth stream is refused (503)
-while they stay; after the timeout both non-readers are closed by the server, their slots free,
+while they stay. One non-reader's part fits the server's send buffer (its connection is parked:
+the scheduler drops it), the other's (1920x1080 at quality 100, about 850 KB) does not (MHD is
+still writing: its connection timeout drops it). After the timeout both are closed by the
+server, their slots free,
 a new stream is accepted, and the two readers were never dropped: the animated one kept
 receiving parts throughout, and the idle one (parked longer than the timeout with nothing to
-send) gets its next part after a PATCH. About 20 s here.
+send) gets its next part after a PATCH. About 15 s here.
 usage: test_stream_timeout.py NOCTURNE_BIN"""
 import http.client
 import json
@@ -64,13 +67,13 @@ def open_stream(sid, query=""):
     return c, iter_parts(r, ct.split("boundary=", 1)[1].encode())
 
 
-def non_reader(sid):
+def non_reader(sid, query=""):
     """A client that asks for the stream and then reads nothing, with a receive buffer far smaller
     than one part, so the server's send queue cannot drain."""
     s = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
     s.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 1)  # the kernel's minimum (about 2 KiB)
     s.connect(("127.0.0.1", S.port))
-    s.sendall(("GET /v1/sessions/%s/stream HTTP/1.1\r\nHost: x\r\n\r\n" % sid).encode())
+    s.sendall(("GET /v1/sessions/%s/stream%s HTTP/1.1\r\nHost: x\r\n\r\n" % (sid, query)).encode())
     return s
 
 
@@ -94,6 +97,7 @@ def t_non_readers_dropped():
     anim = session({"width": 32, "height": 24, "animate": True, "fps": 5})
     # a part of 320x180 is well over the ~2 KiB a non-reader's kernel takes in
     slow = session({"width": 320, "height": 180, "animate": True, "fps": 5})
+    big = session({"width": 1920, "height": 1080})
 
     ci, idle_parts = open_stream(idle)
     first = next(idle_parts, None)
@@ -111,7 +115,7 @@ def t_non_readers_dropped():
     th = threading.Thread(target=read_anim, daemon=True)
     th.start()
 
-    bad = [non_reader(slow) for _ in range(MAX_STREAMS - 2)]
+    bad = [non_reader(slow), non_reader(big, "?quality=100")]
     n = wait_gauge(lambda k: k >= MAX_STREAMS, 10)
     T.check(n == MAX_STREAMS, "the four streams are open (%d)" % n)
     t_full = time.time()
@@ -121,8 +125,9 @@ def t_non_readers_dropped():
     T.check(time.time() - t_full < TIMEOUT - 0.5, "(the refusal was seen within the timeout)")
 
     # the non-readers go once they have taken nothing for the timeout (plus the render of their
-    # first part, and some slack for a loaded machine)
-    n = wait_gauge(lambda k: k <= 2, TIMEOUT + 10)
+    # first part, a few seconds for the big one, and some slack for a loaded machine; still under
+    # the server's 30 s connection timeout, which would otherwise end the big one)
+    n = wait_gauge(lambda k: k <= 2, TIMEOUT + 15)
     T.check(n == 2, "the non-readers' slots are freed after the write timeout (%d open)" % n)
     for i, s in enumerate(bad):
         T.check(closed_by_server(s, 5), "non-reader %d was closed by the server" % i)
@@ -149,7 +154,7 @@ def t_non_readers_dropped():
             "the idle reader, parked past the timeout, gets its next part")
     ci.close()
     ca.close()
-    for sid in (idle, anim, slow):
+    for sid in (idle, anim, slow, big):
         S.request("DELETE", "/v1/sessions/" + sid)
 
 
