@@ -1,6 +1,7 @@
 // viewer.test.mjs — drives the web viewer of a running nocturne server in headless Debian
 // chromium through playwright-core: the page loads and creates a session, the MJPEG stream shows
-// frames, moving the focus slider PATCHes the session, and the next stream frame differs.
+// frames, moving the focus slider PATCHes the session, and the next stream frame differs;
+// leaving the page deletes its session (pagehide).
 // usage: node viewer.test.mjs http://127.0.0.1:PORT      (prints "N passed, N failed")
 import { check, finish, serverBase, sleep, watchPage } from "./harness.mjs";
 import { chromium } from "playwright-core";
@@ -101,6 +102,16 @@ try {
   const rows = await page.$$eval("#timings tr", (trs) => trs.map((t) => t.dataset.pass));
   check(rows.includes("gpu") && rows.length > 3, "per-pass timings shown: " + rows.join(","));
   check(consoleErrors.length === 0, "no console errors: " + consoleErrors.join(" | "));
+
+  // Leaving the page deletes its session (pagehide, fetch keepalive), so closed tabs do not
+  // hold server sessions until --session-ttl.
+  await page.goto("about:blank");
+  let left = 0;
+  for (let i = 0; i < 50 && left !== 404; i++) {
+    left = (await fetch(base + "/v1/sessions/" + sid)).status;
+    if (left !== 404) await sleep(100);
+  }
+  check(left === 404, "leaving the page deletes its session (GET -> " + left + ")");
 } catch (e) {
   check(false, "viewer test raised: " + (e && e.stack ? e.stack : e));
 } finally {
