@@ -21,6 +21,7 @@ static void serve_usage(FILE *f) {
             "                      [--device D] [--validate] [--head FILE] [--max-connections N]\n"
             "                      [--timeout S] [--threads N] [--queue N] [--encode-threads N]\n"
             "                      [--max-sessions N] [--max-streams N] [--max-cost N]\n"
+            "                      [--session-ttl S] [--stream-write-timeout S]\n"
             "  --listen ADDR        address to bind (default 127.0.0.1)\n"
             "  --port N             port (default 8080; 0 picks a free one and logs it)\n"
             "  --token T            require `Authorization: Bearer T` (or NOCTURNE_TOKEN) on all "
@@ -28,7 +29,10 @@ static void serve_usage(FILE *f) {
             "  --allow-origin LIST  comma-separated origins allowed by CORS (off by default)\n"
             "  --max-cost N         most width x height x accumulate a frame may ask for (422 "
             "above;\n"
-            "                       default 33177600 = 1920x1080x16; 0 = no limit)\n");
+            "                       default 33177600 = 1920x1080x16; 0 = no limit)\n"
+            "  --session-ttl S      idle sessions expire after S seconds (default 600; 0 never)\n"
+            "  --stream-write-timeout S  drop a stream reader that takes nothing for S seconds "
+            "(default 15)\n");
 }
 
 static void renderer_log(void *user, rn_log_level level, const char *msg) {
@@ -84,6 +88,8 @@ int nc_cmd_serve(int argc, char **argv) {
         .max_sessions = 256,
         .max_streams = 64,
         .max_cost = SRV_MAX_COST_DEFAULT,
+        .session_ttl_s = 600,
+        .stream_write_timeout_s = 15,
     };
     int rc = 1;
     double t_sig = 0;
@@ -117,6 +123,9 @@ int nc_cmd_serve(int argc, char **argv) {
         else if (!strcmp(a, "--max-streams")) ok = int_opt(a, v, 1, 10000, &c->max_streams);
         else if (!strcmp(a, "--max-cost"))
             ok = u64_opt(a, v, (uint64_t)API_PIXELS_MAX * API_ACCUM_MAX, &c->max_cost);
+        else if (!strcmp(a, "--session-ttl")) ok = int_opt(a, v, 0, 2592000, &c->session_ttl_s);
+        else if (!strcmp(a, "--stream-write-timeout"))
+            ok = int_opt(a, v, 1, 3600, &c->stream_write_timeout_s);
         else {
             fprintf(stderr, "nocturne serve: unknown option '%s'\n", a);
             ok = false;
@@ -145,7 +154,7 @@ int nc_cmd_serve(int argc, char **argv) {
     atomic_init(&ctx->stopping, false);
     atomic_init(&ctx->suspended, 0);
     ctx->metrics = srv_metrics_create();
-    ctx->sessions = srv_sessions_create(c->max_sessions);
+    ctx->sessions = srv_sessions_create(ctx, c->max_sessions, c->session_ttl_s);
     ctx->frames = srv_frames_create(ctx);
     if (!ctx->metrics || !ctx->sessions || !ctx->frames) goto fail;
 
