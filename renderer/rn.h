@@ -124,6 +124,21 @@ void rn_renderer_set_lod(rn_renderer *r, bool on);
  * them again, bit-identically. For memory pressure and the fault-injection test. */
 void rn_renderer_drop_caches(rn_renderer *r, bool scenes);
 
+/* What an idle renderer may keep in device memory after rn_renderer_trim released its transients
+ * before it gives the passes' caches back too: the scenes with the shadow maps and readback
+ * buffer of a frame up to about 1280x720 fit (64 MiB on lavapipe); a larger frame's readback
+ * buffer or accumulation image does not. */
+#define RN_TRIM_KEEP_DEFAULT (96ull << 20)
+
+/* For a renderer that is idle (the server calls it when its queue has been empty a moment; never
+ * between the frames of a busy stream): gives back the frame graph's transient images and
+ * buffers; when the device memory still reserved is over keep_bytes, every pass cache too (as
+ * rn_renderer_drop_caches(r, false) does); then every empty device-memory block to the driver.
+ * The next frame makes what it needs again, bit-identically. Host heap memory the driver freed
+ * stays with malloc: rn_heap_trim (rn_heap.h) returns it. Returns the bytes of device memory
+ * given back. Render thread only. */
+uint64_t rn_renderer_trim(rn_renderer *r, uint64_t keep_bytes);
+
 /* Mask (NC_FX_BIT) of effects this renderer actually implements; the others are accepted by the
  * API and ignored. */
 uint32_t rn_renderer_effects_implemented(const rn_renderer *r);

@@ -26,3 +26,9 @@ void rn_heap_tune(void) {
     mallopt(M_MMAP_THRESHOLD, 32 << 20);
 #endif
 }
+
+void rn_heap_trim(void) {
+#ifdef __GLIBC__
+    malloc_trim(0); /* every arena, and the free pages inside them too (glibc >= 2.8) */
+#endif
+}

@@ -9,4 +9,10 @@
  * MALLOC_*_) or the C library is not glibc. Not thread-safe: call before starting threads. */
 void rn_heap_tune(void);
 
+/* Gives the heap memory malloc keeps (free, but above the trim threshold rn_heap_tune sets, or
+ * inside the heap) back to the kernel: for an idle process after it freed a large frame. Costs
+ * page faults when the memory is touched again, so never between the frames of a busy stream.
+ * Thread-safe; does nothing where the C library is not glibc. */
+void rn_heap_trim(void);
+
 #endif

@@ -131,6 +131,9 @@ void rn_name(rn_ctx *ctx, VkObjectType type, uint64_t handle, const char *fmt, .
 rn_status rn_mem_alloc(rn_ctx *ctx, const VkMemoryRequirements *req, VkMemoryPropertyFlags want,
                        rn_alloc *out);
 void rn_mem_free(rn_ctx *ctx, rn_alloc *a);
+/* Gives every empty block back to the driver; returns how many. Nothing may be in flight that
+ * uses them (they are empty: nothing can be). */
+uint32_t rn_mem_release_empty(rn_ctx *ctx);
 void rn_allocator_destroy(rn_ctx *ctx);
 
 #endif

@@ -1,6 +1,7 @@
 /* rn_graph_vk.c — realises a compiled rn_graph on the device: binds each physical slot to a
  * cached transient image/buffer (reused across frames of the same size, evicted when unused or
- * over budget), records every kept pass with its barriers, a debug label and GPU timestamps. */
+ * over budget, all released after a frame that needed more than the budget), records every kept
+ * pass with its barriers, a debug label and GPU timestamps. */
 #include <stdio.h>
 #include <string.h>
 
@@ -109,6 +110,15 @@ void rn_graph_vk_trim(rn_renderer *r) {
         rn_transient *tr = &r->transients[t];
         if (tr->in_use && tr->last_frame + 16 < r->frame_index) transient_free(r, tr);
     }
+    /* A frame whose transients alone are over the budget (a very large one) gives them back at
+     * once: kept, they would pin its memory until frames of other sizes evict them, and the
+     * next such frame makes them again in a fraction of its own time. */
+    if (r->transient_bytes <= RN_TRANSIENT_BUDGET) return;
+    rn_logf(&r->ctx.log, RN_LOG_DEBUG, "transients: %.1f MiB over the %llu MiB budget, released",
+            r->transient_bytes / 1048576.0, (unsigned long long)(RN_TRANSIENT_BUDGET >> 20));
+    for (uint32_t t = 0; t < RN_MAX_TRANSIENTS; t++)
+        if (r->transients[t].in_use) transient_free(r, &r->transients[t]);
+    rn_mem_release_empty(&r->ctx);
 }
 
 void rn_graph_vk_destroy(rn_renderer *r) {

@@ -166,6 +166,23 @@ void rn_mem_free(rn_ctx *ctx, rn_alloc *a) {
     a->block = UINT32_MAX;
 }
 
+uint32_t rn_mem_release_empty(rn_ctx *ctx) {
+    /* Empty standard blocks stay between frames (the next frame's transients take them again
+     * without a driver call); on lavapipe each one is host memory, so when idle they go back. */
+    rn_allocator *A = &ctx->alloc;
+    uint32_t freed = 0;
+    for (uint32_t i = 0; i < A->block_count; i++) {
+        rn_mem_block *b = &A->blocks[i];
+        if (!b->memory || b->live) continue;
+        vkFreeMemory(ctx->device, b->memory, NULL);
+        A->bytes_reserved -= b->size;
+        memset(b, 0, sizeof *b);
+        freed++;
+    }
+    while (A->block_count && !A->blocks[A->block_count - 1].memory) A->block_count--;
+    return freed;
+}
+
 void rn_allocator_destroy(rn_ctx *ctx) {
     rn_allocator *A = &ctx->alloc;
     for (uint32_t i = 0; i < A->block_count; i++)
