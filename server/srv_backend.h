@@ -29,6 +29,10 @@ typedef struct srv_backend {
     uint32_t (*effects_implemented)(void *impl);
     bool (*device_lost)(void *impl);
     void (*destroy)(void *impl);
+    /* Gives back memory held between frames beyond a budget (rn_renderer_trim, then the heap's
+     * free memory to the kernel: rn_heap_trim). Called when the queue has been idle a while,
+     * never between the jobs of a busy stream. May be NULL. */
+    void (*trim)(void *impl);
     /* Encode a frame as p->format (rn_frame_encode); safe on any thread (encode workers). */
     rn_status (*encode)(void *impl, const nc_frame_params *p, const rn_frame *f, uint8_t **out,
                         size_t *len);

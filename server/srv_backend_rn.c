@@ -5,6 +5,7 @@
 #include <stdlib.h>
 
 #include "../renderer/rn_fault.h"
+#include "../renderer/rn_heap.h"
 
 static rn_status b_render(void *impl, const nc_frame_params *p, rn_frame *out) {
     return rn_render(impl, p, out);
@@ -19,6 +20,12 @@ static char *b_scene_json(void *impl, nc_scene_id s) { return rn_scene_json(impl
 static uint32_t b_effects(void *impl) { return rn_renderer_effects_implemented(impl); }
 static bool b_device_lost(void *impl) { return rn_renderer_device_lost(impl); }
 static void b_destroy(void *impl) { rn_renderer_destroy(impl); }
+static void b_trim(void *impl) {
+    /* lavapipe's device memory and its per-draw bins are host heap: both go back, so an idle
+     * server's RSS returns to what a frame within the budget needs */
+    rn_renderer_trim(impl, RN_TRIM_KEEP_DEFAULT);
+    rn_heap_trim();
+}
 static rn_status b_encode(void *impl, const nc_frame_params *p, const rn_frame *f, uint8_t **out,
                           size_t *len) {
     return rn_frame_encode(impl, p, f, out, len, NULL);
@@ -49,6 +56,7 @@ rn_status srv_backend_rn_open(const srv_backend_desc *desc, srv_backend *out) {
         .effects_implemented = b_effects,
         .device_lost = b_device_lost,
         .destroy = b_destroy,
+        .trim = b_trim,
         .encode = b_encode,
     };
     return RN_OK;

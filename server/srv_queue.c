@@ -5,8 +5,13 @@
 #include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <errno.h>
 #include <string.h>
 #include <time.h>
+
+/* How long the queue stays empty before the backend trims its memory: longer than the gap
+ * between the frames of the slowest stream (1 fps), so a busy stream never pays for it. */
+#define SRV_TRIM_IDLE_MS 2000
 
 struct srv_queue {
     srv_queue_desc desc;
@@ -29,6 +34,7 @@ struct srv_queue {
     bool closed;            /* no new submissions */
     bool stop_render, stop_encode;
     uint64_t rendered;
+    uint64_t trimmed_at; /* q->rendered when the backend last trimmed */
 
     pthread_t render_thread;
     pthread_t *encoders;
@@ -60,6 +66,28 @@ static void push_encode(srv_queue *q, srv_job *job) {
     pthread_mutex_unlock(&q->mu);
 }
 
+/* The render thread's wait for a job (q->mu held). Once frames were rendered and the queue then
+ * stayed empty for SRV_TRIM_IDLE_MS, the backend gives back what it holds beyond its budget; a
+ * job arriving meanwhile wakes the thread first. */
+static void wait_for_job(srv_queue *q) {
+    if (!q->backend_open || !q->backend.trim || q->trimmed_at == q->rendered) {
+        pthread_cond_wait(&q->cv_render, &q->mu);
+        return;
+    }
+    struct timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts); /* the condition variable's clock */
+    ts.tv_sec += SRV_TRIM_IDLE_MS / 1000;
+    ts.tv_nsec += (long)(SRV_TRIM_IDLE_MS % 1000) * 1000000L;
+    if (ts.tv_nsec >= 1000000000L) ts.tv_sec++, ts.tv_nsec -= 1000000000L;
+    if (pthread_cond_timedwait(&q->cv_render, &q->mu, &ts) != ETIMEDOUT || q->rhead ||
+        q->stop_render)
+        return;
+    q->trimmed_at = q->rendered;
+    pthread_mutex_unlock(&q->mu);
+    q->backend.trim(q->backend.impl);
+    pthread_mutex_lock(&q->mu);
+}
+
 static void *render_main(void *arg) {
     srv_queue *q = arg;
     srv_backend b = {0};
@@ -89,7 +117,7 @@ static void *render_main(void *arg) {
 
     for (;;) {
         pthread_mutex_lock(&q->mu);
-        while (!q->rhead && !q->stop_render) pthread_cond_wait(&q->cv_render, &q->mu);
+        while (!q->rhead && !q->stop_render) wait_for_job(q);
         srv_job *job = q->rhead;
         if (!job) { /* stop requested and the queue is drained */
             pthread_mutex_unlock(&q->mu);
