@@ -1,6 +1,6 @@
 # tests/http/memory.cmake — the server's memory (issue 14): a 4096x2048 frame then idle gives its
 # memory back (http_memory, about 30 s here), and 10,000 mixed small requests leave the RSS where
-# it was after warm-up (http_soak, about 60 s on 2 cores).
+# it was after warm-up (http_soak, about 50 s on 2 cores).
 if(TARGET nocturne)
   find_program(NC_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
   if(NOT NC_PYTHON3)
