@@ -1,0 +1,83 @@
+/* test_render_memory.c — what the renderer keeps between frames, and how it gives it back
+ * (issue 14, memory follows the largest frame ever rendered):
+ * - rn_renderer_trim releases the frame graph's transients whatever the budget, and the passes'
+ *   caches too only when the device memory still reserved is over it; the frames after a trim
+ *   are bit-identical to those before.
+ * - A frame whose transients alone are over the transient budget (768 MiB; a 3072x2048 frame
+ *   needs about 950 MiB of them) releases them as soon as it is done, so what stays reserved is
+ *   far below what it used; a trim then leaves as many device-memory blocks as before the frame
+ *   (the empty ones go back to the driver). */
+#include <stdint.h>
+#include <stdio.h>
+
+#include "rt_common.h"
+
+#define MIB (1024.0 * 1024.0)
+
+static rn_memory_stats stats(const char *what) {
+    rn_memory_stats m;
+    rn_renderer_memory_stats(rt_r, &m);
+    printf("  %-28s %2u blocks, %7.1f MiB reserved, %7.1f MiB live, %llu transients made\n", what,
+           m.device_blocks, m.bytes_reserved / MIB, m.bytes_live / MIB,
+           (unsigned long long)m.transients_created);
+    return m;
+}
+
+static void test_trim(void) {
+    const char *q = "preset=street&width=200&height=120";
+    rn_frame a, b, c;
+    NC_REQUIRE(rt_render_q(&a, NULL, "%s", q));
+    rn_memory_stats m0 = stats("after a frame");
+    /* a budget nothing exceeds: the transients go, the passes' caches stay */
+    uint64_t given = rn_renderer_trim(rt_r, UINT64_MAX);
+    rn_memory_stats m1 = stats("trim, no budget");
+    NC_CHECKF(m1.bytes_live < m0.bytes_live, "live bytes %.1f -> %.1f MiB: no transient released",
+              m0.bytes_live / MIB, m1.bytes_live / MIB);
+    NC_CHECKF(given == m0.bytes_reserved - m1.bytes_reserved, "trim says %.1f MiB given back",
+              given / MIB);
+    NC_REQUIRE(rt_render_q(&b, NULL, "%s", q));
+    rn_memory_stats m2 = stats("the frame again");
+    NC_CHECKF(m2.transients_created > m1.transients_created, "no transient made again");
+    NC_CHECKF(rt_same_rgba(&a, &b), "the frame after a trim differs");
+    /* a budget everything exceeds: the passes' caches go too, and every empty block */
+    rn_renderer_trim(rt_r, 0);
+    rn_memory_stats m3 = stats("trim, budget 0");
+    NC_CHECKF(m3.bytes_live < m1.bytes_live,
+              "live bytes %.1f MiB after trim(0), %.1f after trim(max): no pass cache dropped",
+              m3.bytes_live / MIB, m1.bytes_live / MIB);
+    NC_REQUIRE(rt_render_q(&c, NULL, "%s", q));
+    stats("the frame again");
+    NC_CHECKF(rt_same_rgba(&a, &c), "the frame after trim(0) differs");
+    rn_frame_release(&a);
+    rn_frame_release(&b);
+    rn_frame_release(&c);
+}
+
+static void test_big_frame(void) {
+    rn_frame f;
+    rn_renderer_trim(rt_r, 0);
+    rn_memory_stats m0 = stats("before");
+    double t0 = rt_now_ms();
+    NC_REQUIRE(rt_render_q(&f, NULL, "preset=closeup&width=3072&height=2048"));
+    rn_memory_stats m1 = stats("after 3072x2048");
+    printf("  3072x2048 in %.0f ms\n", rt_now_ms() - t0);
+    rn_frame_release(&f);
+    /* its transients (about 950 MiB) are gone: what stays is the readback buffer and scenes */
+    NC_CHECKF(m1.bytes_reserved < m0.bytes_reserved + (256ull << 20),
+              "%.1f MiB reserved after the frame (%.1f before): its transients were kept",
+              m1.bytes_reserved / MIB, m0.bytes_reserved / MIB);
+    /* the trim gives back its readback buffer, and the blocks left empty go to the driver */
+    rn_renderer_trim(rt_r, 0);
+    rn_memory_stats m2 = stats("trim, budget 0");
+    NC_CHECKF(m2.device_blocks <= m0.device_blocks && m2.bytes_reserved <= m0.bytes_reserved,
+              "%u blocks, %.1f MiB reserved after the trim (%u, %.1f before the frame): empty "
+              "blocks kept",
+              m2.device_blocks, m2.bytes_reserved / MIB, m0.device_blocks, m0.bytes_reserved / MIB);
+}
+
+int main(void) {
+    rt_begin();
+    RT_RUN(test_trim);
+    RT_RUN(test_big_frame);
+    return rt_end();
+}
