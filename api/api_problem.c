@@ -76,9 +76,11 @@ static const char *status_slug(int status) {
     case 405: return "method-not-allowed";
     case 406: return "not-acceptable";
     case 413: return "content-too-large";
+    case 414: return "uri-too-long";
     case 415: return "unsupported-media-type";
     case 422: return "invalid-params";
     case 429: return "too-many-requests";
+    case 431: return "header-fields-too-large";
     case 503: return "unavailable";
     default: return "internal-error";
     }

@@ -31,6 +31,8 @@ typedef struct srv_config {
     const char *head_gltf;
     bool validate;
     int max_connections; /* MHD connection limit */
+    int max_per_ip;      /* connections one client address may hold, 0 = no limit */
+    int head_timeout_s;  /* deadline for a whole request head (not reset per byte) */
     int timeout_s;       /* per-connection idle timeout */
     int http_threads;    /* MHD thread pool */
     int queue_capacity;
@@ -45,6 +47,7 @@ typedef struct srv_session srv_session;
 typedef struct srv_sessions srv_sessions;
 typedef struct srv_streams srv_streams;
 typedef struct srv_metrics srv_metrics;
+typedef struct srv_conns srv_conns;
 
 /* ---- logging: every line carries a request id ("-" when none) ---- */
 
@@ -67,6 +70,7 @@ struct srv_ctx {
     atomic_uint_fast64_t next_rid;
     unsigned rid_prefix;
     atomic_int suspended; /* frame requests parked on the queue */
+    srv_conns *conns;     /* connection registry: head deadline, eviction (srv_http.c) */
     pthread_mutex_t log_mu;
 };
 
@@ -76,7 +80,11 @@ struct srv_req {
     srv_ctx *ctx;
     struct MHD_Connection *conn;
     char rid[24];
-    char *uri; /* raw request target from the URI log callback, with query */
+    char *uri;        /* raw request target from the URI log callback, with query */
+    char *log_uri;    /* uri with the token query value redacted, for the log */
+    bool bad_target;  /* a control byte (raw or percent-encoded) in the target */
+    bool no_host;     /* HTTP/1.1 without Host */
+    int head_problem; /* 400/414/431 found in the head, answered once the body is swallowed */
     const char *method;
     const char *path;  /* decoded path, no query */
     const char *query; /* raw query (points into uri), "" when none */

@@ -19,6 +19,7 @@ static void serve_usage(FILE *f) {
             "                      [--device D] [--validate] [--head FILE] [--max-connections N]\n"
             "                      [--timeout S] [--threads N] [--queue N] [--encode-threads N]\n"
             "                      [--max-sessions N] [--max-streams N]\n"
+            "                      [--max-connections-per-ip N] [--head-timeout S]\n"
             "  --listen ADDR        address to bind (default 127.0.0.1)\n"
             "  --port N             port (default 8080; 0 picks a free one and logs it)\n"
             "  --token T            require `Authorization: Bearer T` (or NOCTURNE_TOKEN) on all "
@@ -52,6 +53,8 @@ int nc_cmd_serve(int argc, char **argv) {
         .port = 8080,
         .token = getenv("NOCTURNE_TOKEN"),
         .max_connections = 256,
+        .max_per_ip = 128,
+        .head_timeout_s = 10,
         .timeout_s = 30,
         .http_threads = 4,
         .queue_capacity = 32,
@@ -82,6 +85,9 @@ int nc_cmd_serve(int argc, char **argv) {
         else if (!strcmp(a, "--head")) c->head_gltf = v;
         else if (!strcmp(a, "--max-connections"))
             ok = int_opt(a, v, 4, 100000, &c->max_connections);
+        else if (!strcmp(a, "--max-connections-per-ip"))
+            ok = int_opt(a, v, 0, 100000, &c->max_per_ip);
+        else if (!strcmp(a, "--head-timeout")) ok = int_opt(a, v, 1, 3600, &c->head_timeout_s);
         else if (!strcmp(a, "--timeout")) ok = int_opt(a, v, 1, 3600, &c->timeout_s);
         else if (!strcmp(a, "--threads")) ok = int_opt(a, v, 1, 64, &c->http_threads);
         else if (!strcmp(a, "--queue")) ok = int_opt(a, v, 1, 4096, &c->queue_capacity);

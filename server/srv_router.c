@@ -202,8 +202,12 @@ static MHD_RESULT_ readyz(srv_req *rq) {
     if (!atomic_load(&ctx->stopping) && srv_queue_ready(ctx->queue)) {
         cJSON *doc = cJSON_CreateObject();
         cJSON_AddStringToObject(doc, "status", "ready");
-        cJSON_AddStringToObject(doc, "device", srv_queue_device_name(ctx->queue));
-        cJSON_AddStringToObject(doc, "build", srv_queue_build_id(ctx->queue));
+        /* /readyz is open (health probes hold no secret); the device and build identify the
+         * host's hardware and software, so only a caller with the token learns them */
+        if (authorized(rq)) {
+            cJSON_AddStringToObject(doc, "device", srv_queue_device_name(ctx->queue));
+            cJSON_AddStringToObject(doc, "build", srv_queue_build_id(ctx->queue));
+        }
         return answer_json(rq, 200, doc);
     }
     api_errors e;
@@ -440,7 +444,8 @@ MHD_RESULT_ srv_route(srv_req *rq) {
         rq->route = "preflight";
         return srv_answer_bytes(rq, 204, NULL, "", 0);
     }
-    if (strcmp(path, "/livez") && !authorized(rq)) {
+    /* the health probes are open: a load balancer must not need the secret */
+    if (strcmp(path, "/livez") && strcmp(path, "/readyz") && !authorized(rq)) {
         rq->route = "auth";
         return srv_answer_error(rq, 401, "Unauthorized", "Authorization",
                                 "a valid bearer token is required");

@@ -333,7 +333,10 @@ def t_cors_and_token():
         st, h, b = s2.request("GET", "/livez")
         T.check(st == 200, "livez needs no token")
         st, h, b = s2.request("GET", "/readyz")
-        T.check(st == 401, "readyz needs the token")
+        doc = json.loads(b) if st == 200 else {}
+        T.check(st == 200 and doc.get("status") == "ready", "readyz needs no token (%d)" % st)
+        T.check("device" not in doc and "build" not in doc,
+                "readyz without the token names no device or build (%r)" % doc)
         st, h, b = s2.request("GET", "/v1/effects", headers={"Authorization": "Bearer s3cret", "Origin": "http://viewer.test"})
         T.check(st == 200 and h.get("access-control-allow-origin") == "http://viewer.test", "CORS for a listed origin")
         st, h, b = s2.request("GET", "/v1/effects", headers={"Authorization": "Bearer s3cret", "Origin": "http://evil.test"})

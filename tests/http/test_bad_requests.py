@@ -351,7 +351,7 @@ def main():
         st, _, b = s.request("GET", "/v1/sessions/" + sid, headers=AUTH)
         T.check(json.loads(b)["version"] == 1, "failed patches did not bump the version")
         # missing and wrong tokens
-        for path in ("/v1/frame?width=16&height=16", "/readyz", "/metrics", "/v1/sessions/" + sid):
+        for path in ("/v1/frame?width=16&height=16", "/metrics", "/v1/sessions/" + sid):
             st, rh, b = s.request("GET", path)
             count[0] += 1
             named = [p["name"] for p in json.loads(b)["invalid_params"]]
