@@ -320,6 +320,13 @@ def main():
         expect("DELETE", "/v1/effects", 405, "method", allow="GET, HEAD")
         expect("GET", "/v1/sessions", 405, "method", allow="POST")
         expect("GET", "/v1/nosuch", 404, "path")
+        # control bytes in the target, raw or encoded, are refused before routing (#14)
+        expect("GET", "/v1/frame%00.png", 400, "target")
+        expect("GET", "/livez%00xyz", 400, "target")
+        expect("GET", "/v1/frame?width=32%0d%0aX-Injected:%201", 400, "target")
+        expect("GET", "/v1/frame?preset=%7f", 400, "target")
+        expect("GET", "/v1/frame?" + "a" * 9000, 414, "target")
+        expect("GET", "/livez", 400, "headers", headers={"X-Bad": "a\x01b"})
         expect("GET", "/v1/sessions/doesnotexist", 404, "id")
         expect("PATCH", "/v1/sessions/doesnotexist", 404, "id", body=b"{}",
                headers={"Content-Type": "application/json"})
