@@ -12,6 +12,8 @@
   a 40 KB head; HTTP/1.1 without Host, a space before the colon and a space in the target are
   400 problem+json; no answer carries two status lines.
 - /readyz is open like /livez and names no device or build without the token.
+- --max-connections-per-ip: past it, a newcomer from the address closes that address's oldest
+  unfinished head.
 Afterwards /readyz is 200 and a frame is byte-identical to the one before.
 usage: test_hardening_http.py NOCTURNE_BIN"""
 import json
@@ -218,7 +220,34 @@ def main():
             k.close()
         T.check(alive == 0, "every trickling head closed by its deadline (%d still open)" % alive)
 
-    for fn in (t_readyz_open, t_targets, t_strict, t_limits, t_log, t_slowloris):
+    def t_per_ip():
+        """--max-connections-per-ip 8: each connection past 8 from the address closes the
+        address's oldest unfinished head (12 opened: the 4 oldest closed), and /livez gets in."""
+        with Server(BIN, "--max-connections-per-ip", "8") as s2:
+            socks = []
+            for _ in range(12):
+                k = socket.create_connection(("127.0.0.1", s2.port), timeout=5)
+                k.sendall(b"GET /livez HTTP/1.1\r\n")
+                socks.append(k)
+                time.sleep(0.05)
+            time.sleep(0.5)
+            closed = []
+            for i, k in enumerate(socks):
+                k.settimeout(0.3)
+                try:
+                    if k.recv(1) == b"":
+                        closed.append(i)
+                except socket.timeout:
+                    pass
+                except OSError:
+                    closed.append(i)
+            T.check(closed == [0, 1, 2, 3], "the 4 oldest heads were closed (%r)" % closed)
+            st, _, b = s2.request("GET", "/livez", timeout=5)
+            T.check(st == 200, "/livez answers past the per-address limit (%d)" % st)
+            for k in socks:
+                k.close()
+
+    for fn in (t_readyz_open, t_targets, t_strict, t_limits, t_log, t_slowloris, t_per_ip):
         T.run(fn)
     st, _, _ = s.request("GET", "/readyz")
     T.check(st == 200, "readyz 200 at the end (%d)" % st)
