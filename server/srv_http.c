@@ -476,6 +476,19 @@ static MHD_RESULT_ header_check(void *cls, enum MHD_ValueKind kind, const char *
     if (!key || !*key) *bad = 1;
     for (const char *k = key; k && *k; k++)
         if (!is_tchar((unsigned char)*k)) *bad = 1;
+#if MHD_VERSION <= 0x00097500
+    /* obs-fold: MHD 0.9.75 appends a folded line to the header's *name* ("X-A: b\r\n c" gives
+     * name "X-Ac", value "b"), copying the name out of the read buffer to grow it. An unfolded
+     * field's name and value stay where they arrived: name, NUL (the colon), optional spaces or
+     * tabs, value. A name elsewhere is a folded field. */
+    if (key && value && !*bad) {
+        uintptr_t k = (uintptr_t)key, v = (uintptr_t)value, kend = k + strlen(key) + 1;
+        bool adjacent = v >= kend && v - kend <= 256;
+        for (uintptr_t a = kend; adjacent && a < v; a++)
+            if (*(const char *)a != ' ' && *(const char *)a != '\t') adjacent = false;
+        if (!adjacent) *bad = 1;
+    }
+#endif
     /* obs-fold and stray CR/LF: MHD joins a folded line into the value or name; a value with a
      * control byte other than HTAB is not one a strict parser keeps */
     for (const char *v = value; v && *v; v++)

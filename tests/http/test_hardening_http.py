@@ -9,8 +9,9 @@
 - Control bytes in the target (raw or %00-%1F, %7F) are 400 problem+json, so /livez%00xyz and
   /v1/frame%00.png are not /livez and /v1/frame.
 - The limits MHD used to answer in HTML are ours in problem+json: 414 for a 40 KB query, 431 for
-  a 40 KB head; HTTP/1.1 without Host, a space before the colon and a space in the target are
-  400 problem+json; no answer carries two status lines.
+  a 40 KB head; HTTP/1.1 without Host, a space before the colon, an obs-folded header, a control
+  byte in a value and a space in the target are 400 problem+json; no answer we make carries two
+  status lines (libmicrohttpd 0.9.75's own doubled 400 for Content-Length: abc is reported).
 - /readyz is open like /livez and names no device or build without the token.
 - --max-connections-per-ip: past it, a newcomer from the address closes that address's oldest
   unfinished head.
@@ -133,6 +134,11 @@ def main():
         problem("space before the colon", b"GET /livez HTTP/1.1\r\nHost: x\r\nX-A : b\r\n\r\n", 400)
         problem("control byte in a value", b"GET /livez HTTP/1.1\r\nHost: x\r\nX-A: a\x01b\r\n\r\n",
                 400)
+        head = b"GET /livez HTTP/1.1\r\nHost: x\r\n"
+        problem("obs-folded header", head + b"X-A: b\r\n c\r\n\r\n", 400)
+        problem("obs-folded header (tab)", head + b"X-A: b\r\n\tc\r\n\r\n", 400)
+        r = parse(raw(port, head + b"X-A:   b\r\nX-E:\r\nX-F:\tq\r\n\r\n"))
+        T.check(r and r[0] == 200, "spaces after the colon and empty values are fine (%r)" % (r,))
         r = parse(raw(port, b"GET /livez HTTP/1.0\r\n\r\n"))
         T.check(r and r[0] == 200, "HTTP/1.0 without Host is still fine")
 
@@ -166,7 +172,8 @@ def main():
         time.sleep(0.5)
         new = s.lines[before:]
         text = "\n".join(new)
-        T.check(TOKEN not in text, "the token is not in the log (%r)" % [x for x in new if TOKEN in x])
+        T.check(TOKEN not in text,
+                "the token is not in the log (%r)" % [x for x in new if TOKEN in x])
         T.check("token=REDACTED" in text, "the token query is logged redacted")
         bad = [x for x in new if any(ord(c) < 0x20 or ord(c) == 0x7f for c in x)]
         T.check(not bad, "no control byte reaches the log (%r)" % bad)

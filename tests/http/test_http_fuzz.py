@@ -83,8 +83,9 @@ def json_value(r, depth=0):
     if k == 3: return r.randint(-10, 300)
     if k == 4: return r.random() * 100
     if k == 5: return [json_value(r, depth + 1) for _ in range(r.randint(0, 4))]
-    return {r.choice(["width", "height", "seed", "lens", "effects", "camera", "output", "x",
-                      "f_stop", "format"]): json_value(r, depth + 1) for _ in range(r.randint(0, 3))}
+    names = ["width", "height", "seed", "lens", "effects", "camera", "output", "x", "f_stop",
+             "format"]
+    return {r.choice(names): json_value(r, depth + 1) for _ in range(r.randint(0, 3))}
 
 
 def body_for(r):
@@ -148,7 +149,8 @@ def make_request(r, sid):
         headers.append(b"Connection: close")
     for _ in range(r.randint(0, 3)):
         headers.append(r.choice([b"Accept: */*", b"Accept: image/png", b"Accept: text/plain",
-                                 b"Origin: http://evil.test", b"X-Junk: " + b"j" * r.randint(0, 9000),
+                                 b"Origin: http://evil.test",
+                                 b"X-Junk: " + b"j" * r.randint(0, 9000),
                                  b"Cookie: nocturne_token=nope", b"Connection: keep-alive",
                                  b"Expect: 100-continue", b"Range: bytes=0-1"]))
     if r.random() < 0.2:
