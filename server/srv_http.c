@@ -553,13 +553,13 @@ static MHD_RESULT_ access_cb(void *cls, struct MHD_Connection *conn, const char 
         rq->path = url;
         rq->phase = 1;
         conn_set_head(rq->ctx, conn, false);
-        /* MHD already queued (and serialised) its own error for a malformed Content-Length, and
-         * MHD 0.9.75 then serialises that answer a second time whatever this handler does: a
-         * doubled status line. Closing the connection is the only well-formed outcome left. */
-        if (MHD_get_connection_info(conn, MHD_CONNECTION_INFO_HTTP_STATUS)) {
-            srv_log(rq->ctx, RN_LOG_WARN, rq->rid, "malformed head (Content-Length): closed");
-            return MHD_NO;
-        }
+        /* What MHD 0.9.75 refuses before this call (an unsupported version, a malformed or
+         * too large Content-Length, later a bad chunk) it answers itself in HTML, and this
+         * handler is never called: no hook lets those answers be problem+json. For a bad
+         * Content-Length it even serialises its answer twice (a doubled status line: its
+         * HEADERS_RECEIVED step overwrites the state its error path set, so the answer is built
+         * again); Host is checked here (head_problem) so that its strict mode's Host check,
+         * which takes the same path, stays off. */
         rq->head_problem = head_problem(rq, version);
         const char *cl =
             MHD_lookup_connection_value(conn, MHD_HEADER_KIND, MHD_HTTP_HEADER_CONTENT_LENGTH);
