@@ -227,7 +227,7 @@ def send(port, req):
                     s.settimeout(0.15)  # whole: only a (doubled) extra answer may still come
             except ValueError:
                 pass
-    except (socket.timeout, ConnectionResetError, BrokenPipeError):
+    except OSError:  # timed out, reset, or closed before the whole request was sent
         pass
     finally:
         s.close()
@@ -260,7 +260,12 @@ def main():
                 nxt[0] += 1
             if i >= len(reqs):
                 return
-            out = send(s.port, reqs[i])
+            try:
+                out = send(s.port, reqs[i])
+            except OSError as e:  # could not even connect: the server is refusing
+                with lock:
+                    bad.append((i, "connect: %r" % e, reqs[i][:200]))
+                continue
             verdict = None
             try:
                 res = parse_responses(out, reqs[i].startswith(b"HEAD "))
