@@ -22,17 +22,23 @@ static void serve_usage(FILE *f) {
             "                      [--timeout S] [--threads N] [--queue N] [--encode-threads N]\n"
             "                      [--max-sessions N] [--max-streams N] [--max-cost N]\n"
             "                      [--session-ttl S] [--stream-write-timeout S]\n"
+            "                      [--max-connections-per-ip N] [--head-timeout S]\n"
             "  --listen ADDR        address to bind (default 127.0.0.1)\n"
             "  --port N             port (default 8080; 0 picks a free one and logs it)\n"
             "  --token T            require `Authorization: Bearer T` (or NOCTURNE_TOKEN) on all "
             "but /livez\n"
+            "                       and /readyz (which then tells only ready / not ready)\n"
             "  --allow-origin LIST  comma-separated origins allowed by CORS (off by default)\n"
             "  --max-cost N         most width x height x accumulate a frame may ask for (422 "
             "above;\n"
             "                       default 33177600 = 1920x1080x16; 0 = no limit)\n"
             "  --session-ttl S      idle sessions expire after S seconds (default 600; 0 never)\n"
             "  --stream-write-timeout S  drop a stream reader that takes nothing for S seconds "
-            "(default 15)\n");
+            "(default 15)\n"
+            "  --max-connections-per-ip N  connections one address may hold (default 128; 0 = "
+            "no limit)\n"
+            "  --head-timeout S     a request head must arrive whole within S seconds (default "
+            "10)\n");
 }
 
 static void renderer_log(void *user, rn_log_level level, const char *msg) {
@@ -81,6 +87,8 @@ int nc_cmd_serve(int argc, char **argv) {
         .port = 8080,
         .token = getenv("NOCTURNE_TOKEN"),
         .max_connections = 256,
+        .max_per_ip = 128,
+        .head_timeout_s = 10,
         .timeout_s = 30,
         .http_threads = 4,
         .queue_capacity = 32,
@@ -115,6 +123,9 @@ int nc_cmd_serve(int argc, char **argv) {
         else if (!strcmp(a, "--head")) c->head_gltf = v;
         else if (!strcmp(a, "--max-connections"))
             ok = int_opt(a, v, 4, 100000, &c->max_connections);
+        else if (!strcmp(a, "--max-connections-per-ip"))
+            ok = int_opt(a, v, 0, 100000, &c->max_per_ip);
+        else if (!strcmp(a, "--head-timeout")) ok = int_opt(a, v, 1, 3600, &c->head_timeout_s);
         else if (!strcmp(a, "--timeout")) ok = int_opt(a, v, 1, 3600, &c->timeout_s);
         else if (!strcmp(a, "--threads")) ok = int_opt(a, v, 1, 64, &c->http_threads);
         else if (!strcmp(a, "--queue")) ok = int_opt(a, v, 1, 4096, &c->queue_capacity);
