@@ -91,7 +91,7 @@ static void drop_caches(rn_renderer *r, void *state) {
 static void destroy(rn_renderer *r, void *state) {
     accum_state *s = state;
     if (!s) return;
-    rn_image_destroy(&r->ctx, &s->accum);
+    drop_caches(r, s);
     rn_pass_state_destroy(r, state);
 }
 

@@ -43,7 +43,7 @@ static void drop_caches(rn_renderer *r, void *state) {
 static void destroy(rn_renderer *r, void *state) {
     readback_state *s = state;
     if (!s) return;
-    rn_buffer_destroy(&r->ctx, &s->buf);
+    drop_caches(r, s);
     free(s->half_lut);
     free(s);
 }
