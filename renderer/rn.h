@@ -103,6 +103,7 @@ typedef struct rn_memory_stats {
     uint32_t device_blocks;
     uint64_t bytes_reserved, bytes_live;
     uint64_t transients_created;
+    uint32_t device_resets; /* rn_renderer_reset_device calls so far, rn_renderer_trim's too */
 } rn_memory_stats;
 void rn_renderer_memory_stats(const rn_renderer *r, rn_memory_stats *out);
 
@@ -145,6 +146,12 @@ void rn_renderer_drop_caches(rn_renderer *r, bool scenes);
  * stays with malloc: rn_heap_trim (rn_heap.h) returns it. Returns the bytes of device memory
  * given back. Render thread only. */
 uint64_t rn_renderer_trim(rn_renderer *r, uint64_t keep_bytes);
+/* Destroys the device and everything on it and creates them again as rn_renderer_create did;
+ * the switches, cancel flag and counters stay. lavapipe keeps the host memory its rasteriser
+ * grew for the largest frame (bins and scene data: ~240 MB after 4096x2048) until its device
+ * goes, so rn_renderer_trim calls this after a frame over the transient budget. About 0.5 s
+ * here. On failure the renderer answers RN_ERR_DEVICE_LOST from then on. */
+rn_status rn_renderer_reset_device(rn_renderer *r);
 
 /* Mask (NC_FX_BIT) of effects this renderer actually implements; the others are accepted by the
  * API and ignored. */

@@ -32,6 +32,17 @@ uint64_t rn_renderer_trim(rn_renderer *r, uint64_t keep_bytes) {
     rn_ctx *ctx = &r->ctx;
     rn_device_idle(ctx);
     uint64_t before = ctx->alloc.bytes_reserved, transients = r->transient_bytes;
+    if (r->reset_when_idle) {
+        /* after a frame over the transient budget only a new device gives back the host memory
+         * lavapipe grew for it; that also frees every block, and keep_bytes has nothing left to
+         * keep that the next frame would not make again */
+        if (rn_renderer_reset_device(r) != RN_OK) return before;
+        uint64_t after = r->ctx.alloc.bytes_reserved;
+        rn_logf(&r->ctx.log, RN_LOG_DEBUG,
+                "trim: device re-created after a frame over the budget: %.1f -> %.1f MiB reserved",
+                before / 1048576.0, after / 1048576.0);
+        return before > after ? before - after : 0;
+    }
     /* the transients go first, whatever their size: they are most of what a frame keeps, and
      * the next frame's binder makes them again in a few milliseconds per 100 MiB */
     for (uint32_t t = 0; t < RN_MAX_TRANSIENTS; t++) {

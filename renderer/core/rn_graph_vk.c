@@ -114,6 +114,7 @@ void rn_graph_vk_trim(rn_renderer *r) {
      * once: kept, they would pin its memory until frames of other sizes evict them, and the
      * next such frame makes them again in a fraction of its own time. */
     if (r->transient_bytes <= RN_TRANSIENT_BUDGET) return;
+    r->reset_when_idle = true; /* and lavapipe's rasteriser memory at the next idle trim */
     rn_logf(&r->ctx.log, RN_LOG_DEBUG, "transients: %.1f MiB over the %llu MiB budget, released",
             r->transient_bytes / 1048576.0, (unsigned long long)(RN_TRANSIENT_BUDGET >> 20));
     for (uint32_t t = 0; t < RN_MAX_TRANSIENTS; t++)

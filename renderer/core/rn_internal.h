@@ -38,6 +38,10 @@ typedef struct rn_pass_entry {
 } rn_pass_entry;
 
 struct rn_renderer {
+    rn_renderer_desc desc; /* as created, for rn_renderer_reset_device */
+    char desc_device[128];
+    uint32_t device_resets;
+    bool reset_when_idle; /* a frame over the transient budget ran since the last reset */
     rn_ctx ctx;
     rn_gpu_scene scenes[NC_SCENE_COUNT];
     uint32_t implemented;

@@ -91,23 +91,11 @@ static rn_status create_passes(rn_renderer *r) {
     return RN_OK;
 }
 
-rn_status rn_renderer_create(const rn_renderer_desc *desc, rn_renderer **out) {
-    *out = NULL;
-    rn_renderer_desc dd = {0};
-    if (!desc) desc = &dd;
-    if (desc->head_gltf && *desc->head_gltf) {
-        /* DESIGN.md's glTF head import (assimp) has not landed: refuse rather than ignore */
-        rn_logf(&(rn_log){desc->log, desc->log_user}, RN_LOG_ERROR,
-                "--head %s: importing a glTF head is not implemented yet", desc->head_gltf);
-        return RN_ERR_UNSUPPORTED;
-    }
-    rn_renderer *r = rn_calloc(1, sizeof *r);
-    if (!r) return RN_ERR_NO_MEMORY;
+/* Everything on the device, made in r (zeroed but for what the caller keeps). On failure what
+ * was made stays for teardown. */
+static rn_status renderer_init(rn_renderer *r, const rn_renderer_desc *desc) {
     rn_status st = rn_ctx_create(&r->ctx, desc);
-    if (st != RN_OK) {
-        free(r);
-        return st;
-    }
+    if (st != RN_OK) return st;
     rn_ctx *ctx = &r->ctx;
     if ((st = make_sampler(ctx, VK_FILTER_LINEAR, VK_SAMPLER_ADDRESS_MODE_REPEAT, false,
                            /* llvmpipe's software anisotropic filter costs minutes per frame */
@@ -149,15 +137,13 @@ rn_status rn_renderer_create(const rn_renderer_desc *desc, rn_renderer **out) {
         h = api_hash64(nc_shader_table[i].code, nc_shader_table[i].size, h);
     snprintf(r->build_id, sizeof r->build_id, "nocturne-%s-%016llx", NC_VERSION,
              (unsigned long long)h);
-    *out = r;
     return RN_OK;
 fail:
-    rn_renderer_destroy(r);
     return st;
 }
 
-void rn_renderer_destroy(rn_renderer *r) {
-    if (!r) return;
+/* Everything renderer_init made, in reverse; r itself stays. */
+static void renderer_teardown(rn_renderer *r) {
     rn_ctx *ctx = &r->ctx;
     if (ctx->device) {
         rn_device_idle(ctx);
@@ -176,7 +162,82 @@ void rn_renderer_destroy(rn_renderer *r) {
     }
     rn_ctx_destroy(ctx);
     free(r->frame_scratch);
+    r->frame_scratch = NULL;
+}
+
+/* The desc with its strings copied into r, so a reset can create the same device again. */
+static void keep_desc(rn_renderer *r, const rn_renderer_desc *desc) {
+    r->desc = *desc;
+    r->desc.head_gltf = NULL;
+    if (desc->device) {
+        snprintf(r->desc_device, sizeof r->desc_device, "%s", desc->device);
+        r->desc.device = r->desc_device;
+    }
+}
+
+rn_status rn_renderer_create(const rn_renderer_desc *desc, rn_renderer **out) {
+    *out = NULL;
+    rn_renderer_desc dd = {0};
+    if (!desc) desc = &dd;
+    if (desc->head_gltf && *desc->head_gltf) {
+        /* DESIGN.md's glTF head import (assimp) has not landed: refuse rather than ignore */
+        rn_logf(&(rn_log){desc->log, desc->log_user}, RN_LOG_ERROR,
+                "--head %s: importing a glTF head is not implemented yet", desc->head_gltf);
+        return RN_ERR_UNSUPPORTED;
+    }
+    rn_renderer *r = rn_calloc(1, sizeof *r);
+    if (!r) return RN_ERR_NO_MEMORY;
+    keep_desc(r, desc);
+    rn_status st = renderer_init(r, &r->desc);
+    if (st != RN_OK) {
+        rn_renderer_destroy(r);
+        return st;
+    }
+    *out = r;
+    return RN_OK;
+}
+
+void rn_renderer_destroy(rn_renderer *r) {
+    if (!r) return;
+    renderer_teardown(r);
     free(r);
+}
+
+rn_status rn_renderer_reset_device(rn_renderer *r) {
+    if (!r || !r->ctx.device || r->ctx.device_hung) return RN_ERR_DEVICE_LOST;
+    double t0 = rn_now_ms();
+    /* what belongs to the renderer rather than to its device survives the reset */
+    rn_renderer_desc desc = r->desc;
+    char device[sizeof r->desc_device];
+    memcpy(device, r->desc_device, sizeof device);
+    bool msaa_reference = r->msaa_reference, light_cull_off = r->light_cull_off,
+         lod_off = r->lod_off;
+    const atomic_bool *cancel = r->cancel;
+    uint64_t frame_index = r->frame_index, transients_created = r->transients_created;
+    uint32_t resets = r->device_resets, validation_errors = r->ctx.validation_errors;
+    renderer_teardown(r);
+    memset(r, 0, sizeof *r);
+    r->desc = desc;
+    memcpy(r->desc_device, device, sizeof device);
+    if (desc.device) r->desc.device = r->desc_device;
+    r->msaa_reference = msaa_reference;
+    r->light_cull_off = light_cull_off;
+    r->lod_off = lod_off;
+    r->cancel = cancel;
+    r->frame_index = frame_index;
+    r->transients_created = transients_created;
+    r->device_resets = resets + 1;
+    rn_status st = renderer_init(r, &r->desc);
+    r->ctx.validation_errors += validation_errors;
+    if (st != RN_OK) {
+        /* a renderer without its device answers every frame as lost, as a hung one does */
+        rn_logf(&r->ctx.log, RN_LOG_ERROR, "device reset failed: %s", rn_status_str(st));
+        renderer_teardown(r);
+        r->ctx.device_lost = true;
+        return st;
+    }
+    rn_logf(&r->ctx.log, RN_LOG_DEBUG, "device re-created in %.0f ms", rn_now_ms() - t0);
+    return RN_OK;
 }
 
 const char *rn_renderer_device_name(const rn_renderer *r) { return r ? r->ctx.device_name : ""; }
@@ -195,6 +256,7 @@ void rn_renderer_memory_stats(const rn_renderer *r, rn_memory_stats *out) {
     out->bytes_reserved = A->bytes_reserved;
     out->bytes_live = A->bytes_live;
     out->transients_created = r->transients_created;
+    out->device_resets = r->device_resets;
 }
 
 void rn_renderer_set_msaa_reference(rn_renderer *r, bool on) {

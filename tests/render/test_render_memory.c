@@ -7,9 +7,11 @@
  *   needs about 950 MiB of them) releases them as soon as it is done, so what stays reserved is
  *   far below what it used; a trim then leaves as many device-memory blocks as before the frame
  *   (the empty ones go back to the driver). */
+#include <malloc.h>
 #include <stdint.h>
 #include <stdio.h>
 
+#include "renderer/rn_heap.h"
 #include "rt_common.h"
 
 #define MIB (1024.0 * 1024.0)
@@ -53,26 +55,60 @@ static void test_trim(void) {
     rn_frame_release(&c);
 }
 
+static double heap_in_use_mib(void) {
+    rn_heap_trim();
+    struct mallinfo2 mi = mallinfo2(); /* every arena */
+    return mi.uordblks / MIB;
+}
+
 static void test_big_frame(void) {
-    rn_frame f;
+    rn_frame f, a, b;
+    const char *small = "preset=street&width=200&height=120";
+    NC_REQUIRE(rt_render_q(&a, NULL, "%s", small));
     rn_renderer_trim(rt_r, 0);
     rn_memory_stats m0 = stats("before");
+    double heap0 = heap_in_use_mib();
     double t0 = rt_now_ms();
     NC_REQUIRE(rt_render_q(&f, NULL, "preset=closeup&width=3072&height=2048"));
     rn_memory_stats m1 = stats("after 3072x2048");
+    double heap1 = heap_in_use_mib();
     printf("  3072x2048 in %.0f ms\n", rt_now_ms() - t0);
     rn_frame_release(&f);
     /* its transients (about 950 MiB) are gone: what stays is the readback buffer and scenes */
     NC_CHECKF(m1.bytes_reserved < m0.bytes_reserved + (256ull << 20),
               "%.1f MiB reserved after the frame (%.1f before): its transients were kept",
               m1.bytes_reserved / MIB, m0.bytes_reserved / MIB);
-    /* the trim gives back its readback buffer, and the blocks left empty go to the driver */
+    /* the trim gives back its readback buffer, and the blocks left empty go to the driver; the
+     * frame was over the transient budget, so it re-creates the device too, and the host memory
+     * lavapipe's rasteriser grew for the frame goes with the old one */
+    t0 = rt_now_ms();
     rn_renderer_trim(rt_r, 0);
     rn_memory_stats m2 = stats("trim, budget 0");
+    double heap2 = heap_in_use_mib();
+    printf("  trim in %.0f ms; heap in use %.1f MiB before the frame, %.1f after, %.1f after the "
+           "trim\n",
+           rt_now_ms() - t0, heap0, heap1, heap2);
     NC_CHECKF(m2.device_blocks <= m0.device_blocks && m2.bytes_reserved <= m0.bytes_reserved,
               "%u blocks, %.1f MiB reserved after the trim (%u, %.1f before the frame): empty "
               "blocks kept",
               m2.device_blocks, m2.bytes_reserved / MIB, m0.device_blocks, m0.bytes_reserved / MIB);
+    NC_CHECKF(m2.device_resets == m0.device_resets + 1,
+              "device re-created %u times by the trim after a frame over the budget (want 1)",
+              m2.device_resets - m0.device_resets);
+    NC_CHECKF(heap2 < heap0 + 32.0,
+              "heap in use %.1f MiB after the trim, %.1f before the 3072x2048 frame: the driver "
+              "kept what it grew",
+              heap2, heap0);
+    /* the renderer on its new device draws the same frames, and a trim with nothing over the
+     * budget since keeps the device (a reset costs about half a second) */
+    NC_REQUIRE(rt_render_q(&b, NULL, "%s", small));
+    NC_CHECKF(rt_same_rgba(&a, &b), "the frame on the re-created device differs");
+    rn_renderer_trim(rt_r, 0);
+    rn_memory_stats m3 = stats("trim again");
+    NC_CHECKF(m3.device_resets == m2.device_resets,
+              "a trim after a small frame re-created the device");
+    rn_frame_release(&a);
+    rn_frame_release(&b);
 }
 
 int main(void) {
