@@ -1,10 +1,13 @@
 // viewer.firefox.test.mjs — the same checks as viewer.test.mjs, in headless Debian firefox-esr
 // driven by puppeteer-core over WebDriver BiDi (no browser download: executablePath only): the
-// page loads and creates a session, the MJPEG stream (multipart/x-mixed-replace in an <img>)
-// shows decoded frames, moving the focus slider PATCHes the session, and the next stream frame
-// differs, and leaving the page deletes its session (pagehide).
+// page loads and creates a session, the MJPEG stream (multipart/x-mixed-replace)
+// shows decoded frames (read with fetch and the page's multipart parser, shown through blob URLs;
+// ?stream=img is the plain <img> fallback), moving the focus slider PATCHes the session, and the
+// next stream frame differs, the stream panel and the refine / min_scale controls work, and
+// leaving the page deletes its session (pagehide).
 // usage: node viewer.firefox.test.mjs http://127.0.0.1:PORT      (prints "N passed, N failed")
-import { check, finish, serverBase, sleep, watchPage } from "./harness.mjs";
+import { check, checkFallback, checkStreamControls, checkStreamPanel, finish, serverBase, sleep,
+         watchPage } from "./harness.mjs";
 import puppeteer from "puppeteer-core";
 import { createHash } from "node:crypto";
 
@@ -119,6 +122,10 @@ try {
     check(await waitDiffers(ref), "the next stream frame differs after the slider change");
   }
 
+  // The stream panel (parts, scale, samples, latency) and the refine / min_scale controls.
+  await checkStreamPanel(page);
+  await checkStreamControls(page, sid, base, patches);
+
   // Timings table shows the passes.
   await page.waitForFunction(() => document.querySelectorAll("#timings tr").length > 2,
                              { timeout: 30000 });
@@ -135,6 +142,8 @@ try {
     if (left !== 404) await sleep(100);
   }
   check(left === 404, "leaving the page deletes its session (GET -> " + left + ")");
+  await checkFallback(page, base);
+  check(consoleErrors.length === 0, "no console errors after the fallback: " + consoleErrors.join(" | "));
 } catch (e) {
   check(false, "viewer test raised: " + (e && e.stack ? e.stack : e));
 } finally {

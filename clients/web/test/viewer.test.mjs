@@ -1,9 +1,12 @@
 // viewer.test.mjs — drives the web viewer of a running nocturne server in headless Debian
 // chromium through playwright-core: the page loads and creates a session, the MJPEG stream shows
-// frames, moving the focus slider PATCHes the session, and the next stream frame differs;
+// frames (read with fetch and the page's multipart parser; the panel shows parts, scale, samples
+// and latency), moving the focus slider PATCHes the session, and the next stream frame differs;
+// the refine and min_scale controls PATCH stream.*; ?stream=img falls back to a plain <img>;
 // leaving the page deletes its session (pagehide).
 // usage: node viewer.test.mjs http://127.0.0.1:PORT      (prints "N passed, N failed")
-import { check, finish, serverBase, sleep, watchPage } from "./harness.mjs";
+import { check, checkFallback, checkStreamControls, checkStreamPanel, finish, serverBase, sleep,
+         watchPage } from "./harness.mjs";
 import { chromium } from "playwright-core";
 import { mkdtempSync, rmSync } from "node:fs";
 import { tmpdir } from "node:os";
@@ -96,6 +99,10 @@ try {
     check(await waitDiffers(ref), "the next stream frame differs after the slider change");
   }
 
+  // The stream panel (parts, scale, samples, latency) and the refine / min_scale controls.
+  await checkStreamPanel(page);
+  await checkStreamControls(page, sid, base, patches);
+
   // Timings table shows the passes.
   await page.waitForFunction(() => document.querySelectorAll("#timings tr").length > 2, null,
                              { timeout: 30000 });
@@ -112,6 +119,8 @@ try {
     if (left !== 404) await sleep(100);
   }
   check(left === 404, "leaving the page deletes its session (GET -> " + left + ")");
+  await checkFallback(page, base);
+  check(consoleErrors.length === 0, "no console errors after the fallback: " + consoleErrors.join(" | "));
 } catch (e) {
   check(false, "viewer test raised: " + (e && e.stack ? e.stack : e));
 } finally {
