@@ -125,3 +125,18 @@ export async function checkFallback(page, base) {
   check(/^n\/a/.test(t), "?stream=img: scale reads " + t);
   await page.goto("about:blank");
 }
+
+// Wait until the stream has sent no new part for 1.5 s (at most ms): a server that refines a
+// still frame (X-Nocturne-Samples 1..refine) changes the shown picture until it is done, so a
+// "before" screenshot is taken only once it is. Keep-alives do not count as parts.
+export async function waitStill(page, ms) {
+  const t0 = Date.now();
+  let n = -1, since = Date.now();
+  while (Date.now() - t0 < ms) {
+    const k = await page.evaluate(() => document.body.dataset.streamParts);
+    if (k !== n) { n = k; since = Date.now(); }
+    else if (Date.now() - since >= 1500) return true;
+    await sleep(250);
+  }
+  return false;
+}

@@ -7,7 +7,7 @@
 // leaving the page deletes its session (pagehide).
 // usage: node viewer.firefox.test.mjs http://127.0.0.1:PORT      (prints "N passed, N failed")
 import { check, checkFallback, checkStreamControls, checkStreamPanel, finish, serverBase, sleep,
-         watchPage } from "./harness.mjs";
+         waitStill, watchPage } from "./harness.mjs";
 import puppeteer from "puppeteer-core";
 import { createHash } from "node:crypto";
 
@@ -55,6 +55,8 @@ try {
   }, { timeout: 60000 });
   check(true, "the stream shows frames (640x360)");
   const img = await page.$("#stream");
+  // A refining server changes the picture for a while: compare against its final one.
+  check(await waitStill(page, 45000), "the stream goes still (refinement, if any, ends)");
   await sleep(300);
   const shot = async () => Buffer.from(await img.screenshot());
   const before = await shot();

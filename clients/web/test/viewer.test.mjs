@@ -6,7 +6,7 @@
 // leaving the page deletes its session (pagehide).
 // usage: node viewer.test.mjs http://127.0.0.1:PORT      (prints "N passed, N failed")
 import { check, checkFallback, checkStreamControls, checkStreamPanel, finish, serverBase, sleep,
-         watchPage } from "./harness.mjs";
+         waitStill, watchPage } from "./harness.mjs";
 import { chromium } from "playwright-core";
 import { mkdtempSync, rmSync } from "node:fs";
 import { tmpdir } from "node:os";
@@ -42,6 +42,8 @@ try {
   }, null, { timeout: 120000 });
   check(true, "the stream shows frames (640x360)");
   const img = page.locator("#stream");
+  // A refining server changes the picture for a while: compare against its final one.
+  check(await waitStill(page, 45000), "the stream goes still (refinement, if any, ends)");
   await sleep(300);
   const before = await img.screenshot();
 
