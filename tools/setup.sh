@@ -7,7 +7,7 @@ PKGS="build-essential cmake pkg-config git clang clang-format libclang-rt-14-dev
   libvulkan-dev libvulkan-volk-dev mesa-vulkan-drivers vulkan-validationlayers vulkan-tools
   glslang-tools spirv-tools
   libmicrohttpd-dev libpng-dev libturbojpeg0-dev libopenexr-dev openexr libcjson-dev
-  libcurl4-openssl-dev curl python3 ca-certificates"
+  libcurl4-openssl-dev curl python3 ca-certificates libmeshoptimizer-dev"
 missing=""
 for p in $PKGS; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" ||

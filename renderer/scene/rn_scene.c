@@ -340,6 +340,7 @@ void rn_scene_free(rn_scene *s) {
     free(s->vertices);
     free(s->indices);
     free(s->meshes);
+    free(s->clusters);
     free(s->materials);
     free(s->lights);
     memset(s, 0, sizeof *s);
@@ -355,6 +356,13 @@ static void compute_bounds(rn_scene *s) {
             float v = s->vertices[i].pos[k];
             if (v < s->bounds_min[k]) s->bounds_min[k] = v;
             if (v > s->bounds_max[k]) s->bounds_max[k] = v;
+        }
+    /* a mesh's bounds were taken as built: rn_scene_optimize may since have dropped (and
+     * overwritten) vertices that no triangle uses any more */
+    for (uint32_t i = 0; i < s->mesh_count; i++)
+        for (int k = 0; k < 3; k++) {
+            s->bounds_min[k] = fminf(s->bounds_min[k], s->meshes[i].bounds_min[k]);
+            s->bounds_max[k] = fmaxf(s->bounds_max[k], s->meshes[i].bounds_max[k]);
         }
 }
 
@@ -376,7 +384,7 @@ rn_status rn_scene_build(nc_scene_id id, rn_scene *out) {
         }
         if (!rn_scene_textures_end(&b, w)) goto fail;
     }
-    if (b.oom) goto fail;
+    if (b.oom || rn_scene_optimize(out) != RN_OK) goto fail;
     compute_bounds(out);
     return RN_OK;
 fail:

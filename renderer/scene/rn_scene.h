@@ -67,7 +67,20 @@ typedef struct rn_mesh {
     uint32_t lod_first;
     uint8_t lod_count;
     bool lod_child;
+    /* Culling clusters (rn_scene_optimize): a large mesh's triangles are grouped by facing and
+     * place into clusters cluster_first .. + cluster_count - 1 of the scene, which tile its index
+     * range in order; 0 = drawn whole. */
+    uint32_t cluster_first, cluster_count;
 } rn_mesh;
+
+/* A contiguous run of one mesh's triangles (indices first_index .. + index_count - 1, absolute
+ * like the mesh's), its bounds and its normal cone: every triangle faces away from an eye e
+ * when dot(normalize(cone_apex - e), cone_axis) >= cone_cutoff (cutoff 1 or more: never). */
+typedef struct rn_cluster {
+    uint32_t first_index, index_count;
+    float bounds_min[3], bounds_max[3];
+    float cone_apex[3], cone_axis[3], cone_cutoff;
+} rn_cluster;
 
 typedef enum rn_light_type { RN_LIGHT_SPOT = 0, RN_LIGHT_POINT } rn_light_type;
 
@@ -103,6 +116,8 @@ typedef struct rn_scene {
     uint32_t index_count;
     rn_mesh *meshes;
     uint32_t mesh_count;
+    rn_cluster *clusters;
+    uint32_t cluster_count;
     rn_material *materials;
     uint32_t material_count;
     rn_light *lights;
@@ -128,6 +143,12 @@ typedef struct rn_scene {
 uint32_t rn_lod_select(const rn_scene *s, uint32_t i, float px_per_m_at_1m, float dist_m);
 
 rn_status rn_scene_build(nc_scene_id id, rn_scene *out);
+/* Once, at the end of rn_scene_build (meshoptimizer): planar street and facade meshes merged
+ * into as few triangles as keep their shape (grids of coplanar quads become a few large ones,
+ * which a tiling rasteriser shades far fewer partly covered blocks of); every mesh's triangles
+ * reordered for the post-transform cache, large ones clustered for culling first; each mesh's
+ * vertices reordered for fetch. The surface drawn is the same. */
+rn_status rn_scene_optimize(rn_scene *s);
 void rn_scene_free(rn_scene *s);
 
 /* The /v1/scene JSON body (scene name, bounds, presets, lights, materials; for the calibration
