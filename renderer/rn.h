@@ -61,6 +61,11 @@ typedef struct rn_frame {
      * every rasterised pixel. */
     uint64_t lighting_shaded[2];
     int samples; /* G-buffer sample count used */
+    /* Geometry submitted after culling on the CPU, summed over sub-frames: the G-buffer's meshes,
+     * draw calls and triangles, and the triangles of the shadow maps rendered (0 when every map
+     * came from the cache). */
+    uint32_t gbuffer_meshes, gbuffer_draws;
+    uint64_t gbuffer_triangles, shadow_triangles;
     /* A frame that is not the full frame the request asked for: effects asked for (NC_FX_BIT)
      * that are not in it, and whether the scene's textures were stand-ins (they could not be
      * built; the renderer tries again on the next frame). Such a frame must not be cached as
@@ -125,6 +130,11 @@ void rn_renderer_set_light_cull(rn_renderer *r, bool on);
 
 /* Test/bench knob: with levels of detail off every mesh is drawn at its finest level. */
 void rn_renderer_set_lod(rn_renderer *r, bool on);
+
+/* Test knob: with culling off the G-buffer, emissive and shadow passes draw every mesh and every
+ * cluster of it (no frustum, facing or screen-size culling on the CPU), so a frame rendered both
+ * ways shows whether culling ever dropped geometry that reaches a pixel. */
+void rn_renderer_set_mesh_cull(rn_renderer *r, bool on);
 
 /* Give back every cache kept between frames (transient images and buffers, the readback buffer,
  * accumulation and shadow maps; with `scenes`, the uploaded scenes too): the next frame makes

@@ -64,6 +64,7 @@ struct rn_renderer {
     bool msaa_reference;
     bool light_cull_off; /* rn_renderer_set_light_cull: every tile keeps every light */
     bool lod_off;        /* rn_renderer_set_lod: every mesh at its finest level */
+    bool mesh_cull_off;  /* rn_renderer_set_mesh_cull: every mesh and cluster drawn */
     uint32_t ts_capacity;
     const atomic_bool *cancel; /* rn_renderer_set_cancel: checked between sub-frames */
 

@@ -209,6 +209,10 @@ void rn_renderer_set_lod(rn_renderer *r, bool on) {
     if (r) r->lod_off = !on;
 }
 
+void rn_renderer_set_mesh_cull(rn_renderer *r, bool on) {
+    if (r) r->mesh_cull_off = !on;
+}
+
 char *rn_scene_json(rn_renderer *r, nc_scene_id scene) {
     if (!r || (unsigned)scene >= NC_SCENE_COUNT) return NULL;
     if (rn_gpu_scene_load(r, scene) != RN_OK) return NULL;

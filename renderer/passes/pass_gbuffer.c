@@ -44,11 +44,16 @@ static rn_status create(rn_renderer *r, void **state) {
     return rn_pass_state_by_samples(r, sizeof(gbuffer_state), d, "gbuffer 4x", state);
 }
 
+/* A mesh whose bounds span less than this many pixels at their nearest point is not drawn: at
+ * 4x MSAA it could cover a sample or two at most, below what the goldens can see. */
+#define RN_CULL_MIN_PX 0.5f
+
 /* The meshes the G-buffer draws (or only its emissive ones), front to back by the nearest point
  * of their bounds, so early depth testing rejects hidden fragments (the software rasteriser
- * pays for every shaded fragment); ties by index. Each at the level of detail that distance
- * needs (rn_lod_select; lod_child meshes are only drawn in their parent's place). After-DoF
- * materials (lens flares) are pass_after_dof.c's. */
+ * pays for every shaded fragment); ties by index. Outside the view frustum, or smaller than
+ * RN_CULL_MIN_PX, they are left out (unless rn_renderer_set_mesh_cull turned culling off). Each
+ * at the level of detail that distance needs (rn_lod_select; lod_child meshes are only drawn
+ * in their parent's place). After-DoF materials (lens flares) are pass_after_dof.c's. */
 uint32_t rn_visible_meshes(const rn_frame_ctx *fc, const rn_gpu_scene *sc, bool emissive_only,
                            uint32_t order[RN_MAX_DRAWS]) {
     float dist[RN_MAX_DRAWS];
@@ -61,16 +66,22 @@ uint32_t rn_visible_meshes(const rn_frame_ctx *fc, const rn_gpu_scene *sc, bool 
         uint32_t flags = sc->cpu.materials[mesh->material].flags;
         if (flags & RN_MAT_AFTER_DOF) continue;
         if (emissive_only && !(flags & RN_MAT_EMISSIVE)) continue;
-        if (rn_aabb_outside(&fc->cam.view_proj, mesh->bounds_min, mesh->bounds_max, false))
+        bool cull = !fc->r->mesh_cull_off;
+        if (cull && rn_aabb_outside(&fc->cam.view_proj, mesh->bounds_min, mesh->bounds_max, false))
             continue;
-        float d2 = 0;
+        float d2 = 0, diag2 = 0;
         const float cp[3] = {fc->cam.pos.x, fc->cam.pos.y, fc->cam.pos.z};
         for (int k = 0; k < 3; k++) {
             float v = cp[k] < mesh->bounds_min[k]   ? mesh->bounds_min[k] - cp[k]
                       : cp[k] > mesh->bounds_max[k] ? cp[k] - mesh->bounds_max[k]
                                                     : 0.f;
             d2 += v * v;
+            float e = mesh->bounds_max[k] - mesh->bounds_min[k];
+            diag2 += e * e;
         }
+        /* the bounds' diagonal at their nearest point: never smaller than what is drawn */
+        if (cull && d2 > 0.f && sqrtf(diag2) * px_per_m_at_1m < RN_CULL_MIN_PX * sqrtf(d2))
+            continue;
         uint32_t j = n++;
         while (j > 0 && dist[j - 1] > d2) { /* stable: equal distances keep index order */
             dist[j] = dist[j - 1];
@@ -81,6 +92,51 @@ uint32_t rn_visible_meshes(const rn_frame_ctx *fc, const rn_gpu_scene *sc, bool 
         order[j] = fc->r->lod_off ? i : rn_lod_select(&sc->cpu, i, px_per_m_at_1m, sqrtf(d2));
     }
     return n;
+}
+
+/* Whether every triangle of cluster c faces away from eye e (the pipeline culls back faces):
+ * meshoptimizer's cone test, conservative for perspective views. */
+static bool cluster_backfacing(const rn_cluster *c, rn_vec3 e) {
+    float d[3] = {c->cone_apex[0] - e.x, c->cone_apex[1] - e.y, c->cone_apex[2] - e.z};
+    float len = sqrtf(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    if (!(len > 0.f)) return false;
+    float dot = d[0] * c->cone_axis[0] + d[1] * c->cone_axis[1] + d[2] * c->cone_axis[2];
+    return dot >= c->cone_cutoff * len;
+}
+
+/* Mesh i with its clusters culled against the view (outside the frustum, or facing away), the
+ * visible ones that follow each other in the index buffer in one draw. Returns the draws made
+ * and adds the triangles drawn to *tris. */
+static uint32_t draw_mesh_culled(const rn_record_ctx *rc, const rn_pipeline *p,
+                                 const rn_gpu_scene *sc, uint32_t i, uint64_t *tris) {
+    const rn_frame_ctx *fc = rc->fc;
+    const rn_mesh *mesh = &sc->cpu.meshes[i];
+    if (!mesh->cluster_count || fc->r->mesh_cull_off) {
+        rn_draw_mesh(rc->cmd, p, sc, i);
+        *tris += mesh->index_count / 3;
+        return 1;
+    }
+    uint32_t pc[4] = {mesh->material, i, 0, 0};
+    vkCmdPushConstants(rc->cmd, p->layout, VK_SHADER_STAGE_ALL, 0, 16, pc);
+    uint32_t draws = 0, first = 0, count = 0;
+    for (uint32_t c = 0; c <= mesh->cluster_count; c++) {
+        const rn_cluster *cl =
+            c < mesh->cluster_count ? &sc->cpu.clusters[mesh->cluster_first + c] : NULL;
+        bool keep = cl && !cluster_backfacing(cl, fc->cam.pos) &&
+                    !rn_aabb_outside(&fc->cam.view_proj, cl->bounds_min, cl->bounds_max, false);
+        if (keep && count && first + count == cl->first_index) {
+            count += cl->index_count;
+            continue;
+        }
+        if (count) {
+            vkCmdDrawIndexed(rc->cmd, count, 1, first, mesh->vertex_offset, 0);
+            *tris += count / 3;
+            draws++;
+        }
+        first = keep ? cl->first_index : 0;
+        count = keep ? cl->index_count : 0;
+    }
+    return draws;
 }
 
 static void record(const rn_record_ctx *rc, void *state, void *data) {
@@ -98,7 +154,12 @@ static void record(const rn_record_ctx *rc, void *state, void *data) {
     rn_bind_scene(cmd, p, sc);
     uint32_t order[RN_MAX_DRAWS];
     uint32_t n = rn_visible_meshes(fc, sc, false, order);
-    for (uint32_t k = 0; k < n; k++) rn_draw_mesh(cmd, p, sc, order[k]);
+    uint32_t draws = 0;
+    uint64_t tris = 0;
+    for (uint32_t k = 0; k < n; k++) draws += draw_mesh_culled(rc, p, sc, order[k], &tris);
+    fc->out->gbuffer_meshes += n;
+    fc->out->gbuffer_draws += draws;
+    fc->out->gbuffer_triangles += tris;
     vkCmdEndRendering(cmd);
 }
 

@@ -52,6 +52,35 @@ static rn_status create(rn_renderer *r, void **state) {
     return rn_pass_state_with_pipeline(r, sizeof(shadow_state), &d, state);
 }
 
+/* One caster into the shadow view m, culled against that view's frustum (the far plane too: the
+ * light's range) per mesh and per cluster, the visible clusters that follow each other in one
+ * draw; no facing test, since shadows draw both faces. Adds the triangles drawn to *tris. */
+static void draw_caster(VkCommandBuffer cmd, bool cull_off, const rn_mat4 *m, const rn_scene *s,
+                        const rn_mesh *mesh, uint64_t *tris) {
+    if (!cull_off && rn_aabb_outside(m, mesh->bounds_min, mesh->bounds_max, true)) return;
+    if (!mesh->cluster_count || cull_off) {
+        vkCmdDrawIndexed(cmd, mesh->index_count, 1, mesh->first_index, mesh->vertex_offset, 0);
+        *tris += mesh->index_count / 3;
+        return;
+    }
+    uint32_t first = 0, count = 0;
+    for (uint32_t c = 0; c <= mesh->cluster_count; c++) {
+        const rn_cluster *cl =
+            c < mesh->cluster_count ? &s->clusters[mesh->cluster_first + c] : NULL;
+        bool keep = cl && !rn_aabb_outside(m, cl->bounds_min, cl->bounds_max, true);
+        if (keep && count && first + count == cl->first_index) {
+            count += cl->index_count;
+            continue;
+        }
+        if (count) {
+            vkCmdDrawIndexed(cmd, count, 1, first, mesh->vertex_offset, 0);
+            *tris += count / 3;
+        }
+        first = keep ? cl->first_index : 0;
+        count = keep ? cl->index_count : 0;
+    }
+}
+
 static void record(const rn_record_ctx *rc, void *state, void *data) {
     shadow_state *s = state;
     const shadow_data *d = data;
@@ -90,9 +119,7 @@ static void record(const rn_record_ctx *rc, void *state, void *data) {
                 if (!mesh->cast_shadow || !mesh->index_count) continue;
                 if (sc->cpu.materials[mesh->material].flags & RN_MAT_AFTER_DOF)
                     continue; /* flares */
-                if (rn_aabb_outside(m, mesh->bounds_min, mesh->bounds_max, true)) continue;
-                vkCmdDrawIndexed(cmd, mesh->index_count, 1, mesh->first_index, mesh->vertex_offset,
-                                 0);
+                draw_caster(cmd, r->mesh_cull_off, m, &sc->cpu, mesh, &fc->out->shadow_triangles);
             }
         }
         vkCmdEndRendering(cmd);

@@ -1,0 +1,108 @@
+/* test_render_cull.c — CPU culling of the G-buffer's and the shadow maps' geometry is real and
+ * never drops what reaches a pixel: every preset (4x MSAA + DoF, the default frame) rendered with
+ * culling on and off (rn_renderer_set_mesh_cull) gives the same image within the goldens'
+ * tolerance while the renderer's counters show fewer triangles drawn; a view looking down the
+ * east half of the street draws far fewer meshes than the whole street; the bust seen from the
+ * front leaves its back clusters out; each shadow view draws only the casters in its frustum. */
+#include "rt_common.h"
+
+#define W 320
+#define H 180
+#define TOL 8         /* per channel, of 255: the goldens' (test_render_presets.c) */
+#define MAX_FAIL 0.01 /* fraction of pixels allowed beyond it */
+
+/* The frame of query q with culling on and off (shadow maps rendered afresh for both, so their
+ * triangles are counted), compared: returns false when either failed to render. */
+static bool both(const char *q, rn_frame *on, rn_frame *off) {
+    nc_frame_params p;
+    rn_renderer_drop_caches(rt_r, false);
+    rn_renderer_set_mesh_cull(rt_r, true);
+    if (!rt_render_q(on, &p, "%s", q)) return false;
+    rn_renderer_drop_caches(rt_r, false);
+    rn_renderer_set_mesh_cull(rt_r, false);
+    bool ok = rt_render_q(off, &p, "%s", q);
+    rn_renderer_set_mesh_cull(rt_r, true);
+    if (!ok) rn_frame_release(on);
+    return ok;
+}
+
+static void same_image(const rn_frame *a, const rn_frame *b, const char *what) {
+    nc_img_diff d = nc_image_compare(a->rgba8, b->rgba8, a->width, a->height, TOL);
+    printf("%-10s culled vs unculled: max channel diff %d, %.3f%% beyond %d\n", what, d.max_diff,
+           100.0 * d.fail_fraction, TOL);
+    NC_CHECKF(d.fail_fraction <= MAX_FAIL, "%s: %.3f%% of pixels differ by more than %d", what,
+              100.0 * d.fail_fraction, TOL);
+}
+
+/* Every preset: same picture, fewer (never more) triangles in the G-buffer and the shadows. */
+static void test_presets_unchanged(void) {
+    for (int i = 0; i < NC_PRESET_COUNT; i++) {
+        char q[128];
+        snprintf(q, sizeof q, "preset=%s&width=%d&height=%d", nc_preset_names[i], W, H);
+        rn_frame on, off;
+        if (!both(q, &on, &off)) continue;
+        printf("%-10s G-buffer meshes %u / %u, draws %u / %u, triangles %llu / %llu; shadow "
+               "triangles %llu / %llu (culled / unculled)\n",
+               nc_preset_names[i], on.gbuffer_meshes, off.gbuffer_meshes, on.gbuffer_draws,
+               off.gbuffer_draws, (unsigned long long)on.gbuffer_triangles,
+               (unsigned long long)off.gbuffer_triangles, (unsigned long long)on.shadow_triangles,
+               (unsigned long long)off.shadow_triangles);
+        same_image(&on, &off, nc_preset_names[i]);
+        NC_CHECKF(off.gbuffer_triangles > 0 && on.gbuffer_triangles < off.gbuffer_triangles,
+                  "%s: culling drew %llu of %llu G-buffer triangles", nc_preset_names[i],
+                  (unsigned long long)on.gbuffer_triangles,
+                  (unsigned long long)off.gbuffer_triangles);
+        NC_CHECKF(on.gbuffer_meshes <= off.gbuffer_meshes, "%s: %u meshes culled, %u not",
+                  nc_preset_names[i], on.gbuffer_meshes, off.gbuffer_meshes);
+        NC_CHECKF(off.shadow_triangles > 0 && on.shadow_triangles < off.shadow_triangles,
+                  "%s: shadow triangles %llu culled, %llu not", nc_preset_names[i],
+                  (unsigned long long)on.shadow_triangles,
+                  (unsigned long long)off.shadow_triangles);
+        rn_frame_release(&on);
+        rn_frame_release(&off);
+    }
+}
+
+/* Standing at the bust and looking east along the street: the west half (buildings, lamps,
+ * the bust behind the eye) is outside the frustum. */
+static void test_half_street_culled(void) {
+    rn_frame on, off;
+    if (!both("preset=street&cam_pos=0.5,1.7,0.5&cam_target=20,2,0.5&fov=50&width=320&height=180",
+              &on, &off))
+        return;
+    printf("east view: G-buffer meshes %u of %u, triangles %llu of %llu\n", on.gbuffer_meshes,
+           off.gbuffer_meshes, (unsigned long long)on.gbuffer_triangles,
+           (unsigned long long)off.gbuffer_triangles);
+    same_image(&on, &off, "east view");
+    NC_CHECKF(on.gbuffer_meshes * 10 < off.gbuffer_meshes * 7,
+              "looking east: %u of %u meshes drawn", on.gbuffer_meshes, off.gbuffer_meshes);
+    NC_CHECKF(on.gbuffer_triangles * 10 < off.gbuffer_triangles,
+              "looking east: %llu of %llu triangles drawn (the bust is behind the eye)",
+              (unsigned long long)on.gbuffer_triangles,
+              (unsigned long long)off.gbuffer_triangles);
+    rn_frame_release(&on);
+    rn_frame_release(&off);
+}
+
+/* The close-up sees the bust from the front: its clusters facing away are left out, so well
+ * under the unculled triangles are drawn even though every mesh is in view. */
+static void test_back_faces_culled(void) {
+    rn_frame on, off;
+    if (!both("preset=closeup&width=320&height=180", &on, &off)) return;
+    same_image(&on, &off, "closeup");
+    NC_CHECKF(on.gbuffer_triangles * 10 < off.gbuffer_triangles * 8,
+              "close-up: %llu of %llu triangles drawn", (unsigned long long)on.gbuffer_triangles,
+              (unsigned long long)off.gbuffer_triangles);
+    NC_CHECKF(on.gbuffer_draws >= on.gbuffer_meshes, "%u draws for %u meshes", on.gbuffer_draws,
+              on.gbuffer_meshes);
+    rn_frame_release(&on);
+    rn_frame_release(&off);
+}
+
+int main(void) {
+    rt_begin();
+    RT_RUN(test_presets_unchanged);
+    RT_RUN(test_half_street_culled);
+    RT_RUN(test_back_faces_culled);
+    return rt_end();
+}
