@@ -3,7 +3,8 @@
  * culling on and off (rn_renderer_set_mesh_cull) gives the same image within the goldens'
  * tolerance while the renderer's counters show fewer triangles drawn; a view looking down the
  * east half of the street draws far fewer meshes than the whole street; the bust seen from the
- * front leaves its back clusters out; each shadow view draws only the casters in its frustum. */
+ * front leaves its back clusters out; each shadow view draws only the casters in its frustum, and
+ * the shadows seen (view=shadow) stay the same. */
 #include "rt_common.h"
 
 #define W 320
@@ -58,6 +59,15 @@ static void test_presets_unchanged(void) {
                   "%s: shadow triangles %llu culled, %llu not", nc_preset_names[i],
                   (unsigned long long)on.shadow_triangles,
                   (unsigned long long)off.shadow_triangles);
+        rn_frame_release(&on);
+        rn_frame_release(&off);
+        /* the shadowed fraction of every lamp on screen: the shadow maps' casters */
+        snprintf(q, sizeof q, "preset=%s&width=%d&height=%d&view=shadow", nc_preset_names[i], W,
+                 H);
+        if (!both(q, &on, &off)) continue;
+        char what[32];
+        snprintf(what, sizeof what, "%s shadow", nc_preset_names[i]);
+        same_image(&on, &off, what);
         rn_frame_release(&on);
         rn_frame_release(&off);
     }
