@@ -109,8 +109,8 @@ static bool cluster_mesh(rn_scene *s, uint32_t mi, uint32_t vc, uint32_t *cap, u
         }
         rn_cross3(e1, e2, n);
         int ax = fabsf(n[0]) >= fabsf(n[1]) && fabsf(n[0]) >= fabsf(n[2]) ? 0
-                 : fabsf(n[1]) >= fabsf(n[2])                              ? 1
-                                                                           : 2;
+                 : fabsf(n[1]) >= fabsf(n[2])                             ? 1
+                                                                          : 2;
         uint32_t bin = (uint32_t)ax * 2u + (n[ax] < 0.f);
         uint32_t q[3];
         for (int k = 0; k < 3; k++) {
@@ -129,12 +129,11 @@ static bool cluster_mesh(rn_scene *s, uint32_t mi, uint32_t vc, uint32_t *cap, u
     bool ok = true;
     for (uint32_t t0 = 0; t0 < nt && ok;) {
         uint32_t t1 = t0 + 1;
-        while (t1 < nt && t1 - t0 < CLUSTER_TRIS && keys[t1].key >> 32 == keys[t0].key >> 32)
-            t1++;
+        while (t1 < nt && t1 - t0 < CLUSTER_TRIS && keys[t1].key >> 32 == keys[t0].key >> 32) t1++;
         uint32_t *dst = idx + 3 * t0;
         meshopt_optimizeVertexCache(dst, tmp + 3 * t0, 3 * (size_t)(t1 - t0), vc);
-        struct meshopt_Bounds b = meshopt_computeClusterBounds(
-            dst, 3 * (size_t)(t1 - t0), v[0].pos, vc, sizeof(rn_vertex));
+        struct meshopt_Bounds b = meshopt_computeClusterBounds(dst, 3 * (size_t)(t1 - t0), v[0].pos,
+                                                               vc, sizeof(rn_vertex));
         rn_cluster c = {.first_index = m->first_index + 3 * t0, .index_count = 3 * (t1 - t0)};
         for (int k = 0; k < 3; k++) {
             c.bounds_min[k] = INFINITY;
@@ -193,9 +192,8 @@ rn_status rn_scene_optimize(rn_scene *s) {
             meshopt_optimizeVertexCache(idx, tmp, m->index_count, vc);
         }
         if (st != RN_OK) break;
-        size_t used = meshopt_optimizeVertexFetch(vtmp, idx, m->index_count,
-                                                  &s->vertices[m->vertex_offset], vc,
-                                                  sizeof(rn_vertex));
+        size_t used = meshopt_optimizeVertexFetch(
+            vtmp, idx, m->index_count, &s->vertices[m->vertex_offset], vc, sizeof(rn_vertex));
         memcpy(&s->vertices[m->vertex_offset], vtmp, used * sizeof *vtmp);
     }
     free(tmp);

@@ -11,6 +11,10 @@
 #define H 180
 #define TOL 8         /* per channel, of 255: the goldens' (test_render_presets.c) */
 #define MAX_FAIL 0.01 /* fraction of pixels allowed beyond it */
+/* The shadow view's: the shadow maps' culling is exact (only whole clusters wholly outside a
+ * light's frustum are left out) and shadows cover little of a night street (dropping every
+ * caster changes 0.2-0.9% of its pixels), so allow only a handful. */
+#define SHADOW_MAX_FAIL 0.0005
 
 /* The frame of query q with culling on and off (shadow maps rendered afresh for both, so their
  * triangles are counted), compared: returns false when either failed to render. */
@@ -27,11 +31,12 @@ static bool both(const char *q, rn_frame *on, rn_frame *off) {
     return ok;
 }
 
-static void same_image(const rn_frame *a, const rn_frame *b, const char *what) {
+/* Culled and unculled frames differ in at most max_fail of their pixels beyond TOL. */
+static void same_image(const rn_frame *a, const rn_frame *b, const char *what, double max_fail) {
     nc_img_diff d = nc_image_compare(a->rgba8, b->rgba8, a->width, a->height, TOL);
     printf("%-10s culled vs unculled: max channel diff %d, %.3f%% beyond %d\n", what, d.max_diff,
            100.0 * d.fail_fraction, TOL);
-    NC_CHECKF(d.fail_fraction <= MAX_FAIL, "%s: %.3f%% of pixels differ by more than %d", what,
+    NC_CHECKF(d.fail_fraction <= max_fail, "%s: %.3f%% of pixels differ by more than %d", what,
               100.0 * d.fail_fraction, TOL);
 }
 
@@ -48,7 +53,7 @@ static void test_presets_unchanged(void) {
                off.gbuffer_draws, (unsigned long long)on.gbuffer_triangles,
                (unsigned long long)off.gbuffer_triangles, (unsigned long long)on.shadow_triangles,
                (unsigned long long)off.shadow_triangles);
-        same_image(&on, &off, nc_preset_names[i]);
+        same_image(&on, &off, nc_preset_names[i], MAX_FAIL);
         NC_CHECKF(off.gbuffer_triangles > 0 && on.gbuffer_triangles < off.gbuffer_triangles,
                   "%s: culling drew %llu of %llu G-buffer triangles", nc_preset_names[i],
                   (unsigned long long)on.gbuffer_triangles,
@@ -62,12 +67,11 @@ static void test_presets_unchanged(void) {
         rn_frame_release(&on);
         rn_frame_release(&off);
         /* the shadowed fraction of every lamp on screen: the shadow maps' casters */
-        snprintf(q, sizeof q, "preset=%s&width=%d&height=%d&view=shadow", nc_preset_names[i], W,
-                 H);
+        snprintf(q, sizeof q, "preset=%s&width=%d&height=%d&view=shadow", nc_preset_names[i], W, H);
         if (!both(q, &on, &off)) continue;
         char what[32];
         snprintf(what, sizeof what, "%s shadow", nc_preset_names[i]);
-        same_image(&on, &off, what);
+        same_image(&on, &off, what, SHADOW_MAX_FAIL);
         rn_frame_release(&on);
         rn_frame_release(&off);
     }
@@ -83,13 +87,12 @@ static void test_half_street_culled(void) {
     printf("east view: G-buffer meshes %u of %u, triangles %llu of %llu\n", on.gbuffer_meshes,
            off.gbuffer_meshes, (unsigned long long)on.gbuffer_triangles,
            (unsigned long long)off.gbuffer_triangles);
-    same_image(&on, &off, "east view");
+    same_image(&on, &off, "east view", MAX_FAIL);
     NC_CHECKF(on.gbuffer_meshes * 10 < off.gbuffer_meshes * 7,
               "looking east: %u of %u meshes drawn", on.gbuffer_meshes, off.gbuffer_meshes);
     NC_CHECKF(on.gbuffer_triangles * 10 < off.gbuffer_triangles,
               "looking east: %llu of %llu triangles drawn (the bust is behind the eye)",
-              (unsigned long long)on.gbuffer_triangles,
-              (unsigned long long)off.gbuffer_triangles);
+              (unsigned long long)on.gbuffer_triangles, (unsigned long long)off.gbuffer_triangles);
     rn_frame_release(&on);
     rn_frame_release(&off);
 }
@@ -99,7 +102,7 @@ static void test_half_street_culled(void) {
 static void test_back_faces_culled(void) {
     rn_frame on, off;
     if (!both("preset=closeup&width=320&height=180", &on, &off)) return;
-    same_image(&on, &off, "closeup");
+    same_image(&on, &off, "closeup", MAX_FAIL);
     NC_CHECKF(on.gbuffer_triangles * 10 < off.gbuffer_triangles * 8,
               "close-up: %llu of %llu triangles drawn", (unsigned long long)on.gbuffer_triangles,
               (unsigned long long)off.gbuffer_triangles);
