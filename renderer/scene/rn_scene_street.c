@@ -184,11 +184,20 @@ typedef struct opening {
 
 #define MAX_OPEN 16
 
+static const float ground_h = 4.2f, floor_h = 3.2f;
+
+/* Floors of a building asked to be about H tall, and the height of its roof. */
+static int floors_of(float H) { return 1 + (int)((H - ground_h) / floor_h); }
+static float top_of(float H) { return ground_h + (float)(floors_of(H) - 1) * floor_h + 0.6f; }
+
+/* side0 / side1: the height from which the side wall at a0 / a1 shows. Between two buildings of
+ * a row it is the lower roof: the part below lies against the neighbour, closed in by its front
+ * wall and roof, never seen from the street or above it, yet a tiling rasteriser at 4x MSAA
+ * shades every fragment of it (no early depth rejection there). 0 at the row's ends. */
 static void building(rn_sb *b, const street_mats *M, const facade *f, float a0, float a1, float H,
-                     uint32_t seed, int index) {
-    const float ground_h = 4.2f, floor_h = 3.2f;
-    int floors = 1 + (int)((H - ground_h) / floor_h);
-    float Htop = ground_h + (float)(floors - 1) * floor_h + 0.6f;
+                     uint32_t seed, int index, float side0, float side1) {
+    int floors = floors_of(H);
+    float Htop = top_of(H);
     uint32_t wall_mat = (rn_hash_u32(seed) & 1) ? M->brick : M->plaster;
     float w = a1 - a0;
     int cols = (int)(w / 2.7f);
@@ -240,13 +249,20 @@ static void building(rn_sb *b, const street_mats *M, const facade *f, float a0, 
     /* side walls and roof (back at |z| = 15) */
     {
         float o[3], eu[3], ev[3], depth = 8.0f;
-        fpt(f, a0, 0, -depth, o);
-        fvec(f, 0, 0, depth, eu);
+        /* uvs as for the whole wall: v = height */
+        if (side0 < Htop) {
+            fpt(f, a0, side0, -depth, o);
+            fvec(f, 0, 0, depth, eu);
+            fvec(f, 0, Htop - side0, 0, ev);
+            rn_geom_quad(b, o, eu, ev, 1, 1, 1.0f, (float[2]){0, side0});
+        }
+        if (side1 < Htop) {
+            fpt(f, a1, side1, 0, o);
+            fvec(f, 0, 0, -depth, eu);
+            fvec(f, 0, Htop - side1, 0, ev);
+            rn_geom_quad(b, o, eu, ev, 1, 1, 1.0f, (float[2]){0, side1});
+        }
         fvec(f, 0, Htop, 0, ev);
-        rn_geom_quad(b, o, eu, ev, 1, 1, 1.0f, NULL);
-        fpt(f, a1, 0, 0, o);
-        fvec(f, 0, 0, -depth, eu);
-        rn_geom_quad(b, o, eu, ev, 1, 1, 1.0f, NULL);
         fpt(f, a0, Htop, 0, o);
         fvec(f, a1 - a0, 0, 0, eu);
         fvec(f, 0, 0, -depth, ev);
@@ -348,16 +364,26 @@ static void facades(rn_sb *b, const street_mats *M) {
     for (int side = 0; side < 2; side++) {
         facade f = {side == 0 ? -7.0f : 7.0f, side == 0 ? 1.0f : -1.0f};
         /* along the facade's own +a axis: for the north row a = x, for the south a = -x */
-        float a = -40.0f;
-        int idx = 0;
-        while (a < 40.0f - 1e-3f) {
-            uint32_t h = rn_hash3i(side, idx, 1234);
-            float w = 8.0f + 8.0f * rn_hash01(h);
-            if (a + w > 40.0f - 6.0f) w = 40.0f - a; /* last one takes the rest */
-            float H = 10.0f + 10.0f * rn_hash01(rn_hash_u32(h));
-            building(b, M, &f, a, a + w, H, h, idx);
-            a += w;
-            idx++;
+        /* the row first (each building's width, height and seed), so each knows its
+         * neighbours' roofs */
+        float a = -40.0f, x0[32], w[32], H[32];
+        uint32_t hs[32];
+        int n = 0;
+        while (a < 40.0f - 1e-3f && n < 32) {
+            uint32_t h = rn_hash3i(side, n, 1234);
+            float wi = 8.0f + 8.0f * rn_hash01(h);
+            if (a + wi > 40.0f - 6.0f) wi = 40.0f - a; /* last one takes the rest */
+            x0[n] = a;
+            w[n] = wi;
+            H[n] = 10.0f + 10.0f * rn_hash01(rn_hash_u32(h));
+            hs[n] = h;
+            a += wi;
+            n++;
+        }
+        for (int i = 0; i < n; i++) {
+            float s0 = i > 0 ? fminf(top_of(H[i]), top_of(H[i - 1])) : 0.0f;
+            float s1 = i + 1 < n ? fminf(top_of(H[i]), top_of(H[i + 1])) : 0.0f;
+            building(b, M, &f, x0[i], x0[i] + w[i], H[i], hs[i], i, s0, s1);
         }
     }
 }
