@@ -382,9 +382,11 @@ rn_status rn_scene_build(nc_scene_id id, rn_scene *out) {
             rn_scene_street(&b, &t);
             rn_scene_bust(&b, &t);
         }
+        /* while the worker still makes textures (it touches only their pixels) */
+        if (!b.oom && rn_scene_optimize(out) != RN_OK) b.oom = true;
         if (!rn_scene_textures_end(&b, w)) goto fail;
     }
-    if (b.oom || rn_scene_optimize(out) != RN_OK) goto fail;
+    if (b.oom || (id == NC_SCENE_CALIBRATION && rn_scene_optimize(out) != RN_OK)) goto fail;
     compute_bounds(out);
     return RN_OK;
 fail:

@@ -158,6 +158,12 @@ static bool cluster_mesh(rn_scene *s, uint32_t mi, uint32_t vc, uint32_t *cap, u
 
 rn_status rn_scene_optimize(rn_scene *s) {
     uint32_t max_idx = 0, max_v = 0, cap = 0;
+    /* clusters made afresh (a second call must not append past the first call's array) */
+    free(s->clusters);
+    s->clusters = NULL;
+    s->cluster_count = 0;
+    for (uint32_t i = 0; i < s->mesh_count; i++) s->meshes[i].cluster_first = 0;
+    for (uint32_t i = 0; i < s->mesh_count; i++) s->meshes[i].cluster_count = 0;
     uint32_t *vcs = rn_malloc((size_t)(s->mesh_count ? s->mesh_count : 1) * sizeof *vcs);
     if (!vcs) return RN_ERR_NO_MEMORY;
     for (uint32_t i = 0; i < s->mesh_count; i++) {
