@@ -66,6 +66,10 @@ typedef struct rn_frame {
      * came from the cache). */
     uint32_t gbuffer_meshes, gbuffer_draws;
     uint64_t gbuffer_triangles, shadow_triangles;
+    /* The G-buffer's fragment-shader invocations (pipeline statistics, summed over sub-frames;
+     * 0 where the device has no such queries): lavapipe counts every pixel it rasterises, shaded
+     * whether or not a nearer surface hides it, so this is the G-buffer's cost there. */
+    uint64_t gbuffer_invocations;
     /* A frame that is not the full frame the request asked for: effects asked for (NC_FX_BIT)
      * that are not in it, and whether the scene's textures were stand-ins (they could not be
      * built; the renderer tries again on the next frame). Such a frame must not be cached as

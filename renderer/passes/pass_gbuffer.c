@@ -7,7 +7,12 @@
 
 typedef struct gbuffer_state {
     rn_pipeline pipe[2]; /* by sample count: [0] = 1x, [1] = 4x */
+    VkQueryPool stats;   /* one pipeline-statistics query: fragment-shader invocations */
 } gbuffer_state;
+
+typedef struct gbuffer_frame {
+    uint32_t pass; /* this sub-frame's G-buffer pass, else RN_GRAPH_NONE */
+} gbuffer_frame;
 
 typedef struct gbuffer_data {
     rn_res out[4];
@@ -41,7 +46,24 @@ static rn_status create(rn_renderer *r, void **state) {
     d.color_formats[1] = RN_GBUF_SPEC_FORMAT;
     d.color_formats[2] = RN_GBUF_NORMAL_FORMAT(r);
     d.color_count = 3;
-    return rn_pass_state_by_samples(r, sizeof(gbuffer_state), d, "gbuffer 4x", state);
+    RN_TRY(rn_pass_state_by_samples(r, sizeof(gbuffer_state), d, "gbuffer 4x", state));
+    /* the fragments shaded: what the G-buffer costs on a rasteriser that shades every one it
+     * rasterises (llvmpipe at 4x) */
+    gbuffer_state *s = *state;
+    VkPhysicalDeviceFeatures feats;
+    vkGetPhysicalDeviceFeatures(r->ctx.phys, &feats);
+    if (feats.pipelineStatisticsQuery) {
+        VkQueryPoolCreateInfo qi = {
+            .sType = VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO,
+            .queryType = VK_QUERY_TYPE_PIPELINE_STATISTICS,
+            .queryCount = 1,
+            .pipelineStatistics = VK_QUERY_PIPELINE_STATISTIC_FRAGMENT_SHADER_INVOCATIONS_BIT,
+        };
+        if (vkCreateQueryPool(r->ctx.device, &qi, NULL, &s->stats) != VK_SUCCESS)
+            s->stats = VK_NULL_HANDLE; /* the count stays 0: nothing else needs it */
+        else RN_NAME(&r->ctx, VK_OBJECT_TYPE_QUERY_POOL, s->stats, "gbuffer statistics");
+    }
+    return RN_OK;
 }
 
 /* A mesh whose bounds span less than this many pixels at their nearest point is not drawn: at
@@ -146,7 +168,9 @@ static void record(const rn_record_ctx *rc, void *state, void *data) {
     const rn_frame_ctx *fc = rc->fc;
     rn_renderer *r = rc->r;
     rn_gpu_scene *sc = &r->scenes[fc->params->scene];
+    if (s->stats) vkCmdResetQueryPool(cmd, s->stats, 0, 1);
     rn_begin_rendering(rc, gd->out, 3, gd->out[3], fc->width, fc->height);
+    if (s->stats) vkCmdBeginQuery(cmd, s->stats, 0, 0);
     const rn_pipeline *p = rn_pipeline_for_samples(fc, s->pipe);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->pipeline);
     rn_write w[1] = {rn_write_frame(fc)};
@@ -160,11 +184,12 @@ static void record(const rn_record_ctx *rc, void *state, void *data) {
     fc->out->gbuffer_meshes += n;
     fc->out->gbuffer_draws += draws;
     fc->out->gbuffer_triangles += tris;
+    if (s->stats) vkCmdEndQuery(cmd, s->stats, 0);
     vkCmdEndRendering(cmd);
 }
 
 static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
-    (void)frame;
+    gbuffer_frame *f = frame;
     rn_graph *g = fc->graph;
     rn_image_desc id = {.rel = RN_SIZE_FULL, .samples = fc->samples};
     const VkFormat fmts[4] = {RN_GBUF_ALBEDO_FORMAT, RN_GBUF_SPEC_FORMAT,
@@ -174,6 +199,7 @@ static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
     static const rn_bb_slot slots[4] = {RN_BB_GB_ALBEDO, RN_BB_GB_SPEC, RN_BB_GB_NORMAL,
                                         RN_BB_DEPTH};
     uint32_t p = rn_graph_add_pass(g, "gbuffer", record, state);
+    f->pass = p;
     gbuffer_data *d = rn_graph_pass_data(g, p, sizeof *d);
     if (!d) return RN_ERR_INTERNAL;
     /* At 4x the colour targets are not cleared (only depth): every reader of a sample that no
@@ -202,13 +228,33 @@ static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
     return RN_OK;
 }
 
-static void destroy(rn_renderer *r, void *state) { rn_pass_state_by_samples_destroy(r, state); }
+/* The sub-frame's fragment-shader invocations into rn_frame (summed over sub-frames). */
+static rn_status finish(void *state, void *frame, rn_frame_ctx *fc) {
+    gbuffer_state *s = state;
+    const gbuffer_frame *f = frame;
+    if (!s->stats || f->pass == RN_GRAPH_NONE || !rn_graph_pass_kept(fc->graph, f->pass))
+        return RN_OK;
+    uint64_t v = 0;
+    RN_VK(&fc->r->ctx,
+          vkGetQueryPoolResults(fc->r->ctx.device, s->stats, 0, 1, sizeof v, &v, sizeof v,
+                                VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
+    fc->out->gbuffer_invocations += v;
+    return RN_OK;
+}
+
+static void destroy(rn_renderer *r, void *state) {
+    gbuffer_state *s = state;
+    if (s && s->stats) vkDestroyQueryPool(r->ctx.device, s->stats, NULL);
+    rn_pass_state_by_samples_destroy(r, state);
+}
 
 const rn_pass_desc rn_pass_gbuffer = {
     .name = "gbuffer",
     .writes = RN_BB_BIT(GB_ALBEDO) | RN_BB_BIT(GB_SPEC) | RN_BB_BIT(GB_NORMAL) | RN_BB_BIT(DEPTH) |
               RN_BB_BIT(DEPTH_RESOLVED) | RN_BB_BIT(NORMAL_RESOLVED) | RN_BB_BIT(ALBEDO_RESOLVED),
+    .frame_size = sizeof(gbuffer_frame),
     .create = create,
     .declare = declare,
+    .finish = finish,
     .destroy = destroy,
 };

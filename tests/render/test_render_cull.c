@@ -112,10 +112,28 @@ static void test_back_faces_culled(void) {
     rn_frame_release(&off);
 }
 
+/* The G-buffer shades little more than the street's visible surfaces: between two buildings of a
+ * row the side walls below the lower roof are not built (hidden, yet every fragment of them would
+ * be shaded at 4x on llvmpipe). Fragment-shader invocations per pixel of the street preset,
+ * where facades at grazing angles show those walls the most (lavapipe, which counts whole 4x4
+ * blocks: 3.56 with them trimmed, 4.26 drawn whole, at 320x180; a GPU counts fewer). */
+static void test_hidden_side_walls_not_drawn(void) {
+    rn_frame f;
+    nc_frame_params p;
+    if (!rt_render_q(&f, &p, "preset=street&width=%d&height=%d", W, H)) return;
+    double per_px = (double)f.gbuffer_invocations / ((double)W * H);
+    printf("street: G-buffer fragment-shader invocations %llu, %.2f per pixel\n",
+           (unsigned long long)f.gbuffer_invocations, per_px);
+    if (f.gbuffer_invocations) /* 0: no pipeline-statistics queries on this device */
+        NC_CHECKF(per_px < 3.9, "street: %.2f G-buffer fragments shaded per pixel", per_px);
+    rn_frame_release(&f);
+}
+
 int main(void) {
     rt_begin();
     RT_RUN(test_presets_unchanged);
     RT_RUN(test_half_street_culled);
     RT_RUN(test_back_faces_culled);
+    RT_RUN(test_hidden_side_walls_not_drawn);
     return rt_end();
 }
