@@ -65,6 +65,7 @@ struct rn_renderer {
     VkCommandBuffer cmd;
     VkQueryPool timestamps;
     uint32_t record_errors; /* broken invariants met while recording (rn_attachment_ops) */
+    /* the switches of rn.h: rn_renderer_reset_device keeps each of them (add new ones there) */
     bool msaa_reference;
     bool light_cull_off; /* rn_renderer_set_light_cull: every tile keeps every light */
     bool lod_off;        /* rn_renderer_set_lod: every mesh at its finest level */

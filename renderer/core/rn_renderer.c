@@ -211,7 +211,7 @@ rn_status rn_renderer_reset_device(rn_renderer *r) {
     char device[sizeof r->desc_device];
     memcpy(device, r->desc_device, sizeof device);
     bool msaa_reference = r->msaa_reference, light_cull_off = r->light_cull_off,
-         lod_off = r->lod_off;
+         lod_off = r->lod_off, mesh_cull_off = r->mesh_cull_off;
     const atomic_bool *cancel = r->cancel;
     uint64_t frame_index = r->frame_index, transients_created = r->transients_created;
     uint32_t resets = r->device_resets, validation_errors = r->ctx.validation_errors;
@@ -223,6 +223,7 @@ rn_status rn_renderer_reset_device(rn_renderer *r) {
     r->msaa_reference = msaa_reference;
     r->light_cull_off = light_cull_off;
     r->lod_off = lod_off;
+    r->mesh_cull_off = mesh_cull_off;
     r->cancel = cancel;
     r->frame_index = frame_index;
     r->transients_created = transients_created;
