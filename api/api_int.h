@@ -43,6 +43,8 @@ typedef enum api_fid {
     F_ANIMATE,
     F_FPS,
     F_BOKEH_ROT,
+    F_REFINE,
+    F_MIN_SCALE,
     F_COUNT
 } api_fid;
 

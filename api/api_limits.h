@@ -37,6 +37,12 @@
 #define API_FPS_MIN 1
 #define API_FPS_MAX 60
 #define API_FPS_DEFAULT 10
+#define API_REFINE_MIN 1
+#define API_REFINE_MAX 256
+#define API_REFINE_DEFAULT 16
+#define API_MIN_SCALE_MIN 0.25
+#define API_MIN_SCALE_MAX 1.0
+#define API_MIN_SCALE_DEFAULT 0.25
 
 #define API_BODY_MAX (64 * 1024) /* request body limit: 413 above */
 #define API_VALUE_MAX 256        /* longest accepted single query value */

@@ -144,6 +144,10 @@ static cJSON *frame_query_params(void) {
            typed("boolean", NULL));
     qparam(l, "fps", "sessions: stream frame rate while animating",
            num_schema("integer", API_FPS_MIN, API_FPS_MAX, API_FPS_DEFAULT, true));
+    qparam(l, "refine", "sessions: jittered sub-frames the stream converges to once still",
+           num_schema("integer", API_REFINE_MIN, API_REFINE_MAX, API_REFINE_DEFAULT, true));
+    qparam(l, "min_scale", "sessions: smallest internal render scale the stream may drop to",
+           num_schema("number", API_MIN_SCALE_MIN, API_MIN_SCALE_MAX, API_MIN_SCALE_DEFAULT, true));
     return l;
 }
 
@@ -212,6 +216,14 @@ static cJSON *frame_params_schema(void) {
     cJSON_AddItemToObject(pr, "animate", typed("boolean", NULL));
     cJSON_AddItemToObject(pr, "fps",
                           num_schema("integer", API_FPS_MIN, API_FPS_MAX, API_FPS_DEFAULT, true));
+    cJSON *sm = closed_object(), *sp = cJSON_AddObjectToObject(sm, "properties");
+    cJSON_AddItemToObject(
+        sp, "refine",
+        num_schema("integer", API_REFINE_MIN, API_REFINE_MAX, API_REFINE_DEFAULT, true));
+    cJSON_AddItemToObject(
+        sp, "min_scale",
+        num_schema("number", API_MIN_SCALE_MIN, API_MIN_SCALE_MAX, API_MIN_SCALE_DEFAULT, true));
+    cJSON_AddItemToObject(pr, "stream", sm);
     return s;
 }
 
@@ -421,7 +433,8 @@ static cJSON *build(void) {
     p = cJSON_AddObjectToObject(paths, "/v1/sessions/{id}/stream");
     cJSON_AddItemToObject(p, "parameters", id_param());
     o = op(p, "get", "getSessionStream",
-           "MJPEG stream: a part per parameter change, and at fps while animating");
+           "MJPEG stream: parts at an adaptive scale while parameters change (at fps while "
+           "animating), then refined up to refine sub-frames once they are still");
     r = cJSON_AddObjectToObject(o, "responses");
     response(r, "200", "JPEG parts", content("multipart/x-mixed-replace", typed("string", NULL)));
     problem(r, "404", "no such session");

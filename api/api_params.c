@@ -57,6 +57,10 @@ const api_field api_fields[F_COUNT] = {
     [F_BOKEH_ROT] = {"bokeh_rotation", "lens.bokeh_rotation", K_NUM,
                      RANGE(API_BOKEH_ROTATION_MIN, API_BOKEH_ROTATION_MAX),
                      MEMBER(bokeh_rotation_deg)},
+    [F_REFINE] = {"refine", "stream.refine", K_INT, RANGE(API_REFINE_MIN, API_REFINE_MAX),
+                  MEMBER(refine)},
+    [F_MIN_SCALE] = {"min_scale", "stream.min_scale", K_NUM,
+                     RANGE(API_MIN_SCALE_MIN, API_MIN_SCALE_MAX), MEMBER(min_scale)},
 };
 
 /* K_ENUM and K_BOKEH values are read and written as int32_t: the enums must be that size. */
@@ -185,6 +189,8 @@ void api_params_defaults(nc_frame_params *p) {
     p->exr_layers = NC_LAYER_ALL;
     p->animate = false;
     p->fps = API_FPS_DEFAULT;
+    p->refine = API_REFINE_DEFAULT;
+    p->min_scale = API_MIN_SCALE_DEFAULT;
 }
 
 /* ---------------------------------------------------------------- small helpers */

@@ -119,8 +119,10 @@ typedef struct nc_frame_params {
     nc_exr_compression exr_compression;
     uint32_t exr_layers; /* NC_LAYER_* mask */
 
-    bool animate; /* sessions only */
-    int32_t fps;  /* sessions only */
+    bool animate;     /* sessions only */
+    int32_t fps;      /* sessions only */
+    int32_t refine;   /* sessions only: sub-frames the stream converges to when still */
+    double min_scale; /* sessions only: smallest internal stream render scale */
 } nc_frame_params;
 
 /* Names, indexed by the enums above. */

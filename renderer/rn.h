@@ -81,6 +81,14 @@ void rn_renderer_destroy(rn_renderer *r);
  * On failure *out is zeroed. Returns RN_ERR_DEVICE_LOST forever once the device is lost. */
 rn_status rn_render(rn_renderer *r, const nc_frame_params *p, rn_frame *out);
 void rn_frame_release(rn_frame *f);
+/* Progressive accumulation (the stream's refinement): renders sub-frames [first, last) of the
+ * accumulate = N sequence of p (N = p->accumulate, 1 <= last <= N) into the same running
+ * accumulation rn_render uses, and outputs the mean of sub-frames [0, last). It continues the
+ * accumulation the previous call left when that call rendered [.., first) of the same parameters
+ * and nothing overwrote it since (any other accumulated frame or a cache drop does); otherwise it
+ * renders [0, last) now. With last = N the frame equals rn_render(p) exactly. Render thread. */
+rn_status rn_render_progressive(rn_renderer *r, const nc_frame_params *p, uint32_t first,
+                                uint32_t last, rn_frame *out);
 /* Cancellation: while *flag is true, rn_render stops at its next sub-frame boundary (before each
  * sub-frame is recorded, the first one included) and answers RN_ERR_CANCELLED with *out zeroed;
  * work already submitted to the device always completes first, so the renderer stays

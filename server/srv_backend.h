@@ -40,6 +40,11 @@ typedef struct srv_backend {
     /* Once, right after open: render stops at its next sub-frame with RN_ERR_CANCELLED while
      * *flag is true (rn_renderer_set_cancel). May be NULL: renders then always run to the end. */
     void (*set_cancel)(void *impl, const atomic_bool *flag);
+    /* A progressive step (rn_render_progressive): sub-frames [first, last) of p's accumulate
+     * sequence, the mean of [0, last) out. May be NULL: the queue then renders p->accumulate =
+     * last in full. */
+    rn_status (*render_progressive)(void *impl, const nc_frame_params *p, uint32_t first,
+                                    uint32_t last, rn_frame *out);
 } srv_backend;
 
 /* Opens a backend on the calling thread (the render thread) and fills *out. */

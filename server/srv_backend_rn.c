@@ -31,6 +31,11 @@ static rn_status b_encode(void *impl, const nc_frame_params *p, const rn_frame *
     return rn_frame_encode(impl, p, f, out, len, NULL);
 }
 
+static rn_status b_render_progressive(void *impl, const nc_frame_params *p, uint32_t first,
+                                      uint32_t last, rn_frame *out) {
+    return rn_render_progressive(impl, p, first, last, out);
+}
+
 static void b_set_cancel(void *impl, const atomic_bool *flag) {
     rn_renderer_set_cancel(impl, flag);
 }
@@ -63,6 +68,7 @@ rn_status srv_backend_rn_open(const srv_backend_desc *desc, srv_backend *out) {
         .trim = b_trim,
         .encode = b_encode,
         .set_cancel = b_set_cancel,
+        .render_progressive = b_render_progressive,
     };
     return RN_OK;
 }

@@ -177,7 +177,14 @@ static void *render_main(void *arg) {
 
         job->t_render_start = srv_now_ms();
         if (q->backend_open) {
-            job->status = q->backend.render(q->backend.impl, &job->params, &job->frame);
+            if (job->sub_last && q->backend.render_progressive)
+                job->status = q->backend.render_progressive(
+                    q->backend.impl, &job->params, job->sub_first, job->sub_last, &job->frame);
+            else if (job->sub_last) {
+                nc_frame_params whole = job->params;
+                whole.accumulate = (int32_t)job->sub_last;
+                job->status = q->backend.render(q->backend.impl, &whole, &job->frame);
+            } else job->status = q->backend.render(q->backend.impl, &job->params, &job->frame);
             if (job->status != RN_OK) memset(&job->frame, 0, sizeof job->frame);
             if (q->backend.device_lost && q->backend.device_lost(q->backend.impl)) {
                 pthread_mutex_lock(&q->mu);
@@ -355,6 +362,8 @@ int srv_queue_submit(srv_queue *q, srv_job *job) {
     job->t_submit = srv_now_ms();
     job->next = NULL;
     job->cost = srv_job_cost(&job->params);
+    if (job->sub_last > job->sub_first) /* a progressive step costs only its own sub-frames */
+        job->cost = job->cost / (uint64_t)job->params.accumulate * (job->sub_last - job->sub_first);
     job->large = job->cost > q->desc.small_cost;
     int c = job->large ? 1 : 0;
     if (q->rtail[c]) q->rtail[c]->next = job;

@@ -32,6 +32,9 @@ struct srv_job {
     char rid[24]; /* request id, for logs */
     srv_job_done_fn done;
     void *user;
+    /* A progressive step (srv_backend.render_progressive) when sub_last > 0: sub-frames
+     * [sub_first, sub_last) of params' accumulate sequence. 0 = an ordinary render. */
+    uint32_t sub_first, sub_last;
 
     /* filled by the queue */
     srv_queue *queue;

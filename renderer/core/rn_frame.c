@@ -183,7 +183,7 @@ static rn_status render_sub_frame(rn_renderer *r, rn_frame_ctx *fc, double *cpu_
     double c0 = rn_now_ms();
     for (uint32_t k = 0; k < RN_BB_COUNT; k++) fc->bb[k] = RN_GRAPH_NONE;
     fc->bb_set_mask = 0;
-    fc->last_sub_frame = fc->sub_frame + 1 == fc->sub_frames;
+    fc->last_sub_frame = fc->sub_frame + 1 == fc->sub_end;
     rn_graph_reset(g);
     rn_graph_set_frame_size(g, fc->width, fc->height);
     fill_frame_ubo(r, fc, fc->sub_frame);
@@ -229,7 +229,9 @@ static rn_status render_sub_frame(rn_renderer *r, rn_frame_ctx *fc, double *cpu_
     return run_passes(r, fc, STEP_FINISH);
 }
 
-rn_status rn_render(rn_renderer *r, const nc_frame_params *p, rn_frame *out) {
+/* Sub-frames [first, last) of p's accumulate sequence; the outputs show the mean of [0, last). */
+static rn_status render_range(rn_renderer *r, const nc_frame_params *p, uint32_t first,
+                              uint32_t last, rn_frame *out) {
     memset(out, 0, sizeof *out);
     if (!r || !p) return RN_ERR_INVALID;
     if (r->ctx.device_lost) return RN_ERR_DEVICE_LOST;
@@ -259,6 +261,7 @@ rn_status rn_render(rn_renderer *r, const nc_frame_params *p, rn_frame *out) {
         .samples = msaa ? VK_SAMPLE_COUNT_4_BIT : VK_SAMPLE_COUNT_1_BIT,
         .effects = p->effects & r->implemented,
         .sub_frames = (uint32_t)p->accumulate,
+        .sub_end = last,
         .graph = &r->graph,
     };
     rn_camera_setup(&fc.cam, &r->scenes[p->scene].cpu, p, fc.width, fc.height);
@@ -271,7 +274,7 @@ rn_status rn_render(rn_renderer *r, const nc_frame_params *p, rn_frame *out) {
     r->last_time_count = 0;
     double cpu_ms = 0, gpu_wall = 0;
     st = run_passes(r, &fc, STEP_PREPARE);
-    for (uint32_t sub = 0; st == RN_OK && sub < fc.sub_frames; sub++) {
+    for (uint32_t sub = first; st == RN_OK && sub < last; sub++) {
         /* between sub-frames the device is idle and nothing is half-recorded: the one place a
          * frame can stop early and leave every cache valid for the next */
         if (r->cancel && atomic_load(r->cancel)) {
@@ -308,6 +311,29 @@ rn_status rn_render(rn_renderer *r, const nc_frame_params *p, rn_frame *out) {
     out->focal_length_mm = fc.cam.focal_mm;
     rn_gpu_scene_report(&r->scenes[p->scene], fc.effects, out);
     return RN_OK;
+}
+
+rn_status rn_render(rn_renderer *r, const nc_frame_params *p, rn_frame *out) {
+    if (r && p && p->accumulate > 1) r->accum_done = 0; /* its sub-frames overwrite the image */
+    return render_range(r, p, 0, p ? (uint32_t)p->accumulate : 0, out);
+}
+
+rn_status rn_render_progressive(rn_renderer *r, const nc_frame_params *p, uint32_t first,
+                                uint32_t last, rn_frame *out) {
+    memset(out, 0, sizeof *out);
+    if (!r || !p || last == 0 || first >= last || last > (uint32_t)p->accumulate)
+        return RN_ERR_INVALID;
+    char key[sizeof r->accum_key];
+    if (api_params_canonical(p, key, sizeof key) < 0) return RN_ERR_INVALID;
+    /* nothing to continue from (another frame used the image): the whole prefix, in one go */
+    if (first > 0 && (r->accum_done != first || strcmp(key, r->accum_key) != 0)) first = 0;
+    r->accum_done = 0;
+    rn_status st = render_range(r, p, first, last, out);
+    if (st == RN_OK && p->accumulate > 1) {
+        r->accum_done = last;
+        memcpy(r->accum_key, key, sizeof key);
+    }
+    return st;
 }
 
 void rn_renderer_set_cancel(rn_renderer *r, const atomic_bool *flag) {

@@ -69,7 +69,10 @@ typedef struct rn_frame_ctx {
     VkSampleCountFlagBits samples;
     uint32_t effects; /* effective: requested & implemented */
     uint32_t sub_frame, sub_frames;
-    bool last_sub_frame;    /* sub_frame + 1 == sub_frames: the one the outputs come from */
+    /* sub-frames in the mean this call shows: sub_frames, or fewer for a progressive step
+     * (rn_render_progressive), whose last sub-frame then gives the outputs */
+    uint32_t sub_end;
+    bool last_sub_frame;    /* sub_frame + 1 == sub_end: the one the outputs come from */
     rn_res bb[RN_BB_COUNT]; /* the blackboard (RN_GRAPH_NONE = not declared this sub-frame) */
     rn_graph *graph;
     VkBuffer frame_ubo;

@@ -66,6 +66,11 @@ struct rn_renderer {
     bool lod_off;        /* rn_renderer_set_lod: every mesh at its finest level */
     uint32_t ts_capacity;
     const atomic_bool *cancel; /* rn_renderer_set_cancel: checked between sub-frames */
+    /* What the accumulation image holds for rn_render_progressive to continue: the first
+     * accum_done sub-frames of the frame whose canonical parameters are accum_key (0 = nothing
+     * usable: another accumulated frame or a cache drop overwrote it). */
+    uint32_t accum_done;
+    char accum_key[1024];
 
     /* per-pass timing of the last executed graph */
     rn_pass_time last_times[RN_MAX_PASSES];

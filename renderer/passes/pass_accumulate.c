@@ -1,6 +1,9 @@
 /* pass_accumulate.c — accumulate=N: adds each jittered sub-frame's HDR image into a persistent
  * RGBA32F accumulation image (weight 1/N, fixed order), this pass's, kept across frames of the
- * same size. Declares nothing when N = 1. */
+ * same size. Declares nothing when N = 1. A progressive step (rn_render_progressive) that stops
+ * after k < N sub-frames keeps the accumulation as it is and hands the passes after it the mean
+ * so far, accumulation x N / k, in a transient image; the step that reaches N reads the
+ * accumulation itself, as accumulate=N does. */
 #include "rn_pass_util.h"
 #include "nc_shaders_all.h"
 
@@ -12,6 +15,8 @@ typedef struct accum_state {
 
 typedef struct accum_data {
     rn_res in, out;
+    rn_res mean;      /* progressive step: the mean so far; RN_GRAPH_NONE otherwise */
+    float mean_scale; /* N / k for the mean image */
 } accum_data;
 
 static rn_status create(rn_renderer *r, void **state) {
@@ -19,8 +24,10 @@ static rn_status create(rn_renderer *r, void **state) {
         .name = "accumulate",
         .cs = RN_SPV(spv_accumulate_comp),
         .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_COMPUTE_BIT),
+                     RN_B_STORAGE_IMG(VK_SHADER_STAGE_COMPUTE_BIT),
                      RN_B_STORAGE_IMG(VK_SHADER_STAGE_COMPUTE_BIT)},
-        .binding_count = 3,
+        .binding_count = 4,
+        .push_size = 16,
     };
     return rn_pass_state_with_pipeline(r, sizeof(accum_state), &d, state);
 }
@@ -31,10 +38,15 @@ static void record(const rn_record_ctx *rc, void *state, void *data) {
     const rn_frame_ctx *fc = rc->fc;
     rn_renderer *r = rc->r;
     vkCmdBindPipeline(rc->cmd, VK_PIPELINE_BIND_POINT_COMPUTE, s->pipe.pipeline);
-    rn_write w[3] = {rn_write_frame(fc),
+    /* without a mean image binding 3 is the accumulation again, never written (scale 0) */
+    rn_res mean = d->mean != RN_GRAPH_NONE ? d->mean : d->out;
+    rn_write w[4] = {rn_write_frame(fc),
                      rn_write_sampled(1, rn_graph_vk_image(r, d->in), r->samp_nearest_clamp),
-                     rn_write_storage_image(2, rn_graph_vk_image(r, d->out))};
-    rn_push_descriptors(rc->cmd, &s->pipe, w, 3);
+                     rn_write_storage_image(2, rn_graph_vk_image(r, d->out)),
+                     rn_write_storage_image(3, rn_graph_vk_image(r, mean))};
+    rn_push_descriptors(rc->cmd, &s->pipe, w, 4);
+    float pc[4] = {d->mean != RN_GRAPH_NONE ? d->mean_scale : 0.f, 0, 0, 0};
+    vkCmdPushConstants(rc->cmd, s->pipe.layout, VK_SHADER_STAGE_ALL, 0, sizeof pc, pc);
     const uint32_t gr = NC_GPU_ACCUM_GROUP;
     vkCmdDispatch(rc->cmd, (fc->width + gr - 1) / gr, (fc->height + gr - 1) / gr, 1);
 }
@@ -46,6 +58,7 @@ static rn_status prepare(void *state, void *frame, rn_frame_ctx *fc) {
     if (s->accum.image && s->accum.desc.width == fc->width && s->accum.desc.height == fc->height)
         return RN_OK;
     rn_image_destroy(&fc->r->ctx, &s->accum);
+    fc->r->accum_done = 0;
     rn_image_desc d = {
         .format = VK_FORMAT_R32G32B32A32_SFLOAT, .width = fc->width, .height = fc->height};
     s->layout = VK_IMAGE_LAYOUT_UNDEFINED;
@@ -69,7 +82,15 @@ static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
     rn_graph_read(g, p, d->in, RN_ACCESS_SAMPLED_COMPUTE);
     d->out =
         rn_graph_write(g, p, acc, fc->sub_frame ? RN_ACCESS_STORAGE_RW : RN_ACCESS_STORAGE_WRITE);
-    if (!fc->last_sub_frame)
+    d->mean = RN_GRAPH_NONE;
+    if (fc->last_sub_frame && fc->sub_end < fc->sub_frames) { /* a progressive step's last */
+        rn_graph_output(g, d->out); /* the accumulation goes on in the next step */
+        rn_image_desc md = {.format = VK_FORMAT_R32G32B32A32_SFLOAT, .rel = RN_SIZE_FULL};
+        d->mean = rn_graph_write(g, p, rn_graph_create_image(g, "accumulated mean", &md),
+                                 RN_ACCESS_STORAGE_WRITE);
+        d->mean_scale = (float)fc->sub_frames / (float)fc->sub_end;
+        rn_bb_set(fc, RN_BB_HDR, d->mean);
+    } else if (!fc->last_sub_frame)
         rn_graph_output(g, d->out); /* intermediate sub-frame: the accumulation is the product */
     else rn_bb_set(fc, RN_BB_HDR, d->out); /* last: everything after reads the mean */
     return RN_OK;
@@ -86,6 +107,7 @@ static void drop_caches(rn_renderer *r, void *state) {
     accum_state *s = state;
     rn_image_destroy(&r->ctx, &s->accum);
     s->layout = VK_IMAGE_LAYOUT_UNDEFINED;
+    r->accum_done = 0; /* nothing left for a progressive step to continue */
 }
 
 static void destroy(rn_renderer *r, void *state) {

@@ -224,6 +224,8 @@ static void test_bounds(void) {
         {"accumulate", "1", "256", "0", "257"},
         {"quality", "1", "100", "0", "101"},
         {"fps", "1", "60", "0", "61"},
+        {"refine", "1", "256", "0", "257"},
+        {"min_scale", "0.25", "1", "0.2", "1.01"},
     };
     char s[128];
     for (size_t i = 0; i < sizeof b / sizeof b[0]; i++) {
@@ -716,6 +718,9 @@ static void test_json_422(void) {
     JREJECT("{\"animate\": \"true\"}", 422, "animate", "true or false");
     JREJECT("{\"animate\": 1}", 422, "animate", NULL);
     JREJECT("{\"fps\": 0}", 422, "fps", NULL);
+    JREJECT("{\"stream\": {\"refine\": 0}}", 422, "stream.refine", NULL);
+    JREJECT("{\"stream\": {\"min_scale\": 0.1}}", 422, "stream.min_scale", NULL);
+    JREJECT("{\"stream\": {\"refine\": \"x\"}}", 422, "stream.refine", NULL);
     JREJECT("{\"fov\": 30}", 422, "fov", "unknown"); /* query names are not JSON names */
     JREJECT("{\"width\": 100, \"width\": 200}", 422, "width", "twice");
     JREJECT("{\"camera\": {}, \"camera\": {}}", 422, "camera", "twice");
@@ -888,6 +893,8 @@ static void random_params(nc_frame_params *p) {
     if (rnd() & 1) p->exr_layers = 1 + rnd() % NC_LAYER_ALL;
     if (rnd() & 1) p->animate = true;
     if (rnd() & 1) p->fps = API_FPS_MIN + (int32_t)(rnd() % 60);
+    if (rnd() & 1) p->refine = API_REFINE_MIN + (int32_t)(rnd() % 256);
+    if (rnd() & 1) p->min_scale = rnd_in(API_MIN_SCALE_MIN, API_MIN_SCALE_MAX);
 }
 
 static void test_canonical_examples(void) {
@@ -1172,10 +1179,11 @@ static void test_openapi(void) {
     cJSON *params = cJSON_GetObjectItem(
         cJSON_GetObjectItem(cJSON_GetObjectItem(paths, "/v1/frame"), "get"), "parameters");
     const char *names[] = {
-        "width",  "height",  "scene",   "preset",       "cam_pos",         "cam_target",
-        "fov",    "focus",   "fstop",   "focal_length", "bokeh",           "bokeh_rotation",
-        "ev100",  "effects", "time",    "seed",         "accumulate",      "view",
-        "format", "quality", "animate", "fps",          "exr_compression", "layers"};
+        "width",  "height",   "scene",   "preset",       "cam_pos",         "cam_target",
+        "fov",    "focus",    "fstop",   "focal_length", "bokeh",           "bokeh_rotation",
+        "ev100",  "effects",  "time",    "seed",         "accumulate",      "view",
+        "format", "quality",  "animate", "fps",          "exr_compression", "layers",
+        "refine", "min_scale"};
     for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
         cJSON *p = find_param(params, names[i]);
         NC_CHECKF(p && cJSON_GetObjectItem(p, "schema"), "parameter %s", names[i]);
@@ -1286,6 +1294,8 @@ static const struct member {
     MEM(exr_layers),
     MEM(animate),
     MEM(fps),
+    MEM(refine),
+    MEM(min_scale),
 };
 #define N_MEMBERS ((int)(sizeof members / sizeof members[0]))
 
@@ -1325,6 +1335,7 @@ static void all_changed(nc_frame_params *p) {
     p->view = NC_VIEW_DEPTH, p->format = NC_FORMAT_EXR, p->quality = 50;
     p->exr_compression = NC_EXR_PIZ, p->exr_layers = NC_LAYER_Z | NC_LAYER_N;
     p->animate = true, p->fps = 30;
+    p->refine = 4, p->min_scale = 0.5;
 }
 
 /* Field f's members equal in a and b, byte for byte. */
@@ -1512,30 +1523,32 @@ static void test_to_json_bytes(void) {
     api_params_defaults(&p);
     char *js = api_params_to_json(&p);
     NC_REQUIRE(js);
-    NC_CHECKF(strcmp(js,
-                     "{\"width\":1280,\"height\":720,\"scene\":\"street\",\"camera\":{\"preset\":"
-                     "\"closeup\",\"position\":null,\"target\":null,\"fov\":null},\"lens\":{"
-                     "\"focus_distance\":null,\"f_stop\":2.8,\"focal_length_mm\":null,\"bokeh\":"
-                     "\"hexagon\",\"bokeh_rotation\":0},\"exposure\":{\"ev100\":null},\"effects\":{"
-                     "\"tessellation\":true,\"hair\":true,\"msaa\":true,\"sss\":true,\"shadows\":"
-                     "true,\"ibl\":true,\"planar_reflections\":true,\"billboard_reflections\":true,"
-                     "\"reflection_shadows\":true,\"wet\":true,\"rain\":true,\"dof\":true,"
-                     "\"tonemap\":true},\"time\":0,\"seed\":0,\"accumulate\":1,\"output\":{"
-                     "\"view\":\"final\",\"format\":\"png\",\"quality\":85,\"exr_compression\":"
-                     "\"zip\",\"layers\":[\"rgba\",\"z\",\"n\",\"albedo\",\"coc\"]},"
-                     "\"animate\":false,\"fps\":10}") == 0,
-              "to_json of the defaults: %s", js);
+    NC_CHECKF(
+        strcmp(js,
+               "{\"width\":1280,\"height\":720,\"scene\":\"street\",\"camera\":{\"preset\":"
+               "\"closeup\",\"position\":null,\"target\":null,\"fov\":null},\"lens\":{"
+               "\"focus_distance\":null,\"f_stop\":2.8,\"focal_length_mm\":null,\"bokeh\":"
+               "\"hexagon\",\"bokeh_rotation\":0},\"exposure\":{\"ev100\":null},\"effects\":{"
+               "\"tessellation\":true,\"hair\":true,\"msaa\":true,\"sss\":true,\"shadows\":"
+               "true,\"ibl\":true,\"planar_reflections\":true,\"billboard_reflections\":true,"
+               "\"reflection_shadows\":true,\"wet\":true,\"rain\":true,\"dof\":true,"
+               "\"tonemap\":true},\"time\":0,\"seed\":0,\"accumulate\":1,\"output\":{"
+               "\"view\":\"final\",\"format\":\"png\",\"quality\":85,\"exr_compression\":"
+               "\"zip\",\"layers\":[\"rgba\",\"z\",\"n\",\"albedo\",\"coc\"]},"
+               "\"animate\":false,\"fps\":10,\"stream\":{\"refine\":16,\"min_scale\":0.25}}") == 0,
+        "to_json of the defaults: %s", js);
     free(js);
     all_changed(&p);
     js = api_params_to_json(&p);
     NC_REQUIRE(js);
-    NC_CHECKF(strstr(js, "\"camera\":{\"preset\":\"puddle\",\"position\":[1,2,3],\"target\":"
-                         "[4,5,6],\"fov\":40}") &&
-                  strstr(js, "\"bokeh\":\"blades:7\",\"bokeh_rotation\":45}") &&
-                  strstr(js, "\"exposure\":{\"ev100\":\"auto\"}") &&
-                  strstr(js, "\"seed\":4000000000") && strstr(js, "\"layers\":[\"z\",\"n\"]") &&
-                  strstr(js, "\"animate\":true,\"fps\":30}"),
-              "to_json of all_changed: %s", js);
+    NC_CHECKF(
+        strstr(js, "\"camera\":{\"preset\":\"puddle\",\"position\":[1,2,3],\"target\":"
+                   "[4,5,6],\"fov\":40}") &&
+            strstr(js, "\"bokeh\":\"blades:7\",\"bokeh_rotation\":45}") &&
+            strstr(js, "\"exposure\":{\"ev100\":\"auto\"}") && strstr(js, "\"seed\":4000000000") &&
+            strstr(js, "\"layers\":[\"z\",\"n\"]") &&
+            strstr(js, "\"animate\":true,\"fps\":30,\"stream\":{\"refine\":4,\"min_scale\":0.5}}"),
+        "to_json of all_changed: %s", js);
     free(js);
 }
 
