@@ -18,7 +18,7 @@ if(NOT MHD_FOUND)
 endif()
 # Compiled whether or not the renderer links yet: the server needs only the renderer's headers.
 add_library(nc_server OBJECT srv_main.c srv_http.c srv_router.c srv_frame.c srv_sessions.c
-            srv_stream.c srv_metrics.c srv_backend_rn.c ${NC_WEB_C})
+            srv_stream.c srv_scale.c srv_metrics.c srv_backend_rn.c ${NC_WEB_C})
 target_include_directories(nc_server PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(nc_server PRIVATE nc_api rn_status PkgConfig::MHD PkgConfig::CJSON Vulkan::Headers
                       Threads::Threads)
