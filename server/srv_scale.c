@@ -3,6 +3,8 @@
 #include "srv_scale.h"
 
 #include <math.h>
+#include <stdlib.h>
+#include <string.h>
 
 const double srv_scale_levels[SRV_SCALE_LEVELS] = {1.0, 0.75, 0.5, 0.35, 0.25};
 
@@ -75,15 +77,16 @@ bool srv_scale_update(srv_scale *c, double render_ms, double budget_ms) {
             move_to(c, to);
             if (failed_climb) { /* the climb did not hold: back off before trying again */
                 c->hold = c->climb_wait;
-                c->climb_wait = c->climb_wait * 2 > CLIMB_WAIT_MAX ? CLIMB_WAIT_MAX
-                                                                   : c->climb_wait * 2;
+                c->climb_wait =
+                    c->climb_wait * 2 > CLIMB_WAIT_MAX ? CLIMB_WAIT_MAX : c->climb_wait * 2;
             }
             return true;
         }
         return false;
     }
     c->over = 0;
-    if (c->level > 0 && c->hold == 0 && predict(c, c->level - 1) < budget_ms * SRV_SCALE_HEADROOM_UP) {
+    if (c->level > 0 && c->hold == 0 &&
+        predict(c, c->level - 1) < budget_ms * SRV_SCALE_HEADROOM_UP) {
         if (++c->room >= SRV_SCALE_UP_PARTS) {
             move_to(c, c->level - 1);
             return true;
@@ -98,4 +101,73 @@ void srv_scale_size(double s, int w, int h, int min_w, int min_h, int *rw, int *
     if (b < min_h) b = min_h;
     *rw = a > w ? w : a;
     *rh = b > h ? h : b;
+}
+
+/* Catmull-Rom (B = 0, C = 0.5) weights of the 4 taps around t in [0, 1). */
+static void cr_weights(double t, float w[4]) {
+    double t2 = t * t, t3 = t2 * t;
+    w[0] = (float)(-0.5 * t3 + t2 - 0.5 * t);
+    w[1] = (float)(1.5 * t3 - 2.5 * t2 + 1.0);
+    w[2] = (float)(-1.5 * t3 + 2.0 * t2 + 0.5 * t);
+    w[3] = (float)(0.5 * t3 - 0.5 * t2);
+}
+
+/* For each of n outputs over m inputs: the first tap's index (clamped per tap below) and weights.
+ */
+static void taps(int n, int m, int *first, float *w) {
+    for (int i = 0; i < n; i++) {
+        double c = (i + 0.5) * (double)m / n - 0.5;
+        double f = floor(c);
+        first[i] = (int)f - 1;
+        cr_weights(c - f, w + 4 * i);
+    }
+}
+
+static int clampi(int v, int lo, int hi) { return v < lo ? lo : v > hi ? hi : v; }
+
+void srv_upscale_rgba8(const unsigned char *src, int sw, int sh, unsigned char *dst, int dw,
+                       int dh) {
+    int *fx = malloc(sizeof(int) * (size_t)dw), *fy = malloc(sizeof(int) * (size_t)dh);
+    float *wx = malloc(sizeof(float) * 4 * (size_t)dw),
+          *wy = malloc(sizeof(float) * 4 * (size_t)dh);
+    float *rows = malloc(sizeof(float) * 4 * (size_t)dw * (size_t)sh); /* horizontal pass */
+    if (!fx || !fy || !wx || !wy || !rows) {
+        /* no memory for the filter: nearest, still the right size */
+        for (int y = 0; y < dh; y++)
+            for (int x = 0; x < dw; x++)
+                memcpy(dst + ((size_t)y * dw + x) * 4,
+                       src + ((size_t)(y * sh / dh) * sw + (size_t)(x * sw / dw)) * 4, 4);
+        goto done;
+    }
+    taps(dw, sw, fx, wx);
+    taps(dh, sh, fy, wy);
+    for (int y = 0; y < sh; y++) {
+        const unsigned char *s = src + (size_t)y * sw * 4;
+        float *o = rows + (size_t)y * dw * 4;
+        for (int x = 0; x < dw; x++) {
+            float acc[4] = {0, 0, 0, 0};
+            for (int k = 0; k < 4; k++) {
+                const unsigned char *px = s + (size_t)clampi(fx[x] + k, 0, sw - 1) * 4;
+                float wk = wx[4 * x + k];
+                for (int c = 0; c < 4; c++) acc[c] += wk * px[c];
+            }
+            memcpy(o + (size_t)x * 4, acc, sizeof acc);
+        }
+    }
+    for (int y = 0; y < dh; y++) {
+        const float *r[4];
+        for (int k = 0; k < 4; k++) r[k] = rows + (size_t)clampi(fy[y] + k, 0, sh - 1) * dw * 4;
+        const float *w = wy + 4 * y;
+        unsigned char *o = dst + (size_t)y * dw * 4;
+        for (int i = 0; i < dw * 4; i++) {
+            float v = w[0] * r[0][i] + w[1] * r[1][i] + w[2] * r[2][i] + w[3] * r[3][i];
+            o[i] = (unsigned char)(v <= 0 ? 0 : v >= 255 ? 255 : v + 0.5f);
+        }
+    }
+done:
+    free(fx);
+    free(fy);
+    free(wx);
+    free(wy);
+    free(rows);
 }

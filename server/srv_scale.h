@@ -24,10 +24,10 @@ extern const double srv_scale_levels[SRV_SCALE_LEVELS]; /* 1, 0.75, 0.5, 0.35, 0
 #define SRV_SCALE_HEADROOM_UP 0.8 /* room means the next scale predicted < budget x this */
 
 typedef struct srv_scale {
-    int level;     /* index into srv_scale_levels */
-    int min_level; /* the deepest level min_scale allows */
-    double ema_ms; /* smoothed render time at the current level (0 = none yet) */
-    int samples;   /* render times seen at the current level */
+    int level;      /* index into srv_scale_levels */
+    int min_level;  /* the deepest level min_scale allows */
+    double ema_ms;  /* smoothed render time at the current level (0 = none yet) */
+    int samples;    /* render times seen at the current level */
     int over, room; /* consecutive parts over budget / with room to climb */
     double phi;     /* fixed (scale-independent) fraction of the cost */
     int prev_level; /* the level before the last move (-1 = none) */
@@ -48,5 +48,11 @@ bool srv_scale_update(srv_scale *c, double render_ms, double budget_ms);
 /* Rendered size for a requested one at scale s: rounded to the nearest pixel, at least min_w x
  * min_h (the API's minimum) and never above the request. */
 void srv_scale_size(double s, int w, int h, int min_w, int min_h, int *rw, int *rh);
+
+/* Resample an sRGB RGBA8 image (sw x sh) to dw x dh with a separable Catmull-Rom filter (sharp,
+ * no ringing worth the name at the controller's ratios); edges clamp. For the stream's parts
+ * rendered under scale 1. */
+void srv_upscale_rgba8(const unsigned char *src, int sw, int sh, unsigned char *dst, int dw,
+                       int dh);
 
 #endif

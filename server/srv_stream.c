@@ -1,14 +1,29 @@
-/* srv_stream.c — the MJPEG stream of a session (multipart/x-mixed-replace). One scheduler thread
- * decides when a stream needs a part: its session changed, or `animate` is on and 1/fps passed,
- * and the stream has no rendered part waiting (so a reader that stops reading costs at most one
- * more render, and a stalled socket never blocks the render thread). Parts are JPEG-encoded on
- * the encode workers; each stream keeps only its latest part. The content reader runs on MHD
- * threads and parks the connection when it has nothing to send. Each part is followed at once by
- * the next boundary, so browsers (Chrome) show it without waiting for the next frame.
+/* srv_stream.c — the MJPEG streams of sessions (multipart/x-mixed-replace). Streams of one session
+ * with the same query form a group that shares every rendered frame: one render, one encode, the
+ * part handed to each stream. One scheduler thread decides when a group needs a part:
+ *   - while its parameters change (or `animate` is on, at fps), an interactive part at the scale
+ *     the group's srv_scale controller picks from the measured render times so that it keeps
+ *     `fps`, upscaled to the requested size for the JPEG (srv_upscale_rgba8, Catmull-Rom);
+ *   - once they have been still for STILL_MS (counted from when the stream first showed them),
+ *     the full-scale frame refined: part k shows the mean of k jittered sub-frames of accumulate
+ *     = `refine`, one progressive step of the renderer's own accumulation per part
+ *     (rn_render_progressive), the last equal to GET .../frame?accumulate=refine;
+ *   - then nothing new until something changes, but a repeat of the last part right after the
+ *     refinement ends (Chrome shows a part once the next part's header block has arrived) and
+ *     every KEEPALIVE_MS, so proxies keep the connection.
+ * A group renders only while one of its streams has taken its latest part (so a reader that stops
+ * reading costs at most one more render, and a stalled socket never blocks the render thread);
+ * a refinement step whose session changed while it rendered is dropped, not sent.
+ * Each part carries X-Nocturne-Scale, X-Nocturne-Samples, X-Nocturne-Version (the session version
+ * it shows) and Server-Timing, so its header block goes out with its data; the next delimiter
+ * follows the data at once, so readers that find a part's end by the next delimiter (RFC 2046)
+ * have it without waiting for the next part.
  * A reader that takes nothing for --stream-write-timeout is dropped, so non-readers cannot hold
  * the --max-streams slots: while parked, by the scheduler watching the socket's send queue not
  * shrink (MHD does not time out a suspended connection); while MHD itself waits to write, by the
  * connection's own MHD timeout, set to the same value.
+ * Test knob: NOCTURNE_STREAM_SLOWDOWN=F multiplies the render times the controller sees by F, so
+ * a test on a fast device still sees the scale drop (tests only, like NOCTURNE_SHUTDOWN_GRACE_MS).
  * Lock order: st->mu, then the sessions lock. */
 #include <errno.h>
 #include <math.h>
@@ -20,39 +35,71 @@
 #include <sys/socket.h>
 
 #include "srv.h"
+#include "srv_scale.h"
 
 #define BOUNDARY "nocturneframe"
 #define UNSENT_MAX                                                                                 \
     1024 /* bytes still in the kernel send queue: the reader has not taken its last part */
-/* Each part's headers (complete, so without a length) go out right after the previous part's
- * data ("advance headers"): Chrome shows a part only once the next part's header block has
- * arrived. Readers therefore find a part's end by the next delimiter, as RFC 2046 intends. */
-#define PART_HEAD "--" BOUNDARY "\r\nContent-Type: image/jpeg\r\n\r\n"
-static const char preamble[] = PART_HEAD;
+#define DELIM "--" BOUNDARY "\r\n"
+#define STILL_MS 250.0      /* parameters still this long (since shown): refine */
+#define KEEPALIVE_MS 5000.0 /* a repeat of the last part this often when nothing changes */
+static const char preamble[] = DELIM;
 
+typedef enum { JOB_INTERACTIVE = 0, JOB_REFINE } job_kind;
+
+/* One encoded part (header block, JPEG, next delimiter), shared by the streams of a group;
+ * refs under st->mu. */
+typedef struct srv_part {
+    int refs;
+    size_t len;
+    char data[];
+} srv_part;
+
+typedef struct srv_group srv_group;
 typedef struct srv_stream srv_stream;
+
 struct srv_stream {
     srv_streams *st;
-    srv_session *sess;
+    srv_group *g;
     struct MHD_Connection *conn;
     char rid[24];
-    char *overrides; /* the stream's query (e.g. width/height), applied on each render */
-    int refs;        /* connection + in-flight render */
-    bool closed, parked, inflight, failed, preamble_sent;
+    int refs; /* connection (the group's render holds the group, not the stream) */
+    bool closed, parked, failed, preamble_sent;
     bool gone;    /* the peer closed its end while the connection was parked */
     bool stalled; /* the reader took nothing for the write timeout: the connection is dropped */
     double stall_since_ms; /* since when the send queue has not shrunk (0 = it is draining) */
     int stall_unsent;      /* its size then */
     int fd;
-    bool have_rendered;
-    uint64_t rendered_version;
-    double last_render_ms;
-    char *latest; /* complete part (JPEG + next delimiter and headers) not yet started */
-    size_t latest_len;
-    char *cur; /* part being written */
-    size_t cur_len, cur_off;
-    uint64_t seq;
+    srv_part *cur; /* part being written */
+    size_t cur_off;
+    uint64_t sent_seq; /* the group part this stream started last */
+    uint64_t parts;
     srv_stream *next;
+};
+
+struct srv_group {
+    srv_streams *st;
+    srv_session *sess; /* the group's session reference */
+    char *overrides;   /* the streams' query (e.g. width/height), applied on each render */
+    int refs;          /* streams + in-flight render */
+    bool inflight, failed;
+    srv_scale scale;
+    double min_scale; /* what scale was told */
+    srv_part *latest; /* latest part, with its sequence number */
+    uint64_t seq;
+    bool have_rendered;
+    uint64_t rendered_version; /* the version of the last render submitted */
+    double last_render_ms;
+    uint64_t seen_version;  /* the session version last seen by the scheduler */
+    double still_since_ms;  /* when it was first seen */
+    uint64_t shown_version; /* what the latest part shows */
+    double shown_since_ms;  /* when the first part of shown_version was delivered */
+    double shown_scale;
+    int shown_samples;
+    uint32_t refine_done; /* sub-frames of shown_version's refinement in the latest part */
+    bool repeated;        /* the latest part was sent again since it came */
+    double last_part_ms;
+    srv_group *next;
 };
 
 struct srv_streams {
@@ -60,32 +107,66 @@ struct srv_streams {
     pthread_mutex_t mu;
     pthread_cond_t cv;
     srv_stream *head;
+    srv_group *groups;
     int count;
     bool stop;
+    double slowdown; /* NOCTURNE_STREAM_SLOWDOWN */
     pthread_t thread;
     bool thread_started;
 };
 
+/* What a group's render was for, handed through srv_job.user. */
+typedef struct stream_job {
+    srv_group *g;
+    job_kind kind;
+    int width, height; /* the requested size (the render may be smaller) */
+    uint64_t version;
+    double scale;
+    int samples;
+    uint32_t sub_last;
+    int fps; /* the stream's target rate then */
+} stream_job;
+
+/* Caller holds st->mu. */
+static void part_unref(srv_part *p) {
+    if (p && --p->refs == 0) free(p);
+}
+
+/* Caller holds st->mu; frees the group when its last reference goes. */
+static void group_unref(srv_group *g) {
+    if (--g->refs > 0) return;
+    srv_streams *st = g->st;
+    for (srv_group **pp = &st->groups; *pp; pp = &(*pp)->next)
+        if (*pp == g) {
+            *pp = g->next;
+            break;
+        }
+    srv_session_unref(st->ctx->sessions, g->sess);
+    part_unref(g->latest);
+    free(g->overrides);
+    free(g);
+}
+
+/* Caller holds st->mu. */
 static void stream_free(srv_stream *s) {
-    srv_session_unref(s->st->ctx->sessions, s->sess);
-    free(s->latest);
-    free(s->cur);
-    free(s->overrides);
+    part_unref(s->cur);
+    group_unref(s->g);
     free(s);
 }
 
 /* Caller holds st->mu. */
 static bool stream_ending(srv_stream *s) {
-    return s->st->stop || s->failed || s->gone ||
-           srv_session_deleted(s->st->ctx->sessions, s->sess);
+    return s->st->stop || s->failed || s->g->failed || s->gone ||
+           srv_session_deleted(s->st->ctx->sessions, s->g->sess);
 }
 
 static ssize_t stream_read(void *cls, uint64_t pos, char *buf, size_t max) {
     (void)pos;
     srv_stream *s = cls;
     srv_streams *st = s->st;
+    srv_group *g = s->g;
     size_t n = 0;
-    bool finished_part = false;
+    bool took_part = false;
     pthread_mutex_lock(&st->mu);
     if (s->stalled) { /* an error end: MHD closes at once rather than write the last chunk */
         pthread_mutex_unlock(&st->mu);
@@ -97,28 +178,29 @@ static ssize_t stream_read(void *cls, uint64_t pos, char *buf, size_t max) {
         s->preamble_sent = true;
     }
     while (n < max) {
-        if (!s->cur && s->latest) {
-            s->cur = s->latest;
-            s->cur_len = s->latest_len;
+        if (!s->cur && g->latest && s->sent_seq < g->seq) {
+            s->cur = g->latest;
+            s->cur->refs++;
             s->cur_off = 0;
-            s->latest = NULL;
-            finished_part = true; /* latest slot is free: the scheduler may render the next */
+            s->sent_seq = g->seq;
+            took_part = true; /* the group may render the next */
         }
         if (!s->cur) break;
-        size_t k = s->cur_len - s->cur_off;
+        size_t k = s->cur->len - s->cur_off;
         if (k > max - n) k = max - n;
-        memcpy(buf + n, s->cur + s->cur_off, k);
+        memcpy(buf + n, s->cur->data + s->cur_off, k);
         n += k;
         s->cur_off += k;
-        if (s->cur_off == s->cur_len) {
-            free(s->cur);
+        if (s->cur_off == s->cur->len) {
+            part_unref(s->cur);
             s->cur = NULL;
+            s->parts++;
             srv_metrics_stream_part(st->ctx->metrics);
         }
     }
     if (n > 0) {
         pthread_mutex_unlock(&st->mu);
-        if (finished_part) pthread_cond_signal(&st->cv);
+        if (took_part) pthread_cond_signal(&st->cv);
         return (ssize_t)n;
     }
     if (stream_ending(s)) {
@@ -135,6 +217,8 @@ static ssize_t stream_read(void *cls, uint64_t pos, char *buf, size_t max) {
 static void stream_closed(void *cls) {
     srv_stream *s = cls;
     srv_streams *st = s->st;
+    char sid[33];
+    snprintf(sid, sizeof sid, "%s", s->g->sess->id);
     pthread_mutex_lock(&st->mu);
     s->closed = true;
     for (srv_stream **pp = &st->head; *pp; pp = &(*pp)->next) {
@@ -144,42 +228,73 @@ static void stream_closed(void *cls) {
             break;
         }
     }
-    bool last = --s->refs == 0;
+    unsigned long long parts = (unsigned long long)s->parts;
+    char rid[24];
+    snprintf(rid, sizeof rid, "%s", s->rid);
+    if (--s->refs == 0) stream_free(s);
     pthread_mutex_unlock(&st->mu);
-    srv_log(st->ctx, RN_LOG_INFO, s->rid, "stream of session %s closed after %llu parts",
-            s->sess->id, (unsigned long long)s->seq);
-    if (last) stream_free(s);
+    srv_log(st->ctx, RN_LOG_INFO, rid, "stream of session %s closed after %llu parts", sid, parts);
 }
 
-/* Encode worker: a stream part was rendered. */
+/* Caller holds st->mu: resume the parked streams of g (a part came, or the group failed). */
+static void group_wake(srv_group *g) {
+    for (srv_stream *s = g->st->head; s; s = s->next)
+        if (s->g == g && s->parked && !s->closed) {
+            s->parked = false;
+            MHD_resume_connection(s->conn);
+        }
+}
+
+/* Encode worker: a group's part was rendered. */
 static void stream_done(srv_job *job) {
-    srv_stream *s = job->user;
-    srv_streams *st = s->st;
+    stream_job *sj = job->user;
+    srv_group *g = sj->g;
+    srv_streams *st = g->st;
     srv_ctx *ctx = st->ctx;
-    char *part = NULL;
-    size_t part_len = 0;
+    srv_part *part = NULL;
     int status = 200;
     double t0 = srv_now_ms();
     if (job->status == RN_OK) {
+        rn_frame f = job->frame;
+        nc_frame_params ep = job->params; /* params.format is JPEG */
+        uint8_t *up = NULL;
+        rn_status es = RN_OK;
+        if (f.rgba8 && (f.width != sj->width || f.height != sj->height)) {
+            up = malloc((size_t)sj->width * (size_t)sj->height * 4);
+            if (up) {
+                srv_upscale_rgba8(f.rgba8, f.width, f.height, up, sj->width, sj->height);
+                f.rgba8 = up;
+                f.width = ep.width = sj->width;
+                f.height = ep.height = sj->height;
+            } else es = RN_ERR_NO_MEMORY;
+        }
         uint8_t *jpg = NULL;
         size_t len = 0;
-        rn_status es =
-            srv_encode(ctx, &job->params, &job->frame, &jpg, &len); /* params.format is JPEG */
+        if (es == RN_OK) es = srv_encode(ctx, &ep, &f, &jpg, &len);
+        free(up);
         double enc_ms = srv_now_ms() - t0;
         if (es == RN_OK) {
-            static const char trailer[] = "\r\n" PART_HEAD;
-            part_len = len + sizeof trailer - 1;
-            part = malloc(part_len);
-            if (part) {
-                memcpy(part, jpg, len);
-                memcpy(part + len, trailer, sizeof trailer - 1);
-            }
-            char timing[1024];
+            char timing[1024], head[1400];
             srv_server_timing(job, enc_ms, timing, sizeof timing);
-            srv_session_set_timing(ctx->sessions, s->sess, timing);
+            int hl = snprintf(head, sizeof head,
+                              "Content-Type: image/jpeg\r\nX-Nocturne-Scale: %g\r\n"
+                              "X-Nocturne-Samples: %d\r\nX-Nocturne-Version: %llu\r\n"
+                              "Server-Timing: %s\r\n\r\n",
+                              sj->scale, sj->samples, (unsigned long long)sj->version, timing);
+            static const char trailer[] = "\r\n" DELIM;
+            size_t plen = (size_t)hl + len + sizeof trailer - 1;
+            part = hl > 0 && (size_t)hl < sizeof head ? malloc(sizeof *part + plen) : NULL;
+            if (part) {
+                part->refs = 1;
+                part->len = plen;
+                memcpy(part->data, head, (size_t)hl);
+                memcpy(part->data + hl, jpg, len);
+                memcpy(part->data + hl + len, trailer, sizeof trailer - 1);
+            }
+            srv_session_set_timing(ctx->sessions, g->sess, timing);
         } else {
             status = 500;
-            srv_log(ctx, RN_LOG_ERROR, s->rid, "stream part: JPEG encode failed: %s",
+            srv_log(ctx, RN_LOG_ERROR, job->rid, "stream part: JPEG encode failed: %s",
                     rn_status_str(es));
         }
         free(jpg);
@@ -188,29 +303,44 @@ static void stream_done(srv_job *job) {
         /* a part cancelled at shutdown, or on a lost device, is unavailability, not our bug */
         bool unavailable = job->status == RN_ERR_DEVICE_LOST || job->status == RN_ERR_CANCELLED;
         status = unavailable ? 503 : 500;
-        srv_log(ctx, unavailable ? RN_LOG_WARN : RN_LOG_ERROR, s->rid,
+        srv_log(ctx, unavailable ? RN_LOG_WARN : RN_LOG_ERROR, job->rid,
                 "stream part: render failed: %s", rn_status_str(job->status));
         srv_metrics_frame(ctx->metrics, job, 0, NC_FORMAT_JPEG, status);
     }
+    double render_ms = job->t_render_end - job->t_render_start;
     pthread_mutex_lock(&st->mu);
-    s->inflight = false;
-    if (!part) s->failed = true;
-    if (!s->closed && part) {
-        free(s->latest);
-        s->latest = part;
-        s->latest_len = part_len;
-        s->seq++;
-        part = NULL;
+    g->inflight = false;
+    if (!part) g->failed = true;
+    else {
+        nc_frame_params now_p;
+        uint64_t now_v;
+        srv_session_snapshot(ctx->sessions, g->sess, &now_p, &now_v, false);
+        (void)now_p;
+        if (sj->kind == JOB_REFINE && now_v != sj->version) { /* stale: something changed */
+            part_unref(part);
+            part = NULL;
+        } else {
+            double now = srv_now_ms();
+            if (sj->version != g->shown_version || !g->latest) g->shown_since_ms = now;
+            part_unref(g->latest);
+            g->latest = part;
+            g->seq++;
+            part = NULL;
+            g->shown_version = sj->version;
+            g->shown_scale = sj->scale;
+            g->shown_samples = sj->samples;
+            g->refine_done = sj->kind == JOB_REFINE ? sj->sub_last : 0;
+            g->last_part_ms = now;
+            g->repeated = false;
+            if (sj->kind == JOB_INTERACTIVE)
+                srv_scale_update(&g->scale, render_ms * st->slowdown, 1000.0 / sj->fps);
+        }
     }
-    if (s->parked && !s->closed) {
-        s->parked = false;
-        MHD_resume_connection(s->conn);
-    }
-    bool last = --s->refs == 0;
+    group_wake(g);
+    group_unref(g);
     pthread_mutex_unlock(&st->mu);
     pthread_cond_signal(&st->cv);
-    free(part);
-    if (last) stream_free(s);
+    free(sj);
     srv_job_free(job);
 }
 
@@ -237,8 +367,122 @@ static bool stall_check(srv_stream *s, int unsent, double now, double *wake) {
     setsockopt(s->fd, SOL_SOCKET, SO_LINGER, &lg, sizeof lg);
     srv_log(s->st->ctx, RN_LOG_WARN, s->rid,
             "stream of session %s dropped: its reader took nothing for %.1f s (%d bytes unsent)",
-            s->sess->id, (now - s->stall_since_ms) / 1000.0, unsent);
+            s->g->sess->id, (now - s->stall_since_ms) / 1000.0, unsent);
     return true;
+}
+
+static void set_wake(double *wake, double t) {
+    if (t < *wake) *wake = t;
+}
+
+/* Caller holds st->mu; g has a stream that took its latest part and no render in flight: render
+ * its next part, repeat the last one, or nothing yet (then *wake says when to look again). */
+static void group_plan(srv_group *g, double now, double *wake, const char *rid) {
+    srv_streams *st = g->st;
+    srv_ctx *ctx = st->ctx;
+    nc_frame_params p;
+    uint64_t version;
+    srv_session_snapshot(ctx->sessions, g->sess, &p, &version, true);
+    if (g->overrides) {
+        api_errors e;
+        api_errors_clear(&e);
+        nc_frame_params q = p;
+        if (api_params_parse_query(g->overrides, strlen(g->overrides), &q, &e)) p = q;
+    }
+    p.format = NC_FORMAT_JPEG;
+    if (version != g->seen_version) {
+        g->seen_version = version;
+        g->still_since_ms = now;
+    }
+    if (p.min_scale != g->min_scale) {
+        g->min_scale = p.min_scale;
+        srv_scale_set_min(&g->scale, p.min_scale);
+    }
+    bool changed = !g->have_rendered || version != g->rendered_version;
+    job_kind kind = JOB_INTERACTIVE;
+    uint32_t first = 0, last = 0;
+    if (p.animate) {
+        double due = g->last_render_ms + 1000.0 / (p.fps > 0 ? p.fps : API_FPS_DEFAULT);
+        if (!changed && now < due) {
+            set_wake(wake, due);
+            return;
+        }
+    } else if (!changed) {
+        uint32_t n = (uint32_t)p.refine;
+        bool refined =
+            g->shown_version == version && g->shown_scale == 1.0 && (uint32_t)g->shown_samples >= n;
+        if (refined || g->shown_version != version) { /* done, or the last render was dropped */
+            if (g->shown_version != version) return;  /* the next change renders */
+            /* the first repeat at once: Chrome shows a part when the next one's header block
+             * arrives, and nothing else is coming */
+            double due = g->repeated ? g->last_part_ms + KEEPALIVE_MS : now;
+            if (now < due) {
+                set_wake(wake, due);
+                return;
+            }
+            g->repeated = true;
+            g->seq++; /* the same part again */
+            g->last_part_ms = now;
+            group_wake(g);
+            return;
+        }
+        double still_at =
+            (g->still_since_ms > g->shown_since_ms ? g->still_since_ms : g->shown_since_ms) +
+            STILL_MS;
+        if (now < still_at) {
+            set_wake(wake, still_at);
+            return;
+        }
+        kind = JOB_REFINE;
+        first = g->refine_done;
+        last = first + 1;
+        /* after a full-scale frame of s samples, fewer would show nothing better: s + 1 at once */
+        if (first == 0 && g->shown_scale == 1.0 && g->shown_samples >= 1)
+            last = (uint32_t)g->shown_samples + 1 < n ? (uint32_t)g->shown_samples + 1 : n;
+        p.accumulate = (int32_t)n;
+    }
+    stream_job *sj = calloc(1, sizeof *sj);
+    srv_job *job = sj ? srv_job_new() : NULL;
+    if (!job) {
+        free(sj);
+        set_wake(wake, now + 20);
+        return;
+    }
+    sj->g = g;
+    sj->kind = kind;
+    sj->width = p.width;
+    sj->height = p.height;
+    sj->version = version;
+    sj->fps = p.fps > 0 ? p.fps : API_FPS_DEFAULT;
+    if (kind == JOB_INTERACTIVE) {
+        sj->scale = srv_scale_get(&g->scale);
+        sj->samples = p.accumulate;
+        int rw, rh;
+        srv_scale_size(sj->scale, p.width, p.height, API_WIDTH_MIN, API_HEIGHT_MIN, &rw, &rh);
+        p.width = rw;
+        p.height = rh;
+    } else {
+        sj->scale = 1.0;
+        sj->samples = (int)last;
+        sj->sub_last = last;
+        job->sub_first = first;
+        job->sub_last = last;
+    }
+    job->params = p;
+    job->done = stream_done;
+    job->user = sj;
+    snprintf(job->rid, sizeof job->rid, "%s", rid);
+    if (srv_queue_submit(ctx->queue, job) == SRV_QUEUE_OK) {
+        g->inflight = true;
+        g->refs++;
+        g->have_rendered = true;
+        g->rendered_version = version;
+        g->last_render_ms = now;
+    } else {
+        free(sj);
+        free(job);
+        set_wake(wake, now + 20); /* queue full: try again soon */
+    }
 }
 
 static void *scheduler_main(void *arg) {
@@ -273,44 +517,13 @@ static void *scheduler_main(void *arg) {
                 }
                 continue;
             }
-            if (s->inflight || s->latest) continue;
+            srv_group *g = s->g;
+            if (g->inflight || s->cur || s->sent_seq < g->seq) continue; /* part not taken yet */
             if (unsent > UNSENT_MAX) {
-                if (now + 50 < wake) wake = now + 50;
+                set_wake(&wake, now + 50);
                 continue;
             }
-            nc_frame_params p;
-            uint64_t version;
-            srv_session_snapshot(ctx->sessions, s->sess, &p, &version, true);
-            bool need = !s->have_rendered || version != s->rendered_version;
-            if (!need && p.animate) {
-                double due = s->last_render_ms + 1000.0 / (p.fps > 0 ? p.fps : API_FPS_DEFAULT);
-                if (now >= due) need = true;
-                else if (due < wake) wake = due;
-            }
-            if (!need) continue;
-            if (s->overrides) {
-                api_errors e;
-                api_errors_clear(&e);
-                nc_frame_params q = p;
-                if (api_params_parse_query(s->overrides, strlen(s->overrides), &q, &e)) p = q;
-            }
-            p.format = NC_FORMAT_JPEG;
-            srv_job *job = srv_job_new();
-            if (!job) break;
-            job->params = p;
-            job->done = stream_done;
-            job->user = s;
-            snprintf(job->rid, sizeof job->rid, "%s", s->rid);
-            if (srv_queue_submit(ctx->queue, job) == SRV_QUEUE_OK) {
-                s->inflight = true;
-                s->refs++;
-                s->have_rendered = true;
-                s->rendered_version = version;
-                s->last_render_ms = now;
-            } else {
-                free(job);
-                if (now + 20 < wake) wake = now + 20; /* queue full: try again soon */
-            }
+            group_plan(g, now, &wake, s->rid); /* at most once: it is in flight after */
         }
         struct timespec ts;
         clock_gettime(CLOCK_MONOTONIC, &ts);
@@ -329,6 +542,12 @@ srv_streams *srv_streams_create(srv_ctx *ctx) {
     srv_streams *st = calloc(1, sizeof *st);
     if (!st) return NULL;
     st->ctx = ctx;
+    st->slowdown = 1.0;
+    const char *sd = getenv("NOCTURNE_STREAM_SLOWDOWN"); /* tests only */
+    if (sd && *sd) {
+        double v = strtod(sd, NULL);
+        if (v >= 0.01 && v <= 1000) st->slowdown = v;
+    }
     pthread_mutex_init(&st->mu, NULL);
     pthread_condattr_t ca;
     pthread_condattr_init(&ca);
@@ -364,7 +583,8 @@ void srv_streams_shutdown(srv_streams *st) {
 void srv_streams_destroy(srv_streams *st) {
     if (!st) return;
     srv_streams_shutdown(st);
-    /* MHD is stopped by now, so every stream's connection is closed and freed. */
+    /* MHD is stopped by now, so every stream's connection is closed and freed; the queue is
+     * drained, so no render holds a group either. */
     pthread_mutex_destroy(&st->mu);
     pthread_cond_destroy(&st->cv);
     free(st);
@@ -381,6 +601,34 @@ int srv_streams_count(srv_streams *st) {
     int n = st->count;
     pthread_mutex_unlock(&st->mu);
     return n;
+}
+
+/* Caller holds st->mu: the group of sess with this query, made when there is none (+1 ref). */
+static srv_group *group_get(srv_streams *st, srv_session *sess, const char *query) {
+    for (srv_group *g = st->groups; g; g = g->next)
+        if (g->sess == sess && !g->failed && !strcmp(g->overrides ? g->overrides : "", query)) {
+            g->refs++;
+            return g;
+        }
+    srv_group *g = calloc(1, sizeof *g);
+    if (!g) return NULL;
+    if (*query && !(g->overrides = strdup(query))) {
+        free(g);
+        return NULL;
+    }
+    g->sess = srv_sessions_get(st->ctx->sessions, sess->id); /* the group's own reference */
+    if (!g->sess) {
+        free(g->overrides);
+        free(g);
+        return NULL;
+    }
+    g->st = st;
+    g->refs = 1;
+    srv_scale_init(&g->scale, API_MIN_SCALE_DEFAULT);
+    g->min_scale = API_MIN_SCALE_DEFAULT;
+    g->next = st->groups;
+    st->groups = g;
+    return g;
 }
 
 MHD_RESULT_ srv_stream_start(srv_req *rq, srv_session *sess) {
@@ -405,18 +653,21 @@ MHD_RESULT_ srv_stream_start(srv_req *rq, srv_session *sess) {
     s->refs = 1;
     s->fd = -1;
     snprintf(s->rid, sizeof s->rid, "%s", rq->rid);
-    if (rq->query_len) s->overrides = strdup(rq->query);
-    /* the stream holds its own session reference */
-    s->sess = srv_sessions_get(ctx->sessions, sess->id);
-    if (!s->sess) {
-        free(s->overrides);
+    pthread_mutex_lock(&st->mu);
+    s->g = group_get(st, sess, rq->query_len ? rq->query : "");
+    pthread_mutex_unlock(&st->mu);
+    if (!s->g) {
         free(s);
-        return srv_answer_error(rq, 404, "Unknown session", "id", "no such session");
+        if (srv_session_deleted(ctx->sessions, sess))
+            return srv_answer_error(rq, 404, "Unknown session", "id", "no such session");
+        return srv_answer_error(rq, 500, "Internal error", NULL, "out of memory");
     }
     struct MHD_Response *resp = MHD_create_response_from_callback(MHD_SIZE_UNKNOWN, 64 * 1024,
                                                                   stream_read, s, stream_closed);
     if (!resp) {
+        pthread_mutex_lock(&st->mu);
         stream_free(s);
+        pthread_mutex_unlock(&st->mu);
         return srv_answer_error(rq, 500, "Internal error", NULL, "out of memory");
     }
     MHD_add_response_header(resp, MHD_HTTP_HEADER_CONTENT_TYPE,

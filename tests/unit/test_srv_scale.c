@@ -50,8 +50,8 @@ static void test_converges_and_holds(void) {
                   ks[i].fixed, ks[i].per_px, srv_scale_get(&c), want);
         int moves = run(&c, ks[i], budget, 400);
         NC_CHECKF(moves == 0 && srv_scale_get(&c) == want,
-                  "cost %g+%g s^2: %d moves under ±20%% noise (now %g)", ks[i].fixed,
-                  ks[i].per_px, moves, srv_scale_get(&c));
+                  "cost %g+%g s^2: %d moves under ±20%% noise (now %g)", ks[i].fixed, ks[i].per_px,
+                  moves, srv_scale_get(&c));
     }
 }
 
