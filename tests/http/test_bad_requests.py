@@ -123,7 +123,7 @@ API_MD = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)
 # API.md parameters the server does not implement: a value inside API.md's range for each, so the
 # refusal is of the name (400 naming it in the query; 422 naming its JSON member or the member's
 # unknown section in JSON)
-NOT_IMPLEMENTED = {"refine": 16, "min_scale": 0.25, "focus_point": [0.5, 0.5], "wetness": 1.0}
+NOT_IMPLEMENTED = {"focus_point": [0.5, 0.5], "wetness": 1.0}
 # /v1/compare's parameter: never a frame parameter, so /v1/frame refuses it the same way
 COMPARE_ONLY = {"tolerance": "abs:0.01"}
 # views the parser lists but the renderer answers 422 naming view, with the view in the reason
@@ -172,6 +172,8 @@ RANGES = [
      [["rgba", "foo"], []], {"format": "exr"}, False),
     ("animate", "animate", [False, True], ["maybe"], {}, False),
     ("fps", "fps", [1, 60], [0, 61], {}, False),
+    ("refine", "stream.refine", [1, 256], [0, 257], {}, False),
+    ("min_scale", "stream.min_scale", [0.25, 1.0], [below(0.25), above(1.0)], {}, False),
 ]
 # effects is an object of booleans in JSON: its rows there
 EFFECT_NAMES = ("tessellation", "hair", "msaa", "sss", "shadows", "ibl", "planar_reflections",
