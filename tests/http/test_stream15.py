@@ -157,7 +157,7 @@ def t_interactive_then_refine():
     # still: full scale, then 2, 3, 4 samples of the last version
     vlast = patches[-1][1]
     done = rd.wait(lambda ps: any(h["x-nocturne-scale"] == "1" and h["x-nocturne-samples"] == "4"
-                                  and int(h["x-nocturne-version"]) == vlast for _, h, _ in ps), 30)
+                                  and int(h["x-nocturne-version"]) == vlast for _, h, _ in ps), 12)
     fin = [i for i, (_, h, _) in enumerate(done)
            if h["x-nocturne-samples"] == "4" and int(h["x-nocturne-version"]) == vlast]
     T.check(fin, "the parts reach refine=4 samples at scale 1 after the patches stop")
