@@ -98,6 +98,7 @@ struct srv_group {
     int shown_samples;
     uint32_t refine_done; /* sub-frames of shown_version's refinement in the latest part */
     bool repeated;        /* the latest part was sent again since it came */
+    bool tuning;          /* its session changed since the first part: refine between changes */
     double last_part_ms;
     srv_group *next;
 };
@@ -316,7 +317,9 @@ static void stream_done(srv_job *job) {
         uint64_t now_v;
         srv_session_snapshot(ctx->sessions, g->sess, &now_p, &now_v, false);
         (void)now_p;
-        if (sj->kind == JOB_REFINE && now_v != sj->version) { /* stale: something changed */
+        /* a full-scale refinement made stale by a change is dropped; a step at the interactive
+         * scale still goes out (the stream keeps its rate, the change comes next) */
+        if (sj->kind == JOB_REFINE && sj->scale == 1.0 && now_v != sj->version) {
             part_unref(part);
             part = NULL;
         } else {
@@ -332,7 +335,7 @@ static void stream_done(srv_job *job) {
             g->refine_done = sj->kind == JOB_REFINE ? sj->sub_last : 0;
             g->last_part_ms = now;
             g->repeated = false;
-            if (sj->kind == JOB_INTERACTIVE)
+            if (sj->kind == JOB_INTERACTIVE || sj->scale < 1.0) /* the interactive cost */
                 srv_scale_update(&g->scale, render_ms * st->slowdown, 1000.0 / sj->fps);
         }
     }
@@ -399,7 +402,9 @@ static void group_plan(srv_group *g, double now, double *wake, const char *rid) 
         srv_scale_set_min(&g->scale, p.min_scale);
     }
     bool changed = !g->have_rendered || version != g->rendered_version;
+    if (changed && g->have_rendered) g->tuning = true;
     job_kind kind = JOB_INTERACTIVE;
+    double sj_scale = 1.0;
     uint32_t first = 0, last = 0;
     if (p.animate) {
         double due = g->last_render_ms + 1000.0 / (p.fps > 0 ? p.fps : API_FPS_DEFAULT);
@@ -429,16 +434,34 @@ static void group_plan(srv_group *g, double now, double *wake, const char *rid) 
         double still_at =
             (g->still_since_ms > g->shown_since_ms ? g->still_since_ms : g->shown_since_ms) +
             STILL_MS;
+        double scale = 1.0;
         if (now < still_at) {
-            set_wake(wake, still_at);
-            return;
+            /* between the changes of a session being tuned, refine at the interactive scale at
+             * fps, so the stream keeps its rate; a stream that only opened waits for still */
+            scale = srv_scale_get(&g->scale);
+            double due = g->last_render_ms + 1000.0 / (p.fps > 0 ? p.fps : API_FPS_DEFAULT);
+            if (!g->tuning || (g->shown_scale == scale && (uint32_t)g->shown_samples >= n)) {
+                set_wake(wake, still_at);
+                return;
+            }
+            if (now < due) {
+                set_wake(wake, due < still_at ? due : still_at);
+                return;
+            }
         }
         kind = JOB_REFINE;
-        first = g->refine_done;
-        last = first + 1;
-        /* after a full-scale frame of s samples, fewer would show nothing better: s + 1 at once */
-        if (first == 0 && g->shown_scale == 1.0 && g->shown_samples >= 1)
-            last = (uint32_t)g->shown_samples + 1 < n ? (uint32_t)g->shown_samples + 1 : n;
+        bool same_chain = g->shown_scale == scale && g->refine_done > 0;
+        first = same_chain ? g->refine_done : 0;
+        /* at full scale the mean grows by half of itself a step (1, 2, 3, 4, 6, 9, 13, 16):
+         * the noise falls as 1/sqrt(k), and each step saves the post passes, readback and
+         * encode of a part; between changes one sub-frame a part, so the part keeps the
+         * interactive cost the controller measures */
+        last = first + (scale == 1.0 && first / 2 > 1 ? first / 2 : 1);
+        /* after a frame of s samples at this scale, fewer would show nothing better */
+        if (!same_chain && g->shown_scale == scale && g->shown_samples >= 1)
+            last = (uint32_t)g->shown_samples + 1;
+        if (last > n) last = n;
+        sj_scale = scale;
         p.accumulate = (int32_t)n;
     }
     stream_job *sj = calloc(1, sizeof *sj);
@@ -462,8 +485,12 @@ static void group_plan(srv_group *g, double now, double *wake, const char *rid) 
         p.width = rw;
         p.height = rh;
     } else {
-        sj->scale = 1.0;
+        sj->scale = sj_scale;
         sj->samples = (int)last;
+        int rw, rh;
+        srv_scale_size(sj_scale, p.width, p.height, API_WIDTH_MIN, API_HEIGHT_MIN, &rw, &rh);
+        p.width = rw;
+        p.height = rh;
         sj->sub_last = last;
         job->sub_first = first;
         job->sub_last = last;

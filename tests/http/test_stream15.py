@@ -139,8 +139,15 @@ def t_interactive_then_refine():
     scales = [float(h["x-nocturne-scale"]) for _, h, _ in late]
     T.check(late and all(s < 1 for s in scales),
             "parts report a scale under 1 while parameters change: %r" % scales)
-    T.check(all(int(h["x-nocturne-samples"]) == 1 for _, h, _ in during),
-            "interactive parts have one sample")
+    # a part showing a version for the first time is a single frame; between patches the
+    # stream refines at the interactive scale
+    firsts, seen = [], set()
+    for _, h, _ in during:
+        v = int(h["x-nocturne-version"])
+        if v not in seen:
+            seen.add(v)
+            firsts.append(int(h["x-nocturne-samples"]))
+    T.check(firsts and all(n == 1 for n in firsts), "a new version's first part has one sample")
     # each patch is shown by the second part that arrives after it was sent (the first may have
     # been rendering already); a reader thread descheduled on a loaded machine can see a part
     # late, so a third part is tolerated for a tenth of the patches, never more
