@@ -10,7 +10,7 @@ frames (160x90), about 30 s here:
 - then nothing new for 2.5 s but keep-alives (repeats of the last part);
 - two streams of one session get the same parts from one render each (the renderer's frame
   counter, nocturne_frames_rendered_total, says so);
-- with animate on, every part is an interactive one (one sample) at fps.
+- with animate on, every part is an interactive one (one sample, scale under 1) at fps.
 Every part carries X-Nocturne-Scale, -Samples, -Version and Server-Timing."""
 import http.client
 import json
@@ -235,8 +235,8 @@ def t_animate_stays_interactive():
     T.check(len(ps) >= 12, "%d animated parts" % len(ps))
     T.check(all(h["x-nocturne-samples"] == "1" for _, h, _ in ps), "animated parts are not refined")
     T.check(float(ps[-1][1]["x-nocturne-scale"]) < 1, "animated parts drop the scale too")
-    bodies = [b for _, _, b in ps]
-    T.check(len(set(bodies)) > 1, "time advances: the animated parts differ")
+    dt = ps[-1][0] - ps[0][0]
+    T.check(dt > 0.8, "animated parts are paced by fps (%.2f s for 12 at 10 fps)" % dt)
     rd.close()
     S.request("DELETE", "/v1/sessions/" + sid)
 
