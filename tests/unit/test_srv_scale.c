@@ -107,11 +107,38 @@ static void test_size(void) {
     NC_CHECK(w == 16 && h == 16);
 }
 
+/* The upscaler: a flat image stays flat, a linear ramp stays linear away from the clamped edges
+ * (Catmull-Rom reproduces linear functions), and it is not nearest (no repeated columns). */
+static void test_upscale(void) {
+    enum { SW = 40, SH = 24, DW = 160, DH = 90 };
+    static unsigned char src[SW * SH * 4], dst[DW * DH * 4];
+    for (int i = 0; i < SW * SH * 4; i++) src[i] = 77;
+    srv_upscale_rgba8(src, SW, SH, dst, DW, DH);
+    int off = 0;
+    for (int i = 0; i < DW * DH * 4; i++) off += dst[i] != 77;
+    NC_CHECKF(off == 0, "flat: %d values changed", off);
+    for (int y = 0; y < SH; y++)
+        for (int x = 0; x < SW; x++)
+            for (int c = 0; c < 4; c++) src[(y * SW + x) * 4 + c] = (unsigned char)(x * 6);
+    srv_upscale_rgba8(src, SW, SH, dst, DW, DH);
+    double worst = 0;
+    int repeats = 0;
+    for (int x = 8; x < DW - 8; x++) {
+        double want = ((x + 0.5) * SW / DW - 0.5) * 6; /* the ramp at this output's centre */
+        double d = fabs(dst[(45 * DW + x) * 4] - want);
+        if (d > worst) worst = d;
+        repeats += dst[(45 * DW + x) * 4] == dst[(45 * DW + x - 1) * 4];
+    }
+    NC_CHECKF(worst <= 0.51, "ramp: off by %.2f", worst);
+    NC_CHECKF(repeats < 8, "ramp: %d repeated neighbours (nearest?)", repeats);
+}
+
 int main(void) {
     NC_RUN(test_converges_and_holds);
     NC_RUN(test_climbs_back);
     NC_RUN(test_min_scale);
     NC_RUN(test_no_oscillation_on_the_edge);
     NC_RUN(test_size);
+    NC_RUN(test_upscale);
     return nc_test_finish();
 }
