@@ -13,8 +13,8 @@
 
 /* ---- limits ---- */
 
-/* Lights in the frame block; a tile's light mask is one uint (light_cull.comp), built with
- * (1u << count) - 1u, so fewer than 32. */
+/* Lights in the frame block; a tile's light mask is one uint (light_cull.comp): the kept lights
+ * in the low NC_GPU_MAX_LIGHTS bits, those of them that cast a shadow in the high ones. */
 #define NC_GPU_MAX_LIGHTS 16
 /* Shadow-map layers; a light's layer is its cone.z, NC_GPU_SHADOW_NONE for none. */
 #define NC_GPU_MAX_SHADOWS 8
@@ -68,7 +68,8 @@
 /* ---- compute grids: the dispatch sizes C derives from the frame size ---- */
 
 /* light_cull.comp: one invocation per NC_GPU_LIGHT_TILE^2-pixel tile, NC_GPU_LIGHT_CULL_GROUP^2
- * tiles a group; the tile mask buffer (one uint per tile) is read by the lighting shaders. */
+ * tiles a group; the tile mask buffer (one uint per tile: lights | shadowed lights << 16) is read
+ * by the lighting shaders. */
 #define NC_GPU_LIGHT_TILE 16
 #define NC_GPU_LIGHT_CULL_GROUP 8
 /* edge_list.comp: one invocation per NC_EDGE_LIST_ROW pixels of a row, NC_EDGE_LIST_GROUP^2
@@ -250,7 +251,8 @@ NC_GPU_CHECK_STRUCT(rn_gpu_material, NC_GPU_MATERIAL_FIELDS)
 NC_GPU_CHECK_STRUCT(rn_gpu_exposure, NC_GPU_EXPOSURE_FIELDS)
 NC_GPU_CHECK_STRUCT(rn_gpu_edge_list, NC_GPU_EDGE_LIST_FIELDS)
 NC_GPU_CHECK_STRUCT(rn_gpu_dof_push, NC_GPU_DOF_PUSH_FIELDS)
-_Static_assert(NC_GPU_MAX_LIGHTS < 32, "a tile's light mask is one uint: (1u << count) - 1u");
+_Static_assert(2 * NC_GPU_MAX_LIGHTS <= 32, "a tile's mask is one uint: lights, shadowed lights");
+_Static_assert(NC_GPU_MAX_SHADOWS <= 8, "lighting_body.glsl keeps the shadow factors in 2 vec4s");
 _Static_assert(NC_GPU_FX_COUNT <= 32, "frame.flags.x holds every effect bit");
 
 #else /* GLSL */

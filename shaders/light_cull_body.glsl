@@ -107,5 +107,10 @@ void main() {
             mask |= keep && t < count ? 1u << t : 0u;
         }
     }
-    tile_mask[tile.y * tiles_x + tile.x] = mask;
+    // the kept lights that cast a shadow again in the upper half: the lighting pass filters
+    // their shadow maps in a loop of its own (lighting_body.glsl)
+    uint shadowed = 0u;
+    for (uint t = 0u; t < uint(NC_GPU_MAX_LIGHTS); t++)
+        shadowed |= frame.lights[t].cone.z >= 0.0 ? 1u << t : 0u;
+    tile_mask[tile.y * tiles_x + tile.x] = mask | (mask & shadowed) << uint(NC_GPU_MAX_LIGHTS);
 }

@@ -64,7 +64,23 @@ vec3 shade_gbuffer(ivec2 pix, vec2 uv, float d, vec3 albedo, vec4 gs, vec3 nd, v
     // only the lights the tile's culling kept (light_cull.comp)
     const uint TILE = uint(NC_GPU_LIGHT_TILE);
     uint tiles_x = (uint(frame.resolution.x) + (TILE - 1u)) / TILE;
-    uint mask = tile_mask[(uint(pix.y) / TILE) * tiles_x + uint(pix.x) / TILE] & LIGHT_MASK_ALL;
+    uint word = tile_mask[(uint(pix.y) / TILE) * tiles_x + uint(pix.x) / TILE];
+    uint mask = word & LIGHT_MASK_ALL;
+    // The filtered shadow lookups first, in a loop over the tile's shadowed lights only, each
+    // kept by its layer. llvmpipe does not branch around the body of an if: a lookup guarded
+    // by "this light casts a shadow" inside the light loop ran for every light of the tile, four
+    // times as many as cast one (closeup), and was half the cost of the pass.
+    uint smask = fx(NC_GPU_FX_SHADOWS) ? word >> uint(NC_GPU_MAX_LIGHTS) : 0u;
+    vec4 sh_lo = vec4(1.0), sh_hi = vec4(1.0); // by shadow layer: 0..3, 4..7
+    while (smask != 0u) {
+        int i = findLSB(smask);
+        smask &= smask - 1u;
+        Light L = frame.lights[i];
+        int layer = int(L.cone.z);
+        float f = shadow_factor(g_shadow, layer, L.shadow_mat, p, nd, uvec2(pix));
+        sh_lo = mix(sh_lo, vec4(f), equal(ivec4(layer), ivec4(0, 1, 2, 3)));
+        sh_hi = mix(sh_hi, vec4(f), equal(ivec4(layer), ivec4(4, 5, 6, 7)));
+    }
     while (mask != 0u) {
         int i = findLSB(mask);
         mask &= mask - 1u;
@@ -75,8 +91,10 @@ vec3 shade_gbuffer(ivec2 pix, vec2 uv, float d, vec3 albedo, vec4 gs, vec3 nd, v
         float ndl = dot(nd, l), nsl = dot(ns, l);
         if (ndl <= 0.0 && nsl <= 0.0) continue;
         float sh = 1.0;
-        if (L.cone.z >= 0.0 && fx(NC_GPU_FX_SHADOWS))
-            sh = shadow_factor(g_shadow, int(L.cone.z), L.shadow_mat, p, nd, l, uvec2(pix));
+        if (L.cone.z >= 0.0 && fx(NC_GPU_FX_SHADOWS)) {
+            int layer = int(L.cone.z);
+            sh = layer < 4 ? sh_lo[layer & 3] : sh_hi[layer & 3];
+        }
         vec3 E = L.color.rgb * e * sh;
         diffuse += E * max(ndl, 0.0);
         specular += E * max(nsl, 0.0) * spec_blinn(ns, v, l, f0, power);
