@@ -72,32 +72,38 @@ vec3 shade_gbuffer(ivec2 pix, vec2 uv, float d, vec3 albedo, vec4 gs, vec3 nd, v
     // times as many as cast one (closeup), and was half the cost of the pass.
     uint smask = fx(NC_GPU_FX_SHADOWS) ? word >> uint(NC_GPU_MAX_LIGHTS) : 0u;
     vec4 sh_lo = vec4(1.0), sh_hi = vec4(1.0); // by shadow layer: 0..3, 4..7
-    while (smask != 0u) {
+    // Both loops test for their end at the bottom, with no continue: llvmpipe runs a loop's
+    // body again as long as any lane is still in the loop, even when every lane then breaks at
+    // its top, so a while loop paid one idle trip (a whole light) per pixel. An empty mask still
+    // runs one trip, that stores nothing.
+    for (;;) {
         int i = findLSB(smask);
         smask &= smask - 1u;
-        Light L = frame.lights[i];
-        int layer = int(L.cone.z);
-        float f = shadow_factor(g_shadow, layer, L.shadow_mat, p, nd, uvec2(pix));
+        Light L = frame.lights[max(i, 0)];
+        int layer = i < 0 ? -1 : int(L.cone.z);
+        float f = shadow_factor(g_shadow, max(layer, 0), L.shadow_mat, p, nd, uvec2(pix));
         sh_lo = mix(sh_lo, vec4(f), equal(ivec4(layer), ivec4(0, 1, 2, 3)));
         sh_hi = mix(sh_hi, vec4(f), equal(ivec4(layer), ivec4(4, 5, 6, 7)));
+        if (smask == 0u) break;
     }
-    while (mask != 0u) {
+    for (;;) {
         int i = findLSB(mask);
         mask &= mask - 1u;
-        Light L = frame.lights[i];
+        Light L = frame.lights[max(i, 0)];
         vec3 l;
         float e = light_illuminance(L, p, l);
-        if (e <= 0.0) continue;
         float ndl = dot(nd, l), nsl = dot(ns, l);
-        if (ndl <= 0.0 && nsl <= 0.0) continue;
-        float sh = 1.0;
-        if (L.cone.z >= 0.0 && fx(NC_GPU_FX_SHADOWS)) {
-            int layer = int(L.cone.z);
-            sh = layer < 4 ? sh_lo[layer & 3] : sh_hi[layer & 3];
+        if (i >= 0 && !(e <= 0.0) && !(ndl <= 0.0 && nsl <= 0.0)) {
+            float sh = 1.0;
+            if (L.cone.z >= 0.0 && fx(NC_GPU_FX_SHADOWS)) {
+                int layer = int(L.cone.z);
+                sh = layer < 4 ? sh_lo[layer & 3] : sh_hi[layer & 3];
+            }
+            vec3 E = L.color.rgb * e * sh;
+            diffuse += E * max(ndl, 0.0);
+            specular += E * max(nsl, 0.0) * spec_blinn(ns, v, l, f0, power);
         }
-        vec3 E = L.color.rgb * e * sh;
-        diffuse += E * max(ndl, 0.0);
-        specular += E * max(nsl, 0.0) * spec_blinn(ns, v, l, f0, power);
+        if (mask == 0u) break;
     }
     vec3 color = albedo / PI * diffuse + specular;
     // environment lighting: uniform ambient fill plus, with ibl, the sky as irradiance and as a
