@@ -35,8 +35,9 @@ void main() {
                 vec3 l;
                 float e = light_illuminance(L, p, l);
                 if (e <= 0.0 || dot(n, l) <= 0.0) continue;
+                int layer = int(L.cone.z);
                 float sh = fx(NC_GPU_FX_SHADOWS)
-                               ? shadow_factor(g_shadow, int(L.cone.z), L.shadow_mat, p, n, uvec2(pix))
+                               ? shadow_factor(g_shadow, layer, L.shadow_mat, p, n, uvec2(pix))
                                : 1.0;
                 float cone =
                     LIGHT_IS_SPOT(L) ? smoothstep(L.cone.x, L.cone.y, dot(-l, L.dir_type.xyz)) : 1.0;

@@ -6,7 +6,8 @@
 
 // 3x3 tent-filtered PCF from four hardware-compare bilinear taps (each tap already filters a
 // 2x2 texel footprint): smooth, deterministic, and cheap enough for five shadowed lamps per pixel
-// on a software rasteriser (called once per shadowed light of the tile, before the light loop). The normal offset scales with the texel footprint at this distance.
+// on a software rasteriser (called once per shadowed light of the tile, before the light loop).
+// The normal offset scales with the texel footprint at this distance.
 float shadow_factor(sampler2DArrayShadow smap, int layer, mat4 m, vec3 p, vec3 n, uvec2 pix) {
     vec4 c0 = m * vec4(p, 1.0);
     float texel = 1.0 / float(textureSize(smap, 0).x);
