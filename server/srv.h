@@ -181,6 +181,7 @@ struct srv_session {
     double last_part_ms;
     uint64_t parts;
     double last_used_ms; /* last taken or released (the idle clock of --session-ttl) */
+    int stream_level;    /* scale level its latest stream group reached (streams' lock) */
 };
 
 /* ttl_s: idle sessions expire (0 = never); ctx only for the expiry log line (may be NULL). */

@@ -171,3 +171,89 @@ done:
     free(wy);
     free(rows);
 }
+
+void srv_scale_start_at(srv_scale *c, int level) {
+    c->level = level < 0 ? 0 : level > c->min_level ? c->min_level : level;
+}
+
+void srv_scale_resized(srv_scale *c) {
+    /* times measured at another frame size predict nothing here, and neither does their ratio */
+    c->ema_ms = 0;
+    c->samples = 0;
+    c->over = c->room = 0;
+    c->prev_level = -1;
+}
+
+/* Catmull-Rom kernel at distance x (support 2). */
+static double cr_kernel(double x) {
+    x = fabs(x);
+    if (x < 1) return (1.5 * x - 2.5) * x * x + 1.0;
+    if (x < 2) return ((-0.5 * x + 2.5) * x - 4.0) * x + 2.0;
+    return 0;
+}
+
+/* n outputs over m inputs, k taps each: first tap and normalised weights. Where n < m the
+ * kernel's footprint is stretched by m / n, so every input pixel contributes (no aliasing). */
+static void taps_general(int n, int m, int k, int *first, float *w) {
+    double r = (double)m / n, f = r > 1 ? r : 1;
+    for (int i = 0; i < n; i++) {
+        double c = (i + 0.5) * r - 0.5;
+        int j0 = (int)floor(c - 2 * f) + 1;
+        double sum = 0;
+        for (int t = 0; t < k; t++) sum += w[k * i + t] = (float)cr_kernel((j0 + t - c) / f);
+        for (int t = 0; t < k; t++) w[k * i + t] = (float)(w[k * i + t] / sum);
+        first[i] = j0;
+    }
+}
+
+void srv_resample_rgba8(const unsigned char *src, int sw, int sh, unsigned char *dst, int dw,
+                        int dh) {
+    if (dw >= sw && dh >= sh) {
+        srv_upscale_rgba8(src, sw, sh, dst, dw, dh);
+        return;
+    }
+    int kx = dw < sw ? (int)ceil(4.0 * sw / dw) + 1 : 4,
+        ky = dh < sh ? (int)ceil(4.0 * sh / dh) + 1 : 4;
+    int *fx = malloc(sizeof(int) * (size_t)dw), *fy = malloc(sizeof(int) * (size_t)dh);
+    float *wx = malloc(sizeof(float) * (size_t)kx * (size_t)dw),
+          *wy = malloc(sizeof(float) * (size_t)ky * (size_t)dh);
+    float *rows = malloc(sizeof(float) * 4 * (size_t)dw * (size_t)sh);
+    if (!fx || !fy || !wx || !wy || !rows) {
+        for (int y = 0; y < dh; y++) /* no memory for the filter: nearest, the right size */
+            for (int x = 0; x < dw; x++)
+                memcpy(dst + ((size_t)y * dw + x) * 4,
+                       src + ((size_t)(y * sh / dh) * sw + (size_t)(x * sw / dw)) * 4, 4);
+        goto done;
+    }
+    taps_general(dw, sw, kx, fx, wx);
+    taps_general(dh, sh, ky, fy, wy);
+    for (int y = 0; y < sh; y++) {
+        const unsigned char *s = src + (size_t)y * sw * 4;
+        float *o = rows + (size_t)y * dw * 4;
+        for (int x = 0; x < dw; x++) {
+            float acc[4] = {0, 0, 0, 0};
+            for (int t = 0; t < kx; t++) {
+                const unsigned char *px = s + (size_t)clampi(fx[x] + t, 0, sw - 1) * 4;
+                float wt = wx[kx * x + t];
+                for (int c = 0; c < 4; c++) acc[c] += wt * px[c];
+            }
+            memcpy(o + (size_t)x * 4, acc, sizeof acc);
+        }
+    }
+    for (int y = 0; y < dh; y++) {
+        unsigned char *o = dst + (size_t)y * dw * 4;
+        const float *w = wy + (size_t)ky * y;
+        for (int i = 0; i < dw * 4; i++) {
+            float v = 0;
+            for (int t = 0; t < ky; t++)
+                v += w[t] * rows[(size_t)clampi(fy[y] + t, 0, sh - 1) * dw * 4 + i];
+            o[i] = (unsigned char)(v <= 0 ? 0 : v >= 255 ? 255 : v + 0.5f);
+        }
+    }
+done:
+    free(fx);
+    free(fy);
+    free(wx);
+    free(wy);
+    free(rows);
+}

@@ -55,4 +55,15 @@ void srv_scale_size(double s, int w, int h, int min_w, int min_h, int *rw, int *
 void srv_upscale_rgba8(const unsigned char *src, int sw, int sh, unsigned char *dst, int dw,
                        int dh);
 
+/* Resample to any size: srv_upscale_rgba8 where neither side shrinks, else the same Catmull-Rom
+ * kernel with its footprint widened by the ratio on the shrinking side (an area-aware filter,
+ * not point sampling), weights normalised. For one stream group's frame made into the parts of
+ * its members' sizes. */
+void srv_resample_rgba8(const unsigned char *src, int sw, int sh, unsigned char *dst, int dw,
+                        int dh);
+/* Start at this level (a new stream group of a session whose last group had converged there). */
+void srv_scale_start_at(srv_scale *c, int level);
+/* The frame size changed (members joined or left the group): keep the level and phi, forget the
+ * times measured at the old size. */
+void srv_scale_resized(srv_scale *c);
 #endif

@@ -43,6 +43,7 @@
 #define DELIM "--" BOUNDARY "\r\n"
 #define STILL_MS 250.0      /* parameters still this long (since shown): refine */
 #define KEEPALIVE_MS 5000.0 /* a repeat of the last part this often when nothing changes */
+#define ASPECT_TOL 0.01     /* members further off the group's width / height get their own */
 static const char preamble[] = DELIM;
 
 typedef enum { JOB_INTERACTIVE = 0, JOB_REFINE } job_kind;
@@ -51,6 +52,7 @@ typedef enum { JOB_INTERACTIVE = 0, JOB_REFINE } job_kind;
  * refs under st->mu. */
 typedef struct srv_part {
     int refs;
+    int w, h, q; /* the size and JPEG quality it was encoded at */
     size_t len;
     char data[];
 } srv_part;
@@ -74,18 +76,25 @@ struct srv_stream {
     size_t cur_off;
     uint64_t sent_seq; /* the group part this stream started last */
     uint64_t parts;
+    char *query;    /* its own query (all of it), applied over the session on each render */
+    int vw, vh, vq; /* the size and quality of its parts, as of the group's last look */
     srv_stream *next;
 };
 
 struct srv_group {
     srv_streams *st;
-    srv_session *sess; /* the group's session reference */
-    char *overrides;   /* the streams' query (e.g. width/height), applied on each render */
-    int refs;          /* streams + in-flight render */
+    srv_session *sess;  /* the group's session reference */
+    char *key;          /* the members' query less width, height and quality (sorted) */
+    double aspect;      /* the members' width / height (within ASPECT_TOL) */
+    int base_w, base_h; /* the largest member's size (by pixels) at the last render */
+    bool force;         /* a member has no part of its size: render (or redo) for it */
+    int refs;           /* streams + in-flight render */
     bool inflight, failed;
     srv_scale scale;
     double min_scale; /* what scale was told */
-    srv_part *latest; /* latest part, with its sequence number */
+    srv_part *
+        *latest; /* latest parts, one per distinct member size and quality; seq numbers them */
+    int nlatest;
     uint64_t seq;
     bool have_rendered;
     uint64_t rendered_version; /* the version of the last render submitted */
@@ -125,7 +134,8 @@ typedef struct stream_job {
     double scale;
     int samples;
     uint32_t sub_last;
-    int fps; /* the stream's target rate then */
+    int fps;   /* the stream's target rate then */
+    bool redo; /* the shown frame again, for a member without a part of its size */
 } stream_job;
 
 /* Caller holds st->mu. */
@@ -143,8 +153,9 @@ static void group_unref(srv_group *g) {
             break;
         }
     srv_session_unref(st->ctx->sessions, g->sess);
-    part_unref(g->latest);
-    free(g->overrides);
+    for (int i = 0; i < g->nlatest; i++) part_unref(g->latest[i]);
+    free(g->latest);
+    free(g->key);
     free(g);
 }
 
@@ -152,7 +163,17 @@ static void group_unref(srv_group *g) {
 static void stream_free(srv_stream *s) {
     part_unref(s->cur);
     group_unref(s->g);
+    free(s->query);
     free(s);
+}
+
+/* Caller holds st->mu: g's latest part for s's size and quality, or NULL (s needs a render). */
+static srv_part *group_part_for(const srv_group *g, const srv_stream *s) {
+    for (int i = 0; i < g->nlatest; i++) {
+        srv_part *p = g->latest[i];
+        if (p->w == s->vw && p->h == s->vh && p->q == s->vq) return p;
+    }
+    return NULL;
 }
 
 /* Caller holds st->mu. */
@@ -165,11 +186,11 @@ static ssize_t stream_read(void *cls, uint64_t pos, char *buf, size_t max) {
     (void)pos;
     srv_stream *s = cls;
     srv_streams *st = s->st;
-    srv_group *g = s->g;
     size_t n = 0;
     bool took_part = false;
     pthread_mutex_lock(&st->mu);
-    if (s->stalled) { /* an error end: MHD closes at once rather than write the last chunk */
+    srv_group *g = s->g; /* under the lock: the scheduler may move s to another group */
+    if (s->stalled) {    /* an error end: MHD closes at once rather than write the last chunk */
         pthread_mutex_unlock(&st->mu);
         return MHD_CONTENT_READER_END_WITH_ERROR;
     }
@@ -179,8 +200,9 @@ static ssize_t stream_read(void *cls, uint64_t pos, char *buf, size_t max) {
         s->preamble_sent = true;
     }
     while (n < max) {
-        if (!s->cur && g->latest && s->sent_seq < g->seq) {
-            s->cur = g->latest;
+        srv_part *lp = s->cur || s->sent_seq >= g->seq ? NULL : group_part_for(g, s);
+        if (lp) {
+            s->cur = lp;
             s->cur->refs++;
             s->cur_off = 0;
             s->sent_seq = g->seq;
@@ -219,8 +241,8 @@ static void stream_closed(void *cls) {
     srv_stream *s = cls;
     srv_streams *st = s->st;
     char sid[33];
-    snprintf(sid, sizeof sid, "%s", s->g->sess->id);
     pthread_mutex_lock(&st->mu);
+    snprintf(sid, sizeof sid, "%s", s->g->sess->id);
     s->closed = true;
     for (srv_stream **pp = &st->head; *pp; pp = &(*pp)->next) {
         if (*pp == s) {
@@ -246,72 +268,121 @@ static void group_wake(srv_group *g) {
         }
 }
 
-/* Encode worker: a group's part was rendered. */
+typedef struct variant {
+    int w, h, q;
+} variant;
+
+/* Caller holds st->mu: the distinct sizes and qualities of g's members, malloc'd (*n of them). */
+static variant *group_variants(const srv_group *g, int *n) {
+    int cap = 0;
+    for (const srv_stream *s = g->st->head; s; s = s->next) cap++;
+    variant *v = malloc(sizeof *v * (size_t)(cap ? cap : 1));
+    *n = 0;
+    if (!v) return NULL;
+    for (const srv_stream *s = g->st->head; s; s = s->next) {
+        if (s->g != g || s->closed) continue;
+        int i = 0;
+        while (i < *n && !(v[i].w == s->vw && v[i].h == s->vh && v[i].q == s->vq)) i++;
+        if (i == *n) v[(*n)++] = (variant){s->vw, s->vh, s->vq};
+    }
+    return v;
+}
+
+/* Encode worker: the part of size and quality v from a group's rendered frame (resampled when
+ * the render's size is another), with its header block; NULL when that fails (logged). */
+static srv_part *make_part(srv_ctx *ctx, srv_job *job, const stream_job *sj, variant v,
+                           char *timing, size_t timing_cap, double *enc_ms) {
+    double t0 = srv_now_ms();
+    rn_frame f = job->frame;
+    nc_frame_params ep = job->params; /* params.format is JPEG */
+    ep.quality = v.q;
+    uint8_t *rs = NULL;
+    rn_status es = RN_OK;
+    if (f.rgba8 && (f.width != v.w || f.height != v.h)) {
+        rs = malloc((size_t)v.w * (size_t)v.h * 4);
+        if (rs) {
+            srv_resample_rgba8(f.rgba8, f.width, f.height, rs, v.w, v.h);
+            f.rgba8 = rs;
+            f.width = ep.width = v.w;
+            f.height = ep.height = v.h;
+        } else es = RN_ERR_NO_MEMORY;
+    }
+    uint8_t *jpg = NULL;
+    size_t len = 0;
+    if (es == RN_OK) es = srv_encode(ctx, &ep, &f, &jpg, &len);
+    free(rs);
+    *enc_ms = srv_now_ms() - t0;
+    srv_part *part = NULL;
+    if (es == RN_OK) {
+        char head[1400];
+        srv_server_timing(job, *enc_ms, timing, timing_cap);
+        int hl = snprintf(head, sizeof head,
+                          "Content-Type: image/jpeg\r\nX-Nocturne-Scale: %g\r\n"
+                          "X-Nocturne-Samples: %d\r\nX-Nocturne-Version: %llu\r\n"
+                          "Server-Timing: %s\r\n\r\n",
+                          sj->scale, sj->samples, (unsigned long long)sj->version, timing);
+        static const char trailer[] = "\r\n" DELIM;
+        size_t plen = (size_t)hl + len + sizeof trailer - 1;
+        part = hl > 0 && (size_t)hl < sizeof head ? malloc(sizeof *part + plen) : NULL;
+        if (part) {
+            part->refs = 1;
+            part->w = v.w;
+            part->h = v.h;
+            part->q = v.q;
+            part->len = plen;
+            memcpy(part->data, head, (size_t)hl);
+            memcpy(part->data + hl, jpg, len);
+            memcpy(part->data + hl + len, trailer, sizeof trailer - 1);
+        }
+    } else {
+        srv_log(ctx, RN_LOG_ERROR, job->rid, "stream part: JPEG encode failed: %s",
+                rn_status_str(es));
+    }
+    free(jpg);
+    return part;
+}
+
+/* Encode worker: a group's frame was rendered: one part per distinct size and quality among
+ * the group's members now (a stream that joined while it rendered gets its part too). */
 static void stream_done(srv_job *job) {
     stream_job *sj = job->user;
     srv_group *g = sj->g;
     srv_streams *st = g->st;
     srv_ctx *ctx = st->ctx;
-    srv_part *part = NULL;
-    int status = 200;
-    double t0 = srv_now_ms();
+    srv_part **parts = NULL;
+    int nparts = 0;
+    bool ok = false;
     if (job->status == RN_OK) {
-        rn_frame f = job->frame;
-        nc_frame_params ep = job->params; /* params.format is JPEG */
-        uint8_t *up = NULL;
-        rn_status es = RN_OK;
-        if (f.rgba8 && (f.width != sj->width || f.height != sj->height)) {
-            up = malloc((size_t)sj->width * (size_t)sj->height * 4);
-            if (up) {
-                srv_upscale_rgba8(f.rgba8, f.width, f.height, up, sj->width, sj->height);
-                f.rgba8 = up;
-                f.width = ep.width = sj->width;
-                f.height = ep.height = sj->height;
-            } else es = RN_ERR_NO_MEMORY;
+        pthread_mutex_lock(&st->mu);
+        int nv = 0;
+        variant *v = group_variants(g, &nv);
+        pthread_mutex_unlock(&st->mu);
+        parts = v ? calloc((size_t)(nv ? nv : 1), sizeof *parts) : NULL;
+        ok = parts != NULL;
+        double enc_total = 0;
+        char timing[1024] = "";
+        for (int i = 0; ok && i < nv; i++) {
+            double enc_ms = 0;
+            parts[i] = make_part(ctx, job, sj, v[i], timing, sizeof timing, &enc_ms);
+            enc_total += enc_ms;
+            if (parts[i]) nparts++;
+            else ok = false;
         }
-        uint8_t *jpg = NULL;
-        size_t len = 0;
-        if (es == RN_OK) es = srv_encode(ctx, &ep, &f, &jpg, &len);
-        free(up);
-        double enc_ms = srv_now_ms() - t0;
-        if (es == RN_OK) {
-            char timing[1024], head[1400];
-            srv_server_timing(job, enc_ms, timing, sizeof timing);
-            int hl = snprintf(head, sizeof head,
-                              "Content-Type: image/jpeg\r\nX-Nocturne-Scale: %g\r\n"
-                              "X-Nocturne-Samples: %d\r\nX-Nocturne-Version: %llu\r\n"
-                              "Server-Timing: %s\r\n\r\n",
-                              sj->scale, sj->samples, (unsigned long long)sj->version, timing);
-            static const char trailer[] = "\r\n" DELIM;
-            size_t plen = (size_t)hl + len + sizeof trailer - 1;
-            part = hl > 0 && (size_t)hl < sizeof head ? malloc(sizeof *part + plen) : NULL;
-            if (part) {
-                part->refs = 1;
-                part->len = plen;
-                memcpy(part->data, head, (size_t)hl);
-                memcpy(part->data + hl, jpg, len);
-                memcpy(part->data + hl + len, trailer, sizeof trailer - 1);
-            }
-            srv_session_set_timing(ctx->sessions, g->sess, timing);
-        } else {
-            status = 500;
-            srv_log(ctx, RN_LOG_ERROR, job->rid, "stream part: JPEG encode failed: %s",
-                    rn_status_str(es));
-        }
-        free(jpg);
-        srv_metrics_frame(ctx->metrics, job, enc_ms, NC_FORMAT_JPEG, status);
+        free(v);
+        if (ok && nparts) srv_session_set_timing(ctx->sessions, g->sess, timing);
+        srv_metrics_frame(ctx->metrics, job, enc_total, NC_FORMAT_JPEG, ok ? 200 : 500);
     } else {
         /* a part cancelled at shutdown, or on a lost device, is unavailability, not our bug */
         bool unavailable = job->status == RN_ERR_DEVICE_LOST || job->status == RN_ERR_CANCELLED;
-        status = unavailable ? 503 : 500;
         srv_log(ctx, unavailable ? RN_LOG_WARN : RN_LOG_ERROR, job->rid,
                 "stream part: render failed: %s", rn_status_str(job->status));
-        srv_metrics_frame(ctx->metrics, job, 0, NC_FORMAT_JPEG, status);
+        srv_metrics_frame(ctx->metrics, job, 0, NC_FORMAT_JPEG, unavailable ? 503 : 500);
     }
     double render_ms = job->t_render_end - job->t_render_start;
     pthread_mutex_lock(&st->mu);
     g->inflight = false;
-    if (!part) g->failed = true;
+    bool publish = ok;
+    if (!ok) g->failed = true;
     else {
         nc_frame_params now_p;
         uint64_t now_v;
@@ -319,26 +390,32 @@ static void stream_done(srv_job *job) {
         (void)now_p;
         /* a full-scale refinement made stale by a change is dropped; a step at the interactive
          * scale still goes out (the stream keeps its rate, the change comes next) */
-        if (sj->kind == JOB_REFINE && sj->scale == 1.0 && now_v != sj->version) {
-            part_unref(part);
-            part = NULL;
-        } else {
-            double now = srv_now_ms();
-            if (sj->version != g->shown_version || !g->latest) g->shown_since_ms = now;
-            part_unref(g->latest);
-            g->latest = part;
-            g->seq++;
-            part = NULL;
-            g->shown_version = sj->version;
-            g->shown_scale = sj->scale;
-            g->shown_samples = sj->samples;
-            g->refine_done = sj->kind == JOB_REFINE ? sj->sub_last : 0;
-            g->last_part_ms = now;
-            g->repeated = false;
-            if (sj->kind == JOB_INTERACTIVE || sj->scale < 1.0) /* the interactive cost */
-                srv_scale_update(&g->scale, render_ms * st->slowdown, 1000.0 / sj->fps);
+        if (sj->kind == JOB_REFINE && sj->scale == 1.0 && now_v != sj->version) publish = false;
+    }
+    if (publish) {
+        double now = srv_now_ms();
+        if (sj->version != g->shown_version || !g->nlatest) g->shown_since_ms = now;
+        for (int i = 0; i < g->nlatest; i++) part_unref(g->latest[i]);
+        free(g->latest);
+        g->latest = parts;
+        g->nlatest = nparts;
+        parts = NULL;
+        nparts = 0;
+        g->seq++;
+        g->shown_version = sj->version;
+        g->shown_scale = sj->scale;
+        g->shown_samples = sj->samples;
+        g->refine_done = sj->kind == JOB_REFINE ? sj->sub_last : 0;
+        g->last_part_ms = now;
+        g->repeated = false;
+        /* the interactive cost (a redo of the shown frame for a new member is not one) */
+        if (!sj->redo && (sj->kind == JOB_INTERACTIVE || sj->scale < 1.0)) {
+            srv_scale_update(&g->scale, render_ms * st->slowdown, 1000.0 / sj->fps);
+            g->sess->stream_level = g->scale.level; /* where the session's next group starts */
         }
     }
+    for (int i = 0; i < nparts; i++) part_unref(parts[i]);
+    free(parts);
     group_wake(g);
     group_unref(g);
     pthread_mutex_unlock(&st->mu);
@@ -378,21 +455,66 @@ static void set_wake(double *wake, double t) {
     if (t < *wake) *wake = t;
 }
 
-/* Caller holds st->mu; g has a stream that took its latest part and no render in flight: render
- * its next part, repeat the last one, or nothing yet (then *wake says when to look again). */
-static void group_plan(srv_group *g, double now, double *wake, const char *rid) {
-    srv_streams *st = g->st;
-    srv_ctx *ctx = st->ctx;
-    nc_frame_params p;
-    uint64_t version;
-    srv_session_snapshot(ctx->sessions, g->sess, &p, &version, true);
-    if (g->overrides) {
+/* Caller holds st->mu: q (the session's parameters) with s's own query over them. */
+static void member_params(const srv_stream *s, nc_frame_params *q) {
+    if (s->query && *s->query) {
         api_errors e;
         api_errors_clear(&e);
-        nc_frame_params q = p;
-        if (api_params_parse_query(g->overrides, strlen(g->overrides), &q, &e)) p = q;
+        nc_frame_params t = *q;
+        if (api_params_parse_query(s->query, strlen(s->query), &t, &e)) *q = t;
     }
-    p.format = NC_FORMAT_JPEG;
+    q->format = NC_FORMAT_JPEG;
+}
+
+static bool aspect_fits(double a, double group_aspect) {
+    return fabs(a / group_aspect - 1.0) <= ASPECT_TOL;
+}
+
+static srv_group *group_get(srv_streams *st, srv_session *sess, const char *key, double aspect);
+
+/* Caller holds st->mu: s's size no longer has g's shape (a PATCH of the session's size): s goes
+ * to the group of its new shape, so no member is ever distorted. */
+static void stream_move(srv_stream *s, double aspect) {
+    srv_group *g = s->g, *ng = group_get(s->st, g->sess, g->key, aspect);
+    if (!ng) return; /* no memory: it stays (and its parts are off by the aspect) */
+    s->g = ng;
+    s->sent_seq = 0;
+    group_unref(g);
+    if (s->parked) { /* ng may have a part for it already */
+        s->parked = false;
+        MHD_resume_connection(s->conn);
+    }
+}
+
+static void group_plan_members(srv_group *g, double now, double *wake, const char *rid) {
+    srv_streams *st = g->st;
+    srv_ctx *ctx = st->ctx;
+    nc_frame_params p0, p;
+    uint64_t version;
+    srv_session_snapshot(ctx->sessions, g->sess, &p0, &version, true);
+    /* the members' parameters differ only in size and quality (the group's key): render at the
+     * largest member's size, each part resampled from it */
+    double best_px = -1;
+    bool moved = false;
+    for (srv_stream *s = st->head; s; s = s->next) {
+        if (s->g != g || s->closed) continue;
+        nc_frame_params q = p0;
+        member_params(s, &q);
+        s->vw = q.width;
+        s->vh = q.height;
+        s->vq = q.quality;
+        if (!aspect_fits((double)q.width / q.height, g->aspect)) {
+            stream_move(s, (double)q.width / q.height);
+            moved = true;
+            continue;
+        }
+        if ((double)q.width * q.height > best_px) {
+            best_px = (double)q.width * q.height;
+            p = q;
+        }
+    }
+    if (moved) set_wake(wake, now); /* the new groups plan on the next pass */
+    if (best_px < 0) return;        /* every member moved away */
     if (version != g->seen_version) {
         g->seen_version = version;
         g->still_since_ms = now;
@@ -401,12 +523,33 @@ static void group_plan(srv_group *g, double now, double *wake, const char *rid) 
         g->min_scale = p.min_scale;
         srv_scale_set_min(&g->scale, p.min_scale);
     }
-    bool changed = !g->have_rendered || version != g->rendered_version;
-    if (changed && g->have_rendered) g->tuning = true;
+    bool resized = g->have_rendered && (p.width != g->base_w || p.height != g->base_h);
+    if (resized) {
+        /* members joined or left: the controller relearns the cost at this size, and a
+         * refinement at the old size starts over at this one */
+        srv_scale_resized(&g->scale);
+        g->refine_done = 0;
+        g->shown_samples = 0;
+    }
+    bool changed = !g->have_rendered || version != g->rendered_version || resized;
+    bool redo = false;
+    if (g->force && !changed) {
+        /* a member has no part of its size: the frame shown again (a refinement's mean of k
+         * sub-frames is the same image), or the next interactive one */
+        if (!p.animate && g->shown_version == version && g->refine_done > 0) redo = true;
+        else changed = true;
+    }
+    g->force = false;
+    if (version != g->rendered_version && g->have_rendered) g->tuning = true;
     job_kind kind = JOB_INTERACTIVE;
     double sj_scale = 1.0;
     uint32_t first = 0, last = 0;
-    if (p.animate) {
+    if (redo) {
+        kind = JOB_REFINE;
+        sj_scale = g->shown_scale;
+        last = g->refine_done;
+        p.accumulate = p.refine;
+    } else if (p.animate) {
         double due = g->last_render_ms + 1000.0 / (p.fps > 0 ? p.fps : API_FPS_DEFAULT);
         if (!changed && now < due) {
             set_wake(wake, due);
@@ -477,6 +620,7 @@ static void group_plan(srv_group *g, double now, double *wake, const char *rid) 
     sj->height = p.height;
     sj->version = version;
     sj->fps = p.fps > 0 ? p.fps : API_FPS_DEFAULT;
+    sj->redo = redo;
     if (kind == JOB_INTERACTIVE) {
         sj->scale = srv_scale_get(&g->scale);
         sj->samples = p.accumulate;
@@ -504,12 +648,22 @@ static void group_plan(srv_group *g, double now, double *wake, const char *rid) 
         g->refs++;
         g->have_rendered = true;
         g->rendered_version = version;
+        g->base_w = sj->width;
+        g->base_h = sj->height;
         g->last_render_ms = now;
     } else {
         free(sj);
         free(job);
         set_wake(wake, now + 20); /* queue full: try again soon */
     }
+}
+
+/* Caller holds st->mu; g has a stream that took its latest part and no render in flight: render
+ * its next part, repeat the last one, or nothing yet (then *wake says when to look again). */
+static void group_plan(srv_group *g, double now, double *wake, const char *rid) {
+    g->refs++; /* its members may all move to other groups */
+    group_plan_members(g, now, wake, rid);
+    group_unref(g);
 }
 
 static void *scheduler_main(void *arg) {
@@ -545,7 +699,11 @@ static void *scheduler_main(void *arg) {
                 continue;
             }
             srv_group *g = s->g;
-            if (g->inflight || s->cur || s->sent_seq < g->seq) continue; /* part not taken yet */
+            if (g->inflight || s->cur) continue;
+            if (s->sent_seq < g->seq) {
+                if (group_part_for(g, s)) continue; /* part not taken yet */
+                g->force = true; /* nothing of its size or quality (it joined late): it needs one */
+            }
             if (unsent > UNSENT_MAX) {
                 set_wake(&wake, now + 50);
                 continue;
@@ -630,28 +788,73 @@ int srv_streams_count(srv_streams *st) {
     return n;
 }
 
-/* Caller holds st->mu: the group of sess with this query, made when there is none (+1 ref). */
-static srv_group *group_get(srv_streams *st, srv_session *sess, const char *query) {
+static int cmp_str(const void *a, const void *b) {
+    return strcmp(*(const char *const *)a, *(const char *const *)b);
+}
+
+/* The group key of a stream's query: its parameters less width, height and quality, sorted, so
+ * that streams differing only in size or quality share one group. malloc'd; NULL: no memory. */
+static char *group_key(const char *query, size_t len) {
+    char *buf = malloc(len + 1), *out = malloc(len + 1);
+    const char **tok = malloc(sizeof *tok * (len / 2 + 1));
+    size_t nt = 0;
+    if (!buf || !out || !tok) {
+        free(buf);
+        free(out);
+        free(tok);
+        return NULL;
+    }
+    memcpy(buf, query, len);
+    buf[len] = 0;
+    for (char *save = NULL, *t = strtok_r(buf, "&", &save); t; t = strtok_r(NULL, "&", &save)) {
+        size_t n = strcspn(t, "=");
+        static const char *const skip[] = {"width", "height", "quality"};
+        bool keep = true;
+        for (size_t i = 0; i < sizeof skip / sizeof *skip; i++)
+            if (n == strlen(skip[i]) && !strncmp(t, skip[i], n)) keep = false;
+        if (keep) tok[nt++] = t;
+    }
+    qsort(tok, nt, sizeof *tok, cmp_str);
+    size_t o = 0;
+    for (size_t i = 0; i < nt; i++) {
+        size_t n = strlen(tok[i]);
+        if (i) out[o++] = '&';
+        memcpy(out + o, tok[i], n);
+        o += n;
+    }
+    out[o] = 0;
+    free(buf);
+    free(tok);
+    return out;
+}
+
+/* Caller holds st->mu: the group of sess with this key and shape (width / height within
+ * ASPECT_TOL), made when there is none (+1 ref). A new one starts at the scale the session's
+ * latest group had reached, not at 1: the session's frame costs what it cost there. */
+static srv_group *group_get(srv_streams *st, srv_session *sess, const char *key, double aspect) {
     for (srv_group *g = st->groups; g; g = g->next)
-        if (g->sess == sess && !g->failed && !strcmp(g->overrides ? g->overrides : "", query)) {
+        if (g->sess == sess && !g->failed && !strcmp(g->key, key) &&
+            aspect_fits(aspect, g->aspect)) {
             g->refs++;
             return g;
         }
     srv_group *g = calloc(1, sizeof *g);
     if (!g) return NULL;
-    if (*query && !(g->overrides = strdup(query))) {
+    if (!(g->key = strdup(key))) {
         free(g);
         return NULL;
     }
     g->sess = srv_sessions_get(st->ctx->sessions, sess->id); /* the group's own reference */
     if (!g->sess) {
-        free(g->overrides);
+        free(g->key);
         free(g);
         return NULL;
     }
     g->st = st;
     g->refs = 1;
+    g->aspect = aspect;
     srv_scale_init(&g->scale, API_MIN_SCALE_DEFAULT);
+    srv_scale_start_at(&g->scale, sess->stream_level);
     g->min_scale = API_MIN_SCALE_DEFAULT;
     g->next = st->groups;
     st->groups = g;
@@ -680,10 +883,22 @@ MHD_RESULT_ srv_stream_start(srv_req *rq, srv_session *sess) {
     s->refs = 1;
     s->fd = -1;
     snprintf(s->rid, sizeof s->rid, "%s", rq->rid);
-    pthread_mutex_lock(&st->mu);
-    s->g = group_get(st, sess, rq->query_len ? rq->query : "");
-    pthread_mutex_unlock(&st->mu);
+    p.format = NC_FORMAT_JPEG;
+    s->vw = p.width;
+    s->vh = p.height;
+    s->vq = p.quality;
+    char *key = group_key(rq->query_len ? rq->query : "", rq->query_len);
+    s->query = malloc(rq->query_len + 1);
+    if (key && s->query) {
+        if (rq->query_len) memcpy(s->query, rq->query, rq->query_len);
+        s->query[rq->query_len] = 0;
+        pthread_mutex_lock(&st->mu);
+        s->g = group_get(st, sess, key, (double)p.width / p.height);
+        pthread_mutex_unlock(&st->mu);
+    }
+    free(key);
     if (!s->g) {
+        free(s->query);
         free(s);
         if (srv_session_deleted(ctx->sessions, sess))
             return srv_answer_error(rq, 404, "Unknown session", "id", "no such session");
