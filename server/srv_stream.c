@@ -1,6 +1,11 @@
 /* srv_stream.c — the MJPEG streams of sessions (multipart/x-mixed-replace). Streams of one session
- * with the same query form a group that shares every rendered frame: one render, one encode, the
- * part handed to each stream. One scheduler thread decides when a group needs a part:
+ * whose queries are equal but for width, height and quality, and whose frames have one shape
+ * (width / height within ASPECT_TOL, so none is distorted), form a group that shares every
+ * rendered frame: one render at the largest member's size, then one resample and one encode per
+ * distinct (width, height, quality) among the members, each part handed to the members that
+ * asked for it. A member whose shape changes (a PATCH of the session's size) moves to the group
+ * of its new shape; a new group starts at the scale the session's latest group reached. One
+ * scheduler thread decides when a group needs a part:
  *   - while its parameters change (or `animate` is on, at fps), an interactive part at the scale
  *     the group's srv_scale controller picks from the measured render times so that it keeps
  *     `fps`, upscaled to the requested size for the JPEG (srv_upscale_rgba8, Catmull-Rom);
@@ -106,6 +111,7 @@ struct srv_group {
     double shown_scale;
     int shown_samples;
     uint32_t refine_done; /* sub-frames of shown_version's refinement in the latest part */
+    bool shown_refine;    /* the latest part is a refinement step (the mean of shown_samples) */
     bool repeated;        /* the latest part was sent again since it came */
     bool tuning;          /* its session changed since the first part: refine between changes */
     double last_part_ms;
@@ -406,6 +412,7 @@ static void stream_done(srv_job *job) {
         g->shown_scale = sj->scale;
         g->shown_samples = sj->samples;
         g->refine_done = sj->kind == JOB_REFINE ? sj->sub_last : 0;
+        g->shown_refine = sj->kind == JOB_REFINE;
         g->last_part_ms = now;
         g->repeated = false;
         /* the interactive cost (a redo of the shown frame for a new member is not one) */
@@ -524,19 +531,24 @@ static void group_plan_members(srv_group *g, double now, double *wake, const cha
         srv_scale_set_min(&g->scale, p.min_scale);
     }
     bool resized = g->have_rendered && (p.width != g->base_w || p.height != g->base_h);
+    bool grown = resized && (p.width > g->base_w || p.height > g->base_h);
     if (resized) {
         /* members joined or left: the controller relearns the cost at this size, and a
-         * refinement at the old size starts over at this one */
+         * refinement cannot continue a chain of the old size (it starts over at this one) */
         srv_scale_resized(&g->scale);
         g->refine_done = 0;
-        g->shown_samples = 0;
+        g->base_w = p.width;
+        g->base_h = p.height;
     }
-    bool changed = !g->have_rendered || version != g->rendered_version || resized;
+    /* a larger member renders at once (its parts would be upscaled otherwise); after a larger
+     * one left, the parts downscaled from its size serve until the next change or step */
+    bool changed = !g->have_rendered || version != g->rendered_version || grown;
     bool redo = false;
     if (g->force && !changed) {
         /* a member has no part of its size: the frame shown again (a refinement's mean of k
          * sub-frames is the same image), or the next interactive one */
-        if (!p.animate && g->shown_version == version && g->refine_done > 0) redo = true;
+        if (!p.animate && g->shown_version == version && g->shown_refine && g->shown_samples > 0)
+            redo = true;
         else changed = true;
     }
     g->force = false;
@@ -547,7 +559,7 @@ static void group_plan_members(srv_group *g, double now, double *wake, const cha
     if (redo) {
         kind = JOB_REFINE;
         sj_scale = g->shown_scale;
-        last = g->refine_done;
+        last = (uint32_t)g->shown_samples;
         p.accumulate = p.refine;
     } else if (p.animate) {
         double due = g->last_render_ms + 1000.0 / (p.fps > 0 ? p.fps : API_FPS_DEFAULT);

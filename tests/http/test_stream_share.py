@@ -10,12 +10,15 @@ about 20 s here:
   renders;
 - a larger stream (640x360) joining makes the group render at its size, the others' parts
   resampled down from it, still one render a version; after it leaves, back to 320x180;
+- a stream that follows the session's size moves to the group of its new shape when the session
+  is PATCHed square (one render a version for it and the 160x160 stream);
 - a new group of a session starts at the scale the session's previous group had reached, not at
   1 (the server runs with NOCTURNE_STREAM_SLOWDOWN so the scale drops on any device)."""
 import http.client
 import json
 import os
 import re
+import socket
 import sys
 import threading
 import time
@@ -78,6 +81,12 @@ class Reader:
         return False
 
     def close(self):
+        # shut the socket first: a plain close waits for the reading thread's read1, which
+        # returns only with the next part (a keep-alive comes every 5 s)
+        try:
+            self.conn.sock.shutdown(socket.SHUT_RDWR)
+        except (OSError, AttributeError):
+            pass
         self.conn.close()
 
 
@@ -131,7 +140,8 @@ def t_sizes_and_qualities_share():
     bb = Reader(base + "height=90&width=160")  # another order of the query too
     c = Reader(base + "width=320&height=180&quality=50")
     d = Reader(base + "width=160&height=160")  # another shape: its own group
-    rs = (a, bb, c, d)
+    f = Reader(base + "quality=60")  # the session's size (320x180 until it is PATCHed)
+    rs = (a, bb, c, d, f)
     T.check(all(r.status == 200 for r in rs), "stream status %r" % [r.status for r in rs])
     settle(rs, 1)
     v0, r0 = 1, rendered()
@@ -140,14 +150,15 @@ def t_sizes_and_qualities_share():
         v = patch(sid, {"lens": {"focus_distance": 1.5 + 0.5 * i}})
         settle(rs, v)
     r1 = rendered()
-    parts = {name: by_version(r, v0) for name, r in zip("abcd", rs)}
+    parts = {name: by_version(r, v0) for name, r in zip("abcdf", rs)}
     T.check(all(sorted(p) == list(range(v0 + 1, v + 1)) for p in parts.values()),
             "every stream shows every version: %r" % {k: sorted(p) for k, p in parts.items()})
     # one render per version for the 16:9 group, one for the square one: 8, not 16
     T.check(r1 - r0 == 2 * (v - v0),
-            "%d renders for %d versions of 3 streams of one shape and 1 of another (want %d)"
+            "%d renders for %d versions of 4 streams of one shape and 1 of another (want %d)"
             % (r1 - r0, v - v0, 2 * (v - v0)))
-    for name, r, want in zip("abcd", rs, ((320, 180), (160, 90), (320, 180), (160, 160))):
+    for name, r, want in zip("abcdf", rs, ((320, 180), (160, 90), (320, 180), (160, 160),
+                                           (320, 180))):
         T.check(sizes(r) == {want}, "stream %s parts are %r, want %r" % (name, sizes(r), want))
     diff = [x for x in parts["a"] if x in parts["c"]
             and not len(parts["c"][x]) < len(parts["a"][x])]
@@ -171,9 +182,24 @@ def t_sizes_and_qualities_share():
     T.check(all(x in small for x in big), "the 320x180 stream shows the 640x360 one's versions")
     e.close()
     time.sleep(0.5)  # the larger member leaves: back to 320x180
+    r4 = rendered()
     v = patch(sid, {"lens": {"focus_distance": 2.0}})
     settle(rs, v)
     T.check(sizes(a) == {(320, 180)}, "after the larger member left: %r" % sizes(a))
+    T.check(rendered() - r4 == 2, "after the larger member left: %d renders for 1 version"
+            % (rendered() - r4))
+    # the session's size becomes square: the stream that follows it moves to the square group
+    vsq = patch(sid, {"width": 320, "height": 320})
+    settle(rs, vsq)
+    r5 = rendered()
+    v = patch(sid, {"lens": {"focus_distance": 3.0}})
+    settle(rs, v)
+    T.check(rendered() - r5 == 2, "a square session's stream joins the square group: %d renders"
+            % (rendered() - r5))
+    fs = [(int(h["x-nocturne-version"]), jpeg_size(body)) for _, h, body in f.snapshot()]
+    T.check(all(sz == ((320, 320) if ver >= vsq else (320, 180)) for ver, sz in fs),
+            "the session-sized stream follows the session's size: %r" % sorted(set(fs)))
+    T.check(sizes(d) == {(160, 160)}, "the square stream keeps its size: %r" % sizes(d))
     for r in rs:
         r.close()
     S.request("DELETE", "/v1/sessions/" + sid)
