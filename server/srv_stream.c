@@ -96,9 +96,8 @@ struct srv_group {
     int refs;           /* streams + in-flight render */
     bool inflight, failed;
     srv_scale scale;
-    double min_scale; /* what scale was told */
-    srv_part *
-        *latest; /* latest parts, one per distinct member size and quality; seq numbers them */
+    double min_scale;  /* what scale was told */
+    srv_part **latest; /* one per distinct size and quality of the members; seq numbers them */
     int nlatest;
     uint64_t seq;
     bool have_rendered;
