@@ -217,8 +217,9 @@ void srv_resample_rgba8(const unsigned char *src, int sw, int sh, unsigned char 
     int *fx = malloc(sizeof(int) * (size_t)dw), *fy = malloc(sizeof(int) * (size_t)dh);
     float *wx = malloc(sizeof(float) * (size_t)kx * (size_t)dw),
           *wy = malloc(sizeof(float) * (size_t)ky * (size_t)dh);
-    float *rows = malloc(sizeof(float) * 4 * (size_t)dw * (size_t)sh);
-    if (!fx || !fy || !wx || !wy || !rows) {
+    float *rows = malloc(sizeof(float) * 4 * (size_t)dw * (size_t)sh),
+          *col = malloc(sizeof(float) * 4 * (size_t)dw);
+    if (!fx || !fy || !wx || !wy || !rows || !col) {
         for (int y = 0; y < dh; y++) /* no memory for the filter: nearest, the right size */
             for (int x = 0; x < dw; x++)
                 memcpy(dst + ((size_t)y * dw + x) * 4,
@@ -243,10 +244,13 @@ void srv_resample_rgba8(const unsigned char *src, int sw, int sh, unsigned char 
     for (int y = 0; y < dh; y++) {
         unsigned char *o = dst + (size_t)y * dw * 4;
         const float *w = wy + (size_t)ky * y;
+        memset(col, 0, sizeof(float) * 4 * (size_t)dw);
+        for (int t = 0; t < ky; t++) { /* row by row: each source row is read in order */
+            const float *r = rows + (size_t)clampi(fy[y] + t, 0, sh - 1) * dw * 4;
+            for (int i = 0; i < dw * 4; i++) col[i] += w[t] * r[i];
+        }
         for (int i = 0; i < dw * 4; i++) {
-            float v = 0;
-            for (int t = 0; t < ky; t++)
-                v += w[t] * rows[(size_t)clampi(fy[y] + t, 0, sh - 1) * dw * 4 + i];
+            float v = col[i];
             o[i] = (unsigned char)(v <= 0 ? 0 : v >= 255 ? 255 : v + 0.5f);
         }
     }
@@ -256,4 +260,5 @@ done:
     free(wx);
     free(wy);
     free(rows);
+    free(col);
 }

@@ -86,6 +86,13 @@ struct srv_stream {
     srv_stream *next;
 };
 
+/* What a part's header says of the frame it shows. */
+typedef struct part_meta {
+    double scale;
+    int samples;
+    uint64_t version;
+} part_meta;
+
 struct srv_group {
     srv_streams *st;
     srv_session *sess;  /* the group's session reference */
@@ -111,8 +118,15 @@ struct srv_group {
     int shown_samples;
     uint32_t refine_done; /* sub-frames of shown_version's refinement in the latest part */
     bool shown_refine;    /* the latest part is a refinement step (the mean of shown_samples) */
-    bool repeated;        /* the latest part was sent again since it came */
-    bool tuning;          /* its session changed since the first part: refine between changes */
+    /* the latest parts' frame (8-bit image only), so a member that joins with a size or quality
+     * of its own gets its part of it without a render; kept.rgba8 NULL = none */
+    rn_frame kept;
+    nc_frame_params kept_params;
+    part_meta kept_meta;
+    char kept_timing[1024];
+    bool encode_only; /* the scheduler makes the missing parts from kept, off its lock */
+    bool repeated;    /* the latest part was sent again since it came */
+    bool tuning;      /* its session changed since the first part: refine between changes */
     double last_part_ms;
     srv_group *next;
 };
@@ -160,6 +174,7 @@ static void group_unref(srv_group *g) {
     srv_session_unref(st->ctx->sessions, g->sess);
     for (int i = 0; i < g->nlatest; i++) part_unref(g->latest[i]);
     free(g->latest);
+    free(g->kept.rgba8);
     free(g->key);
     free(g);
 }
@@ -293,13 +308,15 @@ static variant *group_variants(const srv_group *g, int *n) {
     return v;
 }
 
-/* Encode worker: the part of size and quality v from a group's rendered frame (resampled when
- * the render's size is another), with its header block; NULL when that fails (logged). */
-static srv_part *make_part(srv_ctx *ctx, srv_job *job, const stream_job *sj, variant v,
-                           char *timing, size_t timing_cap, double *enc_ms) {
+/* The part of size and quality v from a group's rendered frame src (resampled when the render's
+ * size is another), with its header block; NULL when that fails (logged). Server-Timing: of job,
+ * or as given in timing when job is NULL (a part made later from the kept frame). */
+static srv_part *make_part(srv_ctx *ctx, const char *rid, const rn_frame *src,
+                           const nc_frame_params *params, const srv_job *job, part_meta m,
+                           variant v, char *timing, size_t timing_cap, double *enc_ms) {
     double t0 = srv_now_ms();
-    rn_frame f = job->frame;
-    nc_frame_params ep = job->params; /* params.format is JPEG */
+    rn_frame f = *src;
+    nc_frame_params ep = *params; /* params.format is JPEG */
     ep.quality = v.q;
     uint8_t *rs = NULL;
     rn_status es = RN_OK;
@@ -320,12 +337,12 @@ static srv_part *make_part(srv_ctx *ctx, srv_job *job, const stream_job *sj, var
     srv_part *part = NULL;
     if (es == RN_OK) {
         char head[1400];
-        srv_server_timing(job, *enc_ms, timing, timing_cap);
+        if (job) srv_server_timing(job, *enc_ms, timing, timing_cap);
         int hl = snprintf(head, sizeof head,
                           "Content-Type: image/jpeg\r\nX-Nocturne-Scale: %g\r\n"
                           "X-Nocturne-Samples: %d\r\nX-Nocturne-Version: %llu\r\n"
                           "Server-Timing: %s\r\n\r\n",
-                          sj->scale, sj->samples, (unsigned long long)sj->version, timing);
+                          m.scale, m.samples, (unsigned long long)m.version, timing);
         static const char trailer[] = "\r\n" DELIM;
         size_t plen = (size_t)hl + len + sizeof trailer - 1;
         part = hl > 0 && (size_t)hl < sizeof head ? malloc(sizeof *part + plen) : NULL;
@@ -340,8 +357,7 @@ static srv_part *make_part(srv_ctx *ctx, srv_job *job, const stream_job *sj, var
             memcpy(part->data + hl + len, trailer, sizeof trailer - 1);
         }
     } else {
-        srv_log(ctx, RN_LOG_ERROR, job->rid, "stream part: JPEG encode failed: %s",
-                rn_status_str(es));
+        srv_log(ctx, RN_LOG_ERROR, rid, "stream part: JPEG encode failed: %s", rn_status_str(es));
     }
     free(jpg);
     return part;
@@ -357,6 +373,8 @@ static void stream_done(srv_job *job) {
     srv_part **parts = NULL;
     int nparts = 0;
     bool ok = false;
+    uint8_t *kept = NULL;
+    char timing[1024] = "";
     if (job->status == RN_OK) {
         pthread_mutex_lock(&st->mu);
         int nv = 0;
@@ -365,16 +383,23 @@ static void stream_done(srv_job *job) {
         parts = v ? calloc((size_t)(nv ? nv : 1), sizeof *parts) : NULL;
         ok = parts != NULL;
         double enc_total = 0;
-        char timing[1024] = "";
+        part_meta meta = {sj->scale, sj->samples, sj->version};
         for (int i = 0; ok && i < nv; i++) {
             double enc_ms = 0;
-            parts[i] = make_part(ctx, job, sj, v[i], timing, sizeof timing, &enc_ms);
+            parts[i] = make_part(ctx, job->rid, &job->frame, &job->params, job, meta, v[i], timing,
+                                 sizeof timing, &enc_ms);
             enc_total += enc_ms;
             if (parts[i]) nparts++;
             else ok = false;
         }
         free(v);
         if (ok && nparts) srv_session_set_timing(ctx->sessions, g->sess, timing);
+        /* kept, so a member that joins later gets its part of this frame without a render */
+        if (ok && job->frame.rgba8) {
+            size_t sz = (size_t)job->frame.width * (size_t)job->frame.height * 4;
+            kept = malloc(sz);
+            if (kept) memcpy(kept, job->frame.rgba8, sz);
+        }
         srv_metrics_frame(ctx->metrics, job, enc_total, NC_FORMAT_JPEG, ok ? 200 : 500);
     } else {
         /* a part cancelled at shutdown, or on a lost device, is unavailability, not our bug */
@@ -414,6 +439,17 @@ static void stream_done(srv_job *job) {
         g->shown_refine = sj->kind == JOB_REFINE;
         g->last_part_ms = now;
         g->repeated = false;
+        free(g->kept.rgba8);
+        g->kept = (rn_frame){0};
+        if (kept) {
+            g->kept = job->frame;
+            g->kept.rgba8 = kept;
+            g->kept.hdr = g->kept.depth = g->kept.normal = g->kept.albedo = g->kept.coc = NULL;
+            g->kept_params = job->params;
+            g->kept_meta = (part_meta){sj->scale, sj->samples, sj->version};
+            snprintf(g->kept_timing, sizeof g->kept_timing, "%s", timing);
+            kept = NULL;
+        }
         /* the interactive cost (a redo of the shown frame for a new member is not one) */
         if (!sj->redo && (sj->kind == JOB_INTERACTIVE || sj->scale < 1.0)) {
             srv_scale_update(&g->scale, render_ms * st->slowdown, 1000.0 / sj->fps);
@@ -422,6 +458,7 @@ static void stream_done(srv_job *job) {
     }
     for (int i = 0; i < nparts; i++) part_unref(parts[i]);
     free(parts);
+    free(kept);
     group_wake(g);
     group_unref(g);
     pthread_mutex_unlock(&st->mu);
@@ -544,8 +581,15 @@ static void group_plan_members(srv_group *g, double now, double *wake, const cha
     bool changed = !g->have_rendered || version != g->rendered_version || grown;
     bool redo = false;
     if (g->force && !changed) {
-        /* a member has no part of its size: the frame shown again (a refinement's mean of k
+        /* a member has no part of its size: its part of the shown frame, made from the kept one
+         * (no render); without that, the frame shown rendered again (a refinement's mean of k
          * sub-frames is the same image), or the next interactive one */
+        if (g->kept.rgba8 && g->kept_meta.version == version) {
+            g->encode_only = true;
+            g->force = false;
+            set_wake(wake, now);
+            return;
+        }
         if (!p.animate && g->shown_version == version && g->shown_refine && g->shown_samples > 0)
             redo = true;
         else changed = true;
@@ -669,6 +713,50 @@ static void group_plan_members(srv_group *g, double now, double *wake, const cha
     }
 }
 
+/* Caller holds st->mu (released while it encodes): the parts of g's kept frame that members lack
+ * (they joined with a size or quality of their own after it was made). The group counts as in
+ * flight meanwhile, so no render replaces the kept frame under it. */
+static void group_encode_missing(srv_group *g) {
+    srv_streams *st = g->st;
+    g->encode_only = false;
+    int nv = 0, nm = 0;
+    variant *v = group_variants(g, &nv);
+    for (int i = 0; v && i < nv; i++) {
+        bool have = false;
+        for (int k = 0; k < g->nlatest; k++)
+            have |=
+                g->latest[k]->w == v[i].w && g->latest[k]->h == v[i].h && g->latest[k]->q == v[i].q;
+        if (!have) v[nm++] = v[i];
+    }
+    srv_part **np = nm ? realloc(g->latest, sizeof *np * (size_t)(g->nlatest + nm)) : NULL;
+    if (!np) {
+        free(v);
+        return;
+    }
+    g->latest = np;
+    g->inflight = true;
+    g->refs++;
+    char timing[1024];
+    snprintf(timing, sizeof timing, "%s", g->kept_timing);
+    pthread_mutex_unlock(&st->mu);
+    srv_part **made = calloc((size_t)nm, sizeof *made);
+    for (int i = 0; made && i < nm; i++) {
+        double enc_ms;
+        made[i] = make_part(st->ctx, "", &g->kept, &g->kept_params, NULL, g->kept_meta, v[i],
+                            timing, sizeof timing, &enc_ms);
+    }
+    pthread_mutex_lock(&st->mu);
+    /* the members that have taken the latest parts have them already; only those without one
+     * (their sent_seq behind seq) take these */
+    for (int i = 0; made && i < nm; i++)
+        if (made[i]) g->latest[g->nlatest++] = made[i];
+    free(made);
+    free(v);
+    g->inflight = false;
+    group_wake(g);
+    group_unref(g);
+}
+
 /* Caller holds st->mu; g has a stream that took its latest part and no render in flight: render
  * its next part, repeat the last one, or nothing yet (then *wake says when to look again). */
 static void group_plan(srv_group *g, double now, double *wake, const char *rid) {
@@ -721,6 +809,14 @@ static void *scheduler_main(void *arg) {
             }
             group_plan(g, now, &wake, s->rid); /* at most once: it is in flight after */
         }
+        /* one group's missing parts a pass (the lock is released meanwhile, so the lists may
+         * change under it); the next pass follows at once for any other */
+        for (srv_group *g = st->groups; g; g = g->next)
+            if (g->encode_only && !g->inflight) {
+                group_encode_missing(g);
+                set_wake(&wake, srv_now_ms());
+                break;
+            }
         struct timespec ts;
         clock_gettime(CLOCK_MONOTONIC, &ts);
         double wait_ms = wake - srv_now_ms();

@@ -8,6 +8,8 @@ about 20 s here:
   SOF header) and the quality-50 parts are other, smaller JPEGs than the quality-85 ones;
 - a stream of another shape (160x160) is never distorted from the 16:9 frame: it gets its own
   renders;
+- a stream of another size and quality joining a still group gets its part of the shown frame
+  without a render;
 - a larger stream (640x360) joining makes the group render at its size, the others' parts
   resampled down from it, still one render a version; after it leaves, back to 320x180;
 - a stream that follows the session's size moves to the group of its new shape when the session
@@ -163,6 +165,16 @@ def t_sizes_and_qualities_share():
     diff = [x for x in parts["a"] if x in parts["c"]
             and not len(parts["c"][x]) < len(parts["a"][x])]
     T.check(not diff, "quality-50 parts are smaller JPEGs than quality-85 ones (not for %r)" % diff)
+    # a member of another size and quality joins the still group: its part of the shown frame
+    # is made from the kept one, no render
+    r_join = rendered()
+    j = Reader(base + "quality=70&width=240&height=135")
+    T.check(j.wait_version(v), "the joining 240x135 stream gets a part of version %d" % v)
+    time.sleep(0.3)
+    T.check(rendered() == r_join and sizes(j) == {(240, 135)},
+            "a member joining a still group costs no render: %d renders, sizes %r"
+            % (rendered() - r_join, sizes(j)))
+    j.close()
     # a larger member joins: the group renders at 640x360 now, still once a version
     e = Reader(base + "width=640&height=360")
     T.check(e.wait_version(v), "the 640x360 stream gets a part")

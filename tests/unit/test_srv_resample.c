@@ -28,8 +28,8 @@ static void check_stripes(int sw, int dw) {
         lo = v < lo ? v : lo;
         hi = v > hi ? v : hi;
     }
-    NC_CHECKF(hi - lo <= 48 && lo >= 50 && hi <= 120, "stripes %d -> %d: %d..%d, want about 85",
-              sw, dw, lo, hi);
+    NC_CHECKF(hi - lo <= 48 && lo >= 50 && hi <= 120, "stripes %d -> %d: %d..%d, want about 85", sw,
+              dw, lo, hi);
     free(src);
     free(dst);
 }
@@ -67,8 +67,7 @@ static void check_flat_and_ramp(int sw, int sh, int dw, int dh) {
     NC_CHECKF(off == 0, "%dx%d -> %dx%d flat: %d values changed", sw, sh, dw, dh, off);
     double k = 250.0 / sw;
     for (int y = 0; y < sh; y++)
-        for (int x = 0; x < sw; x++)
-            memset(src + ((size_t)y * sw + x) * 4, (int)lround(x * k), 4);
+        for (int x = 0; x < sw; x++) memset(src + ((size_t)y * sw + x) * 4, (int)lround(x * k), 4);
     srv_resample_rgba8(src, sw, sh, dst, dw, dh);
     double worst = 0;
     int margin = 3 * (sw > dw ? 1 : dw / sw + 1);
