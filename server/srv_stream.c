@@ -88,7 +88,8 @@ struct srv_stream {
 
 /* What a part's header says of the frame it shows. */
 typedef struct part_meta {
-    double scale;
+    double scale; /* of the group's render, against base_w */
+    int base_w;   /* the width the render's scale is of (the largest member's) */
     int samples;
     uint64_t version;
 } part_meta;
@@ -335,6 +336,13 @@ static srv_part *make_part(srv_ctx *ctx, const char *rid, const rn_frame *src,
     free(rs);
     *enc_ms = srv_now_ms() - t0;
     srv_part *part = NULL;
+    /* the scale this member's part was rendered at: a member smaller than the group's largest
+     * one has more of its pixels than the group's scale says */
+    double scale = m.scale;
+    if (v.w != m.base_w && m.base_w > 0) {
+        scale = m.scale * m.base_w / v.w;
+        if (scale > 1) scale = 1;
+    }
     if (es == RN_OK) {
         char head[1400];
         if (job) srv_server_timing(job, *enc_ms, timing, timing_cap);
@@ -342,7 +350,7 @@ static srv_part *make_part(srv_ctx *ctx, const char *rid, const rn_frame *src,
                           "Content-Type: image/jpeg\r\nX-Nocturne-Scale: %g\r\n"
                           "X-Nocturne-Samples: %d\r\nX-Nocturne-Version: %llu\r\n"
                           "Server-Timing: %s\r\n\r\n",
-                          m.scale, m.samples, (unsigned long long)m.version, timing);
+                          scale, m.samples, (unsigned long long)m.version, timing);
         static const char trailer[] = "\r\n" DELIM;
         size_t plen = (size_t)hl + len + sizeof trailer - 1;
         part = hl > 0 && (size_t)hl < sizeof head ? malloc(sizeof *part + plen) : NULL;
@@ -383,7 +391,7 @@ static void stream_done(srv_job *job) {
         parts = v ? calloc((size_t)(nv ? nv : 1), sizeof *parts) : NULL;
         ok = parts != NULL;
         double enc_total = 0;
-        part_meta meta = {sj->scale, sj->samples, sj->version};
+        part_meta meta = {sj->scale, sj->width, sj->samples, sj->version};
         for (int i = 0; ok && i < nv; i++) {
             double enc_ms = 0;
             parts[i] = make_part(ctx, job->rid, &job->frame, &job->params, job, meta, v[i], timing,
@@ -446,7 +454,7 @@ static void stream_done(srv_job *job) {
             g->kept.rgba8 = kept;
             g->kept.hdr = g->kept.depth = g->kept.normal = g->kept.albedo = g->kept.coc = NULL;
             g->kept_params = job->params;
-            g->kept_meta = (part_meta){sj->scale, sj->samples, sj->version};
+            g->kept_meta = (part_meta){sj->scale, sj->width, sj->samples, sj->version};
             snprintf(g->kept_timing, sizeof g->kept_timing, "%s", timing);
             kept = NULL;
         }
