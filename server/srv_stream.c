@@ -756,8 +756,18 @@ static void group_encode_missing(srv_group *g) {
     pthread_mutex_lock(&st->mu);
     /* the members that have taken the latest parts have them already; only those without one
      * (their sent_seq behind seq) take these */
-    for (int i = 0; made && i < nm; i++)
+    bool failed = !made;
+    for (int i = 0; made && i < nm; i++) {
         if (made[i]) g->latest[g->nlatest++] = made[i];
+        else failed = true;
+    }
+    if (failed) {
+        /* out of memory or an encode error: without the kept frame the member's next pass
+         * renders its part (whose failures the stream answers), rather than encoding again and
+         * again on this thread */
+        free(g->kept.rgba8);
+        g->kept.rgba8 = NULL;
+    }
     free(made);
     free(v);
     g->inflight = false;
