@@ -46,6 +46,11 @@ struct DofTexel {
 #define DOF_NORM_MAX_SIDE float(NC_DOF_NORM_MAX_SIDE)
 #define DOF_NORM_ROW_CENTRED NC_DOF_NORM_ROW_CENTRED  // a quad centred on a texel: phase (1/2, 1/2)
 // the table row of a quad centred at c (texels), c on the quarter-texel grid
+// Where bokeh level m (NC_DOF_ATLAS texels square atlas; 128 >> m texels wide, one border texel
+// around it) starts: pass_dof.c bokeh_origin, the same placement.
+vec2 dof_bokeh_origin(int m) {
+    return m == 0 ? vec2(1.0) : vec2(131.0, float(1 + 128 - (256 >> m) + 2 * (m - 1)));
+}
 int dof_norm_row(vec2 c) {
     ivec2 ph = ivec2(fract(c) * 4.0 + 0.5) & 3;
     return ph.y * 4 + ph.x;

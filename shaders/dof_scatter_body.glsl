@@ -12,7 +12,7 @@ layout(triangle_strip, max_vertices = 16) out;
 layout(location = 0) flat in int v_id[];
 layout(location = 0) out vec2 g_uv;
 layout(location = 1) flat out vec4 g_weight;
-layout(location = 2) flat out float g_lod;
+layout(location = 2) flat out vec3 g_level;  // the level's width and origin in the atlas
 layout(set = 0, binding = 1) uniform sampler2D u_colour;
 layout(set = 0, binding = 2) uniform sampler2D u_cocz;
 layout(set = 0, binding = 4) uniform sampler2D u_block;
@@ -44,14 +44,15 @@ void quad(vec2 centre, float coc_px, vec3 rgb, float cov, float norm) {
     // spacing (one level, the sampler does not blend two): its bilinear taps at the covered
     // texels sum to the integral within the calibration test's tolerance, and small bokehs
     // keep their shape (a coarser level widens them)
-    float lod = max(floor(log2(pc.misc.z / side)), 0.0);
+    int lod = int(min(max(floor(log2(pc.misc.z / side)), 0.0), 7.0));
+    vec3 level = vec3(float(int(pc.misc.z) >> lod), dof_bokeh_origin(lod));
     for (int i = 0; i < 4; i++) {
         bvec2 corner = bvec2((i & 1) != 0, (i >> 1) != 0);
         vec2 q = mix(clo, chi, corner);
         gl_Position = vec4(vec2(q.x + x0, q.y) * scale - 1.0, 0.0, 1.0);
         g_uv = mix(uv_lo, uv_hi, corner);
         g_weight = w;
-        g_lod = lod;
+        g_level = level;
         EmitVertex();
     }
     EndPrimitive();

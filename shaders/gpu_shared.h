@@ -98,6 +98,9 @@
 #define NC_DOF_NORM_MAX_SIDE 32
 #define NC_DOF_NORM_ROWS 16
 #define NC_DOF_NORM_ROW_CENTRED 10
+/* pass_dof.c, dof.glsl: the bokeh levels side by side in one NC_DOF_ATLAS-texel square texture
+ * (a power of two, so that level texel coordinates convert to and from it exactly) */
+#define NC_DOF_ATLAS 256
 
 /* ---- structs: F(S, type, name) per member, in layout order ----
  * Member types: float, uint, vec4, uvec4, ivec4, mat4 (column-major), light_array

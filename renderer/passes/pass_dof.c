@@ -33,6 +33,14 @@
 #define DOF_BOKEH_SIZE 128
 #define DOF_BOKEH_MIPS 8
 #define DOF_BOKEH_MARGIN 2 /* texels of black around the shape, each side */
+/* The levels are not uploaded as a mip chain but side by side in one single-level atlas
+ * (NC_DOF_ATLAS texels square), each with a one-texel border repeating its edge, so that bilinear
+ * taps at any uv of [0, 1] of a level read exactly what CLAMP_TO_EDGE on that level would. The
+ * scatter then samples at an explicit level 0 that is the same for every fragment: llvmpipe
+ * filters that in its 8-bit path, where a level chosen per fragment (even a flat one) takes
+ * its per-element path, about a fifth of the scatter's time. dof.glsl dof_bokeh_origin places
+ * the levels; bokeh_origin below is the same. */
+#define DOF_ATLAS NC_DOF_ATLAS
 /* The quad normalisation table (gpu_shared.h NC_DOF_NORM_*, bokeh_norm_table): for a quad of side
  * 1 + i / DOF_NORM_STEPS texels, i < DOF_NORM_COUNT, and a quarter-texel phase of its centre,
  * the factor that makes the texels it rasterises, each sampling the shape once at the geometry
@@ -128,6 +136,13 @@ static void bokeh_norm_table(const uint8_t *levels, float mean, float *out) {
     }
 }
 
+/* Where level m (DOF_BOKEH_SIZE >> m texels) starts in the atlas: level 0 at (1, 1), the others
+ * stacked in a column right of it, each with its border (dof.glsl dof_bokeh_origin). */
+static void bokeh_origin(int m, int *x, int *y) {
+    *x = m ? DOF_BOKEH_SIZE + 3 : 1;
+    *y = m ? 1 + DOF_BOKEH_SIZE - ((2 * DOF_BOKEH_SIZE) >> m) + 2 * (m - 1) : 1;
+}
+
 /* (Re)generate the bokeh texture for blades/rotation: level 0 by 4x4 supersampling, then box
  * mips, uploaded once and left in SHADER_READ_ONLY_OPTIMAL. Called from declare, before the
  * frame is recorded; the one-shot submit waits for completion. */
@@ -136,6 +151,8 @@ static rn_status bokeh_make(rn_renderer *r, dof_state *s, int blades, float rot_
     size_t total = 0;
     for (int m = 0; m < DOF_BOKEH_MIPS; m++)
         total += (size_t)(DOF_BOKEH_SIZE >> m) * (DOF_BOKEH_SIZE >> m);
+    const size_t atlas_off = total;
+    total += (size_t)DOF_ATLAS * DOF_ATLAS;
     const size_t norm_off = (total + 15) & ~(size_t)15;
     total = norm_off + DOF_NORM_COUNT * DOF_NORM_ROWS * sizeof(float);
     rn_buffer staging = {0};
@@ -164,13 +181,10 @@ static rn_status bokeh_make(rn_renderer *r, dof_state *s, int blades, float rot_
             sum += px[y * n + x] / 255.0;
         }
     size_t off = 0;
-    VkBufferImageCopy copies[DOF_BOKEH_MIPS];
+    uint8_t *atlas = px + atlas_off;
+    memset(atlas, 0, (size_t)DOF_ATLAS * DOF_ATLAS);
     for (int m = 0; m < DOF_BOKEH_MIPS; m++) {
         int w = n >> m;
-        copies[m] =
-            (VkBufferImageCopy){.bufferOffset = off,
-                                .imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, (uint32_t)m, 0, 1},
-                                .imageExtent = {(uint32_t)w, (uint32_t)w, 1}};
         if (m) {
             const uint8_t *src = px + off - (size_t)(2 * w) * (2 * w);
             for (int y = 0; y < w; y++)
@@ -180,12 +194,22 @@ static rn_status bokeh_make(rn_renderer *r, dof_state *s, int blades, float rot_
                     px[off + (size_t)y * w + x] = (uint8_t)((v + 2) / 4);
                 }
         }
+        /* the level and its border: texel (x, y) of the border-extended level is the level's
+         * texel clamped to it */
+        int ox, oy;
+        bokeh_origin(m, &ox, &oy);
+        for (int y = -1; y <= w; y++)
+            for (int x = -1; x <= w; x++) {
+                int cx = x < 0 ? 0 : x >= w ? w - 1 : x, cy = y < 0 ? 0 : y >= w ? w - 1 : y;
+                atlas[(size_t)(oy + y) * DOF_ATLAS + (size_t)(ox + x)] =
+                    px[off + (size_t)cy * w + cx];
+            }
         off += (size_t)w * w;
     }
     bokeh_norm_table(px, (float)(sum / ((double)n * n)),
                      (float *)((uint8_t *)staging.mem.mapped + norm_off));
     rn_image_desc d = {
-        .format = VK_FORMAT_R8_UNORM, .width = n, .height = n, .mips = DOF_BOKEH_MIPS};
+        .format = VK_FORMAT_R8_UNORM, .width = DOF_ATLAS, .height = DOF_ATLAS, .mips = 1};
     if ((st = rn_image_create(ctx, &d, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
                               "dof bokeh", &img)) != RN_OK)
         goto fail;
@@ -199,8 +223,11 @@ static rn_status bokeh_make(rn_renderer *r, dof_state *s, int blades, float rot_
     rn_cmd_image_barrier(cmd, &img, VK_PIPELINE_STAGE_2_NONE, 0, VK_IMAGE_LAYOUT_UNDEFINED,
                          VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
                          VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
-    vkCmdCopyBufferToImage(cmd, staging.buffer, img.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
-                           DOF_BOKEH_MIPS, copies);
+    VkBufferImageCopy ac = {.bufferOffset = atlas_off,
+                            .imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1},
+                            .imageExtent = {DOF_ATLAS, DOF_ATLAS, 1}};
+    vkCmdCopyBufferToImage(cmd, staging.buffer, img.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1,
+                           &ac);
     rn_cmd_image_barrier(
         cmd, &img, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
         VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT,
@@ -327,8 +354,9 @@ static rn_status create(rn_renderer *r, void **state) {
         .magFilter = VK_FILTER_LINEAR,
         .minFilter = VK_FILTER_LINEAR,
         /* the geometry shader picks the level (the coarsest no coarser than the quad's texel
-         * spacing); one level, not a blend of two: bilinear taps of one level cost a software
-         * rasteriser about a fifth of the scatter less */
+         * spacing) and the fragment shader reads it from the atlas at level 0; one level, not a
+         * blend of two: bilinear taps of one level cost a software rasteriser about a fifth of
+         * the scatter less */
         .mipmapMode = VK_SAMPLER_MIPMAP_MODE_NEAREST,
         .addressModeU = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE,
         .addressModeV = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE,
