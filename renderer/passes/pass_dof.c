@@ -38,8 +38,10 @@
  * taps at any uv of [0, 1] of a level read exactly what CLAMP_TO_EDGE on that level would. The
  * scatter then samples at an explicit level 0 that is the same for every fragment: llvmpipe
  * filters that in its 8-bit path, where a level chosen per fragment (even a flat one) takes
- * its per-element path, about a fifth of the scatter's time. dof.glsl dof_bokeh_origin places
- * the levels; bokeh_origin below is the same. */
+ * its per-element path, about a fifth of the scatter's time. The atlas is RGBA8 with the value
+ * in every channel: llvmpipe's 8-bit filter is built for four channels and takes a tenth less
+ * time there than on R8. dof.glsl dof_bokeh_origin places the levels; bokeh_origin below is
+ * the same. */
 #define DOF_ATLAS NC_DOF_ATLAS
 /* The quad normalisation table (gpu_shared.h NC_DOF_NORM_*, bokeh_norm_table): for a quad of side
  * 1 + i / DOF_NORM_STEPS texels, i < DOF_NORM_COUNT, and a quarter-texel phase of its centre,
@@ -152,7 +154,7 @@ static rn_status bokeh_make(rn_renderer *r, dof_state *s, int blades, float rot_
     for (int m = 0; m < DOF_BOKEH_MIPS; m++)
         total += (size_t)(DOF_BOKEH_SIZE >> m) * (DOF_BOKEH_SIZE >> m);
     const size_t atlas_off = total;
-    total += (size_t)DOF_ATLAS * DOF_ATLAS;
+    total += (size_t)DOF_ATLAS * DOF_ATLAS * 4;
     const size_t norm_off = (total + 15) & ~(size_t)15;
     total = norm_off + DOF_NORM_COUNT * DOF_NORM_ROWS * sizeof(float);
     rn_buffer staging = {0};
@@ -182,7 +184,7 @@ static rn_status bokeh_make(rn_renderer *r, dof_state *s, int blades, float rot_
         }
     size_t off = 0;
     uint8_t *atlas = px + atlas_off;
-    memset(atlas, 0, (size_t)DOF_ATLAS * DOF_ATLAS);
+    memset(atlas, 0, (size_t)DOF_ATLAS * DOF_ATLAS * 4);
     for (int m = 0; m < DOF_BOKEH_MIPS; m++) {
         int w = n >> m;
         if (m) {
@@ -201,15 +203,15 @@ static rn_status bokeh_make(rn_renderer *r, dof_state *s, int blades, float rot_
         for (int y = -1; y <= w; y++)
             for (int x = -1; x <= w; x++) {
                 int cx = x < 0 ? 0 : x >= w ? w - 1 : x, cy = y < 0 ? 0 : y >= w ? w - 1 : y;
-                atlas[(size_t)(oy + y) * DOF_ATLAS + (size_t)(ox + x)] =
-                    px[off + (size_t)cy * w + cx];
+                memset(atlas + 4 * ((size_t)(oy + y) * DOF_ATLAS + (size_t)(ox + x)),
+                       px[off + (size_t)cy * w + cx], 4);
             }
         off += (size_t)w * w;
     }
     bokeh_norm_table(px, (float)(sum / ((double)n * n)),
                      (float *)((uint8_t *)staging.mem.mapped + norm_off));
     rn_image_desc d = {
-        .format = VK_FORMAT_R8_UNORM, .width = DOF_ATLAS, .height = DOF_ATLAS, .mips = 1};
+        .format = VK_FORMAT_R8G8B8A8_UNORM, .width = DOF_ATLAS, .height = DOF_ATLAS, .mips = 1};
     if ((st = rn_image_create(ctx, &d, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
                               "dof bokeh", &img)) != RN_OK)
         goto fail;
