@@ -14,8 +14,9 @@
  *   dof coc view `view=coc` (dof_coc_view.frag) instead of the tonemapped frame
  *
  * The bokeh texture (circle, hexagon, octagon, blades:N; optional rotation, lens.bokeh_rotation
- * degrees clockwise) is generated on the CPU with 4x4 supersampling and a full mip chain whenever
- * the requested shape or rotation changes (a circle's rotation is ignored).
+ * degrees clockwise) is generated on the CPU with 4x4 supersampling and a full mip chain, laid
+ * out side by side in one atlas (DOF_ATLAS below), whenever the requested shape or rotation
+ * changes (a circle's rotation is ignored).
  * NOCTURNE_DOF_NAIVE=1 (read once at create) selects the bench reference: the prepare pass at
  * full resolution and one quad per pixel, no heuristic. */
 #include <math.h>
