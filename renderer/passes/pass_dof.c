@@ -154,8 +154,8 @@ static rn_status bokeh_make(rn_renderer *r, dof_state *s, int blades, float rot_
     size_t total = 0;
     for (int m = 0; m < DOF_BOKEH_MIPS; m++)
         total += (size_t)(DOF_BOKEH_SIZE >> m) * (DOF_BOKEH_SIZE >> m);
-    const size_t atlas_off = total;
-    total += (size_t)DOF_ATLAS * DOF_ATLAS * 4;
+    const size_t atlas_off = (total + 15) & ~(size_t)15; /* copies start on a texel */
+    total = atlas_off + (size_t)DOF_ATLAS * DOF_ATLAS * 4;
     const size_t norm_off = (total + 15) & ~(size_t)15;
     total = norm_off + DOF_NORM_COUNT * DOF_NORM_ROWS * sizeof(float);
     rn_buffer staging = {0};
