@@ -6,6 +6,7 @@
 #ifndef RN_INTERNAL_H
 #define RN_INTERNAL_H
 
+#include <stddef.h>
 #include <stdatomic.h>
 
 #include "rn_device.h"
@@ -38,9 +39,22 @@ typedef struct rn_pass_entry {
 } rn_pass_entry;
 
 struct rn_renderer {
-    rn_renderer_desc desc; /* as created, for rn_renderer_reset_device */
+    /* What belongs to the renderer rather than to its device: rn_renderer_reset_device keeps
+     * every field before RN_RENDERER_DEVICE_PART and zeroes the rest, so a new switch or
+     * counter that must survive a reset goes here. */
+    rn_renderer_desc desc; /* as created */
     char desc_device[128];
     uint32_t device_resets;
+    uint64_t frame_index;
+    uint64_t transients_created;
+    /* the switches of rn.h */
+    bool msaa_reference;
+    bool light_cull_off;       /* rn_renderer_set_light_cull: every tile keeps every light */
+    bool lod_off;              /* rn_renderer_set_lod: every mesh at its finest level */
+    bool mesh_cull_off;        /* rn_renderer_set_mesh_cull: every mesh and cluster drawn */
+    const atomic_bool *cancel; /* rn_renderer_set_cancel: checked between sub-frames */
+
+    /* the device and everything on it (RN_RENDERER_DEVICE_PART) */
     bool reset_when_idle; /* a frame over the transient budget ran since the last reset */
     rn_ctx ctx;
     rn_gpu_scene scenes[NC_SCENE_COUNT];
@@ -58,20 +72,12 @@ struct rn_renderer {
     rn_graph graph;
     rn_transient transients[RN_MAX_TRANSIENTS];
     uint32_t slot_to_transient[RN_GRAPH_MAX_RESOURCES];
-    uint64_t frame_index;
     VkDeviceSize transient_bytes;
-    uint64_t transients_created;
 
     VkCommandBuffer cmd;
     VkQueryPool timestamps;
     uint32_t record_errors; /* broken invariants met while recording (rn_attachment_ops) */
-    /* the switches of rn.h: rn_renderer_reset_device keeps each of them (add new ones there) */
-    bool msaa_reference;
-    bool light_cull_off; /* rn_renderer_set_light_cull: every tile keeps every light */
-    bool lod_off;        /* rn_renderer_set_lod: every mesh at its finest level */
-    bool mesh_cull_off;  /* rn_renderer_set_mesh_cull: every mesh and cluster drawn */
     uint32_t ts_capacity;
-    const atomic_bool *cancel; /* rn_renderer_set_cancel: checked between sub-frames */
     /* What the accumulation image holds for rn_render_progressive to continue: the first
      * accum_done sub-frames of the frame whose canonical parameters are accum_key (0 = nothing
      * usable: another accumulated frame or a cache drop overwrote it). */
@@ -84,6 +90,7 @@ struct rn_renderer {
 };
 
 typedef struct rn_renderer rn_renderer;
+#define RN_RENDERER_DEVICE_PART offsetof(rn_renderer, reset_when_idle)
 
 /* Scene upload (rn_scene_gpu.c). */
 rn_status rn_gpu_scene_load(rn_renderer *r, nc_scene_id id);

@@ -206,28 +206,11 @@ void rn_renderer_destroy(rn_renderer *r) {
 rn_status rn_renderer_reset_device(rn_renderer *r) {
     if (!r || !r->ctx.device || r->ctx.device_hung) return RN_ERR_DEVICE_LOST;
     double t0 = rn_now_ms();
-    /* what belongs to the renderer rather than to its device survives the reset */
-    rn_renderer_desc desc = r->desc;
-    char device[sizeof r->desc_device];
-    memcpy(device, r->desc_device, sizeof device);
-    bool msaa_reference = r->msaa_reference, light_cull_off = r->light_cull_off,
-         lod_off = r->lod_off, mesh_cull_off = r->mesh_cull_off;
-    const atomic_bool *cancel = r->cancel;
-    uint64_t frame_index = r->frame_index, transients_created = r->transients_created;
-    uint32_t resets = r->device_resets, validation_errors = r->ctx.validation_errors;
+    /* the part before RN_RENDERER_DEVICE_PART survives; the validation count lives in ctx */
+    uint32_t validation_errors = r->ctx.validation_errors;
     renderer_teardown(r);
-    memset(r, 0, sizeof *r);
-    r->desc = desc;
-    memcpy(r->desc_device, device, sizeof device);
-    if (desc.device) r->desc.device = r->desc_device;
-    r->msaa_reference = msaa_reference;
-    r->light_cull_off = light_cull_off;
-    r->lod_off = lod_off;
-    r->mesh_cull_off = mesh_cull_off;
-    r->cancel = cancel;
-    r->frame_index = frame_index;
-    r->transients_created = transients_created;
-    r->device_resets = resets + 1;
+    memset((char *)r + RN_RENDERER_DEVICE_PART, 0, sizeof *r - RN_RENDERER_DEVICE_PART);
+    r->device_resets++;
     rn_status st = renderer_init(r, &r->desc);
     r->ctx.validation_errors += validation_errors;
     if (st != RN_OK) {

@@ -11,6 +11,7 @@ import json
 import os
 import re
 import signal
+import socket
 import struct
 import subprocess
 import sys
@@ -149,6 +150,75 @@ class Server:
 
 
 # ---- decoders ----
+
+STREAM_BOUNDARY = b"--nocturneframe"
+
+
+class StreamReader:
+    """Reads a session's MJPEG stream on its own thread: parts as (arrival time, headers with
+    lower-case names, body). A part is complete at the next delimiter (each part's headers come
+    with its data)."""
+
+    def __init__(self, port, path):
+        self.parts = []
+        self.lock = threading.Lock()
+        self.conn = http.client.HTTPConnection("127.0.0.1", port, timeout=60)
+        self.conn.request("GET", path)
+        self.resp = self.conn.getresponse()
+        self.status = self.resp.status
+        self.done = False
+        threading.Thread(target=self._run, daemon=True).start()
+
+    def _run(self):
+        buf = b""
+        B = STREAM_BOUNDARY
+        try:
+            while True:
+                c = self.resp.read1(65536)
+                if not c:
+                    break
+                buf += c
+                while True:  # complete parts: headers, body, and the next delimiter
+                    i = buf.find(B + b"\r\n")
+                    h_end = buf.find(b"\r\n\r\n", i) if i >= 0 else -1
+                    nxt = buf.find(b"\r\n" + B, h_end + 4) if h_end >= 0 else -1
+                    if nxt < 0:
+                        break
+                    hd = {}
+                    for line in buf[i + len(B) + 2:h_end].decode("latin-1").split("\r\n"):
+                        if ":" in line:
+                            k, v = line.split(":", 1)
+                            hd[k.strip().lower()] = v.strip()
+                    with self.lock:
+                        self.parts.append((time.time(), hd, buf[h_end + 4:nxt]))
+                    buf = buf[nxt + 2:]
+        except Exception:
+            pass
+        self.done = True
+
+    def snapshot(self):
+        with self.lock:
+            return list(self.parts)
+
+    def wait(self, pred, timeout):
+        """The parts once pred(parts) holds, or when timeout seconds have passed."""
+        t0 = time.time()
+        while time.time() - t0 < timeout:
+            ps = self.snapshot()
+            if pred(ps):
+                return ps
+            time.sleep(0.02)
+        return self.snapshot()
+
+    def close(self):
+        # shut the socket first: a plain close waits for the reading thread's read1, which
+        # returns only with the next part (a keep-alive comes every 5 s)
+        try:
+            self.conn.sock.shutdown(socket.SHUT_RDWR)
+        except (OSError, AttributeError):
+            pass
+        self.conn.close()
+
 
 def png_decode(data):
     """(width, height, channels, rows as bytes) of an 8-bit non-interlaced PNG; raises on bad data."""

@@ -12,83 +12,23 @@ frames (160x90), about 30 s here:
   counter, nocturne_frames_rendered_total, says so);
 - with animate on, every part is an interactive one (one sample, scale under 1) at fps.
 Every part carries X-Nocturne-Scale, -Samples, -Version and Server-Timing."""
-import http.client
 import json
 import os
 import re
 import sys
-import threading
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from harness import Checks, Server, Skip, SKIP, jpeg_size  # noqa: E402
+from harness import Checks, Server, Skip, SKIP, StreamReader, jpeg_size  # noqa: E402
 
 T = Checks()
 S = None
 BIN = None
-BOUNDARY = b"--nocturneframe"
 
 
-class Reader:
-    """Reads a stream on its own thread: parts as (arrival time, headers, body)."""
+def Reader(path):
+    return StreamReader(S.port, path)
 
-    def __init__(self, path):
-        self.parts = []
-        self.lock = threading.Lock()
-        self.conn = http.client.HTTPConnection("127.0.0.1", S.port, timeout=60)
-        self.conn.request("GET", path)
-        self.resp = self.conn.getresponse()
-        self.status = self.resp.status
-        self.done = False
-        threading.Thread(target=self._run, daemon=True).start()
-
-    def _run(self):
-        buf = b""
-        try:
-            while True:
-                c = self.resp.read1(65536)
-                if not c:
-                    break
-                buf += c
-                while True:  # complete parts: headers, body, and the next delimiter
-                    i = buf.find(BOUNDARY + b"\r\n")
-                    if i < 0:
-                        break
-                    h_end = buf.find(b"\r\n\r\n", i)
-                    if h_end < 0:
-                        break
-                    nxt = buf.find(b"\r\n" + BOUNDARY, h_end + 4)
-                    if nxt < 0:
-                        break
-                    head = buf[i + len(BOUNDARY) + 2:h_end].decode("latin-1")
-                    hd = {}
-                    for line in head.split("\r\n"):
-                        if ":" in line:
-                            k, v = line.split(":", 1)
-                            hd[k.strip().lower()] = v.strip()
-                    body = buf[h_end + 4:nxt]
-                    with self.lock:
-                        self.parts.append((time.time(), hd, body))
-                    buf = buf[nxt + 2:]
-        except Exception:
-            pass
-        self.done = True
-
-    def snapshot(self):
-        with self.lock:
-            return list(self.parts)
-
-    def wait(self, pred, timeout):
-        t0 = time.time()
-        while time.time() - t0 < timeout:
-            ps = self.snapshot()
-            if pred(ps):
-                return ps
-            time.sleep(0.02)
-        return self.snapshot()
-
-    def close(self):
-        self.conn.close()
 
 
 def metric(name):

@@ -16,80 +16,27 @@ about 20 s here:
   is PATCHed square (one render a version for it and the 160x160 stream);
 - a new group of a session starts at the scale the session's previous group had reached, not at
   1 (the server runs with NOCTURNE_STREAM_SLOWDOWN so the scale drops on any device)."""
-import http.client
 import json
 import os
 import re
-import socket
 import sys
-import threading
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from harness import Checks, Server, Skip, SKIP, jpeg_size  # noqa: E402
+from harness import Checks, Server, Skip, SKIP, StreamReader, jpeg_size  # noqa: E402
 
 T = Checks()
 S = None
-BOUNDARY = b"--nocturneframe"
 
 
-class Reader:
-    """Reads a stream on its own thread: parts as (arrival time, headers, body)."""
-
+class Reader(StreamReader):
     def __init__(self, path):
-        self.parts = []
-        self.lock = threading.Lock()
-        self.conn = http.client.HTTPConnection("127.0.0.1", S.port, timeout=60)
-        self.conn.request("GET", path)
-        self.resp = self.conn.getresponse()
-        self.status = self.resp.status
-        threading.Thread(target=self._run, daemon=True).start()
-
-    def _run(self):
-        buf = b""
-        try:
-            while True:
-                c = self.resp.read1(65536)
-                if not c:
-                    break
-                buf += c
-                while True:
-                    i = buf.find(BOUNDARY + b"\r\n")
-                    h_end = buf.find(b"\r\n\r\n", i) if i >= 0 else -1
-                    nxt = buf.find(b"\r\n" + BOUNDARY, h_end + 4) if h_end >= 0 else -1
-                    if nxt < 0:
-                        break
-                    hd = {}
-                    for line in buf[i + len(BOUNDARY) + 2:h_end].decode("latin-1").split("\r\n"):
-                        if ":" in line:
-                            k, v = line.split(":", 1)
-                            hd[k.strip().lower()] = v.strip()
-                    with self.lock:
-                        self.parts.append((time.time(), hd, buf[h_end + 4:nxt]))
-                    buf = buf[nxt + 2:]
-        except Exception:
-            pass
-
-    def snapshot(self):
-        with self.lock:
-            return list(self.parts)
+        StreamReader.__init__(self, S.port, path)
 
     def wait_version(self, v, timeout=30):
-        t0 = time.time()
-        while time.time() - t0 < timeout:
-            if any(int(h["x-nocturne-version"]) >= v for _, h, _ in self.snapshot()):
-                return True
-            time.sleep(0.02)
-        return False
-
-    def close(self):
-        # shut the socket first: a plain close waits for the reading thread's read1, which
-        # returns only with the next part (a keep-alive comes every 5 s)
-        try:
-            self.conn.sock.shutdown(socket.SHUT_RDWR)
-        except (OSError, AttributeError):
-            pass
-        self.conn.close()
+        def seen(ps):
+            return any(int(h["x-nocturne-version"]) >= v for _, h, _ in ps)
+        return seen(self.wait(seen, timeout))
 
 
 def rendered():
