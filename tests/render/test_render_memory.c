@@ -64,6 +64,9 @@ static double heap_in_use_mib(void) {
 static void test_big_frame(void) {
     rn_frame f, a, b;
     const char *small = "preset=street&width=200&height=120";
+    /* a switch set before the reset stays set after it: with mesh culling off every triangle
+     * is drawn, which the triangle count shows */
+    rn_renderer_set_mesh_cull(rt_r, false);
     NC_REQUIRE(rt_render_q(&a, NULL, "%s", small));
     rn_renderer_trim(rt_r, 0);
     rn_memory_stats m0 = stats("before");
@@ -103,6 +106,10 @@ static void test_big_frame(void) {
      * budget since keeps the device (a reset costs about half a second) */
     NC_REQUIRE(rt_render_q(&b, NULL, "%s", small));
     NC_CHECKF(rt_same_rgba(&a, &b), "the frame on the re-created device differs");
+    NC_CHECKF(b.gbuffer_triangles == a.gbuffer_triangles,
+              "%llu triangles drawn after the reset, %llu before: the mesh-cull switch was lost",
+              (unsigned long long)b.gbuffer_triangles, (unsigned long long)a.gbuffer_triangles);
+    rn_renderer_set_mesh_cull(rt_r, true);
     rn_renderer_trim(rt_r, 0);
     rn_memory_stats m3 = stats("trim again");
     NC_CHECKF(m3.device_resets == m2.device_resets,
