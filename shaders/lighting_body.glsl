@@ -13,6 +13,7 @@
 #extension GL_KHR_shader_subgroup_arithmetic : require
 #include "common.glsl"
 #include "lighting.glsl"
+#include "reflections.glsl"
 #if !defined(LIGHTING_COMPUTE) && !(defined(MSAA) && !defined(PER_SAMPLE))
 layout(early_fragment_tests) in;
 #endif
@@ -112,11 +113,14 @@ vec3 shade_gbuffer(ivec2 pix, vec2 uv, float d, vec3 albedo, vec4 gs, vec3 nd, v
     if (fx(NC_GPU_FX_IBL)) {
         vec3 irr = mix(frame.sky_horizon.rgb * 0.6, frame.sky_zenith.rgb, clamp(nd.y * 0.5 + 0.5, 0.0, 1.0));
         amb += irr;
-        vec3 r = reflect(-v, ns);
+    }
+    // the reflected radiance (reflections.glsl: billboards over the planar reflection or the
+    // cubemap fill), Fresnel-weighted with the roughness from the specular power
+    if (fx(NC_GPU_FX_IBL) || fx(NC_GPU_FX_PLANAR_REFLECTIONS) || fx(NC_GPU_FX_BILLBOARD_REFLECTIONS)) {
         float nv = max(dot(ns, v), 0.0);
         vec3 F = f0 + (max(vec3(1.0 - min(power / 4096.0, 0.9)), f0) - f0) * pow(1.0 - nv, 5.0);
-        vec3 env = sky_radiance(normalize(vec3(r.x, max(r.y, -0.2), r.z)), false);
-        color += F * env;
+        ReflSample rs = ReflSample(pix, uv, p, ns, v, reflect(-v, ns), power);
+        color += F * reflection_radiance(rs);
     }
     color += albedo * amb;
     return color;
