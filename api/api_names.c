@@ -2,7 +2,7 @@
  * the FNV-1a hash behind ETags. Everything here is constant data or a pure function. */
 #include "nc_params.h"
 
-const char *const nc_scene_names[NC_SCENE_COUNT] = {"street", "calibration"};
+const char *const nc_scene_names[NC_SCENE_COUNT] = {"street", "calibration", "mirror"};
 
 const char *const nc_preset_names[NC_PRESET_COUNT] = {"closeup", "street", "puddle", "overview"};
 

@@ -98,7 +98,7 @@ static cJSON *frame_query_params(void) {
              (long)API_PIXELS_MAX);
     qparam(l, "height", d,
            num_schema("integer", API_HEIGHT_MIN, API_HEIGHT_MAX, API_HEIGHT_DEFAULT, true));
-    qparam(l, "scene", "street (the demo) or calibration",
+    qparam(l, "scene", "street (the demo), calibration (lens tests) or mirror (reflection tests)",
            str_enum(nc_scene_names, NC_SCENE_COUNT));
     qparam(l, "preset", "named camera from /v1/scene", str_enum(nc_preset_names, NC_PRESET_COUNT));
     cJSON *v = typed("string", "x,y,z: three finite comma-separated numbers");

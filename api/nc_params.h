@@ -11,7 +11,12 @@
 
 #include "api_limits.h"
 
-typedef enum nc_scene_id { NC_SCENE_STREET = 0, NC_SCENE_CALIBRATION, NC_SCENE_COUNT } nc_scene_id;
+typedef enum nc_scene_id {
+    NC_SCENE_STREET = 0,
+    NC_SCENE_CALIBRATION,
+    NC_SCENE_MIRROR, /* the reflection test scene (rn_scene_mirror.c) */
+    NC_SCENE_COUNT
+} nc_scene_id;
 
 /* Camera presets of the street scene, in /v1/scene order. The calibration scene ignores them. */
 typedef enum nc_preset {

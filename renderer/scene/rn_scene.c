@@ -372,8 +372,11 @@ rn_status rn_scene_build(nc_scene_id id, rn_scene *out) {
     out->id = id;
     out->tex_size = RN_SCENE_TEX_SIZE;
     rn_sb b = {.s = out};
-    if (id == NC_SCENE_CALIBRATION) {
-        rn_scene_calibration(&b);
+    if (id == NC_SCENE_CALIBRATION || id == NC_SCENE_MIRROR) {
+        if (id == NC_SCENE_CALIBRATION)
+            rn_scene_calibration(&b);
+        else
+            rn_scene_mirror(&b);
     } else {
         /* texture pixels on a second thread while this one builds the geometry */
         rn_tex_ids t;
@@ -386,7 +389,7 @@ rn_status rn_scene_build(nc_scene_id id, rn_scene *out) {
         if (!b.oom && rn_scene_optimize(out) != RN_OK) b.oom = true;
         if (!rn_scene_textures_end(&b, w)) goto fail;
     }
-    if (b.oom || (id == NC_SCENE_CALIBRATION && rn_scene_optimize(out) != RN_OK)) goto fail;
+    if (b.oom || (id != NC_SCENE_STREET && rn_scene_optimize(out) != RN_OK)) goto fail;
     compute_bounds(out);
     return RN_OK;
 fail:

@@ -96,6 +96,7 @@ bool rn_scene_textures_end(rn_sb *b, rn_tex_work *w);
 void rn_scene_street(rn_sb *b, const rn_tex_ids *t);
 void rn_scene_bust(rn_sb *b, const rn_tex_ids *t);
 void rn_scene_calibration(rn_sb *b);
+void rn_scene_mirror(rn_sb *b);
 /* The API's calibration sphere positions (d = 1,2,4,8,16; k = 0.2 .. -0.2). */
 #define RN_CALIB_SPHERES 5
 #define RN_CALIB_RADIUS_M 0.002f

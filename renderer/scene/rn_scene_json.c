@@ -21,7 +21,7 @@ static cJSON *flag_names(uint32_t f) {
 
 char *rn_scene_to_json(const rn_scene *s) {
     if (!s) return NULL;
-    static const char *const scene_names[NC_SCENE_COUNT] = {"street", "calibration"};
+    static const char *const scene_names[NC_SCENE_COUNT] = {"street", "calibration", "mirror"};
     cJSON *root = cJSON_CreateObject();
     if (!root) return NULL;
     cJSON_AddStringToObject(

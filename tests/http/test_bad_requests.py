@@ -140,7 +140,7 @@ BIG = 1.7976931348623157e308  # the largest finite double
 RANGES = [
     ("width", "width", [16, 4096], [15, 4097], {"height": 16}, False),
     ("height", "height", [16, 4096], [15, 4097], {"width": 16}, False),
-    ("scene", "scene", ["street", "calibration"], ["forest", "Street"], {}, False),
+    ("scene", "scene", ["street", "calibration", "mirror"], ["forest", "Street"], {}, False),
     ("preset", "camera.preset", ["closeup", "street", "puddle", "overview"], ["nosuch", ""], {},
      False),
     ("cam_pos", "camera.position", [[-BIG, 0, 0], [BIG, 0, 0]],

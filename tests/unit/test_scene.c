@@ -411,6 +411,49 @@ static void test_json(void) {
     cJSON_Delete(r);
 }
 
+/* The reflection test scene: what its layout says is where the geometry is. */
+static const rn_mesh *mesh_named(const rn_scene *s, const char *name) {
+    for (uint32_t i = 0; i < s->mesh_count; i++)
+        if (!strcmp(s->meshes[i].name, name)) return &s->meshes[i];
+    return NULL;
+}
+
+static void test_mirror(void) {
+    rn_scene m;
+    NC_REQUIRE(rn_scene_build(NC_SCENE_MIRROR, &m) == RN_OK);
+    rn_mirror_geom g;
+    rn_mirror_layout(&g);
+    check_meshes(&m);
+    NC_CHECK(!m.has_sky && m.light_count == 1 && m.preset_count == NC_PRESET_COUNT);
+    NC_CHECK(m.lights[0].type == RN_LIGHT_POINT && m.lights[0].range_m == g.light_range_m);
+    const rn_mesh *ground = mesh_named(&m, "mirror_ground"), *wall = mesh_named(&m, "mirror_wall");
+    NC_REQUIRE(ground && wall);
+    const rn_material *gm = &m.materials[ground->material];
+    /* a mirror: no diffuse, F0 1, the highest power the material model takes */
+    NC_CHECK(gm->albedo[0] == 0.0f && gm->spec_color[1] == 1.0f && gm->spec_power == 8192.0f);
+    NC_CHECK(ground->bounds_min[1] == 0.0f && ground->bounds_max[1] == 0.0f);
+    for (int k = 0; k < 3; k++)
+        NC_CHECK(wall->bounds_min[k] == g.wall_lo[k] && wall->bounds_max[k] == g.wall_hi[k]);
+    for (int i = 0; i < RN_MIRROR_QUADS; i++) {
+        char name[32];
+        snprintf(name, sizeof name, "mirror_quad_%d", i);
+        const rn_mesh *q = mesh_named(&m, name);
+        NC_REQUIRE(q);
+        const rn_material *qm = &m.materials[q->material];
+        NC_CHECK((qm->flags & (RN_MAT_UNLIT | RN_MAT_EMISSIVE)) ==
+                 (RN_MAT_UNLIT | RN_MAT_EMISSIVE));
+        for (int k = 0; k < 3; k++) {
+            NC_CHECK(q->bounds_min[k] == g.quad_lo[i][k] && q->bounds_max[k] == g.quad_hi[i][k]);
+            NC_CHECK(qm->emissive[k] == g.quad_radiance[i][k]);
+        }
+    }
+    /* the wall stands in front of quad 0 only, and is taller than it */
+    NC_CHECK(g.wall_lo[2] > g.quad_lo[0][2] && g.wall_hi[1] > g.quad_hi[0][1]);
+    NC_CHECK(g.wall_lo[0] <= g.quad_lo[0][0] && g.wall_hi[0] >= g.quad_hi[0][0] &&
+             g.wall_hi[0] < g.quad_lo[1][0]);
+    rn_scene_free(&m);
+}
+
 int main(void) {
     NC_RUN(test_build_and_time);
     NC_RUN(test_invalid_id);
@@ -419,6 +462,7 @@ int main(void) {
     NC_RUN(test_lod);
     NC_RUN(test_lights_presets);
     NC_RUN(test_calibration);
+    NC_RUN(test_mirror);
     NC_RUN(test_json);
     if (have_street) rn_scene_free(&street);
     if (have_calib) rn_scene_free(&calib);
