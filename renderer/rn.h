@@ -149,6 +149,11 @@ void rn_renderer_set_lod(rn_renderer *r, bool on);
  * ways shows whether culling ever dropped geometry that reaches a pixel. */
 void rn_renderer_set_mesh_cull(rn_renderer *r, bool on);
 
+/* Test/bench knob: how far the wet street's point-light highlights stretch toward the viewer
+ * (1: round, the plain normalised Blinn-Phong; default and 0: NC_GPU_WET_STRETCH). The stretched
+ * lobe keeps its energy, so a test can sum a highlight at several settings. Clamped to 1..16. */
+void rn_renderer_set_wet_stretch(rn_renderer *r, float stretch);
+
 /* Give back every cache kept between frames (transient images and buffers, the readback buffer,
  * accumulation and shadow maps; with `scenes`, the uploaded scenes too): the next frame makes
  * them again, bit-identically. For memory pressure and the fault-injection test. */

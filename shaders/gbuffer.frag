@@ -13,7 +13,7 @@ layout(location = 0) in vec3 v_pos;
 layout(location = 1) in vec3 v_normal;
 layout(location = 2) in vec4 v_tangent;
 layout(location = 3) in vec2 v_uv;
-layout(location = 0) out vec4 o_albedo;   // RGBA8: albedo_encode(albedo), a = surface id (7 bits) + SSS bit
+layout(location = 0) out vec4 o_albedo;   // RGBA8: albedo_encode(albedo), a = surface id (6 bits) + wet and SSS bits
 layout(location = 1) out vec4 o_spec;     // RGBA8: sqrt(F0), a = encoded power
 layout(location = 2) out vec4 o_normal;   // RGBA16 SNORM: oct(diffuse N), oct(specular N)
 layout(push_constant) uniform Push { uint material; uint surface; } pc;
@@ -66,8 +66,11 @@ void main() {
     if ((flags & NC_GPU_MAT_UNLIT) != 0u) { albedo = vec3(0.0); f0 = vec3(0.0); }
     // alpha: which mesh this sample belongs to, so MSAA edge
     // detection also finds intersections closer than any depth threshold (eyelid over eyeball),
-    // and the SSS bit for the skin pass
-    uint id = (pc.surface % 127u) + 1u + ((flags & NC_GPU_MAT_SKIN) != 0u ? 128u : 0u);
+    // the wet bit (the lighting's lengthy point-light reflections) and the SSS bit for the skin
+    // pass
+    bool wet_surf = (flags & NC_GPU_MAT_WET) != 0u && fx(NC_GPU_FX_WET);
+    uint id = (pc.surface % uint(NC_GPU_SURF_ID_MOD)) + 1u + (wet_surf ? uint(NC_GPU_SURF_WET) : 0u) +
+              ((flags & NC_GPU_MAT_SKIN) != 0u ? uint(NC_GPU_SURF_SKIN) : 0u);
     o_albedo = vec4(albedo_encode(albedo), float(id) / 255.0);
     o_spec = vec4(sqrt(clamp(f0, 0.0, 1.0)), spec_power_encode(power));
     o_normal = vec4(oct_encode(n), oct_encode(n_spec));

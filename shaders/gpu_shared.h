@@ -19,6 +19,18 @@
 /* Shadow-map layers; a light's layer is its cone.z, NC_GPU_SHADOW_NONE for none. */
 #define NC_GPU_MAX_SHADOWS 8
 #define NC_GPU_SHADOW_NONE (-1)
+/* The wet street's point-light reflections (lighting.glsl spec_lengthy): a light's reflection
+ * in wet surfaces is attenuated by distance but not cut at its range; it fades out only at
+ * NC_GPU_WET_REACH times the range (a light's `reach`, cone.w, which the tile culling uses with
+ * wet on). The highlight is stretched toward the viewer by the frame's stretch (near_far.z). */
+#define NC_GPU_WET_REACH 3.0
+#define NC_GPU_WET_STRETCH 4.0
+/* The G-buffer albedo's alpha (8 bits): 1 + the mesh's index mod NC_GPU_SURF_ID_MOD (the MSAA
+ * edge test compares it), + NC_GPU_SURF_WET on wet materials with wet on, + NC_GPU_SURF_SKIN on
+ * skin (the SSS pass); 0 where nothing was drawn. */
+#define NC_GPU_SURF_ID_MOD 63
+#define NC_GPU_SURF_WET 64
+#define NC_GPU_SURF_SKIN 128
 
 /* ---- frame.flags.x: effect bits (bit i = nc_effect i, api/nc_params.h) ---- */
 
@@ -115,7 +127,7 @@
     F(S, vec4, pos_radius) /* xyz position, w source radius (m) */                                 \
     F(S, vec4, dir_type)   /* xyz spot direction (unit), w NC_GPU_LIGHT_SPOT / _POINT */           \
     F(S, vec4, color)      /* rgb = colour * intensity (cd), w = range (m) */                      \
-    F(S, vec4, cone)       /* cos outer, cos inner, shadow layer or NC_GPU_SHADOW_NONE, unused */  \
+    F(S, vec4, cone)       /* cos outer, cos inner, shadow layer or NC_GPU_SHADOW_NONE, reach */   \
     F(S, mat4, shadow_mat) /* world -> shadow clip */
 
 /* The per-frame uniform block (std140, set 0 binding 0): GLSL `frame`, C rn_gpu_frame. */
@@ -133,7 +145,7 @@
     F(S, vec4, ambient)     /* rgb uniform fill */                                                 \
     F(S, vec4, lens)        /* focus m, f-stop, focal mm, coc px per mm on the sensor */           \
     F(S, uvec4, flags)      /* x effect bits, y view, z light count, w seed */                     \
-    F(S, vec4, near_far)    /* near, shadow bias, unused, unused */                                \
+    F(S, vec4, near_far)    /* near, shadow bias, wet highlight stretch (>= 1), unused */          \
     F(S, vec4, cam_axis)    /* xyz the camera's forward direction (world), w unused */             \
     F(S, light_array, lights)
 

@@ -90,7 +90,9 @@ void main() {
         for (uint t = 0u; t < uint(NC_GPU_MAX_LIGHTS); t++) {
             Light L = frame.lights[t];
             vec3 lp = (frame.view * vec4(L.pos_radius.xyz, 1.0)).xyz;
-            float range = L.color.w;
+            // the light's reach: its range, or with wet on the further reach of its reflections
+            // in wet surfaces (lighting.glsl light_illuminance)
+            float range = L.cone.w;
             vec3 ld = normalize((frame.view * vec4(L.dir_type.xyz, 0.0)).xyz);
             float cos_a = L.cone.x, sin_a = sqrt(max(1.0 - cos_a * cos_a, 0.0));
             bool keep = false;

@@ -32,19 +32,28 @@ float distance_window(float d, float range) {
     return w * w;
 }
 
-// Illuminance (lux) arriving from light i at p along unit l, before shadows.
-float light_illuminance(Light L, vec3 p, out vec3 l) {
+// Illuminance (lux) arriving from light i at p along unit l, before shadows, faded out at the
+// light's range; e_reach: the same faded out only at its reach (cone.w: the range, or with wet
+// on NC_GPU_WET_REACH times it), which the wet surfaces' reflections of the light use ("distance
+// attenuated but not distance bound").
+float light_illuminance2(Light L, vec3 p, out vec3 l, out float e_reach) {
     vec3 d = L.pos_radius.xyz - p;
     float dist2 = dot(d, d);
     float dist = sqrt(dist2);
     l = d / max(dist, 1e-4);
     float r = L.pos_radius.w;
-    float e = 1.0 / max(dist2 + r * r, 1e-4) * distance_window(dist, L.color.w);
+    float e = 1.0 / max(dist2 + r * r, 1e-4);
     if (LIGHT_IS_SPOT(L)) {
         float cd = dot(-l, L.dir_type.xyz);
         e *= smoothstep(L.cone.x, L.cone.y, cd);
     }
-    return e;
+    e_reach = e * distance_window(dist, L.cone.w);
+    return e * distance_window(dist, L.color.w);
+}
+
+float light_illuminance(Light L, vec3 p, out vec3 l) {
+    float e_reach;
+    return light_illuminance2(L, p, l, e_reach);
 }
 
 // Normalised Blinn-Phong (energy preserving: (n+8)/(8 pi)) with Schlick Fresnel.
@@ -54,6 +63,30 @@ vec3 spec_blinn(vec3 n, vec3 v, vec3 l, vec3 f0, float power) {
     float vh = max(dot(v, h), 0.0);
     vec3 F = f0 + (1.0 - f0) * pow(1.0 - vh, 5.0);
     return F * ((power + 8.0) / (8.0 * PI)) * pow(nh, power);
+}
+
+// The wet street's point-light specular, the talk's "more lengthy" type: the normalised
+// Blinn-Phong lobe stretched by `stretch` along the direction toward the viewer in the surface's
+// plane, so a lamp's highlight on wet asphalt or water becomes a streak running toward the
+// camera. An anisotropic lobe nh^(px ht^2 + py hb^2)/(1 - nh^2) (Ashikhmin-Shirley's form) with
+// py = power across the streak and px = power / stretch^2 along it; for large exponents its
+// integral is 2 pi / sqrt(px py), so scaling the isotropic normalisation (power + 8) / (8 pi) by
+// 1 / stretch keeps the reflected energy of every stretch (render.wet measures it). The stretch
+// is capped so px stays >= 32, where that approximation holds (within 2%). stretch 1 is
+// spec_blinn exactly.
+vec3 spec_lengthy(vec3 n, vec3 v, vec3 l, vec3 f0, float power, float stretch) {
+    vec3 h = normalize(v + l);
+    float nh = max(dot(n, h), 0.0);
+    float vh = max(dot(v, h), 0.0);
+    vec3 F = f0 + (1.0 - f0) * pow(1.0 - vh, 5.0);
+    // the streak's axis: the view direction in the tangent plane (none looking straight down)
+    vec3 tv = v - n * dot(n, v);
+    float tl2 = dot(tv, tv);
+    float s = tl2 > 1e-8 ? clamp(stretch, 1.0, max(sqrt(power / 32.0), 1.0)) : 1.0;
+    float ht = tl2 > 1e-8 ? dot(h, tv) * inversesqrt(tl2) : 0.0;
+    float sin2 = max(1.0 - nh * nh, 1e-8);
+    float e = power * (1.0 - (1.0 - 1.0 / (s * s)) * min(ht * ht / sin2, 1.0));
+    return F * ((power + 8.0) / (8.0 * PI * s)) * pow(nh, e);
 }
 
 // Overcast night sky lit from below by the city: horizon glow, darker zenith, slow clouds.

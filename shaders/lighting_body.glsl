@@ -49,8 +49,8 @@ layout(std430, set = 0, binding = 7) buffer Counters { uint invocations[2]; };
 
 // The radiance leaving one G-buffer sample toward the camera: albedo (linear) and gs (specular),
 // nd/ns its diffuse and specular normals, d its depth (0: no surface, the sky), uv its position
-// on the screen.
-vec3 shade_gbuffer(ivec2 pix, vec2 uv, float d, vec3 albedo, vec4 gs, vec3 nd, vec3 ns) {
+// on the screen, surf the G-buffer's surface code (albedo alpha: id, wet and SSS bits).
+vec3 shade_gbuffer(ivec2 pix, vec2 uv, float d, vec3 albedo, vec4 gs, vec3 nd, vec3 ns, float surf) {
     vec3 p_far = world_from_depth(uv, 1e-7);
     vec3 view_dir = normalize(p_far - frame.cam_pos.xyz);
     if (d <= 0.0) {
@@ -60,6 +60,11 @@ vec3 shade_gbuffer(ivec2 pix, vec2 uv, float d, vec3 albedo, vec4 gs, vec3 nd, v
     float power = spec_power_decode(gs.a);
     vec3 p = world_from_depth(uv, d);
     vec3 v = -view_dir;
+    // wet surfaces (gbuffer.frag's wet bit, set with wet on) reflect the lights with the
+    // lengthy specular, stretched the more the glossier the water film, up to the frame's
+    // stretch; the reflection fades at the light's reach, not its range
+    bool wet_surf = (uint(surf * 255.0 + 0.5) & uint(NC_GPU_SURF_WET)) != 0u;
+    float stretch = wet_surf ? mix(1.0, frame.near_far.z, smoothstep(256.0, 3000.0, power)) : 1.0;
 
     vec3 diffuse = vec3(0.0), specular = vec3(0.0);
     // only the lights the tile's culling kept (light_cull.comp)
@@ -92,17 +97,19 @@ vec3 shade_gbuffer(ivec2 pix, vec2 uv, float d, vec3 albedo, vec4 gs, vec3 nd, v
         mask &= mask - 1u;
         Light L = frame.lights[max(i, 0)];
         vec3 l;
-        float e = light_illuminance(L, p, l);
+        float e_reach;
+        float e = light_illuminance2(L, p, l, e_reach);
+        float e_spec = wet_surf ? e_reach : e;
         float ndl = dot(nd, l), nsl = dot(ns, l);
-        if (i >= 0 && !(e <= 0.0) && !(ndl <= 0.0 && nsl <= 0.0)) {
+        if (i >= 0 && !(e_spec <= 0.0) && !(ndl <= 0.0 && nsl <= 0.0)) {
             float sh = 1.0;
             if (L.cone.z >= 0.0 && fx(NC_GPU_FX_SHADOWS)) {
                 int layer = int(L.cone.z);
                 sh = layer < 4 ? sh_lo[layer & 3] : sh_hi[layer & 3];
             }
-            vec3 E = L.color.rgb * e * sh;
+            vec3 E = L.color.rgb * e * sh, Es = L.color.rgb * e_spec * sh;
             diffuse += E * max(ndl, 0.0);
-            specular += E * max(nsl, 0.0) * spec_blinn(ns, v, l, f0, power);
+            specular += Es * max(nsl, 0.0) * spec_lengthy(ns, v, l, f0, power, stretch);
         }
         if (mask == 0u) break;
     }
@@ -165,11 +172,12 @@ void main() {
                         oct_decode(px.n3.xy));
     vec3 ns = normalize(oct_decode(px.n0.zw) + oct_decode(px.n1.zw) + oct_decode(px.n2.zw) +
                         oct_decode(px.n3.zw));
-    o_color = vec4(shade_gbuffer(pix, uv, d, albedo, px.spec0, nd, ns), 1.0);
+    o_color = vec4(shade_gbuffer(pix, uv, d, albedo, px.spec0, nd, ns, px.a0.a), 1.0);
 #else
     vec4 gn = GB(g_normal);
-    o_color = vec4(shade_gbuffer(pix, uv, GB(g_depth).r, albedo_decode(GB(g_albedo).rgb), GB(g_spec), oct_decode(gn.xy),
-                                 oct_decode(gn.zw)), 1.0);
+    vec4 ga = GB(g_albedo);
+    o_color = vec4(shade_gbuffer(pix, uv, GB(g_depth).r, albedo_decode(ga.rgb), GB(g_spec), oct_decode(gn.xy),
+                                 oct_decode(gn.zw), ga.a), 1.0);
 #endif
 }
 #endif

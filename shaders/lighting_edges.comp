@@ -35,7 +35,8 @@ void main() {
     ivec2 pix = ivec2(int(packed & 0xffffu), int(packed >> 16));
     vec2 uv = (vec2(pix) + SAMPLE_POS[sample_index]) * frame.resolution.zw;
     vec4 gn = GB(g_normal);
-    vec3 c = shade_gbuffer(pix, uv, GB(g_depth).r, albedo_decode(GB(g_albedo).rgb), GB(g_spec), oct_decode(gn.xy),
-                           oct_decode(gn.zw));
+    vec4 ga = GB(g_albedo);
+    vec3 c = shade_gbuffer(pix, uv, GB(g_depth).r, albedo_decode(ga.rgb), GB(g_spec), oct_decode(gn.xy),
+                           oct_decode(gn.zw), ga.a);
     imageStore(u_hdr, pix, sample_index, vec4(c, 1.0));
 }

@@ -88,6 +88,8 @@ static void fill_frame_ubo(rn_renderer *r, rn_frame_ctx *fc, uint32_t sub) {
     u->flags[3] = p->seed;
     u->near_far[0] = c->near;
     u->near_far[1] = 0.0005f;
+    u->near_far[2] = r->wet_stretch > 0.f ? r->wet_stretch : (float)NC_GPU_WET_STRETCH;
+    bool wet = (fc->effects & NC_FX_BIT(NC_FX_WET)) != 0;
     for (int k = 0; k < 3; k++)
         u->cam_axis[k] = -c->view.m[k * 4 + 2]; /* -(third row of the view rotation) */
     uint32_t n = 0;
@@ -105,6 +107,7 @@ static void fill_frame_ubo(rn_renderer *r, rn_frame_ctx *fc, uint32_t sub) {
         g->cone[0] = cosf(L->outer_deg * (float)M_PI / 180.f);
         g->cone[1] = cosf(L->inner_deg * (float)M_PI / 180.f);
         g->cone[2] = (float)NC_GPU_SHADOW_NONE;
+        g->cone[3] = g->color[3] * (wet ? (float)NC_GPU_WET_REACH : 1.f);
         for (uint32_t k = 0; k < fc->shadow_count; k++)
             if (fc->shadow_light[k] == i) {
                 g->cone[2] = (float)k;
@@ -135,16 +138,27 @@ static bool sphere_visible(const rn_mat4 *vp, const float c[3], float radius) {
     return true;
 }
 
-/* Lights whose range can reach anything in view; the rest cost nothing (no shadow map, not in
- * the per-pixel loop). */
+/* Lights whose reach can touch anything in view (their range, or with wet on the further reach
+ * of their reflections in wet surfaces, lighting.glsl); the rest cost nothing (no shadow map,
+ * not in the per-pixel loop). */
 static void select_lights(rn_renderer *r, rn_frame_ctx *fc) {
     const rn_scene *s = &r->scenes[fc->params->scene].cpu;
+    bool wet = (fc->effects & NC_FX_BIT(NC_FX_WET)) != 0;
     fc->light_count = 0;
-    for (uint32_t i = 0; i < s->light_count && fc->light_count < RN_MAX_LIGHTS; i++) {
-        const rn_light *L = &s->lights[i];
-        float range = L->range_m > 0 ? L->range_m : 30.f;
-        if (!sphere_visible(&fc->cam.view_proj, L->pos, range)) continue;
-        fc->light_list[fc->light_count++] = i;
+    /* those whose range reaches the view first, so they keep their place (and their shadow
+     * maps) when reflected lights fill the list */
+    for (int reach = 0; reach < (wet ? 2 : 1); reach++) {
+        for (uint32_t i = 0; i < s->light_count && fc->light_count < RN_MAX_LIGHTS; i++) {
+            const rn_light *L = &s->lights[i];
+            float range = L->range_m > 0 ? L->range_m : 30.f;
+            bool lit = sphere_visible(&fc->cam.view_proj, L->pos, range);
+            if (reach ? lit || !sphere_visible(&fc->cam.view_proj, L->pos,
+                                               range * (float)NC_GPU_WET_REACH)
+                      : !lit)
+                continue;
+            fc->light_list[fc->light_count++] = i;
+        }
+        if (!reach) fc->light_lit = fc->light_count;
     }
 }
 

@@ -79,6 +79,9 @@ typedef struct rn_frame_ctx {
     VkDeviceSize frame_ubo_offset;
     uint32_t light_count;               /* lights that can reach the view */
     uint32_t light_list[RN_MAX_LIGHTS]; /* scene light index of each */
+    /* the first light_lit of them light the view (their range reaches it); the rest reach it
+     * only with their reflections in wet surfaces (wet on) and get no shadow map */
+    uint32_t light_lit;
     /* the shadowed lights, chosen by the shadow pass's prepare (the frame uniforms carry each
      * light's layer and matrix) */
     uint32_t shadow_count;

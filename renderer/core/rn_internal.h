@@ -52,6 +52,7 @@ struct rn_renderer {
     bool light_cull_off;       /* rn_renderer_set_light_cull: every tile keeps every light */
     bool lod_off;              /* rn_renderer_set_lod: every mesh at its finest level */
     bool mesh_cull_off;        /* rn_renderer_set_mesh_cull: every mesh and cluster drawn */
+    float wet_stretch;         /* rn_renderer_set_wet_stretch; 0: NC_GPU_WET_STRETCH */
     const atomic_bool *cancel; /* rn_renderer_set_cancel: checked between sub-frames */
 
     /* the device and everything on it (RN_RENDERER_DEVICE_PART) */

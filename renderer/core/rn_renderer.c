@@ -259,6 +259,11 @@ void rn_renderer_set_mesh_cull(rn_renderer *r, bool on) {
     if (r) r->mesh_cull_off = !on;
 }
 
+void rn_renderer_set_wet_stretch(rn_renderer *r, float stretch) {
+    if (!r) return;
+    r->wet_stretch = !(stretch > 0.f) ? 0.f : stretch < 1.f ? 1.f : stretch > 16.f ? 16.f : stretch;
+}
+
 char *rn_scene_json(rn_renderer *r, nc_scene_id scene) {
     if (!r || (unsigned)scene >= NC_SCENE_COUNT) return NULL;
     if (rn_gpu_scene_load(r, scene) != RN_OK) return NULL;

@@ -158,14 +158,15 @@ static bool key_matches(const shadow_state *s, const rn_frame_ctx *fc) {
     return !memcmp(s->key, fc->shadow_light, fc->shadow_count * sizeof fc->shadow_light[0]);
 }
 
-/* The shadowed lights: spot lamps that cast and can reach the view, up to RN_MAX_SHADOWS. */
+/* The shadowed lights: spot lamps that cast and light the view, up to RN_MAX_SHADOWS (a light
+ * that reaches it only by its reflection in wet surfaces gets none). */
 static rn_status prepare(void *state, void *frame, rn_frame_ctx *fc) {
     shadow_state *s = state;
     shadow_frame *f = frame;
     const rn_scene *sc = &fc->r->scenes[fc->params->scene].cpu;
     fc->shadow_count = 0;
     if (!(fc->effects & NC_FX_BIT(NC_FX_SHADOWS))) return RN_OK;
-    for (uint32_t li = 0; li < fc->light_count && fc->shadow_count < RN_MAX_SHADOWS; li++) {
+    for (uint32_t li = 0; li < fc->light_lit && fc->shadow_count < RN_MAX_SHADOWS; li++) {
         uint32_t i = fc->light_list[li];
         const rn_light *L = &sc->lights[i];
         if (!L->cast_shadow || L->type != RN_LIGHT_SPOT) continue;

@@ -161,12 +161,13 @@ char *rn_scene_to_json(const rn_scene *s);
 /* The mirror scene's layout (rn_scene_mirror.c): where its quads, wall and light are, for the
  * reflection tests. */
 #define RN_MIRROR_QUADS 3
+#define RN_MIRROR_LIGHTS 2
 #define RN_MIRROR_RADIANCE 40.0f /* cd/m^2 of the quads' brightest channel */
 typedef struct rn_mirror_geom {
     float quad_lo[RN_MIRROR_QUADS][3], quad_hi[RN_MIRROR_QUADS][3]; /* each in its z plane */
     float quad_radiance[RN_MIRROR_QUADS][3];
     float wall_lo[3], wall_hi[3]; /* a box in front of quad 0 */
-    float light_pos[3], light_range_m;
+    float light_pos[RN_MIRROR_LIGHTS][3], light_range_m[RN_MIRROR_LIGHTS];
 } rn_mirror_geom;
 void rn_mirror_layout(rn_mirror_geom *g);
 

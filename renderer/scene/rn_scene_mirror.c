@@ -1,13 +1,19 @@
 /* rn_scene_mirror.c — the reflection test scene (`scene=mirror`): a mirror-flat ground (black
  * albedo, F0 1, the highest specular power: roughness 0) under a black sky, three emissive quads
- * standing on it at known places, a low wall in front of the left one, and one point light. Its
+ * standing on it at known places, a wall in front of the left one, and two point lights. Its
  * reflections have exact answers: a quad's reflection in the ground is its mirror image about
- * y = 0, seen through the same camera. A wall stands just in front of the left quad, taller
- * than it: it hides that quad, and every ray reflected toward it from the ground in front of
- * the wall (where the middle and right quads' reflections lie), so its reflection must be
- * black where light would otherwise leak through the wall; a reflection-shadow test compares
- * the left and middle quads' reflections in one frame. Only the point light lights anything (the ground's specular); the quads are
- * unlit emitters. rn_mirror_layout gives the positions to tests. */
+ * y = 0, seen through the same camera.
+ *  - The wall stands just in front of the left quad, taller than it. It hides that quad, and
+ *    every ray reflected toward it from the ground in front of the wall (where the middle and
+ *    right quads' reflections lie), so that quad's reflection must be black where light would
+ *    otherwise leak through the wall: a reflection-shadow test compares the left and middle
+ *    quads' reflections in one frame.
+ *  - The lights light nothing but the ground's specular (and the wall): the first is within its
+ *    range of the ground, the second too high for its range to reach it, so only its
+ *    reflection (the wet street's, which the range does not bound) can show there.
+ *  - The ground is a wet material with no wetness: the wet model leaves it as it is but marks
+ *    it wet, so its highlights take the lengthy point-light specular.
+ * The quads are unlit emitters. rn_mirror_layout gives the positions to tests. */
 #include <stdio.h>
 #include <string.h>
 
@@ -36,8 +42,12 @@ void rn_mirror_layout(rn_mirror_geom *g) {
      * at z = 2) sees the quads reflected in the ground between z = -3.9 and -6.3, in front */
     rn_v3set(g->wall_lo, -2.3f, 0.0f, -7.2f);
     rn_v3set(g->wall_hi, -0.9f, 1.8f, -7.0f);
-    rn_v3set(g->light_pos, 3.0f, 1.2f, -5.0f);
-    g->light_range_m = 6.0f;
+    rn_v3set(g->light_pos[0], 3.0f, 1.2f, -5.0f);
+    g->light_range_m[0] = 6.0f;
+    /* 2.1 m up with a 2 m range: the street preset sees its reflection 4.1 m from it, within its
+     * wet reach (3 x 2 m), at about (-1, 0, -1.2) */
+    rn_v3set(g->light_pos[1], -2.0f, 2.1f, -4.5f);
+    g->light_range_m[1] = 2.0f;
 }
 
 static uint32_t material(rn_sb *b, const char *name, uint32_t flags, const float albedo[3],
@@ -63,7 +73,7 @@ void rn_scene_mirror(rn_sb *b) {
     rn_mirror_layout(&g);
     const float black[3] = {0, 0, 0}, grey[3] = {0.3f, 0.3f, 0.3f};
     /* the ground: 40 x 40 m, facing +y (eu x ev) */
-    uint32_t mg = material(b, "mirror_ground", 0, black, 1.0f, 8192.0f, NULL);
+    uint32_t mg = material(b, "mirror_ground", RN_MAT_WET, black, 1.0f, 8192.0f, NULL);
     rn_sb_mesh_begin(b);
     const float o[3] = {-20.0f, 0.0f, 20.0f}, eu[3] = {40.0f, 0, 0}, ev[3] = {0, 0, -40.0f};
     rn_geom_quad(b, o, eu, ev, 1, 1, 1.0f, NULL);
@@ -86,15 +96,17 @@ void rn_scene_mirror(rn_sb *b) {
     rn_geom_box(b, g.wall_lo, g.wall_hi, 1.0f, 0);
     rn_sb_mesh_end(b, "mirror_wall", mw, true);
 
-    rn_light l;
-    memset(&l, 0, sizeof l);
-    l.type = RN_LIGHT_POINT;
-    memcpy(l.pos, g.light_pos, sizeof l.pos);
-    rn_v3set(l.color, 1.0f, 0.85f, 0.6f);
-    l.intensity_cd = 200.0f;
-    l.radius_m = 0.05f;
-    l.range_m = g.light_range_m;
-    rn_sb_light(b, &l);
+    for (int i = 0; i < RN_MIRROR_LIGHTS; i++) {
+        rn_light l;
+        memset(&l, 0, sizeof l);
+        l.type = RN_LIGHT_POINT;
+        memcpy(l.pos, g.light_pos[i], sizeof l.pos);
+        rn_v3set(l.color, 1.0f, 0.85f, 0.6f);
+        l.intensity_cd = 200.0f;
+        l.radius_m = 0.05f;
+        l.range_m = g.light_range_m[i];
+        rn_sb_light(b, &l);
+    }
 
     /* one layer in each texture array so the renderer never has to create an empty array */
     uint8_t *px;

@@ -424,13 +424,18 @@ static void test_mirror(void) {
     rn_mirror_geom g;
     rn_mirror_layout(&g);
     check_meshes(&m);
-    NC_CHECK(!m.has_sky && m.light_count == 1 && m.preset_count == NC_PRESET_COUNT);
-    NC_CHECK(m.lights[0].type == RN_LIGHT_POINT && m.lights[0].range_m == g.light_range_m);
+    NC_CHECK(!m.has_sky && m.light_count == RN_MIRROR_LIGHTS && m.preset_count == NC_PRESET_COUNT);
+    for (int i = 0; i < RN_MIRROR_LIGHTS && i < (int)m.light_count; i++)
+        NC_CHECK(m.lights[i].type == RN_LIGHT_POINT && m.lights[i].range_m == g.light_range_m[i] &&
+                 m.lights[i].pos[1] == g.light_pos[i][1]);
+    /* light 1's range does not reach the ground (y = 0), light 0's does */
+    NC_CHECK(g.light_pos[1][1] > g.light_range_m[1] && g.light_pos[0][1] < g.light_range_m[0]);
     const rn_mesh *ground = mesh_named(&m, "mirror_ground"), *wall = mesh_named(&m, "mirror_wall");
     NC_REQUIRE(ground && wall);
     const rn_material *gm = &m.materials[ground->material];
     /* a mirror: no diffuse, F0 1, the highest power the material model takes */
     NC_CHECK(gm->albedo[0] == 0.0f && gm->spec_color[1] == 1.0f && gm->spec_power == 8192.0f);
+    NC_CHECK((gm->flags & RN_MAT_WET) && gm->wetness == 0.0f);
     NC_CHECK(ground->bounds_min[1] == 0.0f && ground->bounds_max[1] == 0.0f);
     for (int k = 0; k < 3; k++)
         NC_CHECK(wall->bounds_min[k] == g.wall_lo[k] && wall->bounds_max[k] == g.wall_hi[k]);
