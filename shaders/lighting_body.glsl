@@ -53,8 +53,10 @@ layout(std430, set = 0, binding = 7) buffer Counters { uint invocations[2]; };
 vec3 shade_gbuffer(ivec2 pix, vec2 uv, float d, vec3 albedo, vec4 gs, vec3 nd, vec3 ns, float surf) {
     vec3 p_far = world_from_depth(uv, 1e-7);
     vec3 view_dir = normalize(p_far - frame.cam_pos.xyz);
+    // view=reflections: the reflected radiance alone (below), black where no surface is
+    bool refl_view = frame.flags.y == NC_GPU_VIEW_REFLECTIONS;
     if (d <= 0.0) {
-        return sky_radiance(view_dir, true);
+        return refl_view ? vec3(0.0) : sky_radiance(view_dir, true);
     }
     vec3 f0 = gs.rgb * gs.rgb;
     float power = spec_power_decode(gs.a);
@@ -127,8 +129,11 @@ vec3 shade_gbuffer(ivec2 pix, vec2 uv, float d, vec3 albedo, vec4 gs, vec3 nd, v
         float nv = max(dot(ns, v), 0.0);
         vec3 F = f0 + (max(vec3(1.0 - min(power / 4096.0, 0.9)), f0) - f0) * pow(1.0 - nv, 5.0);
         ReflSample rs = ReflSample(pix, uv, p, ns, v, reflect(-v, ns), power);
-        color += F * reflection_radiance(rs);
+        vec3 reflected = F * reflection_radiance(rs);
+        if (refl_view) return reflected;
+        color += reflected;
     }
+    if (refl_view) return vec3(0.0);
     color += albedo * amb;
     return color;
 }

@@ -533,7 +533,8 @@ static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
     dof_state *s = state;
     if (!fc->last_sub_frame) return RN_OK;
     const nc_frame_params *prm = fc->params;
-    bool on = (fc->effects & NC_FX_BIT(NC_FX_DOF)) != 0;
+    /* view=reflections shows the reflected radiance as it is, not blurred */
+    bool on = (fc->effects & NC_FX_BIT(NC_FX_DOF)) != 0 && prm->view != NC_VIEW_REFLECTIONS;
     bool view = prm->view == NC_VIEW_COC;
     if (!on && !view) return RN_OK;
     rn_graph *g = fc->graph;

@@ -54,6 +54,8 @@ static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
     (void)frame;
     rn_gpu_scene *sc = &fc->r->scenes[fc->params->scene];
     uint32_t order[RN_MAX_DRAWS];
+    /* view=reflections shows the reflected radiance alone */
+    if (fc->params->view == NC_VIEW_REFLECTIONS) return RN_OK;
     uint32_t count = rn_visible_meshes(fc, sc, true, order);
     if (!count) return RN_OK; /* nothing glows in view */
     rn_graph *g = fc->graph;

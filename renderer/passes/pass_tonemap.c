@@ -1,5 +1,6 @@
-/* pass_tonemap.c — frame step 12: exposure and the filmic curve to 8-bit sRGB (the final view).
- * Debug views replace it (pass_debug_view.c). */
+/* pass_tonemap.c — frame step 12: exposure and the filmic curve to 8-bit sRGB (the final view,
+ * and view=reflections, whose HDR holds only the reflected radiance). Other debug views replace
+ * it (pass_debug_view.c). */
 #include "rn_pass_util.h"
 #include "nc_shaders_all.h"
 
@@ -39,7 +40,10 @@ static void record(const rn_record_ctx *rc, void *state, void *data) {
 
 static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
     (void)frame;
-    if (!fc->last_sub_frame || fc->params->view != NC_VIEW_FINAL) return RN_OK;
+    /* the final frame, or view=reflections: the lighting's reflected radiance alone, exposed
+     * and tonemapped as the frame is */
+    nc_view v = fc->params->view;
+    if (!fc->last_sub_frame || (v != NC_VIEW_FINAL && v != NC_VIEW_REFLECTIONS)) return RN_OK;
     rn_graph *g = fc->graph;
     uint32_t p = rn_graph_add_pass(g, "tonemap", record, state);
     tonemap_data *d = rn_graph_pass_data(g, p, sizeof *d);
@@ -60,7 +64,7 @@ static void destroy(rn_renderer *r, void *state) { rn_pass_state_destroy(r, stat
 const rn_pass_desc rn_pass_tonemap = {
     .name = "tonemap",
     .effects = NC_FX_BIT(NC_FX_TONEMAP),
-    .views = RN_VIEW_BIT(NC_VIEW_FINAL),
+    .views = RN_VIEW_BIT(NC_VIEW_FINAL) | RN_VIEW_BIT(NC_VIEW_REFLECTIONS),
     .reads = RN_BB_BIT(HDR) | RN_BB_BIT(EXPOSURE),
     .writes = RN_BB_BIT(LDR),
     .create = create,
