@@ -1,13 +1,13 @@
 #!/usr/bin/env python3
 """test_new_pass.py — a technique is one pass file plus one list line. nocturne_probe is the server
 built with tests/passes/pass_probe.c added to the pass list by one line (rn_test_passes.h): it
-claims the `rain` effect and the `reflections` view. Over HTTP against both builds:
-  - /v1/effects of the probe build lists rain implemented and the view reflections implemented;
-    the real build lists neither (and answers view=reflections with 422 naming the view);
+claims the `rain` effect and the `sss` view. Over HTTP against both builds:
+  - /v1/effects of the probe build lists rain implemented and the view sss implemented;
+    the real build lists neither (and answers view=sss with 422 naming the view);
   - rain on changes exactly the top-left quarter of the frame (the probe paints it), rain off
     gives the real build's frame byte for byte, so the pass ran where the blackboard masks put it
     (after the HDR chain, before tonemap) and touched nothing else;
-  - view=reflections is the probe's flat colour in every pixel.
+  - view=sss is the probe's flat colour in every pixel.
 usage: test_new_pass.py NOCTURNE_BIN NOCTURNE_PROBE_BIN"""
 import json
 import os
@@ -43,19 +43,19 @@ def t_both(real, probe):
     fx, views = effects(real)
     T.check(fx.get("rain") is False, "real build: rain not implemented (%r)" % fx.get("rain"))
     T.check(fx.get("dof") is True and fx.get("msaa") is True, "real build: dof and msaa implemented")
-    T.check(views.get("reflections", {}).get("implemented") is False,
-            "real build: view reflections not implemented")
+    T.check(views.get("sss", {}).get("implemented") is False,
+            "real build: view sss not implemented")
     T.check(views.get("edges", {}).get("needs") == ["msaa"], "edges needs msaa: %r" % views.get("edges"))
     T.check(views.get("final", {}).get("implemented") is True, "view final implemented")
-    st, _, b = real.request("GET", Q + "&view=reflections")
-    T.check(st == 422 and b"reflections" in b, "real build: view=reflections 422 %d %r" % (st, b[:200]))
+    st, _, b = real.request("GET", Q + "&view=sss")
+    T.check(st == 422 and b"sss" in b, "real build: view=sss 422 %d %r" % (st, b[:200]))
 
     pfx, pviews = effects(probe)
     T.check(pfx.get("rain") is True, "probe build: rain implemented")
     T.check({k: v for k, v in pfx.items() if k != "rain"} == {k: v for k, v in fx.items() if k != "rain"},
             "probe build: every other effect as in the real build")
-    T.check(pviews.get("reflections", {}).get("implemented") is True,
-            "probe build: view reflections implemented")
+    T.check(pviews.get("sss", {}).get("implemented") is True,
+            "probe build: view sss implemented")
 
     base = frame(real, "&effects=-rain")
     off = frame(probe, "&effects=-rain")
@@ -81,12 +81,12 @@ def t_both(real, probe):
     T.check(inside == (W // 2) * (H // 2), "rain on: every pixel of the top-left quarter changed (%d)" % inside)
     T.check(outside == 0, "rain on: nothing outside the quarter changed (%d pixels)" % outside)
 
-    v = frame(probe, "&view=reflections")
+    v = frame(probe, "&view=sss")
     if v:
         ch, px = v
         want = bytes((64, 128, 191))  # 0.25, 0.5, 0.75 in UNORM8 (rounded)
         bad = sum(1 for k in range(W * H) if px[k * ch:k * ch + 3] != want)
-        T.check(bad == 0, "view=reflections: %d of %d pixels not the probe colour %r (first %r)"
+        T.check(bad == 0, "view=sss: %d of %d pixels not the probe colour %r (first %r)"
                 % (bad, W * H, want, px[0:3]))
 
 

@@ -1,10 +1,10 @@
 /* pass_probe.c — a pass that exists only in the test build (nocturne_probe, tests/passes): the
  * proof that a technique is one file plus one list line (rn_test_passes.h). It claims the `rain`
- * effect and the `reflections` view, which the real renderer does not implement yet, so the test
+ * effect and the `sss` view, which the real renderer does not implement yet, so the test
  * (tests/http/test_new_pass.py) can tell the two builds apart over HTTP:
  *   - rain on: a full-screen pass over the HDR colour that paints the top-left quarter of the
  *     frame a fixed colour (attachment clear rectangles: no shader needed), before tonemap;
- *   - view=reflections: the 8-bit output cleared to PROBE_VIEW_RGBA.
+ *   - view=sss: the 8-bit output cleared to PROBE_VIEW_RGBA.
  * It uses only what any pass has: the descriptor, the blackboard, the graph. */
 #include "rn_pass_util.h"
 
@@ -52,7 +52,7 @@ static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
             rn_bb_set(fc, RN_BB_HDR, d->target);
         }
     }
-    if (fc->params->view == NC_VIEW_REFLECTIONS && fc->last_sub_frame) {
+    if (fc->params->view == NC_VIEW_SSS && fc->last_sub_frame) {
         uint32_t p = rn_graph_add_pass(g, "probe view", record_view, state);
         probe_data *d = rn_graph_pass_data(g, p, sizeof *d);
         if (!d) return RN_ERR_INTERNAL;
@@ -73,7 +73,7 @@ static void destroy(rn_renderer *r, void *state) {
 const rn_pass_desc rn_pass_probe = {
     .name = "probe",
     .effects = NC_FX_BIT(NC_FX_RAIN),
-    .views = RN_VIEW_BIT(NC_VIEW_REFLECTIONS),
+    .views = RN_VIEW_BIT(NC_VIEW_SSS),
     .reads = RN_BB_BIT(HDR),
     .writes = RN_BB_BIT(HDR) | RN_BB_BIT(LDR),
     .create = create,

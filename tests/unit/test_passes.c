@@ -103,7 +103,7 @@ static void test_views_from_the_list(void) {
     NC_CHECK(v & RN_VIEW_BIT(NC_VIEW_COC));
     NC_CHECK(v & RN_VIEW_BIT(NC_VIEW_EDGES));
     NC_CHECK(!(v & RN_VIEW_BIT(NC_VIEW_SSS)));
-    NC_CHECK(!(v & RN_VIEW_BIT(NC_VIEW_REFLECTIONS)));
+    NC_CHECK(v & RN_VIEW_BIT(NC_VIEW_REFLECTIONS));
     NC_CHECK(rn_view_effects_needed(NC_VIEW_EDGES) == NC_FX_BIT(NC_FX_MSAA));
     NC_CHECK(rn_view_effects_needed(NC_VIEW_FINAL) == 0);
     nc_frame_params p;
