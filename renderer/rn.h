@@ -70,6 +70,10 @@ typedef struct rn_frame {
      * 0 where the device has no such queries): lavapipe counts every pixel it rasterises, shaded
      * whether or not a nearer surface hides it, so this is the G-buffer's cost there. */
     uint64_t gbuffer_invocations;
+    /* Planar reflection images rendered (pass_planar.c), summed over sub-frames: 0 when the
+     * frame sampled the one kept from an earlier frame (only the lens, exposure or effects after
+     * lighting changed) or the effect is off. */
+    uint32_t planar_renders;
     /* A frame that is not the full frame the request asked for: effects asked for (NC_FX_BIT)
      * that are not in it, and whether the scene's textures were stand-ins (they could not be
      * built; the renderer tries again on the next frame). Such a frame must not be cached as

@@ -25,12 +25,50 @@ vec3 refl_fill(ReflSample s) {
 }
 
 // ---- planar reflection (planar_reflections) ----
+// pass_planar.c's image: the scene seen from the camera mirrored about the ground plane y = 0,
+// at half the frame's size, rgb the radiance, a the distance from the mirrored eye to what was
+// hit; level k blurred over ~2^k texels. A 1x1 stand-in (never read) when the effect is off.
+layout(set = 0, binding = 10) uniform sampler2D g_planar;
+
+// Whether s lies on the mirrored plane: the G-buffer's position within a centimetre of y = 0,
+// facing up (the street's road: kerbs and sidewalks stand above it and take the fill), and the
+// camera above it (pass_planar.c renders nothing otherwise).
+bool refl_on_ground(ReflSample s) {
+    return fx(NC_GPU_FX_PLANAR_REFLECTIONS) && frame.cam_pos.y > 1e-3 && abs(s.p.y) < 0.01 &&
+           s.n.y > 0.7;
+}
+
+// The planar reflection along s's reflected ray into c, where it applies (false elsewhere: the
+// caller takes the fill). The hit distance D comes from the image itself at the sample's own
+// screen position (a point on the plane is where the mirrored view sees it too); the reflected
+// ray's point at that distance, mirrored, projected by the frame's view-projection, is where
+// the mirrored view shows it: a flat normal lands on s.uv, a bumped normal's xz (cobbles, water
+// ripples) moves the lookup by as much as its tilt turns the ray, more for farther hits. The
+// level: the reflected lobe's angular spread (about 2 / sqrt(power + 2) radians for normalised
+// Blinn-Phong of that power) times D, in texels of level 0 at the path's length eye -> p -> hit.
+// Billboard reflections composite over what this returns (reflection_radiance).
+bool refl_planar(ReflSample s, out vec3 c) {
+    c = vec3(0.0);
+    if (!refl_on_ground(s)) return false;
+    float eye_dist = distance(frame.cam_pos.xyz, s.p);
+    float hit = textureLod(g_planar, s.uv, 0.0).a;
+    float D = max(hit - eye_dist, 0.0);
+    vec4 clip = frame.view_proj * vec4((s.p + s.r * D) * vec3(1.0, -1.0, 1.0), 1.0);
+    vec2 uv = clip.w > 1e-4 ? clip.xy / clip.w * 0.5 + 0.5 : s.uv;
+    float spread = 2.0 / sqrt(s.power + 2.0);
+    float texel = (eye_dist + D) * 2.0 / (abs(frame.proj[1][1]) * float(textureSize(g_planar, 0).y));
+    float lod = log2(max(D * spread / texel, 1.0));
+    c = textureLod(g_planar, uv, lod).rgb;
+    return true;
+}
 
 // ---- billboard reflections (billboard_reflections) and their shadows (reflection_shadows) ----
 
 // The radiance arriving at s along its reflected ray, before Fresnel.
 vec3 reflection_radiance(ReflSample s) {
-    return refl_fill(s);
+    vec3 fill;
+    if (!refl_planar(s, fill)) fill = refl_fill(s);
+    return fill;
 }
 
 #endif

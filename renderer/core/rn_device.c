@@ -413,6 +413,7 @@ rn_status rn_ctx_create(rn_ctx *ctx, const rn_renderer_desc *desc) {
                 .depthBiasClamp = avail.depthBiasClamp,
                 .imageCubeArray = avail.imageCubeArray,
                 .shaderImageGatherExtended = avail.shaderImageGatherExtended,
+                .shaderClipDistance = avail.shaderClipDistance, /* planar reflection */
             },
     };
     const char *dev_exts[] = {VK_KHR_PUSH_DESCRIPTOR_EXTENSION_NAME};

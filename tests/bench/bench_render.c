@@ -2,7 +2,10 @@
  * per-pass GPU time, frame time (submit to fence, wall), readback conversion, PNG / JPEG / EXR
  * encode (exactly what the server sends: rn_frame_encode), and peak RSS. Each number is the
  * median of N runs (default 5) with the minimum beside it, since the host shares its two cores.
- * Usage: bench_render [N] [WIDTH HEIGHT]. Not a CTest test. */
+ * Usage: bench_render [N] [WIDTH HEIGHT]. Not a CTest test. NC_BENCH_VARY=time advances the
+ * scene time by a frame each run (what a moving camera costs the passes that cache across frames:
+ * the planar reflection renders every frame), NC_BENCH_VARY=focus changes only the lens (they
+ * keep their caches); unset, every run renders the same frame. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -71,9 +74,12 @@ int main(int argc, char **argv) {
     }
     printf("device: %s; renderer created in %.0f ms; %dx%d, %d runs (median, min) in ms\n",
            rn_renderer_device_name(r), now_ms() - t0, W, H, runs);
-    const nc_preset presets[2] = {NC_PRESET_CLOSEUP, NC_PRESET_STREET};
+    const nc_preset presets[3] = {NC_PRESET_CLOSEUP, NC_PRESET_STREET, NC_PRESET_PUDDLE};
+    const char *vary = getenv("NC_BENCH_VARY");
+    bool vary_time = vary && !strcmp(vary, "time"), vary_focus = vary && !strcmp(vary, "focus");
+    if (vary) printf("varying each run: %s\n", vary_time ? "time" : vary_focus ? "focus" : "nothing");
     int rc = 0;
-    for (int pi = 0; pi < 2; pi++) {
+    for (int pi = 0; pi < 3; pi++) {
         nc_frame_params p;
         api_params_defaults(&p);
         p.width = W;
@@ -99,6 +105,8 @@ int main(int argc, char **argv) {
         for (int i = 0; i < runs; i++) {
             rn_frame f;
             p.format = NC_FORMAT_PNG;
+            if (vary_time) p.time_s = 0.04 * (i + 1);
+            if (vary_focus) p.has_focus = true, p.focus_m = 3.0 + 0.25 * i;
             double w0 = now_ms();
             if ((st = rn_render(r, &p, &f)) != RN_OK) {
                 fprintf(stderr, "render: %s\n", rn_status_str(st));
