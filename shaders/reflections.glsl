@@ -44,9 +44,16 @@ bool refl_on_ground(ReflSample s) {
 // ray's point at that distance, mirrored, projected by the frame's view-projection, is where
 // the mirrored view shows it: a flat normal lands on s.uv, a bumped normal's xz (cobbles, water
 // ripples) moves the lookup by as much as its tilt turns the ray, more for farther hits. The
-// level: the reflected lobe's angular spread (about 2 / sqrt(power + 2) radians for normalised
-// Blinn-Phong of that power) times D, in texels of level 0 at the path's length eye -> p -> hit.
-// Billboard reflections composite over what this returns (reflection_radiance).
+// level: refl_spread(power) times D, in texels of level 0 at the path's length eye -> p -> hit
+// (a level k texel is about 2^k of those, blurred over as many: planar_mips.comp). Billboard
+// reflections composite over what this returns (reflection_radiance).
+// The angular radius (radians) a reflection of specular power `power` is blurred over: the
+// reflected lobe of normalised Blinn-Phong, about 2 / sqrt(power + 2), less that of the highest
+// power the G-buffer encodes (8192, "roughness 0": a mirror, no blur).
+float refl_spread(float power) {
+    return max(2.0 / sqrt(power + 2.0) - 2.0 / sqrt(8192.0 + 2.0), 0.0);
+}
+
 bool refl_planar(ReflSample s, out vec3 c) {
     c = vec3(0.0);
     if (!refl_on_ground(s)) return false;
@@ -55,7 +62,7 @@ bool refl_planar(ReflSample s, out vec3 c) {
     float D = max(hit - eye_dist, 0.0);
     vec4 clip = frame.view_proj * vec4((s.p + s.r * D) * vec3(1.0, -1.0, 1.0), 1.0);
     vec2 uv = clip.w > 1e-4 ? clip.xy / clip.w * 0.5 + 0.5 : s.uv;
-    float spread = 2.0 / sqrt(s.power + 2.0);
+    float spread = refl_spread(s.power);
     float texel = (eye_dist + D) * 2.0 / (abs(frame.proj[1][1]) * float(textureSize(g_planar, 0).y));
     float lod = log2(max(D * spread / texel, 1.0));
     c = textureLod(g_planar, uv, lod).rgb;

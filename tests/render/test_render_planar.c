@@ -1,0 +1,338 @@
+/* test_render_planar.c — the planar reflection of the ground plane (planar_reflections,
+ * pass_planar.c, reflections.glsl refl_planar), on scene=mirror (a mirror-flat ground at y = 0,
+ * emissive quads standing on it, a wall hiding the left one) and on the street:
+ *   - a quad's reflection lies where its mirror image about y = 0 projects, with the quad's
+ *     radiance (F0 = 1, the highest power: a mirror), and nowhere else; the quad the wall hides
+ *     stays hidden in the mirror; with the effect off the same place is black
+ *   - toggling the effect changes only ground pixels (the EXR's depth and normals say which)
+ *   - the image is cached: a change of the lens, the exposure or effects after lighting renders
+ *     none (rn_frame.planar_renders), a change of the camera, time, size or ibl renders one,
+ *     a cached frame equals the same frame rendered afresh, a sub-frame sequence renders one, a
+ *     debug view that culls the lighting leaves the cache as it was.
+ * EXR frames (linear radiance, depth, normals) with dof off, so nothing spreads a change. */
+#include "rt_common.h"
+#include "renderer/scene/rn_scene.h"
+
+#define W 320
+#define H 180
+
+/* ---- world positions of pixels from the EXR depth ---- */
+
+/* Gauss-Jordan inverse of a 4x4 (row-major, the frame's row-vector convention); false if
+ * singular. */
+static bool inv4(const float m[16], double out[16]) {
+    double a[4][8];
+    for (int i = 0; i < 4; i++)
+        for (int j = 0; j < 8; j++) a[i][j] = j < 4 ? m[i * 4 + j] : (j - 4 == i);
+    for (int c = 0; c < 4; c++) {
+        int piv = c;
+        for (int i = c + 1; i < 4; i++)
+            if (fabs(a[i][c]) > fabs(a[piv][c])) piv = i;
+        if (fabs(a[piv][c]) < 1e-12) return false;
+        for (int j = 0; j < 8; j++) {
+            double t = a[c][j];
+            a[c][j] = a[piv][j];
+            a[piv][j] = t;
+        }
+        double d = a[c][c];
+        for (int j = 0; j < 8; j++) a[c][j] /= d;
+        for (int i = 0; i < 4; i++) {
+            if (i == c) continue;
+            double k = a[i][c];
+            for (int j = 0; j < 8; j++) a[i][j] -= k * a[c][j];
+        }
+    }
+    for (int i = 0; i < 4; i++)
+        for (int j = 0; j < 4; j++) out[i * 4 + j] = a[i][4 + j];
+    return true;
+}
+
+/* The world point of NDC (nx, ny, z) through the inverse of world_to_ndc. */
+static void unproject(const double inv[16], double nx, double ny, double z, double out[3]) {
+    const double c[4] = {nx, ny, z, 1.0};
+    double p[4];
+    for (int j = 0; j < 4; j++)
+        p[j] = c[0] * inv[0 * 4 + j] + c[1] * inv[1 * 4 + j] + c[2] * inv[2 * 4 + j] + inv[3 * 4 + j];
+    for (int k = 0; k < 3; k++) out[k] = p[k] / p[3];
+}
+
+/* The world position pixel (x, y) of an EXR frame shows: on its ray, at the depth layer's
+ * camera-space depth (view distance is affine along the ray). False for the sky. */
+static bool pixel_world(const rn_frame *f, const double inv[16], int x, int y, double out[3]) {
+    double d = f->depth[(size_t)y * f->width + x];
+    if (!isfinite(d)) return false;
+    double nx = (x + 0.5) / f->width * 2.0 - 1.0, ny = (y + 0.5) / f->height * 2.0 - 1.0;
+    double a[3], b[3], wa, wb, px, py;
+    /* two points some metres out (reverse Z: NDC depth = near / distance), not at the near
+     * plane, from which float rounding would be extrapolated tenfold to the far road */
+    unproject(inv, nx, ny, 1e-2, a);
+    unproject(inv, nx, ny, 2e-3, b);
+    if (!rt_project(f, a, &px, &py, &wa) || !rt_project(f, b, &px, &py, &wb) || wa == wb)
+        return false;
+    double t = (d - wa) / (wb - wa);
+    for (int k = 0; k < 3; k++) out[k] = a[k] + (b[k] - a[k]) * t;
+    return true;
+}
+
+/* Per pixel: 1 where it shows the ground plane (facing up, within 2 cm of y = 0 plus 5 mm per
+ * metre away: at 4x the depth layer is a pixel's nearest sample, and on the far road at a
+ * grazing angle one pixel spans metres of depth, which puts its nearest sample ~0.1 m above the
+ * plane at 50 m), dilated by one pixel (an MSAA edge pixel mixes the ground's samples with
+ * another surface's). */
+static uint8_t *ground_mask(const rn_frame *f) {
+    double inv[16];
+    size_t n = (size_t)f->width * f->height;
+    uint8_t *g = calloc(n, 1), *d = calloc(n, 1);
+    if (!g || !d || !inv4(f->world_to_ndc, inv)) {
+        free(g);
+        free(d);
+        return NULL;
+    }
+    for (int y = 0; y < f->height; y++)
+        for (int x = 0; x < f->width; x++) {
+            double p[3];
+            size_t i = (size_t)y * f->width + x;
+            if (!pixel_world(f, inv, x, y, p) || !(f->normal[i * 3 + 1] > 0.7f)) continue;
+            double dist = sqrt((p[0] - f->cam_pos[0]) * (p[0] - f->cam_pos[0]) +
+                               (p[1] - f->cam_pos[1]) * (p[1] - f->cam_pos[1]) +
+                               (p[2] - f->cam_pos[2]) * (p[2] - f->cam_pos[2]));
+            g[i] = fabs(p[1]) < 0.02 + 0.005 * dist;
+        }
+    for (int y = 0; y < f->height; y++)
+        for (int x = 0; x < f->width; x++)
+            for (int dy = -1; dy <= 1; dy++)
+                for (int dx = -1; dx <= 1; dx++) {
+                    int xx = x + dx, yy = y + dy;
+                    if (xx >= 0 && yy >= 0 && xx < f->width && yy < f->height &&
+                        g[(size_t)yy * f->width + xx])
+                        d[(size_t)y * f->width + x] = 1;
+                }
+    free(g);
+    return d;
+}
+
+/* ---- the mirror scene's quads ---- */
+
+/* The pixel rectangle the quad i's image covers (mirrored: its reflection about y = 0), shrunk
+ * by `inset` pixels. */
+static void quad_rect(const rn_frame *f, const rn_mirror_geom *g, int i, bool mirrored, int inset,
+                      int r[4]) {
+    double x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;
+    for (int c = 0; c < 4; c++) {
+        double p[3] = {(c & 1) ? g->quad_hi[i][0] : g->quad_lo[i][0],
+                       (c & 2) ? g->quad_hi[i][1] : g->quad_lo[i][1], g->quad_lo[i][2]};
+        if (mirrored) p[1] = -p[1];
+        double px, py;
+        if (!rt_project(f, p, &px, &py, NULL)) continue;
+        x0 = fmin(x0, px), y0 = fmin(y0, py), x1 = fmax(x1, px), y1 = fmax(y1, py);
+    }
+    r[0] = (int)ceil(x0) + inset, r[1] = (int)ceil(y0) + inset;
+    r[2] = (int)floor(x1) - inset, r[3] = (int)floor(y1) - inset;
+}
+
+/* Mean radiance over rect r (x0, y0, x1, y1 exclusive); false if empty or off the image. */
+static bool rect_mean(const rn_frame *f, const int r[4], double out[3]) {
+    if (r[0] < 0 || r[1] < 0 || r[2] > f->width || r[3] > f->height || r[2] <= r[0] ||
+        r[3] <= r[1])
+        return false;
+    double s[3] = {0, 0, 0};
+    for (int y = r[1]; y < r[3]; y++)
+        for (int x = r[0]; x < r[2]; x++)
+            for (int c = 0; c < 3; c++) s[c] += f->hdr[((size_t)y * f->width + x) * 4 + c];
+    double n = (double)(r[2] - r[0]) * (r[3] - r[1]);
+    for (int c = 0; c < 3; c++) out[c] = s[c] / n;
+    return true;
+}
+
+static const char *const mirror_q =
+    "scene=mirror&preset=street&width=320&height=180&format=exr&effects=-dof";
+
+static void test_quad_reflected_at_mirror_image(void) {
+    rn_mirror_geom g;
+    rn_mirror_layout(&g);
+    rn_frame on, off;
+    if (!rt_render_q(&on, NULL, "%s", mirror_q)) return;
+    if (!rt_render_q(&off, NULL, "%s,-planar_reflections", mirror_q)) {
+        rn_frame_release(&on);
+        return;
+    }
+    for (int i = 1; i < RN_MIRROR_QUADS; i++) { /* 0 is behind the wall */
+        int direct[4], refl[4];
+        quad_rect(&on, &g, i, false, 2, direct);
+        quad_rect(&on, &g, i, true, 2, refl);
+        double md[3], mr[3], mo[3];
+        NC_CHECKF(rect_mean(&on, direct, md) && rect_mean(&on, refl, mr) &&
+                      rect_mean(&off, refl, mo),
+                  "quad %d: rects (%d,%d)-(%d,%d), reflected (%d,%d)-(%d,%d) not in the image", i,
+                  direct[0], direct[1], direct[2], direct[3], refl[0], refl[1], refl[2], refl[3]);
+        for (int c = 0; c < 3; c++) {
+            double L = g.quad_radiance[i][c];
+            /* the quad itself, then its reflection: a mirror (F0 1) shows the same radiance */
+            NC_CHECKF(fabs(md[c] - L) <= 0.02 * L + 0.05, "quad %d ch %d: direct %.3f, expect %.3f",
+                      i, c, md[c], L);
+            NC_CHECKF(fabs(mr[c] - L) <= 0.05 * L + 0.1,
+                      "quad %d ch %d: reflection %.3f, expect the quad's %.3f", i, c, mr[c], L);
+            NC_CHECKF(mo[c] <= 0.02 * RN_MIRROR_RADIANCE,
+                      "quad %d ch %d: %.3f with planar reflections off (expect ~0)", i, c, mo[c]);
+        }
+        fprintf(stderr, "  quad %d: radiance %.2f %.2f %.2f, direct %.2f %.2f %.2f, reflected "
+                        "%.2f %.2f %.2f (off: %.3f)\n",
+                i, g.quad_radiance[i][0], g.quad_radiance[i][1], g.quad_radiance[i][2], md[0],
+                md[1], md[2], mr[0], mr[1], mr[2], mo[1]);
+    }
+    /* the ground between the two reflections, and below each (as far again as it is tall),
+     * past a 3-pixel edge, shows none of them */
+    int r1[4], r2[4];
+    quad_rect(&on, &g, 1, true, 0, r1);
+    quad_rect(&on, &g, 2, true, 0, r2);
+    const int beside[3][4] = {{r1[2] + 3, r1[1], r2[0] - 3, r1[3]},
+                              {r1[0], r1[3] + 3, r1[2], 2 * r1[3] - r1[1]},
+                              {r2[0], r2[3] + 3, r2[2], 2 * r2[3] - r2[1]}};
+    for (int k = 0; k < 3; k++) {
+        double mb[3];
+        NC_CHECKF(rect_mean(&on, beside[k], mb), "rect %d (%d,%d)-(%d,%d) not in the image", k,
+                  beside[k][0], beside[k][1], beside[k][2], beside[k][3]);
+        double peak = fmax(mb[0], fmax(mb[1], mb[2]));
+        NC_CHECKF(peak <= 0.02 * RN_MIRROR_RADIANCE, "%.3f on the ground %s", peak,
+                  k ? "below a reflection" : "between the reflections");
+    }
+    /* the left quad: the wall stands before it, in the mirror too */
+    int refl0[4];
+    quad_rect(&on, &g, 0, true, 2, refl0);
+    double m0[3];
+    NC_CHECK(rect_mean(&on, refl0, m0));
+    NC_CHECKF(m0[0] <= 0.05 * g.quad_radiance[0][0],
+              "the hidden quad's reflection: red %.3f (quad %.3f)", m0[0], g.quad_radiance[0][0]);
+    rn_frame_release(&on);
+    rn_frame_release(&off);
+}
+
+/* Pixels that differ between the effect on and off must be ground pixels; at least min_changed
+ * must differ. At 1x that is exact. At 4x an edge pixel can hold a sample or two of the ground
+ * behind a thin gap (between the character's arm and body) while its depth layer, the nearest
+ * sample, and all its neighbours' show the nearer surface: there at most one changed pixel in
+ * 500 may lie off the ground. */
+static void check_only_ground(const char *q, long min_changed) {
+    rn_frame on, off;
+    if (!rt_render_q(&on, NULL, "%s", q)) return;
+    if (!rt_render_q(&off, NULL, "%s,-planar_reflections", q)) {
+        rn_frame_release(&on);
+        return;
+    }
+    bool ms = off.samples > 1;
+    uint8_t *ground = ground_mask(&off);
+    NC_REQUIRE(ground);
+    long changed = 0, outside = 0, grounds = 0;
+    size_t n = (size_t)W * H;
+    for (size_t i = 0; i < n; i++) {
+        grounds += ground[i];
+        bool diff = false;
+        for (int c = 0; c < 3; c++) {
+            float a = on.hdr[i * 4 + c], b = off.hdr[i * 4 + c];
+            diff |= fabsf(a - b) > 1e-4f + 1e-3f * fabsf(b);
+        }
+        if (!diff) continue;
+        changed++;
+        if (ground[i]) continue;
+        if (outside < 5) {
+            double inv[16], wp[3] = {0, 0, 0};
+            bool hit = inv4(off.world_to_ndc, inv) &&
+                       pixel_world(&off, inv, (int)(i % W), (int)(i / W), wp);
+            fprintf(stderr, "  changed off the ground: pixel %zu,%zu (%s %.3f %.3f %.3f, n.y %.2f)\n",
+                    i % W, i / W, hit ? "at" : "sky", wp[0], wp[1], wp[2],
+                    off.normal[i * 3 + 1]);
+        }
+        outside++;
+    }
+    fprintf(stderr, "  %s: %ld ground pixels, %ld changed, %ld of them off the ground\n", q,
+            grounds, changed, outside);
+    NC_CHECKF(outside <= (ms ? changed / 500 : 0), "%ld pixels off the ground changed (%s)",
+              outside, ms ? "4x" : "1x");
+    NC_CHECKF(changed >= min_changed, "only %ld of %ld ground pixels changed (expect %ld)", changed,
+              grounds, min_changed);
+    free(ground);
+    rn_frame_release(&on);
+    rn_frame_release(&off);
+}
+
+static void test_toggle_changes_only_ground(void) {
+    /* the mirror: where the quads are reflected (the sky is black); the street: most of it; at
+     * 1x every pixel is one surface's, so there the check is exact */
+    static const char *const qs[] = {
+        "scene=mirror&preset=street", "scene=street&preset=puddle", "scene=street&preset=street",
+        "scene=street&preset=puddle&effects=-msaa", "scene=street&preset=street&effects=-msaa"};
+    static const long min_changed[] = {500, 10000, 5000, 10000, 5000};
+    for (int k = 0; k < 5; k++) {
+        char q[256];
+        snprintf(q, sizeof q, "width=%d&height=%d&format=exr&%s%s-dof", W, H, qs[k],
+                 strstr(qs[k], "effects=") ? "," : "&effects=");
+        check_only_ground(q, min_changed[k]);
+    }
+}
+
+/* Render q (8-bit) and return how many planar images it rendered; -1 on failure. */
+static int renders(const char *q, rn_frame *keep) {
+    rn_frame f;
+    if (keep) memset(keep, 0, sizeof *keep);
+    if (!rt_render_q(&f, NULL, "%s", q)) return -1;
+    int n = (int)f.planar_renders;
+    if (keep) *keep = f;
+    else rn_frame_release(&f);
+    return n;
+}
+
+#define BASE "scene=mirror&preset=street&width=160&height=90"
+
+static void test_cache_lens_only(void) {
+    renders(BASE, NULL);
+    NC_CHECKF(renders(BASE, NULL) == 0, "the same frame again rendered the planar image");
+    /* the lens, the exposure, the effects after lighting: nothing to re-render */
+    static const char *const same[] = {
+        BASE "&focus=4",         BASE "&fstop=8",      BASE "&bokeh=circle",
+        BASE "&ev100=3",         BASE "&ev100=auto",
+        BASE "&effects=-dof,-tonemap", BASE "&format=exr",
+    };
+    for (size_t i = 0; i < sizeof same / sizeof same[0]; i++)
+        NC_CHECKF(renders(same[i], NULL) == 0, "%s rendered the planar image", same[i]);
+    /* what the reflected image depends on: one render each */
+    static const char *const moved[] = {
+        BASE "&cam_pos=0.1,2,2", BASE "&cam_pos=0.1,2,2&cam_target=0,0.4,-8",
+        BASE "&fov=40",          BASE "&time=1",
+        BASE "&effects=-ibl",    "scene=mirror&preset=street&width=162&height=90",
+        "scene=mirror&preset=puddle&width=160&height=90",
+    };
+    for (size_t i = 0; i < sizeof moved / sizeof moved[0]; i++)
+        NC_CHECKF(renders(moved[i], NULL) == 1, "%s did not render the planar image once",
+                  moved[i]);
+    /* off: none */
+    NC_CHECK(renders(BASE "&cam_pos=0.2,2,2&effects=-planar_reflections", NULL) == 0);
+    /* a sequence of sub-frames renders it once */
+    NC_CHECK(renders(BASE "&cam_pos=0.3,2,2&accumulate=3", NULL) == 1);
+    /* a view that culls the lighting renders nothing and keeps nothing: the final frame with
+     * that camera renders it */
+    NC_CHECK(renders(BASE "&cam_pos=0.4,2,2&view=albedo", NULL) == 0);
+    NC_CHECK(renders(BASE "&cam_pos=0.4,2,2", NULL) == 1);
+    /* a frame with the cached image equals the same frame rendered afresh */
+    rn_frame cached, fresh;
+    NC_CHECK(renders(BASE "&cam_pos=0.5,2,2", NULL) == 1);
+    if (renders(BASE "&cam_pos=0.5,2,2&focus=3", &cached) != 0) {
+        NC_CHECKF(false, "the focus change rendered the planar image");
+        rn_frame_release(&cached);
+        return;
+    }
+    rn_renderer_drop_caches(rt_r, false);
+    if (renders(BASE "&cam_pos=0.5,2,2&focus=3", &fresh) == 1) {
+        NC_CHECKF(rt_same_rgba(&cached, &fresh),
+                  "the cached reflection's frame differs from the one rendered afresh");
+        rn_frame_release(&fresh);
+    } else NC_CHECKF(false, "after drop_caches the planar image was not rendered");
+    rn_frame_release(&cached);
+}
+
+int main(void) {
+    rt_begin();
+    RT_RUN(test_quad_reflected_at_mirror_image);
+    RT_RUN(test_toggle_changes_only_ground);
+    RT_RUN(test_cache_lens_only);
+    return rt_end();
+}
