@@ -7,8 +7,8 @@
 // against 30..650 for windows and the neon sign): the lights' specular already reflects them
 // (lighting_body.glsl), so the mirror leaves them out rather than count them twice; blurred into
 // the rough levels they lit the whole road. Alpha: the distance from the mirrored eye to the
-// surface, which the lighting uses as the reflection's hit distance (alpha 0, the clear value,
-// is nothing hit: planar_mips.comp puts the sky there).
+// surface, which the lighting uses as the reflection's hit distance (where nothing is hit,
+// planar_sky.frag draws the sky).
 #version 450
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"

@@ -44,7 +44,7 @@ typedef struct rn_camera {
     X(LIGHT_TILES, "per-tile light masks")                                                         \
     X(HDR, "the scene's HDR colour: lit, then each pass after lighting modifies it in turn")       \
     X(EXPOSURE, "auto-exposure buffer (metered EV100)")                                            \
-    X(LDR, "the 8-bit output: the tonemapped frame or a debug view")                              \
+    X(LDR, "the 8-bit output: the tonemapped frame or a debug view")                               \
     X(REFL_PLANAR, "planar reflection of the ground plane: HDR + hit distance, blurred mips")
 
 typedef enum rn_bb_slot {

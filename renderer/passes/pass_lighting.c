@@ -31,7 +31,7 @@ typedef struct lighting_state {
 typedef struct lighting_data {
     rn_res in[5], tiles, stencil, list, out;
     rn_res planar; /* the planar reflection with its mips (pass_planar.c), binding 10 */
-    bool stats; /* the statistics queries are recorded (and were reset) */
+    bool stats;    /* the statistics queries are recorded (and were reset) */
 } lighting_data;
 
 typedef struct lighting_frame {
@@ -87,17 +87,14 @@ static rn_status create(rn_renderer *r, void **state) {
             .fs = i == PIPE_1X      ? RN_SPV(spv_lighting_frag)
                   : i == PIPE_PIXEL ? RN_SPV(spv_lighting_ms_frag)
                                     : RN_SPV(spv_lighting_ms_sample_frag),
-            .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
-                         RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
-                         RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
-                         RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
-                         RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
-                         RN_B_SSBO(VK_SHADER_STAGE_FRAGMENT_BIT),
-                         RN_B_SSBO(VK_SHADER_STAGE_FRAGMENT_BIT),
-                         /* 8, 9: pass 2's edge list and target, unused here */
-                         RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
-                         RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
-                         RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT)}, /* 10: planar reflection */
+            .bindings =
+                {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
+                 RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
+                 RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
+                 RN_B_SSBO(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_SSBO(VK_SHADER_STAGE_FRAGMENT_BIT),
+                 /* 8, 9: pass 2's edge list and target, unused here */
+                 RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
+                 RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT)}, /* 10: planar reflection */
             .binding_count = 11,
             .color_formats = {RN_HDR_FORMAT},
             .color_count = 1,

@@ -2,10 +2,11 @@
  * (planar_reflections), as the Samaritan talk uses it for the wet street: the scene rendered from
  * the camera mirrored about y = 0 (the street's road, rn_scene_street.c) with a clip plane there,
  * at half the frame's width and height, lit by a simple forward model of the frame's lights plus
- * emissive surfaces (planar.vert/.frag), the sky where nothing is hit; then a blurred mip chain
- * (planar_mips.comp: downsample + blur per level). The result is a persistent image this pass
- * owns, handed to the lighting through RN_BB_REFL_PLANAR (lighting binding 10), which reads it
- * for ground samples by their reflected ray, mip by roughness and hit distance (reflections.glsl).
+ * emissive surfaces (planar.vert/.frag), the sky where nothing is hit (planar_sky.frag); then a
+ * blurred mip chain (planar_mips.comp: downsample + blur per level). The result is a persistent
+ * image this pass owns, handed to the lighting through RN_BB_REFL_PLANAR (lighting binding 10),
+ * which reads it for ground samples by their reflected ray, mip by roughness and hit distance
+ * (reflections.glsl).
  *
  * It is kept across frames: it depends on the camera, the scene, the time, the frame size and
  * the effects the mirrored render reads (ibl), not on the lens (focus, f-stop, bokeh), the
@@ -35,6 +36,7 @@ typedef struct planar_key {
 
 typedef struct planar_state {
     rn_pipeline scene_pipe; /* planar.vert/.frag: the mirrored scene (none without clip planes) */
+    rn_pipeline sky_pipe;   /* planar_sky.frag: the sky where nothing was hit */
     rn_pipeline mips_pipe;  /* planar_mips.comp */
     rn_image img;           /* the reflection and its mips (PLANAR_FORMAT) */
     VkImageView level_views[PLANAR_MAX_MIPS];
@@ -77,6 +79,7 @@ static void destroy(rn_renderer *r, void *state) {
     if (!s) return;
     drop_caches(r, s);
     rn_pipeline_destroy(&r->ctx, &s->scene_pipe);
+    rn_pipeline_destroy(&r->ctx, &s->sky_pipe);
     rn_pipeline_destroy(&r->ctx, &s->mips_pipe);
     free(s);
 }
@@ -106,6 +109,21 @@ static rn_status create(rn_renderer *r, void **state) {
             .color_count = 1,
         };
         if ((st = rn_pipeline_create(r, &d, &s->scene_pipe)) != RN_OK) goto fail;
+        /* at depth 0 (infinitely far), tested, not written: it shades only texels nothing
+         * covered (a compute pass would pay the sky for every texel on lavapipe) */
+        rn_pipeline_desc k = {
+            .name = "planar sky",
+            .vs = RN_SPV(spv_fullscreen_vert),
+            .fs = RN_SPV(spv_planar_sky_frag),
+            .bindings = {RN_B_UBO},
+            .binding_count = 1,
+            .depth_test = true,
+            .depth_compare = VK_COMPARE_OP_GREATER_OR_EQUAL,
+            .depth_format = RN_DEPTH_FORMAT,
+            .color_formats = {PLANAR_FORMAT},
+            .color_count = 1,
+        };
+        if ((st = rn_pipeline_create(r, &k, &s->sky_pipe)) != RN_OK) goto fail;
         const VkShaderStageFlags cs = VK_SHADER_STAGE_COMPUTE_BIT;
         rn_pipeline_desc m = {
             .name = "planar mips",
@@ -136,9 +154,9 @@ static rn_status ensure_image(rn_renderer *r, planar_state *s, uint32_t w, uint3
     uint32_t mips = 1;
     while (mips < PLANAR_MAX_MIPS && (w >> mips) >= 4 && (h >> mips) >= 4) mips++;
     rn_image_desc d = {.format = PLANAR_FORMAT, .width = w, .height = h, .mips = mips};
-    rn_status st = rn_image_create(&r->ctx, &d,
-                                   VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_SAMPLED_BIT,
-                                   "planar reflection", &s->img);
+    rn_status st =
+        rn_image_create(&r->ctx, &d, VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_SAMPLED_BIT,
+                        "planar reflection", &s->img);
     if (st != RN_OK) return st;
     for (uint32_t i = 0; i < mips; i++) {
         VkImageViewCreateInfo vci = {
@@ -191,8 +209,8 @@ static rn_status prepare(void *state, void *frame, rn_frame_ctx *fc) {
 /* The meshes the mirror can show, front to back from the mirrored eye, at the level of detail
  * the half-size image needs: outside the mirrored frustum, on or below the plane (the road
  * itself), and those the G-buffer leaves out (shadow-only, after-DoF flares) are not drawn. */
-static uint32_t mirrored_meshes(const rn_frame_ctx *fc, const rn_gpu_scene *sc,
-                                const rn_mat4 *mvp, uint32_t order[RN_MAX_DRAWS]) {
+static uint32_t mirrored_meshes(const rn_frame_ctx *fc, const rn_gpu_scene *sc, const rn_mat4 *mvp,
+                                uint32_t order[RN_MAX_DRAWS]) {
     float dist[RN_MAX_DRAWS];
     uint32_t n = 0;
     const float px_per_m_at_1m = 0.25f * fabsf(fc->cam.proj.m[5]) * (float)fc->height;
@@ -202,7 +220,8 @@ static uint32_t mirrored_meshes(const rn_frame_ctx *fc, const rn_gpu_scene *sc,
         if (!mesh->index_count || mesh->shadow_only || mesh->lod_child) continue;
         if (sc->cpu.materials[mesh->material].flags & RN_MAT_AFTER_DOF) continue;
         if (mesh->bounds_max[1] <= 1e-3f) continue;
-        if (!fc->r->mesh_cull_off && rn_aabb_outside(mvp, mesh->bounds_min, mesh->bounds_max, false))
+        if (!fc->r->mesh_cull_off &&
+            rn_aabb_outside(mvp, mesh->bounds_min, mesh->bounds_max, false))
             continue;
         /* the mirrored eye against the box (unmirrored: the eye's image below the plane) */
         float d2 = 0;
@@ -240,10 +259,13 @@ static void record_scene(const rn_record_ctx *rc, void *state, void *data) {
     uint32_t order[RN_MAX_DRAWS];
     uint32_t n = mirrored_meshes(fc, sc, &d->mirror_vp, order);
     for (uint32_t k = 0; k < n; k++) rn_draw_mesh(cmd, &s->scene_pipe, sc, order[k]);
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, s->sky_pipe.pipeline);
+    rn_push_descriptors(cmd, &s->sky_pipe, w, 1);
+    vkCmdDraw(cmd, 3, 1, 0, 0);
     vkCmdEndRendering(cmd);
 }
 
-/* Level 0 from the render (sky where it hit nothing), then each level from the one above, with
+/* Level 0 from the render, then each level from the one above, with
  * a barrier between them (the graph sees one write of the whole image: GENERAL throughout). */
 static void record_mips(const rn_record_ctx *rc, void *state, void *data) {
     planar_state *s = state;
@@ -253,7 +275,8 @@ static void record_mips(const rn_record_ctx *rc, void *state, void *data) {
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, s->mips_pipe.pipeline);
     for (uint32_t i = 0; i < s->img.desc.mips; i++) {
         rn_write w[3] = {rn_write_frame(rc->fc)};
-        if (i == 0) w[1] = rn_write_sampled(1, rn_graph_vk_image(r, d->color), r->samp_nearest_clamp);
+        if (i == 0)
+            w[1] = rn_write_sampled(1, rn_graph_vk_image(r, d->color), r->samp_nearest_clamp);
         else
             w[1] = (rn_write){.binding = 1,
                               .type = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER,
@@ -331,9 +354,9 @@ static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
     d->color = rn_graph_write_clear(g, p, rn_graph_create_image(g, "planar render", &cd),
                                     RN_ACCESS_COLOR_WRITE, (VkClearValue){0});
     rn_image_desc dd = {.format = RN_DEPTH_FORMAT, .rel = RN_SIZE_HALF};
-    d->depth = rn_graph_write_clear(g, p, rn_graph_create_image(g, "planar depth", &dd),
-                                    RN_ACCESS_DEPTH_WRITE,
-                                    (VkClearValue){.depthStencil = {0.f, 0}});
+    d->depth =
+        rn_graph_write_clear(g, p, rn_graph_create_image(g, "planar depth", &dd),
+                             RN_ACCESS_DEPTH_WRITE, (VkClearValue){.depthStencil = {0.f, 0}});
     uint32_t pm = rn_graph_add_pass(g, "planar mips", record_mips, s);
     rn_graph_pass_attach(g, pm, d);
     rn_graph_read(g, pm, d->color, RN_ACCESS_SAMPLED_COMPUTE);

@@ -77,7 +77,8 @@ int main(int argc, char **argv) {
     const nc_preset presets[3] = {NC_PRESET_CLOSEUP, NC_PRESET_STREET, NC_PRESET_PUDDLE};
     const char *vary = getenv("NC_BENCH_VARY");
     bool vary_time = vary && !strcmp(vary, "time"), vary_focus = vary && !strcmp(vary, "focus");
-    if (vary) printf("varying each run: %s\n", vary_time ? "time" : vary_focus ? "focus" : "nothing");
+    if (vary)
+        printf("varying each run: %s\n", vary_time ? "time" : vary_focus ? "focus" : "nothing");
     int rc = 0;
     for (int pi = 0; pi < 3; pi++) {
         nc_frame_params p;

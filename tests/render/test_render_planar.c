@@ -52,7 +52,8 @@ static void unproject(const double inv[16], double nx, double ny, double z, doub
     const double c[4] = {nx, ny, z, 1.0};
     double p[4];
     for (int j = 0; j < 4; j++)
-        p[j] = c[0] * inv[0 * 4 + j] + c[1] * inv[1 * 4 + j] + c[2] * inv[2 * 4 + j] + inv[3 * 4 + j];
+        p[j] =
+            c[0] * inv[0 * 4 + j] + c[1] * inv[1 * 4 + j] + c[2] * inv[2 * 4 + j] + inv[3 * 4 + j];
     for (int k = 0; k < 3; k++) out[k] = p[k] / p[3];
 }
 
@@ -132,8 +133,7 @@ static void quad_rect(const rn_frame *f, const rn_mirror_geom *g, int i, bool mi
 
 /* Mean radiance over rect r (x0, y0, x1, y1 exclusive); false if empty or off the image. */
 static bool rect_mean(const rn_frame *f, const int r[4], double out[3]) {
-    if (r[0] < 0 || r[1] < 0 || r[2] > f->width || r[3] > f->height || r[2] <= r[0] ||
-        r[3] <= r[1])
+    if (r[0] < 0 || r[1] < 0 || r[2] > f->width || r[3] > f->height || r[2] <= r[0] || r[3] <= r[1])
         return false;
     double s[3] = {0, 0, 0};
     for (int y = r[1]; y < r[3]; y++)
@@ -175,8 +175,9 @@ static void test_quad_reflected_at_mirror_image(void) {
             NC_CHECKF(mo[c] <= 0.02 * RN_MIRROR_RADIANCE,
                       "quad %d ch %d: %.3f with planar reflections off (expect ~0)", i, c, mo[c]);
         }
-        fprintf(stderr, "  quad %d: radiance %.2f %.2f %.2f, direct %.2f %.2f %.2f, reflected "
-                        "%.2f %.2f %.2f (off: %.3f)\n",
+        fprintf(stderr,
+                "  quad %d: radiance %.2f %.2f %.2f, direct %.2f %.2f %.2f, reflected "
+                "%.2f %.2f %.2f (off: %.3f)\n",
                 i, g.quad_radiance[i][0], g.quad_radiance[i][1], g.quad_radiance[i][2], md[0],
                 md[1], md[2], mr[0], mr[1], mr[2], mo[1]);
     }
@@ -238,9 +239,9 @@ static void check_only_ground(const char *q, long min_changed) {
             double inv[16], wp[3] = {0, 0, 0};
             bool hit = inv4(off.world_to_ndc, inv) &&
                        pixel_world(&off, inv, (int)(i % W), (int)(i / W), wp);
-            fprintf(stderr, "  changed off the ground: pixel %zu,%zu (%s %.3f %.3f %.3f, n.y %.2f)\n",
-                    i % W, i / W, hit ? "at" : "sky", wp[0], wp[1], wp[2],
-                    off.normal[i * 3 + 1]);
+            fprintf(stderr,
+                    "  changed off the ground: pixel %zu,%zu (%s %.3f %.3f %.3f, n.y %.2f)\n",
+                    i % W, i / W, hit ? "at" : "sky", wp[0], wp[1], wp[2], off.normal[i * 3 + 1]);
         }
         outside++;
     }
@@ -288,17 +289,20 @@ static void test_cache_lens_only(void) {
     NC_CHECKF(renders(BASE, NULL) == 0, "the same frame again rendered the planar image");
     /* the lens, the exposure, the effects after lighting: nothing to re-render */
     static const char *const same[] = {
-        BASE "&focus=4",         BASE "&fstop=8",      BASE "&bokeh=circle",
-        BASE "&ev100=3",         BASE "&ev100=auto",
-        BASE "&effects=-dof,-tonemap", BASE "&format=exr",
+        BASE "&focus=4",    BASE "&fstop=8",    BASE "&bokeh=circle",
+        BASE "&ev100=3",    BASE "&ev100=auto", BASE "&effects=-dof,-tonemap",
+        BASE "&format=exr",
     };
     for (size_t i = 0; i < sizeof same / sizeof same[0]; i++)
         NC_CHECKF(renders(same[i], NULL) == 0, "%s rendered the planar image", same[i]);
     /* what the reflected image depends on: one render each */
     static const char *const moved[] = {
-        BASE "&cam_pos=0.1,2,2", BASE "&cam_pos=0.1,2,2&cam_target=0,0.4,-8",
-        BASE "&fov=40",          BASE "&time=1",
-        BASE "&effects=-ibl",    "scene=mirror&preset=street&width=162&height=90",
+        BASE "&cam_pos=0.1,2,2",
+        BASE "&cam_pos=0.1,2,2&cam_target=0,0.4,-8",
+        BASE "&fov=40",
+        BASE "&time=1",
+        BASE "&effects=-ibl",
+        "scene=mirror&preset=street&width=162&height=90",
         "scene=mirror&preset=puddle&width=160&height=90",
     };
     for (size_t i = 0; i < sizeof moved / sizeof moved[0]; i++)
