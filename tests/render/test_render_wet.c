@@ -17,9 +17,15 @@
 
 #define W 320
 #define H 180
-#define QUERY "scene=mirror&preset=street&width=320&height=180&format=exr&effects=-dof"
+/* the ground's reflections of the scene (planar, billboards) off: the quads' and the wall's
+ * mirror images lie in the rows below them, where the highlights are measured */
+#define QUERY                                                                                      \
+    "scene=mirror&preset=street&width=320&height=180&format=exr&effects=-dof,-planar_"             \
+    "reflections,-billboard_reflections"
 /* the steep camera: even the longest streak (stretch 16) stays inside the frame */
-#define QUERY_STEEP "scene=mirror&preset=overview&width=320&height=180&format=exr&effects=-dof"
+#define QUERY_STEEP                                                                                \
+    "scene=mirror&preset=overview&width=320&height=180&format=exr&effects=-dof,-planar_"           \
+    "reflections,-billboard_reflections"
 
 typedef struct region {
     int x0, x1, y0, y1; /* [x0, x1) x [y0, y1) */
