@@ -74,6 +74,7 @@ typedef struct rn_frame {
      * frame sampled the one kept from an earlier frame (only the lens, exposure or effects after
      * lighting changed) or the effect is off. */
     uint32_t planar_renders;
+    uint64_t planar_triangles; /* the triangles those renders drew (after culling) */
     /* A frame that is not the full frame the request asked for: effects asked for (NC_FX_BIT)
      * that are not in it, and whether the scene's textures were stand-ins (they could not be
      * built; the renderer tries again on the next frame). Such a frame must not be cached as

@@ -242,6 +242,51 @@ static uint32_t mirrored_meshes(const rn_frame_ctx *fc, const rn_gpu_scene *sc, 
     return n;
 }
 
+/* Whether every triangle of cluster c faces away from eye e (meshoptimizer's cone test; as the
+ * G-buffer's, pass_gbuffer.c). The mirror shows the scene as the mirrored eye sees it, so that
+ * is the eye: a cluster facing away from it is what the flipped culling drops anyway. */
+static bool cluster_backfacing(const rn_cluster *c, const float e[3]) {
+    float d[3] = {c->cone_apex[0] - e[0], c->cone_apex[1] - e[1], c->cone_apex[2] - e[2]};
+    float len = sqrtf(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    if (!(len > 0.f)) return false;
+    float dot = d[0] * c->cone_axis[0] + d[1] * c->cone_axis[1] + d[2] * c->cone_axis[2];
+    return dot >= c->cone_cutoff * len;
+}
+
+/* Mesh i with its clusters culled against the mirrored view (outside its frustum, below the
+ * plane, facing away from the mirrored eye), the kept ones that follow each other in one draw.
+ * Returns the triangles drawn. */
+static uint64_t draw_mirrored(VkCommandBuffer cmd, const rn_pipeline *p, const rn_frame_ctx *fc,
+                              const rn_gpu_scene *sc, const rn_mat4 *mvp, uint32_t i) {
+    const rn_mesh *mesh = &sc->cpu.meshes[i];
+    if (!mesh->cluster_count || fc->r->mesh_cull_off) {
+        rn_draw_mesh(cmd, p, sc, i);
+        return mesh->index_count / 3;
+    }
+    const float eye[3] = {fc->cam.pos.x, -fc->cam.pos.y, fc->cam.pos.z};
+    uint32_t pc[4] = {mesh->material, i, 0, 0};
+    vkCmdPushConstants(cmd, p->layout, VK_SHADER_STAGE_ALL, 0, 16, pc);
+    uint64_t tris = 0;
+    uint32_t first = 0, count = 0;
+    for (uint32_t c = 0; c <= mesh->cluster_count; c++) {
+        const rn_cluster *cl =
+            c < mesh->cluster_count ? &sc->cpu.clusters[mesh->cluster_first + c] : NULL;
+        bool keep = cl && cl->bounds_max[1] > 1e-3f && !cluster_backfacing(cl, eye) &&
+                    !rn_aabb_outside(mvp, cl->bounds_min, cl->bounds_max, false);
+        if (keep && count && first + count == cl->first_index) {
+            count += cl->index_count;
+            continue;
+        }
+        if (count) {
+            vkCmdDrawIndexed(cmd, count, 1, first, mesh->vertex_offset, 0);
+            tris += count / 3;
+        }
+        first = keep ? cl->first_index : 0;
+        count = keep ? cl->index_count : 0;
+    }
+    return tris;
+}
+
 static void record_scene(const rn_record_ctx *rc, void *state, void *data) {
     planar_state *s = state;
     const planar_data *d = data;
@@ -258,7 +303,9 @@ static void record_scene(const rn_record_ctx *rc, void *state, void *data) {
     vkCmdPushConstants(cmd, s->scene_pipe.layout, VK_SHADER_STAGE_ALL, 16, 64, d->mirror_vp.m);
     uint32_t order[RN_MAX_DRAWS];
     uint32_t n = mirrored_meshes(fc, sc, &d->mirror_vp, order);
-    for (uint32_t k = 0; k < n; k++) rn_draw_mesh(cmd, &s->scene_pipe, sc, order[k]);
+    for (uint32_t k = 0; k < n; k++)
+        fc->out->planar_triangles +=
+            draw_mirrored(cmd, &s->scene_pipe, fc, sc, &d->mirror_vp, order[k]);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, s->sky_pipe.pipeline);
     rn_push_descriptors(cmd, &s->sky_pipe, w, 1);
     vkCmdDraw(cmd, 3, 1, 0, 0);

@@ -8,7 +8,8 @@
  *   - the image is cached: a change of the lens, the exposure or effects after lighting renders
  *     none (rn_frame.planar_renders), a change of the camera, time, size or ibl renders one,
  *     a cached frame equals the same frame rendered afresh, a sub-frame sequence renders one, a
- *     debug view that culls the lighting leaves the cache as it was.
+ *     debug view that culls the lighting leaves the cache as it was
+ *   - the mirrored draw's culling draws fewer triangles and changes nothing it should not.
  * EXR frames (linear radiance, depth, normals) with dof off, so nothing spreads a change. */
 #include "rt_common.h"
 #include "renderer/scene/rn_scene.h"
@@ -333,10 +334,46 @@ static void test_cache_lens_only(void) {
     rn_frame_release(&cached);
 }
 
+/* The mirrored draw's CPU culling (meshes and clusters outside the mirrored frustum, below the
+ * plane, facing away from the mirrored eye) draws fewer triangles and drops nothing the
+ * reflection shows: the street frames with culling on and off agree within render.cull's
+ * tolerance (8 of 255 in at most 1% of the pixels, which G-buffer culling also spends). */
+static void test_cull_keeps_reflection(void) {
+    static const char *const qs[] = {"scene=street&preset=street&width=320&height=180",
+                                     "scene=street&preset=puddle&width=320&height=180"};
+    for (int k = 0; k < 2; k++) {
+        rn_frame on, off;
+        rn_renderer_drop_caches(rt_r, false);
+        rn_renderer_set_mesh_cull(rt_r, true);
+        bool ok = rt_render_q(&on, NULL, "%s", qs[k]);
+        rn_renderer_drop_caches(rt_r, false);
+        rn_renderer_set_mesh_cull(rt_r, false);
+        ok = ok && rt_render_q(&off, NULL, "%s", qs[k]);
+        rn_renderer_set_mesh_cull(rt_r, true);
+        rn_renderer_drop_caches(rt_r, false);
+        if (!ok) return;
+        nc_img_diff d = nc_image_compare(on.rgba8, off.rgba8, W, H, 8);
+        fprintf(stderr, "  %s: planar triangles %llu culled / %llu unculled; %.3f%% beyond 8\n",
+                qs[k], (unsigned long long)on.planar_triangles,
+                (unsigned long long)off.planar_triangles, 100.0 * d.fail_fraction);
+        NC_CHECKF(on.planar_renders == 1 && off.planar_renders == 1, "renders %u, %u",
+                  on.planar_renders, off.planar_renders);
+        NC_CHECKF(off.planar_triangles > 0 && on.planar_triangles < off.planar_triangles * 8 / 10,
+                  "culling drew %llu of %llu mirrored triangles",
+                  (unsigned long long)on.planar_triangles,
+                  (unsigned long long)off.planar_triangles);
+        NC_CHECKF(d.fail_fraction <= 0.01, "%.3f%% of pixels differ by more than 8",
+                  100.0 * d.fail_fraction);
+        rn_frame_release(&on);
+        rn_frame_release(&off);
+    }
+}
+
 int main(void) {
     rt_begin();
     RT_RUN(test_quad_reflected_at_mirror_image);
     RT_RUN(test_toggle_changes_only_ground);
     RT_RUN(test_cache_lens_only);
+    RT_RUN(test_cull_keeps_reflection);
     return rt_end();
 }
