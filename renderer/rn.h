@@ -75,6 +75,9 @@ typedef struct rn_frame {
      * lighting changed) or the effect is off. */
     uint32_t planar_renders;
     uint64_t planar_triangles; /* the triangles those renders drew (after culling) */
+    /* Dynamic reflection shadow masks rendered (pass_dyn_refl_shadow.c), likewise: 0 when the
+     * frame used the kept one, none was needed (no dynamic object in the mirror) or it is off. */
+    uint32_t dyn_refl_shadow_renders;
     /* A frame that is not the full frame the request asked for: effects asked for (NC_FX_BIT)
      * that are not in it, and whether the scene's textures were stand-ins (they could not be
      * built; the renderer tries again on the next frame). Such a frame must not be cached as

@@ -69,12 +69,30 @@ bool refl_planar(ReflSample s, out vec3 c) {
     return true;
 }
 
+// ---- dynamic reflection shadows (reflection_shadows; pass_dyn_refl_shadow.c) ----
+// The share of a ground sample's reflection that the dynamic objects (the character) block, seen
+// from the mirrored eye: quads per occluding texel, sized from how far above the ground they
+// are (soft where high, sharp at the feet). A 1x1 zero stand-in when there is none.
+layout(set = 0, binding = 11) uniform sampler2D g_dyn_shadow;
+
+// What of s's reflection gets past the dynamic objects (1 off the ground plane, with the effect
+// off, or nothing dynamic in the mirror): the fill below and the billboard hits multiply by it.
+// The planar reflection does not: the character is in its image. Looked up at the sample's own
+// screen position (a ground point's place in the mirrored view), without the bumped normal's
+// offset: the mask is a soft quarter-size image.
+float refl_dyn_visibility(ReflSample s) {
+    if (!fx(NC_GPU_FX_REFLECTION_SHADOWS) || !(frame.cam_pos.y > 1e-3) || !(abs(s.p.y) < 0.01) ||
+        !(s.n.y > 0.7))
+        return 1.0;
+    return 1.0 - clamp(textureLod(g_dyn_shadow, s.uv, 0.0).r, 0.0, 1.0);
+}
+
 // ---- billboard reflections (billboard_reflections) and their shadows (reflection_shadows) ----
 
 // The radiance arriving at s along its reflected ray, before Fresnel.
 vec3 reflection_radiance(ReflSample s) {
     vec3 fill;
-    if (!refl_planar(s, fill)) fill = refl_fill(s);
+    if (!refl_planar(s, fill)) fill = refl_fill(s) * refl_dyn_visibility(s);
     return fill;
 }
 

@@ -45,7 +45,8 @@ typedef struct rn_camera {
     X(HDR, "the scene's HDR colour: lit, then each pass after lighting modifies it in turn")       \
     X(EXPOSURE, "auto-exposure buffer (metered EV100)")                                            \
     X(LDR, "the 8-bit output: the tonemapped frame or a debug view")                               \
-    X(REFL_PLANAR, "planar reflection of the ground plane: HDR + hit distance, blurred mips")
+    X(REFL_PLANAR, "planar reflection of the ground plane: HDR + hit distance, blurred mips")      \
+    X(REFL_DYN_SHADOW, "dynamic reflection shadow mask of the ground plane (mirrored view)")
 
 typedef enum rn_bb_slot {
 #define RN_BB_ENUM(name, what) RN_BB_##name,

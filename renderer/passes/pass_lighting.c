@@ -30,8 +30,9 @@ typedef struct lighting_state {
 /* What the lighting passes of one sub-frame record from. */
 typedef struct lighting_data {
     rn_res in[5], tiles, stencil, list, out;
-    rn_res planar; /* the planar reflection with its mips (pass_planar.c), binding 10 */
-    bool stats;    /* the statistics queries are recorded (and were reset) */
+    rn_res planar;     /* the planar reflection with its mips (pass_planar.c), binding 10 */
+    rn_res dyn_shadow; /* dynamic reflection shadows (pass_dyn_refl_shadow.c), binding 11 */
+    bool stats;        /* the statistics queries are recorded (and were reset) */
 } lighting_data;
 
 typedef struct lighting_frame {
@@ -72,8 +73,8 @@ static rn_status create(rn_renderer *r, void **state) {
                 .cs = RN_SPV(spv_lighting_edges_comp),
                 .bindings = {RN_B_UBO, RN_B_TEX(cs), RN_B_TEX(cs), RN_B_TEX(cs), RN_B_TEX(cs),
                              RN_B_TEX(cs), RN_B_SSBO(cs), RN_B_SSBO(cs), RN_B_SSBO(cs),
-                             RN_B_STORAGE_IMG(cs), RN_B_TEX(cs)},
-                .binding_count = 11,
+                             RN_B_STORAGE_IMG(cs), RN_B_TEX(cs), RN_B_TEX(cs)},
+                .binding_count = 12,
                 .push_size = 4,
             };
             if ((st = rn_pipeline_create(r, &c, &s->pipe[i])) != RN_OK) goto fail;
@@ -94,8 +95,9 @@ static rn_status create(rn_renderer *r, void **state) {
                  RN_B_SSBO(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_SSBO(VK_SHADER_STAGE_FRAGMENT_BIT),
                  /* 8, 9: pass 2's edge list and target, unused here */
                  RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
-                 RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT)}, /* 10: planar reflection */
-            .binding_count = 11,
+                 /* 10: planar reflection, 11: dynamic reflection shadows */
+                 RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT)},
+            .binding_count = 12,
             .color_formats = {RN_HDR_FORMAT},
             .color_count = 1,
             .samples = ms ? VK_SAMPLE_COUNT_4_BIT : VK_SAMPLE_COUNT_1_BIT,
@@ -155,7 +157,7 @@ static void bind_inputs(const rn_record_ctx *rc, const lighting_state *s, const 
                         const rn_pipeline *p) {
     rn_renderer *r = rc->r;
     VkCommandBuffer cmd = rc->cmd;
-    rn_write w[11] = {rn_write_frame(rc->fc)};
+    rn_write w[12] = {rn_write_frame(rc->fc)};
     for (int i = 0; i < 4; i++)
         w[1 + i] = rn_write_sampled(1 + i, rn_graph_vk_image(r, d->in[i]), r->samp_nearest_clamp);
     w[5] = rn_write_sampled_array(5, rn_graph_vk_image(r, d->in[4]), r->samp_shadow);
@@ -164,7 +166,8 @@ static void bind_inputs(const rn_record_ctx *rc, const lighting_state *s, const 
      * uniforms) */
     w[7] = rn_write_buffer(7, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, &s->counters);
     w[8] = rn_write_sampled(10, rn_graph_vk_image(r, d->planar), r->samp_linear_clamp);
-    uint32_t n = 9;
+    w[9] = rn_write_sampled(11, rn_graph_vk_image(r, d->dyn_shadow), r->samp_linear_clamp);
+    uint32_t n = 10;
     bool compute = p == &s->pipe[PIPE_SAMPLE];
     if (compute) {
         w[n++] =
@@ -277,6 +280,8 @@ static void read_inputs(rn_graph *g, const lighting_data *d, uint32_t p, bool co
                   compute ? RN_ACCESS_STORAGE_READ : RN_ACCESS_STORAGE_READ_FRAGMENT);
     rn_graph_read(g, p, d->planar,
                   compute ? RN_ACCESS_SAMPLED_COMPUTE : RN_ACCESS_SAMPLED_FRAGMENT);
+    rn_graph_read(g, p, d->dyn_shadow,
+                  compute ? RN_ACCESS_SAMPLED_COMPUTE : RN_ACCESS_SAMPLED_FRAGMENT);
 }
 
 static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
@@ -292,6 +297,7 @@ static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
     for (int i = 0; i < 5; i++) d->in[i] = rn_bb_get(fc, ins[i]);
     d->tiles = rn_bb_get(fc, RN_BB_LIGHT_TILES);
     d->planar = rn_bb_get(fc, RN_BB_REFL_PLANAR);
+    d->dyn_shadow = rn_bb_get(fc, RN_BB_REFL_DYN_SHADOW);
     d->stencil = d->list = RN_GRAPH_NONE;
     d->stats = ms && s->stats;
     memset(s->counters.mem.mapped, 0, 16); /* the previous sub-frame's were read in finish */
@@ -360,7 +366,8 @@ const rn_pass_desc rn_pass_lighting = {
     .name = "lighting",
     .effects = NC_FX_BIT(NC_FX_MSAA) | NC_FX_BIT(NC_FX_IBL) | NC_FX_BIT(NC_FX_WET),
     .reads = RN_BB_BIT(GB_ALBEDO) | RN_BB_BIT(GB_SPEC) | RN_BB_BIT(GB_NORMAL) | RN_BB_BIT(DEPTH) |
-             RN_BB_BIT(SHADOW) | RN_BB_BIT(LIGHT_TILES) | RN_BB_BIT(REFL_PLANAR),
+             RN_BB_BIT(SHADOW) | RN_BB_BIT(LIGHT_TILES) | RN_BB_BIT(REFL_PLANAR) |
+             RN_BB_BIT(REFL_DYN_SHADOW),
     .writes = RN_BB_BIT(HDR),
     .frame_size = sizeof(lighting_frame),
     .create = create,

@@ -15,6 +15,7 @@
     X(resolve_gbuffer) /* 3b. 1x albedo and normals of the 4x G-buffer */                          \
     X(light_cull)      /* 5a. tiled light culling (msaa: and the 1x depth) */                      \
     X(planar)          /* 5b. planar reflection of the ground (cached across frames) */            \
+    X(dyn_refl_shadow) /* 5c. dynamic reflection shadows of the ground (cached likewise) */        \
     X(lighting)        /* 4.+5. deferred lighting; msaa: pass 1, edge list, pass 2 */              \
     X(edges)           /* view=edges */                                                            \
     X(emissive)        /* 6. forward: emissive surfaces */                                         \

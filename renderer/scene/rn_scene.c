@@ -383,7 +383,9 @@ rn_status rn_scene_build(nc_scene_id id, rn_scene *out) {
         rn_tex_work *w = rn_scene_textures_begin(&b, &t);
         if (!b.oom) {
             rn_scene_street(&b, &t);
+            uint32_t first = out->mesh_count;
             rn_scene_bust(&b, &t);
+            for (uint32_t i = first; i < out->mesh_count; i++) out->meshes[i].dynamic = true;
         }
         /* while the worker still makes textures (it touches only their pixels) */
         if (!b.oom && rn_scene_optimize(out) != RN_OK) b.oom = true;

@@ -71,6 +71,9 @@ typedef struct rn_mesh {
      * place into clusters cluster_first .. + cluster_count - 1 of the scene, which tile its index
      * range in order; 0 = drawn whole. */
     uint32_t cluster_first, cluster_count;
+    /* part of a dynamic object (the character): the reflection shadows of the ground plane draw
+     * it (pass_dyn_refl_shadow.c), the static distance field leaves it out */
+    bool dynamic;
 } rn_mesh;
 
 /* A contiguous run of one mesh's triangles (indices first_index .. + index_count - 1, absolute

@@ -9,7 +9,10 @@
  *     none (rn_frame.planar_renders), a change of the camera, time, size or ibl renders one,
  *     a cached frame equals the same frame rendered afresh, a sub-frame sequence renders one, a
  *     debug view that culls the lighting leaves the cache as it was
- *   - the mirrored draw's culling draws fewer triangles and changes nothing it should not.
+ *   - the mirrored draw's culling draws fewer triangles and changes nothing it should not
+ *   - dynamic reflection shadows (pass_dyn_refl_shadow.c): the character's mirror image darkens
+ *     the ground's sky fill only there (planar off); with the planar reflection on they change
+ *     nothing (the character is in its image); cached alike; none without dynamic objects.
  * EXR frames (linear radiance, depth, normals) with dof off, so nothing spreads a change. */
 #include "rt_common.h"
 #include "renderer/scene/rn_scene.h"
@@ -369,11 +372,129 @@ static void test_cull_keeps_reflection(void) {
     }
 }
 
+/* ---- dynamic reflection shadows (pass_dyn_refl_shadow.c) ---- */
+
+/* The pixel box the dynamic meshes' mirror image (about y = 0) covers in frame f. */
+static bool dynamic_mirror_box(const rn_frame *f, double box[4]) {
+    rn_scene sc;
+    if (rn_scene_build(NC_SCENE_STREET, &sc) != RN_OK) return false;
+    box[0] = box[1] = 1e9, box[2] = box[3] = -1e9;
+    bool any = false;
+    for (uint32_t i = 0; i < sc.mesh_count; i++) {
+        const rn_mesh *m = &sc.meshes[i];
+        if (!m->dynamic) continue;
+        for (int c = 0; c < 8; c++) {
+            double p[3] = {(c & 1) ? m->bounds_max[0] : m->bounds_min[0],
+                           -((c & 2) ? m->bounds_max[1] : m->bounds_min[1]),
+                           (c & 4) ? m->bounds_max[2] : m->bounds_min[2]};
+            double x, y;
+            if (!rt_project(f, p, &x, &y, NULL)) continue;
+            any = true;
+            box[0] = fmin(box[0], x), box[1] = fmin(box[1], y);
+            box[2] = fmax(box[2], x), box[3] = fmax(box[3], y);
+        }
+    }
+    rn_scene_free(&sc);
+    return any;
+}
+
+/* With the planar reflection off, the ground's fill is the sky: the character's mirror image
+ * must darken it (its reflection shadow), only there, only on the ground, never brighten. At
+ * 1x, so every pixel is one surface's. */
+static void test_dynamic_shadow_darkens_under_character(void) {
+    const char *q =
+        "scene=street&preset=puddle&width=320&height=180&format=exr&effects=-dof,-msaa,-"
+        "planar_reflections";
+    rn_frame on, off;
+    if (!rt_render_q(&on, NULL, "%s", q)) return;
+    if (!rt_render_q(&off, NULL, "%s,-reflection_shadows", q)) {
+        rn_frame_release(&on);
+        return;
+    }
+    NC_CHECKF(on.dyn_refl_shadow_renders == 1 && off.dyn_refl_shadow_renders == 0,
+              "mask renders %u on, %u off", on.dyn_refl_shadow_renders,
+              off.dyn_refl_shadow_renders);
+    double box[4];
+    NC_REQUIRE(dynamic_mirror_box(&off, box));
+    /* the blur reaches past the mirror image's box by a share of its size */
+    double mx = 0.25 * (box[2] - box[0]) + 2, my = 0.25 * (box[3] - box[1]) + 2;
+    uint8_t *ground = ground_mask(&off);
+    NC_REQUIRE(ground);
+    long changed = 0, off_ground = 0, brighter = 0, outside_box = 0;
+    double dark = 0, before = 0, max_drop = 0;
+    for (int y = 0; y < H; y++)
+        for (int x = 0; x < W; x++) {
+            size_t i = (size_t)y * W + x;
+            bool diff = false, up = false;
+            for (int c = 0; c < 3; c++) {
+                float a = on.hdr[i * 4 + c], b = off.hdr[i * 4 + c];
+                diff |= fabsf(a - b) > 1e-5f + 1e-3f * fabsf(b);
+                up |= a > b + 1e-5f + 1e-3f * fabsf(b);
+            }
+            if (!diff) continue;
+            changed++;
+            off_ground += !ground[i];
+            brighter += up;
+            outside_box += x < box[0] - mx || x > box[2] + mx || y < box[1] - my || y > box[3] + my;
+            dark += on.hdr[i * 4 + 1], before += off.hdr[i * 4 + 1];
+            if (off.hdr[i * 4 + 1] > 1e-4f)
+                max_drop = fmax(max_drop, 1.0 - on.hdr[i * 4 + 1] / off.hdr[i * 4 + 1]);
+        }
+    fprintf(stderr,
+            "  mirror box (%.0f,%.0f)-(%.0f,%.0f): %ld pixels changed (green %.3f -> %.3f), %ld "
+            "off the ground, %ld brighter, %ld outside the box; the darkest lost %.0f%%\n",
+            box[0], box[1], box[2], box[3], changed, before, dark, off_ground, brighter,
+            outside_box, 100.0 * max_drop);
+    NC_CHECKF(changed >= 200, "only %ld pixels darkened", changed);
+    NC_CHECK(off_ground == 0 && brighter == 0 && outside_box == 0);
+    NC_CHECKF(dark < before, "the shadowed pixels' sum %.3f, %.3f without", dark, before);
+    NC_CHECKF(max_drop > 0.3, "the most shadowed pixel lost only %.0f%%", 100.0 * max_drop);
+    free(ground);
+    rn_frame_release(&on);
+    rn_frame_release(&off);
+}
+
+/* With the planar reflection on, the ground's reflection already shows the character: the mask
+ * (the previous test's, kept: same camera) must not darken it again, so the toggle changes
+ * nothing (until billboards, which use it). */
+static void test_dynamic_shadow_not_on_planar(void) {
+    const char *q = "scene=street&preset=puddle&width=320&height=180&format=exr&effects=-dof";
+    rn_frame on, off;
+    if (!rt_render_q(&on, NULL, "%s", q)) return;
+    if (rt_render_q(&off, NULL, "%s,-reflection_shadows", q)) {
+        NC_CHECKF(!memcmp(on.hdr, off.hdr, (size_t)W * H * 4 * sizeof(float)),
+                  "the dynamic reflection shadows changed a planar-reflected frame");
+        rn_frame_release(&off);
+    }
+    rn_frame_release(&on);
+}
+
+/* Cached like the planar image; nothing to do where no dynamic object is in the mirror. */
+static void test_dynamic_shadow_cache(void) {
+#define DYN "scene=street&preset=puddle&width=160&height=90"
+    renders(DYN, NULL);
+    rn_frame f;
+    NC_REQUIRE(rt_render_q(&f, NULL, DYN "&focus=2&ev100=4"));
+    NC_CHECKF(f.dyn_refl_shadow_renders == 0, "a lens change rendered the mask");
+    rn_frame_release(&f);
+    NC_REQUIRE(rt_render_q(&f, NULL, DYN "&cam_pos=-1,0.35,3.4"));
+    NC_CHECKF(f.dyn_refl_shadow_renders == 1, "a camera move rendered %u masks",
+              f.dyn_refl_shadow_renders);
+    rn_frame_release(&f);
+    NC_REQUIRE(rt_render_q(&f, NULL, BASE));
+    NC_CHECKF(f.dyn_refl_shadow_renders == 0, "scene=mirror (nothing dynamic) rendered a mask");
+    rn_frame_release(&f);
+#undef DYN
+}
+
 int main(void) {
     rt_begin();
     RT_RUN(test_quad_reflected_at_mirror_image);
     RT_RUN(test_toggle_changes_only_ground);
     RT_RUN(test_cache_lens_only);
     RT_RUN(test_cull_keeps_reflection);
+    RT_RUN(test_dynamic_shadow_darkens_under_character);
+    RT_RUN(test_dynamic_shadow_not_on_planar);
+    RT_RUN(test_dynamic_shadow_cache);
     return rt_end();
 }
