@@ -115,6 +115,9 @@ vec3 shade_gbuffer(ivec2 pix, vec2 uv, float d, vec3 albedo, vec4 gs, vec3 nd, v
         }
         if (mask == 0u) break;
     }
+    // the talk's point-light reflections are "shadowed like billboard reflections": on the
+    // ground, by the dynamic objects' reflection shadow (reflections.glsl; 1 elsewhere)
+    specular *= refl_dyn_visibility(ReflSample(pix, uv, p, ns, v, reflect(-v, ns), power));
     vec3 color = albedo / PI * diffuse + specular;
     // environment lighting: uniform ambient fill plus, with ibl, the sky as irradiance and as a
     // glossy reflection (Fresnel-weighted, roughness from the specular power)

@@ -38,6 +38,13 @@ bool refl_on_ground(ReflSample s) {
            s.n.y > 0.7;
 }
 
+// The angular radius (radians) a reflection of specular power `power` is blurred over: the
+// reflected lobe of normalised Blinn-Phong, about 2 / sqrt(power + 2), less that of the highest
+// power the G-buffer encodes (8192, "roughness 0": a mirror, no blur).
+float refl_spread(float power) {
+    return max(2.0 / sqrt(power + 2.0) - 2.0 / sqrt(8192.0 + 2.0), 0.0);
+}
+
 // The planar reflection along s's reflected ray into c, where it applies (false elsewhere: the
 // caller takes the fill). The hit distance D comes from the image itself at the sample's own
 // screen position (a point on the plane is where the mirrored view sees it too); the reflected
@@ -47,13 +54,6 @@ bool refl_on_ground(ReflSample s) {
 // level: refl_spread(power) times D, in texels of level 0 at the path's length eye -> p -> hit
 // (a level k texel is about 2^k of those, blurred over as many: planar_mips.comp). Billboard
 // reflections composite over what this returns (reflection_radiance).
-// The angular radius (radians) a reflection of specular power `power` is blurred over: the
-// reflected lobe of normalised Blinn-Phong, about 2 / sqrt(power + 2), less that of the highest
-// power the G-buffer encodes (8192, "roughness 0": a mirror, no blur).
-float refl_spread(float power) {
-    return max(2.0 / sqrt(power + 2.0) - 2.0 / sqrt(8192.0 + 2.0), 0.0);
-}
-
 bool refl_planar(ReflSample s, out vec3 c) {
     c = vec3(0.0);
     if (!refl_on_ground(s)) return false;
@@ -76,8 +76,11 @@ bool refl_planar(ReflSample s, out vec3 c) {
 layout(set = 0, binding = 11) uniform sampler2D g_dyn_shadow;
 
 // What of s's reflection gets past the dynamic objects (1 off the ground plane, with the effect
-// off, or nothing dynamic in the mirror): the fill below and the billboard hits multiply by it.
-// The planar reflection does not: the character is in its image. Looked up at the sample's own
+// off, or nothing dynamic in the mirror): the fill below, the billboard hits and the lights'
+// specular reflections on the ground (lighting_body.glsl) multiply by it; a light's highlight
+// at s comes along s's reflected ray, which the mask says the character blocks (the mask keeps
+// no depth: a light nearer than the character along that ray is darkened too). The planar
+// reflection does not: the character is in its image. Looked up at the sample's own
 // screen position (a ground point's place in the mirrored view), without the bumped normal's
 // offset: the mask is a soft quarter-size image.
 float refl_dyn_visibility(ReflSample s) {

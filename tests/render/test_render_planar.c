@@ -11,8 +11,9 @@
  *     debug view that culls the lighting leaves the cache as it was
  *   - the mirrored draw's culling draws fewer triangles and changes nothing it should not
  *   - dynamic reflection shadows (pass_dyn_refl_shadow.c): the character's mirror image darkens
- *     the ground's sky fill only there (planar off); with the planar reflection on they change
- *     nothing (the character is in its image); cached alike; none without dynamic objects.
+ *     the ground's reflection only there (planar off); with the planar reflection on they leave
+ *     it (the character is in its image) and darken only the lights' reflections; cached alike;
+ *     none without dynamic objects.
  * EXR frames (linear radiance, depth, normals) with dof off, so nothing spreads a change. */
 #include "rt_common.h"
 #include "renderer/scene/rn_scene.h"
@@ -455,18 +456,35 @@ static void test_dynamic_shadow_darkens_under_character(void) {
 }
 
 /* With the planar reflection on, the ground's reflection already shows the character: the mask
- * (the previous test's, kept: same camera) must not darken it again, so the toggle changes
- * nothing (until billboards, which use it). */
+ * must not darken it again, only the lights' specular reflections there (lighting_body.glsl).
+ * Per pixel, what the toggle takes away with the planar reflection on (the lights' share) is
+ * then at most what it takes with it off (the lights' and the sky fill's); darkening the planar
+ * image, brighter than the sky, would take more. */
 static void test_dynamic_shadow_not_on_planar(void) {
-    const char *q = "scene=street&preset=puddle&width=320&height=180&format=exr&effects=-dof";
-    rn_frame on, off;
-    if (!rt_render_q(&on, NULL, "%s", q)) return;
-    if (rt_render_q(&off, NULL, "%s,-reflection_shadows", q)) {
-        NC_CHECKF(!memcmp(on.hdr, off.hdr, (size_t)W * H * 4 * sizeof(float)),
-                  "the dynamic reflection shadows changed a planar-reflected frame");
-        rn_frame_release(&off);
+    const char *q = "scene=street&preset=puddle&width=320&height=180&format=exr&effects=-dof,-msaa";
+    rn_frame f[4]; /* planar off: shadows on, off; planar on: shadows on, off */
+    static const char *const fx[4] = {",-planar_reflections",
+                                      ",-planar_reflections,-reflection_shadows", "",
+                                      ",-reflection_shadows"};
+    int n = 0;
+    while (n < 4 && rt_render_q(&f[n], NULL, "%s%s", q, fx[n])) n++;
+    if (n == 4) {
+        long more = 0, darker = 0;
+        for (size_t i = 0; i < (size_t)W * H; i++)
+            for (int c = 0; c < 3; c++) {
+                size_t k = i * 4 + c;
+                double drop_off = f[1].hdr[k] - f[0].hdr[k], drop_on = f[3].hdr[k] - f[2].hdr[k];
+                more += drop_on > drop_off + 1e-4 + 2e-3 * f[3].hdr[k];
+                darker += drop_on > 1e-4 + 1e-3 * f[3].hdr[k];
+            }
+        fprintf(stderr,
+                "  planar on: %ld values darkened by the mask, %ld by more than with planar "
+                "off\n",
+                darker, more);
+        NC_CHECKF(more == 0, "%ld values lost more to the mask with the planar reflection on",
+                  more);
     }
-    rn_frame_release(&on);
+    for (int k = 0; k < n; k++) rn_frame_release(&f[k]);
 }
 
 /* Cached like the planar image; nothing to do where no dynamic object is in the mirror. */
