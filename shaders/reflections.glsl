@@ -47,18 +47,21 @@ float refl_spread(float power) {
 
 // The planar reflection along s's reflected ray into c, where it applies (false elsewhere: the
 // caller takes the fill). The hit distance D comes from the image itself at the sample's own
-// screen position (a point on the plane is where the mirrored view sees it too); the reflected
-// ray's point at that distance, mirrored, projected by the frame's view-projection, is where
-// the mirrored view shows it: a flat normal lands on s.uv, a bumped normal's xz (cobbles, water
-// ripples) moves the lookup by as much as its tilt turns the ray, more for farther hits. The
-// level: refl_spread(power) times D, in texels of level 0 at the path's length eye -> p -> hit
-// (a level k texel is about 2^k of those, blurred over as many: planar_mips.comp). Billboard
-// reflections composite over what this returns (reflection_radiance).
+// screen position (a point on the plane is where the mirrored view sees it too), from level 1
+// (2x2 texels averaged): at a reflected edge (a kerb against the sky) D jumps, and so would the
+// blur level within a pixel that MSAA pass 1 shades once at its centre (render.msaa). The
+// reflected ray's point at that distance, mirrored, projected by the frame's view-projection,
+// is where the mirrored view shows it: a flat normal lands on s.uv, a bumped normal's xz
+// (cobbles, water ripples) moves the lookup by as much as its tilt turns the ray, more for
+// farther hits. The level: refl_spread(power) times D, in texels of level 0 at the path's
+// length eye -> p -> hit (a level k texel is about 2^k of those, blurred over as many:
+// planar_mips.comp). Billboard reflections composite over what this returns
+// (reflection_radiance).
 bool refl_planar(ReflSample s, out vec3 c) {
     c = vec3(0.0);
     if (!refl_on_ground(s)) return false;
     float eye_dist = distance(frame.cam_pos.xyz, s.p);
-    float hit = textureLod(g_planar, s.uv, 0.0).a;
+    float hit = textureLod(g_planar, s.uv, 1.0).a;
     float D = max(hit - eye_dist, 0.0);
     vec4 clip = frame.view_proj * vec4((s.p + s.r * D) * vec3(1.0, -1.0, 1.0), 1.0);
     vec2 uv = clip.w > 1e-4 ? clip.xy / clip.w * 0.5 + 0.5 : s.uv;
