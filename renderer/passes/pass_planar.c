@@ -22,6 +22,10 @@
 
 #define PLANAR_FORMAT RN_HDR_FORMAT /* RGB radiance, A the hit distance from the mirrored eye */
 #define PLANAR_MAX_MIPS 7           /* 640x360 at 1280x720 down to 10x6: blur of ~64 texels */
+/* The render's size against the frame: half its width and height (RN_SIZE_QUARTER, DIV 4,
+ * halves the pass's cost again: 16-18 ms against 32-39 ms on puddle here, busy host) */
+#define PLANAR_REL RN_SIZE_HALF
+#define PLANAR_DIV 2u
 
 /* What the image shows: a frame with the same key samples it as it is. Compared bytewise
  * (zeroed before filling: no stray padding). */
@@ -193,7 +197,9 @@ static rn_status prepare(void *state, void *frame, rn_frame_ctx *fc) {
     f->on = (fc->effects & NC_FX_BIT(NC_FX_PLANAR_REFLECTIONS)) && s->scene_pipe.pipeline &&
             fc->cam.pos.y > 1e-3f;
     if (!f->on) return RN_OK;
-    uint32_t w = (fc->width + 1) / 2, h = (fc->height + 1) / 2; /* RN_SIZE_HALF */
+    /* PLANAR_REL's size, rounded up as the graph does */
+    uint32_t w = (fc->width + PLANAR_DIV - 1) / PLANAR_DIV;
+    uint32_t h = (fc->height + PLANAR_DIV - 1) / PLANAR_DIV;
     RN_TRY(ensure_image(fc->r, s, w, h));
     memset(&f->key, 0, sizeof f->key);
     memcpy(f->key.view_proj, fc->cam.view_proj.m, sizeof f->key.view_proj);
@@ -397,10 +403,10 @@ static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
     d->mirror_vp = mirror_view_proj(&fc->cam);
     uint32_t p = rn_graph_add_pass(g, "planar", record_scene, s);
     rn_graph_pass_attach(g, p, d);
-    rn_image_desc cd = {.format = PLANAR_FORMAT, .rel = RN_SIZE_HALF};
+    rn_image_desc cd = {.format = PLANAR_FORMAT, .rel = PLANAR_REL};
     d->color = rn_graph_write_clear(g, p, rn_graph_create_image(g, "planar render", &cd),
                                     RN_ACCESS_COLOR_WRITE, (VkClearValue){0});
-    rn_image_desc dd = {.format = RN_DEPTH_FORMAT, .rel = RN_SIZE_HALF};
+    rn_image_desc dd = {.format = RN_DEPTH_FORMAT, .rel = PLANAR_REL};
     d->depth =
         rn_graph_write_clear(g, p, rn_graph_create_image(g, "planar depth", &dd),
                              RN_ACCESS_DEPTH_WRITE, (VkClearValue){.depthStencil = {0.f, 0}});
