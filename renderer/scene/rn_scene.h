@@ -71,8 +71,9 @@ typedef struct rn_mesh {
      * place into clusters cluster_first .. + cluster_count - 1 of the scene, which tile its index
      * range in order; 0 = drawn whole. */
     uint32_t cluster_first, cluster_count;
-    /* part of a dynamic object (the character): the reflection shadows of the ground plane draw
-     * it (pass_dyn_refl_shadow.c), the static distance field leaves it out */
+    /* part of a dynamic object (the character; set by rn_scene_build): the dynamic reflection
+     * shadows of the ground plane draw it (pass_dyn_refl_shadow.c); a static technique (the
+     * distance field) can leave it out */
     bool dynamic;
 } rn_mesh;
 
