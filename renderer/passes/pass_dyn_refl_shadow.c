@@ -302,7 +302,7 @@ static rn_status finish(void *state, void *frame, rn_frame_ctx *fc) {
     }
     s->layout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
     s->valid = true;
-    s->key = f->key;
+    memcpy(&s->key, &f->key, sizeof s->key); /* padding too: the keys are compared bytewise */
     f->cached = true;
     fc->out->dyn_refl_shadow_renders++;
     return RN_OK;
