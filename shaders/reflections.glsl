@@ -25,12 +25,81 @@ vec3 refl_fill(ReflSample s) {
 }
 
 // ---- planar reflection (planar_reflections) ----
+// pass_planar.c's image: the scene seen from the camera mirrored about the ground plane y = 0,
+// at half the frame's size, rgb the radiance, a the distance from the mirrored eye to what was
+// hit; level k blurred over ~2^k texels. A 1x1 stand-in (never read) when the effect is off.
+layout(set = 0, binding = 10) uniform sampler2D g_planar;
+
+// Whether s lies on the mirrored plane: the G-buffer's position within a centimetre of y = 0,
+// facing up (the street's road: kerbs and sidewalks stand above it and take the fill), and the
+// camera above it (pass_planar.c renders nothing otherwise).
+bool refl_on_ground(ReflSample s) {
+    return fx(NC_GPU_FX_PLANAR_REFLECTIONS) && frame.cam_pos.y > 1e-3 && abs(s.p.y) < 0.01 &&
+           s.n.y > 0.7;
+}
+
+// The angular radius (radians) a reflection of specular power `power` is blurred over: the
+// reflected lobe of normalised Blinn-Phong, about 2 / sqrt(power + 2), less that of the highest
+// power the G-buffer encodes (8192, "roughness 0": a mirror, no blur).
+float refl_spread(float power) {
+    return max(2.0 / sqrt(power + 2.0) - 2.0 / sqrt(8192.0 + 2.0), 0.0);
+}
+
+// The planar reflection along s's reflected ray into c, where it applies (false elsewhere: the
+// caller takes the fill). The hit distance D comes from the image itself at the sample's own
+// screen position (a point on the plane is where the mirrored view sees it too), from level 1
+// (2x2 texels averaged): at a reflected edge (a kerb against the sky) D jumps, and so would the
+// blur level within a pixel that MSAA pass 1 shades once at its centre (render.msaa). The
+// reflected ray's point at that distance, mirrored, projected by the frame's view-projection,
+// is where the mirrored view shows it: a flat normal lands on s.uv, a bumped normal's xz
+// (cobbles, water ripples) moves the lookup by as much as its tilt turns the ray, more for
+// farther hits. The level: refl_spread(power) times D, in texels of level 0 at the path's
+// length eye -> p -> hit (a level k texel is about 2^k of those, blurred over as many:
+// planar_mips.comp). Billboard reflections composite over what this returns
+// (reflection_radiance).
+bool refl_planar(ReflSample s, out vec3 c) {
+    c = vec3(0.0);
+    if (!refl_on_ground(s)) return false;
+    float eye_dist = distance(frame.cam_pos.xyz, s.p);
+    float hit = textureLod(g_planar, s.uv, 1.0).a;
+    float D = max(hit - eye_dist, 0.0);
+    vec4 clip = frame.view_proj * vec4((s.p + s.r * D) * vec3(1.0, -1.0, 1.0), 1.0);
+    vec2 uv = clip.w > 1e-4 ? clip.xy / clip.w * 0.5 + 0.5 : s.uv;
+    float spread = refl_spread(s.power);
+    float texel = (eye_dist + D) * 2.0 / (abs(frame.proj[1][1]) * float(textureSize(g_planar, 0).y));
+    float lod = log2(max(D * spread / texel, 1.0));
+    c = textureLod(g_planar, uv, lod).rgb;
+    return true;
+}
+
+// ---- dynamic reflection shadows (reflection_shadows; pass_dyn_refl_shadow.c) ----
+// The share of a ground sample's reflection that the dynamic objects (the character) block, seen
+// from the mirrored eye: quads per occluding texel, sized from how far above the ground they
+// are (soft where high, sharp at the feet). A 1x1 zero stand-in when there is none.
+layout(set = 0, binding = 11) uniform sampler2D g_dyn_shadow;
+
+// What of s's reflection gets past the dynamic objects (1 off the ground plane, with the effect
+// off, or nothing dynamic in the mirror): the fill below, the billboard hits and the lights'
+// specular reflections on the ground (lighting_body.glsl) multiply by it; a light's highlight
+// at s comes along s's reflected ray, which the mask says the character blocks (the mask keeps
+// no depth: a light nearer than the character along that ray is darkened too). The planar
+// reflection does not: the character is in its image. Looked up at the sample's own
+// screen position (a ground point's place in the mirrored view), without the bumped normal's
+// offset: the mask is a soft quarter-size image.
+float refl_dyn_visibility(ReflSample s) {
+    if (!fx(NC_GPU_FX_REFLECTION_SHADOWS) || !(frame.cam_pos.y > 1e-3) || !(abs(s.p.y) < 0.01) ||
+        !(s.n.y > 0.7))
+        return 1.0;
+    return 1.0 - clamp(textureLod(g_dyn_shadow, s.uv, 0.0).r, 0.0, 1.0);
+}
 
 // ---- billboard reflections (billboard_reflections) and their shadows (reflection_shadows) ----
 
 // The radiance arriving at s along its reflected ray, before Fresnel.
 vec3 reflection_radiance(ReflSample s) {
-    return refl_fill(s);
+    vec3 fill;
+    if (!refl_planar(s, fill)) fill = refl_fill(s) * refl_dyn_visibility(s);
+    return fill;
 }
 
 #endif
