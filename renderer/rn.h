@@ -175,6 +175,24 @@ uint64_t rn_renderer_trim(rn_renderer *r, uint64_t keep_bytes);
  * here. On failure the renderer answers RN_ERR_DEVICE_LOST from then on. */
 rn_status rn_renderer_reset_device(rn_renderer *r);
 
+/* The reflection probes of image-based lighting (ibl; pass_probes.c), for tests and the bench:
+ * rn_renderer_probes builds those of `scene` now if no frame has yet (as the first frame with ibl
+ * would) and describes them: count 0 for a scene without probes. rn_renderer_probe_level reads
+ * level `level` of probe `probe` back from the device: 6 faces of (face >> level)^2 RGBA floats,
+ * in Vulkan's face order (+x, -x, +y, -y, +z, -z), rows top first (renderer/core/rn_cubemap.h);
+ * *out from malloc. Render thread only. */
+typedef struct rn_probe_info {
+    uint32_t count, face, levels; /* probes, base face texels, mip levels */
+    float pos[8][3];
+    float sh[8][9][3]; /* per probe: SH9 of irradiance / pi (rgb) */
+    float irradiance_max; /* the brightest luminance a capture's texel adds to the SH */
+    /* the last build: its captures (the frames), prefilter and SH, all of it with the upload */
+    double capture_ms, prefilter_ms, build_ms;
+    uint32_t builds; /* builds so far on this device */
+} rn_probe_info;
+rn_status rn_renderer_probes(rn_renderer *r, nc_scene_id scene, rn_probe_info *info);
+rn_status rn_renderer_probe_level(rn_renderer *r, uint32_t probe, uint32_t level, float **out);
+
 /* Mask (NC_FX_BIT) of effects this renderer actually implements; the others are accepted by the
  * API and ignored. */
 uint32_t rn_renderer_effects_implemented(const rn_renderer *r);

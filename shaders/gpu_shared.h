@@ -102,6 +102,17 @@
  * (a power of two, so that level texel coordinates convert to and from it exactly) */
 #define NC_DOF_ATLAS 256
 
+/* ---- reflection probes (ibl: pass_probes.c, reflections.glsl) ----
+ * Each probe is a cube of NC_GPU_PROBE_FACE-texel faces with NC_GPU_PROBE_MIPS levels: level 0
+ * is the capture, level l > 0 its convolution with a normalised Phong lobe of power
+ * NC_GPU_PROBE_POWER0 / 4^l (512, 128, 32, 8, 2: each lobe about one texel of its level wide),
+ * so the level for a Phong power p is log4(NC_GPU_PROBE_POWER0 / p); level 0 stands for the
+ * base power, whose lobe is about one capture texel wide. */
+#define NC_GPU_MAX_PROBES 8
+#define NC_GPU_PROBE_FACE 64
+#define NC_GPU_PROBE_MIPS 6
+#define NC_GPU_PROBE_POWER0 2048
+
 /* ---- structs: F(S, type, name) per member, in layout order ----
  * Member types: float, uint, vec4, uvec4, ivec4, mat4 (column-major), light_array
  * (Light[NC_GPU_MAX_LIGHTS]) and edge_dispatches (uvec4[NC_EDGE_WINDOWS]). Each has the same
@@ -167,6 +178,15 @@
     F(S, ivec4, size) /* texels x, y; full-res pixels per texel; mode flag */                      \
     F(S, vec4, misc)  /* 1 / mean bokeh texel, shape share of the texture width, its width */
 
+/* The reflection probes (std430, set 0 binding 13 of the lighting, `probes`): positions, the
+ * parallax box and per probe 9 spherical-harmonic coefficients of its irradiance. */
+#define NC_GPU_PROBE_FIELDS(F, S)                                                                  \
+    F(S, uvec4, info)           /* x probes (0: the sky fill), y levels, z face texels, w unused */ \
+    F(S, vec4, box_min)         /* the parallax box: the street's corridor */                      \
+    F(S, vec4, box_max)                                                                            \
+    F(S, probe_vec4s, pos)      /* xyz position, w unused */                                       \
+    F(S, probe_sh, sh)          /* [probe * 9 + k]: rgb coefficient k of E(n) / pi, w unused */
+
 /* The members of one of the lists above, declared in the including language. */
 #define NC_GPU_MEMBERS(FIELDS) FIELDS(NC_GPU_DECLARE, _)
 #define NC_GPU_DECLARE(S, type, name) NC_GPU_TYPE_##type(name);
@@ -183,6 +203,8 @@
 #define NC_GPU_TYPE_mat4(n) float n[16] /* column-major */
 #define NC_GPU_TYPE_light_array(n) rn_gpu_light n[NC_GPU_MAX_LIGHTS]
 #define NC_GPU_TYPE_edge_dispatches(n) uint32_t n[NC_EDGE_WINDOWS][4]
+#define NC_GPU_TYPE_probe_vec4s(n) float n[NC_GPU_MAX_PROBES][4]
+#define NC_GPU_TYPE_probe_sh(n) float n[NC_GPU_MAX_PROBES * 9][4]
 
 typedef struct rn_gpu_light {
     NC_GPU_MEMBERS(NC_GPU_LIGHT_FIELDS)
@@ -208,6 +230,10 @@ typedef struct rn_gpu_dof_push {
     NC_GPU_MEMBERS(NC_GPU_DOF_PUSH_FIELDS)
 } rn_gpu_dof_push;
 
+typedef struct rn_gpu_probes {
+    NC_GPU_MEMBERS(NC_GPU_PROBE_FIELDS)
+} rn_gpu_probes;
+
 /* std140 (and, for these types, std430) size and base alignment of each member type; a struct
  * is its members' sizes rounded up to 16 (its alignment, and its stride in an array). */
 #define NC_STD140_SIZE_float 4
@@ -226,6 +252,10 @@ typedef struct rn_gpu_dof_push {
 #define NC_STD140_ALIGN_light_array 16
 #define NC_STD140_SIZE_edge_dispatches (NC_EDGE_WINDOWS * 16)
 #define NC_STD140_ALIGN_edge_dispatches 16
+#define NC_STD140_SIZE_probe_vec4s (NC_GPU_MAX_PROBES * 16)
+#define NC_STD140_ALIGN_probe_vec4s 16
+#define NC_STD140_SIZE_probe_sh (NC_GPU_MAX_PROBES * 9 * 16)
+#define NC_STD140_ALIGN_probe_sh 16
 #define NC_STD140_PLUS_SIZE(S, type, name) +NC_STD140_SIZE_##type
 #define NC_STD140_STRUCT_SIZE(FIELDS) (((0 FIELDS(NC_STD140_PLUS_SIZE, _)) + 15) / 16 * 16)
 /* a struct nested in another: its own summing macro (a macro does not expand inside itself) */
@@ -254,6 +284,7 @@ NC_GPU_CHECK_STRUCT(rn_gpu_material, NC_GPU_MATERIAL_FIELDS)
 NC_GPU_CHECK_STRUCT(rn_gpu_exposure, NC_GPU_EXPOSURE_FIELDS)
 NC_GPU_CHECK_STRUCT(rn_gpu_edge_list, NC_GPU_EDGE_LIST_FIELDS)
 NC_GPU_CHECK_STRUCT(rn_gpu_dof_push, NC_GPU_DOF_PUSH_FIELDS)
+NC_GPU_CHECK_STRUCT(rn_gpu_probes, NC_GPU_PROBE_FIELDS)
 _Static_assert(2 * NC_GPU_MAX_LIGHTS <= 32, "a tile's mask is one uint: lights, shadowed lights");
 _Static_assert(NC_GPU_MAX_SHADOWS <= 8, "lighting_body.glsl keeps the shadow factors in 2 vec4s");
 _Static_assert(NC_GPU_FX_COUNT <= 32, "frame.flags.x holds every effect bit");
@@ -268,6 +299,8 @@ _Static_assert(NC_GPU_FX_COUNT <= 32, "frame.flags.x holds every effect bit");
 #define NC_GPU_TYPE_mat4(n) mat4 n
 #define NC_GPU_TYPE_light_array(n) Light n[NC_GPU_MAX_LIGHTS]
 #define NC_GPU_TYPE_edge_dispatches(n) uvec4 n[NC_EDGE_WINDOWS]
+#define NC_GPU_TYPE_probe_vec4s(n) vec4 n[NC_GPU_MAX_PROBES]
+#define NC_GPU_TYPE_probe_sh(n) vec4 n[NC_GPU_MAX_PROBES * 9]
 
 struct Light {
     NC_GPU_MEMBERS(NC_GPU_LIGHT_FIELDS)

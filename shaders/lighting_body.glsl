@@ -1,6 +1,7 @@
 // lighting_body.glsl — deferred lighting of one G-buffer sample: every light of the pixel's
 // tile with filtered shadows, diffuse on the diffuse normal and specular on the specular normal
-// (two-layer wet material), the environment (sky) as image-based light, and the sky itself where
+// (two-layer wet material), the environment (the scene's reflection probes) as image-based light
+// (reflections.glsl), and the sky itself where
 // no surface was drawn (emissive surfaces add theirs in a forward pass afterwards). Included by:
 //   lighting.frag            single-sampled G-buffer
 //   lighting_ms.frag         4x G-buffer pass 1: the edge heuristic, then edges are discarded and
@@ -107,11 +108,14 @@ vec3 shade_gbuffer(ivec2 pix, vec2 uv, float d, vec3 albedo, vec4 gs, vec3 nd, v
         if (mask == 0u) break;
     }
     vec3 color = albedo / PI * diffuse + specular;
-    // environment lighting: uniform ambient fill plus, with ibl, the sky as irradiance and as a
-    // glossy reflection (Fresnel-weighted, roughness from the specular power)
+    // environment lighting: uniform ambient fill plus, with ibl, the irradiance of the nearest
+    // reflection probes' SH9 at the diffuse normal (reflections.glsl; the sky gradient in a
+    // scene without probes)
     vec3 amb = frame.ambient.rgb;
     if (fx(NC_GPU_FX_IBL)) {
-        vec3 irr = mix(frame.sky_horizon.rgb * 0.6, frame.sky_zenith.rgb, clamp(nd.y * 0.5 + 0.5, 0.0, 1.0));
+        vec3 irr = probes.info.x > 0u ? probe_irradiance(p, nd)
+                                       : mix(frame.sky_horizon.rgb * 0.6, frame.sky_zenith.rgb,
+                                             clamp(nd.y * 0.5 + 0.5, 0.0, 1.0));
         amb += irr;
     }
     // the reflected radiance (reflections.glsl: billboards over the planar reflection or the

@@ -252,6 +252,15 @@ static rn_status render_range(rn_renderer *r, const nc_frame_params *p, uint32_t
     }
     rn_status st = rn_gpu_scene_load(r, p->scene);
     if (st != RN_OK) return st;
+    /* what passes build from the scene, before this frame touches anything they may use */
+    for (uint32_t i = 0; i < r->pass_count; i++) {
+        const rn_pass_entry *pe = &r->passes[i];
+        if (pe->desc->scene_build && (st = pe->desc->scene_build(r, pe->state, p)) != RN_OK) {
+            rn_logf(&r->ctx.log, RN_LOG_WARN, "pass %s: scene build failed: %s", pe->desc->name,
+                    rn_status_str(st));
+            return st;
+        }
+    }
     rn_frame_ctx fc = {
         .r = r,
         .params = p,

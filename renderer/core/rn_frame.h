@@ -44,7 +44,9 @@ typedef struct rn_camera {
     X(LIGHT_TILES, "per-tile light masks")                                                         \
     X(HDR, "the scene's HDR colour: lit, then each pass after lighting modifies it in turn")       \
     X(EXPOSURE, "auto-exposure buffer (metered EV100)")                                            \
-    X(LDR, "the 8-bit output: the tonemapped frame or a debug view")
+    X(LDR, "the 8-bit output: the tonemapped frame or a debug view")                              \
+    X(PROBES, "reflection probe cubemaps: a cube array, prefiltered mips (persistent)")             \
+    X(PROBE_DATA, "reflection probe positions, parallax box and SH9 irradiance (persistent)")
 
 typedef enum rn_bb_slot {
 #define RN_BB_ENUM(name, what) RN_BB_##name,
@@ -123,6 +125,11 @@ typedef struct rn_pass_desc {
     rn_status (*create)(struct rn_renderer *r, void **state);
     /* Optional: which of .effects work on this device (default all). */
     uint32_t (*device_effects)(const struct rn_renderer *r, void *state);
+    /* Optional, at the start of every frame before anything of it is set up: build what the
+     * pass keeps of the frame's scene (pass_probes.c: its captures of the scene), which may
+     * render frames of its own with rn_render; those call this too, so the pass must not
+     * recurse. The device is idle. */
+    rn_status (*scene_build)(struct rn_renderer *r, void *state, const nc_frame_params *p);
     /* Optional, once per frame before any declare (choices the frame uniforms need, caches). */
     rn_status (*prepare)(void *state, void *frame, rn_frame_ctx *fc);
     /* Declare this sub-frame's passes into fc->graph (or nothing: effect off, culled). */

@@ -33,6 +33,10 @@ typedef struct rn_buffer {
 
 rn_status rn_image_create(rn_ctx *ctx, const rn_image_desc *d, VkImageUsageFlags usage,
                           const char *name, rn_image *out);
+/* An array of cubes: d's layers are their faces (6 a cube, +x -x +y -y +z -z; square), its view a
+ * cube array (samplerCubeArray; the device's imageCubeArray feature). */
+rn_status rn_image_create_cubes(rn_ctx *ctx, const rn_image_desc *d, VkImageUsageFlags usage,
+                                const char *name, rn_image *out);
 void rn_image_destroy(rn_ctx *ctx, rn_image *img);
 rn_status rn_buffer_create(rn_ctx *ctx, VkDeviceSize size, VkBufferUsageFlags usage,
                            VkMemoryPropertyFlags mem, const char *name, rn_buffer *out);

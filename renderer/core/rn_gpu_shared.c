@@ -56,3 +56,5 @@ RN_SAME(NC_GPU_LIGHT_POINT, RN_LIGHT_POINT)
 _Static_assert(RN_TEX_NONE < 0, "RN_TEX_NONE reads as 'no layer' in the shaders");
 /* a shadow layer is one light's (Light.cone.z) */
 _Static_assert(NC_GPU_MAX_SHADOWS <= NC_GPU_MAX_LIGHTS, "more shadow layers than lights");
+/* the scene's probes fill the probe buffer (rn_scene.probe_pos, rn_gpu_probes.pos) */
+RN_SAME(NC_GPU_MAX_PROBES, RN_MAX_PROBES)

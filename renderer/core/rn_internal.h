@@ -84,6 +84,10 @@ struct rn_renderer {
     uint32_t accum_done;
     char accum_key[1024];
 
+    /* Set while pass_probes.c renders its captures of the scene: frames of the scene alone,
+     * without what belongs to the camera (pass_after_dof.c's lens flares). */
+    bool scene_capture;
+
     /* per-pass timing of the last executed graph */
     rn_pass_time last_times[RN_MAX_PASSES];
     uint32_t last_time_count;

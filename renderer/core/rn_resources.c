@@ -190,8 +190,10 @@ void rn_allocator_destroy(rn_ctx *ctx) {
     memset(A, 0, sizeof *A);
 }
 
-rn_status rn_image_create(rn_ctx *ctx, const rn_image_desc *d, VkImageUsageFlags usage,
-                          const char *name, rn_image *out) {
+/* rn_image_create, and with cube its layers cube faces (6 a cube, square): a cube-compatible
+ * image whose view is a cube array (rn_image_create_cubes). */
+static rn_status image_create(rn_ctx *ctx, const rn_image_desc *d, bool cube,
+                              VkImageUsageFlags usage, const char *name, rn_image *out) {
     rn_status st = RN_OK;
     memset(out, 0, sizeof *out);
     out->mem.block = UINT32_MAX;
@@ -215,7 +217,9 @@ rn_status rn_image_create(rn_ctx *ctx, const rn_image_desc *d, VkImageUsageFlags
         .tiling = VK_IMAGE_TILING_OPTIMAL,
         .usage = usage,
         .initialLayout = VK_IMAGE_LAYOUT_UNDEFINED,
+        .flags = cube ? VK_IMAGE_CREATE_CUBE_COMPATIBLE_BIT : 0,
     };
+    if (NEVER(cube && (out->desc.layers % 6 || d->width != d->height))) return RN_ERR_INTERNAL;
     RN_VK_GOTO(ctx, RN_FAULT_VK(vkCreateImage(ctx->device, &ici, NULL, &out->image)), st);
     RN_NAME(ctx, VK_OBJECT_TYPE_IMAGE, out->image, "%s", name);
     VkMemoryRequirements req;
@@ -229,7 +233,9 @@ rn_status rn_image_create(rn_ctx *ctx, const rn_image_desc *d, VkImageUsageFlags
     VkImageViewCreateInfo vci = {
         .sType = VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO,
         .image = out->image,
-        .viewType = out->desc.layers > 1 ? VK_IMAGE_VIEW_TYPE_2D_ARRAY : VK_IMAGE_VIEW_TYPE_2D,
+        .viewType = cube                   ? VK_IMAGE_VIEW_TYPE_CUBE_ARRAY
+                    : out->desc.layers > 1 ? VK_IMAGE_VIEW_TYPE_2D_ARRAY
+                                           : VK_IMAGE_VIEW_TYPE_2D,
         .format = d->format,
         .subresourceRange = {out->aspect, 0, out->desc.mips, 0, out->desc.layers},
     };
@@ -252,7 +258,7 @@ rn_status rn_image_create(rn_ctx *ctx, const rn_image_desc *d, VkImageUsageFlags
             RN_VK_GOTO(ctx, vkCreateImageView(ctx->device, &vci, NULL, &out->array_view), st);
             RN_NAME(ctx, VK_OBJECT_TYPE_IMAGE_VIEW, out->array_view, "%s array view", name);
         }
-        if (out->desc.layers > 1) {
+        if (out->desc.layers > 1 && !cube) {
             for (uint32_t l = 0; l < out->desc.layers && l < RN_IMAGE_MAX_LAYER_VIEWS; l++) {
                 vci.viewType = VK_IMAGE_VIEW_TYPE_2D;
                 vci.subresourceRange = (VkImageSubresourceRange){out->aspect, 0, 1, l, 1};
@@ -267,6 +273,16 @@ rn_status rn_image_create(rn_ctx *ctx, const rn_image_desc *d, VkImageUsageFlags
 fail:
     rn_image_destroy(ctx, out);
     return st;
+}
+
+rn_status rn_image_create(rn_ctx *ctx, const rn_image_desc *d, VkImageUsageFlags usage,
+                          const char *name, rn_image *out) {
+    return image_create(ctx, d, false, usage, name, out);
+}
+
+rn_status rn_image_create_cubes(rn_ctx *ctx, const rn_image_desc *d, VkImageUsageFlags usage,
+                                const char *name, rn_image *out) {
+    return image_create(ctx, d, true, usage, name, out);
 }
 
 void rn_image_destroy(rn_ctx *ctx, rn_image *img) {

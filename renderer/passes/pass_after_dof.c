@@ -115,7 +115,8 @@ static void record(const rn_record_ctx *rc, void *state, void *data) {
 static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
     (void)frame;
     after_dof_state *s = state;
-    if (s->disabled || !fc->last_sub_frame) return RN_OK;
+    /* the flares are the lens's: a capture of the scene for its reflections has none */
+    if (s->disabled || !fc->last_sub_frame || fc->r->scene_capture) return RN_OK;
     const rn_scene *sc = &fc->r->scenes[fc->params->scene].cpu;
     bool any = false;
     for (uint32_t i = 0; i < sc->mesh_count && !any; i++) any = after_dof_mesh(sc, &sc->meshes[i]);

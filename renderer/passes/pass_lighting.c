@@ -30,6 +30,7 @@ typedef struct lighting_state {
 /* What the lighting passes of one sub-frame record from. */
 typedef struct lighting_data {
     rn_res in[5], tiles, stencil, list, out;
+    rn_res probes, probe_data; /* the reflection probes' cube array and buffer */
     bool stats; /* the statistics queries are recorded (and were reset) */
 } lighting_data;
 
@@ -71,8 +72,10 @@ static rn_status create(rn_renderer *r, void **state) {
                 .cs = RN_SPV(spv_lighting_edges_comp),
                 .bindings = {RN_B_UBO, RN_B_TEX(cs), RN_B_TEX(cs), RN_B_TEX(cs), RN_B_TEX(cs),
                              RN_B_TEX(cs), RN_B_SSBO(cs), RN_B_SSBO(cs), RN_B_SSBO(cs),
-                             RN_B_STORAGE_IMG(cs)},
-                .binding_count = 10,
+                             RN_B_STORAGE_IMG(cs), RN_B_TEX(cs), RN_B_TEX(cs),
+                             /* 12, 13: the reflection probes (pass_probes.c) */
+                             RN_B_TEX(cs), RN_B_SSBO(cs)},
+                .binding_count = 14,
                 .push_size = 4,
             };
             if ((st = rn_pipeline_create(r, &c, &s->pipe[i])) != RN_OK) goto fail;
@@ -92,8 +95,16 @@ static rn_status create(rn_renderer *r, void **state) {
                          RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
                          RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
                          RN_B_SSBO(VK_SHADER_STAGE_FRAGMENT_BIT),
+                         RN_B_SSBO(VK_SHADER_STAGE_FRAGMENT_BIT),
+                         /* 8, 9: pass 2's edge list and target (unused here); 10, 11 */
+                         RN_B_SSBO(VK_SHADER_STAGE_FRAGMENT_BIT),
+                         RN_B_STORAGE_IMG(VK_SHADER_STAGE_FRAGMENT_BIT),
+                         RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
+                         RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
+                         /* 12, 13: the reflection probes (pass_probes.c) */
+                         RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
                          RN_B_SSBO(VK_SHADER_STAGE_FRAGMENT_BIT)},
-            .binding_count = 8,
+            .binding_count = 14,
             .color_formats = {RN_HDR_FORMAT},
             .color_count = 1,
             .samples = ms ? VK_SAMPLE_COUNT_4_BIT : VK_SAMPLE_COUNT_1_BIT,
@@ -153,7 +164,7 @@ static void bind_inputs(const rn_record_ctx *rc, const lighting_state *s, const 
                         const rn_pipeline *p) {
     rn_renderer *r = rc->r;
     VkCommandBuffer cmd = rc->cmd;
-    rn_write w[10] = {rn_write_frame(rc->fc)};
+    rn_write w[12] = {rn_write_frame(rc->fc)};
     for (int i = 0; i < 4; i++)
         w[1 + i] = rn_write_sampled(1 + i, rn_graph_vk_image(r, d->in[i]), r->samp_nearest_clamp);
     w[5] = rn_write_sampled_array(5, rn_graph_vk_image(r, d->in[4]), r->samp_shadow);
@@ -161,7 +172,10 @@ static void bind_inputs(const rn_record_ctx *rc, const lighting_state *s, const 
     /* host-reset per sub-frame, read after the fence (outside the graph like the frame
      * uniforms) */
     w[7] = rn_write_buffer(7, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, &s->counters);
-    uint32_t n = 8;
+    w[8] = rn_write_sampled(12, rn_graph_vk_image(r, d->probes), r->samp_linear_clamp);
+    w[9] = rn_write_buffer(13, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+                           rn_graph_vk_buffer(r, d->probe_data));
+    uint32_t n = 10;
     bool compute = p == &s->pipe[PIPE_SAMPLE];
     if (compute) {
         w[n++] =
@@ -265,12 +279,16 @@ static void record_sample(const rn_record_ctx *rc, void *state, void *data) {
     stats_end(s, d, cmd, 1);
 }
 
-/* The reads every lighting pass makes: the G-buffer, the shadow maps and the tiles' lights. */
+/* The reads every lighting pass makes: the G-buffer, the shadow maps, the tiles' lights and the
+ * reflection probes. */
 static void read_inputs(rn_graph *g, const lighting_data *d, uint32_t p, bool compute) {
     for (int i = 0; i < 5; i++)
         rn_graph_read(g, p, d->in[i],
                       compute ? RN_ACCESS_SAMPLED_COMPUTE : RN_ACCESS_SAMPLED_FRAGMENT);
+    rn_graph_read(g, p, d->probes, compute ? RN_ACCESS_SAMPLED_COMPUTE : RN_ACCESS_SAMPLED_FRAGMENT);
     rn_graph_read(g, p, d->tiles,
+                  compute ? RN_ACCESS_STORAGE_READ : RN_ACCESS_STORAGE_READ_FRAGMENT);
+    rn_graph_read(g, p, d->probe_data,
                   compute ? RN_ACCESS_STORAGE_READ : RN_ACCESS_STORAGE_READ_FRAGMENT);
 }
 
@@ -286,6 +304,8 @@ static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
                                RN_BB_SHADOW};
     for (int i = 0; i < 5; i++) d->in[i] = rn_bb_get(fc, ins[i]);
     d->tiles = rn_bb_get(fc, RN_BB_LIGHT_TILES);
+    d->probes = rn_bb_get(fc, RN_BB_PROBES);
+    d->probe_data = rn_bb_get(fc, RN_BB_PROBE_DATA);
     d->stencil = d->list = RN_GRAPH_NONE;
     d->stats = ms && s->stats;
     memset(s->counters.mem.mapped, 0, 16); /* the previous sub-frame's were read in finish */
@@ -354,7 +374,8 @@ const rn_pass_desc rn_pass_lighting = {
     .name = "lighting",
     .effects = NC_FX_BIT(NC_FX_MSAA) | NC_FX_BIT(NC_FX_IBL) | NC_FX_BIT(NC_FX_WET),
     .reads = RN_BB_BIT(GB_ALBEDO) | RN_BB_BIT(GB_SPEC) | RN_BB_BIT(GB_NORMAL) | RN_BB_BIT(DEPTH) |
-             RN_BB_BIT(SHADOW) | RN_BB_BIT(LIGHT_TILES),
+             RN_BB_BIT(SHADOW) | RN_BB_BIT(LIGHT_TILES) | RN_BB_BIT(PROBES) |
+             RN_BB_BIT(PROBE_DATA),
     .writes = RN_BB_BIT(HDR),
     .frame_size = sizeof(lighting_frame),
     .create = create,

@@ -31,6 +31,7 @@ enum {
 };
 
 #define RN_TEX_NONE (-1)
+#define RN_MAX_PROBES 8 /* = NC_GPU_MAX_PROBES (shaders/gpu_shared.h) */
 
 typedef struct rn_material {
     char name[32];
@@ -132,6 +133,13 @@ typedef struct rn_scene {
     float sky_zenith[3], sky_horizon[3]; /* cd/m^2 */
     float ambient[3]; /* uniform fill (cd/m^2 per unit albedo) standing in for IBL */
     bool has_sky;
+    /* Reflection probes (ibl, pass_probes.c): where the renderer captures the scene into
+     * cubemaps, and the box their captures are parallax-corrected against (the street's
+     * corridor: a reflected ray is followed to this box, then looked up from the probe). A scene
+     * without probes reflects its sky alone. */
+    uint32_t probe_count;
+    float probe_pos[RN_MAX_PROBES][3];
+    float probe_box_min[3], probe_box_max[3];
 } rn_scene;
 
 /* Finest detail a view resolves: a level's triangles may be at most this many pixels across. */

@@ -550,4 +550,13 @@ void rn_scene_street(rn_sb *b, const rn_tex_ids *t) {
     rn_v3set(s->sky_zenith, 0.010f, 0.014f, 0.032f);
     rn_v3set(s->sky_horizon, 0.36f, 0.28f, 0.20f);
     rn_v3set(s->ambient, 0.018f, 0.02f, 0.025f);
+    /* Four reflection probes down the middle of the road at eye height, 14 m apart: the
+     * street's camera presets (x = -17 .. 8), the bust at the origin and the puddle's neon sign
+     * (x = -4) each have one within 7 m, and none sits inside a lamp post or the bust. Their
+     * parallax box is the corridor between the facades, up to the lower roofs. */
+    static const float probes[4] = {-21.0f, -7.0f, 7.0f, 21.0f};
+    s->probe_count = 4;
+    for (int i = 0; i < 4; i++) rn_v3set(s->probe_pos[i], probes[i], 1.5f, 0.0f);
+    rn_v3set(s->probe_box_min, -40.0f, 0.0f, -7.0f);
+    rn_v3set(s->probe_box_max, 40.0f, 14.0f, 7.0f);
 }
