@@ -3,8 +3,9 @@
  * frame runs, not during one. The first frame with ibl of a scene with probes
  * (rn_scene.probe_pos), and the first after a cache drop or a device reset (they are device
  * state), captures the scene from each probe with the renderer's own frame path: six 90-degree
- * square frames per probe, NC_GPU_PROBE_FACE pixels, shadows and the wet materials on and
- * msaa, depth of field, tonemapping and every reflection off, without the lens flares (the
+ * square frames per probe, NC_GPU_PROBE_FACE pixels, shadows, the wet materials and msaa on
+ * (anti-aliased edges; the 4x pipelines most frames use anyway), depth of field, tonemapping and
+ * every reflection off, without the lens flares (the
  * camera's, not the scene's: rn_renderer.scene_capture), read back as HDR floats. So the
  * capture is the scene as lit — lamps, windows, the neon sign and the sky — with nothing drawn
  * twice a different way; the cost is six small frames' overhead per probe, once.
@@ -225,7 +226,7 @@ static rn_status build(rn_renderer *r, probes_state *s, nc_scene_id id) {
     p.fov_deg = 90.0;
     p.has_ev100 = true; /* the HDR readback is radiance; exposure only keeps validation quiet */
     p.ev100 = 0.0;
-    p.effects = NC_FX_BIT(NC_FX_SHADOWS) | NC_FX_BIT(NC_FX_WET);
+    p.effects = NC_FX_BIT(NC_FX_SHADOWS) | NC_FX_BIT(NC_FX_WET) | NC_FX_BIT(NC_FX_MSAA);
     p.format = NC_FORMAT_EXR;
     p.exr_layers = NC_LAYER_RGBA;
     rn_status st = RN_OK;

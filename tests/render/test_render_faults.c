@@ -25,10 +25,14 @@ typedef struct req {
     rn_frame ref;
 } req;
 
+/* Without ibl: a frame with it after a cache drop first builds the reflection probes, 24 small
+ * frames of their own, whose thousands of allocation points each cost a probe build here;
+ * render.ibl faults that build on its own, at a spread of its points. */
 static req reqs[] = {
-    {"street png", "scene=street&width=96&height=64", true, {0}, {0}},
-    {"street exr", "scene=street&width=96&height=64&format=exr", false, {0}, {0}},
-    {"accumulate", "scene=street&width=96&height=64&accumulate=2", false, {0}, {0}},
+    {"street png", "scene=street&width=96&height=64&effects=all,-ibl", true, {0}, {0}},
+    {"street exr", "scene=street&width=96&height=64&format=exr&effects=all,-ibl", false, {0}, {0}},
+    {"accumulate", "scene=street&width=96&height=64&accumulate=2&effects=all,-ibl", false, {0},
+     {0}},
 };
 #define NREQ (sizeof reqs / sizeof reqs[0])
 

@@ -11,8 +11,12 @@
  *     brighter than the sky straight up (which also pins the faces' orientation);
  *   - toggling ibl changes lit surface pixels and leaves every sky pixel bit-identical;
  *   - the probes are device state: a cache drop and a device reset rebuild them, and the frame
- *     after is bit-identical to the one before. */
+ *     after is bit-identical to the one before;
+ *   - a build failing at its Nth host allocation or Vulkan creation (a spread of N over all of
+ *     them; render.faults leaves the build to this test) answers RN_ERR_NO_MEMORY, loses no
+ *     device, leaks no device memory, and the next frame is the same as before any fault. */
 #include "renderer/core/rn_cubemap.h"
+#include "renderer/rn_fault.h"
 #include "rt_common.h"
 
 static rn_probe_info info;
@@ -325,6 +329,56 @@ static void test_rebuilt_after_drop_and_reset(void) {
     rn_frame_release(&c);
 }
 
+static uint64_t live_bytes(void) {
+    rn_memory_stats m;
+    rn_renderer_memory_stats(rt_r, &m);
+    return m.bytes_live;
+}
+
+static void test_build_faults(void) {
+    const char *q = "preset=puddle&width=128&height=72";
+    rn_frame ref, f;
+    NC_REQUIRE(rt_render_q(&ref, NULL, "%s", q));
+    static const rn_fault_kind kinds[2] = {RN_FAULT_HOST, RN_FAULT_VULKAN};
+    rn_probe_info pi;
+    for (int k = 0; k < 2; k++) {
+        rn_renderer_drop_caches(rt_r, false);
+        uint64_t base = live_bytes();
+        rn_fault_arm(kinds[k], UINT64_MAX);
+        NC_REQUIRE(rn_renderer_probes(rt_r, NC_SCENE_STREET, &pi) == RN_OK);
+        uint64_t total = rn_fault_calls(kinds[k]);
+        rn_fault_disarm_all();
+        NC_CHECKF(total > 24, "%llu allocation points in a build of 24 frames",
+                  (unsigned long long)total);
+        for (uint64_t i = 0; i < 6 && total > 1; i++) {
+            uint64_t n = 1 + i * (total - 1) / 5;
+            rn_renderer_drop_caches(rt_r, false);
+            rn_fault_arm(kinds[k], n);
+            rn_status st = rn_renderer_probes(rt_r, NC_SCENE_STREET, &pi);
+            bool fired = rn_fault_fired(kinds[k]);
+            rn_fault_disarm_all();
+            NC_CHECKF(fired, "kind %d point %llu of %llu not reached", k, (unsigned long long)n,
+                      (unsigned long long)total);
+            NC_CHECKF(st == RN_ERR_NO_MEMORY && pi.count == 0,
+                      "build with kind %d fault %llu of %llu: %s, %u probes", k,
+                      (unsigned long long)n, (unsigned long long)total, rn_status_str(st),
+                      pi.count);
+            NC_CHECKF(!rn_renderer_device_lost(rt_r), "kind %d fault %llu lost the device", k,
+                      (unsigned long long)n);
+            rn_renderer_drop_caches(rt_r, false);
+            NC_CHECKF(live_bytes() == base, "kind %d fault %llu: %llu bytes live, baseline %llu", k,
+                      (unsigned long long)n, (unsigned long long)live_bytes(),
+                      (unsigned long long)base);
+        }
+        printf("  %s faults: %llu points in a build, 6 faulted\n", k ? "vulkan" : "host",
+               (unsigned long long)total);
+    }
+    NC_REQUIRE(rt_render_q(&f, NULL, "%s", q));
+    NC_CHECKF(rt_same_rgba(&ref, &f), "the frame after the faulted builds differs");
+    rn_frame_release(&ref);
+    rn_frame_release(&f);
+}
+
 int main(void) {
     rt_begin();
     RT_RUN(test_build);
@@ -335,5 +389,6 @@ int main(void) {
     }
     RT_RUN(test_toggle_changes_surfaces_only);
     RT_RUN(test_rebuilt_after_drop_and_reset);
+    RT_RUN(test_build_faults);
     return rt_end();
 }

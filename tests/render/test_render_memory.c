@@ -55,10 +55,14 @@ static void test_trim(void) {
     rn_frame_release(&c);
 }
 
+/* Host memory in use: every arena's chunks and the mmapped ones. Both, because which of the two
+ * glibc serves a large block from (lavapipe's device memory, its rasteriser's bins) depends on
+ * the free space its arenas happen to hold, not on what the renderer keeps: counting only the
+ * arenas saw a 64 MiB device-memory block move into them after an earlier frame left a hole. */
 static double heap_in_use_mib(void) {
     rn_heap_trim();
     struct mallinfo2 mi = mallinfo2(); /* every arena */
-    return mi.uordblks / MIB;
+    return (mi.uordblks + mi.hblkhd) / MIB;
 }
 
 static void test_big_frame(void) {
