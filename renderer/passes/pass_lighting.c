@@ -1,5 +1,6 @@
 /* pass_lighting.c — frame step 5: deferred lighting of the G-buffer into the HDR target (lights
- * of each tile with filtered shadows, the two-layer wet specular, environment, sky; emissive
+ * of each tile with filtered shadows, the two-layer wet specular, the environment from the
+ * reflection probes pass_probes.c built (bindings 12, 13: reflections.glsl), sky; emissive
  * surfaces add theirs afterwards in pass_emissive.c). With msaa off: one full-screen pass. With
  * msaa on, Samaritan's two passes over the 4x target, as the talk lists them:
  *   1. clear stencil, set stencil write

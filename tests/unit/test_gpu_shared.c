@@ -33,6 +33,7 @@ static const member material_members[] = {NC_GPU_MATERIAL_FIELDS(ROW, rn_gpu_mat
 static const member exposure_members[] = {NC_GPU_EXPOSURE_FIELDS(ROW, rn_gpu_exposure)};
 static const member edge_list_members[] = {NC_GPU_EDGE_LIST_FIELDS(ROW, rn_gpu_edge_list)};
 static const member dof_push_members[] = {NC_GPU_DOF_PUSH_FIELDS(ROW, rn_gpu_dof_push)};
+static const member probe_members[] = {NC_GPU_PROBE_FIELDS(ROW, rn_gpu_probes)};
 #define COUNT(a) (uint32_t)(sizeof(a) / sizeof(a[0]))
 
 /* ---- a SPIR-V module, just what layout needs ---- */
@@ -164,7 +165,8 @@ static int is_vec4(const module *m, uint32_t id, uint32_t kind, uint32_t is_sign
 }
 
 /* Mismatches found (printed unless quiet): the checker's result; and the structs checked. */
-static uint32_t mismatches, n_frame, n_light, n_material, n_exposure, n_edge_list, n_dof_push;
+static uint32_t mismatches, n_frame, n_light, n_material, n_exposure, n_edge_list, n_dof_push,
+    n_probes;
 static int quiet;
 #define MISMATCH(...)                                                                              \
     do {                                                                                           \
@@ -215,6 +217,10 @@ static void check_member(const module *m, uint32_t id, uint32_t type_id, uint32_
                   NC_GPU_MAX_LIGHTS * sizeof(rn_gpu_light) == w->size;
         if (type_ok) check_struct(m, light, "Light", light_members, COUNT(light_members));
         n_light += type_ok;
+    } else if (strcmp(w->type, "probe_vec4s") == 0 || strcmp(w->type, "probe_sh") == 0) {
+        uint32_t len = NC_GPU_MAX_PROBES * (strcmp(w->type, "probe_sh") == 0 ? 9 : 1);
+        type_ok = array_length(m, type_id) == len && is_vec4(m, t[1], OP_TYPE_FLOAT, 0) &&
+                  id_dec(m, type_id, DEC_ARRAY_STRIDE) == 16 && len * 16 == w->size;
     } else if (strcmp(w->type, "edge_dispatches") == 0) {
         type_ok = array_length(m, type_id) == NC_EDGE_WINDOWS && is_vec4(m, t[1], OP_TYPE_INT, 0) &&
                   id_dec(m, type_id, DEC_ARRAY_STRIDE) == 16 && NC_EDGE_WINDOWS * 16 == w->size;
@@ -246,6 +252,11 @@ static void check_struct(const module *m, uint32_t id, const char *sname, const 
 static void check_module(const module *m) {
     uint32_t frame = id_named(m, "Frame"), materials = id_named(m, "Materials");
     uint32_t exposure = id_named(m, "Exposure"), edge_list = id_named(m, "EdgeList");
+    uint32_t probes = id_named(m, "Probes");
+    if (probes) {
+        n_probes++;
+        check_struct(m, probes, "Probes", probe_members, COUNT(probe_members));
+    }
     if (exposure) {
         n_exposure++;
         check_struct(m, exposure, "Exposure", exposure_members, COUNT(exposure_members));
@@ -294,9 +305,9 @@ static void test_every_module(void) {
         check_module(&m);
     }
     printf("of %zu modules, checked Frame in %u (Light in %u), Material in %u, Exposure in %u, "
-           "EdgeList in %u, the DoF Push in %u: %u mismatches\n",
+           "EdgeList in %u, the DoF Push in %u, Probes in %u: %u mismatches\n",
            nc_shader_count, n_frame, n_light, n_material, n_exposure, n_edge_list, n_dof_push,
-           mismatches);
+           n_probes, mismatches);
     NC_CHECK(mismatches == 0);
     /* not vacuous: the names are there to find (glslang keeps OpName unless told to strip) */
     NC_CHECK(n_frame >= 10);
@@ -305,6 +316,7 @@ static void test_every_module(void) {
     NC_CHECK(n_exposure >= 2);  /* exposure.comp, tonemap.frag */
     NC_CHECK(n_edge_list >= 2); /* edge_list.comp, lighting_edges.comp */
     NC_CHECK(n_dof_push >= 6);  /* prepare, classify, coc view, resolve, scatter (and naive) */
+    NC_CHECK(n_probes >= 4);    /* the four lighting variants */
 }
 
 /* The checker itself: a module whose Frame differs from C (hand-made: a block of one vec4 at
