@@ -28,27 +28,29 @@ layout(std430, set = 0, binding = 13) readonly buffer Probes {
     NC_GPU_MEMBERS(NC_GPU_PROBE_FIELDS)
 } probes;
 
-// The two probes nearest p, blended by distance: weights d2 - d0 and d2 - d1 (normalised), d2
-// the third-nearest distance, so a probe's weight is already 0 where it stops being one of the
-// two nearest and the blend has no seams; with only two probes d2 = d0 + d1 (inverse distance).
-void probe_pair(vec3 p, out int i0, out int i1, out float w0) {
-    float d0 = 1e30, d1 = 1e30, d2 = 1e30;
+// The blend of the two probes nearest p: probe i weighs max(d2 - d_i, 0), d2 the third-nearest
+// distance, which is 0 for every probe but the two nearest and already 0 for the second where it
+// stops being one of them, so the blend has no seams; with two probes d2 = d0 + d1 (inverse
+// distance). Returns the three nearest distances; i0, i1 (at c0, c1): the two nearest probes,
+// found with every lane loading the same probe (no per-lane gathers).
+vec3 probe_nearest(vec3 p, out int i0, out int i1, out vec3 c0, out vec3 c1) {
+    vec3 d = vec3(1e30);
     i0 = 0;
     i1 = 0;
+    c0 = c1 = vec3(0.0);
     uint n = min(probes.info.x, uint(NC_GPU_MAX_PROBES));
     for (uint i = 0u; i < n; i++) {
-        float d = distance(p, probes.pos[i].xyz);
-        if (d < d0) {
-            d2 = d1; d1 = d0; i1 = i0; d0 = d; i0 = int(i);
-        } else if (d < d1) {
-            d2 = d1; d1 = d; i1 = int(i);
-        } else if (d < d2) {
-            d2 = d;
-        }
+        vec3 c = probes.pos[i].xyz;
+        float di = distance(p, c);
+        bool n0 = di < d.x, n1 = di < d.y;
+        d = n0 ? vec3(di, d.xy) : n1 ? vec3(d.x, di, d.y) : vec3(d.xy, min(d.z, di));
+        i1 = n0 ? i0 : n1 ? int(i) : i1;
+        c1 = n0 ? c0 : n1 ? c : c1;
+        i0 = n0 ? int(i) : i0;
+        c0 = n0 ? c : c0;
     }
-    if (n < 3u) d2 = d0 + d1;
-    float a = max(d2 - d0, 0.0), b = max(d2 - d1, 0.0);
-    w0 = n < 2u ? 1.0 : a / max(a + b, 1e-6);
+    if (n < 3u) d.z = d.x + d.y;
+    return d;
 }
 
 // Parallax correction (a local cubemap): follow the ray from p along r to where it leaves the
@@ -62,21 +64,28 @@ vec3 probe_dir(vec3 p, vec3 r, vec3 c) {
     return tx > 0.0 ? p + r * tx - c : r;
 }
 
-// The irradiance (over pi) at p of normal n from the two nearest probes' SH9.
+// The irradiance (over pi) at p of normal n: the nearest probes' SH9, blended. The loop runs
+// over every probe with the same index in every lane (uniform loads; a per-lane probe index
+// would gather 18 vec4s a sample), the weight zero for all but two.
 vec3 probe_irradiance(vec3 p, vec3 n) {
     int i0, i1;
-    float w0;
-    probe_pair(p, i0, i1, w0);
+    vec3 c0, c1;
+    vec3 d = probe_nearest(p, i0, i1, c0, c1);
     float y[9] = float[](0.282095, 0.488603 * n.y, 0.488603 * n.z, 0.488603 * n.x,
                          1.092548 * n.x * n.y, 1.092548 * n.y * n.z,
                          0.315392 * (3.0 * n.z * n.z - 1.0), 1.092548 * n.x * n.z,
                          0.546274 * (n.x * n.x - n.y * n.y));
-    vec3 e0 = vec3(0.0), e1 = vec3(0.0);
-    for (int k = 0; k < 9; k++) {
-        e0 += probes.sh[i0 * 9 + k].rgb * y[k];
-        e1 += probes.sh[i1 * 9 + k].rgb * y[k];
+    vec3 e = vec3(0.0);
+    float wsum = 0.0;
+    uint np = min(probes.info.x, uint(NC_GPU_MAX_PROBES));
+    for (uint i = 0u; i < np; i++) {
+        float w = max(d.z - distance(p, probes.pos[i].xyz), 0.0);
+        vec3 ei = vec3(0.0);
+        for (uint k = 0u; k < 9u; k++) ei += probes.sh[i * 9u + k].rgb * y[k];
+        e += w * ei;
+        wsum += w;
     }
-    return max(mix(e1, e0, w0), vec3(0.0));
+    return max(e / max(wsum, 1e-20), vec3(0.0));
 }
 
 vec3 refl_fill(ReflSample s) {
@@ -86,11 +95,12 @@ vec3 refl_fill(ReflSample s) {
     float lod = clamp(0.5 * log2(float(NC_GPU_PROBE_POWER0) / max(0.25 * s.power, 1e-3)), 0.0,
                       float(NC_GPU_PROBE_MIPS - 1));
     int i0, i1;
-    float w0;
-    probe_pair(s.p, i0, i1, w0);
-    vec3 c0 = textureLod(g_probes, vec4(probe_dir(s.p, s.r, probes.pos[i0].xyz), float(i0)), lod).rgb;
-    vec3 c1 = textureLod(g_probes, vec4(probe_dir(s.p, s.r, probes.pos[i1].xyz), float(i1)), lod).rgb;
-    return probes.info.x > 0u ? mix(c1, c0, w0) : sky;
+    vec3 c0, c1;
+    vec3 d = probe_nearest(s.p, i0, i1, c0, c1);
+    float a = max(d.z - d.x, 0.0), b = max(d.z - d.y, 0.0), w0 = a / max(a + b, 1e-20);
+    vec3 r0 = textureLod(g_probes, vec4(probe_dir(s.p, s.r, c0), float(i0)), lod).rgb;
+    vec3 r1 = textureLod(g_probes, vec4(probe_dir(s.p, s.r, c1), float(i1)), lod).rgb;
+    return probes.info.x > 0u ? mix(r1, r0, w0) : sky;
 }
 
 // ---- planar reflection (planar_reflections) ----
