@@ -122,8 +122,11 @@ static void test_cone(void) {
     norm3(away);
     double cam[3] = {g[0] + 5.5 * away[0], 9.0, g[2] + 5.5 * away[2]};
     rn_frame f, fa;
-    const char *cq =
-        "preset=street&width=320&height=180&fov=70&cam_pos=%.3f,%.3f,%.3f&cam_target=%.3f,0,%.3f";
+    /* without ibl: the scene's reflection probes light the ground outside the cone too (the
+     * lit windows' bounce and reflection, about a tenth of the pool's radiance), which the
+     * tonemapped ratio below would not keep 4x apart; the cone is the lamp's alone */
+    const char *cq = "preset=street&width=320&height=180&fov=70&cam_pos=%.3f,%.3f,%.3f&cam_target="
+                     "%.3f,0,%.3f&effects=all,-ibl";
     NC_REQUIRE(rt_render_q(&f, NULL, cq, cam[0], cam[1], cam[2], g[0], g[2]));
     /* albedo of the same view: the ratio final/albedo removes the cobble texture */
     char q2[512];
