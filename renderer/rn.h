@@ -189,7 +189,7 @@ rn_status rn_renderer_reset_device(rn_renderer *r);
 typedef struct rn_probe_info {
     uint32_t count, face, levels; /* probes, base face texels, mip levels */
     float pos[8][3];
-    float sh[8][9][3]; /* per probe: SH9 of irradiance / pi (rgb) */
+    float sh[8][9][3];    /* per probe: SH9 of irradiance / pi (rgb) */
     float irradiance_max; /* the brightest luminance a capture's texel adds to the SH */
     /* the last build: its captures (the frames), prefilter and SH, all of it with the upload */
     double capture_ms, prefilter_ms, build_ms;

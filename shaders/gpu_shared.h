@@ -193,11 +193,11 @@
 /* The reflection probes (std430, set 0 binding 13 of the lighting, `probes`): positions, the
  * parallax box and per probe 9 spherical-harmonic coefficients of its irradiance. */
 #define NC_GPU_PROBE_FIELDS(F, S)                                                                  \
-    F(S, uvec4, info)           /* x probes (0: the sky fill), y levels, z face texels, w unused */ \
-    F(S, vec4, box_min)         /* the parallax box: the street's corridor */                      \
+    F(S, uvec4, info)   /* x probes (0: the sky fill), y levels, z face texels, w unused */        \
+    F(S, vec4, box_min) /* the parallax box: the street's corridor */                              \
     F(S, vec4, box_max)                                                                            \
-    F(S, probe_vec4s, pos)      /* xyz position, w unused */                                       \
-    F(S, probe_sh, sh)          /* [probe * 9 + k]: rgb coefficient k of E(n) / pi, w unused */
+    F(S, probe_vec4s, pos) /* xyz position, w unused */                                            \
+    F(S, probe_sh, sh)     /* [probe * 9 + k]: rgb coefficient k of E(n) / pi, w unused */
 
 /* The members of one of the lists above, declared in the including language. */
 #define NC_GPU_MEMBERS(FIELDS) FIELDS(NC_GPU_DECLARE, _)

@@ -188,8 +188,8 @@ void rn_cube_sh9_irradiance(const float *level, uint32_t n, float max_lum, float
             }
     /* E = sum A_l L_lm Y_lm with A = pi, 2 pi / 3, pi / 4 per band (Ramamoorthi & Hanrahan
      * 2001); stored over pi */
-    static const double band[9] = {1.0,       2.0 / 3.0, 2.0 / 3.0, 2.0 / 3.0, 0.25,
-                                   0.25,      0.25,      0.25,      0.25};
+    static const double band[9] = {1.0,  2.0 / 3.0, 2.0 / 3.0, 2.0 / 3.0, 0.25,
+                                   0.25, 0.25,      0.25,      0.25};
     for (int k = 0; k < 9; k++)
         for (int j = 0; j < 3; j++) sh[k][j] = (float)(acc[k][j] * band[k]);
 }

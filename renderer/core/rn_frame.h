@@ -44,8 +44,8 @@ typedef struct rn_camera {
     X(LIGHT_TILES, "per-tile light masks")                                                         \
     X(HDR, "the scene's HDR colour: lit, then each pass after lighting modifies it in turn")       \
     X(EXPOSURE, "auto-exposure buffer (metered EV100)")                                            \
-    X(LDR, "the 8-bit output: the tonemapped frame or a debug view")                              \
-    X(PROBES, "reflection probe cubemaps: a cube array, prefiltered mips (persistent)")             \
+    X(LDR, "the 8-bit output: the tonemapped frame or a debug view")                               \
+    X(PROBES, "reflection probe cubemaps: a cube array, prefiltered mips (persistent)")            \
     X(PROBE_DATA, "reflection probe positions, parallax box and SH9 irradiance (persistent)")
 
 typedef enum rn_bb_slot {

@@ -30,12 +30,12 @@
 #define PROBE_IRRADIANCE_MAX 1000.f
 
 typedef struct probes_state {
-    rn_image cubes;  /* the scene's: 6 layers a probe, NC_GPU_PROBE_MIPS levels, sampled layout */
-    rn_buffer data;  /* its rn_gpu_probes (host-visible) */
-    int scene;       /* the scene cubes/data show, -1 none */
-    rn_image empty;  /* one black 1-texel cube: what the lighting samples without probes */
-    rn_buffer none;  /* rn_gpu_probes with no probes */
-    bool capturing;  /* scene_build is rendering its captures (their frames must not recurse) */
+    rn_image cubes; /* the scene's: 6 layers a probe, NC_GPU_PROBE_MIPS levels, sampled layout */
+    rn_buffer data; /* its rn_gpu_probes (host-visible) */
+    int scene;      /* the scene cubes/data show, -1 none */
+    rn_image empty; /* one black 1-texel cube: what the lighting samples without probes */
+    rn_buffer none; /* rn_gpu_probes with no probes */
+    bool capturing; /* scene_build is rendering its captures (their frames must not recurse) */
     rn_probe_info info;
 } probes_state;
 
@@ -67,7 +67,9 @@ static uint16_t half_of(float f) {
 
 static float float_of(uint16_t h) {
     uint32_t s = (h >> 15) & 1u, e = (h >> 10) & 31u, m = h & 1023u;
-    float v = e == 0 ? ldexpf((float)m, -24) : e == 31 ? INFINITY : ldexpf((float)(m | 1024u), (int)e - 25);
+    float v = e == 0    ? ldexpf((float)m, -24)
+              : e == 31 ? INFINITY
+                        : ldexpf((float)(m | 1024u), (int)e - 25);
     return s ? -v : v;
 }
 
@@ -89,10 +91,9 @@ static void destroy(rn_renderer *r, void *state) {
 }
 
 static rn_status make_data_buffer(rn_ctx *ctx, const char *name, rn_buffer *b) {
-    RN_TRY(rn_buffer_create(ctx, sizeof(rn_gpu_probes), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
-                            VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT |
-                                VK_MEMORY_PROPERTY_HOST_COHERENT_BIT,
-                            name, b));
+    RN_TRY(rn_buffer_create(
+        ctx, sizeof(rn_gpu_probes), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
+        VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT, name, b));
     memset(b->mem.mapped, 0, sizeof(rn_gpu_probes));
     return RN_OK;
 }
@@ -104,8 +105,9 @@ static rn_status create(rn_renderer *r, void **state) {
     rn_ctx *ctx = &r->ctx;
     rn_status st;
     rn_image_desc d = {.format = PROBE_FORMAT, .width = 1, .height = 1, .layers = 6};
-    if ((st = rn_image_create_cubes(ctx, &d, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
-                              "probe cubes (none)", &s->empty)) != RN_OK)
+    if ((st = rn_image_create_cubes(ctx, &d,
+                                    VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
+                                    "probe cubes (none)", &s->empty)) != RN_OK)
         goto fail;
     if ((st = make_data_buffer(ctx, "probe data (none)", &s->none)) != RN_OK) goto fail;
     VkCommandBuffer cmd;
@@ -115,7 +117,8 @@ static rn_status create(rn_renderer *r, void **state) {
                          VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
     VkClearColorValue black = {{0, 0, 0, 0}};
     VkImageSubresourceRange all = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 6};
-    vkCmdClearColorImage(cmd, s->empty.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, &black, 1, &all);
+    vkCmdClearColorImage(cmd, s->empty.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, &black, 1,
+                         &all);
     rn_cmd_image_barrier(cmd, &s->empty, VK_PIPELINE_STAGE_2_CLEAR_BIT,
                          VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
                          VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, VK_ACCESS_2_SHADER_READ_BIT,
@@ -155,7 +158,7 @@ static rn_status capture_face(rn_renderer *r, nc_frame_params *p, const float po
         dr += cr[k] * (right[k] - axis[k]);
         du += cu[k] * (down[k] - axis[k]);
     }
-    bool flip_x = dr < 0, flip_y = du > 0; /* image row 0 is the camera's up side */
+    bool flip_x = dr<0, flip_y = du> 0; /* image row 0 is the camera's up side */
     for (uint32_t y = 0; y < n; y++)
         for (uint32_t x = 0; x < n; x++) {
             uint32_t sx = flip_x ? n - 1 - x : x, sy = flip_y ? n - 1 - y : y;
@@ -175,10 +178,10 @@ static rn_status upload(rn_renderer *r, probes_state *s, const float *chain, uin
     const uint32_t n = NC_GPU_PROBE_FACE, levels = NC_GPU_PROBE_MIPS;
     size_t per = rn_cube_chain_floats(n, levels);
     rn_buffer staging;
-    RN_TRY(rn_buffer_create(ctx, per * count * 2, VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
-                            VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT |
-                                VK_MEMORY_PROPERTY_HOST_COHERENT_BIT,
-                            "probe upload", &staging));
+    RN_TRY(
+        rn_buffer_create(ctx, per * count * 2, VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
+                         VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT,
+                         "probe upload", &staging));
     uint16_t *h = staging.mem.mapped;
     for (size_t i = 0; i < per * count; i++) h[i] = half_of(chain[i]);
     VkBufferImageCopy regions[NC_GPU_MAX_PROBES * NC_GPU_PROBE_MIPS];
@@ -193,9 +196,9 @@ static rn_status upload(rn_renderer *r, probes_state *s, const float *chain, uin
     VkCommandBuffer cmd;
     rn_status st = rn_cmd_begin_once(ctx, &cmd);
     if (st == RN_OK) {
-        rn_cmd_image_barrier(cmd, &s->cubes, VK_PIPELINE_STAGE_2_NONE, 0,
-                             VK_IMAGE_LAYOUT_UNDEFINED, VK_PIPELINE_STAGE_2_COPY_BIT,
-                             VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
+        rn_cmd_image_barrier(cmd, &s->cubes, VK_PIPELINE_STAGE_2_NONE, 0, VK_IMAGE_LAYOUT_UNDEFINED,
+                             VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                             VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
         vkCmdCopyBufferToImage(cmd, staging.buffer, s->cubes.image,
                                VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, nr, regions);
         rn_cmd_image_barrier(cmd, &s->cubes, VK_PIPELINE_STAGE_2_COPY_BIT,
@@ -250,15 +253,12 @@ static rn_status build(rn_renderer *r, probes_state *s, nc_scene_id id) {
     }
     double t2 = rn_now_ms();
     if (st == RN_OK) {
-        rn_image_desc d = {.format = PROBE_FORMAT,
-                           .width = n,
-                           .height = n,
-                           .layers = 6 * count,
-                           .mips = levels};
+        rn_image_desc d = {
+            .format = PROBE_FORMAT, .width = n, .height = n, .layers = 6 * count, .mips = levels};
         st = rn_image_create_cubes(&r->ctx, &d,
-                             VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT |
-                                 VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
-                             "probe cubes", &s->cubes);
+                                   VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT |
+                                       VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
+                                   "probe cubes", &s->cubes);
     }
     if (st == RN_OK) st = upload(r, s, chain, count);
     if (st == RN_OK) st = make_data_buffer(&r->ctx, "probe data", &s->data);
@@ -337,10 +337,10 @@ rn_status rn_renderer_probe_level(rn_renderer *r, uint32_t probe, uint32_t level
     uint32_t m = s->info.face >> level;
     size_t texels = (size_t)6 * m * m;
     rn_buffer b;
-    RN_TRY(rn_buffer_create(ctx, texels * 8, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
-                            VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT |
-                                VK_MEMORY_PROPERTY_HOST_COHERENT_BIT,
-                            "probe readback", &b));
+    RN_TRY(
+        rn_buffer_create(ctx, texels * 8, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                         VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT,
+                         "probe readback", &b));
     VkCommandBuffer cmd;
     rn_status st = rn_cmd_begin_once(ctx, &cmd);
     if (st == RN_OK) {

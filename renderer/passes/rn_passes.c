@@ -10,7 +10,7 @@
 
 /* One line per technique: X(name) names its descriptor rn_pass_<name> (pass_<name>.c). */
 #define RN_PASSES(X)                                                                               \
-    X(probes)          /* 1. reflection probes (ibl): built before the frame, imported */         \
+    X(probes)          /* 1. reflection probes (ibl): built before the frame, imported */          \
     X(shadow)          /* 2. shadow maps */                                                        \
     X(gbuffer)         /* 3. G-buffer */                                                           \
     X(resolve_gbuffer) /* 3b. 1x albedo and normals of the 4x G-buffer */                          \

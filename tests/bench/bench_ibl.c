@@ -75,8 +75,8 @@ int main(int argc, char **argv) {
             qsort(v[ibl], (size_t)runs, sizeof(double), cmp_d);
             qsort(tot[ibl], (size_t)runs, sizeof(double), cmp_d);
             printf("  %-7s ibl %-3s  lighting %7.1f / %7.1f   frame gpu %7.1f / %7.1f\n",
-                   presets[pi], ibl ? "on" : "off", v[ibl][runs / 2], v[ibl][0],
-                   tot[ibl][runs / 2], tot[ibl][0]);
+                   presets[pi], ibl ? "on" : "off", v[ibl][runs / 2], v[ibl][0], tot[ibl][runs / 2],
+                   tot[ibl][0]);
         }
     }
     rn_renderer_destroy(r);

@@ -31,7 +31,10 @@ typedef struct req {
 static req reqs[] = {
     {"street png", "scene=street&width=96&height=64&effects=all,-ibl", true, {0}, {0}},
     {"street exr", "scene=street&width=96&height=64&format=exr&effects=all,-ibl", false, {0}, {0}},
-    {"accumulate", "scene=street&width=96&height=64&accumulate=2&effects=all,-ibl", false, {0},
+    {"accumulate",
+     "scene=street&width=96&height=64&accumulate=2&effects=all,-ibl",
+     false,
+     {0},
      {0}},
 };
 #define NREQ (sizeof reqs / sizeof reqs[0])

@@ -25,9 +25,12 @@ static rn_probe_info info;
 
 static void face_dir(int f, double s, double t, double d[3]) {
     /* the major axis and (sc, tc) of each face, inverted */
-    static const double ax[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
-    static const double sc[6][3] = {{0, 0, -1}, {0, 0, 1}, {1, 0, 0}, {1, 0, 0}, {1, 0, 0}, {-1, 0, 0}};
-    static const double tc[6][3] = {{0, -1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}, {0, -1, 0}, {0, -1, 0}};
+    static const double ax[6][3] = {{1, 0, 0},  {-1, 0, 0}, {0, 1, 0},
+                                    {0, -1, 0}, {0, 0, 1},  {0, 0, -1}};
+    static const double sc[6][3] = {{0, 0, -1}, {0, 0, 1}, {1, 0, 0},
+                                    {1, 0, 0},  {1, 0, 0}, {-1, 0, 0}};
+    static const double tc[6][3] = {{0, -1, 0}, {0, -1, 0}, {0, 0, 1},
+                                    {0, 0, -1}, {0, -1, 0}, {0, -1, 0}};
     double l = 0;
     for (int k = 0; k < 3; k++) {
         d[k] = ax[f][k] + s * sc[f][k] + t * tc[f][k];
@@ -215,8 +218,7 @@ static void test_sh_irradiance(void) {
         for (int j = 0; j < 3; j++) worst = fmax(worst, fabs(e[j] - c[j]) / c[j]);
     }
     printf("  constant environment: SH irradiance / pi off by at most %.2e of the colour\n", worst);
-    NC_CHECKF(worst < 1e-3, "constant environment: SH irradiance off by %.2e of the colour",
-              worst);
+    NC_CHECKF(worst < 1e-3, "constant environment: SH irradiance off by %.2e of the colour", worst);
     free(env);
 
     /* the uploaded SH of a probe against a cosine-weighted brute force over its capture: SH9 keeps
@@ -224,7 +226,8 @@ static void test_sh_irradiance(void) {
     const int m = (int)info.face;
     float *base = NULL;
     NC_REQUIRE(rn_renderer_probe_level(rt_r, 1, 0, &base) == RN_OK);
-    const double normals[6][3] = {{0, 1, 0}, {0, -1, 0}, {1, 0, 0}, {0, 0, 1}, {0, 0, -1}, {-0.6, 0.8, 0}};
+    const double normals[6][3] = {{0, 1, 0}, {0, -1, 0}, {1, 0, 0},
+                                  {0, 0, 1}, {0, 0, -1}, {-0.6, 0.8, 0}};
     for (int k = 0; k < 6; k++) {
         double ref = 0;
         for (int f = 0; f < 6; f++)
@@ -243,8 +246,8 @@ static void test_sh_irradiance(void) {
         double got = 0.2126 * e[0] + 0.7152 * e[1] + 0.0722 * e[2];
         printf("  probe 1 normal (%.1f %.1f %.1f): SH9 irradiance/pi %.4f, brute force %.4f\n",
                normals[k][0], normals[k][1], normals[k][2], got, ref);
-        NC_CHECKF(fabs(got - ref) <= 0.25 * ref + 0.01, "probe 1 normal %d: SH %.4f, exact %.4f",
-                  k, got, ref);
+        NC_CHECKF(fabs(got - ref) <= 0.25 * ref + 0.01, "probe 1 normal %d: SH %.4f, exact %.4f", k,
+                  got, ref);
     }
     free(base);
 }
