@@ -66,22 +66,26 @@ vec3 probe_dir(vec3 p, vec3 r, vec3 c) {
 
 // The irradiance (over pi) at p of normal n: the nearest probes' SH9, blended. The loop runs
 // over every probe with the same index in every lane (uniform loads; a per-lane probe index
-// would gather 18 vec4s a sample), the weight zero for all but two.
+// would gather 18 vec4s a sample), the weight zero for all but two; the nine terms are written
+// out (a local array indexed in a loop lives in memory on llvmpipe, which cost more than the
+// rest of this together).
 vec3 probe_irradiance(vec3 p, vec3 n) {
     int i0, i1;
     vec3 c0, c1;
     vec3 d = probe_nearest(p, i0, i1, c0, c1);
-    float y[9] = float[](0.282095, 0.488603 * n.y, 0.488603 * n.z, 0.488603 * n.x,
-                         1.092548 * n.x * n.y, 1.092548 * n.y * n.z,
-                         0.315392 * (3.0 * n.z * n.z - 1.0), 1.092548 * n.x * n.z,
-                         0.546274 * (n.x * n.x - n.y * n.y));
     vec3 e = vec3(0.0);
     float wsum = 0.0;
     uint np = min(probes.info.x, uint(NC_GPU_MAX_PROBES));
     for (uint i = 0u; i < np; i++) {
         float w = max(d.z - distance(p, probes.pos[i].xyz), 0.0);
-        vec3 ei = vec3(0.0);
-        for (uint k = 0u; k < 9u; k++) ei += probes.sh[i * 9u + k].rgb * y[k];
+        uint b = i * 9u;
+        vec3 ei = probes.sh[b].rgb * 0.282095 +
+                  (probes.sh[b + 1u].rgb * n.y + probes.sh[b + 2u].rgb * n.z +
+                   probes.sh[b + 3u].rgb * n.x) * 0.488603 +
+                  (probes.sh[b + 4u].rgb * (n.x * n.y) + probes.sh[b + 5u].rgb * (n.y * n.z) +
+                   probes.sh[b + 7u].rgb * (n.x * n.z)) * 1.092548 +
+                  probes.sh[b + 6u].rgb * (0.315392 * (3.0 * n.z * n.z - 1.0)) +
+                  probes.sh[b + 8u].rgb * (0.546274 * (n.x * n.x - n.y * n.y));
         e += w * ei;
         wsum += w;
     }
