@@ -32,6 +32,8 @@ typedef enum nc_view {
     NC_VIEW_COC,
     NC_VIEW_SHADOW,
     NC_VIEW_REFLECTIONS,
+    NC_VIEW_DISTANCE_FIELD,
+    NC_VIEW_REFLECTION_SHADOWS,
     NC_VIEW_COUNT
 } nc_view;
 

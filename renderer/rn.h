@@ -149,6 +149,15 @@ void rn_renderer_set_lod(rn_renderer *r, bool on);
  * ways shows whether culling ever dropped geometry that reaches a pixel. */
 void rn_renderer_set_mesh_cull(rn_renderer *r, bool on);
 
+/* Move the reflection billboards of a scene (rn_billboard, renderer/scene/rn_scene.h): its list
+ * becomes b[0..n-1] (n <= NC_GPU_MAX_BILLBOARDS, 1024), from the next frame on; the layers index
+ * the scene's billboard texture array (layer 0 is plain white). Loads the scene if it is not yet.
+ * RN_ERR_INVALID for a bad scene, too many billboards or a layer past the array. Render thread
+ * only. */
+struct rn_billboard;
+rn_status rn_renderer_set_billboards(rn_renderer *r, nc_scene_id scene,
+                                     const struct rn_billboard *b, uint32_t n);
+
 /* Give back every cache kept between frames (transient images and buffers, the readback buffer,
  * accumulation and shadow maps; with `scenes`, the uploaded scenes too): the next frame makes
  * them again, bit-identically. For memory pressure and the fault-injection test. */

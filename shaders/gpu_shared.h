@@ -48,7 +48,9 @@
 #define NC_GPU_VIEW_COC 6u
 #define NC_GPU_VIEW_SHADOW 7u
 #define NC_GPU_VIEW_REFLECTIONS 8u
-#define NC_GPU_VIEW_COUNT 9u
+#define NC_GPU_VIEW_DISTANCE_FIELD 9u
+#define NC_GPU_VIEW_REFLECTION_SHADOWS 10u
+#define NC_GPU_VIEW_COUNT 11u
 
 /* ---- Material.tex.w: material flags (RN_MAT_*, renderer/scene/rn_scene.h) ---- */
 
@@ -78,6 +80,21 @@
 #define NC_EDGE_LIST_GROUP 8
 /* accumulate.comp: one invocation per pixel, NC_GPU_ACCUM_GROUP^2 a group. */
 #define NC_GPU_ACCUM_GROUP 8
+
+/* ---- reflection billboards (pass_billboards.c, reflections.glsl) ----
+ * The billboard buffer (std430, lighting binding 14): a head (count, tiles x, tiles y, unused),
+ * NC_GPU_MAX_BILLBOARDS records, then per light tile NC_GPU_BB_TILE_UINTS uints: a mask of which
+ * of the NC_GPU_BB_WORDS words that follow have a bit set, then the words (bit i of word w:
+ * billboard 32 w + i may be hit by a reflected ray of the tile). billboard_cull.comp fills them,
+ * one group of NC_GPU_LIGHT_TILE^2 invocations per tile. */
+#define NC_GPU_MAX_BILLBOARDS 1024
+#define NC_GPU_BB_WORDS (NC_GPU_MAX_BILLBOARDS / 32)
+#define NC_GPU_BB_TILE_UINTS (NC_GPU_BB_WORDS + 1)
+#define NC_GPU_BB_HITS 3 /* nearest hits composited per sample */
+#define NC_GPU_BB_TWO_SIDED 1u
+/* refl_shadow.comp: one invocation per half-resolution pixel, NC_GPU_REFL_SHADOW_GROUP^2 a
+ * group. */
+#define NC_GPU_REFL_SHADOW_GROUP 8
 
 /* ---- the MSAA edge list ---- */
 
@@ -162,6 +179,14 @@
     F(S, uint, pad2)                                                                               \
     F(S, edge_dispatches, dispatch) /* per window: VkDispatchIndirectCommand (x, 1, 1) + pad */
 
+/* One reflection billboard of the billboard buffer (rn_billboard, made for the ray test). */
+#define NC_GPU_BILLBOARD_FIELDS(F, S)                                                              \
+    F(S, vec4, center)   /* xyz centre, w texture layer */                                         \
+    F(S, vec4, axis_u)   /* xyz half_u / |half_u|^2 (local coordinate -1..1), w |half_u| (m) */    \
+    F(S, vec4, axis_v)   /* the same for half_v */                                                 \
+    F(S, vec4, normal)   /* xyz unit normal (emitting side), w NC_GPU_BB_* flags */                \
+    F(S, vec4, radiance) /* rgb cd/m^2 (times the layer's colour), a opacity (times its alpha) */
+
 /* The push constants of every depth-of-field shader (pass_dof.c dof_push). */
 #define NC_GPU_DOF_PUSH_FIELDS(F, S)                                                               \
     F(S, ivec4, size) /* texels x, y; full-res pixels per texel; mode flag */                      \
@@ -207,6 +232,10 @@ typedef struct rn_gpu_edge_list {
 typedef struct rn_gpu_dof_push {
     NC_GPU_MEMBERS(NC_GPU_DOF_PUSH_FIELDS)
 } rn_gpu_dof_push;
+
+typedef struct rn_gpu_billboard {
+    NC_GPU_MEMBERS(NC_GPU_BILLBOARD_FIELDS)
+} rn_gpu_billboard;
 
 /* std140 (and, for these types, std430) size and base alignment of each member type; a struct
  * is its members' sizes rounded up to 16 (its alignment, and its stride in an array). */
@@ -254,6 +283,7 @@ NC_GPU_CHECK_STRUCT(rn_gpu_material, NC_GPU_MATERIAL_FIELDS)
 NC_GPU_CHECK_STRUCT(rn_gpu_exposure, NC_GPU_EXPOSURE_FIELDS)
 NC_GPU_CHECK_STRUCT(rn_gpu_edge_list, NC_GPU_EDGE_LIST_FIELDS)
 NC_GPU_CHECK_STRUCT(rn_gpu_dof_push, NC_GPU_DOF_PUSH_FIELDS)
+NC_GPU_CHECK_STRUCT(rn_gpu_billboard, NC_GPU_BILLBOARD_FIELDS)
 _Static_assert(2 * NC_GPU_MAX_LIGHTS <= 32, "a tile's mask is one uint: lights, shadowed lights");
 _Static_assert(NC_GPU_MAX_SHADOWS <= 8, "lighting_body.glsl keeps the shadow factors in 2 vec4s");
 _Static_assert(NC_GPU_FX_COUNT <= 32, "frame.flags.x holds every effect bit");
@@ -275,6 +305,10 @@ struct Light {
 
 struct Material {
     NC_GPU_MEMBERS(NC_GPU_MATERIAL_FIELDS)
+};
+
+struct Billboard {
+    NC_GPU_MEMBERS(NC_GPU_BILLBOARD_FIELDS)
 };
 
 #endif

@@ -27,10 +27,52 @@ vec3 refl_fill(ReflSample s) {
 // ---- planar reflection (planar_reflections) ----
 
 // ---- billboard reflections (billboard_reflections) and their shadows (reflection_shadows) ----
+// The quads and their per-tile lists (binding 14, billboard_cull.comp), their texture array
+// (15: premultiplied colour, alpha = opacity, mips), the distance-field volume (16) and the
+// half-resolution reflection-shadow mask (17, refl_shadow.comp), all from pass_billboards.c.
+#define BB_BUFFER_BINDING 14
+#define BB_SDF_BINDING 16
+#include "billboards.glsl"
+layout(set = 0, binding = 15) uniform sampler2DArray u_bb_tex;
+layout(set = 0, binding = 17) uniform usampler2D u_refl_shadow;
+
+// The ~3 nearest billboards on s's reflected ray composited front to back over `fill`: each hit
+// adds its colour (times what the nearer ones let through, its visibility through the static
+// scene and its coverage of the lobe) and lets through 1 - its opacity (times the same); the fill
+// shows through what is left. Glossy: the mip
+// level is the footprint of the specular lobe (its width from the power) at the hit's distance,
+// at least the pixel's own footprint there, over the billboard's texel.
+vec3 refl_billboards(ReflSample s, vec3 fill) {
+    if (!fx(NC_GPU_FX_BILLBOARD_REFLECTIONS)) return fill;
+    float lobe = bb_lobe(s.power);
+    BBHits h = bb_trace(s.pix, s.p, s.r, lobe);
+    vec4 vis = vec4(1.0);
+    if (fx(NC_GPU_FX_REFLECTION_SHADOWS) && h.id.x >= 0) {
+        float z = dot(s.p - frame.cam_pos.xyz, frame.cam_axis.xyz);
+        vis = mask_upsample(u_refl_shadow, s.pix, z, s.n);
+    }
+    float pixel = 2.0 * frame.resolution.w / abs(frame.proj[1][1]);
+    float eye = distance(s.p, frame.cam_pos.xyz);
+    vec3 c = vec3(0.0);
+    float T = 1.0;
+    for (int k = 0; k < NC_GPU_BB_HITS; k++) {
+        int id = h.id[k];
+        Billboard b = bb[max(id, 0)];
+        float texel = 2.0 * min(b.axis_u.w, b.axis_v.w) / float(textureSize(u_bb_tex, 0).x);
+        float foot = max(h.t[k] * lobe, (eye + h.t[k]) * pixel);
+        float lod = log2(max(foot / max(texel, 1e-4), 1.0));
+        vec2 lc = h.lc[k];
+        vec4 tx = textureLod(u_bb_tex, vec3(0.5 + 0.5 * lc.x, 0.5 - 0.5 * lc.y, b.center.w), lod);
+        float v = id >= 0 ? vis[k] * h.cov[k] : 0.0;
+        c += T * v * b.radiance.rgb * tx.rgb;
+        T *= 1.0 - v * b.radiance.a * tx.a;
+    }
+    return c + T * fill;
+}
 
 // The radiance arriving at s along its reflected ray, before Fresnel.
 vec3 reflection_radiance(ReflSample s) {
-    return refl_fill(s);
+    return refl_billboards(s, refl_fill(s));
 }
 
 #endif

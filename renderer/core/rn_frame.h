@@ -44,7 +44,9 @@ typedef struct rn_camera {
     X(LIGHT_TILES, "per-tile light masks")                                                         \
     X(HDR, "the scene's HDR colour: lit, then each pass after lighting modifies it in turn")       \
     X(EXPOSURE, "auto-exposure buffer (metered EV100)")                                            \
-    X(LDR, "the 8-bit output: the tonemapped frame or a debug view")
+    X(LDR, "the 8-bit output: the tonemapped frame or a debug view")                              \
+    X(BILLBOARDS, "reflection billboards and their per-light-tile lists (lighting binding 14)")    \
+    X(REFL_SHADOW, "reflection-shadow mask, half res (lighting binding 17)")
 
 typedef enum rn_bb_slot {
 #define RN_BB_ENUM(name, what) RN_BB_##name,

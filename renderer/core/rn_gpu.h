@@ -33,6 +33,9 @@ typedef struct rn_buffer {
 
 rn_status rn_image_create(rn_ctx *ctx, const rn_image_desc *d, VkImageUsageFlags usage,
                           const char *name, rn_image *out);
+/* The same as a 3D image `depth` deep (one layer, one level; a 3D view). */
+rn_status rn_image_create_3d(rn_ctx *ctx, const rn_image_desc *d, uint32_t depth,
+                             VkImageUsageFlags usage, const char *name, rn_image *out);
 void rn_image_destroy(rn_ctx *ctx, rn_image *img);
 rn_status rn_buffer_create(rn_ctx *ctx, VkDeviceSize size, VkBufferUsageFlags usage,
                            VkMemoryPropertyFlags mem, const char *name, rn_buffer *out);
@@ -55,7 +58,7 @@ typedef struct rn_shader_code {
 } rn_shader_code;
 #define RN_SPV(name) ((rn_shader_code){name, name##_size})
 
-#define RN_MAX_BINDINGS 16
+#define RN_MAX_BINDINGS 24
 
 typedef struct rn_binding {
     VkDescriptorType type;
@@ -127,6 +130,12 @@ typedef struct rn_gpu_scene {
     VkDescriptorSet set;
     bool uploaded;
     bool textures_missing; /* rendering with stand-in textures (rn_scene_gpu.c upload_textures) */
+    /* the reflection billboards' texture array, the static scene's distance-field volume and the
+     * host-visible billboard buffer the CPU refills each frame: made by pass_billboards.c on the
+     * scene's first frame, read by the lighting (bindings 15, 16) */
+    rn_image billboard_tex, sdf;
+    rn_buffer billboard_buf;
+    bool billboards_ready;
 } rn_gpu_scene;
 
 #endif

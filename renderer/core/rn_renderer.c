@@ -259,6 +259,27 @@ void rn_renderer_set_mesh_cull(rn_renderer *r, bool on) {
     if (r) r->mesh_cull_off = !on;
 }
 
+rn_status rn_renderer_set_billboards(rn_renderer *r, nc_scene_id scene, const rn_billboard *b,
+                                     uint32_t n) {
+    if (!r || (unsigned)scene >= NC_SCENE_COUNT || n > NC_GPU_MAX_BILLBOARDS || (n && !b))
+        return RN_ERR_INVALID;
+    rn_status st = rn_gpu_scene_load(r, scene);
+    if (st != RN_OK) return st;
+    rn_scene *s = &r->scenes[scene].cpu;
+    for (uint32_t i = 0; i < n; i++)
+        if (b[i].layer >= s->billboard_layers) return RN_ERR_INVALID;
+    rn_billboard *list = NULL;
+    if (n) {
+        if (!(list = rn_malloc(n * sizeof *list))) return RN_ERR_NO_MEMORY;
+        memcpy(list, b, n * sizeof *list);
+    }
+    /* pass_billboards.c reads the list into the billboard buffer every frame */
+    free(s->billboards);
+    s->billboards = list;
+    s->billboard_count = n;
+    return RN_OK;
+}
+
 char *rn_scene_json(rn_renderer *r, nc_scene_id scene) {
     if (!r || (unsigned)scene >= NC_SCENE_COUNT) return NULL;
     if (rn_gpu_scene_load(r, scene) != RN_OK) return NULL;

@@ -190,8 +190,9 @@ void rn_allocator_destroy(rn_ctx *ctx) {
     memset(A, 0, sizeof *A);
 }
 
-rn_status rn_image_create(rn_ctx *ctx, const rn_image_desc *d, VkImageUsageFlags usage,
-                          const char *name, rn_image *out) {
+/* rn_image_create, or with depth > 0 a 3D image that deep (rn_image_create_3d) */
+static rn_status image_create(rn_ctx *ctx, const rn_image_desc *d, uint32_t depth_3d,
+                              VkImageUsageFlags usage, const char *name, rn_image *out) {
     rn_status st = RN_OK;
     memset(out, 0, sizeof *out);
     out->mem.block = UINT32_MAX;
@@ -206,9 +207,9 @@ rn_status rn_image_create(rn_ctx *ctx, const rn_image_desc *d, VkImageUsageFlags
                         : VK_IMAGE_ASPECT_COLOR_BIT;
     VkImageCreateInfo ici = {
         .sType = VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO,
-        .imageType = VK_IMAGE_TYPE_2D,
+        .imageType = depth_3d ? VK_IMAGE_TYPE_3D : VK_IMAGE_TYPE_2D,
         .format = d->format,
-        .extent = {d->width, d->height, 1},
+        .extent = {d->width, d->height, depth_3d ? depth_3d : 1},
         .mipLevels = out->desc.mips,
         .arrayLayers = out->desc.layers,
         .samples = out->desc.samples,
@@ -229,7 +230,9 @@ rn_status rn_image_create(rn_ctx *ctx, const rn_image_desc *d, VkImageUsageFlags
     VkImageViewCreateInfo vci = {
         .sType = VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO,
         .image = out->image,
-        .viewType = out->desc.layers > 1 ? VK_IMAGE_VIEW_TYPE_2D_ARRAY : VK_IMAGE_VIEW_TYPE_2D,
+        .viewType = depth_3d               ? VK_IMAGE_VIEW_TYPE_3D
+                    : out->desc.layers > 1 ? VK_IMAGE_VIEW_TYPE_2D_ARRAY
+                                           : VK_IMAGE_VIEW_TYPE_2D,
         .format = d->format,
         .subresourceRange = {out->aspect, 0, out->desc.mips, 0, out->desc.layers},
     };
@@ -243,7 +246,7 @@ rn_status rn_image_create(rn_ctx *ctx, const rn_image_desc *d, VkImageUsageFlags
             RN_VK_GOTO(ctx, vkCreateImageView(ctx->device, &vci, NULL, &out->depth_view), st);
             RN_NAME(ctx, VK_OBJECT_TYPE_IMAGE_VIEW, out->depth_view, "%s depth view", name);
         }
-        if (out->desc.layers == 1 && (usage & VK_IMAGE_USAGE_SAMPLED_BIT) &&
+        if (out->desc.layers == 1 && !depth_3d && (usage & VK_IMAGE_USAGE_SAMPLED_BIT) &&
             out->desc.samples == VK_SAMPLE_COUNT_1_BIT &&
             (!depth || rn_format_has_depth(d->format))) {
             vci.viewType = VK_IMAGE_VIEW_TYPE_2D_ARRAY;
@@ -267,6 +270,16 @@ rn_status rn_image_create(rn_ctx *ctx, const rn_image_desc *d, VkImageUsageFlags
 fail:
     rn_image_destroy(ctx, out);
     return st;
+}
+
+rn_status rn_image_create(rn_ctx *ctx, const rn_image_desc *d, VkImageUsageFlags usage,
+                          const char *name, rn_image *out) {
+    return image_create(ctx, d, 0, usage, name, out);
+}
+
+rn_status rn_image_create_3d(rn_ctx *ctx, const rn_image_desc *d, uint32_t depth,
+                             VkImageUsageFlags usage, const char *name, rn_image *out) {
+    return image_create(ctx, d, depth ? depth : 1, usage, name, out);
 }
 
 void rn_image_destroy(rn_ctx *ctx, rn_image *img) {

@@ -353,6 +353,10 @@ void rn_gpu_scene_destroy(rn_renderer *r, rn_gpu_scene *g) {
     rn_buffer_destroy(ctx, &g->vertices);
     rn_buffer_destroy(ctx, &g->indices);
     rn_buffer_destroy(ctx, &g->materials);
+    rn_image_destroy(ctx, &g->billboard_tex);
+    rn_image_destroy(ctx, &g->sdf);
+    rn_buffer_destroy(ctx, &g->billboard_buf);
+    g->billboards_ready = false;
     rn_scene_free(&g->cpu);
     g->pool = VK_NULL_HANDLE;
     g->set = VK_NULL_HANDLE;

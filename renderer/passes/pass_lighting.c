@@ -30,6 +30,7 @@ typedef struct lighting_state {
 /* What the lighting passes of one sub-frame record from. */
 typedef struct lighting_data {
     rn_res in[5], tiles, stencil, list, out;
+    rn_res billboards, refl_shadow; /* bindings 14, 17 (pass_billboards.c) */
     bool stats; /* the statistics queries are recorded (and were reset) */
 } lighting_data;
 
@@ -45,6 +46,18 @@ static void destroy(rn_renderer *r, void *state) {
     rn_buffer_destroy(&r->ctx, &s->counters);
     if (s->stats) vkDestroyQueryPool(r->ctx.device, s->stats, NULL);
     free(s);
+}
+
+/* Set 0 of every lighting pipeline runs to binding 17: the reflection terms' inputs
+ * (reflections.glsl; the reserved numbers of each technique); a number no technique of this
+ * build binds is declared and never written (no shader reads it). The fragment passes have no
+ * 8 and 9 (the edge list and the storage target of pass 2). */
+enum { LIGHTING_BINDINGS = 18 };
+static void reflection_bindings(rn_pipeline_desc *d, VkShaderStageFlags st) {
+    for (uint32_t b = d->cs.code ? 10 : 8; b < LIGHTING_BINDINGS; b++)
+        d->bindings[b] = (rn_binding)RN_B_TEX(st);
+    d->bindings[14] = (rn_binding)RN_B_SSBO(st); /* billboards and their tile lists */
+    /* 15 billboard texture array, 16 distance-field volume, 17 reflection-shadow mask */
 }
 
 static rn_status create(rn_renderer *r, void **state) {
@@ -72,9 +85,10 @@ static rn_status create(rn_renderer *r, void **state) {
                 .bindings = {RN_B_UBO, RN_B_TEX(cs), RN_B_TEX(cs), RN_B_TEX(cs), RN_B_TEX(cs),
                              RN_B_TEX(cs), RN_B_SSBO(cs), RN_B_SSBO(cs), RN_B_SSBO(cs),
                              RN_B_STORAGE_IMG(cs)},
-                .binding_count = 10,
+                .binding_count = LIGHTING_BINDINGS,
                 .push_size = 4,
             };
+            reflection_bindings(&c, cs);
             if ((st = rn_pipeline_create(r, &c, &s->pipe[i])) != RN_OK) goto fail;
             continue;
         }
@@ -93,7 +107,7 @@ static rn_status create(rn_renderer *r, void **state) {
                          RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
                          RN_B_SSBO(VK_SHADER_STAGE_FRAGMENT_BIT),
                          RN_B_SSBO(VK_SHADER_STAGE_FRAGMENT_BIT)},
-            .binding_count = 8,
+            .binding_count = LIGHTING_BINDINGS,
             .color_formats = {RN_HDR_FORMAT},
             .color_count = 1,
             .samples = ms ? VK_SAMPLE_COUNT_4_BIT : VK_SAMPLE_COUNT_1_BIT,
@@ -102,6 +116,7 @@ static rn_status create(rn_renderer *r, void **state) {
             .stencil_test = i == PIPE_PIXEL,
             .stencil = mark,
         };
+        reflection_bindings(&d, VK_SHADER_STAGE_FRAGMENT_BIT);
         if ((st = rn_pipeline_create(r, &d, &s->pipe[i])) != RN_OK) goto fail;
     }
     if (ms4) {
@@ -153,7 +168,7 @@ static void bind_inputs(const rn_record_ctx *rc, const lighting_state *s, const 
                         const rn_pipeline *p) {
     rn_renderer *r = rc->r;
     VkCommandBuffer cmd = rc->cmd;
-    rn_write w[10] = {rn_write_frame(rc->fc)};
+    rn_write w[16] = {rn_write_frame(rc->fc)};
     for (int i = 0; i < 4; i++)
         w[1 + i] = rn_write_sampled(1 + i, rn_graph_vk_image(r, d->in[i]), r->samp_nearest_clamp);
     w[5] = rn_write_sampled_array(5, rn_graph_vk_image(r, d->in[4]), r->samp_shadow);
@@ -168,6 +183,12 @@ static void bind_inputs(const rn_record_ctx *rc, const lighting_state *s, const 
             rn_write_buffer(8, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, rn_graph_vk_buffer(r, d->list));
         w[n++] = rn_write_storage_image(9, rn_graph_vk_image(r, d->out));
     }
+    const rn_gpu_scene *g = &r->scenes[rc->fc->params->scene];
+    w[n++] = rn_write_buffer(14, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+                             rn_graph_vk_buffer(r, d->billboards));
+    w[n++] = rn_write_sampled_array(15, &g->billboard_tex, r->samp_linear_clamp);
+    w[n++] = rn_write_sampled(16, &g->sdf, r->samp_linear_clamp);
+    w[n++] = rn_write_sampled(17, rn_graph_vk_image(r, d->refl_shadow), r->samp_nearest_clamp);
     vkCmdBindPipeline(cmd,
                       compute ? VK_PIPELINE_BIND_POINT_COMPUTE : VK_PIPELINE_BIND_POINT_GRAPHICS,
                       p->pipeline);
@@ -272,6 +293,10 @@ static void read_inputs(rn_graph *g, const lighting_data *d, uint32_t p, bool co
                       compute ? RN_ACCESS_SAMPLED_COMPUTE : RN_ACCESS_SAMPLED_FRAGMENT);
     rn_graph_read(g, p, d->tiles,
                   compute ? RN_ACCESS_STORAGE_READ : RN_ACCESS_STORAGE_READ_FRAGMENT);
+    rn_graph_read(g, p, d->billboards,
+                  compute ? RN_ACCESS_STORAGE_READ : RN_ACCESS_STORAGE_READ_FRAGMENT);
+    rn_graph_read(g, p, d->refl_shadow,
+                  compute ? RN_ACCESS_SAMPLED_COMPUTE : RN_ACCESS_SAMPLED_FRAGMENT);
 }
 
 static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
@@ -286,6 +311,8 @@ static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
                                RN_BB_SHADOW};
     for (int i = 0; i < 5; i++) d->in[i] = rn_bb_get(fc, ins[i]);
     d->tiles = rn_bb_get(fc, RN_BB_LIGHT_TILES);
+    d->billboards = rn_bb_get(fc, RN_BB_BILLBOARDS);
+    d->refl_shadow = rn_bb_get(fc, RN_BB_REFL_SHADOW);
     d->stencil = d->list = RN_GRAPH_NONE;
     d->stats = ms && s->stats;
     memset(s->counters.mem.mapped, 0, 16); /* the previous sub-frame's were read in finish */
@@ -354,7 +381,8 @@ const rn_pass_desc rn_pass_lighting = {
     .name = "lighting",
     .effects = NC_FX_BIT(NC_FX_MSAA) | NC_FX_BIT(NC_FX_IBL) | NC_FX_BIT(NC_FX_WET),
     .reads = RN_BB_BIT(GB_ALBEDO) | RN_BB_BIT(GB_SPEC) | RN_BB_BIT(GB_NORMAL) | RN_BB_BIT(DEPTH) |
-             RN_BB_BIT(SHADOW) | RN_BB_BIT(LIGHT_TILES),
+             RN_BB_BIT(SHADOW) | RN_BB_BIT(LIGHT_TILES) | RN_BB_BIT(BILLBOARDS) |
+             RN_BB_BIT(REFL_SHADOW),
     .writes = RN_BB_BIT(HDR),
     .frame_size = sizeof(lighting_frame),
     .create = create,

@@ -14,6 +14,7 @@
     X(gbuffer)         /* 3. G-buffer */                                                           \
     X(resolve_gbuffer) /* 3b. 1x albedo and normals of the 4x G-buffer */                          \
     X(light_cull)      /* 5a. tiled light culling (msaa: and the 1x depth) */                      \
+    X(billboards)      /* 5b. reflection billboards culled per tile, their shadows */              \
     X(lighting)        /* 4.+5. deferred lighting; msaa: pass 1, edge list, pass 2 */              \
     X(edges)           /* view=edges */                                                            \
     X(emissive)        /* 6. forward: emissive surfaces */                                         \
@@ -24,6 +25,8 @@
     X(exposure)        /* ev100=auto metering */                                                   \
     X(tonemap)         /* 12. filmic tonemap */                                                    \
     X(debug_view)      /* view= debug outputs */                                                   \
+    X(distance_field_view)     /* view=distance_field */                                           \
+    X(reflection_shadows_view) /* view=reflection_shadows */                                       \
     X(readback)        /* 13. readback */
 
 #ifdef RN_WITH_TEST_PASSES

@@ -135,6 +135,32 @@ void rn_sb_light(rn_sb *b, const rn_light *l) {
     s->lights[s->light_count++] = *l;
 }
 
+static void push_occluder(rn_sb *b, const rn_occluder *o) {
+    rn_scene *s = b->s;
+    if (b->oom) return;
+    if (!grow((void **)&s->occluders, &b->cap_occ, s->occluder_count + 1, sizeof(rn_occluder))) {
+        b->oom = true;
+        return;
+    }
+    s->occluders[s->occluder_count++] = *o;
+}
+
+void rn_sb_occluder_box(rn_sb *b, const float lo[3], const float hi[3]) {
+    rn_occluder o = {.kind = RN_OCCLUDER_BOX};
+    for (int k = 0; k < 3; k++) {
+        o.a[k] = fminf(lo[k], hi[k]);
+        o.b[k] = fmaxf(lo[k], hi[k]);
+    }
+    push_occluder(b, &o);
+}
+
+void rn_sb_occluder_capsule(rn_sb *b, const float a[3], const float c[3], float r) {
+    rn_occluder o = {.kind = RN_OCCLUDER_CAPSULE, .radius = r};
+    memcpy(o.a, a, sizeof o.a);
+    memcpy(o.b, c, sizeof o.b);
+    push_occluder(b, &o);
+}
+
 int32_t rn_sb_texture(rn_sb *b, const char *name, bool srgb, uint8_t **pixels) {
     rn_scene *s = b->s;
     *pixels = NULL;
@@ -343,6 +369,9 @@ void rn_scene_free(rn_scene *s) {
     free(s->clusters);
     free(s->materials);
     free(s->lights);
+    free(s->billboards);
+    free(s->billboard_pixels);
+    free(s->occluders);
     memset(s, 0, sizeof *s);
 }
 
@@ -372,8 +401,10 @@ rn_status rn_scene_build(nc_scene_id id, rn_scene *out) {
     out->id = id;
     out->tex_size = RN_SCENE_TEX_SIZE;
     rn_sb b = {.s = out};
+    rn_bb_work *bw = NULL;
     if (id == NC_SCENE_CALIBRATION) {
         rn_scene_calibration(&b);
+        if (!b.oom && !(bw = rn_scene_billboards_place(out))) b.oom = true;
     } else {
         /* texture pixels on a second thread while this one builds the geometry */
         rn_tex_ids t;
@@ -382,14 +413,19 @@ rn_status rn_scene_build(nc_scene_id id, rn_scene *out) {
             rn_scene_street(&b, &t);
             rn_scene_bust(&b, &t);
         }
+        /* the billboards read the quads as generated, before they are merged */
+        if (!b.oom && !(bw = rn_scene_billboards_place(out))) b.oom = true;
         /* while the worker still makes textures (it touches only their pixels) */
         if (!b.oom && rn_scene_optimize(out) != RN_OK) b.oom = true;
         if (!rn_scene_textures_end(&b, w)) goto fail;
     }
     if (b.oom || (id == NC_SCENE_CALIBRATION && rn_scene_optimize(out) != RN_OK)) goto fail;
+    if (!rn_scene_billboards_textures(out, bw)) goto fail;
+    rn_scene_billboards_free(bw);
     compute_bounds(out);
     return RN_OK;
 fail:
+    rn_scene_billboards_free(bw);
     rn_scene_free(out);
     return RN_ERR_NO_MEMORY;
 }

@@ -108,6 +108,36 @@ typedef struct rn_texture {
     uint8_t *rgba; /* tex_size^2 * 4 */
 } rn_texture;
 
+/* A reflection billboard (pass_billboards.c, reflections.glsl): a textured quad the reflected eye
+ * ray is tested against, standing in for an emissive surface or a glow. Placed like a static
+ * object (centre, two half-axes) and movable: the renderer keeps them in a buffer it refills
+ * each frame (rn_renderer_set_billboards). */
+enum {
+    RN_BILLBOARD_TWO_SIDED = 1u << 0, /* seen from both sides (a glow), else only along u x v */
+    RN_BILLBOARD_FACE_EYE = 1u << 1,  /* turned about its v axis toward the camera each frame */
+};
+typedef struct rn_billboard {
+    float center[3];
+    float half_u[3], half_v[3]; /* half-axes (m): u to the texture's right, v up it */
+    float radiance[3];          /* cd/m^2, multiplies the layer's colour */
+    float opacity;              /* multiplies the layer's alpha (0: purely additive) */
+    uint32_t layer;             /* in the scene's billboard texture array */
+    uint32_t flags;             /* RN_BILLBOARD_* */
+} rn_billboard;
+
+/* The billboard texture array: RN_BILLBOARD_TEX_SIZE^2 RGBA8 layers with their full mip chains,
+ * colour premultiplied by opacity (sRGB-encoded), alpha = opacity. Layer 0 is plain white. */
+#define RN_BILLBOARD_TEX_SIZE 64u
+#define RN_BILLBOARD_TEX_MIPS 7u
+
+/* A static occluder of the distance-field volume (reflection shadows): an exact SDF primitive. */
+typedef enum rn_occluder_kind { RN_OCCLUDER_BOX = 0, RN_OCCLUDER_CAPSULE } rn_occluder_kind;
+typedef struct rn_occluder {
+    rn_occluder_kind kind;
+    float a[3], b[3]; /* box: lo, hi; capsule: the segment's ends */
+    float radius;     /* capsule */
+} rn_occluder;
+
 typedef struct rn_scene {
     nc_scene_id id;
     rn_vertex *vertices;
@@ -132,7 +162,28 @@ typedef struct rn_scene {
     float sky_zenith[3], sky_horizon[3]; /* cd/m^2 */
     float ambient[3]; /* uniform fill (cd/m^2 per unit albedo) standing in for IBL */
     bool has_sky;
+    /* reflection billboards (rn_scene_billboards.c): one per emissive quad and lamp glow */
+    rn_billboard *billboards;
+    uint32_t billboard_count;
+    uint8_t *billboard_pixels; /* layers x (mip chain of RN_BILLBOARD_TEX_SIZE^2 RGBA8) */
+    uint32_t billboard_layers;
+    /* the static scene as exact SDF primitives (the distance-field volume's source) */
+    rn_occluder *occluders;
+    uint32_t occluder_count;
 } rn_scene;
+
+/* Bytes of one billboard layer with its mips (RN_BILLBOARD_TEX_MIPS levels). */
+uint64_t rn_billboard_layer_bytes(void);
+/* Byte offset of mip m within a layer. */
+uint64_t rn_billboard_mip_offset(uint32_t m);
+
+/* Signed distance (m) from p to the nearest occluder of s (negative inside); large (1e9) when it
+ * has none. Exact for boxes and capsules. */
+float rn_occluders_distance(const rn_scene *s, const float p[3]);
+/* The distance-field volume of s's occluders: nx*ny*nz samples (x fastest) at the centres of the
+ * cells of [lo, hi], each the exact distance clamped to +-clamp_m. out has nx*ny*nz floats. */
+void rn_occluders_volume(const rn_scene *s, const float lo[3], const float hi[3], uint32_t nx,
+                         uint32_t ny, uint32_t nz, float clamp_m, float *out);
 
 /* Finest detail a view resolves: a level's triangles may be at most this many pixels across. */
 #define RN_LOD_MAX_PX 1.25f

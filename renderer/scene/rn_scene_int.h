@@ -19,7 +19,7 @@
  * The caller checks `oom` once and frees the half-built scene with rn_scene_free. */
 typedef struct rn_sb {
     rn_scene *s;
-    uint32_t cap_v, cap_i, cap_mesh, cap_mat, cap_light, cap_tex;
+    uint32_t cap_v, cap_i, cap_mesh, cap_mat, cap_light, cap_tex, cap_occ;
     bool oom;
     uint32_t cur_first_index; /* open mesh: first index, vertex offset */
     uint32_t cur_vertex_offset;
@@ -41,9 +41,23 @@ uint32_t rn_sb_vertex(rn_sb *b, const rn_vertex *v);
 void rn_sb_tri(rn_sb *b, uint32_t a, uint32_t c, uint32_t d);
 uint32_t rn_sb_material(rn_sb *b, const rn_material *m);
 void rn_sb_light(rn_sb *b, const rn_light *l);
+/* Static occluders of the distance-field volume (rn_occluder): an axis-aligned box [lo, hi], a
+ * capsule around the segment a-c. */
+void rn_sb_occluder_box(rn_sb *b, const float lo[3], const float hi[3]);
+void rn_sb_occluder_capsule(rn_sb *b, const float a[3], const float c[3], float r);
 /* Allocates a tex_size^2 RGBA texture; returns its layer index within its array (sRGB or
  * linear) or -1 on OOM; *pixels receives the buffer to fill. */
 int32_t rn_sb_texture(rn_sb *b, const char *name, bool srgb, uint8_t **pixels);
+
+/* ---- reflection billboards (rn_scene_billboards.c) ----
+ * _place, before rn_scene_optimize merges the triangles: a billboard per emissive quad and round
+ * glow sprite of the scene's meshes into s->billboards, each layer's source kept in the work;
+ * _textures, once the texture pixels exist: the layers into s->billboard_pixels. Both false /
+ * NULL on allocation failure (the scene keeps what it has; rn_scene_free frees it). */
+typedef struct rn_bb_work rn_bb_work;
+rn_bb_work *rn_scene_billboards_place(rn_scene *s);
+bool rn_scene_billboards_textures(rn_scene *s, const rn_bb_work *w);
+void rn_scene_billboards_free(rn_bb_work *w);
 
 /* ---- geometry helpers (rn_scene_geom.c) ---- */
 /* Planar quad: corner o, edges eu (along +u) and ev (along +v); uv = (|eu|,|ev|) metres times

@@ -270,6 +270,14 @@ static void building(rn_sb *b, const street_mats *M, const facade *f, float a0, 
     }
     snprintf(name, sizeof name, "facade_%c%d", f->side > 0 ? 'n' : 's', index);
     rn_sb_mesh_end(b, name, wall_mat, true);
+    {
+        /* the building as one solid box for the reflection shadows' distance field: its window
+         * recesses (0.2 m) are well under a voxel */
+        float p0[3], p1[3];
+        fpt(f, a0, 0.0f, 0.0f, p0);
+        fpt(f, a1, Htop, -8.0f, p1);
+        rn_sb_occluder_box(b, p0, p1);
+    }
 
     /* ledges at each floor line, sills under windows, a cornice at the top */
     rn_sb_mesh_begin(b);
@@ -282,6 +290,7 @@ static void building(rn_sb *b, const street_mats *M, const facade *f, float a0, 
             hi[k] = fmaxf(p0[k], p1[k]);
         }
         rn_geom_box(b, lo, hi, 1.0f, 0);
+        rn_sb_occluder_box(b, lo, hi); /* the ledge; the sills are too small to matter */
         for (int c = 0; c < cols; c++) {
             float ca = a0 + pitch * ((float)c + 0.5f), sy = fy + 0.85f;
             fpt(f, ca - 0.7f, sy - 0.08f, 0.08f, p0);
@@ -302,6 +311,7 @@ static void building(rn_sb *b, const street_mats *M, const facade *f, float a0, 
             hi[k] = fmaxf(p0[k], p1[k]);
         }
         rn_geom_box(b, lo, hi, 1.0f, 0);
+        rn_sb_occluder_box(b, lo, hi);
     }
     snprintf(name, sizeof name, "trim_%c%d", f->side > 0 ? 'n' : 's', index);
     rn_sb_mesh_end(b, name, M->trim, true);
@@ -405,6 +415,8 @@ static void neon_sign(rn_sb *b, const street_mats *M) {
     rn_geom_box(b, (float[3]){x1 - 0.36f, y1 + 0.08f, -7.0f},
                 (float[3]){x1 - 0.3f, y1 + 0.4f, z - 0.01f}, 1.0f, 0x10);
     rn_sb_mesh_end(b, "neon_board", M->neon_board, true);
+    rn_sb_occluder_box(b, (float[3]){x0 - 0.08f, y0 - 0.08f, -7.0f},
+                       (float[3]){x1 + 0.08f, y1 + 0.08f, z - 0.02f});
     rn_light l = {.type = RN_LIGHT_POINT,
                   .pos = {-4.2f, 3.05f, -6.3f},
                   .dir = {0, 0, 1},
@@ -464,6 +476,11 @@ static void lamps(rn_sb *b, const street_mats *M) {
         float lo[3] = {L[i].x - 0.22f, pole_h - 0.2f, fminf(za - 0.15f, za + 0.15f)};
         float hi[3] = {L[i].x + 0.22f, pole_h + 0.02f, fmaxf(za - 0.15f, za + 0.15f)};
         rn_geom_box(b, lo, hi, 1.0f, 0x4);
+        rn_sb_occluder_capsule(b, (float[3]){L[i].x, 0.15f, zp}, (float[3]){L[i].x, pole_h, zp},
+                               0.08f);
+        rn_sb_occluder_capsule(b, (float[3]){L[i].x, pole_h - 0.05f, zp},
+                               (float[3]){L[i].x, pole_h - 0.05f, za}, 0.035f);
+        rn_sb_occluder_box(b, lo, hi);
     }
     rn_sb_mesh_end(b, "lamp_posts", M->lamp_metal, true);
     for (int pass = 0; pass < 2; pass++) {

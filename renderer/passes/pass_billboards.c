@@ -1,0 +1,529 @@
+/* pass_billboards.c — frame step 5 (before the lighting): the talk's billboard reflections and
+ * their static shadows. Every emissive quad of the scene and every lamp glow is a textured quad
+ * (rn_scene_billboards.c) the lighting tests the reflected eye ray against (reflections.glsl).
+ *   - once per scene: the billboards' texture array (RGBA8 sRGB, 64x64 with mips, premultiplied
+ *     colour and opacity), the static scene's distance-field volume (128x32x64 R16F of exact
+ *     box/capsule distances over the occluders' bounds) and a host-visible billboard buffer;
+ *   - every frame: the billboards into that buffer (the glows turned toward the camera: they
+ *     move), then "billboard cull": per light tile, the billboards a reflected ray of the tile may
+ *     hit (billboard_cull*.comp), into the graph buffer the lighting reads (binding 14);
+ *   - with reflection_shadows: "reflection shadows" at half resolution (refl_shadow*.comp), the
+ *     visibility of each pixel's nearest hits sphere-traced through the volume; the lighting
+ *     upsamples it bilaterally (binding 17).
+ * With the effects off the lighting still binds a buffer and a mask (the CPU's buffer and a 1x1
+ * stand-in; its shaders skip them). Also the debug views distance_field (a horizontal slice of
+ * the volume at the camera's height, seen from above) and reflection_shadows (the upsampled
+ * mask), billboard_view.frag. */
+#include <stdio.h>
+#include <string.h>
+#include <time.h>
+
+#include "rn_pass_util.h"
+#include "nc_shaders_all.h"
+
+/* the distance-field volume: about 0.66 x 0.8 x 0.5 m voxels over the street */
+#define SDF_NX 128u
+#define SDF_NY 32u
+#define SDF_NZ 64u
+#define SDF_CLAMP_M 32.0f /* R16F keeps ~1.5 cm steps there */
+#define SDF_PAD_M 2.0f
+
+/* The head of the billboard buffer (billboards.glsl BillboardBuf), then the records. */
+typedef struct bb_head {
+    uint32_t count, tiles_x, tiles_y, pad;
+    float sdf_lo[4], sdf_scale[4];
+} bb_head;
+#define BB_RECORDS_BYTES ((VkDeviceSize)sizeof(bb_head) + NC_GPU_MAX_BILLBOARDS * sizeof(rn_gpu_billboard))
+
+typedef struct bb_state {
+    rn_pipeline cull[2], shadow[2]; /* 1x, 4x */
+    rn_image dummy_mask;            /* 1x1: the lighting's binding 17 with the shadows off */
+} bb_state;
+
+typedef struct bb_data {
+    rn_res depth, normal, spec, buf, mask;
+    const rn_buffer *src;
+    bool ms;
+} bb_data;
+
+static void destroy(rn_renderer *r, void *state) {
+    bb_state *s = state;
+    if (!s) return;
+    for (int i = 0; i < 2; i++) {
+        rn_pipeline_destroy(&r->ctx, &s->cull[i]);
+        rn_pipeline_destroy(&r->ctx, &s->shadow[i]);
+    }
+    rn_image_destroy(&r->ctx, &s->dummy_mask);
+    free(s);
+}
+
+/* An image's every level and layer from UNDEFINED to SHADER_READ_ONLY, after an optional copy of
+ * `regions` from staging (or a clear to zero when staging is NULL). */
+static rn_status fill_image(rn_ctx *ctx, rn_image *img, const rn_buffer *staging,
+                            const VkBufferImageCopy *regions, uint32_t nregions) {
+    VkCommandBuffer cmd;
+    RN_TRY(rn_cmd_begin_once(ctx, &cmd));
+    rn_cmd_image_barrier(cmd, img, VK_PIPELINE_STAGE_2_NONE, 0, VK_IMAGE_LAYOUT_UNDEFINED,
+                         VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                         VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
+    if (staging) {
+        vkCmdCopyBufferToImage(cmd, staging->buffer, img->image,
+                               VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, nregions, regions);
+    } else {
+        VkClearColorValue zero = {.uint32 = {0, 0, 0, 0}};
+        VkImageSubresourceRange all = {VK_IMAGE_ASPECT_COLOR_BIT, 0, VK_REMAINING_MIP_LEVELS, 0,
+                                       VK_REMAINING_ARRAY_LAYERS};
+        vkCmdClearColorImage(cmd, img->image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, &zero, 1, &all);
+    }
+    rn_cmd_image_barrier(cmd, img, VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT,
+                         VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                         VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT |
+                             VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
+                         VK_ACCESS_2_SHADER_SAMPLED_READ_BIT,
+                         VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
+    return rn_cmd_end_once(ctx, cmd);
+}
+
+static rn_status create(rn_renderer *r, void **state) {
+    bb_state *s = rn_calloc(1, sizeof *s);
+    if (!s) return RN_ERR_NO_MEMORY;
+    s->dummy_mask.mem.block = UINT32_MAX;
+    rn_status st = RN_OK;
+    const VkShaderStageFlags cs = VK_SHADER_STAGE_COMPUTE_BIT;
+    bool ms4 = (r->ctx.color_samples & VK_SAMPLE_COUNT_4_BIT) != 0;
+    for (int i = 0; i < 2; i++) {
+        if (i == 1 && !ms4) break;
+        rn_pipeline_desc c = {
+            .name = i ? "billboard cull 4x" : "billboard cull",
+            .cs = i ? RN_SPV(spv_billboard_cull_ms_comp) : RN_SPV(spv_billboard_cull_comp),
+            .bindings = {RN_B_UBO, RN_B_TEX(cs), RN_B_TEX(cs), RN_B_SSBO(cs), RN_B_SSBO(cs)},
+            .binding_count = 5,
+        };
+        if ((st = rn_pipeline_create(r, &c, &s->cull[i])) != RN_OK) goto fail;
+        rn_pipeline_desc h = {
+            .name = i ? "reflection shadows 4x" : "reflection shadows",
+            .cs = i ? RN_SPV(spv_refl_shadow_ms_comp) : RN_SPV(spv_refl_shadow_comp),
+            .bindings = {RN_B_UBO, RN_B_TEX(cs), RN_B_TEX(cs), RN_B_SSBO(cs), RN_B_TEX(cs),
+                         RN_B_STORAGE_IMG(cs), RN_B_TEX(cs)},
+            .binding_count = 7,
+        };
+        if ((st = rn_pipeline_create(r, &h, &s->shadow[i])) != RN_OK) goto fail;
+    }
+    rn_image_desc md = {.format = VK_FORMAT_R32G32B32A32_UINT, .width = 1, .height = 1};
+    if ((st = rn_image_create(&r->ctx, &md,
+                              VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
+                              "reflection shadows (off)", &s->dummy_mask)) != RN_OK)
+        goto fail;
+    if ((st = fill_image(&r->ctx, &s->dummy_mask, NULL, NULL, 0)) != RN_OK) goto fail;
+    *state = s;
+    return RN_OK;
+fail:
+    destroy(r, s);
+    return st;
+}
+
+/* IEEE half of a finite float (round to nearest; the volume's values are within +-SDF_CLAMP_M). */
+static uint16_t half_of(float f) {
+    uint32_t x;
+    memcpy(&x, &f, 4);
+    uint32_t sign = (x >> 16) & 0x8000u;
+    int32_t e = (int32_t)((x >> 23) & 0xff) - 127 + 15;
+    uint32_t m = x & 0x7fffffu;
+    if (e <= 0) { /* subnormal or zero */
+        if (e < -10) return (uint16_t)sign;
+        m |= 0x800000u;
+        uint32_t sh = (uint32_t)(14 - e);
+        return (uint16_t)(sign | ((m + (1u << (sh - 1))) >> sh));
+    }
+    if (e >= 31) return (uint16_t)(sign | 0x7bffu);
+    uint32_t h = sign | ((uint32_t)e << 10) | (m >> 13);
+    if (m & 0x1000u) h++; /* round (carries into the exponent correctly) */
+    return (uint16_t)h;
+}
+
+/* The occluders' bounds padded by SDF_PAD_M (a small box at the origin when there are none). */
+static void sdf_bounds(const rn_scene *s, float lo[3], float hi[3]) {
+    for (int k = 0; k < 3; k++) {
+        lo[k] = s->occluder_count ? 1e30f : -1.0f;
+        hi[k] = s->occluder_count ? -1e30f : 1.0f;
+    }
+    for (uint32_t i = 0; i < s->occluder_count; i++) {
+        const rn_occluder *o = &s->occluders[i];
+        float r = o->kind == RN_OCCLUDER_CAPSULE ? o->radius : 0.0f;
+        for (int k = 0; k < 3; k++) {
+            lo[k] = fminf(lo[k], fminf(o->a[k], o->b[k]) - r);
+            hi[k] = fmaxf(hi[k], fmaxf(o->a[k], o->b[k]) + r);
+        }
+    }
+    for (int k = 0; k < 3; k++) {
+        lo[k] -= SDF_PAD_M;
+        hi[k] += SDF_PAD_M;
+    }
+}
+
+static rn_status staging_create(rn_ctx *ctx, VkDeviceSize size, rn_buffer *out) {
+    return rn_buffer_create(ctx, size, VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
+                            VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT |
+                                VK_MEMORY_PROPERTY_HOST_COHERENT_BIT,
+                            "billboard staging", out);
+}
+
+static rn_status make_texture(rn_renderer *r, rn_gpu_scene *g) {
+    rn_ctx *ctx = &r->ctx;
+    const rn_scene *s = &g->cpu;
+    uint32_t layers = s->billboard_layers;
+    if (!layers || !s->billboard_pixels) return RN_ERR_INTERNAL;
+    rn_image_desc d = {.format = VK_FORMAT_R8G8B8A8_SRGB,
+                       .width = RN_BILLBOARD_TEX_SIZE,
+                       .height = RN_BILLBOARD_TEX_SIZE,
+                       .layers = layers,
+                       .mips = RN_BILLBOARD_TEX_MIPS};
+    RN_TRY(rn_image_create(ctx, &d, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
+                           "billboard textures", &g->billboard_tex));
+    uint64_t lb = rn_billboard_layer_bytes();
+    rn_buffer staging;
+    RN_TRY(staging_create(ctx, lb * layers, &staging));
+    memcpy(staging.mem.mapped, s->billboard_pixels, (size_t)(lb * layers));
+    VkBufferImageCopy *c = rn_calloc((size_t)layers * RN_BILLBOARD_TEX_MIPS, sizeof *c);
+    rn_status st = RN_ERR_NO_MEMORY;
+    if (c) {
+        for (uint32_t l = 0; l < layers; l++)
+            for (uint32_t m = 0; m < RN_BILLBOARD_TEX_MIPS; m++) {
+                uint32_t n = RN_BILLBOARD_TEX_SIZE >> m;
+                c[l * RN_BILLBOARD_TEX_MIPS + m] = (VkBufferImageCopy){
+                    .bufferOffset = lb * l + rn_billboard_mip_offset(m),
+                    .imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, m, l, 1},
+                    .imageExtent = {n, n, 1},
+                };
+            }
+        st = fill_image(ctx, &g->billboard_tex, &staging, c, layers * RN_BILLBOARD_TEX_MIPS);
+        free(c);
+    }
+    rn_buffer_destroy(ctx, &staging);
+    return st;
+}
+
+static rn_status make_volume(rn_renderer *r, rn_gpu_scene *g, float lo[3], float hi[3]) {
+    rn_ctx *ctx = &r->ctx;
+    const rn_scene *s = &g->cpu;
+    sdf_bounds(s, lo, hi);
+    const size_t n = (size_t)SDF_NX * SDF_NY * SDF_NZ;
+    float *v = rn_malloc(n * sizeof *v);
+    if (!v) return RN_ERR_NO_MEMORY;
+    struct timespec t0, t1;
+    clock_gettime(CLOCK_MONOTONIC, &t0);
+    rn_occluders_volume(s, lo, hi, SDF_NX, SDF_NY, SDF_NZ, SDF_CLAMP_M, v);
+    clock_gettime(CLOCK_MONOTONIC, &t1);
+    rn_logf(&ctx->log, RN_LOG_INFO,
+            "scene %s: distance field %ux%ux%u over %.1f x %.1f x %.1f m from %u occluders in "
+            "%.1f ms",
+            nc_scene_names[s->id], SDF_NX, SDF_NY, SDF_NZ, hi[0] - lo[0], hi[1] - lo[1],
+            hi[2] - lo[2], s->occluder_count,
+            (double)(t1.tv_sec - t0.tv_sec) * 1e3 + (double)(t1.tv_nsec - t0.tv_nsec) * 1e-6);
+    rn_image_desc d = {.format = VK_FORMAT_R16_SFLOAT, .width = SDF_NX, .height = SDF_NY};
+    rn_status st = rn_image_create_3d(ctx, &d, SDF_NZ,
+                                   VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
+                                   "distance field", &g->sdf);
+    rn_buffer staging = {.mem.block = UINT32_MAX};
+    if (st == RN_OK) st = staging_create(ctx, n * 2, &staging);
+    if (st == RN_OK) {
+        uint16_t *h = staging.mem.mapped;
+        for (size_t i = 0; i < n; i++) h[i] = half_of(v[i]);
+        VkBufferImageCopy c = {.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1},
+                               .imageExtent = {SDF_NX, SDF_NY, SDF_NZ}};
+        st = fill_image(ctx, &g->sdf, &staging, &c, 1);
+    }
+    rn_buffer_destroy(ctx, &staging);
+    free(v);
+    return st;
+}
+
+/* The scene's billboard resources, on its first frame. */
+static rn_status ensure_scene(rn_renderer *r, rn_gpu_scene *g) {
+    if (g->billboards_ready) return RN_OK;
+    rn_ctx *ctx = &r->ctx;
+    float lo[3], hi[3];
+    rn_status st = make_texture(r, g);
+    if (st == RN_OK) st = make_volume(r, g, lo, hi);
+    if (st == RN_OK)
+        st = rn_buffer_create(ctx, BB_RECORDS_BYTES, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
+                              VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT |
+                                  VK_MEMORY_PROPERTY_HOST_COHERENT_BIT,
+                              "billboards (CPU)", &g->billboard_buf);
+    if (st != RN_OK) {
+        rn_image_destroy(ctx, &g->billboard_tex);
+        rn_image_destroy(ctx, &g->sdf);
+        rn_buffer_destroy(ctx, &g->billboard_buf);
+        return st;
+    }
+    bb_head *h = g->billboard_buf.mem.mapped;
+    memset(h, 0, sizeof *h);
+    float vox = 0.0f;
+    for (int k = 0; k < 3; k++) {
+        const uint32_t dim[3] = {SDF_NX, SDF_NY, SDF_NZ};
+        h->sdf_lo[k] = lo[k];
+        h->sdf_scale[k] = 1.0f / (hi[k] - lo[k]);
+        vox = fmaxf(vox, (hi[k] - lo[k]) / (float)dim[k]);
+    }
+    h->sdf_lo[3] = vox;
+    g->billboards_ready = true;
+    return RN_OK;
+}
+
+static float len3(const float v[3]) { return sqrtf(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
+
+/* This frame's billboards into the CPU's buffer (the previous frame's fence has passed): the
+ * glows turned about their v axis to face the camera. */
+static void upload_billboards(const rn_frame_ctx *fc, rn_gpu_scene *g) {
+    const rn_scene *s = &g->cpu;
+    bb_head *h = g->billboard_buf.mem.mapped;
+    rn_gpu_billboard *out = (rn_gpu_billboard *)(h + 1);
+    uint32_t n = s->billboard_count < NC_GPU_MAX_BILLBOARDS ? s->billboard_count
+                                                            : NC_GPU_MAX_BILLBOARDS;
+    const float eye[3] = {fc->cam.pos.x, fc->cam.pos.y, fc->cam.pos.z};
+    for (uint32_t i = 0; i < n; i++) {
+        const rn_billboard *b = &s->billboards[i];
+        float u[3], v[3], nrm[3];
+        memcpy(u, b->half_u, sizeof u);
+        memcpy(v, b->half_v, sizeof v);
+        if (b->flags & RN_BILLBOARD_FACE_EYE) {
+            float lv = len3(v), lu = len3(u);
+            float vd[3] = {v[0] / lv, v[1] / lv, v[2] / lv};
+            float to[3] = {eye[0] - b->center[0], eye[1] - b->center[1], eye[2] - b->center[2]};
+            float along = to[0] * vd[0] + to[1] * vd[1] + to[2] * vd[2];
+            for (int k = 0; k < 3; k++) to[k] -= along * vd[k];
+            float lt = len3(to);
+            if (lt > 1e-4f) {
+                /* u = v x n, so that u x v = n points at the eye */
+                float ud[3] = {vd[1] * to[2] - vd[2] * to[1], vd[2] * to[0] - vd[0] * to[2],
+                               vd[0] * to[1] - vd[1] * to[0]};
+                for (int k = 0; k < 3; k++) u[k] = ud[k] / lt * lu;
+            }
+        }
+        nrm[0] = u[1] * v[2] - u[2] * v[1];
+        nrm[1] = u[2] * v[0] - u[0] * v[2];
+        nrm[2] = u[0] * v[1] - u[1] * v[0];
+        float ln = len3(nrm), lu2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2],
+              lv2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+        rn_gpu_billboard *o = &out[i];
+        for (int k = 0; k < 3; k++) {
+            o->center[k] = b->center[k];
+            o->axis_u[k] = lu2 > 0 ? u[k] / lu2 : 0.0f;
+            o->axis_v[k] = lv2 > 0 ? v[k] / lv2 : 0.0f;
+            o->normal[k] = ln > 0 ? nrm[k] / ln : 0.0f;
+            o->radiance[k] = b->radiance[k];
+        }
+        o->center[3] = (float)b->layer;
+        o->axis_u[3] = sqrtf(lu2);
+        o->axis_v[3] = sqrtf(lv2);
+        o->normal[3] = (b->flags & RN_BILLBOARD_TWO_SIDED) ? (float)NC_GPU_BB_TWO_SIDED : 0.0f;
+        o->radiance[3] = b->opacity;
+    }
+    h->count = n;
+}
+
+static rn_status prepare(void *state, void *frame, rn_frame_ctx *fc) {
+    (void)state;
+    (void)frame;
+    rn_gpu_scene *g = &fc->r->scenes[fc->params->scene];
+    RN_TRY(ensure_scene(fc->r, g));
+    upload_billboards(fc, g);
+    return RN_OK;
+}
+
+static void record_cull(const rn_record_ctx *rc, void *state, void *data) {
+    bb_state *s = state;
+    const bb_data *d = data;
+    rn_renderer *r = rc->r;
+    const rn_pipeline *p = &s->cull[d->ms];
+    rn_write w[5] = {
+        rn_write_frame(rc->fc),
+        rn_write_sampled(1, rn_graph_vk_image(r, d->depth), r->samp_nearest_clamp),
+        rn_write_sampled(2, rn_graph_vk_image(r, d->normal), r->samp_nearest_clamp),
+        rn_write_buffer(3, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, rn_graph_vk_buffer(r, d->buf)),
+        rn_write_buffer(4, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, d->src),
+    };
+    vkCmdBindPipeline(rc->cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p->pipeline);
+    rn_push_descriptors(rc->cmd, p, w, 5);
+    const uint32_t t = NC_GPU_LIGHT_TILE, gsz = NC_GPU_LIGHT_CULL_GROUP;
+    uint32_t tx = (rc->fc->width + t - 1) / t, ty = (rc->fc->height + t - 1) / t;
+    vkCmdDispatch(rc->cmd, (tx + gsz - 1) / gsz, (ty + gsz - 1) / gsz, 1);
+}
+
+static void record_shadow(const rn_record_ctx *rc, void *state, void *data) {
+    bb_state *s = state;
+    const bb_data *d = data;
+    rn_renderer *r = rc->r;
+    const rn_pipeline *p = &s->shadow[d->ms];
+    const rn_gpu_scene *g = &r->scenes[rc->fc->params->scene];
+    rn_image *mask = rn_graph_vk_image(r, d->mask);
+    rn_write w[7] = {
+        rn_write_frame(rc->fc),
+        rn_write_sampled(1, rn_graph_vk_image(r, d->depth), r->samp_nearest_clamp),
+        rn_write_sampled(2, rn_graph_vk_image(r, d->normal), r->samp_nearest_clamp),
+        rn_write_buffer(3, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, rn_graph_vk_buffer(r, d->buf)),
+        rn_write_sampled(4, &g->sdf, r->samp_linear_clamp),
+        rn_write_storage_image(5, mask),
+        rn_write_sampled(6, rn_graph_vk_image(r, d->spec), r->samp_nearest_clamp),
+    };
+    vkCmdBindPipeline(rc->cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p->pipeline);
+    rn_push_descriptors(rc->cmd, p, w, 7);
+    const uint32_t gsz = NC_GPU_REFL_SHADOW_GROUP;
+    vkCmdDispatch(rc->cmd, (mask->desc.width + gsz - 1) / gsz, (mask->desc.height + gsz - 1) / gsz,
+                  1);
+}
+
+/* Bytes of the billboard buffer for a frame: head, records, the tiles' lists. */
+static uint64_t buffer_bytes(const rn_frame_ctx *fc) {
+    const uint32_t t = NC_GPU_LIGHT_TILE;
+    uint64_t tiles = (uint64_t)((fc->width + t - 1) / t) * ((fc->height + t - 1) / t);
+    return BB_RECORDS_BYTES + tiles * NC_GPU_BB_TILE_UINTS * 4;
+}
+
+static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
+    (void)frame;
+    bb_state *s = state;
+    rn_graph *g = fc->graph;
+    rn_gpu_scene *gs = &fc->r->scenes[fc->params->scene];
+    bool on = fc->effects & NC_FX_BIT(NC_FX_BILLBOARD_REFLECTIONS);
+    bool shadows = on && (fc->effects & NC_FX_BIT(NC_FX_REFLECTION_SHADOWS));
+    rn_image_desc mdd = {.format = VK_FORMAT_R32G32B32A32_UINT, .width = 1, .height = 1};
+    if (!on) {
+        /* what the lighting binds with the effect off (it does not read them then) */
+        rn_bb_set(fc, RN_BB_BILLBOARDS,
+                  rn_graph_import_buffer(g, "billboards (CPU)", gs->billboard_buf.size,
+                                         &gs->billboard_buf));
+    }
+    if (!shadows) {
+        rn_bb_set(fc, RN_BB_REFL_SHADOW,
+                  rn_graph_import_image(g, "reflection shadows (off)", &mdd, &s->dummy_mask,
+                                        VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
+                                        VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL));
+    }
+    if (!on) return RN_OK;
+    bb_data *d = rn_graph_alloc(g, sizeof *d);
+    if (!d) return RN_ERR_INTERNAL;
+    d->ms = fc->samples != VK_SAMPLE_COUNT_1_BIT;
+    d->src = &gs->billboard_buf;
+    d->depth = rn_bb_get(fc, RN_BB_DEPTH);
+    d->normal = rn_bb_get(fc, RN_BB_GB_NORMAL);
+    d->spec = rn_bb_get(fc, RN_BB_GB_SPEC);
+    uint32_t p = rn_graph_add_pass(g, "billboard cull", record_cull, s);
+    rn_graph_pass_attach(g, p, d);
+    rn_graph_read(g, p, d->depth, RN_ACCESS_SAMPLED_COMPUTE);
+    rn_graph_read(g, p, d->normal, RN_ACCESS_SAMPLED_COMPUTE);
+    d->buf = rn_graph_write(g, p, rn_graph_create_buffer(g, "billboard tiles", buffer_bytes(fc)),
+                            RN_ACCESS_STORAGE_WRITE);
+    rn_bb_set(fc, RN_BB_BILLBOARDS, d->buf);
+    if (!shadows) return RN_OK;
+    uint32_t q = rn_graph_add_pass(g, "reflection shadows", record_shadow, s);
+    rn_graph_pass_attach(g, q, d);
+    rn_graph_read(g, q, d->depth, RN_ACCESS_SAMPLED_COMPUTE);
+    rn_graph_read(g, q, d->normal, RN_ACCESS_SAMPLED_COMPUTE);
+    rn_graph_read(g, q, d->spec, RN_ACCESS_SAMPLED_COMPUTE);
+    rn_graph_read(g, q, d->buf, RN_ACCESS_STORAGE_READ);
+    rn_image_desc md = {.format = VK_FORMAT_R32G32B32A32_UINT, .rel = RN_SIZE_HALF};
+    d->mask = rn_graph_write(g, q, rn_graph_create_image(g, "reflection shadows", &md),
+                             RN_ACCESS_STORAGE_WRITE);
+    rn_bb_set(fc, RN_BB_REFL_SHADOW, d->mask);
+    return RN_OK;
+}
+
+const rn_pass_desc rn_pass_billboards = {
+    .name = "billboards",
+    .effects = NC_FX_BIT(NC_FX_BILLBOARD_REFLECTIONS) | NC_FX_BIT(NC_FX_REFLECTION_SHADOWS),
+    .reads = RN_BB_BIT(DEPTH) | RN_BB_BIT(GB_NORMAL) | RN_BB_BIT(GB_SPEC),
+    .writes = RN_BB_BIT(BILLBOARDS) | RN_BB_BIT(REFL_SHADOW),
+    .create = create,
+    .prepare = prepare,
+    .declare = declare,
+    .destroy = destroy,
+};
+
+/* ---- debug views: view=distance_field, view=reflection_shadows ---- */
+
+typedef struct bbv_data {
+    rn_res depth, normal, buf, mask, out;
+} bbv_data;
+
+static rn_status view_create(rn_renderer *r, void **state) {
+    const VkShaderStageFlags fs = VK_SHADER_STAGE_FRAGMENT_BIT;
+    rn_pipeline_desc d = {
+        .name = "billboard debug view",
+        .vs = RN_SPV(spv_fullscreen_vert),
+        .fs = RN_SPV(spv_billboard_view_frag),
+        .bindings = {RN_B_UBO, RN_B_TEX(fs), RN_B_TEX(fs), RN_B_SSBO(fs), RN_B_TEX(fs),
+                     RN_B_TEX(fs)},
+        .binding_count = 6,
+        .color_formats = {RN_LDR_FORMAT},
+        .color_count = 1,
+    };
+    return rn_pass_state_with_pipeline(r, sizeof(rn_pipeline), &d, state);
+}
+
+static void view_record(const rn_record_ctx *rc, void *state, void *data) {
+    const bbv_data *d = data;
+    rn_renderer *r = rc->r;
+    const rn_gpu_scene *g = &r->scenes[rc->fc->params->scene];
+    rn_res c = d->out;
+    rn_write w[6] = {
+        rn_write_frame(rc->fc),
+        rn_write_sampled(1, rn_graph_vk_image(r, d->depth), r->samp_nearest_clamp),
+        rn_write_sampled(2, rn_graph_vk_image(r, d->normal), r->samp_nearest_clamp),
+        rn_write_buffer(3, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, rn_graph_vk_buffer(r, d->buf)),
+        rn_write_sampled(4, &g->sdf, r->samp_linear_clamp),
+        rn_write_sampled(5, rn_graph_vk_image(r, d->mask), r->samp_nearest_clamp),
+    };
+    rn_draw_fullscreen(rc, state, &c, 1, RN_GRAPH_NONE, w, 6, rc->fc->width, rc->fc->height);
+}
+
+static rn_status view_declare(void *state, void *frame, rn_frame_ctx *fc) {
+    (void)frame;
+    /* each of the two descriptors draws its own view */
+    if (!fc->last_sub_frame || !(fc->declaring->views & RN_VIEW_BIT(fc->params->view)))
+        return RN_OK;
+    rn_graph *g = fc->graph;
+    uint32_t p = rn_graph_add_pass(g, "billboard debug view", view_record, state);
+    bbv_data *d = rn_graph_pass_data(g, p, sizeof *d);
+    if (!d) return RN_ERR_INTERNAL;
+    d->depth = rn_bb_get(fc, RN_BB_DEPTH_RESOLVED);
+    d->normal = rn_bb_get(fc, RN_BB_NORMAL_RESOLVED);
+    d->buf = rn_bb_get(fc, RN_BB_BILLBOARDS);
+    d->mask = rn_bb_get(fc, RN_BB_REFL_SHADOW);
+    rn_graph_read(g, p, d->depth, RN_ACCESS_SAMPLED_FRAGMENT);
+    rn_graph_read(g, p, d->normal, RN_ACCESS_SAMPLED_FRAGMENT);
+    rn_graph_read(g, p, d->buf, RN_ACCESS_STORAGE_READ_FRAGMENT);
+    rn_graph_read(g, p, d->mask, RN_ACCESS_SAMPLED_FRAGMENT);
+    rn_image_desc id = {.format = RN_LDR_FORMAT, .rel = RN_SIZE_FULL};
+    d->out = rn_graph_write(g, p, rn_graph_create_image(g, "ldr", &id), RN_ACCESS_COLOR_WRITE);
+    rn_bb_set(fc, RN_BB_LDR, d->out);
+    return RN_OK;
+}
+
+static void view_destroy(rn_renderer *r, void *state) { rn_pass_state_destroy(r, state); }
+
+#define VIEW_READS                                                                                 \
+    (RN_BB_BIT(DEPTH_RESOLVED) | RN_BB_BIT(NORMAL_RESOLVED) | RN_BB_BIT(BILLBOARDS) |             \
+     RN_BB_BIT(REFL_SHADOW))
+
+/* Two descriptors of the one view pass: the mask needs its effects, the volume none. */
+const rn_pass_desc rn_pass_distance_field_view = {
+    .name = "distance field view",
+    .views = RN_VIEW_BIT(NC_VIEW_DISTANCE_FIELD),
+    .reads = VIEW_READS,
+    .writes = RN_BB_BIT(LDR),
+    .create = view_create,
+    .declare = view_declare,
+    .destroy = view_destroy,
+};
+
+const rn_pass_desc rn_pass_reflection_shadows_view = {
+    .name = "reflection shadows view",
+    .views = RN_VIEW_BIT(NC_VIEW_REFLECTION_SHADOWS),
+    .view_fx = NC_FX_BIT(NC_FX_BILLBOARD_REFLECTIONS) | NC_FX_BIT(NC_FX_REFLECTION_SHADOWS),
+    .reads = VIEW_READS,
+    .writes = RN_BB_BIT(LDR),
+    .create = view_create,
+    .declare = view_declare,
+    .destroy = view_destroy,
+};

@@ -1,0 +1,120 @@
+// billboard_cull_body.glsl — per light tile, the billboards a reflected eye ray of the tile may
+// hit (pass_billboards.c; the lighting then tests only those). One invocation per 16x16 tile,
+// looping over its pixels (every sample at 4x) as light_cull does: the box bounding the tile's
+// surface points and the box bounding their reflected directions (specular normals, bumps and
+// all) give a cone of rays from a sphere of origins; a billboard is kept when its bounding sphere
+// meets that cone and, for a one-sided one, the origins are not all behind it. Conservative: a
+// ray that hits a billboard exactly always finds it in its tile's list. The first invocation also
+// copies the buffer's head and billboard records from the CPU's buffer, so the lighting reads
+// one buffer.
+// Included by billboard_cull.comp (1x G-buffer) and billboard_cull_ms.comp (4x).
+#include "common.glsl"
+#define BB_CULL 1
+#define BB_BUFFER_BINDING 3
+#include "billboards.glsl"
+layout(local_size_x = NC_GPU_LIGHT_CULL_GROUP, local_size_y = NC_GPU_LIGHT_CULL_GROUP) in;
+#ifdef MSAA
+layout(set = 0, binding = 1) uniform sampler2DMS u_depth;
+layout(set = 0, binding = 2) uniform sampler2DMS u_normal;
+#define NSAMPLES 4
+#else
+layout(set = 0, binding = 1) uniform sampler2D u_depth;
+layout(set = 0, binding = 2) uniform sampler2D u_normal;
+#define NSAMPLES 1
+#endif
+// the CPU's billboard buffer (pass_billboards.c upload_billboards): the same head and records
+layout(std430, set = 0, binding = 4) readonly buffer Source {
+    uvec4 head;
+    vec4 sdf_lo;
+    vec4 sdf_scale;
+    Billboard bb[];
+} src;
+
+const uint TILE = uint(NC_GPU_LIGHT_TILE);
+
+void main() {
+    uvec2 tile = gl_GlobalInvocationID.xy;
+    ivec2 size = ivec2(frame.resolution.xy);
+    uint tiles_x = (uint(size.x) + (TILE - 1u)) / TILE;
+    uint tiles_y = (uint(size.y) + (TILE - 1u)) / TILE;
+    uint count = min(src.head.x, uint(NC_GPU_MAX_BILLBOARDS));
+    if (tile == uvec2(0u)) {
+        bb_head = uvec4(count, tiles_x, tiles_y, 0u);
+        sdf_lo = src.sdf_lo;
+        sdf_scale = src.sdf_scale;
+        for (uint i = 0u; i < count; i++) bb[i] = src.bb[i];
+    }
+    if (tile.x >= tiles_x || tile.y >= tiles_y) return;
+    ivec2 p0i = ivec2(tile * TILE), p1i = min(p0i + int(TILE), size);
+    vec3 plo = vec3(1e30), phi = vec3(-1e30), rlo = vec3(1.0), rhi = vec3(-1.0);
+    vec3 eye = frame.cam_pos.xyz;
+    for (int y = p0i.y; y < p1i.y; y++)
+        for (int x = p0i.x; x < p1i.x; x++)
+            for (int s = 0; s < NSAMPLES; s++) {
+#ifdef MSAA
+                float d = texelFetch(u_depth, ivec2(x, y), s).r;
+                vec4 gn = texelFetch(u_normal, ivec2(x, y), s);
+#else
+                float d = texelFetch(u_depth, ivec2(x, y), 0).r;
+                vec4 gn = texelFetch(u_normal, ivec2(x, y), 0);
+#endif
+                if (d <= 0.0) continue;
+                // any sample position of the pixel: its corners bound them
+                for (int c = 0; c < 4; c++) {
+                    vec2 uv = (vec2(x, y) + vec2(c & 1, c >> 1)) * frame.resolution.zw;
+                    vec3 p = world_from_depth(uv, d);
+                    plo = min(plo, p);
+                    phi = max(phi, p);
+                }
+                vec3 p = world_from_depth((vec2(x, y) + 0.5) * frame.resolution.zw, d);
+                vec3 r = reflect(normalize(p - eye), oct_decode(gn.zw));
+                rlo = min(rlo, r);
+                rhi = max(rhi, r);
+            }
+    uint base = (tile.y * tiles_x + tile.x) * uint(NC_GPU_BB_TILE_UINTS);
+    uint words[NC_GPU_BB_WORDS];
+    for (int w = 0; w < NC_GPU_BB_WORDS; w++) words[w] = 0u;
+    if (plo.x <= phi.x) {
+        // a pixel's reflected directions vary across it (the corners' view rays, pass 1's mean
+        // normal): widen the box by a few pixels' angle
+        float widen = 0.01 + 3.0 * frame.resolution.w * 2.0 / abs(frame.proj[1][1]);
+        rlo -= widen;
+        rhi += widen;
+        vec3 o = 0.5 * (plo + phi);
+        float ro = 0.5 * length(phi - plo);
+        // the cone of the direction box: its centre's direction, the widest corner from it;
+        // a box around the origin holds every direction
+        vec3 axis = 0.5 * (rlo + rhi);
+        bool all_dirs = all(lessThanEqual(rlo, vec3(0.0))) && all(greaterThanEqual(rhi, vec3(0.0)));
+        axis = all_dirs ? vec3(0.0, 1.0, 0.0) : normalize(axis);
+        float cos_cone = 1.0;
+        for (int c = 0; c < 8; c++) {
+            vec3 k = vec3((c & 1) != 0 ? rhi.x : rlo.x, (c & 2) != 0 ? rhi.y : rlo.y,
+                          (c & 4) != 0 ? rhi.z : rlo.z);
+            cos_cone = min(cos_cone, dot(normalize(k), axis));
+        }
+        float cone = all_dirs ? PI : acos(clamp(cos_cone, -1.0, 1.0));
+        for (uint i = 0u; i < count; i++) {
+            Billboard b = src.bb[i];
+            // bb_intersect's blurred edges reach half a half-axis beyond the billboard
+            float rq = 1.5 * length(vec2(b.axis_u.w, b.axis_v.w)) + ro;
+            vec3 dc = b.center.xyz - o;
+            float L = length(dc);
+            bool keep = L <= rq;
+            if (!keep) {
+                float a = acos(clamp(dot(dc, axis) / L, -1.0, 1.0));
+                keep = a <= cone + asin(min(rq / L, 1.0));
+            }
+            // a one-sided billboard shows only to origins in front of it
+            bool two = (uint(b.normal.w) & NC_GPU_BB_TWO_SIDED) != 0u;
+            if (!two && dot(o - b.center.xyz, b.normal.xyz) < -ro) keep = false;
+            if (keep) words[i >> 5] |= 1u << (i & 31u);
+        }
+    }
+    uint any = 0u;
+    for (int w = 0; w < NC_GPU_BB_WORDS; w++) {
+        bb_tiles[base + 1u + uint(w)] = words[w];
+        if (words[w] != 0u) any |= 1u << uint(w);
+    }
+    bb_tiles[base] = any;
+}

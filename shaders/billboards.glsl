@@ -1,0 +1,202 @@
+// billboards.glsl — what every shader of the billboard reflections shares (pass_billboards.c):
+// the billboard buffer's layout (gpu_shared.h), the reflected ray against one billboard, the ~3
+// nearest hits of a ray among its light tile's billboards, the distance-field volume and its
+// sphere-traced soft visibility toward those hits, and the reflection-shadow mask's encoding and
+// bilateral upsampling. Included by billboard_cull.comp (BB_CULL: it writes the buffer),
+// refl_shadow.comp, billboard_view.frag and, through reflections.glsl, every lighting shader.
+// The including shader defines BB_BUFFER_BINDING and, to trace, BB_SDF_BINDING.
+#ifndef NC_BILLBOARDS_GLSL
+#define NC_BILLBOARDS_GLSL
+
+#ifdef BB_CULL
+#define BB_BUFFER_ACCESS writeonly
+#else
+#define BB_BUFFER_ACCESS readonly
+#endif
+// head: x billboards, y light tiles across, z tiles down, w unused; then the volume's placement
+layout(std430, set = 0, binding = BB_BUFFER_BINDING) BB_BUFFER_ACCESS buffer BillboardBuf {
+    uvec4 bb_head;
+    vec4 sdf_lo;    // xyz the volume's low corner (m), w its largest voxel side (m)
+    vec4 sdf_scale; // xyz 1 / the volume's extent (per m), w unused
+    Billboard bb[NC_GPU_MAX_BILLBOARDS];
+    uint bb_tiles[]; // NC_GPU_BB_TILE_UINTS per light tile
+};
+
+#ifndef BB_CULL
+// The specular lobe's width (radians, about) for a normalised Blinn-Phong power: what the
+// reflection of a billboard is blurred by, per metre of the reflected ray.
+float bb_lobe(float power) { return 1.0 / sqrt(power + 2.0); }
+
+// Distance along the ray (o, r) to billboard i, or -1 when it misses (or is seen from behind, for
+// a one-sided one); lc: the hit's coordinates on it, -1..1 along each half-axis (clamped), cov:
+// how much of the lobe's footprint there (lobe * t wide, at most the billboard's half-size) falls
+// inside it — a glossy reflection's edges are as blurred as its texture, not cut sharp by the
+// exact ray, which on a bumpy surface would scatter the quad into single bright pixels.
+float bb_intersect(uint i, vec3 o, vec3 r, float lobe, out vec2 lc, out float cov) {
+    Billboard b = bb[i];
+    float dn = dot(r, b.normal.xyz);
+    bool two = (uint(b.normal.w) & NC_GPU_BB_TWO_SIDED) != 0u;
+    float t = dot(b.center.xyz - o, b.normal.xyz) / (abs(dn) > 1e-6 ? dn : 1e-6);
+    vec3 q = o + r * t - b.center.xyz;
+    lc = vec2(dot(q, b.axis_u.xyz), dot(q, b.axis_v.xyz));
+    vec2 h = vec2(b.axis_u.w, b.axis_v.w);
+    vec2 soft = max(min(vec2(t * lobe), h), 1e-4);
+    vec2 c = clamp(0.5 - (abs(lc) - 1.0) * h / soft, 0.0, 1.0);
+    cov = c.x * c.y;
+    lc = clamp(lc, -1.0, 1.0);
+    bool hit = t > 1e-3 && cov > 0.0 && (dn < 0.0 || two);
+    return hit ? t : -1.0;
+}
+
+// The nearest NC_GPU_BB_HITS billboards the ray hits, among those its tile's culling kept:
+// t sorted ascending (1e30 where there is none), id -1 there, lc and cov as bb_intersect's.
+struct BBHits {
+    vec3 t;
+    ivec3 id;
+    vec3 cov;
+    vec2 lc[3];
+};
+
+BBHits bb_trace(ivec2 pix, vec3 o, vec3 r, float lobe) {
+    BBHits h;
+    h.t = vec3(1e30);
+    h.id = ivec3(-1);
+    h.cov = vec3(0.0);
+    h.lc[0] = h.lc[1] = h.lc[2] = vec2(0.0);
+    const uint TILE = uint(NC_GPU_LIGHT_TILE);
+    uint tile = (uint(pix.y) / TILE) * bb_head.y + uint(pix.x) / TILE;
+    uint base = tile * uint(NC_GPU_BB_TILE_UINTS);
+    uint words = bb_tiles[base];
+    // Both loops test for their end at the bottom (llvmpipe runs a loop body again while any lane
+    // is still in it: see lighting_body.glsl's light loop). An empty tile runs one idle trip.
+    for (;;) {
+        int w = findLSB(words);
+        words &= words - 1u;
+        uint bits = w >= 0 ? bb_tiles[base + 1u + uint(w)] : 0u;
+        for (;;) {
+            int b = findLSB(bits);
+            bits &= bits - 1u;
+            uint i = uint(max(w, 0)) * 32u + uint(max(b, 0));
+            vec2 lc;
+            float cv;
+            float t = b >= 0 ? bb_intersect(i, o, r, lobe, lc, cv) : -1.0;
+            if (t > 0.0 && t < h.t.z) {
+                if (t < h.t.y) {
+                    h.t.z = h.t.y;
+                    h.id.z = h.id.y;
+                    h.cov.z = h.cov.y;
+                    h.lc[2] = h.lc[1];
+                    if (t < h.t.x) {
+                        h.t.y = h.t.x;
+                        h.id.y = h.id.x;
+                        h.cov.y = h.cov.x;
+                        h.lc[1] = h.lc[0];
+                        h.t.x = t;
+                        h.id.x = int(i);
+                        h.cov.x = cv;
+                        h.lc[0] = lc;
+                    } else {
+                        h.t.y = t;
+                        h.id.y = int(i);
+                        h.cov.y = cv;
+                        h.lc[1] = lc;
+                    }
+                } else {
+                    h.t.z = t;
+                    h.id.z = int(i);
+                    h.cov.z = cv;
+                    h.lc[2] = lc;
+                }
+            }
+            if (bits == 0u) break;
+        }
+        if (words == 0u) break;
+    }
+    return h;
+}
+#endif
+
+#ifdef BB_SDF_BINDING
+layout(set = 0, binding = BB_SDF_BINDING) uniform sampler3D u_sdf;
+
+// The static scene's signed distance at p (m): the volume's trilinear sample, plus the distance
+// to the volume where p is outside it (nothing static is there).
+float sdf_at(vec3 p) {
+    vec3 uvw = (p - sdf_lo.xyz) * sdf_scale.xyz;
+    vec3 outside = max(max(-uvw, uvw - 1.0), 0.0) / sdf_scale.xyz;
+    return textureLod(u_sdf, uvw, 0.0).r + length(outside);
+}
+
+// Soft visibility of the hits h from o along r, by one sphere trace out to the farthest hit:
+// each step jumps by the distance to the static scene; a hit's visibility is the smallest ratio
+// k d / s over the steps before it, with s the distance to the nearer of the path's two ends (so
+// neither the surface the ray leaves nor the one the billboard sits on shadows it), 0 where the
+// path enters the scene. The last stretch before each hit (a voxel, more at grazing angles:
+// windows sit in the wall's recess) is not traced.
+vec3 bb_visibility(BBHits h, vec3 o, vec3 r) {
+    const float K = 6.0;
+    float voxel = sdf_lo.w;
+    vec3 vis = vec3(1.0);
+    vec3 t_end = vec3(-1.0);
+    for (int k = 0; k < 3; k++) {
+        if (h.id[k] < 0) continue;
+        float c = abs(dot(r, bb[h.id[k]].normal.xyz));
+        t_end[k] = h.t[k] - (0.25 + voxel) / max(c, 0.25);
+    }
+    float t_far = max(t_end.x, max(t_end.y, t_end.z));
+    float t = 0.5 * voxel;
+    for (int step = 0; step < 40; step++) {
+        float d = sdf_at(o + r * t);
+        for (int k = 0; k < 3; k++) {
+            float s = max(min(t, t_end[k] - t), 0.05);
+            float v = d <= 0.02 ? 0.0 : K * d / s;
+            if (t < t_end[k]) vis[k] = min(vis[k], v);
+        }
+        t += max(d, 0.25 * voxel);
+        if (t >= t_far || max(vis.x, max(vis.y, vis.z)) <= 0.0) break;
+    }
+    return clamp(vis, 0.0, 1.0);
+}
+#endif
+
+// The reflection-shadow mask (refl_shadow.comp, half resolution, RGBA32UI): x the hits'
+// visibilities (packUnorm4x8, w = hits / 3), y the texel's view depth (float bits), z its
+// specular normal (octahedral, packSnorm2x16) — what the bilateral upsampling weighs by.
+uvec4 mask_encode(vec3 vis, int hits, float z, vec3 n) {
+    return uvec4(packUnorm4x8(vec4(vis, float(hits) / 3.0)), floatBitsToUint(z),
+                 packSnorm2x16(oct_encode(n)), 0u);
+}
+
+// The mask at full-resolution pixel pix (half-resolution texel pix / 2 is its own): the four
+// nearest texels, bilinear weights times depth and normal similarity, so a texel of another
+// surface (the foreground across a silhouette) does not shadow this one. Where none is similar
+// enough, the texel nearest in depth alone.
+vec4 mask_upsample(usampler2D m, ivec2 pix, float z, vec3 n) {
+    ivec2 size = textureSize(m, 0);
+    vec2 hp = vec2(pix) * 0.5;
+    ivec2 b = ivec2(floor(hp));
+    vec2 f = hp - vec2(b);
+    vec4 sum = vec4(0.0);
+    float wsum = 0.0, best = 1e30;
+    vec4 nearest = vec4(1.0);
+    for (int j = 0; j < 2; j++)
+        for (int i = 0; i < 2; i++) {
+            ivec2 q = clamp(b + ivec2(i, j), ivec2(0), size - 1);
+            uvec4 e = texelFetch(m, q, 0);
+            vec4 v = unpackUnorm4x8(e.x);
+            float zq = uintBitsToFloat(e.y);
+            vec3 nq = oct_decode(unpackSnorm2x16(e.z));
+            float dz = abs(zq - z) / max(z, 1e-3);
+            float w = (i == 1 ? f.x : 1.0 - f.x) * (j == 1 ? f.y : 1.0 - f.y) + 1e-3;
+            w *= exp(-dz * 50.0) * pow(max(dot(n, nq), 0.0), 8.0);
+            sum += w * v;
+            wsum += w;
+            if (dz < best) {
+                best = dz;
+                nearest = v;
+            }
+        }
+    return wsum > 1e-4 ? sum / wsum : nearest;
+}
+
+#endif
