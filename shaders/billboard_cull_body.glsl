@@ -1,8 +1,8 @@
 // billboard_cull_body.glsl — per light tile, the billboards a reflected eye ray of the tile may
 // hit (pass_billboards.c; the lighting then tests only those). One invocation per 16x16 tile,
 // looping over its pixels (every sample at 4x) as light_cull does: the box bounding the tile's
-// surface points and the box bounding their reflected directions (specular normals, bumps and
-// all) give a cone of rays from a sphere of origins; a billboard is kept when its bounding sphere
+// surface points glossy enough to reflect billboards and the box bounding their reflected
+// directions (specular normals, bumps and all) give a cone of rays from a sphere of origins; a billboard is kept when its bounding sphere
 // meets that cone and, for a one-sided one, the origins are not all behind it. Conservative: a
 // ray that hits a billboard exactly always finds it in its tile's list. The first invocation also
 // copies the buffer's head and billboard records from the CPU's buffer, so the lighting reads
@@ -16,10 +16,12 @@ layout(local_size_x = NC_GPU_LIGHT_CULL_GROUP, local_size_y = NC_GPU_LIGHT_CULL_
 #ifdef MSAA
 layout(set = 0, binding = 1) uniform sampler2DMS u_depth;
 layout(set = 0, binding = 2) uniform sampler2DMS u_normal;
+layout(set = 0, binding = 5) uniform sampler2DMS u_spec;
 #define NSAMPLES 4
 #else
 layout(set = 0, binding = 1) uniform sampler2D u_depth;
 layout(set = 0, binding = 2) uniform sampler2D u_normal;
+layout(set = 0, binding = 5) uniform sampler2D u_spec;
 #define NSAMPLES 1
 #endif
 // the CPU's billboard buffer (pass_billboards.c upload_billboards): the same head and records
@@ -54,11 +56,14 @@ void main() {
 #ifdef MSAA
                 float d = texelFetch(u_depth, ivec2(x, y), s).r;
                 vec4 gn = texelFetch(u_normal, ivec2(x, y), s);
+                float pw = texelFetch(u_spec, ivec2(x, y), s).a;
 #else
                 float d = texelFetch(u_depth, ivec2(x, y), 0).r;
                 vec4 gn = texelFetch(u_normal, ivec2(x, y), 0);
+                float pw = texelFetch(u_spec, ivec2(x, y), 0).a;
 #endif
-                if (d <= 0.0) continue;
+                // only the samples that reflect billboards (reflections.glsl bb_weight)
+                if (d <= 0.0 || spec_power_decode(pw) < NC_GPU_BB_MIN_POWER) continue;
                 // any sample position of the pixel: its corners bound them
                 for (int c = 0; c < 4; c++) {
                     vec2 uv = (vec2(x, y) + vec2(c & 1, c >> 1)) * frame.resolution.zw;
@@ -72,49 +77,71 @@ void main() {
                 rhi = max(rhi, r);
             }
     uint base = (tile.y * tiles_x + tile.x) * uint(NC_GPU_BB_TILE_UINTS);
-    uint words[NC_GPU_BB_WORDS];
-    for (int w = 0; w < NC_GPU_BB_WORDS; w++) words[w] = 0u;
-    if (plo.x <= phi.x) {
-        // a pixel's reflected directions vary across it (the corners' view rays, pass 1's mean
-        // normal): widen the box by a few pixels' angle
-        float widen = 0.01 + 3.0 * frame.resolution.w * 2.0 / abs(frame.proj[1][1]);
-        rlo -= widen;
-        rhi += widen;
-        vec3 o = 0.5 * (plo + phi);
-        float ro = 0.5 * length(phi - plo);
-        // the cone of the direction box: its centre's direction, the widest corner from it;
-        // a box around the origin holds every direction
-        vec3 axis = 0.5 * (rlo + rhi);
-        bool all_dirs = all(lessThanEqual(rlo, vec3(0.0))) && all(greaterThanEqual(rhi, vec3(0.0)));
-        axis = all_dirs ? vec3(0.0, 1.0, 0.0) : normalize(axis);
-        float cos_cone = 1.0;
+    bool any_sample = plo.x <= phi.x;
+    // a pixel's reflected directions vary across it (the corners' view rays, pass 1's mean
+    // normal): widen the box by a few pixels' angle
+    float widen = 0.01 + 3.0 * frame.resolution.w * 2.0 / abs(frame.proj[1][1]);
+    rlo -= widen;
+    rhi += widen;
+    vec3 split = 0.5 * (rlo + rhi);
+    bb_tiles[base] = floatBitsToUint(split.x);
+    bb_tiles[base + 1u] = floatBitsToUint(split.y);
+    bb_tiles[base + 2u] = floatBitsToUint(split.z);
+    bb_tiles[base + 3u] = 0u;
+    vec3 o = 0.5 * (plo + phi);
+    float ro = 0.5 * length(phi - plo);
+    // One list per eighth of the direction box (bump-mapped wet ground spreads its reflected
+    // rays widely; a pixel's ray picks the list of its own eighth): the cone of each sub-box is
+    // its centre's direction and its widest corner from it; a box around the origin holds every
+    // direction.
+    vec3 axes[NC_GPU_BB_DIR_BINS];
+    vec2 cones[NC_GPU_BB_DIR_BINS]; // cos, sin of the half-angle (cos -1: every direction)
+    for (int bin = 0; bin < NC_GPU_BB_DIR_BINS; bin++) {
+        vec3 sel = vec3(bvec3((bin & 1) != 0, (bin & 2) != 0, (bin & 4) != 0));
+        vec3 lo = mix(rlo, split, sel), hi = mix(split, rhi, sel);
+        bool all_dirs = all(lessThanEqual(lo, vec3(0.0))) && all(greaterThanEqual(hi, vec3(0.0)));
+        vec3 axis = all_dirs ? vec3(0.0, 1.0, 0.0) : normalize(0.5 * (lo + hi));
+        float cc = 1.0;
         for (int c = 0; c < 8; c++) {
-            vec3 k = vec3((c & 1) != 0 ? rhi.x : rlo.x, (c & 2) != 0 ? rhi.y : rlo.y,
-                          (c & 4) != 0 ? rhi.z : rlo.z);
-            cos_cone = min(cos_cone, dot(normalize(k), axis));
+            vec3 k = vec3((c & 1) != 0 ? hi.x : lo.x, (c & 2) != 0 ? hi.y : lo.y,
+                          (c & 4) != 0 ? hi.z : lo.z);
+            cc = min(cc, dot(normalize(k), axis));
         }
-        float cone = all_dirs ? PI : acos(clamp(cos_cone, -1.0, 1.0));
-        for (uint i = 0u; i < count; i++) {
-            Billboard b = src.bb[i];
-            // bb_intersect's blurred edges reach half a half-axis beyond the billboard
-            float rq = 1.5 * length(vec2(b.axis_u.w, b.axis_v.w)) + ro;
-            vec3 dc = b.center.xyz - o;
-            float L = length(dc);
-            bool keep = L <= rq;
-            if (!keep) {
-                float a = acos(clamp(dot(dc, axis) / L, -1.0, 1.0));
-                keep = a <= cone + asin(min(rq / L, 1.0));
-            }
-            // a one-sided billboard shows only to origins in front of it
-            bool two = (uint(b.normal.w) & NC_GPU_BB_TWO_SIDED) != 0u;
-            if (!two && dot(o - b.center.xyz, b.normal.xyz) < -ro) keep = false;
-            if (keep) words[i >> 5] |= 1u << (i & 31u);
+        cc = all_dirs ? -1.0 : clamp(cc, -1.0, 1.0);
+        axes[bin] = axis;
+        cones[bin] = vec2(cc, sqrt(max(1.0 - cc * cc, 0.0)));
+    }
+    uint words[NC_GPU_BB_DIR_BINS * NC_GPU_BB_WORDS];
+    for (int w = 0; w < NC_GPU_BB_DIR_BINS * NC_GPU_BB_WORDS; w++) words[w] = 0u;
+    for (uint i = 0u; any_sample && i < count; i++) {
+        Billboard b = src.bb[i];
+        // bb_intersect's blurred edges reach half a half-axis beyond the billboard
+        float rq = 1.5 * length(vec2(b.axis_u.w, b.axis_v.w)) + ro;
+        vec3 dc = b.center.xyz - o;
+        float L = length(dc);
+        // a one-sided billboard shows only to origins in front of it
+        bool two = (uint(b.normal.w) & NC_GPU_BB_TWO_SIDED) != 0u;
+        if (!two && dot(o - b.center.xyz, b.normal.xyz) < -ro) continue;
+        // the sphere subtends s: kept where angle(dc, axis) <= cone + s, as cosines
+        float ss = min(rq / max(L, 1e-6), 1.0), cs = sqrt(1.0 - ss * ss);
+        vec3 dn = dc / max(L, 1e-6);
+        for (int bin = 0; bin < NC_GPU_BB_DIR_BINS; bin++) {
+            vec2 cn = cones[bin];
+            // cos(cone + s), or -1 once cone + s passes pi
+            float lim = cn.x * cs - cn.y * ss;
+            bool wide = cn.x < -cs; // cone > pi - s
+            bool keep = L <= rq || wide || dot(dn, axes[bin]) >= lim;
+            if (keep) words[bin * NC_GPU_BB_WORDS + int(i >> 5)] |= 1u << (i & 31u);
         }
     }
-    uint any = 0u;
-    for (int w = 0; w < NC_GPU_BB_WORDS; w++) {
-        bb_tiles[base + 1u + uint(w)] = words[w];
-        if (words[w] != 0u) any |= 1u << uint(w);
+    for (int bin = 0; bin < NC_GPU_BB_DIR_BINS; bin++) {
+        uint bb_base = base + 4u + uint(bin) * uint(NC_GPU_BB_BIN_UINTS);
+        uint any = 0u;
+        for (int w = 0; w < NC_GPU_BB_WORDS; w++) {
+            uint v = words[bin * NC_GPU_BB_WORDS + w];
+            bb_tiles[bb_base + 1u + uint(w)] = v;
+            if (v != 0u) any |= 1u << uint(w);
+        }
+        bb_tiles[bb_base] = any;
     }
-    bb_tiles[base] = any;
 }

@@ -23,15 +23,22 @@ layout(std430, set = 0, binding = BB_BUFFER_BINDING) BB_BUFFER_ACCESS buffer Bil
 };
 
 #ifndef BB_CULL
+// How much a surface of this power reflects billboards (the cull keeps none for a tile where
+// every sample is 0 here).
+float bb_weight(float power) {
+    return power < NC_GPU_BB_MIN_POWER ? 0.0
+                                       : smoothstep(NC_GPU_BB_MIN_POWER, 2.0 * NC_GPU_BB_MIN_POWER, power);
+}
+
 // The specular lobe's width (radians, about) for a normalised Blinn-Phong power: what the
 // reflection of a billboard is blurred by, per metre of the reflected ray.
 float bb_lobe(float power) { return 1.0 / sqrt(power + 2.0); }
 
-// Distance along the ray (o, r) to billboard i, or -1 when it misses (or is seen from behind, for
-// a one-sided one); lc: the hit's coordinates on it, -1..1 along each half-axis (clamped), cov:
-// how much of the lobe's footprint there (lobe * t wide, at most the billboard's half-size) falls
-// inside it — a glossy reflection's edges are as blurred as its texture, not cut sharp by the
-// exact ray, which on a bumpy surface would scatter the quad into single bright pixels.
+// Distance along the ray (o, r) to billboard i, or 1e30 when it misses (or is seen from behind,
+// for a one-sided one); lc: the hit's coordinates on it, -1..1 along each half-axis (clamped),
+// cov: how much of the lobe's footprint there (lobe * t wide, at most the billboard's half-size)
+// falls inside it — a glossy reflection's edges are as blurred as its texture, not cut sharp by
+// the exact ray, which on a bumpy surface would scatter the quad into single bright pixels.
 float bb_intersect(uint i, vec3 o, vec3 r, float lobe, out vec2 lc, out float cov) {
     Billboard b = bb[i];
     float dn = dot(r, b.normal.xyz);
@@ -45,7 +52,7 @@ float bb_intersect(uint i, vec3 o, vec3 r, float lobe, out vec2 lc, out float co
     cov = c.x * c.y;
     lc = clamp(lc, -1.0, 1.0);
     bool hit = t > 1e-3 && cov > 0.0 && (dn < 0.0 || two);
-    return hit ? t : -1.0;
+    return hit ? t : 1e30;
 }
 
 // The nearest NC_GPU_BB_HITS billboards the ray hits, among those its tile's culling kept:
@@ -58,17 +65,19 @@ struct BBHits {
 };
 
 BBHits bb_trace(ivec2 pix, vec3 o, vec3 r, float lobe) {
-    BBHits h;
-    h.t = vec3(1e30);
-    h.id = ivec3(-1);
-    h.cov = vec3(0.0);
-    h.lc[0] = h.lc[1] = h.lc[2] = vec2(0.0);
+    vec3 bt = vec3(1e30);
+    ivec3 bi = ivec3(-1);
     const uint TILE = uint(NC_GPU_LIGHT_TILE);
     uint tile = (uint(pix.y) / TILE) * bb_head.y + uint(pix.x) / TILE;
     uint base = tile * uint(NC_GPU_BB_TILE_UINTS);
+    vec3 split = uintBitsToFloat(uvec3(bb_tiles[base], bb_tiles[base + 1u], bb_tiles[base + 2u]));
+    uint bin = uint(r.x > split.x) | uint(r.y > split.y) << 1 | uint(r.z > split.z) << 2;
+    base += 4u + bin * uint(NC_GPU_BB_BIN_UINTS);
     uint words = bb_tiles[base];
     // Both loops test for their end at the bottom (llvmpipe runs a loop body again while any lane
-    // is still in it: see lighting_body.glsl's light loop). An empty tile runs one idle trip.
+    // is still in it: see lighting_body.glsl's light loop); an empty tile runs one idle trip. The
+    // loop keeps distances and ids only, by selects (llvmpipe runs both sides of every branch);
+    // the three winners' coordinates are found again after it.
     for (;;) {
         int w = findLSB(words);
         words &= words - 1u;
@@ -76,41 +85,29 @@ BBHits bb_trace(ivec2 pix, vec3 o, vec3 r, float lobe) {
         for (;;) {
             int b = findLSB(bits);
             bits &= bits - 1u;
-            uint i = uint(max(w, 0)) * 32u + uint(max(b, 0));
+            int i = max(w, 0) * 32 + max(b, 0);
             vec2 lc;
             float cv;
-            float t = b >= 0 ? bb_intersect(i, o, r, lobe, lc, cv) : -1.0;
-            if (t > 0.0 && t < h.t.z) {
-                if (t < h.t.y) {
-                    h.t.z = h.t.y;
-                    h.id.z = h.id.y;
-                    h.cov.z = h.cov.y;
-                    h.lc[2] = h.lc[1];
-                    if (t < h.t.x) {
-                        h.t.y = h.t.x;
-                        h.id.y = h.id.x;
-                        h.cov.y = h.cov.x;
-                        h.lc[1] = h.lc[0];
-                        h.t.x = t;
-                        h.id.x = int(i);
-                        h.cov.x = cv;
-                        h.lc[0] = lc;
-                    } else {
-                        h.t.y = t;
-                        h.id.y = int(i);
-                        h.cov.y = cv;
-                        h.lc[1] = lc;
-                    }
-                } else {
-                    h.t.z = t;
-                    h.id.z = int(i);
-                    h.cov.z = cv;
-                    h.lc[2] = lc;
-                }
-            }
+            float t = bb_intersect(uint(i), o, r, lobe, lc, cv);
+            t = b >= 0 ? t : 1e30;
+            bool l0 = t < bt.x, l1 = t < bt.y, l2 = t < bt.z;
+            bt.z = l1 ? bt.y : (l2 ? t : bt.z);
+            bi.z = l1 ? bi.y : (l2 ? i : bi.z);
+            bt.y = l0 ? bt.x : (l1 ? t : bt.y);
+            bi.y = l0 ? bi.x : (l1 ? i : bi.y);
+            bt.x = l0 ? t : bt.x;
+            bi.x = l0 ? i : bi.x;
             if (bits == 0u) break;
         }
         if (words == 0u) break;
+    }
+    BBHits h;
+    h.t = bt;
+    h.id = bi;
+    for (int k = 0; k < 3; k++) {
+        float cv;
+        bb_intersect(uint(max(bi[k], 0)), o, r, lobe, h.lc[k], cv);
+        h.cov[k] = bi[k] >= 0 ? cv : 0.0;
     }
     return h;
 }
@@ -145,7 +142,7 @@ vec3 bb_visibility(BBHits h, vec3 o, vec3 r) {
     }
     float t_far = max(t_end.x, max(t_end.y, t_end.z));
     float t = 0.5 * voxel;
-    for (int step = 0; step < 40; step++) {
+    for (int step = 0; step < 32; step++) {
         float d = sdf_at(o + r * t);
         for (int k = 0; k < 3; k++) {
             float s = max(min(t, t_end[k] - t), 0.05);

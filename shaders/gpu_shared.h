@@ -83,15 +83,23 @@
 
 /* ---- reflection billboards (pass_billboards.c, reflections.glsl) ----
  * The billboard buffer (std430, lighting binding 14): a head (count, tiles x, tiles y, unused),
- * NC_GPU_MAX_BILLBOARDS records, then per light tile NC_GPU_BB_TILE_UINTS uints: a mask of which
- * of the NC_GPU_BB_WORDS words that follow have a bit set, then the words (bit i of word w:
- * billboard 32 w + i may be hit by a reflected ray of the tile). billboard_cull.comp fills them,
- * one group of NC_GPU_LIGHT_TILE^2 invocations per tile. */
+ * the volume's placement, NC_GPU_MAX_BILLBOARDS records, then per light tile NC_GPU_BB_TILE_UINTS
+ * uints: the split point of the tile's box of reflected directions (3 float bits, unused), then
+ * for each of the NC_GPU_BB_DIR_BINS sub-boxes it splits the box into (bin bit k: direction
+ * component k above the split) a mask of which of the NC_GPU_BB_WORDS words that follow have a
+ * bit set, then the words (bit i of word w: billboard 32 w + i may be hit by a reflected ray of
+ * the tile in that bin). billboard_cull.comp fills them, one invocation per tile. */
 #define NC_GPU_MAX_BILLBOARDS 1024
 #define NC_GPU_BB_WORDS (NC_GPU_MAX_BILLBOARDS / 32)
-#define NC_GPU_BB_TILE_UINTS (NC_GPU_BB_WORDS + 1)
+#define NC_GPU_BB_DIR_BINS 8
+#define NC_GPU_BB_BIN_UINTS (NC_GPU_BB_WORDS + 1)
+#define NC_GPU_BB_TILE_UINTS (4 + NC_GPU_BB_DIR_BINS * NC_GPU_BB_BIN_UINTS)
 #define NC_GPU_BB_HITS 3 /* nearest hits composited per sample */
 #define NC_GPU_BB_TWO_SIDED 1u
+/* Billboards reflect in surfaces of at least this specular power, fully from twice it (brick and
+ * plaster reflect only the fill: a ray test per billboard there costs as much as on wet ground
+ * for a reflection too blurred and faint to see) */
+#define NC_GPU_BB_MIN_POWER 32.0
 /* refl_shadow.comp: one invocation per half-resolution pixel, NC_GPU_REFL_SHADOW_GROUP^2 a
  * group. */
 #define NC_GPU_REFL_SHADOW_GROUP 8

@@ -32,11 +32,11 @@ void main() {
     vec3 n = oct_decode(texelFetch(u_normal, pix, 0).zw);
     vec3 vis = vec3(1.0);
     int hits = 0;
-    if (d > 0.0) {
+    float power = spec_power_decode(texelFetch(u_spec, pix, 0).a);
+    if (d > 0.0 && bb_weight(power) > 0.0) {
         vec2 uv = (vec2(pix) + 0.5) * frame.resolution.zw;
         vec3 p = world_from_depth(uv, d);
         vec3 r = reflect(normalize(p - frame.cam_pos.xyz), n);
-        float power = spec_power_decode(texelFetch(u_spec, pix, 0).a);
         BBHits h = bb_trace(pix, p, r, bb_lobe(power));
         hits = int(h.id.x >= 0) + int(h.id.y >= 0) + int(h.id.z >= 0);
         // leave the surface by a bit of a voxel first: the volume rounds its edges

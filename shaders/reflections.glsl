@@ -43,7 +43,8 @@ layout(set = 0, binding = 17) uniform usampler2D u_refl_shadow;
 // level is the footprint of the specular lobe (its width from the power) at the hit's distance,
 // at least the pixel's own footprint there, over the billboard's texel.
 vec3 refl_billboards(ReflSample s, vec3 fill) {
-    if (!fx(NC_GPU_FX_BILLBOARD_REFLECTIONS)) return fill;
+    float weight = bb_weight(s.power);
+    if (!fx(NC_GPU_FX_BILLBOARD_REFLECTIONS) || weight <= 0.0) return fill;
     float lobe = bb_lobe(s.power);
     BBHits h = bb_trace(s.pix, s.p, s.r, lobe);
     vec4 vis = vec4(1.0);
@@ -67,7 +68,7 @@ vec3 refl_billboards(ReflSample s, vec3 fill) {
         c += T * v * b.radiance.rgb * tx.rgb;
         T *= 1.0 - v * b.radiance.a * tx.a;
     }
-    return c + T * fill;
+    return mix(fill, c + T * fill, weight);
 }
 
 // The radiance arriving at s along its reflected ray, before Fresnel.

@@ -96,8 +96,9 @@ static rn_status create(rn_renderer *r, void **state) {
         rn_pipeline_desc c = {
             .name = i ? "billboard cull 4x" : "billboard cull",
             .cs = i ? RN_SPV(spv_billboard_cull_ms_comp) : RN_SPV(spv_billboard_cull_comp),
-            .bindings = {RN_B_UBO, RN_B_TEX(cs), RN_B_TEX(cs), RN_B_SSBO(cs), RN_B_SSBO(cs)},
-            .binding_count = 5,
+            .bindings = {RN_B_UBO, RN_B_TEX(cs), RN_B_TEX(cs), RN_B_SSBO(cs), RN_B_SSBO(cs),
+                         RN_B_TEX(cs)},
+            .binding_count = 6,
         };
         if ((st = rn_pipeline_create(r, &c, &s->cull[i])) != RN_OK) goto fail;
         rn_pipeline_desc h = {
@@ -336,15 +337,16 @@ static void record_cull(const rn_record_ctx *rc, void *state, void *data) {
     const bb_data *d = data;
     rn_renderer *r = rc->r;
     const rn_pipeline *p = &s->cull[d->ms];
-    rn_write w[5] = {
+    rn_write w[6] = {
         rn_write_frame(rc->fc),
         rn_write_sampled(1, rn_graph_vk_image(r, d->depth), r->samp_nearest_clamp),
         rn_write_sampled(2, rn_graph_vk_image(r, d->normal), r->samp_nearest_clamp),
         rn_write_buffer(3, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, rn_graph_vk_buffer(r, d->buf)),
         rn_write_buffer(4, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, d->src),
+        rn_write_sampled(5, rn_graph_vk_image(r, d->spec), r->samp_nearest_clamp),
     };
     vkCmdBindPipeline(rc->cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p->pipeline);
-    rn_push_descriptors(rc->cmd, p, w, 5);
+    rn_push_descriptors(rc->cmd, p, w, 6);
     const uint32_t t = NC_GPU_LIGHT_TILE, gsz = NC_GPU_LIGHT_CULL_GROUP;
     uint32_t tx = (rc->fc->width + t - 1) / t, ty = (rc->fc->height + t - 1) / t;
     vkCmdDispatch(rc->cmd, (tx + gsz - 1) / gsz, (ty + gsz - 1) / gsz, 1);
@@ -412,6 +414,7 @@ static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
     rn_graph_pass_attach(g, p, d);
     rn_graph_read(g, p, d->depth, RN_ACCESS_SAMPLED_COMPUTE);
     rn_graph_read(g, p, d->normal, RN_ACCESS_SAMPLED_COMPUTE);
+    rn_graph_read(g, p, d->spec, RN_ACCESS_SAMPLED_COMPUTE);
     d->buf = rn_graph_write(g, p, rn_graph_create_buffer(g, "billboard tiles", buffer_bytes(fc)),
                             RN_ACCESS_STORAGE_WRITE);
     rn_bb_set(fc, RN_BB_BILLBOARDS, d->buf);

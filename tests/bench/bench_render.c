@@ -2,7 +2,9 @@
  * per-pass GPU time, frame time (submit to fence, wall), readback conversion, PNG / JPEG / EXR
  * encode (exactly what the server sends: rn_frame_encode), and peak RSS. Each number is the
  * median of N runs (default 5) with the minimum beside it, since the host shares its two cores.
- * Usage: bench_render [N] [WIDTH HEIGHT]. Not a CTest test. */
+ * Usage: bench_render [N] [WIDTH HEIGHT [QUERY...]]: each QUERY (API query parameters, e.g.
+ * "preset=puddle&effects=-billboard_reflections") is one configuration measured in place of the
+ * two presets. Not a CTest test. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -72,13 +74,24 @@ int main(int argc, char **argv) {
     printf("device: %s; renderer created in %.0f ms; %dx%d, %d runs (median, min) in ms\n",
            rn_renderer_device_name(r), now_ms() - t0, W, H, runs);
     const nc_preset presets[2] = {NC_PRESET_CLOSEUP, NC_PRESET_STREET};
-    int rc = 0;
-    for (int pi = 0; pi < 2; pi++) {
+    int rc = 0, nconf = argc > 4 ? argc - 4 : 2;
+    for (int pi = 0; pi < nconf; pi++) {
         nc_frame_params p;
         api_params_defaults(&p);
+        const char *label = argc > 4 ? argv[4 + pi] : nc_preset_names[presets[pi]];
+        if (argc > 4) {
+            api_errors e;
+            memset(&e, 0, sizeof e);
+            if (!api_params_parse_query(label, strlen(label), &p, &e)) {
+                fprintf(stderr, "query '%s': %s\n", label, e.title);
+                rn_renderer_destroy(r);
+                return 2;
+            }
+        } else {
+            p.preset = presets[pi];
+        }
         p.width = W;
         p.height = H;
-        p.preset = presets[pi];
         static double pass_ms[RN_MAX_PASSES][MAXRUNS];
         static char pass_names[RN_MAX_PASSES][32]; /* rn_pass_time.name is 32 bytes */
         double gpu[MAXRUNS], frame[MAXRUNS], wall[MAXRUNS], cpu[MAXRUNS], rb[MAXRUNS], png[MAXRUNS],
@@ -140,12 +153,11 @@ int main(int argc, char **argv) {
             rn_frame_release(&f);
         }
         if (rc) break;
-        printf("\n%s %dx%d                   median       min\n", nc_preset_names[presets[pi]], W,
-               H);
+        printf("\n%s %dx%d                   median       min\n", label, W, H);
         for (int k = 0; k < npass; k++) {
-            char label[64];
-            snprintf(label, sizeof label, "gpu %.31s", pass_names[k]);
-            row(label, pass_ms[k], runs);
+            char name[64];
+            snprintf(name, sizeof name, "gpu %.31s", pass_names[k]);
+            row(name, pass_ms[k], runs);
         }
         row("gpu sum", gpu, runs);
         row("frame (submit..fence)", frame, runs);
