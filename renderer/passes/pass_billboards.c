@@ -21,12 +21,11 @@
 #include "rn_pass_util.h"
 #include "nc_shaders_all.h"
 
-/* the distance-field volume: about 0.66 x 0.8 x 0.5 m voxels over the street */
-#define SDF_NX 128u
-#define SDF_NY 32u
-#define SDF_NZ 64u
+#define SDF_NX RN_SDF_NX
+#define SDF_NY RN_SDF_NY
+#define SDF_NZ RN_SDF_NZ
 #define SDF_CLAMP_M 32.0f /* R16F keeps ~1.5 cm steps there */
-#define SDF_PAD_M 2.0f
+#define SDF_PAD_M RN_SDF_PAD_M
 
 /* The head of the billboard buffer (billboards.glsl BillboardBuf), then the records. */
 typedef struct bb_head {
@@ -142,26 +141,6 @@ static uint16_t half_of(float f) {
     return (uint16_t)h;
 }
 
-/* The occluders' bounds padded by SDF_PAD_M (a small box at the origin when there are none). */
-static void sdf_bounds(const rn_scene *s, float lo[3], float hi[3]) {
-    for (int k = 0; k < 3; k++) {
-        lo[k] = s->occluder_count ? 1e30f : -1.0f;
-        hi[k] = s->occluder_count ? -1e30f : 1.0f;
-    }
-    for (uint32_t i = 0; i < s->occluder_count; i++) {
-        const rn_occluder *o = &s->occluders[i];
-        float r = o->kind == RN_OCCLUDER_CAPSULE ? o->radius : 0.0f;
-        for (int k = 0; k < 3; k++) {
-            lo[k] = fminf(lo[k], fminf(o->a[k], o->b[k]) - r);
-            hi[k] = fmaxf(hi[k], fmaxf(o->a[k], o->b[k]) + r);
-        }
-    }
-    for (int k = 0; k < 3; k++) {
-        lo[k] -= SDF_PAD_M;
-        hi[k] += SDF_PAD_M;
-    }
-}
-
 static rn_status staging_create(rn_ctx *ctx, VkDeviceSize size, rn_buffer *out) {
     return rn_buffer_create(ctx, size, VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
                             VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT |
@@ -207,7 +186,7 @@ static rn_status make_texture(rn_renderer *r, rn_gpu_scene *g) {
 static rn_status make_volume(rn_renderer *r, rn_gpu_scene *g, float lo[3], float hi[3]) {
     rn_ctx *ctx = &r->ctx;
     const rn_scene *s = &g->cpu;
-    sdf_bounds(s, lo, hi);
+    rn_occluders_bounds(s, SDF_PAD_M, lo, hi);
     const size_t n = (size_t)SDF_NX * SDF_NY * SDF_NZ;
     float *v = rn_malloc(n * sizeof *v);
     if (!v) return RN_ERR_NO_MEMORY;

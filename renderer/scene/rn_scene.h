@@ -180,6 +180,16 @@ uint64_t rn_billboard_mip_offset(uint32_t m);
 /* Signed distance (m) from p to the nearest occluder of s (negative inside); large (1e9) when it
  * has none. Exact for boxes and capsules. */
 float rn_occluders_distance(const rn_scene *s, const float p[3]);
+/* The renderer's distance-field volume (pass_billboards.c): RN_SDF_NX x _NY x _NZ samples over
+ * the occluders' bounds padded by RN_SDF_PAD_M, about 0.66 x 0.7 x 0.53 m voxels on the street. */
+#define RN_SDF_NX 128u
+#define RN_SDF_NY 32u
+#define RN_SDF_NZ 64u
+#define RN_SDF_PAD_M 2.0f
+
+/* The occluders' bounds padded by pad_m on every side (a 2 m cube at the origin when there are
+ * none): the extent of the distance-field volume. */
+void rn_occluders_bounds(const rn_scene *s, float pad_m, float lo[3], float hi[3]);
 /* The distance-field volume of s's occluders: nx*ny*nz samples (x fastest) at the centres of the
  * cells of [lo, hi], each the exact distance clamped to +-clamp_m. out has nx*ny*nz floats. */
 void rn_occluders_volume(const rn_scene *s, const float lo[3], const float hi[3], uint32_t nx,

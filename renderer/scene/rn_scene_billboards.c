@@ -308,6 +308,25 @@ float rn_occluders_distance(const rn_scene *s, const float p[3]) {
     return d;
 }
 
+void rn_occluders_bounds(const rn_scene *s, float pad_m, float lo[3], float hi[3]) {
+    for (int k = 0; k < 3; k++) {
+        lo[k] = s->occluder_count ? 1e30f : -1.0f;
+        hi[k] = s->occluder_count ? -1e30f : 1.0f;
+    }
+    for (uint32_t i = 0; i < s->occluder_count; i++) {
+        const rn_occluder *o = &s->occluders[i];
+        float r = o->kind == RN_OCCLUDER_CAPSULE ? o->radius : 0.0f;
+        for (int k = 0; k < 3; k++) {
+            lo[k] = rn_minf(lo[k], rn_minf(o->a[k], o->b[k]) - r);
+            hi[k] = rn_maxf(hi[k], rn_maxf(o->a[k], o->b[k]) + r);
+        }
+    }
+    for (int k = 0; k < 3; k++) {
+        lo[k] -= pad_m;
+        hi[k] += pad_m;
+    }
+}
+
 void rn_occluders_volume(const rn_scene *s, const float lo[3], const float hi[3], uint32_t nx,
                          uint32_t ny, uint32_t nz, float clamp_m, float *out) {
     const uint32_t dims[3] = {nx, ny, nz};
