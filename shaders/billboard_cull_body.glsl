@@ -111,36 +111,32 @@ void main() {
         axes[bin] = axis;
         cones[bin] = vec2(cc, sqrt(max(1.0 - cc * cc, 0.0)));
     }
-    uint words[NC_GPU_BB_DIR_BINS * NC_GPU_BB_WORDS];
-    for (int w = 0; w < NC_GPU_BB_DIR_BINS * NC_GPU_BB_WORDS; w++) words[w] = 0u;
-    for (uint i = 0u; any_sample && i < count; i++) {
-        Billboard b = src.bb[i];
-        // bb_intersect's blurred edges reach half a half-axis beyond the billboard
-        float rq = 1.5 * length(vec2(b.axis_u.w, b.axis_v.w)) + ro;
-        vec3 dc = b.center.xyz - o;
-        float L = length(dc);
-        // a one-sided billboard shows only to origins in front of it
-        bool two = (uint(b.normal.w) & NC_GPU_BB_TWO_SIDED) != 0u;
-        if (!two && dot(o - b.center.xyz, b.normal.xyz) < -ro) continue;
-        // the sphere subtends s: kept where angle(dc, axis) <= cone + s, as cosines
-        float ss = min(rq / max(L, 1e-6), 1.0), cs = sqrt(1.0 - ss * ss);
-        vec3 dn = dc / max(L, 1e-6);
-        for (int bin = 0; bin < NC_GPU_BB_DIR_BINS; bin++) {
-            vec2 cn = cones[bin];
-            // cos(cone + s), or -1 once cone + s passes pi
-            float lim = cn.x * cs - cn.y * ss;
-            bool wide = cn.x < -cs; // cone > pi - s
-            bool keep = L <= rq || wide || dot(dn, axes[bin]) >= lim;
-            if (keep) words[bin * NC_GPU_BB_WORDS + int(i >> 5)] |= 1u << (i & 31u);
-        }
-    }
     for (int bin = 0; bin < NC_GPU_BB_DIR_BINS; bin++) {
+        vec3 axis = axes[bin];
+        vec2 cn = cones[bin];
+        uint words[NC_GPU_BB_WORDS];
+        for (int w = 0; w < NC_GPU_BB_WORDS; w++) words[w] = 0u;
+        for (uint i = 0u; any_sample && i < count; i++) {
+            Billboard b = src.bb[i];
+            // bb_intersect's blurred edges reach half a half-axis beyond the billboard
+            float rq = 1.5 * length(vec2(b.axis_u.w, b.axis_v.w)) + ro;
+            vec3 dc = b.center.xyz - o;
+            float L = length(dc);
+            // a one-sided billboard shows only to origins in front of it
+            bool two = (uint(b.normal.w) & NC_GPU_BB_TWO_SIDED) != 0u;
+            bool front = two || dot(o - b.center.xyz, b.normal.xyz) >= -ro;
+            // the sphere subtends s: kept where angle(dc, axis) <= cone + s, as cosines
+            float ss = min(rq / max(L, 1e-6), 1.0), cs = sqrt(1.0 - ss * ss);
+            float lim = cn.x * cs - cn.y * ss; // cos(cone + s)
+            bool wide = cn.x < -cs;            // cone + s past pi
+            bool keep = front && (L <= rq || wide || dot(dc, axis) >= lim * L);
+            if (keep) words[i >> 5] |= 1u << (i & 31u);
+        }
         uint bb_base = base + 4u + uint(bin) * uint(NC_GPU_BB_BIN_UINTS);
         uint any = 0u;
         for (int w = 0; w < NC_GPU_BB_WORDS; w++) {
-            uint v = words[bin * NC_GPU_BB_WORDS + w];
-            bb_tiles[bb_base + 1u + uint(w)] = v;
-            if (v != 0u) any |= 1u << uint(w);
+            bb_tiles[bb_base + 1u + uint(w)] = words[w];
+            if (words[w] != 0u) any |= 1u << uint(w);
         }
         bb_tiles[bb_base] = any;
     }

@@ -136,9 +136,9 @@ vec3 bb_visibility(BBHits h, vec3 o, vec3 r) {
     vec3 vis = vec3(1.0);
     vec3 t_end = vec3(-1.0);
     for (int k = 0; k < 3; k++) {
-        if (h.id[k] < 0) continue;
-        float c = abs(dot(r, bb[h.id[k]].normal.xyz));
-        t_end[k] = h.t[k] - (0.25 + voxel) / max(c, 0.25);
+        float c = abs(dot(r, bb[max(h.id[k], 0)].normal.xyz));
+        float e = h.t[k] - (0.25 + voxel) / max(c, 0.25);
+        t_end[k] = h.id[k] >= 0 && e == e ? e : -1.0;
     }
     float t_far = max(t_end.x, max(t_end.y, t_end.z));
     float t = 0.5 * voxel;

@@ -64,9 +64,13 @@ vec3 refl_billboards(ReflSample s, vec3 fill) {
         float lod = log2(max(foot / max(texel, 1e-4), 1.0));
         vec2 lc = h.lc[k];
         vec4 tx = textureLod(u_bb_tex, vec3(0.5 + 0.5 * lc.x, 0.5 - 0.5 * lc.y, b.center.w), lod);
-        float v = id >= 0 ? vis[k] * h.cov[k] : 0.0;
-        c += T * v * b.radiance.rgb * tx.rgb;
-        T *= 1.0 - v * b.radiance.a * tx.a;
+        // selects, not products with 0: past the frame's billboards the buffer holds whatever
+        // the memory held before (a NaN times 0 is a NaN)
+        float v = vis[k] * h.cov[k];
+        vec3 add = id >= 0 ? T * v * b.radiance.rgb * tx.rgb : vec3(0.0);
+        float keep = id >= 0 ? 1.0 - v * b.radiance.a * tx.a : 1.0;
+        c += add;
+        T *= keep;
     }
     return mix(fill, c + T * fill, weight);
 }

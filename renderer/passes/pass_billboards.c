@@ -350,8 +350,9 @@ static void record_shadow(const rn_record_ctx *rc, void *state, void *data) {
     vkCmdBindPipeline(rc->cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p->pipeline);
     rn_push_descriptors(rc->cmd, p, w, 7);
     const uint32_t gsz = NC_GPU_REFL_SHADOW_GROUP;
-    vkCmdDispatch(rc->cmd, (mask->desc.width + gsz - 1) / gsz, (mask->desc.height + gsz - 1) / gsz,
-                  1);
+    uint32_t w2, h2;
+    rn_graph_rel_size(&r->graph, RN_SIZE_HALF, &w2, &h2);
+    vkCmdDispatch(rc->cmd, (w2 + gsz - 1) / gsz, (h2 + gsz - 1) / gsz, 1);
 }
 
 /* Bytes of the billboard buffer for a frame: head, records, the tiles' lists. */

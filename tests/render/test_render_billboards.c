@@ -258,8 +258,31 @@ static void toggle_changes_reflective_pixels(void) {
     rn_frame_release(&off);
 }
 
+/* The billboard passes read nothing they did not write this frame: the same frame again, after
+ * its transients were given back and made afresh, is the same bytes (with and without each
+ * effect, at 1x and 4x). */
+static void same_frame_after_trim(void) {
+    const char *const fx[] = {"", "&effects=-reflection_shadows", "&effects=-billboard_reflections",
+                              "&effects=-msaa", "&effects=-msaa,-reflection_shadows"};
+    for (size_t i = 0; i < sizeof fx / sizeof fx[0]; i++) {
+        rn_frame a, b;
+        if (!rt_render_q(&a, NULL, "preset=street&width=200&height=120%s", fx[i])) return;
+        rn_renderer_trim(rt_r, UINT64_MAX);
+        if (!rt_render_q(&b, NULL, "preset=street&width=200&height=120%s", fx[i])) return;
+        long n = rt_count_diff_pixels(a.rgba8, b.rgba8, 200, 120, 0);
+        int first = -1;
+        for (int k = 0; k < 200 * 120 && first < 0; k++)
+            if (memcmp(a.rgba8 + k * 4, b.rgba8 + k * 4, 4)) first = k;
+        NC_CHECKF(n == 0, "'%s': %ld pixels differ after a trim (first %d,%d)", fx[i], n,
+                  first % 200, first / 200);
+        rn_frame_release(&a);
+        rn_frame_release(&b);
+    }
+}
+
 int main(void) {
     rt_begin();
+    RT_RUN(same_frame_after_trim);
     RT_RUN(five_quads_three_nearest);
     RT_RUN(shadow_behind_wall);
     RT_RUN(distance_field_within_a_voxel);
