@@ -95,6 +95,10 @@
 #define NC_GPU_BB_BIN_UINTS (NC_GPU_BB_WORDS + 1)
 #define NC_GPU_BB_TILE_UINTS (4 + NC_GPU_BB_DIR_BINS * NC_GPU_BB_BIN_UINTS)
 #define NC_GPU_BB_HITS 3 /* nearest hits composited per sample */
+/* the texture array: NC_GPU_BB_TEX_LEVELS blur levels (array layers) per billboard layer, each
+ * NC_GPU_BB_TEX_SIZE^2 (rn_scene.h RN_BILLBOARD_TEX_*) */
+#define NC_GPU_BB_TEX_SIZE 64
+#define NC_GPU_BB_TEX_LEVELS 7
 #define NC_GPU_BB_TWO_SIDED 1u
 /* Billboards reflect in surfaces of at least this specular power, fully from twice it (brick and
  * plaster reflect only the fill: a ray test per billboard there costs as much as on wet ground

@@ -59,11 +59,17 @@ vec3 refl_billboards(ReflSample s, vec3 fill) {
     for (int k = 0; k < NC_GPU_BB_HITS; k++) {
         int id = h.id[k];
         Billboard b = bb[max(id, 0)];
-        float texel = 2.0 * min(b.axis_u.w, b.axis_v.w) / float(textureSize(u_bb_tex, 0).x);
+        float texel = 2.0 * min(b.axis_u.w, b.axis_v.w) / float(NC_GPU_BB_TEX_SIZE);
         float foot = max(h.t[k] * lobe, (eye + h.t[k]) * pixel);
-        float lod = log2(max(foot / max(texel, 1e-4), 1.0));
-        vec2 lc = h.lc[k];
-        vec4 tx = textureLod(u_bb_tex, vec3(0.5 + 0.5 * lc.x, 0.5 - 0.5 * lc.y, b.center.w), lod);
+        float lod = min(log2(max(foot / max(texel, 1e-4), 1.0)), float(NC_GPU_BB_TEX_LEVELS - 1));
+        // the two blur levels around lod, each an array layer read at its only level
+        // (rn_scene.h RN_BILLBOARD_TEX_LEVELS)
+        float l0 = floor(lod);
+        float base = b.center.w * float(NC_GPU_BB_TEX_LEVELS);
+        vec2 uv = vec2(0.5 + 0.5 * h.lc[k].x, 0.5 - 0.5 * h.lc[k].y);
+        vec4 tx = mix(textureLod(u_bb_tex, vec3(uv, base + l0), 0.0),
+                      textureLod(u_bb_tex, vec3(uv, base + min(l0 + 1.0, float(NC_GPU_BB_TEX_LEVELS - 1))), 0.0),
+                      lod - l0);
         // selects, not products with 0: past the frame's billboards the buffer holds whatever
         // the memory held before (a NaN times 0 is a NaN)
         float v = vis[k] * h.cov[k];

@@ -1,8 +1,8 @@
 /* pass_billboards.c — frame step 5 (before the lighting): the talk's billboard reflections and
  * their static shadows. Every emissive quad of the scene and every lamp glow is a textured quad
  * (rn_scene_billboards.c) the lighting tests the reflected eye ray against (reflections.glsl).
- *   - once per scene: the billboards' texture array (RGBA8 sRGB, 64x64 with mips, premultiplied
- *     colour and opacity), the static scene's distance-field volume (128x32x64 R16F of exact
+ *   - once per scene: the billboards' texture array (RGBA8 sRGB, 64x64, seven blur levels per
+ *     billboard layer, premultiplied colour and opacity), the static scene's distance-field volume (128x32x64 R16F of exact
  *     box/capsule distances over the occluders' bounds) and a host-visible billboard buffer;
  *   - every frame: the billboards into that buffer (the glows turned toward the camera: they
  *     move), then "billboard cull": per light tile, the billboards a reflected ray of the tile may
@@ -20,6 +20,10 @@
 
 #include "rn_pass_util.h"
 #include "nc_shaders_all.h"
+
+_Static_assert(RN_BILLBOARD_TEX_SIZE == NC_GPU_BB_TEX_SIZE &&
+                   RN_BILLBOARD_TEX_LEVELS == NC_GPU_BB_TEX_LEVELS,
+               "the shaders' billboard texture layout is the scene's");
 
 #define SDF_NX RN_SDF_NX
 #define SDF_NY RN_SDF_NY
@@ -156,29 +160,18 @@ static rn_status make_texture(rn_renderer *r, rn_gpu_scene *g) {
     rn_image_desc d = {.format = VK_FORMAT_R8G8B8A8_SRGB,
                        .width = RN_BILLBOARD_TEX_SIZE,
                        .height = RN_BILLBOARD_TEX_SIZE,
-                       .layers = layers,
-                       .mips = RN_BILLBOARD_TEX_MIPS};
+                       .layers = layers * RN_BILLBOARD_TEX_LEVELS};
     RN_TRY(rn_image_create(ctx, &d, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
                            "billboard textures", &g->billboard_tex));
     uint64_t lb = rn_billboard_layer_bytes();
     rn_buffer staging;
     RN_TRY(staging_create(ctx, lb * layers, &staging));
     memcpy(staging.mem.mapped, s->billboard_pixels, (size_t)(lb * layers));
-    VkBufferImageCopy *c = rn_calloc((size_t)layers * RN_BILLBOARD_TEX_MIPS, sizeof *c);
-    rn_status st = RN_ERR_NO_MEMORY;
-    if (c) {
-        for (uint32_t l = 0; l < layers; l++)
-            for (uint32_t m = 0; m < RN_BILLBOARD_TEX_MIPS; m++) {
-                uint32_t n = RN_BILLBOARD_TEX_SIZE >> m;
-                c[l * RN_BILLBOARD_TEX_MIPS + m] = (VkBufferImageCopy){
-                    .bufferOffset = lb * l + rn_billboard_mip_offset(m),
-                    .imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, m, l, 1},
-                    .imageExtent = {n, n, 1},
-                };
-            }
-        st = fill_image(ctx, &g->billboard_tex, &staging, c, layers * RN_BILLBOARD_TEX_MIPS);
-        free(c);
-    }
+    VkBufferImageCopy c = {
+        .imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, d.layers},
+        .imageExtent = {RN_BILLBOARD_TEX_SIZE, RN_BILLBOARD_TEX_SIZE, 1},
+    };
+    rn_status st = fill_image(ctx, &g->billboard_tex, &staging, &c, 1);
     rn_buffer_destroy(ctx, &staging);
     return st;
 }

@@ -125,10 +125,15 @@ typedef struct rn_billboard {
     uint32_t flags;             /* RN_BILLBOARD_* */
 } rn_billboard;
 
-/* The billboard texture array: RN_BILLBOARD_TEX_SIZE^2 RGBA8 layers with their full mip chains,
- * colour premultiplied by opacity (sRGB-encoded), alpha = opacity. Layer 0 is plain white. */
-#define RN_BILLBOARD_TEX_SIZE 64u
-#define RN_BILLBOARD_TEX_MIPS 7u
+/* The billboard texture array: per layer RN_BILLBOARD_TEX_LEVELS blur levels, each
+ * RN_BILLBOARD_TEX_SIZE^2 RGBA8 (level m: the layer box-filtered down to SIZE >> m, then
+ * bilinearly up again), colour premultiplied by opacity (sRGB-encoded), alpha = opacity; billboard
+ * layer l is array layers l * LEVELS .. + LEVELS - 1. Layer 0 is plain white. Blur levels as array
+ * layers, not mips: the lighting picks one per sample, and llvmpipe's compute shaders take one
+ * texture lod for a group of lanes, which made pass 2's edge samples depend on their order in the
+ * edge list. */
+#define RN_BILLBOARD_TEX_SIZE 64u  /* = NC_GPU_BB_TEX_SIZE */
+#define RN_BILLBOARD_TEX_LEVELS 7u /* = NC_GPU_BB_TEX_LEVELS */
 
 /* A static occluder of the distance-field volume (reflection shadows): an exact SDF primitive. */
 typedef enum rn_occluder_kind { RN_OCCLUDER_BOX = 0, RN_OCCLUDER_CAPSULE } rn_occluder_kind;
@@ -172,10 +177,8 @@ typedef struct rn_scene {
     uint32_t occluder_count;
 } rn_scene;
 
-/* Bytes of one billboard layer with its mips (RN_BILLBOARD_TEX_MIPS levels). */
+/* Bytes of one billboard layer with all its blur levels. */
 uint64_t rn_billboard_layer_bytes(void);
-/* Byte offset of mip m within a layer. */
-uint64_t rn_billboard_mip_offset(uint32_t m);
 
 /* Signed distance (m) from p to the nearest occluder of s (negative inside); large (1e9) when it
  * has none. Exact for boxes and capsules. */

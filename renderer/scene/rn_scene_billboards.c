@@ -3,7 +3,7 @@
  * reflections.glsl). Billboards: every emissive quad of the scene's meshes (lit windows, shop
  * fronts, the neon sign, lamp lenses) becomes a textured quad whose layer is its region of the
  * emissive texture resampled into one small array (one layer per distinct region, so the 16
- * window variants share 16 layers), and every round lens-glow sprite a camera-facing additive
+ * window variants share 16 layers; each with its blur levels), and every round lens-glow sprite a camera-facing additive
  * glow. Placement is read off the triangles before rn_scene_optimize merges them; the layers are
  * made once the texture pixels exist. Occluders: the exact box/capsule SDF the distance-field
  * volume is sampled from (the generators add the primitives with rn_sb_occluder_*). */
@@ -14,13 +14,9 @@
 
 #define BB_N RN_BILLBOARD_TEX_SIZE
 
-uint64_t rn_billboard_mip_offset(uint32_t m) {
-    uint64_t o = 0;
-    for (uint32_t i = 0; i < m; i++) o += (uint64_t)(BB_N >> i) * (BB_N >> i) * 4;
-    return o;
-}
+#define BB_LEVEL_BYTES ((uint64_t)BB_N * BB_N * 4)
 
-uint64_t rn_billboard_layer_bytes(void) { return rn_billboard_mip_offset(RN_BILLBOARD_TEX_MIPS); }
+uint64_t rn_billboard_layer_bytes(void) { return BB_LEVEL_BYTES * RN_BILLBOARD_TEX_LEVELS; }
 
 /* Where a layer's texels come from. */
 typedef enum { SRC_WHITE = 0, SRC_GLOW, SRC_TEXTURE } src_kind;
@@ -246,8 +242,9 @@ bool rn_scene_billboards_textures(rn_scene *s, const rn_bb_work *w) {
     for (uint32_t l = 0; l < w->count; l++) {
         layer_level0(s, &w->src[l], lvl);
         uint8_t *layer = out + lb * l;
-        /* box-filtered mips of the premultiplied linear values, in place */
-        for (uint32_t m = 0; m < RN_BILLBOARD_TEX_MIPS; m++) {
+        /* blur level m: the premultiplied linear values box-filtered down to BB_N >> m (in place),
+         * then bilinearly up to BB_N x BB_N (texel centres, clamped at the edges) */
+        for (uint32_t m = 0; m < RN_BILLBOARD_TEX_LEVELS; m++) {
             uint32_t n = BB_N >> m;
             if (m > 0)
                 for (uint32_t y = 0; y < n; y++)
@@ -258,11 +255,26 @@ bool rn_scene_billboards_textures(rn_scene *s, const rn_bb_work *w) {
                             lvl[((size_t)y * n + x) * 4 + k] =
                                 0.25f * (q[0] + q[4] + q[pn * 4] + q[pn * 4 + 4]);
                         }
-            uint8_t *dst = layer + rn_billboard_mip_offset(m);
-            for (uint32_t i = 0; i < n * n; i++) {
-                for (int k = 0; k < 3; k++) dst[i * 4 + k] = linear_to_srgb8(lvl[i * 4 + k]);
-                dst[i * 4 + 3] = (uint8_t)(rn_clampf(lvl[i * 4 + 3], 0, 1) * 255.0f + 0.5f);
-            }
+            uint8_t *dst = layer + BB_LEVEL_BYTES * m;
+            float sc = (float)n / (float)BB_N;
+            for (uint32_t y = 0; y < BB_N; y++)
+                for (uint32_t x = 0; x < BB_N; x++) {
+                    float fx = rn_clampf(((float)x + 0.5f) * sc - 0.5f, 0.0f, (float)(n - 1));
+                    float fy = rn_clampf(((float)y + 0.5f) * sc - 0.5f, 0.0f, (float)(n - 1));
+                    uint32_t x0 = (uint32_t)fx, y0 = (uint32_t)fy;
+                    uint32_t x1 = x0 + 1 < n ? x0 + 1 : x0, y1 = y0 + 1 < n ? y0 + 1 : y0;
+                    float ax = fx - (float)x0, ay = fy - (float)y0, c[4];
+                    for (int k = 0; k < 4; k++) {
+                        float a = rn_mixf(lvl[((size_t)y0 * n + x0) * 4 + k],
+                                          lvl[((size_t)y0 * n + x1) * 4 + k], ax);
+                        float b = rn_mixf(lvl[((size_t)y1 * n + x0) * 4 + k],
+                                          lvl[((size_t)y1 * n + x1) * 4 + k], ax);
+                        c[k] = rn_mixf(a, b, ay);
+                    }
+                    uint8_t *o = dst + ((size_t)y * BB_N + x) * 4;
+                    for (int k = 0; k < 3; k++) o[k] = linear_to_srgb8(c[k]);
+                    o[3] = (uint8_t)(rn_clampf(c[3], 0, 1) * 255.0f + 0.5f);
+                }
         }
     }
     free(lvl);
