@@ -61,7 +61,7 @@ struct BBHits {
     vec3 t;
     ivec3 id;
     vec3 cov;
-    vec2 lc[3];
+    vec2 lc0, lc1, lc2; // no arrays, no dynamic indexing: see bb_trace
 };
 
 BBHits bb_trace(ivec2 pix, vec3 o, vec3 r, float lobe) {
@@ -74,41 +74,69 @@ BBHits bb_trace(ivec2 pix, vec3 o, vec3 r, float lobe) {
     uint bin = uint(r.x > split.x) | uint(r.y > split.y) << 1 | uint(r.z > split.z) << 2;
     base += 4u + bin * uint(NC_GPU_BB_BIN_UINTS);
     uint words = bb_tiles[base];
-    // Both loops test for their end at the bottom (llvmpipe runs a loop body again while any lane
-    // is still in it: see lighting_body.glsl's light loop); an empty tile runs one idle trip. The
-    // loop keeps distances and ids only, by selects (llvmpipe runs both sides of every branch);
-    // the three winners' coordinates are found again after it.
-    for (;;) {
-        int w = findLSB(words);
-        words &= words - 1u;
-        uint bits = w >= 0 ? bb_tiles[base + 1u + uint(w)] : 0u;
-        for (;;) {
-            int b = findLSB(bits);
-            bits &= bits - 1u;
-            int i = max(w, 0) * 32 + max(b, 0);
-            vec2 lc;
-            float cv;
-            float t = bb_intersect(uint(i), o, r, lobe, lc, cv);
-            t = b >= 0 ? t : 1e30;
-            bool l0 = t < bt.x, l1 = t < bt.y, l2 = t < bt.z;
-            bt.z = l1 ? bt.y : (l2 ? t : bt.z);
-            bi.z = l1 ? bi.y : (l2 ? i : bi.z);
-            bt.y = l0 ? bt.x : (l1 ? t : bt.y);
-            bi.y = l0 ? bi.x : (l1 ? i : bi.y);
-            bt.x = l0 ? t : bt.x;
-            bi.x = l0 ? i : bi.x;
-            if (bits == 0u) break;
-        }
-        if (words == 0u) break;
+#ifdef LIGHTING_COMPUTE
+    // Pass 2 (lighting_edges.comp) tests every billboard: its lanes are samples of any edge
+    // pixels, and with the tile lists its results varied from one run of the same frame to the
+    // next (measured: a few edge pixels of 200x120 street frames; the fragment passes reading the
+    // same lists, the all-samples reference included, never did). Edge samples are few; the
+    // result is the lists' (they are conservative), deterministically.
+    for (uint i = 0u; i < bb_head.x; i++) {
+        vec2 lc;
+        float cv;
+        float t = bb_intersect(i, o, r, lobe, lc, cv);
+        bool l0 = t < bt.x, l1 = t < bt.y, l2 = t < bt.z;
+        bt.z = l1 ? bt.y : (l2 ? t : bt.z);
+        bi.z = l1 ? bi.y : (l2 ? int(i) : bi.z);
+        bt.y = l0 ? bt.x : (l1 ? t : bt.y);
+        bi.y = l0 ? bi.x : (l1 ? int(i) : bi.y);
+        bt.x = l0 ? t : bt.x;
+        bi.x = l0 ? int(i) : bi.x;
     }
+    words = 0u;
+#endif
+    // One loop over the set bits of the set words, testing for its end at the bottom (llvmpipe
+    // runs a loop body again while any lane is still in it: see lighting_body.glsl's light loop;
+    // an empty list runs one idle trip). Not a loop over words around a loop over bits: in pass 2,
+    // whose lanes are samples of any edge pixels (any tiles), two nested loops of per-lane trip
+    // counts gave results that depended on how the edge list grouped the lanes. The loop keeps
+    // distances and ids only, by selects (llvmpipe runs both sides of every branch); the three
+    // winners' coordinates are found again after it.
+    uint bits = 0u;
+    int w = -1;
+#ifndef LIGHTING_COMPUTE
+    for (;;) {
+        bool next = bits == 0u;
+        int nw = findLSB(words);
+        words = next ? words & (words - 1u) : words;
+        w = next ? nw : w;
+        bits = next ? (nw >= 0 ? bb_tiles[base + 1u + uint(max(nw, 0))] : 0u) : bits;
+        int b = findLSB(bits);
+        bits &= bits - 1u;
+        int i = max(w, 0) * 32 + max(b, 0);
+        vec2 lc;
+        float cv;
+        float t = bb_intersect(uint(i), o, r, lobe, lc, cv);
+        t = b >= 0 ? t : 1e30;
+        bool l0 = t < bt.x, l1 = t < bt.y, l2 = t < bt.z;
+        bt.z = l1 ? bt.y : (l2 ? t : bt.z);
+        bi.z = l1 ? bi.y : (l2 ? i : bi.z);
+        bt.y = l0 ? bt.x : (l1 ? t : bt.y);
+        bi.y = l0 ? bi.x : (l1 ? i : bi.y);
+        bt.x = l0 ? t : bt.x;
+        bi.x = l0 ? i : bi.x;
+        if (bits == 0u && words == 0u) break;
+    }
+#endif
+    // Written out for each hit: pass 2 (a compute shader of lanes from any pixels of the edge
+    // list) gave results that depended on the lanes' grouping with these as loops over arrays
     BBHits h;
     h.t = bt;
     h.id = bi;
-    for (int k = 0; k < 3; k++) {
-        float cv;
-        bb_intersect(uint(max(bi[k], 0)), o, r, lobe, h.lc[k], cv);
-        h.cov[k] = bi[k] >= 0 ? cv : 0.0;
-    }
+    float c0, c1, c2;
+    bb_intersect(uint(max(bi.x, 0)), o, r, lobe, h.lc0, c0);
+    bb_intersect(uint(max(bi.y, 0)), o, r, lobe, h.lc1, c1);
+    bb_intersect(uint(max(bi.z, 0)), o, r, lobe, h.lc2, c2);
+    h.cov = vec3(bi.x >= 0 ? c0 : 0.0, bi.y >= 0 ? c1 : 0.0, bi.z >= 0 ? c2 : 0.0);
     return h;
 }
 #endif
@@ -130,25 +158,26 @@ float sdf_at(vec3 p) {
 // neither the surface the ray leaves nor the one the billboard sits on shadows it), 0 where the
 // path enters the scene. The last stretch before each hit (a voxel, more at grazing angles:
 // windows sit in the wall's recess) is not traced.
+// where the trace toward hit (t, id) stops (-1: no hit)
+float bb_trace_end(float t, int id, vec3 r) {
+    float c = abs(dot(r, bb[max(id, 0)].normal.xyz));
+    float e = t - (0.25 + sdf_lo.w) / max(c, 0.25);
+    return id >= 0 && e == e ? e : -1.0;
+}
+
 vec3 bb_visibility(BBHits h, vec3 o, vec3 r) {
     const float K = 6.0;
     float voxel = sdf_lo.w;
     vec3 vis = vec3(1.0);
-    vec3 t_end = vec3(-1.0);
-    for (int k = 0; k < 3; k++) {
-        float c = abs(dot(r, bb[max(h.id[k], 0)].normal.xyz));
-        float e = h.t[k] - (0.25 + voxel) / max(c, 0.25);
-        t_end[k] = h.id[k] >= 0 && e == e ? e : -1.0;
-    }
+    vec3 t_end = vec3(bb_trace_end(h.t.x, h.id.x, r), bb_trace_end(h.t.y, h.id.y, r),
+                      bb_trace_end(h.t.z, h.id.z, r));
     float t_far = max(t_end.x, max(t_end.y, t_end.z));
     float t = 0.5 * voxel;
     for (int step = 0; step < 32; step++) {
         float d = sdf_at(o + r * t);
-        for (int k = 0; k < 3; k++) {
-            float s = max(min(t, t_end[k] - t), 0.05);
-            float v = d <= 0.02 ? 0.0 : K * d / s;
-            if (t < t_end[k]) vis[k] = min(vis[k], v);
-        }
+        vec3 s = max(min(vec3(t), t_end - t), vec3(0.05));
+        vec3 v = d <= 0.02 ? vec3(0.0) : K * d / s;
+        vis = mix(vis, min(vis, v), vec3(lessThan(vec3(t), t_end)));
         t += max(d, 0.25 * voxel);
         if (t >= t_far || max(vis.x, max(vis.y, vis.z)) <= 0.0) break;
     }

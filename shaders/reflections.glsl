@@ -36,12 +36,32 @@ vec3 refl_fill(ReflSample s) {
 layout(set = 0, binding = 15) uniform sampler2DArray u_bb_tex;
 layout(set = 0, binding = 17) uniform usampler2D u_refl_shadow;
 
+// One hit (t, id, coordinates lc, visibility times coverage v) behind what c holds (rgb colour,
+// a transmittance). Glossy: the blur level is the footprint of the specular lobe at the hit's
+// distance, at least the pixel's own footprint there, over the billboard's texel; the two levels
+// around it are array layers read at their only level (RN_BILLBOARD_TEX_LEVELS). Selects, not
+// products with 0, where there is no hit: past the frame's billboards the buffer holds whatever
+// the memory held before (a NaN times 0 is a NaN).
+vec4 bb_composite(vec4 c, float t, int id, vec2 lc, float v, float lobe, float pixel, float eye) {
+    Billboard b = bb[max(id, 0)];
+    float texel = 2.0 * min(b.axis_u.w, b.axis_v.w) / float(NC_GPU_BB_TEX_SIZE);
+    float foot = max(t * lobe, (eye + t) * pixel);
+    float lod = min(log2(max(foot / max(texel, 1e-4), 1.0)), float(NC_GPU_BB_TEX_LEVELS - 1));
+    float l0 = floor(lod);
+    float base = b.center.w * float(NC_GPU_BB_TEX_LEVELS);
+    vec2 uv = vec2(0.5 + 0.5 * lc.x, 0.5 - 0.5 * lc.y);
+    vec4 tx = mix(textureLod(u_bb_tex, vec3(uv, base + l0), 0.0),
+                  textureLod(u_bb_tex, vec3(uv, base + min(l0 + 1.0, float(NC_GPU_BB_TEX_LEVELS - 1))), 0.0),
+                  lod - l0);
+    vec3 add = id >= 0 ? c.a * v * b.radiance.rgb * tx.rgb : vec3(0.0);
+    float keep = id >= 0 ? 1.0 - v * b.radiance.a * tx.a : 1.0;
+    return vec4(c.rgb + add, c.a * keep);
+}
+
 // The ~3 nearest billboards on s's reflected ray composited front to back over `fill`: each hit
 // adds its colour (times what the nearer ones let through, its visibility through the static
 // scene and its coverage of the lobe) and lets through 1 - its opacity (times the same); the fill
-// shows through what is left. Glossy: the mip
-// level is the footprint of the specular lobe (its width from the power) at the hit's distance,
-// at least the pixel's own footprint there, over the billboard's texel.
+// shows through what is left.
 vec3 refl_billboards(ReflSample s, vec3 fill) {
     float weight = bb_weight(s.power);
     if (!fx(NC_GPU_FX_BILLBOARD_REFLECTIONS) || weight <= 0.0) return fill;
@@ -54,31 +74,11 @@ vec3 refl_billboards(ReflSample s, vec3 fill) {
     }
     float pixel = 2.0 * frame.resolution.w / abs(frame.proj[1][1]);
     float eye = distance(s.p, frame.cam_pos.xyz);
-    vec3 c = vec3(0.0);
-    float T = 1.0;
-    for (int k = 0; k < NC_GPU_BB_HITS; k++) {
-        int id = h.id[k];
-        Billboard b = bb[max(id, 0)];
-        float texel = 2.0 * min(b.axis_u.w, b.axis_v.w) / float(NC_GPU_BB_TEX_SIZE);
-        float foot = max(h.t[k] * lobe, (eye + h.t[k]) * pixel);
-        float lod = min(log2(max(foot / max(texel, 1e-4), 1.0)), float(NC_GPU_BB_TEX_LEVELS - 1));
-        // the two blur levels around lod, each an array layer read at its only level
-        // (rn_scene.h RN_BILLBOARD_TEX_LEVELS)
-        float l0 = floor(lod);
-        float base = b.center.w * float(NC_GPU_BB_TEX_LEVELS);
-        vec2 uv = vec2(0.5 + 0.5 * h.lc[k].x, 0.5 - 0.5 * h.lc[k].y);
-        vec4 tx = mix(textureLod(u_bb_tex, vec3(uv, base + l0), 0.0),
-                      textureLod(u_bb_tex, vec3(uv, base + min(l0 + 1.0, float(NC_GPU_BB_TEX_LEVELS - 1))), 0.0),
-                      lod - l0);
-        // selects, not products with 0: past the frame's billboards the buffer holds whatever
-        // the memory held before (a NaN times 0 is a NaN)
-        float v = vis[k] * h.cov[k];
-        vec3 add = id >= 0 ? T * v * b.radiance.rgb * tx.rgb : vec3(0.0);
-        float keep = id >= 0 ? 1.0 - v * b.radiance.a * tx.a : 1.0;
-        c += add;
-        T *= keep;
-    }
-    return mix(fill, c + T * fill, weight);
+    vec4 c = vec4(0.0, 0.0, 0.0, 1.0); // rgb colour so far, a what the nearer hits let through
+    c = bb_composite(c, h.t.x, h.id.x, h.lc0, vis.x * h.cov.x, lobe, pixel, eye);
+    c = bb_composite(c, h.t.y, h.id.y, h.lc1, vis.y * h.cov.y, lobe, pixel, eye);
+    c = bb_composite(c, h.t.z, h.id.z, h.lc2, vis.z * h.cov.z, lobe, pixel, eye);
+    return mix(fill, c.rgb + c.a * fill, weight);
 }
 
 // The radiance arriving at s along its reflected ray, before Fresnel.
