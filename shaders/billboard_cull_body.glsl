@@ -107,7 +107,9 @@ void main() {
                           (c & 4) != 0 ? hi.z : lo.z);
             cc = min(cc, dot(normalize(k), axis));
         }
-        cc = all_dirs ? -1.0 : clamp(cc, -1.0, 1.0);
+        // past a right angle the corners no longer bound the cone (the directions within an
+        // angle of the axis are no longer a convex set): take every direction
+        cc = all_dirs || cc < 0.0 ? -1.0 : clamp(cc, -1.0, 1.0);
         axes[bin] = axis;
         cones[bin] = vec2(cc, sqrt(max(1.0 - cc * cc, 0.0)));
     }

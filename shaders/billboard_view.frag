@@ -7,6 +7,8 @@
 //                       ray hits no billboard, black where there is no surface
 #version 450
 #extension GL_GOOGLE_include_directive : require
+#extension GL_KHR_shader_subgroup_basic : require
+#extension GL_KHR_shader_subgroup_arithmetic : require
 #include "common.glsl"
 #define BB_BUFFER_BINDING 3
 #define BB_SDF_BINDING 4

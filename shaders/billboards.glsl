@@ -7,6 +7,7 @@
 // The including shader defines BB_BUFFER_BINDING and, to trace, BB_SDF_BINDING.
 #ifndef NC_BILLBOARDS_GLSL
 #define NC_BILLBOARDS_GLSL
+// the including shader enables GL_KHR_shader_subgroup_basic and _arithmetic (bb_trace)
 
 #ifdef BB_CULL
 #define BB_BUFFER_ACCESS writeonly
@@ -73,43 +74,23 @@ BBHits bb_trace(ivec2 pix, vec3 o, vec3 r, float lobe) {
     vec3 split = uintBitsToFloat(uvec3(bb_tiles[base], bb_tiles[base + 1u], bb_tiles[base + 2u]));
     uint bin = uint(r.x > split.x) | uint(r.y > split.y) << 1 | uint(r.z > split.z) << 2;
     base += 4u + bin * uint(NC_GPU_BB_BIN_UINTS);
-    uint words = bb_tiles[base];
-#ifdef LIGHTING_COMPUTE
-    // Pass 2 (lighting_edges.comp) tests every billboard: its lanes are samples of any edge
-    // pixels, and with the tile lists its results varied from one run of the same frame to the
-    // next (measured: a few edge pixels of 200x120 street frames; the fragment passes reading the
-    // same lists, the all-samples reference included, never did). Edge samples are few; the
-    // result is the lists' (they are conservative), deterministically.
-    for (uint i = 0u; i < bb_head.x; i++) {
-        vec2 lc;
-        float cv;
-        float t = bb_intersect(i, o, r, lobe, lc, cv);
-        bool l0 = t < bt.x, l1 = t < bt.y, l2 = t < bt.z;
-        bt.z = l1 ? bt.y : (l2 ? t : bt.z);
-        bi.z = l1 ? bi.y : (l2 ? int(i) : bi.z);
-        bt.y = l0 ? bt.x : (l1 ? t : bt.y);
-        bi.y = l0 ? bi.x : (l1 ? int(i) : bi.y);
-        bt.x = l0 ? t : bt.x;
-        bi.x = l0 ? int(i) : bi.x;
-    }
-    words = 0u;
-#endif
-    // One loop over the set bits of the set words, testing for its end at the bottom (llvmpipe
-    // runs a loop body again while any lane is still in it: see lighting_body.glsl's light loop;
-    // an empty list runs one idle trip). Not a loop over words around a loop over bits: in pass 2,
-    // whose lanes are samples of any edge pixels (any tiles), two nested loops of per-lane trip
-    // counts gave results that depended on how the edge list grouped the lanes. The loop keeps
-    // distances and ids only, by selects (llvmpipe runs both sides of every branch); the three
+    // The loop runs over the union of the lists of the subgroup's lanes (each lane's own tile
+    // and direction bin), the same for every lane: a superset of each lane's list (so the same
+    // nearest hits), and control flow that never diverges. With each lane looping over its own
+    // list, frames came out wrong where neighbouring lanes' lists differed (pass 2, whose lanes
+    // are samples of any edge pixels, even differed from run to run) on llvmpipe. The loop tests
+    // for its end at the bottom (llvmpipe runs a loop body again while any lane is still in it:
+    // lighting_body.glsl's light loop) and keeps distances and ids only, by selects; the three
     // winners' coordinates are found again after it.
+    uint words = subgroupOr(bb_tiles[base]);
     uint bits = 0u;
     int w = -1;
-#ifndef LIGHTING_COMPUTE
     for (;;) {
-        bool next = bits == 0u;
-        int nw = findLSB(words);
-        words = next ? words & (words - 1u) : words;
-        w = next ? nw : w;
-        bits = next ? (nw >= 0 ? bb_tiles[base + 1u + uint(max(nw, 0))] : 0u) : bits;
+        if (bits == 0u) {
+            w = findLSB(words);
+            words &= words - 1u;
+            bits = subgroupOr(w >= 0 ? bb_tiles[base + 1u + uint(max(w, 0))] : 0u);
+        }
         int b = findLSB(bits);
         bits &= bits - 1u;
         int i = max(w, 0) * 32 + max(b, 0);
@@ -126,7 +107,6 @@ BBHits bb_trace(ivec2 pix, vec3 o, vec3 r, float lobe) {
         bi.x = l0 ? i : bi.x;
         if (bits == 0u && words == 0u) break;
     }
-#endif
     // Written out for each hit: pass 2 (a compute shader of lanes from any pixels of the edge
     // list) gave results that depended on the lanes' grouping with these as loops over arrays
     BBHits h;

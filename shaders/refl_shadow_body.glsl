@@ -4,6 +4,8 @@
 // visibility through the distance field (billboards.glsl bb_visibility), stored with the texel's
 // depth and normal for the lighting's bilateral upsampling (mask_upsample).
 // Included by refl_shadow.comp (1x G-buffer) and refl_shadow_ms.comp (4x).
+#extension GL_KHR_shader_subgroup_basic : require
+#extension GL_KHR_shader_subgroup_arithmetic : require
 #include "common.glsl"
 #define BB_BUFFER_BINDING 3
 #define BB_SDF_BINDING 4
