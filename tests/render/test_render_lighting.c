@@ -122,8 +122,9 @@ static void test_cone(void) {
     norm3(away);
     double cam[3] = {g[0] + 5.5 * away[0], 9.0, g[2] + 5.5 * away[2]};
     rn_frame f, fa;
-    const char *cq =
-        "preset=street&width=320&height=180&fov=70&cam_pos=%.3f,%.3f,%.3f&cam_target=%.3f,0,%.3f";
+    /* the lamp's own light: without the windows' reflections on the wet ground around the pool */
+    const char *cq = "preset=street&width=320&height=180&fov=70&cam_pos=%.3f,%.3f,%.3f&cam_target="
+                     "%.3f,0,%.3f&effects=-billboard_reflections";
     NC_REQUIRE(rt_render_q(&f, NULL, cq, cam[0], cam[1], cam[2], g[0], g[2]));
     /* albedo of the same view: the ratio final/albedo removes the cobble texture */
     char q2[512];
