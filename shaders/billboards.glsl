@@ -153,12 +153,14 @@ vec3 bb_visibility(BBHits h, vec3 o, vec3 r) {
                       bb_trace_end(h.t.z, h.id.z, r));
     float t_far = max(t_end.x, max(t_end.y, t_end.z));
     float t = 0.5 * voxel;
-    for (int step = 0; step < 32; step++) {
+    for (int step = 0; step < 48; step++) {
         float d = sdf_at(o + r * t);
         vec3 s = max(min(vec3(t), t_end - t), vec3(0.05));
         vec3 v = d <= 0.02 ? vec3(0.0) : K * d / s;
         vis = mix(vis, min(vis, v), vec3(lessThan(vec3(t), t_end)));
-        t += max(d, 0.25 * voxel);
+        // a floor under the jump that grows with the distance: a ray grazing a wall still
+        // reaches a far hit within the steps
+        t += max(d, 0.25 * voxel + 0.02 * t);
         if (t >= t_far || max(vis.x, max(vis.y, vis.z)) <= 0.0) break;
     }
     return clamp(vis, 0.0, 1.0);
