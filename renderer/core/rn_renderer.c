@@ -278,6 +278,10 @@ rn_status rn_renderer_set_billboards(rn_renderer *r, nc_scene_id scene, const rn
     s->billboards = list;
     s->billboard_count = n;
     return RN_OK;
+
+void rn_renderer_set_wet_stretch(rn_renderer *r, float stretch) {
+    if (!r) return;
+    r->wet_stretch = !(stretch > 0.f) ? 0.f : stretch < 1.f ? 1.f : stretch > 16.f ? 16.f : stretch;
 }
 
 char *rn_scene_json(rn_renderer *r, nc_scene_id scene) {
