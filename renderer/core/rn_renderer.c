@@ -278,6 +278,7 @@ rn_status rn_renderer_set_billboards(rn_renderer *r, nc_scene_id scene, const rn
     s->billboards = list;
     s->billboard_count = n;
     return RN_OK;
+}
 
 void rn_renderer_set_wet_stretch(rn_renderer *r, float stretch) {
     if (!r) return;
