@@ -147,8 +147,9 @@ rn_bb_work *rn_scene_billboards_place(rn_scene *s) {
         const rn_mesh *m = &s->meshes[i];
         const rn_material *mat = &s->materials[m->material];
         if (!(mat->flags & RN_MAT_EMISSIVE) || m->lod_child || m->shadow_only) continue;
+        /* (unlit emitters too: the mirror scene's quads; the calibration spheres have no quads) */
         if (mat->flags & RN_MAT_AFTER_DOF) ok = mesh_glows(s, w, &cap, m, mat);
-        else if (!(mat->flags & RN_MAT_UNLIT)) ok = mesh_quads(s, w, &cap, m, mat);
+        else ok = mesh_quads(s, w, &cap, m, mat);
     }
     if (!ok) {
         rn_scene_billboards_free(w);

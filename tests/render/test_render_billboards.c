@@ -280,12 +280,52 @@ static void same_frame_after_trim(void) {
     }
 }
 
+/* scene=mirror, the wall test's camera (preset street): sum of the HDR over a patch at the
+ * reflection of quad i's centre (mirrored in the ground, y -> -y). */
+static double mirror_patch(const rn_frame *f, const rn_mirror_geom *g, int i) {
+    double c[3] = {0.5 * (g->quad_lo[i][0] + g->quad_hi[i][0]),
+                   -0.5 * (g->quad_lo[i][1] + g->quad_hi[i][1]), g->quad_lo[i][2]};
+    double x, y;
+    if (!rt_project(f, c, &x, &y, NULL)) return -1;
+    double sum = 0;
+    for (int py = (int)y - 3; py <= (int)y + 3; py++)
+        for (int px = (int)x - 3; px <= (int)x + 3; px++)
+            for (int k = 0; k < 3; k++) sum += f->hdr[((size_t)py * f->width + px) * 4 + k];
+    return sum;
+}
+
+/* The mirror scene: the left quad stands behind the wall, whose distance field shadows its
+ * reflection (without reflection_shadows it leaks through); the middle quad is in the open, its
+ * reflection the same either way. */
+static void mirror_wall_shadows_hidden_quad(void) {
+    rn_mirror_geom g;
+    rn_mirror_layout(&g);
+    rn_frame on, off;
+    const char *q = "scene=mirror&preset=street&width=%d&height=%d&format=exr%s";
+    if (!rt_render_q(&on, NULL, q, W, H, "") ||
+        !rt_render_q(&off, NULL, q, W, H, "&effects=-reflection_shadows"))
+        return;
+    double left_on = mirror_patch(&on, &g, 0), left_off = mirror_patch(&off, &g, 0);
+    double mid_on = mirror_patch(&on, &g, 1), mid_off = mirror_patch(&off, &g, 1);
+    fprintf(stderr, "  mirror: behind the wall %.4g shadowed, %.4g without; open %.4g, %.4g\n",
+            left_on, left_off, mid_on, mid_off);
+    NC_CHECKF(left_off > 10.0, "without shadows the hidden quad leaks through the wall (%.4g)",
+              left_off);
+    NC_CHECKF(left_on < 0.05 * left_off, "the hidden quad's reflection: %.4g of %.4g left", left_on,
+              left_off);
+    NC_CHECKF(mid_off > 10.0 && fabs(mid_on - mid_off) < 0.02 * mid_off,
+              "the open quad's reflection changes with the shadows: %.4g vs %.4g", mid_on, mid_off);
+    rn_frame_release(&on);
+    rn_frame_release(&off);
+}
+
 int main(void) {
     rt_begin();
     RT_RUN(same_frame_after_trim);
     RT_RUN(five_quads_three_nearest);
     RT_RUN(shadow_behind_wall);
     RT_RUN(distance_field_within_a_voxel);
+    RT_RUN(mirror_wall_shadows_hidden_quad);
     RT_RUN(toggle_changes_reflective_pixels);
     return rt_end();
 }
