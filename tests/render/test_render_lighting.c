@@ -382,12 +382,18 @@ static void test_toggles(void) {
     const char *dof_base = "preset=closeup&width=160&height=90&fstop=1.4";
     rn_frame dof_all;
     NC_REQUIRE(rt_render_q(&dof_all, NULL, "%s", dof_base));
+    /* reflection shadows need a reflection that something static hides: the mirror scene's
+     * quad behind its wall (the street has few) */
+    const char *rs_base = "scene=mirror&preset=street&width=160&height=90";
+    rn_frame rs_all;
+    NC_REQUIRE(rt_render_q(&rs_all, NULL, "%s", rs_base));
     for (int e = 0; e < NC_FX_COUNT; e++) {
         rn_frame f;
-        bool dof = e == NC_FX_DOF;
-        if (!rt_render_q(&f, NULL, "%s&effects=-%s", dof ? dof_base : base, nc_effect_names[e]))
+        bool dof = e == NC_FX_DOF, rs = e == NC_FX_REFLECTION_SHADOWS;
+        if (!rt_render_q(&f, NULL, "%s&effects=-%s", dof ? dof_base : rs ? rs_base : base,
+                         nc_effect_names[e]))
             continue;
-        const rn_frame *ref = dof ? &dof_all : &all;
+        const rn_frame *ref = dof ? &dof_all : rs ? &rs_all : &all;
         nc_img_diff d = nc_image_compare(ref->rgba8, f.rgba8, f.width, f.height, 2);
         bool on = impl & NC_FX_BIT(e);
         printf("  -%-22s %s: %5.1f%% of pixels changed (max %d)\n", nc_effect_names[e],
@@ -401,6 +407,7 @@ static void test_toggles(void) {
         rn_frame_release(&f);
     }
     rn_frame_release(&dof_all);
+    rn_frame_release(&rs_all);
     /* effects=none is a valid request too */
     rn_frame none;
     if (rt_render_q(&none, NULL, "%s&effects=none", base)) {

@@ -17,9 +17,12 @@
 
 #define W 320
 #define H 180
-#define QUERY "scene=mirror&preset=street&width=320&height=180&format=exr&effects=-dof"
+#define QUERY                                                                                      \
+    "scene=mirror&preset=street&width=320&height=180&format=exr&effects=-dof,-billboard_reflections"
 /* the steep camera: even the longest streak (stretch 16) stays inside the frame */
-#define QUERY_STEEP "scene=mirror&preset=overview&width=320&height=180&format=exr&effects=-dof"
+#define QUERY_STEEP                                                                                \
+    "scene=mirror&preset=overview&width=320&height=180&format=exr&effects=-dof,-billboard_"       \
+    "reflections"
 
 typedef struct region {
     int x0, x1, y0, y1; /* [x0, x1) x [y0, y1) */
