@@ -190,9 +190,10 @@ void rn_allocator_destroy(rn_ctx *ctx) {
     memset(A, 0, sizeof *A);
 }
 
-/* rn_image_create, and with cube its layers cube faces (6 a cube, square): a cube-compatible
- * image whose view is a cube array (rn_image_create_cubes). */
-static rn_status image_create(rn_ctx *ctx, const rn_image_desc *d, bool cube,
+/* rn_image_create; with cube its layers cube faces (6 a cube, square): a cube-compatible image
+ * whose view is a cube array (rn_image_create_cubes); with depth_3d > 0 a 3D image that deep
+ * (rn_image_create_3d). */
+static rn_status image_create(rn_ctx *ctx, const rn_image_desc *d, bool cube, uint32_t depth_3d,
                               VkImageUsageFlags usage, const char *name, rn_image *out) {
     rn_status st = RN_OK;
     memset(out, 0, sizeof *out);
@@ -208,9 +209,9 @@ static rn_status image_create(rn_ctx *ctx, const rn_image_desc *d, bool cube,
                         : VK_IMAGE_ASPECT_COLOR_BIT;
     VkImageCreateInfo ici = {
         .sType = VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO,
-        .imageType = VK_IMAGE_TYPE_2D,
+        .imageType = depth_3d ? VK_IMAGE_TYPE_3D : VK_IMAGE_TYPE_2D,
         .format = d->format,
-        .extent = {d->width, d->height, 1},
+        .extent = {d->width, d->height, depth_3d ? depth_3d : 1},
         .mipLevels = out->desc.mips,
         .arrayLayers = out->desc.layers,
         .samples = out->desc.samples,
@@ -234,6 +235,7 @@ static rn_status image_create(rn_ctx *ctx, const rn_image_desc *d, bool cube,
         .sType = VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO,
         .image = out->image,
         .viewType = cube                   ? VK_IMAGE_VIEW_TYPE_CUBE_ARRAY
+                    : depth_3d             ? VK_IMAGE_VIEW_TYPE_3D
                     : out->desc.layers > 1 ? VK_IMAGE_VIEW_TYPE_2D_ARRAY
                                            : VK_IMAGE_VIEW_TYPE_2D,
         .format = d->format,
@@ -249,7 +251,7 @@ static rn_status image_create(rn_ctx *ctx, const rn_image_desc *d, bool cube,
             RN_VK_GOTO(ctx, vkCreateImageView(ctx->device, &vci, NULL, &out->depth_view), st);
             RN_NAME(ctx, VK_OBJECT_TYPE_IMAGE_VIEW, out->depth_view, "%s depth view", name);
         }
-        if (out->desc.layers == 1 && (usage & VK_IMAGE_USAGE_SAMPLED_BIT) &&
+        if (out->desc.layers == 1 && !depth_3d && (usage & VK_IMAGE_USAGE_SAMPLED_BIT) &&
             out->desc.samples == VK_SAMPLE_COUNT_1_BIT &&
             (!depth || rn_format_has_depth(d->format))) {
             vci.viewType = VK_IMAGE_VIEW_TYPE_2D_ARRAY;
@@ -277,12 +279,17 @@ fail:
 
 rn_status rn_image_create(rn_ctx *ctx, const rn_image_desc *d, VkImageUsageFlags usage,
                           const char *name, rn_image *out) {
-    return image_create(ctx, d, false, usage, name, out);
+    return image_create(ctx, d, false, 0, usage, name, out);
 }
 
 rn_status rn_image_create_cubes(rn_ctx *ctx, const rn_image_desc *d, VkImageUsageFlags usage,
                                 const char *name, rn_image *out) {
-    return image_create(ctx, d, true, usage, name, out);
+    return image_create(ctx, d, true, 0, usage, name, out);
+}
+
+rn_status rn_image_create_3d(rn_ctx *ctx, const rn_image_desc *d, uint32_t depth,
+                             VkImageUsageFlags usage, const char *name, rn_image *out) {
+    return image_create(ctx, d, false, depth ? depth : 1, usage, name, out);
 }
 
 void rn_image_destroy(rn_ctx *ctx, rn_image *img) {

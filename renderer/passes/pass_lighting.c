@@ -33,7 +33,8 @@ typedef struct lighting_data {
     rn_res in[5], tiles, stencil, list, out;
     rn_res planar;     /* the planar reflection with its mips (pass_planar.c), binding 10 */
     rn_res dyn_shadow; /* dynamic reflection shadows (pass_dyn_refl_shadow.c), binding 11 */
-    rn_res probes, probe_data; /* the reflection probes' cube array and buffer, 12 and 13 */
+    rn_res probes, probe_data;      /* the reflection probes' cube array and buffer, 12 and 13 */
+    rn_res billboards, refl_shadow; /* bindings 14, 17 (pass_billboards.c) */
     bool stats;        /* the statistics queries are recorded (and were reset) */
 } lighting_data;
 
@@ -49,6 +50,20 @@ static void destroy(rn_renderer *r, void *state) {
     rn_buffer_destroy(&r->ctx, &s->counters);
     if (s->stats) vkDestroyQueryPool(r->ctx.device, s->stats, NULL);
     free(s);
+}
+
+/* Set 0 of every lighting pipeline runs to binding 17: the reflection terms' inputs
+ * (reflections.glsl; the reserved numbers of each technique); a number no technique of this
+ * build binds is declared and never written (no shader reads it). The fragment passes have no
+ * 8 and 9 (the edge list and the storage target of pass 2). */
+enum { LIGHTING_BINDINGS = 18 };
+static void reflection_bindings(rn_pipeline_desc *d, VkShaderStageFlags st) {
+    for (uint32_t b = d->cs.code ? 10 : 8; b < LIGHTING_BINDINGS; b++)
+        d->bindings[b] = (rn_binding)RN_B_TEX(st);
+    /* 10 planar reflection, 11 dynamic reflection shadows, 12 probe cube array */
+    d->bindings[13] = (rn_binding)RN_B_SSBO(st); /* the probes' positions, box and SH9 */
+    d->bindings[14] = (rn_binding)RN_B_SSBO(st); /* billboards and their tile lists */
+    /* 15 billboard texture array, 16 distance-field volume, 17 reflection-shadow mask */
 }
 
 static rn_status create(rn_renderer *r, void **state) {
@@ -75,12 +90,11 @@ static rn_status create(rn_renderer *r, void **state) {
                 .cs = RN_SPV(spv_lighting_edges_comp),
                 .bindings = {RN_B_UBO, RN_B_TEX(cs), RN_B_TEX(cs), RN_B_TEX(cs), RN_B_TEX(cs),
                              RN_B_TEX(cs), RN_B_SSBO(cs), RN_B_SSBO(cs), RN_B_SSBO(cs),
-                             RN_B_STORAGE_IMG(cs), RN_B_TEX(cs), RN_B_TEX(cs),
-                             /* 12, 13: the reflection probes (pass_probes.c) */
-                             RN_B_TEX(cs), RN_B_SSBO(cs)},
-                .binding_count = 14,
+                             RN_B_STORAGE_IMG(cs)},
+                .binding_count = LIGHTING_BINDINGS,
                 .push_size = 4,
             };
+            reflection_bindings(&c, cs);
             if ((st = rn_pipeline_create(r, &c, &s->pipe[i])) != RN_OK) goto fail;
             continue;
         }
@@ -92,18 +106,14 @@ static rn_status create(rn_renderer *r, void **state) {
             .fs = i == PIPE_1X      ? RN_SPV(spv_lighting_frag)
                   : i == PIPE_PIXEL ? RN_SPV(spv_lighting_ms_frag)
                                     : RN_SPV(spv_lighting_ms_sample_frag),
-            .bindings =
-                {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
-                 RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
-                 RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
-                 RN_B_SSBO(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_SSBO(VK_SHADER_STAGE_FRAGMENT_BIT),
-                 /* 8, 9: pass 2's edge list and target, unused here */
-                 RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
-                 /* 10: planar reflection, 11: dynamic reflection shadows */
-                 RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
-                 /* 12, 13: the reflection probes (pass_probes.c) */
-                 RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT), RN_B_SSBO(VK_SHADER_STAGE_FRAGMENT_BIT)},
-            .binding_count = 14,
+            .bindings = {RN_B_UBO, RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
+                         RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
+                         RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
+                         RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
+                         RN_B_TEX(VK_SHADER_STAGE_FRAGMENT_BIT),
+                         RN_B_SSBO(VK_SHADER_STAGE_FRAGMENT_BIT),
+                         RN_B_SSBO(VK_SHADER_STAGE_FRAGMENT_BIT)},
+            .binding_count = LIGHTING_BINDINGS,
             .color_formats = {RN_HDR_FORMAT},
             .color_count = 1,
             .samples = ms ? VK_SAMPLE_COUNT_4_BIT : VK_SAMPLE_COUNT_1_BIT,
@@ -112,6 +122,7 @@ static rn_status create(rn_renderer *r, void **state) {
             .stencil_test = i == PIPE_PIXEL,
             .stencil = mark,
         };
+        reflection_bindings(&d, VK_SHADER_STAGE_FRAGMENT_BIT);
         if ((st = rn_pipeline_create(r, &d, &s->pipe[i])) != RN_OK) goto fail;
     }
     if (ms4) {
@@ -163,7 +174,7 @@ static void bind_inputs(const rn_record_ctx *rc, const lighting_state *s, const 
                         const rn_pipeline *p) {
     rn_renderer *r = rc->r;
     VkCommandBuffer cmd = rc->cmd;
-    rn_write w[16] = {rn_write_frame(rc->fc)};
+    rn_write w[LIGHTING_BINDINGS] = {rn_write_frame(rc->fc)};
     for (int i = 0; i < 4; i++)
         w[1 + i] = rn_write_sampled(1 + i, rn_graph_vk_image(r, d->in[i]), r->samp_nearest_clamp);
     w[5] = rn_write_sampled_array(5, rn_graph_vk_image(r, d->in[4]), r->samp_shadow);
@@ -183,6 +194,12 @@ static void bind_inputs(const rn_record_ctx *rc, const lighting_state *s, const 
             rn_write_buffer(8, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, rn_graph_vk_buffer(r, d->list));
         w[n++] = rn_write_storage_image(9, rn_graph_vk_image(r, d->out));
     }
+    const rn_gpu_scene *g = &r->scenes[rc->fc->params->scene];
+    w[n++] = rn_write_buffer(14, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+                             rn_graph_vk_buffer(r, d->billboards));
+    w[n++] = rn_write_sampled_array(15, &g->billboard_tex, r->samp_linear_clamp);
+    w[n++] = rn_write_sampled(16, &g->sdf, r->samp_linear_clamp);
+    w[n++] = rn_write_sampled(17, rn_graph_vk_image(r, d->refl_shadow), r->samp_nearest_clamp);
     vkCmdBindPipeline(cmd,
                       compute ? VK_PIPELINE_BIND_POINT_COMPUTE : VK_PIPELINE_BIND_POINT_GRAPHICS,
                       p->pipeline);
@@ -295,6 +312,10 @@ static void read_inputs(rn_graph *g, const lighting_data *d, uint32_t p, bool co
                   compute ? RN_ACCESS_SAMPLED_COMPUTE : RN_ACCESS_SAMPLED_FRAGMENT);
     rn_graph_read(g, p, d->probe_data,
                   compute ? RN_ACCESS_STORAGE_READ : RN_ACCESS_STORAGE_READ_FRAGMENT);
+    rn_graph_read(g, p, d->billboards,
+                  compute ? RN_ACCESS_STORAGE_READ : RN_ACCESS_STORAGE_READ_FRAGMENT);
+    rn_graph_read(g, p, d->refl_shadow,
+                  compute ? RN_ACCESS_SAMPLED_COMPUTE : RN_ACCESS_SAMPLED_FRAGMENT);
 }
 
 static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
@@ -313,6 +334,8 @@ static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
     d->dyn_shadow = rn_bb_get(fc, RN_BB_REFL_DYN_SHADOW);
     d->probes = rn_bb_get(fc, RN_BB_PROBES);
     d->probe_data = rn_bb_get(fc, RN_BB_PROBE_DATA);
+    d->billboards = rn_bb_get(fc, RN_BB_BILLBOARDS);
+    d->refl_shadow = rn_bb_get(fc, RN_BB_REFL_SHADOW);
     d->stencil = d->list = RN_GRAPH_NONE;
     d->stats = ms && s->stats;
     memset(s->counters.mem.mapped, 0, 16); /* the previous sub-frame's were read in finish */
@@ -382,7 +405,8 @@ const rn_pass_desc rn_pass_lighting = {
     .effects = NC_FX_BIT(NC_FX_MSAA) | NC_FX_BIT(NC_FX_IBL) | NC_FX_BIT(NC_FX_WET),
     .reads = RN_BB_BIT(GB_ALBEDO) | RN_BB_BIT(GB_SPEC) | RN_BB_BIT(GB_NORMAL) | RN_BB_BIT(DEPTH) |
              RN_BB_BIT(SHADOW) | RN_BB_BIT(LIGHT_TILES) | RN_BB_BIT(REFL_PLANAR) |
-             RN_BB_BIT(REFL_DYN_SHADOW) | RN_BB_BIT(PROBES) | RN_BB_BIT(PROBE_DATA),
+             RN_BB_BIT(REFL_DYN_SHADOW) | RN_BB_BIT(PROBES) | RN_BB_BIT(PROBE_DATA) |
+             RN_BB_BIT(BILLBOARDS) | RN_BB_BIT(REFL_SHADOW),
     .writes = RN_BB_BIT(HDR),
     .frame_size = sizeof(lighting_frame),
     .create = create,

@@ -17,6 +17,7 @@
     X(light_cull)      /* 5a. tiled light culling (msaa: and the 1x depth) */                      \
     X(planar)          /* 5b. planar reflection of the ground (cached across frames) */            \
     X(dyn_refl_shadow) /* 5c. dynamic reflection shadows of the ground (cached likewise) */        \
+    X(billboards)      /* 5d. reflection billboards culled per tile, their shadows */              \
     X(lighting)        /* 4.+5. deferred lighting; msaa: pass 1, edge list, pass 2 */              \
     X(edges)           /* view=edges */                                                            \
     X(emissive)        /* 6. forward: emissive surfaces */                                         \
@@ -27,6 +28,8 @@
     X(exposure)        /* ev100=auto metering */                                                   \
     X(tonemap)         /* 12. filmic tonemap */                                                    \
     X(debug_view)      /* view= debug outputs */                                                   \
+    X(distance_field_view)     /* view=distance_field */                                           \
+    X(reflection_shadows_view) /* view=reflection_shadows */                                       \
     X(readback)        /* 13. readback */
 
 #ifdef RN_WITH_TEST_PASSES

@@ -95,6 +95,7 @@ void rn_scene_mirror(rn_sb *b) {
     rn_sb_mesh_begin(b);
     rn_geom_box(b, g.wall_lo, g.wall_hi, 1.0f, 0);
     rn_sb_mesh_end(b, "mirror_wall", mw, true);
+    rn_sb_occluder_box(b, g.wall_lo, g.wall_hi); /* the reflection shadows' distance field */
 
     for (int i = 0; i < RN_MIRROR_LIGHTS; i++) {
         rn_light l;

@@ -2,10 +2,12 @@
  * per-pass GPU time, frame time (submit to fence, wall), readback conversion, PNG / JPEG / EXR
  * encode (exactly what the server sends: rn_frame_encode), and peak RSS. Each number is the
  * median of N runs (default 5) with the minimum beside it, since the host shares its two cores.
- * Usage: bench_render [N] [WIDTH HEIGHT]. Not a CTest test. NC_BENCH_VARY=time advances the
- * scene time by a frame each run (what a moving camera costs the passes that cache across frames:
- * the planar reflection renders every frame), NC_BENCH_VARY=focus changes only the lens (they
- * keep their caches); unset, every run renders the same frame. */
+ * Usage: bench_render [N] [WIDTH HEIGHT [QUERY...]]: each QUERY (API query parameters, e.g.
+ * "preset=puddle&effects=-billboard_reflections") is one configuration measured in place of the
+ * three presets. Not a CTest test. NC_BENCH_VARY=time advances the scene time by a frame each run
+ * (what a moving camera costs the passes that cache across frames: the planar reflection renders
+ * every frame), NC_BENCH_VARY=focus changes only the lens (they keep their caches); unset, every
+ * run renders the same frame. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -79,13 +81,24 @@ int main(int argc, char **argv) {
     bool vary_time = vary && !strcmp(vary, "time"), vary_focus = vary && !strcmp(vary, "focus");
     if (vary)
         printf("varying each run: %s\n", vary_time ? "time" : vary_focus ? "focus" : "nothing");
-    int rc = 0;
-    for (int pi = 0; pi < 3; pi++) {
+    int rc = 0, nconf = argc > 4 ? argc - 4 : 3;
+    for (int pi = 0; pi < nconf; pi++) {
         nc_frame_params p;
         api_params_defaults(&p);
+        const char *label = argc > 4 ? argv[4 + pi] : nc_preset_names[presets[pi]];
+        if (argc > 4) {
+            api_errors e;
+            memset(&e, 0, sizeof e);
+            if (!api_params_parse_query(label, strlen(label), &p, &e)) {
+                fprintf(stderr, "query '%s': %s\n", label, e.title);
+                rn_renderer_destroy(r);
+                return 2;
+            }
+        } else {
+            p.preset = presets[pi];
+        }
         p.width = W;
         p.height = H;
-        p.preset = presets[pi];
         static double pass_ms[RN_MAX_PASSES][MAXRUNS];
         static char pass_names[RN_MAX_PASSES][32]; /* rn_pass_time.name is 32 bytes */
         double gpu[MAXRUNS], frame[MAXRUNS], wall[MAXRUNS], cpu[MAXRUNS], rb[MAXRUNS], png[MAXRUNS],
@@ -149,12 +162,11 @@ int main(int argc, char **argv) {
             rn_frame_release(&f);
         }
         if (rc) break;
-        printf("\n%s %dx%d                   median       min\n", nc_preset_names[presets[pi]], W,
-               H);
+        printf("\n%s %dx%d                   median       min\n", label, W, H);
         for (int k = 0; k < npass; k++) {
-            char label[64];
-            snprintf(label, sizeof label, "gpu %.31s", pass_names[k]);
-            row(label, pass_ms[k], runs);
+            char name[64];
+            snprintf(name, sizeof name, "gpu %.31s", pass_names[k]);
+            row(name, pass_ms[k], runs);
         }
         row("gpu sum", gpu, runs);
         row("frame (submit..fence)", frame, runs);

@@ -122,11 +122,12 @@ static void test_cone(void) {
     norm3(away);
     double cam[3] = {g[0] + 5.5 * away[0], 9.0, g[2] + 5.5 * away[2]};
     rn_frame f, fa;
-    /* without ibl: the scene's reflection probes light the ground outside the cone too (the
-     * lit windows' bounce and reflection, about a tenth of the pool's radiance), which the
-     * tonemapped ratio below would not keep 4x apart; the cone is the lamp's alone */
+    /* the lamp's own light: without ibl (the scene's reflection probes light the ground outside
+     * the cone too, the lit windows' bounce and reflection, about a tenth of the pool's
+     * radiance, which the tonemapped ratio below would not keep 4x apart) and without the
+     * windows' reflections on the wet ground around the pool (billboards, planar) */
     const char *cq = "preset=street&width=320&height=180&fov=70&cam_pos=%.3f,%.3f,%.3f&cam_target="
-                     "%.3f,0,%.3f&effects=all,-ibl";
+                     "%.3f,0,%.3f&effects=all,-ibl,-billboard_reflections,-planar_reflections";
     NC_REQUIRE(rt_render_q(&f, NULL, cq, cam[0], cam[1], cam[2], g[0], g[2]));
     /* albedo of the same view: the ratio final/albedo removes the cobble texture */
     char q2[512];
@@ -384,12 +385,20 @@ static void test_toggles(void) {
     const char *dof_base = "preset=closeup&width=160&height=90&fstop=1.4";
     rn_frame dof_all;
     NC_REQUIRE(rt_render_q(&dof_all, NULL, "%s", dof_base));
+    /* reflection shadows need a reflection that something static hides: the mirror scene's
+     * quad behind its wall (the street has few), seen in billboard reflections (the planar
+     * reflection takes the ground over where it is on, and is exact without shadows) */
+    const char *rs_base = "scene=mirror&preset=street&width=160&height=90&effects=-planar_"
+                          "reflections";
+    rn_frame rs_all;
+    NC_REQUIRE(rt_render_q(&rs_all, NULL, "%s", rs_base));
     for (int e = 0; e < NC_FX_COUNT; e++) {
         rn_frame f;
-        bool dof = e == NC_FX_DOF;
-        if (!rt_render_q(&f, NULL, "%s&effects=-%s", dof ? dof_base : base, nc_effect_names[e]))
+        bool dof = e == NC_FX_DOF, rs = e == NC_FX_REFLECTION_SHADOWS;
+        if (!rt_render_q(&f, NULL, rs ? "%s,-%s" : "%s&effects=-%s",
+                         dof ? dof_base : rs ? rs_base : base, nc_effect_names[e]))
             continue;
-        const rn_frame *ref = dof ? &dof_all : &all;
+        const rn_frame *ref = dof ? &dof_all : rs ? &rs_all : &all;
         nc_img_diff d = nc_image_compare(ref->rgba8, f.rgba8, f.width, f.height, 2);
         bool on = impl & NC_FX_BIT(e);
         printf("  -%-22s %s: %5.1f%% of pixels changed (max %d)\n", nc_effect_names[e],
@@ -403,6 +412,7 @@ static void test_toggles(void) {
         rn_frame_release(&f);
     }
     rn_frame_release(&dof_all);
+    rn_frame_release(&rs_all);
     /* effects=none is a valid request too */
     rn_frame none;
     if (rt_render_q(&none, NULL, "%s&effects=none", base)) {

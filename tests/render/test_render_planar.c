@@ -150,7 +150,8 @@ static bool rect_mean(const rn_frame *f, const int r[4], double out[3]) {
 }
 
 static const char *const mirror_q =
-    "scene=mirror&preset=street&width=320&height=180&format=exr&effects=-dof";
+    "scene=mirror&preset=street&width=320&height=180&format=exr&effects=-dof,-billboard_"
+    "reflections";
 
 static void test_quad_reflected_at_mirror_image(void) {
     rn_mirror_geom g;
@@ -272,6 +273,9 @@ static void test_toggle_changes_only_ground(void) {
         char q[256];
         snprintf(q, sizeof q, "width=%d&height=%d&format=exr&%s%s-dof", W, H, qs[k],
                  strstr(qs[k], "effects=") ? "," : "&effects=");
+        /* billboard reflections off: with the planar reflection off they would show the quads
+         * and windows on the ground in its place (render.billboards measures them) */
+        strncat(q, ",-billboard_reflections", sizeof q - strlen(q) - 1);
         check_only_ground(q, min_changed[k]);
     }
 }
@@ -405,7 +409,7 @@ static bool dynamic_mirror_box(const rn_frame *f, double box[4]) {
 static void test_dynamic_shadow_darkens_under_character(void) {
     const char *q =
         "scene=street&preset=puddle&width=320&height=180&format=exr&effects=-dof,-msaa,-"
-        "planar_reflections";
+        "planar_reflections,-billboard_reflections";
     rn_frame on, off;
     if (!rt_render_q(&on, NULL, "%s", q)) return;
     if (!rt_render_q(&off, NULL, "%s,-reflection_shadows", q)) {
@@ -461,7 +465,8 @@ static void test_dynamic_shadow_darkens_under_character(void) {
  * then at most what it takes with it off (the lights' and the sky fill's); darkening the planar
  * image, brighter than the sky, would take more. */
 static void test_dynamic_shadow_not_on_planar(void) {
-    const char *q = "scene=street&preset=puddle&width=320&height=180&format=exr&effects=-dof,-msaa";
+    const char *q = "scene=street&preset=puddle&width=320&height=180&format=exr&effects=-dof,-msaa,"
+                    "-billboard_reflections";
     rn_frame f[4]; /* planar off: shadows on, off; planar on: shadows on, off */
     static const char *const fx[4] = {",-planar_reflections",
                                       ",-planar_reflections,-reflection_shadows", "",
