@@ -55,11 +55,16 @@ static void test_reference_equal(void) {
         /* per-pixel shading of a pixel whose samples lie on one surface is the shading of their
          * mean, not the mean of their shadings: the two agree to first order; where light
          * changes within a pixel (sharp highlights, shadow and spot-cone borders, grazing wet
-         * road just under the heuristic's depth allowance) a few pixels stay apart, 0.21% on
-         * closeup and 0.34% on street at 320x180 */
-        NC_CHECKF(d.fail_fraction <= 0.004, "%s: %.3f%% of pixels differ by more than 1/255",
-                  presets[i], 100 * d.fail_fraction);
-        NC_CHECKF(d.psnr >= 50.0, "%s: PSNR %.1f dB", presets[i], d.psnr);
+         * road just under the heuristic's depth allowance) a few pixels stay apart, 0.23% on
+         * closeup at 320x180. The street's reflections add more: a sharp reflection changes
+         * within a pixel with no edge in the G-buffer (a lamp's or a window's mirror image in a
+         * puddle, the kerb's in the wet road), and pass 1 shades it once. Street measured: 0.40%
+         * without reflections, 0.43% with the planar one, 0.78% with every reflection (planar,
+         * billboards on the kerbs and glass, the probes), PSNR 58 dB; 1% is the bound. */
+        NC_CHECKF(d.fail_fraction <= (i == 0 ? 0.004 : 0.01),
+                  "%s: %.3f%% of pixels differ by more than 1/255", presets[i],
+                  100 * d.fail_fraction);
+        NC_CHECKF(d.psnr >= 55.0, "%s: PSNR %.1f dB", presets[i], d.psnr);
         NC_CHECK(opt.lighting_invocations[0] > 0 && opt.lighting_invocations[1] > 0);
         /* the reference shades every sample in one full-screen pass; lavapipe counts its
          * sample-rate invocations once per pixel, plus the extra rows of the pass 1 note: the
