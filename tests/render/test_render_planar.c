@@ -214,6 +214,56 @@ static void test_quad_reflected_at_mirror_image(void) {
     rn_frame_release(&off);
 }
 
+
+/* The issue's equality of the two techniques: on the mirror scene's roughness-0, F0-1 ground the
+ * billboard reflection of a quad (planar off) and its planar reflection (billboards off) are the
+ * same image within 2/255 over the quad's reflection (a fixed exposure: both frames tonemapped
+ * alike). The quad behind the wall is in neither: the wall hides it from the mirrored camera and
+ * the distance field shadows its billboard. */
+static void test_billboard_equals_planar(void) {
+    rn_mirror_geom g;
+    rn_mirror_layout(&g);
+    const char *q = "scene=mirror&preset=street&width=320&height=180&ev100=5&effects=-dof";
+    rn_frame pl, bb;
+    if (!rt_render_q(&pl, NULL, "%s,-billboard_reflections", q)) return;
+    if (!rt_render_q(&bb, NULL, "%s,-planar_reflections", q)) {
+        rn_frame_release(&pl);
+        return;
+    }
+    for (int i = 0; i < RN_MIRROR_QUADS; i++) {
+        int r[4];
+        quad_rect(&pl, &g, i, true, 2, r);
+        bool in = r[0] >= 0 && r[1] >= 0 && r[2] <= pl.width && r[3] <= pl.height &&
+                  r[2] - r[0] >= 8 && r[3] - r[1] >= 4;
+        NC_CHECKF(in, "quad %d: reflected rect (%d,%d)-(%d,%d) not in the image", i, r[0], r[1],
+                  r[2], r[3]);
+        if (!in) continue;
+        int worst = 0;
+        long n = 0;
+        double sum_pl = 0, sum_bb = 0;
+        for (int y = r[1]; y < r[3]; y++)
+            for (int x = r[0]; x < r[2]; x++) {
+                size_t o = ((size_t)y * pl.width + x) * 4;
+                for (int c = 0; c < 3; c++) {
+                    int dd = abs((int)pl.rgba8[o + c] - (int)bb.rgba8[o + c]);
+                    worst = dd > worst ? dd : worst;
+                    sum_pl += pl.rgba8[o + c], sum_bb += bb.rgba8[o + c];
+                }
+                n++;
+            }
+        fprintf(stderr,
+                "  quad %d reflected: %ld px, mean code planar %.1f, billboard %.1f, worst "
+                "difference %d/255\n",
+                i, n, sum_pl / (3.0 * n), sum_bb / (3.0 * n), worst);
+        NC_CHECKF(worst <= 2, "quad %d: billboard and planar reflections differ by %d/255", i,
+                  worst);
+        /* the open quads are bright in both (not two black images) */
+        if (i > 0) NC_CHECKF(sum_pl / (3.0 * n) > 40.0, "quad %d: reflection too dark", i);
+    }
+    rn_frame_release(&pl);
+    rn_frame_release(&bb);
+}
+
 /* Pixels that differ between the effect on and off must be ground pixels; at least min_changed
  * must differ. At 1x that is exact. At 4x an edge pixel can hold a sample or two of the ground
  * behind a thin gap (between the character's arm and body) while its depth layer, the nearest
@@ -513,6 +563,7 @@ static void test_dynamic_shadow_cache(void) {
 int main(void) {
     rt_begin();
     RT_RUN(test_quad_reflected_at_mirror_image);
+    RT_RUN(test_billboard_equals_planar);
     RT_RUN(test_toggle_changes_only_ground);
     RT_RUN(test_cache_lens_only);
     RT_RUN(test_cull_keeps_reflection);
