@@ -200,7 +200,8 @@ rn_status rn_renderer_reset_device(rn_renderer *r);
 /* The reflection probes of image-based lighting (ibl; pass_probes.c), for tests and the bench:
  * rn_renderer_probes builds those of `scene` now if no frame has yet (as the first frame with ibl
  * would) and describes them: count 0 for a scene without probes. rn_renderer_probe_level reads
- * level `level` of probe `probe` back from the device: 6 faces of (face >> level)^2 RGBA floats,
+ * level `level` of probe `probe` back from the device (probe count + i: probe i's irradiance
+ * cube, the SH evaluated per texel): 6 faces of (face >> level)^2 RGBA floats,
  * in Vulkan's face order (+x, -x, +y, -y, +z, -z), rows top first (renderer/core/rn_cubemap.h);
  * *out from malloc. Render thread only. */
 typedef struct rn_probe_info {

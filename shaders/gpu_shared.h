@@ -153,6 +153,8 @@
 #define NC_GPU_PROBE_FACE 64
 #define NC_GPU_PROBE_MIPS 6
 #define NC_GPU_PROBE_POWER0 2048
+/* the level the lighting reads a probe's irradiance cube at (pass_probes.c): 8-texel faces */
+#define NC_GPU_PROBE_IRR_LOD 3
 
 /* ---- structs: F(S, type, name) per member, in layout order ----
  * Member types: float, uint, vec4, uvec4, ivec4, mat4 (column-major), light_array

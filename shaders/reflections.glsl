@@ -64,32 +64,20 @@ vec3 probe_dir(vec3 p, vec3 r, vec3 c) {
     return tx > 0.0 ? p + r * tx - c : r;
 }
 
-// The irradiance (over pi) at p of normal n: the nearest probes' SH9, blended. The loop runs
-// over every probe with the same index in every lane (uniform loads; a per-lane probe index
-// would gather 18 vec4s a sample), the weight zero for all but two; the nine terms are written
-// out (a local array indexed in a loop lives in memory on llvmpipe, which cost more than the
-// rest of this together).
+// The irradiance (over pi) at p of normal n: the two nearest probes' irradiance cubes (cubes
+// info.x + i of the array: pass_probes.c evaluates each probe's SH9 into every texel), blended
+// as refl_fill blends their radiance. One filtered lookup a probe, at the level of 8-texel
+// faces (the SH's lobes are far wider than a texel): summing the SH9 terms over the probes was
+// 36 vec4 loads a sample, gathers on llvmpipe, and cost more than every other reflection term.
 vec3 probe_irradiance(vec3 p, vec3 n) {
     int i0, i1;
     vec3 c0, c1;
     vec3 d = probe_nearest(p, i0, i1, c0, c1);
-    vec3 e = vec3(0.0);
-    float wsum = 0.0;
-    uint np = min(probes.info.x, uint(NC_GPU_MAX_PROBES));
-    for (uint i = 0u; i < np; i++) {
-        float w = max(d.z - distance(p, probes.pos[i].xyz), 0.0);
-        uint b = i * 9u;
-        vec3 ei = probes.sh[b].rgb * 0.282095 +
-                  (probes.sh[b + 1u].rgb * n.y + probes.sh[b + 2u].rgb * n.z +
-                   probes.sh[b + 3u].rgb * n.x) * 0.488603 +
-                  (probes.sh[b + 4u].rgb * (n.x * n.y) + probes.sh[b + 5u].rgb * (n.y * n.z) +
-                   probes.sh[b + 7u].rgb * (n.x * n.z)) * 1.092548 +
-                  probes.sh[b + 6u].rgb * (0.315392 * (3.0 * n.z * n.z - 1.0)) +
-                  probes.sh[b + 8u].rgb * (0.546274 * (n.x * n.x - n.y * n.y));
-        e += w * ei;
-        wsum += w;
-    }
-    return max(e / max(wsum, 1e-20), vec3(0.0));
+    float a = max(d.z - d.x, 0.0), b = max(d.z - d.y, 0.0), w0 = a / max(a + b, 1e-20);
+    float base = float(probes.info.x), lod = float(NC_GPU_PROBE_IRR_LOD);
+    vec3 e0 = textureLod(g_probes, vec4(n, base + float(i0)), lod).rgb;
+    vec3 e1 = textureLod(g_probes, vec4(n, base + float(i1)), lod).rgb;
+    return mix(e1, e0, w0);
 }
 
 vec3 refl_fill(ReflSample s) {

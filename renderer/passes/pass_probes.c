@@ -10,9 +10,13 @@
  * capture is the scene as lit — lamps, windows, the neon sign and the sky — with nothing drawn
  * twice a different way; the cost is six small frames' overhead per probe, once.
  * Each cube is then prefiltered on the CPU into NC_GPU_PROBE_MIPS levels of Phong lobes
- * (rn_cubemap.c; powers in gpu_shared.h), its irradiance projected into 9 SH coefficients, and
- * both uploaded: a cube-array image (6 layers a probe, level 0 the capture) and a host-visible
- * buffer of positions, the parallax box and SH (rn_gpu_probes). Every frame's declare imports
+ * (rn_cubemap.c; powers in gpu_shared.h), its irradiance projected into 9 SH coefficients and
+ * evaluated into a second cube per probe (every level: the irradiance over pi toward each
+ * texel's direction), and all uploaded: a cube-array image (6 layers a cube; cubes 0..count-1
+ * the prefiltered radiance, level 0 the capture; cubes count..2count-1 the irradiance) and a
+ * host-visible buffer of positions, the parallax box and SH (rn_gpu_probes). The lighting reads
+ * the irradiance with one filtered lookup a probe: the SH9 sum over two probes was 18 vec4
+ * gathers a sample on llvmpipe, about 80 ms of the 1280x720 street's lighting. Every frame's declare imports
  * them into the graph as the PROBES / PROBE_DATA slots: the scene's probes where built, else an
  * empty cube and a buffer saying "no probes" (the lighting's sky fill). */
 #include <math.h>
@@ -22,6 +26,7 @@
 #include "rn_pass_util.h"
 
 #define PROBE_FORMAT VK_FORMAT_R16G16B16A16_SFLOAT
+_Static_assert(NC_GPU_PROBE_IRR_LOD < NC_GPU_PROBE_MIPS, "the irradiance level exists");
 /* The brightest radiance (cd/m^2) a capture's texel adds to the irradiance. The light sources'
  * own glass (the lamps: 24000) is their analytic lights', which the lighting adds itself,
  * shadowed; counted again through the SH it would light every surface a second time,
@@ -30,7 +35,8 @@
 #define PROBE_IRRADIANCE_MAX 1000.f
 
 typedef struct probes_state {
-    rn_image cubes; /* the scene's: 6 layers a probe, NC_GPU_PROBE_MIPS levels, sampled layout */
+    rn_image cubes; /* the scene's: 2 cubes a probe (radiance, irradiance), NC_GPU_PROBE_MIPS
+                     * levels, sampled layout */
     rn_buffer data; /* its rn_gpu_probes (host-visible) */
     int scene;      /* the scene cubes/data show, -1 none */
     rn_image empty; /* one black 1-texel cube: what the lighting samples without probes */
@@ -172,7 +178,7 @@ done:
     return st;
 }
 
-/* Every level of every probe (chain: count chains of rn_cube_chain_floats) into s->cubes. */
+/* Every level of every cube (chain: count chains of rn_cube_chain_floats) into s->cubes. */
 static rn_status upload(rn_renderer *r, probes_state *s, const float *chain, uint32_t count) {
     rn_ctx *ctx = &r->ctx;
     const uint32_t n = NC_GPU_PROBE_FACE, levels = NC_GPU_PROBE_MIPS;
@@ -184,7 +190,7 @@ static rn_status upload(rn_renderer *r, probes_state *s, const float *chain, uin
                          "probe upload", &staging));
     uint16_t *h = staging.mem.mapped;
     for (size_t i = 0; i < per * count; i++) h[i] = half_of(chain[i]);
-    VkBufferImageCopy regions[NC_GPU_MAX_PROBES * NC_GPU_PROBE_MIPS];
+    VkBufferImageCopy regions[2 * NC_GPU_MAX_PROBES * NC_GPU_PROBE_MIPS];
     uint32_t nr = 0;
     for (uint32_t p = 0; p < count; p++)
         for (uint32_t l = 0; l < levels; l++)
@@ -211,6 +217,25 @@ static rn_status upload(rn_renderer *r, probes_state *s, const float *chain, uin
     return st;
 }
 
+/* The irradiance cube of SH sh: every texel of every level the irradiance over pi toward its
+ * direction (rn_sh9_eval, clamped at 0: SH9 rings below 0 behind a bright source). */
+static void irradiance_cube(const float sh[9][3], uint32_t n, uint32_t levels, float *chain) {
+    for (uint32_t l = 0; l < levels; l++) {
+        uint32_t m = n >> l;
+        float *lv = chain + rn_cube_level_offset(n, l);
+        for (uint32_t f = 0; f < 6; f++)
+            for (uint32_t y = 0; y < m; y++)
+                for (uint32_t x = 0; x < m; x++) {
+                    float d[3], e[3];
+                    rn_cube_texel_dir(f, x, y, m, d);
+                    rn_sh9_eval(sh, d, e);
+                    float *t = lv + (((size_t)f * m + y) * m + x) * 4;
+                    for (int j = 0; j < 3; j++) t[j] = e[j] > 0.f ? e[j] : 0.f;
+                    t[3] = 1.f;
+                }
+    }
+}
+
 /* Capture, prefilter and upload the probes of scene id (s->capturing set meanwhile). */
 static rn_status build(rn_renderer *r, probes_state *s, nc_scene_id id) {
     const rn_scene *sc = &r->scenes[id].cpu;
@@ -219,7 +244,7 @@ static rn_status build(rn_renderer *r, probes_state *s, nc_scene_id id) {
     size_t per = rn_cube_chain_floats(n, levels);
     double t0 = rn_now_ms();
     release_probes(r, s);
-    float *chain = rn_malloc(per * count * sizeof(float));
+    float *chain = rn_malloc(per * 2 * count * sizeof(float));
     if (!chain) return RN_ERR_NO_MEMORY;
     nc_frame_params p;
     api_params_defaults(&p);
@@ -250,17 +275,18 @@ static rn_status build(rn_renderer *r, probes_state *s, nc_scene_id id) {
         memcpy(gp.pos[i], sc->probe_pos[i], 12);
         memcpy(s->info.sh[i], sh, sizeof sh);
         memcpy(s->info.pos[i], sc->probe_pos[i], 12);
+        irradiance_cube(sh, n, levels, chain + (count + i) * per);
     }
     double t2 = rn_now_ms();
     if (st == RN_OK) {
         rn_image_desc d = {
-            .format = PROBE_FORMAT, .width = n, .height = n, .layers = 6 * count, .mips = levels};
+            .format = PROBE_FORMAT, .width = n, .height = n, .layers = 12 * count, .mips = levels};
         st = rn_image_create_cubes(&r->ctx, &d,
                                    VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT |
                                        VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
                                    "probe cubes", &s->cubes);
     }
-    if (st == RN_OK) st = upload(r, s, chain, count);
+    if (st == RN_OK) st = upload(r, s, chain, 2 * count);
     if (st == RN_OK) st = make_data_buffer(&r->ctx, "probe data", &s->data);
     free(chain);
     if (st != RN_OK) {
@@ -331,7 +357,7 @@ rn_status rn_renderer_probes(rn_renderer *r, nc_scene_id scene, rn_probe_info *i
 rn_status rn_renderer_probe_level(rn_renderer *r, uint32_t probe, uint32_t level, float **out) {
     *out = NULL;
     probes_state *s = state_of(r);
-    if (!s || s->scene < 0 || probe >= s->info.count || level >= s->info.levels)
+    if (!s || s->scene < 0 || probe >= 2 * s->info.count || level >= s->info.levels)
         return RN_ERR_INVALID;
     rn_ctx *ctx = &r->ctx;
     uint32_t m = s->info.face >> level;
