@@ -15,6 +15,7 @@
  *   - a build failing at its Nth host allocation or Vulkan creation (a spread of N over all of
  *     them; render.faults leaves the build to this test) answers RN_ERR_NO_MEMORY, loses no
  *     device, leaks no device memory, and the next frame is the same as before any fault. */
+#include "gpu_shared.h"
 #include "renderer/core/rn_cubemap.h"
 #include "renderer/rn_fault.h"
 #include "rt_common.h"
@@ -252,6 +253,40 @@ static void test_sh_irradiance(void) {
     free(base);
 }
 
+
+/* The irradiance cubes the lighting reads (cube count + i of the array) hold probe i's SH9
+ * evaluated toward each texel's direction, clamped at 0, to half precision, at the level the
+ * lighting reads (NC_GPU_PROBE_IRR_LOD) and at level 0; every other cube index is refused. */
+static void test_irradiance_cube(void) {
+    const uint32_t levels[2] = {NC_GPU_PROBE_IRR_LOD, 0};
+    for (uint32_t i = 0; i < info.count; i++)
+        for (int li = 0; li < 2; li++) {
+            float *lv = NULL;
+            NC_REQUIRE(rn_renderer_probe_level(rt_r, info.count + i, levels[li], &lv) == RN_OK);
+            const int m = (int)(info.face >> levels[li]);
+            double worst = 0;
+            for (int f = 0; f < 6; f++)
+                for (int y = 0; y < m; y++)
+                    for (int x = 0; x < m; x++) {
+                        double d[3];
+                        texel_dir(f, x, y, m, d);
+                        float df[3] = {(float)d[0], (float)d[1], (float)d[2]}, e[3];
+                        rn_sh9_eval((const float(*)[3])info.sh[i], df, e);
+                        const float *t = texel(lv, m, f, x, y);
+                        for (int j = 0; j < 3; j++) {
+                            double want = e[j] > 0 ? e[j] : 0;
+                            worst = fmax(worst, fabs(t[j] - want) / (want + 1e-3));
+                        }
+                    }
+            printf("  probe %u irradiance cube level %u: worst relative error %.2e\n", i,
+                   levels[li], worst);
+            NC_CHECKF(worst < 2e-3, "probe %u irradiance level %u off by %.2e", i, levels[li],
+                      worst);
+            free(lv);
+        }
+    float *none = NULL;
+    NC_CHECK(rn_renderer_probe_level(rt_r, 2 * info.count, 0, &none) == RN_ERR_INVALID && !none);
+}
 static void test_capture_emissive(void) {
     const int n = (int)info.face;
     float *base = NULL;
@@ -388,6 +423,7 @@ int main(void) {
     if (info.count) {
         RT_RUN(test_prefilter_matches_bruteforce);
         RT_RUN(test_sh_irradiance);
+        RT_RUN(test_irradiance_cube);
         RT_RUN(test_capture_emissive);
     }
     RT_RUN(test_toggle_changes_surfaces_only);
