@@ -2,9 +2,10 @@
 //   distance_field      a horizontal slice of the distance-field volume at the camera's height,
 //                       seen from above (x to the right, z down, the volume's whole extent):
 //                       grey = distance / 16 m outside the static scene, red = depth inside it
-//   reflection_shadows  the half-resolution mask as the lighting upsamples it: grey = the
-//                       visibility of the nearest billboard hit, dark blue where the reflected
-//                       ray hits no billboard, black where there is no surface
+//   reflection_shadows  the half-resolution billboard reflections' shadow as the lighting
+//                       upsamples them: grey = the visibility of the nearest billboard hit,
+//                       dark blue where the reflected ray hits no billboard (or the surface is
+//                       too rough to reflect them), black where there is no surface
 #version 450
 #extension GL_GOOGLE_include_directive : require
 #extension GL_KHR_shader_subgroup_basic : require
@@ -32,8 +33,9 @@ void main() {
         float d = texelFetch(g_depth, pix, 0).r;
         if (d > 0.0) {
             vec3 n = oct_decode(texelFetch(g_normal, pix, 0).zw);
-            vec4 m = mask_upsample(u_mask, pix, linear_depth(d), n);
-            c = m.w > 0.1 ? vec3(m.x) : vec3(0.0, 0.0, 0.25);
+            float vis0;
+            bb_refl_upsample(u_mask, pix, linear_depth(d), n, vis0);
+            c = vis0 >= 0.0 ? vec3(vis0) : vec3(0.0, 0.0, 0.25);
         }
     }
     o_color = vec4(c, 1.0);

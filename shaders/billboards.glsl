@@ -167,43 +167,79 @@ vec3 bb_visibility(BBHits h, vec3 o, vec3 r) {
 }
 #endif
 
-// The reflection-shadow mask (refl_shadow.comp, half resolution, RGBA32UI): x the hits'
-// visibilities (packUnorm4x8, w = hits / 3), y the texel's view depth (float bits), z its
-// specular normal (octahedral, packSnorm2x16) — what the bilateral upsampling weighs by.
-uvec4 mask_encode(vec3 vis, int hits, float z, vec3 n) {
-    return uvec4(packUnorm4x8(vec4(vis, float(hits) / 3.0)), floatBitsToUint(z),
-                 packSnorm2x16(oct_encode(n)), 0u);
+#ifdef BB_TEX_BINDING
+layout(set = 0, binding = BB_TEX_BINDING) uniform sampler2DArray u_bb_tex;
+
+// One hit (t, id, coordinates lc, visibility times coverage v) behind what c holds (rgb colour,
+// a transmittance). Glossy: the blur level is the footprint of the specular lobe at the hit's
+// distance, at least the pixel's own footprint there, over the billboard's texel; the two levels
+// around it are array layers read at their only level (RN_BILLBOARD_TEX_LEVELS: llvmpipe's
+// compute shaders take one texture lod for a group of lanes). Selects, not products with 0,
+// where there is no hit: past the frame's billboards the buffer holds whatever the memory held
+// before (a NaN times 0 is a NaN).
+vec4 bb_composite(vec4 c, float t, int id, vec2 lc, float v, float lobe, float pixel, float eye) {
+    Billboard b = bb[max(id, 0)];
+    float texel = 2.0 * min(b.axis_u.w, b.axis_v.w) / float(NC_GPU_BB_TEX_SIZE);
+    float foot = max(t * lobe, (eye + t) * pixel);
+    float lod = min(log2(max(foot / max(texel, 1e-4), 1.0)), float(NC_GPU_BB_TEX_LEVELS - 1));
+    float l0 = floor(lod);
+    float base = b.center.w * float(NC_GPU_BB_TEX_LEVELS);
+    vec2 uv = vec2(0.5 + 0.5 * lc.x, 0.5 - 0.5 * lc.y);
+    vec4 tx = mix(textureLod(u_bb_tex, vec3(uv, base + l0), 0.0),
+                  textureLod(u_bb_tex, vec3(uv, base + min(l0 + 1.0, float(NC_GPU_BB_TEX_LEVELS - 1))), 0.0),
+                  lod - l0);
+    vec3 add = id >= 0 ? c.a * v * b.radiance.rgb * tx.rgb : vec3(0.0);
+    float keep = id >= 0 ? 1.0 - v * b.radiance.a * tx.a : 1.0;
+    return vec4(c.rgb + add, c.a * keep);
+}
+#endif
+
+// The half-resolution billboard reflections (refl_shadow.comp, RGBA32UI), per texel: x, w the
+// composited hits' premultiplied colour and the transmittance left for the fill (halves: rg,
+// then b and the transmittance), y the texel's view depth and the nearest hit's visibility
+// (halves; -1 where the ray hits no billboard), z its specular normal (octahedral,
+// packSnorm2x16): what the bilateral upsampling weighs by. A half keeps the depth to 1/2048 of
+// itself, far finer than the upsampling's depth weight.
+uvec4 bb_refl_encode(vec4 c, float vis0, float z, vec3 n) {
+    return uvec4(packHalf2x16(c.rg), packHalf2x16(vec2(z, vis0)), packSnorm2x16(oct_encode(n)),
+                 packHalf2x16(c.ba));
 }
 
-// The mask at full-resolution pixel pix (half-resolution texel pix / 2 is its own): the four
-// nearest texels, bilinear weights times depth and normal similarity, so a texel of another
-// surface (the foreground across a silhouette) does not shadow this one. Where none is similar
-// enough, the texel nearest in depth alone.
-vec4 mask_upsample(usampler2D m, ivec2 pix, float z, vec3 n) {
+// The billboard reflections at full-resolution pixel pix (half-resolution texel pix / 2 is its
+// own): the four nearest texels, bilinear weights times depth and normal similarity, so a texel
+// of another surface (the foreground across a silhouette) lends this one neither its
+// reflection nor its shadow. Where none is similar enough, the texel nearest in depth alone.
+// Returns the colour and the transmittance; vis0: the nearest hit's visibility, weighed alike
+// (below 0: no hit; the debug view).
+vec4 bb_refl_upsample(usampler2D m, ivec2 pix, float z, vec3 n, out float vis0) {
     ivec2 size = textureSize(m, 0);
     vec2 hp = vec2(pix) * 0.5;
     ivec2 b = ivec2(floor(hp));
     vec2 f = hp - vec2(b);
     vec4 sum = vec4(0.0);
-    float wsum = 0.0, best = 1e30;
-    vec4 nearest = vec4(1.0);
+    float vsum = 0.0, wsum = 0.0, best = 1e30;
+    vec4 nearest = vec4(0.0, 0.0, 0.0, 1.0);
+    float nearest_v = -1.0;
     for (int j = 0; j < 2; j++)
         for (int i = 0; i < 2; i++) {
             ivec2 q = clamp(b + ivec2(i, j), ivec2(0), size - 1);
             uvec4 e = texelFetch(m, q, 0);
-            vec4 v = unpackUnorm4x8(e.x);
-            float zq = uintBitsToFloat(e.y);
+            vec4 v = vec4(unpackHalf2x16(e.x), unpackHalf2x16(e.w));
+            vec2 zv = unpackHalf2x16(e.y);
             vec3 nq = oct_decode(unpackSnorm2x16(e.z));
-            float dz = abs(zq - z) / max(z, 1e-3);
+            float dz = abs(zv.x - z) / max(z, 1e-3);
             float w = (i == 1 ? f.x : 1.0 - f.x) * (j == 1 ? f.y : 1.0 - f.y) + 1e-3;
             w *= exp(-dz * 50.0) * pow(max(dot(n, nq), 0.0), 8.0);
             sum += w * v;
+            vsum += w * zv.y;
             wsum += w;
             if (dz < best) {
                 best = dz;
                 nearest = v;
+                nearest_v = zv.y;
             }
         }
+    vis0 = wsum > 1e-4 ? vsum / wsum : nearest_v;
     return wsum > 1e-4 ? sum / wsum : nearest;
 }
 

@@ -1,14 +1,16 @@
-// refl_shadow_body.glsl — the static reflection shadows at half resolution (pass_billboards.c):
+// refl_shadow_body.glsl — the billboard reflections at half resolution (pass_billboards.c):
 // for the surface under each half-resolution texel (full-resolution pixel 2x, 2y; sample 0 at
-// 4x), its reflected eye ray's nearest billboard hits as the lighting finds them, and their soft
-// visibility through the distance field (billboards.glsl bb_visibility), stored with the texel's
-// depth and normal for the lighting's bilateral upsampling (mask_upsample).
+// 4x), its reflected eye ray's nearest billboard hits, with reflection_shadows their soft
+// visibility through the distance field (billboards.glsl bb_visibility), composited front to back
+// (bb_composite), stored with the texel's depth and normal for the lighting's bilateral
+// upsampling (bb_refl_upsample), which composites the result over its fill.
 // Included by refl_shadow.comp (1x G-buffer) and refl_shadow_ms.comp (4x).
 #extension GL_KHR_shader_subgroup_basic : require
 #extension GL_KHR_shader_subgroup_arithmetic : require
 #include "common.glsl"
 #define BB_BUFFER_BINDING 3
 #define BB_SDF_BINDING 4
+#define BB_TEX_BINDING 7
 #include "billboards.glsl"
 layout(local_size_x = NC_GPU_REFL_SHADOW_GROUP, local_size_y = NC_GPU_REFL_SHADOW_GROUP) in;
 #ifdef MSAA
@@ -33,16 +35,26 @@ void main() {
     float d = texelFetch(u_depth, pix, 0).r;
     vec3 n = oct_decode(texelFetch(u_normal, pix, 0).zw);
     vec3 vis = vec3(1.0);
-    int hits = 0;
+    vec4 c = vec4(0.0, 0.0, 0.0, 1.0); // colour so far, transmittance left
+    float vis0 = -1.0;
     float power = spec_power_decode(texelFetch(u_spec, pix, 0).a);
     if (d > 0.0 && bb_weight(power) > 0.0) {
         vec2 uv = (vec2(pix) + 0.5) * frame.resolution.zw;
         vec3 p = world_from_depth(uv, d);
         vec3 r = reflect(normalize(p - frame.cam_pos.xyz), n);
-        BBHits h = bb_trace(pix, p, r, bb_lobe(power));
-        hits = int(h.id.x >= 0) + int(h.id.y >= 0) + int(h.id.z >= 0);
+        float lobe = bb_lobe(power);
+        BBHits h = bb_trace(pix, p, r, lobe);
         // leave the surface by a bit of a voxel first: the volume rounds its edges
-        if (hits > 0) vis = bb_visibility(h, p + n * (0.5 * sdf_lo.w), r);
+        if (h.id.x >= 0 && fx(NC_GPU_FX_REFLECTION_SHADOWS))
+            vis = bb_visibility(h, p + n * (0.5 * sdf_lo.w), r);
+        vis0 = h.id.x >= 0 ? vis.x : -1.0;
+        // the glossy level from the full-resolution pixel's footprint: the upsampling keeps
+        // the texture as sharp as the lighting read it per pixel
+        float pixel = 2.0 * frame.resolution.w / abs(frame.proj[1][1]);
+        float eye = distance(p, frame.cam_pos.xyz);
+        c = bb_composite(c, h.t.x, h.id.x, h.lc0, vis.x * h.cov.x, lobe, pixel, eye);
+        c = bb_composite(c, h.t.y, h.id.y, h.lc1, vis.y * h.cov.y, lobe, pixel, eye);
+        c = bb_composite(c, h.t.z, h.id.z, h.lc2, vis.z * h.cov.z, lobe, pixel, eye);
     }
-    imageStore(u_mask, q, mask_encode(vis, hits, linear_depth(d), n));
+    imageStore(u_mask, q, bb_refl_encode(c, vis0, linear_depth(d), n));
 }

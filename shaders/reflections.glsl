@@ -165,57 +165,23 @@ float refl_dyn_visibility(ReflSample s) {
 }
 
 // ---- billboard reflections (billboard_reflections) and their shadows (reflection_shadows) ----
-// The quads and their per-tile lists (binding 14, billboard_cull.comp), their texture array
-// (15: premultiplied colour, alpha = opacity, mips), the distance-field volume (16) and the
-// half-resolution reflection-shadow mask (17, refl_shadow.comp), all from pass_billboards.c.
+// Traced and composited at half resolution by pass_billboards.c (refl_shadow*.comp: the ~3
+// nearest billboards on each texel's reflected ray, front to back, each times its visibility
+// through the distance field and its coverage of the lobe); binding 17 holds the premultiplied
+// colour and the transmittance left for the fill, with each texel's depth and normal.
 #define BB_BUFFER_BINDING 14
-#define BB_SDF_BINDING 16
 #include "billboards.glsl"
-layout(set = 0, binding = 15) uniform sampler2DArray u_bb_tex;
 layout(set = 0, binding = 17) uniform usampler2D u_refl_shadow;
 
-// One hit (t, id, coordinates lc, visibility times coverage v) behind what c holds (rgb colour,
-// a transmittance). Glossy: the blur level is the footprint of the specular lobe at the hit's
-// distance, at least the pixel's own footprint there, over the billboard's texel; the two levels
-// around it are array layers read at their only level (RN_BILLBOARD_TEX_LEVELS). Selects, not
-// products with 0, where there is no hit: past the frame's billboards the buffer holds whatever
-// the memory held before (a NaN times 0 is a NaN).
-vec4 bb_composite(vec4 c, float t, int id, vec2 lc, float v, float lobe, float pixel, float eye) {
-    Billboard b = bb[max(id, 0)];
-    float texel = 2.0 * min(b.axis_u.w, b.axis_v.w) / float(NC_GPU_BB_TEX_SIZE);
-    float foot = max(t * lobe, (eye + t) * pixel);
-    float lod = min(log2(max(foot / max(texel, 1e-4), 1.0)), float(NC_GPU_BB_TEX_LEVELS - 1));
-    float l0 = floor(lod);
-    float base = b.center.w * float(NC_GPU_BB_TEX_LEVELS);
-    vec2 uv = vec2(0.5 + 0.5 * lc.x, 0.5 - 0.5 * lc.y);
-    vec4 tx = mix(textureLod(u_bb_tex, vec3(uv, base + l0), 0.0),
-                  textureLod(u_bb_tex, vec3(uv, base + min(l0 + 1.0, float(NC_GPU_BB_TEX_LEVELS - 1))), 0.0),
-                  lod - l0);
-    vec3 add = id >= 0 ? c.a * v * b.radiance.rgb * tx.rgb : vec3(0.0);
-    float keep = id >= 0 ? 1.0 - v * b.radiance.a * tx.a : 1.0;
-    return vec4(c.rgb + add, c.a * keep);
-}
-
-// The ~3 nearest billboards on s's reflected ray composited front to back over `fill`: each hit
-// adds its colour (times what the nearer ones let through, its visibility through the static
-// scene and its coverage of the lobe) and lets through 1 - its opacity (times the same); the fill
-// shows through what is left.
+// The billboards on s's reflected ray over `fill`: the half-resolution composite upsampled
+// bilaterally (a texel of another surface lends s nothing), its colour plus what it lets through
+// of the fill, faded in by the surface's gloss (bb_weight).
 vec3 refl_billboards(ReflSample s, vec3 fill) {
     float weight = bb_weight(s.power);
     if (!fx(NC_GPU_FX_BILLBOARD_REFLECTIONS) || weight <= 0.0) return fill;
-    float lobe = bb_lobe(s.power);
-    BBHits h = bb_trace(s.pix, s.p, s.r, lobe);
-    vec4 vis = vec4(1.0);
-    if (fx(NC_GPU_FX_REFLECTION_SHADOWS) && h.id.x >= 0) {
-        float z = dot(s.p - frame.cam_pos.xyz, frame.cam_axis.xyz);
-        vis = mask_upsample(u_refl_shadow, s.pix, z, s.n);
-    }
-    float pixel = 2.0 * frame.resolution.w / abs(frame.proj[1][1]);
-    float eye = distance(s.p, frame.cam_pos.xyz);
-    vec4 c = vec4(0.0, 0.0, 0.0, 1.0); // rgb colour so far, a what the nearer hits let through
-    c = bb_composite(c, h.t.x, h.id.x, h.lc0, vis.x * h.cov.x, lobe, pixel, eye);
-    c = bb_composite(c, h.t.y, h.id.y, h.lc1, vis.y * h.cov.y, lobe, pixel, eye);
-    c = bb_composite(c, h.t.z, h.id.z, h.lc2, vis.z * h.cov.z, lobe, pixel, eye);
+    float z = dot(s.p - frame.cam_pos.xyz, frame.cam_axis.xyz);
+    float vis0;
+    vec4 c = bb_refl_upsample(u_refl_shadow, s.pix, z, s.n, vis0);
     return mix(fill, c.rgb + c.a * fill, weight);
 }
 

@@ -1,16 +1,21 @@
 /* pass_billboards.c — frame step 5 (before the lighting): the talk's billboard reflections and
  * their static shadows. Every emissive quad of the scene and every lamp glow is a textured quad
- * (rn_scene_billboards.c) the lighting tests the reflected eye ray against (reflections.glsl).
+ * (rn_scene_billboards.c) the reflected eye rays are tested against (refl_shadow_body.glsl).
  *   - once per scene: the billboards' texture array (RGBA8 sRGB, 64x64, seven blur levels per
  *     billboard layer, premultiplied colour and opacity), the static scene's distance-field volume (128x32x64 R16F of exact
  *     box/capsule distances over the occluders' bounds) and a host-visible billboard buffer;
  *   - every frame: the billboards into that buffer (the glows turned toward the camera: they
  *     move), then "billboard cull": per light tile, the billboards a reflected ray of the tile may
- *     hit (billboard_cull*.comp), into the graph buffer the lighting reads (binding 14);
- *   - with reflection_shadows: "reflection shadows" at half resolution (refl_shadow*.comp), the
- *     visibility of each pixel's nearest hits sphere-traced through the volume; the lighting
- *     upsamples it bilaterally (binding 17).
- * With the effects off the lighting still binds a buffer and a mask (the CPU's buffer and a 1x1
+ *     hit (billboard_cull*.comp), into a graph buffer;
+ *   - then "billboard reflections" at half resolution (refl_shadow*.comp): for the surface under
+ *     each texel, its reflected ray's ~3 nearest hits among its tile's billboards, with
+ *     reflection_shadows their visibility sphere-traced through the volume, composited front to
+ *     back (premultiplied colour and the transmittance left for the fill); the lighting
+ *     upsamples it bilaterally and composites it over its fill (binding 17). Traced in the
+ *     lighting per sample, the billboards cost the 1280x720 street's lighting passes 150-200 ms
+ *     on llvmpipe; at half resolution a quarter of the rays (glossy reflections, blurred by
+ *     their lobe, lose little).
+ * With the effect off the lighting still binds a buffer and a mask (the CPU's buffer and a 1x1
  * stand-in; its shaders skip them). Also the debug views distance_field (a horizontal slice of
  * the volume at the camera's height, seen from above) and reflection_shadows (the upsampled
  * mask), billboard_view.frag. */
@@ -105,11 +110,11 @@ static rn_status create(rn_renderer *r, void **state) {
         };
         if ((st = rn_pipeline_create(r, &c, &s->cull[i])) != RN_OK) goto fail;
         rn_pipeline_desc h = {
-            .name = i ? "reflection shadows 4x" : "reflection shadows",
+            .name = i ? "billboard reflections 4x" : "billboard reflections",
             .cs = i ? RN_SPV(spv_refl_shadow_ms_comp) : RN_SPV(spv_refl_shadow_comp),
             .bindings = {RN_B_UBO, RN_B_TEX(cs), RN_B_TEX(cs), RN_B_SSBO(cs), RN_B_TEX(cs),
-                         RN_B_STORAGE_IMG(cs), RN_B_TEX(cs)},
-            .binding_count = 7,
+                         RN_B_STORAGE_IMG(cs), RN_B_TEX(cs), RN_B_TEX(cs)},
+            .binding_count = 8,
         };
         if ((st = rn_pipeline_create(r, &h, &s->shadow[i])) != RN_OK) goto fail;
     }
@@ -331,7 +336,7 @@ static void record_shadow(const rn_record_ctx *rc, void *state, void *data) {
     const rn_pipeline *p = &s->shadow[d->ms];
     const rn_gpu_scene *g = &r->scenes[rc->fc->params->scene];
     rn_image *mask = rn_graph_vk_image(r, d->mask);
-    rn_write w[7] = {
+    rn_write w[8] = {
         rn_write_frame(rc->fc),
         rn_write_sampled(1, rn_graph_vk_image(r, d->depth), r->samp_nearest_clamp),
         rn_write_sampled(2, rn_graph_vk_image(r, d->normal), r->samp_nearest_clamp),
@@ -339,9 +344,10 @@ static void record_shadow(const rn_record_ctx *rc, void *state, void *data) {
         rn_write_sampled(4, &g->sdf, r->samp_linear_clamp),
         rn_write_storage_image(5, mask),
         rn_write_sampled(6, rn_graph_vk_image(r, d->spec), r->samp_nearest_clamp),
+        rn_write_sampled_array(7, &g->billboard_tex, r->samp_linear_clamp),
     };
     vkCmdBindPipeline(rc->cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p->pipeline);
-    rn_push_descriptors(rc->cmd, p, w, 7);
+    rn_push_descriptors(rc->cmd, p, w, 8);
     const uint32_t gsz = NC_GPU_REFL_SHADOW_GROUP;
     uint32_t w2, h2;
     rn_graph_rel_size(&r->graph, RN_SIZE_HALF, &w2, &h2);
@@ -369,13 +375,13 @@ static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
                   rn_graph_import_buffer(g, "billboards (CPU)", gs->billboard_buf.size,
                                          &gs->billboard_buf));
     }
-    if (!shadows) {
+    if (!on) {
         rn_bb_set(fc, RN_BB_REFL_SHADOW,
-                  rn_graph_import_image(g, "reflection shadows (off)", &mdd, &s->dummy_mask,
+                  rn_graph_import_image(g, "billboard reflections (off)", &mdd, &s->dummy_mask,
                                         VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
                                         VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL));
+        return RN_OK;
     }
-    if (!on) return RN_OK;
     bb_data *d = rn_graph_alloc(g, sizeof *d);
     if (!d) return RN_ERR_INTERNAL;
     d->ms = fc->samples != VK_SAMPLE_COUNT_1_BIT;
@@ -391,15 +397,17 @@ static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
     d->buf = rn_graph_write(g, p, rn_graph_create_buffer(g, "billboard tiles", buffer_bytes(fc)),
                             RN_ACCESS_STORAGE_WRITE);
     rn_bb_set(fc, RN_BB_BILLBOARDS, d->buf);
-    if (!shadows) return RN_OK;
-    uint32_t q = rn_graph_add_pass(g, "reflection shadows", record_shadow, s);
+    /* the billboard reflections themselves, at half resolution, with their shadows where
+     * reflection_shadows is on (the shader reads the switch) */
+    (void)shadows;
+    uint32_t q = rn_graph_add_pass(g, "billboard reflections", record_shadow, s);
     rn_graph_pass_attach(g, q, d);
     rn_graph_read(g, q, d->depth, RN_ACCESS_SAMPLED_COMPUTE);
     rn_graph_read(g, q, d->normal, RN_ACCESS_SAMPLED_COMPUTE);
     rn_graph_read(g, q, d->spec, RN_ACCESS_SAMPLED_COMPUTE);
     rn_graph_read(g, q, d->buf, RN_ACCESS_STORAGE_READ);
     rn_image_desc md = {.format = VK_FORMAT_R32G32B32A32_UINT, .rel = RN_SIZE_HALF};
-    d->mask = rn_graph_write(g, q, rn_graph_create_image(g, "reflection shadows", &md),
+    d->mask = rn_graph_write(g, q, rn_graph_create_image(g, "billboard reflections", &md),
                              RN_ACCESS_STORAGE_WRITE);
     rn_bb_set(fc, RN_BB_REFL_SHADOW, d->mask);
     return RN_OK;
