@@ -65,6 +65,8 @@ void main() {
             // only the samples that reflect billboards (reflections.glsl bb_weight)
             if (d <= 0.0 || spec_power_decode(pw) < NC_GPU_BB_MIN_POWER) continue;
             vec3 p = world_from_depth((vec2(x, y) + 0.5) * frame.resolution.zw, d);
+            // nor those the planar reflection takes (refl_shadow_body.glsl skips them)
+            if (planar_takes(p, oct_decode(gn.zw))) continue;
             plo = min(plo, p);
             phi = max(phi, p);
             vec3 r = reflect(normalize(p - eye), oct_decode(gn.zw));

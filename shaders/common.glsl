@@ -15,6 +15,16 @@ layout(std140, set = 0, binding = 0) uniform Frame {
 // e: an NC_GPU_FX_* bit position
 bool fx(int e) { return (frame.flags.x & (1u << uint(e))) != 0u; }
 
+// Whether the planar reflection (planar_reflections, pass_planar.c) is the reflection of a
+// surface point p of specular normal n: the point within a centimetre of the ground plane y = 0,
+// facing up (the street's road: kerbs and sidewalks stand above it), and the camera above it
+// (pass_planar.c renders nothing otherwise). The lighting reads the planar image there and
+// nothing else (reflections.glsl); the billboard passes skip those points.
+bool planar_takes(vec3 p, vec3 n) {
+    return fx(NC_GPU_FX_PLANAR_REFLECTIONS) && frame.cam_pos.y > 1e-3 && abs(p.y) < 0.01 &&
+           n.y > 0.7;
+}
+
 // Light.dir_type.w holds the light's type as a float: a spot below halfway between the two
 #define LIGHT_TYPE_SPLIT (0.5 * float(NC_GPU_LIGHT_SPOT + NC_GPU_LIGHT_POINT))
 #define LIGHT_IS_SPOT(L) ((L).dir_type.w < LIGHT_TYPE_SPLIT)

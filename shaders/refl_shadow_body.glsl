@@ -38,9 +38,10 @@ void main() {
     vec4 c = vec4(0.0, 0.0, 0.0, 1.0); // colour so far, transmittance left
     float vis0 = -1.0;
     float power = spec_power_decode(texelFetch(u_spec, pix, 0).a);
-    if (d > 0.0 && bb_weight(power) > 0.0) {
-        vec2 uv = (vec2(pix) + 0.5) * frame.resolution.zw;
-        vec3 p = world_from_depth(uv, d);
+    vec2 uv = (vec2(pix) + 0.5) * frame.resolution.zw;
+    vec3 p = world_from_depth(uv, max(d, 1e-7));
+    // the ground the planar reflection takes is left out (the lighting reads none of it there)
+    if (d > 0.0 && bb_weight(power) > 0.0 && !planar_takes(p, n)) {
         vec3 r = reflect(normalize(p - frame.cam_pos.xyz), n);
         float lobe = bb_lobe(power);
         BBHits h = bb_trace(pix, p, r, lobe);

@@ -101,13 +101,8 @@ vec3 refl_fill(ReflSample s) {
 // hit; level k blurred over ~2^k texels. A 1x1 stand-in (never read) when the effect is off.
 layout(set = 0, binding = 10) uniform sampler2D g_planar;
 
-// Whether s lies on the mirrored plane: the G-buffer's position within a centimetre of y = 0,
-// facing up (the street's road: kerbs and sidewalks stand above it and take the fill), and the
-// camera above it (pass_planar.c renders nothing otherwise).
-bool refl_on_ground(ReflSample s) {
-    return fx(NC_GPU_FX_PLANAR_REFLECTIONS) && frame.cam_pos.y > 1e-3 && abs(s.p.y) < 0.01 &&
-           s.n.y > 0.7;
-}
+// Whether s lies on the mirrored plane (common.glsl planar_takes).
+bool refl_on_ground(ReflSample s) { return planar_takes(s.p, s.n); }
 
 // The angular radius (radians) a reflection of specular power `power` is blurred over: the
 // reflected lobe of normalised Blinn-Phong, about 2 / sqrt(power + 2), less that of the highest
