@@ -78,6 +78,10 @@ typedef struct rn_frame {
     /* Dynamic reflection shadow masks rendered (pass_dyn_refl_shadow.c), likewise: 0 when the
      * frame used the kept one, none was needed (no dynamic object in the mirror) or it is off. */
     uint32_t dyn_refl_shadow_renders;
+    /* Half-resolution billboard reflections traced (pass_billboards.c), likewise: 0 when the
+     * frame read those kept from an earlier frame with the same G-buffer and billboards (only the
+     * lens, exposure or effects after lighting changed) or the effect is off. */
+    uint32_t billboard_renders;
     /* A frame that is not the full frame the request asked for: effects asked for (NC_FX_BIT)
      * that are not in it, and whether the scene's textures were stand-ins (they could not be
      * built; the renderer tries again on the next frame). Such a frame must not be cached as

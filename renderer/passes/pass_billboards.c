@@ -43,10 +43,38 @@ typedef struct bb_head {
 } bb_head;
 #define BB_RECORDS_BYTES ((VkDeviceSize)sizeof(bb_head) + NC_GPU_MAX_BILLBOARDS * sizeof(rn_gpu_billboard))
 
+/* What the half-resolution billboard reflections show: a frame with the same key (the same
+ * G-buffer and billboards) reads them as they are, so a change of lens, exposure or anything
+ * after the lighting costs neither billboard pass. Compared bytewise (zeroed before filling). */
+typedef struct bb_key {
+    float view_proj[16]; /* the camera */
+    float eye[3];
+    uint32_t scene, width, height, samples;
+    /* the sub-frame's jitter (rn_frame.c fill_frame_ubo: the sub-frame, their count, the seed):
+     * sub-frames of one frame see different G-buffers */
+    uint32_t sub_frame, sub_frames, seed;
+    uint32_t effects; /* every effect but those after the lighting (BB_KEY_FX_IGNORED) */
+    uint32_t lod_off, mesh_cull_off; /* the renderer's geometry switches */
+    double time_s;
+    uint64_t billboards; /* FNV-1a of this frame's billboard records (upload_billboards) */
+} bb_key;
+#define BB_KEY_FX_IGNORED (NC_FX_BIT(NC_FX_DOF) | NC_FX_BIT(NC_FX_TONEMAP))
+
 typedef struct bb_state {
     rn_pipeline cull[2], shadow[2]; /* 1x, 4x */
-    rn_image dummy_mask;            /* 1x1: the lighting's binding 17 with the shadows off */
+    rn_image dummy_mask;            /* 1x1: the lighting's binding 17 with the effect off */
+    rn_image refl;                  /* the half-resolution reflections, kept across frames */
+    VkImageLayout refl_layout;
+    bool valid; /* refl shows key's frame */
+    bb_key key;
 } bb_state;
+
+typedef struct bb_frame {
+    bool on, cached;
+    uint32_t pass;     /* the graph pass that writes refl this sub-frame, else NONE */
+    bool valid_before; /* the cache's validity before that pass was declared */
+    bb_key key;
+} bb_frame;
 
 typedef struct bb_data {
     rn_res depth, normal, spec, buf, mask;
@@ -62,7 +90,32 @@ static void destroy(rn_renderer *r, void *state) {
         rn_pipeline_destroy(&r->ctx, &s->shadow[i]);
     }
     rn_image_destroy(&r->ctx, &s->dummy_mask);
+    rn_image_destroy(&r->ctx, &s->refl);
     free(s);
+}
+
+static void drop_caches(rn_renderer *r, void *state) {
+    bb_state *s = state;
+    rn_image_destroy(&r->ctx, &s->refl);
+    s->refl.mem.block = UINT32_MAX;
+    s->valid = false;
+}
+
+/* refl at w x h (a new one shows nothing yet) */
+static rn_status ensure_refl(rn_renderer *r, bb_state *s, uint32_t w, uint32_t h) {
+    if (s->refl.image && s->refl.desc.width == w && s->refl.desc.height == h) return RN_OK;
+    drop_caches(r, s);
+    rn_image_desc d = {.format = VK_FORMAT_R32G32B32A32_UINT, .width = w, .height = h};
+    RN_TRY(rn_image_create(&r->ctx, &d, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_STORAGE_BIT,
+                           "billboard reflections", &s->refl));
+    s->refl_layout = VK_IMAGE_LAYOUT_UNDEFINED;
+    return RN_OK;
+}
+
+static uint64_t fnv1a(const void *p, size_t n, uint64_t h) {
+    const uint8_t *b = p;
+    for (size_t i = 0; i < n; i++) h = (h ^ b[i]) * 0x100000001b3ull;
+    return h;
 }
 
 /* An image's every level and layer from UNDEFINED to SHADER_READ_ONLY, after an optional copy of
@@ -96,6 +149,7 @@ static rn_status create(rn_renderer *r, void **state) {
     bb_state *s = rn_calloc(1, sizeof *s);
     if (!s) return RN_ERR_NO_MEMORY;
     s->dummy_mask.mem.block = UINT32_MAX;
+    s->refl.mem.block = UINT32_MAX;
     rn_status st = RN_OK;
     const VkShaderStageFlags cs = VK_SHADER_STAGE_COMPUTE_BIT;
     bool ms4 = (r->ctx.color_samples & VK_SAMPLE_COUNT_4_BIT) != 0;
@@ -301,12 +355,39 @@ static void upload_billboards(const rn_frame_ctx *fc, rn_gpu_scene *g) {
 }
 
 static rn_status prepare(void *state, void *frame, rn_frame_ctx *fc) {
-    (void)state;
-    (void)frame;
+    bb_state *s = state;
+    bb_frame *f = frame;
+    f->pass = RN_GRAPH_NONE;
+    f->on = (fc->effects & NC_FX_BIT(NC_FX_BILLBOARD_REFLECTIONS)) != 0;
+    f->cached = false;
     rn_gpu_scene *g = &fc->r->scenes[fc->params->scene];
     RN_TRY(ensure_scene(fc->r, g));
     upload_billboards(fc, g);
+    if (!f->on) return RN_OK;
+    /* RN_SIZE_HALF of this frame, rounded up as the graph does (the graph's own size is the
+     * previous frame's until this one is declared) */
+    RN_TRY(ensure_refl(fc->r, s, (fc->width + 1) / 2, (fc->height + 1) / 2));
     return RN_OK;
+}
+
+/* This sub-frame's key, and whether the kept reflections show it. */
+static void make_key(const bb_state *s, bb_frame *f, const rn_frame_ctx *fc) {
+    const rn_gpu_scene *g = &fc->r->scenes[fc->params->scene];
+    const bb_head *h = g->billboard_buf.mem.mapped;
+    memset(&f->key, 0, sizeof f->key);
+    memcpy(f->key.view_proj, fc->cam.view_proj.m, sizeof f->key.view_proj);
+    f->key.eye[0] = fc->cam.pos.x, f->key.eye[1] = fc->cam.pos.y, f->key.eye[2] = fc->cam.pos.z;
+    f->key.scene = (uint32_t)fc->params->scene;
+    f->key.width = fc->width, f->key.height = fc->height;
+    f->key.samples = (uint32_t)fc->samples;
+    f->key.effects = fc->effects & ~BB_KEY_FX_IGNORED;
+    f->key.lod_off = fc->r->lod_off, f->key.mesh_cull_off = fc->r->mesh_cull_off;
+    f->key.time_s = fc->params->time_s;
+    if (fc->sub_frames > 1) f->key.sub_frame = fc->sub_frame, f->key.sub_frames = fc->sub_frames;
+    f->key.seed = (uint32_t)fc->params->seed; /* the frame's shaders see it */
+    f->key.billboards = fnv1a(h, sizeof *h + h->count * sizeof(rn_gpu_billboard),
+                              0xcbf29ce484222325ull);
+    f->cached = s->valid && !memcmp(&s->key, &f->key, sizeof f->key);
 }
 
 static void record_cull(const rn_record_ctx *rc, void *state, void *data) {
@@ -349,8 +430,8 @@ static void record_shadow(const rn_record_ctx *rc, void *state, void *data) {
     vkCmdBindPipeline(rc->cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p->pipeline);
     rn_push_descriptors(rc->cmd, p, w, 8);
     const uint32_t gsz = NC_GPU_REFL_SHADOW_GROUP;
-    uint32_t w2, h2;
-    rn_graph_rel_size(&r->graph, RN_SIZE_HALF, &w2, &h2);
+    /* the kept image is the frame's half size (prepare) */
+    uint32_t w2 = mask->desc.width, h2 = mask->desc.height;
     vkCmdDispatch(rc->cmd, (w2 + gsz - 1) / gsz, (h2 + gsz - 1) / gsz, 1);
 }
 
@@ -362,18 +443,28 @@ static uint64_t buffer_bytes(const rn_frame_ctx *fc) {
 }
 
 static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
-    (void)frame;
     bb_state *s = state;
+    bb_frame *f = frame;
     rn_graph *g = fc->graph;
     rn_gpu_scene *gs = &fc->r->scenes[fc->params->scene];
-    bool on = fc->effects & NC_FX_BIT(NC_FX_BILLBOARD_REFLECTIONS);
-    bool shadows = on && (fc->effects & NC_FX_BIT(NC_FX_REFLECTION_SHADOWS));
+    bool on = f->on;
+    f->pass = RN_GRAPH_NONE;
+    if (on) make_key(s, f, fc);
     rn_image_desc mdd = {.format = VK_FORMAT_R32G32B32A32_UINT, .width = 1, .height = 1};
-    if (!on) {
-        /* what the lighting binds with the effect off (it does not read them then) */
+    if (!on || f->cached) {
+        /* what the lighting binds with the effect off (it does not read them then), and what
+         * the debug views read the volume's placement from with the reflections cached */
         rn_bb_set(fc, RN_BB_BILLBOARDS,
                   rn_graph_import_buffer(g, "billboards (CPU)", gs->billboard_buf.size,
                                          &gs->billboard_buf));
+    }
+    rn_res refl = RN_GRAPH_NONE;
+    if (on)
+        refl = rn_graph_import_image(g, "billboard reflections", &s->refl.desc, &s->refl,
+                                     s->refl_layout, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
+    if (on && f->cached) {
+        rn_bb_set(fc, RN_BB_REFL_SHADOW, refl);
+        return RN_OK;
     }
     if (!on) {
         rn_bb_set(fc, RN_BB_REFL_SHADOW,
@@ -398,18 +489,35 @@ static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
                             RN_ACCESS_STORAGE_WRITE);
     rn_bb_set(fc, RN_BB_BILLBOARDS, d->buf);
     /* the billboard reflections themselves, at half resolution, with their shadows where
-     * reflection_shadows is on (the shader reads the switch) */
-    (void)shadows;
+     * reflection_shadows is on (the shader reads the switch), into the kept image */
     uint32_t q = rn_graph_add_pass(g, "billboard reflections", record_shadow, s);
     rn_graph_pass_attach(g, q, d);
     rn_graph_read(g, q, d->depth, RN_ACCESS_SAMPLED_COMPUTE);
     rn_graph_read(g, q, d->normal, RN_ACCESS_SAMPLED_COMPUTE);
     rn_graph_read(g, q, d->spec, RN_ACCESS_SAMPLED_COMPUTE);
     rn_graph_read(g, q, d->buf, RN_ACCESS_STORAGE_READ);
-    rn_image_desc md = {.format = VK_FORMAT_R32G32B32A32_UINT, .rel = RN_SIZE_HALF};
-    d->mask = rn_graph_write(g, q, rn_graph_create_image(g, "billboard reflections", &md),
-                             RN_ACCESS_STORAGE_WRITE);
+    d->mask = rn_graph_write(g, q, refl, RN_ACCESS_STORAGE_WRITE);
     rn_bb_set(fc, RN_BB_REFL_SHADOW, d->mask);
+    /* the image being written over no longer shows the old key (valid again in finish) */
+    f->pass = q;
+    f->valid_before = s->valid;
+    s->valid = false;
+    return RN_OK;
+}
+
+static rn_status finish(void *state, void *frame, rn_frame_ctx *fc) {
+    bb_state *s = state;
+    bb_frame *f = frame;
+    if (f->pass == RN_GRAPH_NONE) return RN_OK;
+    if (!rn_graph_pass_kept(fc->graph, f->pass)) {
+        s->valid = f->valid_before; /* culled (nobody lit the frame): the image was not touched */
+        return RN_OK;
+    }
+    s->refl_layout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
+    s->valid = true;
+    memcpy(&s->key, &f->key, sizeof s->key); /* padding too: the keys are compared bytewise */
+    f->cached = true;
+    fc->out->billboard_renders++;
     return RN_OK;
 }
 
@@ -418,9 +526,12 @@ const rn_pass_desc rn_pass_billboards = {
     .effects = NC_FX_BIT(NC_FX_BILLBOARD_REFLECTIONS) | NC_FX_BIT(NC_FX_REFLECTION_SHADOWS),
     .reads = RN_BB_BIT(DEPTH) | RN_BB_BIT(GB_NORMAL) | RN_BB_BIT(GB_SPEC),
     .writes = RN_BB_BIT(BILLBOARDS) | RN_BB_BIT(REFL_SHADOW),
+    .frame_size = sizeof(bb_frame),
     .create = create,
     .prepare = prepare,
     .declare = declare,
+    .finish = finish,
+    .drop_caches = drop_caches,
     .destroy = destroy,
 };
 

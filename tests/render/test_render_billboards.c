@@ -338,8 +338,71 @@ static void mirror_wall_shadows_hidden_quad(void) {
     rn_frame_release(&off);
 }
 
+/* Render q and return how many times it traced the half-resolution billboard reflections; -1 on
+ * failure. keep: the frame, if wanted. */
+static int bb_renders(const char *q, rn_frame *keep) {
+    rn_frame f;
+    if (!rt_render_q(&f, NULL, "%s", q)) return -1;
+    int n = (int)f.billboard_renders;
+    if (keep) *keep = f;
+    else rn_frame_release(&f);
+    return n;
+}
+
+/* The billboard reflections are kept across frames like the planar reflection: a change of the
+ * lens, the exposure or the effects after the lighting traces nothing again; the camera, the
+ * time, the scene, a G-buffer effect or the billboards themselves trace them once; a frame with
+ * the kept reflections equals the same frame traced afresh. */
+#define BB_BASE "preset=street&width=160&height=90"
+static void cache_lens_only(void) {
+    bb_renders(BB_BASE, NULL);
+    NC_CHECKF(bb_renders(BB_BASE, NULL) == 0, "the same frame again traced the billboards");
+    static const char *const same[] = {
+        BB_BASE "&focus=4", BB_BASE "&fstop=8", BB_BASE "&ev100=3",
+        BB_BASE "&effects=-dof,-tonemap", BB_BASE "&format=exr",
+    };
+    for (size_t i = 0; i < sizeof same / sizeof same[0]; i++)
+        NC_CHECKF(bb_renders(same[i], NULL) == 0, "%s traced the billboards", same[i]);
+    static const char *const moved[] = {
+        BB_BASE "&cam_pos=0.1,1.7,5", BB_BASE "&fov=40", BB_BASE "&time=1",
+        BB_BASE "&effects=-wet",      BB_BASE "&effects=-reflection_shadows",
+        "preset=puddle&width=160&height=90", "preset=street&width=162&height=90",
+    };
+    for (size_t i = 0; i < sizeof moved / sizeof moved[0]; i++)
+        NC_CHECKF(bb_renders(moved[i], NULL) == 1, "%s did not trace the billboards once",
+                  moved[i]);
+    NC_CHECK(bb_renders(BB_BASE "&effects=-billboard_reflections", NULL) == 0);
+    /* new billboards: traced again */
+    NC_CHECK(bb_renders(BB_BASE, NULL) == 1);
+    rn_scene sc;
+    NC_REQUIRE(rn_scene_build(NC_SCENE_STREET, &sc) == RN_OK);
+    NC_CHECK(sc.billboard_count > 1);
+    NC_CHECK(rn_renderer_set_billboards(rt_r, NC_SCENE_STREET, sc.billboards,
+                                        sc.billboard_count - 1) == RN_OK);
+    NC_CHECKF(bb_renders(BB_BASE, NULL) == 1, "a billboard less: not traced again");
+    NC_CHECK(rn_renderer_set_billboards(rt_r, NC_SCENE_STREET, sc.billboards,
+                                        sc.billboard_count) == RN_OK);
+    rn_scene_free(&sc);
+    /* cached equals fresh */
+    rn_frame cached, fresh;
+    NC_CHECK(bb_renders(BB_BASE "&cam_pos=0.5,1.7,5", NULL) == 1);
+    if (bb_renders(BB_BASE "&cam_pos=0.5,1.7,5&focus=3", &cached) != 0) {
+        NC_CHECKF(false, "the focus change traced the billboards");
+        rn_frame_release(&cached);
+        return;
+    }
+    rn_renderer_drop_caches(rt_r, false);
+    if (bb_renders(BB_BASE "&cam_pos=0.5,1.7,5&focus=3", &fresh) == 1) {
+        NC_CHECKF(rt_same_rgba(&cached, &fresh),
+                  "the kept billboard reflections' frame differs from the one traced afresh");
+        rn_frame_release(&fresh);
+    } else NC_CHECKF(false, "after drop_caches the billboards were not traced");
+    rn_frame_release(&cached);
+}
+
 int main(void) {
     rt_begin();
+    RT_RUN(cache_lens_only);
     RT_RUN(same_frame_after_trim);
     RT_RUN(five_quads_three_nearest);
     RT_RUN(shadow_behind_wall);
