@@ -149,6 +149,11 @@ uint32_t rn_view_effects_needed(nc_view v);
  * on non-edges and per sample on edges. */
 void rn_renderer_set_msaa_reference(rn_renderer *r, bool on);
 
+/* Test knob: trace the billboard reflections for every pixel (sample 0) instead of every second
+ * one, the reference the half-resolution ones and their bilateral upsampling are measured
+ * against. */
+void rn_renderer_set_billboards_full_res(rn_renderer *r, bool on);
+
 /* Test knob: with culling off every tile of the light cull keeps every light, so a frame
  * rendered both ways shows whether culling ever dropped a light that reaches a pixel. */
 void rn_renderer_set_light_cull(rn_renderer *r, bool on);

@@ -43,7 +43,7 @@ void main() {
     uint tiles_y = (uint(size.y) + (TILE - 1u)) / TILE;
     uint count = min(src.head.x, uint(NC_GPU_MAX_BILLBOARDS));
     if (tile == uvec2(0u)) {
-        bb_head = uvec4(count, tiles_x, tiles_y, 0u);
+        bb_head = uvec4(count, tiles_x, tiles_y, src.head.w);
         sdf_lo = src.sdf_lo;
         sdf_scale = src.sdf_scale;
         for (uint i = 0u; i < count; i++) bb[i] = src.bb[i];
@@ -57,8 +57,9 @@ void main() {
     // specular normal. Bounding those points and directions exactly takes a sixteenth of the
     // tile's samples at 4x and no pixel corners (all samples and corners: 55 ms of the 1280x720
     // street on llvmpipe).
-    for (int y = p0i.y; y < p1i.y; y += 2)
-        for (int x = p0i.x; x < p1i.x; x += 2) {
+    int stride = int(max(src.head.w, 1u)); // 1: the full-resolution reference
+    for (int y = p0i.y; y < p1i.y; y += stride)
+        for (int x = p0i.x; x < p1i.x; x += stride) {
             float d = texelFetch(u_depth, ivec2(x, y), 0).r;
             vec4 gn = texelFetch(u_normal, ivec2(x, y), 0);
             float pw = texelFetch(u_spec, ivec2(x, y), 0).a;

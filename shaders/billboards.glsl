@@ -14,7 +14,8 @@
 #else
 #define BB_BUFFER_ACCESS readonly
 #endif
-// head: x billboards, y light tiles across, z tiles down, w unused; then the volume's placement
+// head: x billboards, y light tiles across, z tiles down, w the reflections' pixel step (2: half
+// resolution; 1: rn_renderer_set_billboards_full_res's reference); then the volume's placement
 layout(std430, set = 0, binding = BB_BUFFER_BINDING) BB_BUFFER_ACCESS buffer BillboardBuf {
     uvec4 bb_head;
     vec4 sdf_lo;    // xyz the volume's low corner (m), w its largest voxel side (m)
@@ -213,6 +214,12 @@ uvec4 bb_refl_encode(vec4 c, float vis0, float z, vec3 n) {
 // (below 0: no hit; the debug view).
 vec4 bb_refl_upsample(usampler2D m, ivec2 pix, float z, vec3 n, out float vis0) {
     ivec2 size = textureSize(m, 0);
+    // the full-resolution reference (a texel a pixel): its own texel
+    if (size.x >= int(frame.resolution.x)) {
+        uvec4 e = texelFetch(m, min(pix, size - 1), 0);
+        vis0 = unpackHalf2x16(e.y).y;
+        return vec4(unpackHalf2x16(e.x), unpackHalf2x16(e.w));
+    }
     vec2 hp = vec2(pix) * 0.5;
     ivec2 b = ivec2(floor(hp));
     vec2 f = hp - vec2(b);

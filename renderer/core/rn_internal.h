@@ -49,6 +49,7 @@ struct rn_renderer {
     uint64_t transients_created;
     /* the switches of rn.h */
     bool msaa_reference;
+    bool billboards_full_res;  /* rn_renderer_set_billboards_full_res */
     bool light_cull_off;       /* rn_renderer_set_light_cull: every tile keeps every light */
     bool lod_off;              /* rn_renderer_set_lod: every mesh at its finest level */
     bool mesh_cull_off;        /* rn_renderer_set_mesh_cull: every mesh and cluster drawn */

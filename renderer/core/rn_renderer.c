@@ -247,6 +247,10 @@ void rn_renderer_set_msaa_reference(rn_renderer *r, bool on) {
     if (r) r->msaa_reference = on;
 }
 
+void rn_renderer_set_billboards_full_res(rn_renderer *r, bool on) {
+    if (r) r->billboards_full_res = on;
+}
+
 void rn_renderer_set_light_cull(rn_renderer *r, bool on) {
     if (r) r->light_cull_off = !on;
 }

@@ -38,7 +38,8 @@ _Static_assert(RN_BILLBOARD_TEX_SIZE == NC_GPU_BB_TEX_SIZE &&
 
 /* The head of the billboard buffer (billboards.glsl BillboardBuf), then the records. */
 typedef struct bb_head {
-    uint32_t count, tiles_x, tiles_y, pad;
+    uint32_t count, tiles_x, tiles_y;
+    uint32_t pad; /* the reflections' pixel step: 2 (half resolution), 1 (the full-res reference) */
     float sdf_lo[4], sdf_scale[4];
 } bb_head;
 #define BB_RECORDS_BYTES ((VkDeviceSize)sizeof(bb_head) + NC_GPU_MAX_BILLBOARDS * sizeof(rn_gpu_billboard))
@@ -352,6 +353,7 @@ static void upload_billboards(const rn_frame_ctx *fc, rn_gpu_scene *g) {
         o->radiance[3] = b->opacity;
     }
     h->count = n;
+    h->pad = fc->r->billboards_full_res ? 1u : 2u; /* the pixel step the reflections trace at */
 }
 
 static rn_status prepare(void *state, void *frame, rn_frame_ctx *fc) {
@@ -366,7 +368,8 @@ static rn_status prepare(void *state, void *frame, rn_frame_ctx *fc) {
     if (!f->on) return RN_OK;
     /* RN_SIZE_HALF of this frame, rounded up as the graph does (the graph's own size is the
      * previous frame's until this one is declared) */
-    RN_TRY(ensure_refl(fc->r, s, (fc->width + 1) / 2, (fc->height + 1) / 2));
+    uint32_t div = fc->r->billboards_full_res ? 1u : 2u; /* the reference: every pixel */
+    RN_TRY(ensure_refl(fc->r, s, (fc->width + div - 1) / div, (fc->height + div - 1) / div));
     return RN_OK;
 }
 

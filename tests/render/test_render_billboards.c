@@ -400,8 +400,72 @@ static void cache_lens_only(void) {
     rn_frame_release(&cached);
 }
 
+/* The bilateral upsampling of the half-resolution reflections against the full-resolution
+ * reference (every pixel traced): on the background just behind a silhouette (a pixel whose
+ * neighbour is at least 30% nearer: the character against the wet ground and the facade, the
+ * lamp post), a half-resolution texel of the foreground would lend the background its own
+ * (no or another) reflection and darken it; weighed by depth and normal it lends nothing. The
+ * billboards' reflected radiance alone (view=reflections without ibl: no cubemap fill), and
+ * without the planar reflection (which takes the ground over). */
+static void upsample_keeps_background(void) {
+    const char *q = "preset=puddle&width=320&height=180&format=exr&view=reflections&effects=-"
+                    "planar_reflections,-ibl,-dof";
+    /* one large, bright, opaque billboard in front of the north facade behind the character (at
+     * the origin): the wet ground around its legs and feet mirrors it, the coat does not */
+    rn_billboard big = {.center = {1.5f, 1.8f, -6.9f},
+                        .half_u = {4.0f, 0.0f, 0.0f},
+                        .half_v = {0.0f, 1.8f, 0.0f},
+                        .radiance = {100.0f, 100.0f, 100.0f},
+                        .opacity = 1.0f,
+                        .layer = 0};
+    NC_REQUIRE(rn_renderer_set_billboards(rt_r, NC_SCENE_STREET, &big, 1) == RN_OK);
+    rn_frame half, full;
+    bool ok = rt_render_q(&half, NULL, "%s", q);
+    rn_renderer_set_billboards_full_res(rt_r, true);
+    ok = ok && rt_render_q(&full, NULL, "%s", q);
+    rn_renderer_set_billboards_full_res(rt_r, false);
+    rn_scene sc; /* the scene's own billboards again */
+    NC_REQUIRE(rn_scene_build(NC_SCENE_STREET, &sc) == RN_OK);
+    NC_CHECK(rn_renderer_set_billboards(rt_r, NC_SCENE_STREET, sc.billboards,
+                                        sc.billboard_count) == RN_OK);
+    rn_scene_free(&sc);
+    if (!ok) return;
+    long n = 0, dark = 0;
+    double sh = 0, sf = 0;
+    for (int y = 1; y < H - 1; y++)
+        for (int x = 1; x < W - 1; x++) {
+            size_t i = (size_t)y * W + x;
+            float z = full.depth[i];
+            if (!(z < 1e6f)) continue;
+            bool behind = false;
+            const int off[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+            for (int k = 0; k < 4; k++) {
+                float zn = full.depth[(size_t)(y + off[k][1]) * W + x + off[k][0]];
+                behind |= zn < 0.7f * z;
+            }
+            if (!behind) continue;
+            double lf = 0, lh = 0;
+            for (int c = 0; c < 3; c++) lf += full.hdr[i * 4 + c], lh += half.hdr[i * 4 + c];
+            if (lf < 0.05) continue; /* no reflection there to keep */
+            n++;
+            sf += lf, sh += lh;
+            dark += lh < 0.5 * lf;
+        }
+    fprintf(stderr,
+            "  behind silhouettes: %ld reflecting background pixels, half / full resolution "
+            "%.3f, %ld below half the reference\n",
+            n, sf > 0 ? sh / sf : 0.0, dark);
+    NC_CHECKF(n >= 20, "only %ld background pixels behind silhouettes reflect", n);
+    NC_CHECKF(sh >= 0.9 * sf, "the background behind silhouettes darkened: %.3f of the reference",
+              sf > 0 ? sh / sf : 0.0);
+    NC_CHECKF(dark <= n / 20, "%ld of %ld background pixels below half the reference", dark, n);
+    rn_frame_release(&half);
+    rn_frame_release(&full);
+}
+
 int main(void) {
     rt_begin();
+    RT_RUN(upsample_keeps_background);
     RT_RUN(cache_lens_only);
     RT_RUN(same_frame_after_trim);
     RT_RUN(five_quads_three_nearest);
