@@ -209,7 +209,8 @@ uvec4 bb_refl_encode(vec4 c, float vis0, float z, vec3 n) {
 // The billboard reflections at full-resolution pixel pix (half-resolution texel pix / 2 is its
 // own): the four nearest texels, bilinear weights times depth and normal similarity, so a texel
 // of another surface (the foreground across a silhouette) lends this one neither its
-// reflection nor its shadow. Where none is similar enough, the texel nearest in depth alone.
+// reflection nor its shadow. Where none is similar enough (a surface thinner than a texel, which
+// none of them saw), no billboard: the fill alone, rather than another surface's reflection.
 // Returns the colour and the transmittance; vis0: the nearest hit's visibility, weighed alike
 // (below 0: no hit; the debug view).
 vec4 bb_refl_upsample(usampler2D m, ivec2 pix, float z, vec3 n, out float vis0) {
@@ -224,9 +225,7 @@ vec4 bb_refl_upsample(usampler2D m, ivec2 pix, float z, vec3 n, out float vis0) 
     ivec2 b = ivec2(floor(hp));
     vec2 f = hp - vec2(b);
     vec4 sum = vec4(0.0);
-    float vsum = 0.0, wsum = 0.0, best = 1e30;
-    vec4 nearest = vec4(0.0, 0.0, 0.0, 1.0);
-    float nearest_v = -1.0;
+    float vsum = 0.0, wsum = 0.0;
     for (int j = 0; j < 2; j++)
         for (int i = 0; i < 2; i++) {
             ivec2 q = clamp(b + ivec2(i, j), ivec2(0), size - 1);
@@ -240,14 +239,9 @@ vec4 bb_refl_upsample(usampler2D m, ivec2 pix, float z, vec3 n, out float vis0) 
             sum += w * v;
             vsum += w * zv.y;
             wsum += w;
-            if (dz < best) {
-                best = dz;
-                nearest = v;
-                nearest_v = zv.y;
-            }
         }
-    vis0 = wsum > 1e-4 ? vsum / wsum : nearest_v;
-    return wsum > 1e-4 ? sum / wsum : nearest;
+    vis0 = wsum > 1e-4 ? vsum / wsum : -1.0;
+    return wsum > 1e-4 ? sum / wsum : vec4(0.0, 0.0, 0.0, 1.0);
 }
 
 #endif

@@ -24,7 +24,12 @@
  * the weakest): 81, 40, 47, 53; the first lamp in the shadow list unshadowed: 459, 71, 375, 67;
  * the neon sign 5% dimmer: 1587, 126, 292, 43. So 14 sits about 3x above the 1e-6 proxy and 3x
  * under the weakest preset of the weakest change. The two far lamps (x = 17, 30 m) shadow at
- * most 11 pixels at this size and are not claimed. */
+ * most 11 pixels at this size and are not claimed.
+ * With the reflections (#16) the same proxy gives, for closeup, street, puddle and overview: 1e-7:
+ * 0, 3, 0, 0; 2e-7: 0, 4, 2, 16; 4e-7: 0, 3, 4, 48; 1e-6: 0, 4, 10, 213. The overview's pixels are
+ * its wet window ledges and sills (a pixel or two tall here: MSAA edge or not, mirroring the
+ * reflection probes; 1 with ibl off), so it alone is allowed 0.5% (288); the changes above are
+ * still seen by the other three. */
 #include <errno.h>
 
 #include "nc_exr_image.h"
@@ -51,6 +56,10 @@
 #define HG_ABS 0.002
 #define HG_REACH 0.5        /* how far towards a neighbour's value a pixel may go (hg_excess) */
 #define HG_MAX_FAIL 0.00025 /* fraction of pixels (14 of 320x180) allowed beyond it (header) */
+/* The overview's allowance (header): its wet window ledges and sills, a pixel or two tall at
+ * 320x180, flip between MSAA edge and non-edge pixels and mirror the reflection probes with
+ * 2e-7 m of camera */
+#define HG_MAX_FAIL_OVERVIEW 0.005
 /* Relative, on both means. Measured: 0 run to run; <= 0.06% (HDR) and 0.011% (final) with the
  * camera 1e-5 m off; 0.59% with llvmpipe's other texture filter (GALLIVM_PERF=no_aos_sampling,
  * a different sampler implementation, which changes 3-15% of pixels beyond the HDR tolerance).
@@ -325,15 +334,16 @@ static void test_hdr_goldens_and_means(void) {
             float *err = calloc(n, sizeof(float));
             NC_REQUIRE(err);
             if (ok) {
+                double max_fail = i == NC_PRESET_OVERVIEW ? HG_MAX_FAIL_OVERVIEW : HG_MAX_FAIL;
                 hg_stats s = hg_compare(a, gp, HG_W, HG_H, abs_tol, err);
                 printf("  %-8s HDR vs golden: %ld pixels differ, %ld (%.3f%%) beyond %.0f%% + %.4g "
                        "alone, %ld (%.3f%%) outside the 3x3 bounds (allowed %.3f%%), worst "
                        "%.2fx tolerance, largest relative difference %.3g\n",
                        name, s.differ, s.failing1, 100.0 * s.failing1 / n, HG_REL * 100, abs_tol,
-                       s.failing, 100.0 * s.failing / n, HG_MAX_FAIL * 100, s.worst, s.max_rel);
-                ok = s.failing <= (long)(HG_MAX_FAIL * n);
+                       s.failing, 100.0 * s.failing / n, max_fail * 100, s.worst, s.max_rel);
+                ok = s.failing <= (long)(max_fail * n);
                 NC_CHECKF(ok, "%s: %ld pixels beyond the HDR golden's tolerance (allowed %ld), %s",
-                          name, s.failing, (long)(HG_MAX_FAIL * n), rn_renderer_device_name(rt_r));
+                          name, s.failing, (long)(max_fail * n), rn_renderer_device_name(rt_r));
             }
             if (!ok && RT_OUT_DIR) {
                 char out[1200];
