@@ -7,8 +7,17 @@ const char *const nc_scene_names[NC_SCENE_COUNT] = {"street", "calibration", "mi
 const char *const nc_preset_names[NC_PRESET_COUNT] = {"closeup", "street", "puddle", "overview"};
 
 const char *const nc_view_names[NC_VIEW_COUNT] = {
-    "final", "albedo", "normal", "depth", "edges", "sss", "coc", "shadow", "reflections",
-    "distance_field", "reflection_shadows",
+    "final",
+    "albedo",
+    "normal",
+    "depth",
+    "edges",
+    "sss",
+    "coc",
+    "shadow",
+    "reflections",
+    "distance_field",
+    "reflection_shadows",
 };
 
 const char *const nc_format_names[NC_FORMAT_COUNT] = {"png", "jpeg", "exr"};

@@ -46,9 +46,9 @@ typedef struct rn_camera {
     X(EXPOSURE, "auto-exposure buffer (metered EV100)")                                            \
     X(LDR, "the 8-bit output: the tonemapped frame or a debug view")                               \
     X(REFL_PLANAR, "planar reflection of the ground plane: HDR + hit distance, blurred mips")      \
-    X(REFL_DYN_SHADOW, "dynamic reflection shadow mask of the ground plane (mirrored view)")      \
+    X(REFL_DYN_SHADOW, "dynamic reflection shadow mask of the ground plane (mirrored view)")       \
     X(PROBES, "reflection probe cubemaps: a cube array, prefiltered mips (persistent)")            \
-    X(PROBE_DATA, "reflection probe positions, parallax box and SH9 irradiance (persistent)")     \
+    X(PROBE_DATA, "reflection probe positions, parallax box and SH9 irradiance (persistent)")      \
     X(BILLBOARDS, "reflection billboards and their per-light-tile lists (lighting binding 14)")    \
     X(REFL_SHADOW, "reflection-shadow mask, half res (lighting binding 17)")
 

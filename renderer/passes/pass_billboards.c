@@ -2,8 +2,9 @@
  * their static shadows. Every emissive quad of the scene and every lamp glow is a textured quad
  * (rn_scene_billboards.c) the reflected eye rays are tested against (refl_shadow_body.glsl).
  *   - once per scene: the billboards' texture array (RGBA8 sRGB, 64x64, seven blur levels per
- *     billboard layer, premultiplied colour and opacity), the static scene's distance-field volume (128x32x64 R16F of exact
- *     box/capsule distances over the occluders' bounds) and a host-visible billboard buffer;
+ *     billboard layer, premultiplied colour and opacity), the static scene's distance-field volume
+ * (128x32x64 R16F of exact box/capsule distances over the occluders' bounds) and a host-visible
+ * billboard buffer;
  *   - every frame: the billboards into that buffer (the glows turned toward the camera: they
  *     move), then "billboard cull": per light tile, the billboards a reflected ray of the tile may
  *     hit (billboard_cull*.comp), into a graph buffer;
@@ -42,7 +43,8 @@ typedef struct bb_head {
     uint32_t pad; /* the reflections' pixel step: 2 (half resolution), 1 (the full-res reference) */
     float sdf_lo[4], sdf_scale[4];
 } bb_head;
-#define BB_RECORDS_BYTES ((VkDeviceSize)sizeof(bb_head) + NC_GPU_MAX_BILLBOARDS * sizeof(rn_gpu_billboard))
+#define BB_RECORDS_BYTES                                                                           \
+    ((VkDeviceSize)sizeof(bb_head) + NC_GPU_MAX_BILLBOARDS * sizeof(rn_gpu_billboard))
 
 /* What the half-resolution billboard reflections show: a frame with the same key (the same
  * G-buffer and billboards) reads them as they are, so a change of lens, exposure or anything
@@ -137,12 +139,11 @@ static rn_status fill_image(rn_ctx *ctx, rn_image *img, const rn_buffer *staging
                                        VK_REMAINING_ARRAY_LAYERS};
         vkCmdClearColorImage(cmd, img->image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, &zero, 1, &all);
     }
-    rn_cmd_image_barrier(cmd, img, VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT,
-                         VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
-                         VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT |
-                             VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
-                         VK_ACCESS_2_SHADER_SAMPLED_READ_BIT,
-                         VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
+    rn_cmd_image_barrier(
+        cmd, img, VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+        VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+        VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT | VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
+        VK_ACCESS_2_SHADER_SAMPLED_READ_BIT, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
     return rn_cmd_end_once(ctx, cmd);
 }
 
@@ -255,8 +256,8 @@ static rn_status make_volume(rn_renderer *r, rn_gpu_scene *g, float lo[3], float
             (double)(t1.tv_sec - t0.tv_sec) * 1e3 + (double)(t1.tv_nsec - t0.tv_nsec) * 1e-6);
     rn_image_desc d = {.format = VK_FORMAT_R16_SFLOAT, .width = SDF_NX, .height = SDF_NY};
     rn_status st = rn_image_create_3d(ctx, &d, SDF_NZ,
-                                   VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
-                                   "distance field", &g->sdf);
+                                      VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
+                                      "distance field", &g->sdf);
     rn_buffer staging = {.mem.block = UINT32_MAX};
     if (st == RN_OK) st = staging_create(ctx, n * 2, &staging);
     if (st == RN_OK) {
@@ -311,8 +312,8 @@ static void upload_billboards(const rn_frame_ctx *fc, rn_gpu_scene *g) {
     const rn_scene *s = &g->cpu;
     bb_head *h = g->billboard_buf.mem.mapped;
     rn_gpu_billboard *out = (rn_gpu_billboard *)(h + 1);
-    uint32_t n = s->billboard_count < NC_GPU_MAX_BILLBOARDS ? s->billboard_count
-                                                            : NC_GPU_MAX_BILLBOARDS;
+    uint32_t n =
+        s->billboard_count < NC_GPU_MAX_BILLBOARDS ? s->billboard_count : NC_GPU_MAX_BILLBOARDS;
     const float eye[3] = {fc->cam.pos.x, fc->cam.pos.y, fc->cam.pos.z};
     for (uint32_t i = 0; i < n; i++) {
         const rn_billboard *b = &s->billboards[i];
@@ -388,8 +389,8 @@ static void make_key(const bb_state *s, bb_frame *f, const rn_frame_ctx *fc) {
     f->key.time_s = fc->params->time_s;
     if (fc->sub_frames > 1) f->key.sub_frame = fc->sub_frame, f->key.sub_frames = fc->sub_frames;
     f->key.seed = (uint32_t)fc->params->seed; /* the frame's shaders see it */
-    f->key.billboards = fnv1a(h, sizeof *h + h->count * sizeof(rn_gpu_billboard),
-                              0xcbf29ce484222325ull);
+    f->key.billboards =
+        fnv1a(h, sizeof *h + h->count * sizeof(rn_gpu_billboard), 0xcbf29ce484222325ull);
     f->cached = s->valid && !memcmp(&s->key, &f->key, sizeof f->key);
 }
 
@@ -601,7 +602,7 @@ static rn_status view_declare(void *state, void *frame, rn_frame_ctx *fc) {
 static void view_destroy(rn_renderer *r, void *state) { rn_pass_state_destroy(r, state); }
 
 #define VIEW_READS                                                                                 \
-    (RN_BB_BIT(DEPTH_RESOLVED) | RN_BB_BIT(NORMAL_RESOLVED) | RN_BB_BIT(BILLBOARDS) |             \
+    (RN_BB_BIT(DEPTH_RESOLVED) | RN_BB_BIT(NORMAL_RESOLVED) | RN_BB_BIT(BILLBOARDS) |              \
      RN_BB_BIT(REFL_SHADOW))
 
 /* Two descriptors of the one view pass: the mask needs its effects, the volume none. */

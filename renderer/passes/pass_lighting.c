@@ -31,11 +31,11 @@ typedef struct lighting_state {
 /* What the lighting passes of one sub-frame record from. */
 typedef struct lighting_data {
     rn_res in[5], tiles, stencil, list, out;
-    rn_res planar;     /* the planar reflection with its mips (pass_planar.c), binding 10 */
-    rn_res dyn_shadow; /* dynamic reflection shadows (pass_dyn_refl_shadow.c), binding 11 */
-    rn_res probes, probe_data;      /* the reflection probes' cube array and buffer, 12 and 13 */
+    rn_res planar;             /* the planar reflection with its mips (pass_planar.c), binding 10 */
+    rn_res dyn_shadow;         /* dynamic reflection shadows (pass_dyn_refl_shadow.c), binding 11 */
+    rn_res probes, probe_data; /* the reflection probes' cube array and buffer, 12 and 13 */
     rn_res billboards, refl_shadow; /* bindings 14, 17 (pass_billboards.c) */
-    bool stats;        /* the statistics queries are recorded (and were reset) */
+    bool stats;                     /* the statistics queries are recorded (and were reset) */
 } lighting_data;
 
 typedef struct lighting_frame {
@@ -303,7 +303,8 @@ static void read_inputs(rn_graph *g, const lighting_data *d, uint32_t p, bool co
     for (int i = 0; i < 5; i++)
         rn_graph_read(g, p, d->in[i],
                       compute ? RN_ACCESS_SAMPLED_COMPUTE : RN_ACCESS_SAMPLED_FRAGMENT);
-    rn_graph_read(g, p, d->probes, compute ? RN_ACCESS_SAMPLED_COMPUTE : RN_ACCESS_SAMPLED_FRAGMENT);
+    rn_graph_read(g, p, d->probes,
+                  compute ? RN_ACCESS_SAMPLED_COMPUTE : RN_ACCESS_SAMPLED_FRAGMENT);
     rn_graph_read(g, p, d->tiles,
                   compute ? RN_ACCESS_STORAGE_READ : RN_ACCESS_STORAGE_READ_FRAGMENT);
     rn_graph_read(g, p, d->planar,

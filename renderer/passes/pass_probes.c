@@ -16,9 +16,9 @@
  * the prefiltered radiance, level 0 the capture; cubes count..2count-1 the irradiance) and a
  * host-visible buffer of positions, the parallax box and SH (rn_gpu_probes). The lighting reads
  * the irradiance with one filtered lookup a probe: the SH9 sum over two probes was 18 vec4
- * gathers a sample on llvmpipe, about 80 ms of the 1280x720 street's lighting. Every frame's declare imports
- * them into the graph as the PROBES / PROBE_DATA slots: the scene's probes where built, else an
- * empty cube and a buffer saying "no probes" (the lighting's sky fill). */
+ * gathers a sample on llvmpipe, about 80 ms of the 1280x720 street's lighting. Every frame's
+ * declare imports them into the graph as the PROBES / PROBE_DATA slots: the scene's probes where
+ * built, else an empty cube and a buffer saying "no probes" (the lighting's sky fill). */
 #include <math.h>
 #include <string.h>
 

@@ -10,27 +10,27 @@
 
 /* One line per technique: X(name) names its descriptor rn_pass_<name> (pass_<name>.c). */
 #define RN_PASSES(X)                                                                               \
-    X(probes)          /* 1. reflection probes (ibl): built before the frame, imported */          \
-    X(shadow)          /* 2. shadow maps */                                                        \
-    X(gbuffer)         /* 3. G-buffer */                                                           \
-    X(resolve_gbuffer) /* 3b. 1x albedo and normals of the 4x G-buffer */                          \
-    X(light_cull)      /* 5a. tiled light culling (msaa: and the 1x depth) */                      \
-    X(planar)          /* 5b. planar reflection of the ground (cached across frames) */            \
-    X(dyn_refl_shadow) /* 5c. dynamic reflection shadows of the ground (cached likewise) */        \
-    X(billboards)      /* 5d. reflection billboards culled per tile, their shadows */              \
-    X(lighting)        /* 4.+5. deferred lighting; msaa: pass 1, edge list, pass 2 */              \
-    X(edges)           /* view=edges */                                                            \
-    X(emissive)        /* 6. forward: emissive surfaces */                                         \
-    X(resolve_hdr)     /* 8. resolve to 1x HDR */                                                  \
-    X(accumulate)      /* accumulate=N sub-frames */                                               \
-    X(dof)             /* 10. bokeh depth of field (HDR, last sub-frame) */                        \
-    X(after_dof)       /* 11. translucency composed after DoF (lens flares) */                     \
-    X(exposure)        /* ev100=auto metering */                                                   \
-    X(tonemap)         /* 12. filmic tonemap */                                                    \
-    X(debug_view)      /* view= debug outputs */                                                   \
-    X(distance_field_view)     /* view=distance_field */                                           \
+    X(probes)              /* 1. reflection probes (ibl): built before the frame, imported */      \
+    X(shadow)              /* 2. shadow maps */                                                    \
+    X(gbuffer)             /* 3. G-buffer */                                                       \
+    X(resolve_gbuffer)     /* 3b. 1x albedo and normals of the 4x G-buffer */                      \
+    X(light_cull)          /* 5a. tiled light culling (msaa: and the 1x depth) */                  \
+    X(planar)              /* 5b. planar reflection of the ground (cached across frames) */        \
+    X(dyn_refl_shadow)     /* 5c. dynamic reflection shadows of the ground (cached likewise) */    \
+    X(billboards)          /* 5d. reflection billboards culled per tile, their shadows */          \
+    X(lighting)            /* 4.+5. deferred lighting; msaa: pass 1, edge list, pass 2 */          \
+    X(edges)               /* view=edges */                                                        \
+    X(emissive)            /* 6. forward: emissive surfaces */                                     \
+    X(resolve_hdr)         /* 8. resolve to 1x HDR */                                              \
+    X(accumulate)          /* accumulate=N sub-frames */                                           \
+    X(dof)                 /* 10. bokeh depth of field (HDR, last sub-frame) */                    \
+    X(after_dof)           /* 11. translucency composed after DoF (lens flares) */                 \
+    X(exposure)            /* ev100=auto metering */                                               \
+    X(tonemap)             /* 12. filmic tonemap */                                                \
+    X(debug_view)          /* view= debug outputs */                                               \
+    X(distance_field_view) /* view=distance_field */                                               \
     X(reflection_shadows_view) /* view=reflection_shadows */                                       \
-    X(readback)        /* 13. readback */
+    X(readback)                /* 13. readback */
 
 #ifdef RN_WITH_TEST_PASSES
 #include "rn_test_passes.h" /* a test build's extra passes (tests/passes/): RN_TEST_PASSES(X) */

@@ -403,10 +403,8 @@ rn_status rn_scene_build(nc_scene_id id, rn_scene *out) {
     rn_sb b = {.s = out};
     rn_bb_work *bw = NULL;
     if (id == NC_SCENE_CALIBRATION || id == NC_SCENE_MIRROR) {
-        if (id == NC_SCENE_CALIBRATION)
-            rn_scene_calibration(&b);
-        else
-            rn_scene_mirror(&b);
+        if (id == NC_SCENE_CALIBRATION) rn_scene_calibration(&b);
+        else rn_scene_mirror(&b);
         if (!b.oom && !(bw = rn_scene_billboards_place(out))) b.oom = true;
     } else {
         /* texture pixels on a second thread while this one builds the geometry */

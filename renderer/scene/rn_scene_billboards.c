@@ -3,10 +3,11 @@
  * reflections.glsl). Billboards: every emissive quad of the scene's meshes (lit windows, shop
  * fronts, the neon sign, lamp lenses) becomes a textured quad whose layer is its region of the
  * emissive texture resampled into one small array (one layer per distinct region, so the 16
- * window variants share 16 layers; each with its blur levels), and every round lens-glow sprite a camera-facing additive
- * glow. Placement is read off the triangles before rn_scene_optimize merges them; the layers are
- * made once the texture pixels exist. Occluders: the exact box/capsule SDF the distance-field
- * volume is sampled from (the generators add the primitives with rn_sb_occluder_*). */
+ * window variants share 16 layers; each with its blur levels), and every round lens-glow sprite a
+ * camera-facing additive glow. Placement is read off the triangles before rn_scene_optimize merges
+ * them; the layers are made once the texture pixels exist. Occluders: the exact box/capsule SDF the
+ * distance-field volume is sampled from (the generators add the primitives with rn_sb_occluder_*).
+ */
 #include <stdlib.h>
 #include <string.h>
 
@@ -317,7 +318,8 @@ static float occluder_sdf(const rn_occluder *o, const float p[3]) {
 
 float rn_occluders_distance(const rn_scene *s, const float p[3]) {
     float d = 1e9f;
-    for (uint32_t i = 0; i < s->occluder_count; i++) d = rn_minf(d, occluder_sdf(&s->occluders[i], p));
+    for (uint32_t i = 0; i < s->occluder_count; i++)
+        d = rn_minf(d, occluder_sdf(&s->occluders[i], p));
     return d;
 }
 

@@ -27,8 +27,8 @@ void rn_mirror_layout(rn_mirror_geom *g) {
         {0.0f, 0.4f, -8.0f, 0.5f, 1.0f},
         {1.6f, 0.4f, -8.0f, 0.5f, 1.0f},
     };
-    static const float rgb[RN_MIRROR_QUADS][3] = {{1.0f, 0.25f, 0.1f}, {0.2f, 1.0f, 0.3f},
-                                                  {0.2f, 0.4f, 1.0f}};
+    static const float rgb[RN_MIRROR_QUADS][3] = {
+        {1.0f, 0.25f, 0.1f}, {0.2f, 1.0f, 0.3f}, {0.2f, 0.4f, 1.0f}};
     for (int i = 0; i < RN_MIRROR_QUADS; i++) {
         g->quad_lo[i][0] = q[i][0] - q[i][3];
         g->quad_lo[i][1] = q[i][1];

@@ -101,9 +101,11 @@ static bool patch_diff_fill(const probe *pr, const rn_billboard *b, uint32_t n, 
                             double out[3], double fill[3]) {
     rn_frame a, z;
     bool ok = rn_renderer_set_billboards(rt_r, NC_SCENE_STREET, b, n) == RN_OK;
-    ok = ok && rt_render_q(&a, NULL, "preset=puddle&width=%d&height=%d&format=exr" NOPLANAR "%s", W, H, extra);
+    ok = ok && rt_render_q(&a, NULL, "preset=puddle&width=%d&height=%d&format=exr" NOPLANAR "%s", W,
+                           H, extra);
     ok = ok && rn_renderer_set_billboards(rt_r, NC_SCENE_STREET, NULL, 0) == RN_OK;
-    ok = ok && rt_render_q(&z, NULL, "preset=puddle&width=%d&height=%d&format=exr" NOPLANAR "%s", W, H, extra);
+    ok = ok && rt_render_q(&z, NULL, "preset=puddle&width=%d&height=%d&format=exr" NOPLANAR "%s", W,
+                           H, extra);
     NC_CHECK(ok);
     out[0] = out[1] = out[2] = 0;
     if (fill) fill[0] = fill[1] = fill[2] = 0;
@@ -171,7 +173,8 @@ static void shadow_behind_wall(void) {
     double tw = (-7.0 - pr.p[2]) / pr.r[2];
     double hy = pr.p[1] + pr.r[1] * tw;
     fprintf(stderr, "  ray meets the facade at t %.2f m, height %.2f m\n", tw, hy);
-    NC_CHECKF(tw > 2 && hy > 0.3 && hy < 9, "the ray must enter the facade (t %.2f, y %.2f)", tw, hy);
+    NC_CHECKF(tw > 2 && hy > 0.3 && hy < 9, "the ray must enter the facade (t %.2f, y %.2f)", tw,
+              hy);
     const float L[3] = {200, 200, 200};
     rn_billboard behind = along_ray(pr.p, pr.r, tw + 3.0, 1.0f, L, 1.0f);
     rn_billboard front = along_ray(pr.p, pr.r, tw - 2.5, 1.0f, L, 1.0f);
@@ -240,11 +243,11 @@ static void toggle_changes_reflective_pixels(void) {
              RN_OK);
     rn_scene_free(&s);
     rn_frame on, off;
-    bool ok = rt_render_q(&on, NULL, "preset=street&width=%d&height=%d&format=exr" NOPLANAR, W, H) &&
-              rt_render_q(&off, NULL,
-                          "preset=street&width=%d&height=%d&format=exr" NOPLANAR
-                          ",-billboard_reflections",
-                          W, H);
+    bool ok =
+        rt_render_q(&on, NULL, "preset=street&width=%d&height=%d&format=exr" NOPLANAR, W, H) &&
+        rt_render_q(
+            &off, NULL,
+            "preset=street&width=%d&height=%d&format=exr" NOPLANAR ",-billboard_reflections", W, H);
     if (!ok) return;
     long sky = 0, sky_changed = 0, wall = 0, wall_changed = 0, ground = 0, ground_changed = 0;
     for (size_t i = 0; i < (size_t)W * H; i++) {
@@ -272,7 +275,8 @@ static void toggle_changes_reflective_pixels(void) {
     NC_CHECKF(sky > 100 && sky_changed == 0, "sky pixels changed: %ld", sky_changed);
     NC_CHECKF(wall > 1000 && wall_changed < wall / 50, "rough wall pixels changed: %ld of %ld",
               wall_changed, wall);
-    NC_CHECKF(ground_changed > ground / 4, "wet ground changed: %ld of %ld", ground_changed, ground);
+    NC_CHECKF(ground_changed > ground / 4, "wet ground changed: %ld of %ld", ground_changed,
+              ground);
     rn_frame_release(&on);
     rn_frame_release(&off);
 }
@@ -358,15 +362,20 @@ static void cache_lens_only(void) {
     bb_renders(BB_BASE, NULL);
     NC_CHECKF(bb_renders(BB_BASE, NULL) == 0, "the same frame again traced the billboards");
     static const char *const same[] = {
-        BB_BASE "&focus=4", BB_BASE "&fstop=8", BB_BASE "&ev100=3",
-        BB_BASE "&effects=-dof,-tonemap", BB_BASE "&format=exr",
+        BB_BASE "&focus=4",    BB_BASE "&fstop=8",
+        BB_BASE "&ev100=3",    BB_BASE "&effects=-dof,-tonemap",
+        BB_BASE "&format=exr",
     };
     for (size_t i = 0; i < sizeof same / sizeof same[0]; i++)
         NC_CHECKF(bb_renders(same[i], NULL) == 0, "%s traced the billboards", same[i]);
     static const char *const moved[] = {
-        BB_BASE "&cam_pos=0.1,1.7,5", BB_BASE "&fov=40", BB_BASE "&time=1",
-        BB_BASE "&effects=-wet",      BB_BASE "&effects=-reflection_shadows",
-        "preset=puddle&width=160&height=90", "preset=street&width=162&height=90",
+        BB_BASE "&cam_pos=0.1,1.7,5",
+        BB_BASE "&fov=40",
+        BB_BASE "&time=1",
+        BB_BASE "&effects=-wet",
+        BB_BASE "&effects=-reflection_shadows",
+        "preset=puddle&width=160&height=90",
+        "preset=street&width=162&height=90",
     };
     for (size_t i = 0; i < sizeof moved / sizeof moved[0]; i++)
         NC_CHECKF(bb_renders(moved[i], NULL) == 1, "%s did not trace the billboards once",
@@ -380,8 +389,8 @@ static void cache_lens_only(void) {
     NC_CHECK(rn_renderer_set_billboards(rt_r, NC_SCENE_STREET, sc.billboards,
                                         sc.billboard_count - 1) == RN_OK);
     NC_CHECKF(bb_renders(BB_BASE, NULL) == 1, "a billboard less: not traced again");
-    NC_CHECK(rn_renderer_set_billboards(rt_r, NC_SCENE_STREET, sc.billboards,
-                                        sc.billboard_count) == RN_OK);
+    NC_CHECK(rn_renderer_set_billboards(rt_r, NC_SCENE_STREET, sc.billboards, sc.billboard_count) ==
+             RN_OK);
     rn_scene_free(&sc);
     /* cached equals fresh */
     rn_frame cached, fresh;
@@ -426,8 +435,8 @@ static void upsample_keeps_background(void) {
     rn_renderer_set_billboards_full_res(rt_r, false);
     rn_scene sc; /* the scene's own billboards again */
     NC_REQUIRE(rn_scene_build(NC_SCENE_STREET, &sc) == RN_OK);
-    NC_CHECK(rn_renderer_set_billboards(rt_r, NC_SCENE_STREET, sc.billboards,
-                                        sc.billboard_count) == RN_OK);
+    NC_CHECK(rn_renderer_set_billboards(rt_r, NC_SCENE_STREET, sc.billboards, sc.billboard_count) ==
+             RN_OK);
     rn_scene_free(&sc);
     if (!ok) return;
     long n = 0, dark = 0;

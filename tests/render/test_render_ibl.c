@@ -253,7 +253,6 @@ static void test_sh_irradiance(void) {
     free(base);
 }
 
-
 /* The irradiance cubes the lighting reads (cube count + i of the array) hold probe i's SH9
  * evaluated toward each texel's direction, clamped at 0, to half precision, at the level the
  * lighting reads (NC_GPU_PROBE_IRR_LOD) and at level 0; every other cube index is refused. */

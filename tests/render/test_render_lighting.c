@@ -396,7 +396,10 @@ static void test_toggles(void) {
         rn_frame f;
         bool dof = e == NC_FX_DOF, rs = e == NC_FX_REFLECTION_SHADOWS;
         if (!rt_render_q(&f, NULL, rs ? "%s,-%s" : "%s&effects=-%s",
-                         dof ? dof_base : rs ? rs_base : base, nc_effect_names[e]))
+                         dof  ? dof_base
+                         : rs ? rs_base
+                              : base,
+                         nc_effect_names[e]))
             continue;
         const rn_frame *ref = dof ? &dof_all : rs ? &rs_all : &all;
         nc_img_diff d = nc_image_compare(ref->rgba8, f.rgba8, f.width, f.height, 2);

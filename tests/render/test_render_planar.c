@@ -214,7 +214,6 @@ static void test_quad_reflected_at_mirror_image(void) {
     rn_frame_release(&off);
 }
 
-
 /* The issue's equality of the two techniques: on the mirror scene's roughness-0, F0-1 ground the
  * billboard reflection of a quad (planar off) and its planar reflection (billboards off) are the
  * same image within 2/255 over the quad's reflection (a fixed exposure: both frames tonemapped

@@ -142,8 +142,8 @@ static void test_stretch_one_is_blinn(void) {
     printf("light 0's highlight: stretch 1 %.4f, wet off %.4f: ratio %.4f, the fades' %.4f "
            "(mirror point %.2f m from the light)\n",
            sa, sb, sb / sa, want, d);
-    NC_CHECKF(fabs(sb / sa / want - 1.0) <= 0.03, "wet off / stretch 1 = %.4f, want %.4f",
-              sb / sa, want);
+    NC_CHECKF(fabs(sb / sa / want - 1.0) <= 0.03, "wet off / stretch 1 = %.4f, want %.4f", sb / sa,
+              want);
     rn_frame_release(&a);
     rn_frame_release(&b);
 }
