@@ -154,8 +154,9 @@ void rn_renderer_set_msaa_reference(rn_renderer *r, bool on);
  * against. */
 void rn_renderer_set_billboards_full_res(rn_renderer *r, bool on);
 
-/* Test knob: with culling off every tile of the light cull keeps every light, so a frame
- * rendered both ways shows whether culling ever dropped a light that reaches a pixel. */
+/* Test knob: with culling off every tile of the light cull keeps every light and every tile of
+ * the billboard cull every billboard, so a frame rendered both ways shows whether culling ever
+ * dropped a light or a billboard that reaches a pixel. */
 void rn_renderer_set_light_cull(rn_renderer *r, bool on);
 
 /* Test/bench knob: with levels of detail off every mesh is drawn at its finest level. */

@@ -57,7 +57,8 @@ void main() {
     // specular normal. Bounding those points and directions exactly takes a sixteenth of the
     // tile's samples at 4x and no pixel corners (all samples and corners: 55 ms of the 1280x720
     // street on llvmpipe).
-    int stride = int(max(src.head.w, 1u)); // 1: the full-resolution reference
+    int stride = int(max(src.head.w & 0xffu, 1u)); // 1: the full-resolution reference
+    bool keep_all = (src.head.w & 0x100u) != 0u;   // the cull's reference: no culling
     for (int y = p0i.y; y < p1i.y; y += stride)
         for (int x = p0i.x; x < p1i.x; x += stride) {
             float d = texelFetch(u_depth, ivec2(x, y), 0).r;
@@ -131,7 +132,8 @@ void main() {
             // the sphere subtends s: kept where angle(dc, axis) <= cone + s, as cosines
             float ss = min(rq / max(L, 1e-6), 1.0), cs = sqrt(1.0 - ss * ss);
             bool near = front && L <= rq;
-            uint bit = front ? 1u << k : 0u;
+            uint bit = front || keep_all ? 1u << k : 0u;
+            near = near || keep_all;
 #define BB_BIN_KEEP(bin)                                                                           \
     ((near || cones[bin].x < -cs ||                                                                \
       dot(dc, axes[bin]) >= (cones[bin].x * cs - cones[bin].y * ss) * L)                           \

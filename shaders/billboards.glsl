@@ -14,8 +14,9 @@
 #else
 #define BB_BUFFER_ACCESS readonly
 #endif
-// head: x billboards, y light tiles across, z tiles down, w the reflections' pixel step (2: half
-// resolution; 1: rn_renderer_set_billboards_full_res's reference); then the volume's placement
+// head: x billboards, y light tiles across, z tiles down, w bits 0-7 the reflections' pixel step
+// (2: half resolution; 1: rn_renderer_set_billboards_full_res's reference), bit 8 "no culling"
+// (rn_renderer_set_light_cull off); then the volume's placement
 layout(std430, set = 0, binding = BB_BUFFER_BINDING) BB_BUFFER_ACCESS buffer BillboardBuf {
     uvec4 bb_head;
     vec4 sdf_lo;    // xyz the volume's low corner (m), w its largest voxel side (m)

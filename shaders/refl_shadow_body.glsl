@@ -31,7 +31,7 @@ void main() {
     ivec2 q = ivec2(gl_GlobalInvocationID.xy);
     ivec2 size = imageSize(u_mask);
     if (q.x >= size.x || q.y >= size.y) return;
-    ivec2 pix = min(q * int(max(bb_head.w, 1u)), ivec2(frame.resolution.xy) - 1);
+    ivec2 pix = min(q * int(max(bb_head.w & 0xffu, 1u)), ivec2(frame.resolution.xy) - 1);
     float d = texelFetch(u_depth, pix, 0).r;
     vec3 n = oct_decode(texelFetch(u_normal, pix, 0).zw);
     vec3 vis = vec3(1.0);

@@ -40,7 +40,9 @@ _Static_assert(RN_BILLBOARD_TEX_SIZE == NC_GPU_BB_TEX_SIZE &&
 /* The head of the billboard buffer (billboards.glsl BillboardBuf), then the records. */
 typedef struct bb_head {
     uint32_t count, tiles_x, tiles_y;
-    uint32_t pad; /* the reflections' pixel step: 2 (half resolution), 1 (the full-res reference) */
+    /* bits 0-7 the reflections' pixel step: 2 (half resolution), 1 (the full-res reference);
+     * bit 8: the cull keeps every billboard (rn_renderer_set_light_cull off) */
+    uint32_t pad;
     float sdf_lo[4], sdf_scale[4];
 } bb_head;
 #define BB_RECORDS_BYTES                                                                           \
@@ -58,6 +60,7 @@ typedef struct bb_key {
     uint32_t sub_frame, sub_frames, seed;
     uint32_t effects; /* every effect but those after the lighting (BB_KEY_FX_IGNORED) */
     uint32_t lod_off, mesh_cull_off; /* the renderer's geometry switches */
+    uint32_t cull_off;               /* every billboard in every tile (the cull's reference) */
     double time_s;
     uint64_t billboards; /* FNV-1a of this frame's billboard records (upload_billboards) */
 } bb_key;
@@ -354,7 +357,9 @@ static void upload_billboards(const rn_frame_ctx *fc, rn_gpu_scene *g) {
         o->radiance[3] = b->opacity;
     }
     h->count = n;
-    h->pad = fc->r->billboards_full_res ? 1u : 2u; /* the pixel step the reflections trace at */
+    /* the pixel step the reflections trace at; with the light culling off (render.billboards'
+     * reference) every tile keeps every billboard */
+    h->pad = (fc->r->billboards_full_res ? 1u : 2u) | (fc->r->light_cull_off ? 0x100u : 0u);
 }
 
 static rn_status prepare(void *state, void *frame, rn_frame_ctx *fc) {
@@ -386,6 +391,7 @@ static void make_key(const bb_state *s, bb_frame *f, const rn_frame_ctx *fc) {
     f->key.samples = (uint32_t)fc->samples;
     f->key.effects = fc->effects & ~BB_KEY_FX_IGNORED;
     f->key.lod_off = fc->r->lod_off, f->key.mesh_cull_off = fc->r->mesh_cull_off;
+    f->key.cull_off = fc->r->light_cull_off;
     f->key.time_s = fc->params->time_s;
     if (fc->sub_frames > 1) f->key.sub_frame = fc->sub_frame, f->key.sub_frames = fc->sub_frames;
     f->key.seed = (uint32_t)fc->params->seed; /* the frame's shaders see it */

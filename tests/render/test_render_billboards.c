@@ -472,8 +472,45 @@ static void upsample_keeps_background(void) {
     rn_frame_release(&full);
 }
 
+/* The billboard cull is conservative: with every billboard kept in every tile (the light cull's
+ * switch) the billboard reflections are the same floats, on the street and the puddle, with the
+ * planar reflection (billboards off the road) and without (billboards on it too), at 4x and 1x. */
+static void cull_keeps_every_hit(void) {
+    static const char *const qs[] = {
+        "preset=street&width=320&height=180&format=exr&view=reflections&effects=-dof",
+        "preset=puddle&width=320&height=180&format=exr&view=reflections&effects=-dof,-planar_"
+        "reflections",
+        "preset=street&width=320&height=180&format=exr&view=reflections&effects=-dof,-planar_"
+        "reflections,-msaa",
+    };
+    for (size_t k = 0; k < sizeof qs / sizeof qs[0]; k++) {
+        rn_frame a, b;
+        if (!rt_render_q(&a, NULL, "%s", qs[k])) return;
+        rn_renderer_set_light_cull(rt_r, false);
+        bool ok = rt_render_q(&b, NULL, "%s", qs[k]);
+        rn_renderer_set_light_cull(rt_r, true);
+        if (!ok) {
+            rn_frame_release(&a);
+            return;
+        }
+        long differ = 0;
+        double sum = 0;
+        for (size_t i = 0; i < (size_t)W * H * 4; i++) {
+            differ += a.hdr[i] != b.hdr[i];
+            sum += a.hdr[i];
+        }
+        fprintf(stderr, "  cull vs none: %s: %ld HDR values differ (reflected radiance sum %.4g)\n",
+                qs[k], differ, sum);
+        NC_CHECKF(differ == 0 && sum > 1.0, "%s: %ld values differ with the billboard cull off",
+                  qs[k], differ);
+        rn_frame_release(&a);
+        rn_frame_release(&b);
+    }
+}
+
 int main(void) {
     rt_begin();
+    RT_RUN(cull_keeps_every_hit);
     RT_RUN(upsample_keeps_background);
     RT_RUN(cache_lens_only);
     RT_RUN(same_frame_after_trim);
