@@ -315,6 +315,11 @@ static rn_status scene_build(rn_renderer *r, void *state, const nc_frame_params 
     probes_state *s = state;
     if (s->capturing || !(p->effects & r->implemented & NC_FX_BIT(NC_FX_IBL))) return RN_OK;
     if (s->scene == (int)p->scene || !r->scenes[p->scene].cpu.probe_count) return RN_OK;
+    /* not from a scene on stand-in textures (rn_scene_gpu.c): the probes would keep them after
+     * the textures load, and each capture frame would try the upload again, so a degraded
+     * request could turn full halfway through its captures. The frame reflects the sky and
+     * says ibl is missing (declare); the first frame with the textures builds them. */
+    if (r->scenes[p->scene].textures_missing) return RN_OK;
     return build(r, s, p->scene);
 }
 
@@ -322,6 +327,10 @@ static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
     (void)frame;
     probes_state *s = state;
     bool on = (fc->effects & NC_FX_BIT(NC_FX_IBL)) && s->scene == (int)fc->params->scene;
+    /* asked for, the scene has probes, and they could not be built (stand-in textures) */
+    if ((fc->effects & NC_FX_BIT(NC_FX_IBL)) && !on && !s->capturing &&
+        fc->r->scenes[fc->params->scene].cpu.probe_count)
+        fc->out->effects_missing |= NC_FX_BIT(NC_FX_IBL);
     rn_image *img = on ? &s->cubes : &s->empty;
     rn_buffer *buf = on ? &s->data : &s->none;
     rn_bb_set(fc, RN_BB_PROBES,

@@ -127,9 +127,9 @@ NOT_IMPLEMENTED = {"focus_point": [0.5, 0.5], "wetness": 1.0}
 # /v1/compare's parameter: never a frame parameter, so /v1/frame refuses it the same way
 COMPARE_ONLY = {"tolerance": "abs:0.01"}
 # views the parser lists but the renderer answers 422 naming view, with the view in the reason
-VIEWS_NOT_RENDERED = ("sss", "reflections")
+VIEWS_NOT_RENDERED = ("sss",)
 # API.md views the parser does not list: 400 naming view (422 naming output.view in JSON)
-VIEWS_NOT_IMPLEMENTED = ("reflection_shadows", "distance_field", "hair", "tessellation")
+VIEWS_NOT_IMPLEMENTED = ("hair", "tessellation")
 # API.md effects /v1/effects does not list (not even as implemented: false): 400 naming effects
 EFFECTS_NOT_IMPLEMENTED = ("fog",)
 
@@ -160,9 +160,10 @@ RANGES = [
     ("time", "time", [0.0, 86400.0], [below(0.0), above(86400.0)], {}, False),
     ("seed", "seed", [0, 4294967295], [-1, 4294967296], {}, False),
     ("accumulate", "accumulate", [1, 256], [0, 257], {}, True),
-    ("view", "output.view", ["final", "albedo", "normal", "depth", "edges", "coc", "shadow"],
+    ("view", "output.view", ["final", "albedo", "normal", "depth", "edges", "coc", "shadow",
+                             "reflections", "distance_field", "reflection_shadows"],
      ["xray", "Final"], {}, False),
-    # sss and reflections validate but the renderer answers 422 (not implemented): not rendered
+    # sss validates but the renderer answers 422 (not implemented): not rendered
     ("view", "output.view", list(VIEWS_NOT_RENDERED), [], {}, True),
     ("format", "output.format", ["png", "jpeg", "exr"], ["gif"], {}, False),
     ("quality", "output.quality", [1, 100], [0, 101], {"format": "jpeg"}, False),

@@ -9,10 +9,11 @@ NOCTURNE_FAULT_OPEN before it creates the renderer).
 - A fence wait that times out (fence:1) is a hung device: 503 with Retry-After at once, and every
   later frame 503 with Retry-After too, answered at once (no render thread stuck on it); /readyz
   503, /livez 200.
-- Scene textures that cannot be built (textures:1-5: the street's at creation, at the startup's
-  /v1/scene cache, the calibration scene's there, the startup test render, the first request:
-  each tries them again) give a frame without them: 200 with X-Nocturne-Effects-Missing naming wet and
-  textures, no ETag, Cache-Control no-store; the next request builds them and gets the full frame
+- Scene textures that cannot be built (textures:1-6: the street's at creation, at the startup's
+  /v1/scene cache, the calibration and mirror scenes' there, the startup test render, the first
+  request: each tries them again) give a frame without them: 200 with X-Nocturne-Effects-Missing
+  naming wet, textures and ibl (no reflection probes are built from stand-ins), no ETag,
+  Cache-Control no-store; the next request builds them and gets the full frame
   with its ETag (a different image), and If-None-Match with that ETag answers 304.
 usage: test_faults.py NOCTURNE_BIN"""
 import json
@@ -69,11 +70,11 @@ def test_hung_device():
 
 
 def test_missing_textures():
-    with server(NOCTURNE_FAULT_OPEN="textures:1-5") as s:
+    with server(NOCTURNE_FAULT_OPEN="textures:1-6") as s:
         st, h, degraded = s.request("GET", FRAME)
         C.check(st == 200 and h.get("content-type") == "image/png", "degraded frame: %d" % st)
         missing = [m.strip() for m in h.get("x-nocturne-effects-missing", "").split(",")]
-        C.check("wet" in missing and "textures" in missing,
+        C.check("wet" in missing and "textures" in missing and "ibl" in missing,
                 "X-Nocturne-Effects-Missing %r" % h.get("x-nocturne-effects-missing"))
         C.check("etag" not in h, "degraded frame sent with the ETag %r" % h.get("etag"))
         C.check(h.get("cache-control") == "no-store", "Cache-Control %r" % h.get("cache-control"))
