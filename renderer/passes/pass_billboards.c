@@ -70,15 +70,13 @@ typedef struct bb_state {
     rn_pipeline cull[2], shadow[2]; /* 1x, 4x */
     rn_image dummy_mask;            /* 1x1: the lighting's binding 17 with the effect off */
     rn_image refl;                  /* the half-resolution reflections, kept across frames */
-    VkImageLayout refl_layout;
-    bool valid; /* refl shows key's frame */
+    rn_kept kept;                   /* refl for key */
     bb_key key;
 } bb_state;
 
 typedef struct bb_frame {
     bool on, cached;
-    uint32_t pass;     /* the graph pass that writes refl this sub-frame, else NONE */
-    bool valid_before; /* the cache's validity before that pass was declared */
+    rn_kept_frame kf; /* the graph pass that writes refl this sub-frame, if any */
     bb_key key;
 } bb_frame;
 
@@ -104,7 +102,7 @@ static void drop_caches(rn_renderer *r, void *state) {
     bb_state *s = state;
     rn_image_destroy(&r->ctx, &s->refl);
     s->refl.mem.block = UINT32_MAX;
-    s->valid = false;
+    rn_kept_drop(&s->kept);
 }
 
 /* refl at w x h (a new one shows nothing yet) */
@@ -114,7 +112,6 @@ static rn_status ensure_refl(rn_renderer *r, bb_state *s, uint32_t w, uint32_t h
     rn_image_desc d = {.format = VK_FORMAT_R32G32B32A32_UINT, .width = w, .height = h};
     RN_TRY(rn_image_create(&r->ctx, &d, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_STORAGE_BIT,
                            "billboard reflections", &s->refl));
-    s->refl_layout = VK_IMAGE_LAYOUT_UNDEFINED;
     return RN_OK;
 }
 
@@ -365,7 +362,7 @@ static void upload_billboards(const rn_frame_ctx *fc, rn_gpu_scene *g) {
 static rn_status prepare(void *state, void *frame, rn_frame_ctx *fc) {
     bb_state *s = state;
     bb_frame *f = frame;
-    f->pass = RN_GRAPH_NONE;
+    f->kf.pass = RN_GRAPH_NONE;
     f->on = (fc->effects & NC_FX_BIT(NC_FX_BILLBOARD_REFLECTIONS)) != 0;
     f->cached = false;
     rn_gpu_scene *g = &fc->r->scenes[fc->params->scene];
@@ -397,7 +394,7 @@ static void make_key(const bb_state *s, bb_frame *f, const rn_frame_ctx *fc) {
     f->key.seed = (uint32_t)fc->params->seed; /* the frame's shaders see it */
     f->key.billboards =
         fnv1a(h, sizeof *h + h->count * sizeof(rn_gpu_billboard), 0xcbf29ce484222325ull);
-    f->cached = s->valid && !memcmp(&s->key, &f->key, sizeof f->key);
+    f->cached = rn_kept_shows(&s->kept, &s->key, &f->key, sizeof f->key);
 }
 
 static void record_cull(const rn_record_ctx *rc, void *state, void *data) {
@@ -458,7 +455,7 @@ static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
     rn_graph *g = fc->graph;
     rn_gpu_scene *gs = &fc->r->scenes[fc->params->scene];
     bool on = f->on;
-    f->pass = RN_GRAPH_NONE;
+    f->kf.pass = RN_GRAPH_NONE;
     if (on) make_key(s, f, fc);
     rn_image_desc mdd = {.format = VK_FORMAT_R32G32B32A32_UINT, .width = 1, .height = 1};
     if (!on || f->cached) {
@@ -471,7 +468,7 @@ static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
     rn_res refl = RN_GRAPH_NONE;
     if (on)
         refl = rn_graph_import_image(g, "billboard reflections", &s->refl.desc, &s->refl,
-                                     s->refl_layout, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
+                                     s->kept.layout, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
     if (on && f->cached) {
         rn_bb_set(fc, RN_BB_REFL_SHADOW, refl);
         return RN_OK;
@@ -508,24 +505,14 @@ static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
     rn_graph_read(g, q, d->buf, RN_ACCESS_STORAGE_READ);
     d->mask = rn_graph_write(g, q, refl, RN_ACCESS_STORAGE_WRITE);
     rn_bb_set(fc, RN_BB_REFL_SHADOW, d->mask);
-    /* the image being written over no longer shows the old key (valid again in finish) */
-    f->pass = q;
-    f->valid_before = s->valid;
-    s->valid = false;
+    rn_kept_rewrite(&s->kept, &f->kf, q);
     return RN_OK;
 }
 
 static rn_status finish(void *state, void *frame, rn_frame_ctx *fc) {
     bb_state *s = state;
     bb_frame *f = frame;
-    if (f->pass == RN_GRAPH_NONE) return RN_OK;
-    if (!rn_graph_pass_kept(fc->graph, f->pass)) {
-        s->valid = f->valid_before; /* culled (nobody lit the frame): the image was not touched */
-        return RN_OK;
-    }
-    s->refl_layout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
-    s->valid = true;
-    memcpy(&s->key, &f->key, sizeof s->key); /* padding too: the keys are compared bytewise */
+    if (!rn_kept_finish(&s->kept, &f->kf, fc->graph, &s->key, &f->key, sizeof f->key)) return RN_OK;
     f->cached = true;
     fc->out->billboard_renders++;
     return RN_OK;

@@ -35,15 +35,13 @@ typedef struct dyn_state {
     rn_pipeline occ_pipe;  /* planar.vert + dyn_refl_occluder.frag */
     rn_pipeline mask_pipe; /* dyn_refl_mask.vert/.frag */
     rn_image mask;         /* persistent, quarter size */
-    VkImageLayout layout;
-    bool valid;
+    rn_kept kept;          /* mask across frames, for key */
     dyn_key key;
 } dyn_state;
 
 typedef struct dyn_frame {
     bool on, cached;
-    uint32_t pass; /* the mask pass this sub-frame, else RN_GRAPH_NONE */
-    bool valid_before;
+    rn_kept_frame kf; /* the mask pass this sub-frame, if any */
     dyn_key key;
     int32_t rect[4]; /* occluder texels the dynamic objects can cover: x0, y0, w, h */
 } dyn_frame;
@@ -63,8 +61,7 @@ static bool device_can(const rn_renderer *r) {
 static void drop_caches(rn_renderer *r, void *state) {
     dyn_state *s = state;
     rn_image_destroy(&r->ctx, &s->mask);
-    s->valid = false;
-    s->layout = VK_IMAGE_LAYOUT_UNDEFINED;
+    rn_kept_drop(&s->kept);
 }
 
 static void destroy(rn_renderer *r, void *state) {
@@ -123,12 +120,6 @@ static uint32_t device_effects(const rn_renderer *r, void *state) {
     return device_can(r) ? NC_FX_BIT(NC_FX_REFLECTION_SHADOWS) : 0;
 }
 
-static rn_mat4 mirror_view_proj(const rn_camera *cam) {
-    rn_mat4 m = rn_m4_identity();
-    m.m[5] = -1.f;
-    return rn_m4_mul(cam->view_proj, m);
-}
-
 /* The occluder texels (of a w x h image) the dynamic meshes project to in the mirrored view:
  * false when none is in it. */
 static bool dynamic_rect(const rn_frame_ctx *fc, const rn_mat4 *mvp, uint32_t w, uint32_t h,
@@ -174,12 +165,12 @@ static bool dynamic_rect(const rn_frame_ctx *fc, const rn_mat4 *mvp, uint32_t w,
 static rn_status prepare(void *state, void *frame, rn_frame_ctx *fc) {
     dyn_state *s = state;
     dyn_frame *f = frame;
-    f->pass = RN_GRAPH_NONE;
+    f->kf.pass = RN_GRAPH_NONE;
     f->on = (fc->effects & NC_FX_BIT(NC_FX_REFLECTION_SHADOWS)) && s->occ_pipe.pipeline &&
             fc->cam.pos.y > 1e-3f;
     if (!f->on) return RN_OK;
     uint32_t w = (fc->width + 3) / 4, h = (fc->height + 3) / 4; /* RN_SIZE_QUARTER */
-    rn_mat4 mvp = mirror_view_proj(&fc->cam);
+    rn_mat4 mvp = rn_mirror_view_proj(&fc->cam);
     if (!(f->on = dynamic_rect(fc, &mvp, w, h, f->rect))) return RN_OK;
     if (!s->mask.image || s->mask.desc.width != w || s->mask.desc.height != h) {
         drop_caches(fc->r, s);
@@ -194,7 +185,7 @@ static rn_status prepare(void *state, void *frame, rn_frame_ctx *fc) {
     f->key.scene = (uint32_t)fc->params->scene;
     f->key.width = fc->width, f->key.height = fc->height;
     f->key.time_s = fc->params->time_s;
-    f->cached = s->valid && !memcmp(&s->key, &f->key, sizeof f->key);
+    f->cached = rn_kept_shows(&s->kept, &s->key, &f->key, sizeof f->key);
     return RN_OK;
 }
 
@@ -251,7 +242,7 @@ static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
     dyn_state *s = state;
     dyn_frame *f = frame;
     rn_graph *g = fc->graph;
-    f->pass = RN_GRAPH_NONE;
+    f->kf.pass = RN_GRAPH_NONE;
     if (!f->on) {
         rn_image_desc od = {.format = MASK_FORMAT, .width = 1, .height = 1};
         uint32_t p = rn_graph_add_pass(g, "dyn refl shadow (none)", record_clear, s);
@@ -262,15 +253,15 @@ static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
         rn_bb_set(fc, RN_BB_REFL_DYN_SHADOW, d->out);
         return RN_OK;
     }
-    rn_res mask = rn_graph_import_image(g, "dyn refl shadow", &s->mask.desc, &s->mask, s->layout,
-                                        VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
+    rn_res mask = rn_graph_import_image(g, "dyn refl shadow", &s->mask.desc, &s->mask,
+                                        s->kept.layout, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
     if (f->cached) {
         rn_bb_set(fc, RN_BB_REFL_DYN_SHADOW, mask);
         return RN_OK;
     }
     dyn_data *d = rn_graph_alloc(g, sizeof *d);
     if (!d) return RN_ERR_INTERNAL;
-    d->mirror_vp = mirror_view_proj(&fc->cam);
+    d->mirror_vp = rn_mirror_view_proj(&fc->cam);
     memcpy(d->rect, f->rect, sizeof d->rect);
     uint32_t p = rn_graph_add_pass(g, "dyn refl occluders", record_occluders, s);
     rn_graph_pass_attach(g, p, d);
@@ -286,23 +277,14 @@ static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
     rn_graph_read(g, pm, d->occ, RN_ACCESS_SAMPLED_VERTEX);
     d->out = rn_graph_write_clear(g, pm, mask, RN_ACCESS_COLOR_WRITE, (VkClearValue){0});
     rn_bb_set(fc, RN_BB_REFL_DYN_SHADOW, d->out);
-    f->pass = pm;
-    f->valid_before = s->valid;
-    s->valid = false;
+    rn_kept_rewrite(&s->kept, &f->kf, pm);
     return RN_OK;
 }
 
 static rn_status finish(void *state, void *frame, rn_frame_ctx *fc) {
     dyn_state *s = state;
     dyn_frame *f = frame;
-    if (f->pass == RN_GRAPH_NONE) return RN_OK;
-    if (!rn_graph_pass_kept(fc->graph, f->pass)) {
-        s->valid = f->valid_before;
-        return RN_OK;
-    }
-    s->layout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
-    s->valid = true;
-    memcpy(&s->key, &f->key, sizeof s->key); /* padding too: the keys are compared bytewise */
+    if (!rn_kept_finish(&s->kept, &f->kf, fc->graph, &s->key, &f->key, sizeof f->key)) return RN_OK;
     f->cached = true;
     fc->out->dyn_refl_shadow_renders++;
     return RN_OK;

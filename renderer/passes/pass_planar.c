@@ -44,16 +44,14 @@ typedef struct planar_state {
     rn_pipeline mips_pipe;  /* planar_mips.comp */
     rn_image img;           /* the reflection and its mips (PLANAR_FORMAT) */
     VkImageView level_views[PLANAR_MAX_MIPS];
-    VkImageLayout layout;
-    bool valid;
+    rn_kept kept; /* img across frames, for key */
     planar_key key;
 } planar_state;
 
 typedef struct planar_frame {
-    bool on;           /* effect on, the camera above the plane, a device that can */
-    bool cached;       /* the image already shows this frame's reflection */
-    uint32_t pass;     /* the graph pass that finishes the image this sub-frame, else NONE */
-    bool valid_before; /* the cache's validity before that pass was declared */
+    bool on;          /* effect on, the camera above the plane, a device that can */
+    bool cached;      /* the image already shows this frame's reflection */
+    rn_kept_frame kf; /* the graph pass that finishes the image this sub-frame, if any */
     planar_key key;
 } planar_frame;
 
@@ -74,8 +72,7 @@ static void drop_caches(rn_renderer *r, void *state) {
         if (s->level_views[i]) vkDestroyImageView(r->ctx.device, s->level_views[i], NULL);
     memset(s->level_views, 0, sizeof s->level_views);
     rn_image_destroy(&r->ctx, &s->img);
-    s->valid = false;
-    s->layout = VK_IMAGE_LAYOUT_UNDEFINED;
+    rn_kept_drop(&s->kept);
 }
 
 static void destroy(rn_renderer *r, void *state) {
@@ -182,17 +179,10 @@ fail:
     return st;
 }
 
-/* The reflection about y = 0: view_proj times diag(1, -1, 1, 1). */
-static rn_mat4 mirror_view_proj(const rn_camera *cam) {
-    rn_mat4 m = rn_m4_identity();
-    m.m[5] = -1.f;
-    return rn_m4_mul(cam->view_proj, m);
-}
-
 static rn_status prepare(void *state, void *frame, rn_frame_ctx *fc) {
     planar_state *s = state;
     planar_frame *f = frame;
-    f->pass = RN_GRAPH_NONE;
+    f->kf.pass = RN_GRAPH_NONE;
     /* below (or on) the plane the mirror shows nothing of the scene above it */
     f->on = (fc->effects & NC_FX_BIT(NC_FX_PLANAR_REFLECTIONS)) && s->scene_pipe.pipeline &&
             fc->cam.pos.y > 1e-3f;
@@ -208,7 +198,7 @@ static rn_status prepare(void *state, void *frame, rn_frame_ctx *fc) {
     f->key.width = fc->width, f->key.height = fc->height;
     f->key.effects = fc->effects & PLANAR_KEY_FX;
     f->key.time_s = fc->params->time_s;
-    f->cached = s->valid && !memcmp(&s->key, &f->key, sizeof f->key);
+    f->cached = rn_kept_shows(&s->kept, &s->key, &f->key, sizeof f->key);
     return RN_OK;
 }
 
@@ -381,7 +371,7 @@ static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
     planar_state *s = state;
     planar_frame *f = frame;
     rn_graph *g = fc->graph;
-    f->pass = RN_GRAPH_NONE;
+    f->kf.pass = RN_GRAPH_NONE;
     if (!f->on) {
         rn_image_desc od = {.format = PLANAR_FORMAT, .width = 1, .height = 1};
         uint32_t p = rn_graph_add_pass(g, "planar (off)", record_clear, s);
@@ -392,15 +382,15 @@ static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
         rn_bb_set(fc, RN_BB_REFL_PLANAR, d->out);
         return RN_OK;
     }
-    rn_res img = rn_graph_import_image(g, "planar reflection", &s->img.desc, &s->img, s->layout,
-                                       VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
+    rn_res img = rn_graph_import_image(g, "planar reflection", &s->img.desc, &s->img,
+                                       s->kept.layout, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
     if (f->cached) {
         rn_bb_set(fc, RN_BB_REFL_PLANAR, img);
         return RN_OK;
     }
     planar_data *d = rn_graph_alloc(g, sizeof *d);
     if (!d) return RN_ERR_INTERNAL;
-    d->mirror_vp = mirror_view_proj(&fc->cam);
+    d->mirror_vp = rn_mirror_view_proj(&fc->cam);
     uint32_t p = rn_graph_add_pass(g, "planar", record_scene, s);
     rn_graph_pass_attach(g, p, d);
     rn_image_desc cd = {.format = PLANAR_FORMAT, .rel = PLANAR_REL};
@@ -415,26 +405,15 @@ static rn_status declare(void *state, void *frame, rn_frame_ctx *fc) {
     rn_graph_read(g, pm, d->color, RN_ACCESS_SAMPLED_COMPUTE);
     d->out = rn_graph_write(g, pm, img, RN_ACCESS_STORAGE_WRITE);
     rn_bb_set(fc, RN_BB_REFL_PLANAR, d->out);
-    /* the image being rendered over no longer shows the old key (valid again in finish) */
-    f->pass = pm;
-    f->valid_before = s->valid;
-    s->valid = false;
+    rn_kept_rewrite(&s->kept, &f->kf, pm);
     return RN_OK;
 }
 
 static rn_status finish(void *state, void *frame, rn_frame_ctx *fc) {
     planar_state *s = state;
     planar_frame *f = frame;
-    if (f->pass == RN_GRAPH_NONE) return RN_OK;
-    if (!rn_graph_pass_kept(fc->graph, f->pass)) {
-        s->valid = f->valid_before; /* culled (nobody lit the frame): the image was not touched */
-        return RN_OK;
-    }
-    /* rendered and left sampleable (the graph's export layout): the next sub-frames and frames
-     * with this key reuse it */
-    s->layout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
-    s->valid = true;
-    memcpy(&s->key, &f->key, sizeof s->key); /* padding too: the keys are compared bytewise */
+    /* rendered: the next sub-frames and frames with this key reuse it */
+    if (!rn_kept_finish(&s->kept, &f->kf, fc->graph, &s->key, &f->key, sizeof f->key)) return RN_OK;
     f->cached = true;
     fc->out->planar_renders++;
     return RN_OK;

@@ -4,6 +4,7 @@
 #define RN_PASS_UTIL_H
 
 #include <stdlib.h>
+#include <string.h>
 
 #include "rn_internal.h"
 
@@ -167,5 +168,64 @@ enum { RN_MAX_DRAWS = 1024 };
  * materials, for pass_emissive.c. Returns how many were written to order. */
 uint32_t rn_visible_meshes(const rn_frame_ctx *fc, const rn_gpu_scene *sc, bool emissive_only,
                            uint32_t order[RN_MAX_DRAWS]);
+
+/* The camera mirrored about the ground plane y = 0: view_proj times diag(1, -1, 1, 1)
+ * (pass_planar.c's reflection, pass_dyn_refl_shadow.c's occluders). */
+static inline rn_mat4 rn_mirror_view_proj(const rn_camera *cam) {
+    rn_mat4 m = rn_m4_identity();
+    m.m[5] = -1.f;
+    return rn_m4_mul(cam->view_proj, m);
+}
+
+/* An image a pass keeps from frame to frame and rewrites only when what it shows changes (the
+ * planar reflection, the dynamic reflection shadows, the billboard reflections). The pass keeps
+ * its own key struct beside it, zeroed before filling and compared bytewise (padding too). */
+typedef struct rn_kept {
+    VkImageLayout layout; /* the image's layout between frames (UNDEFINED: never written) */
+    bool valid;           /* it shows the frame of the pass's kept key */
+} rn_kept;
+
+/* One sub-frame's use of it: the graph pass that rewrites it (RN_GRAPH_NONE: none) and the
+ * validity before that pass was declared. */
+typedef struct rn_kept_frame {
+    uint32_t pass;
+    bool valid_before;
+} rn_kept_frame;
+
+/* Whether the kept image shows the frame of key (n bytes; kept_key: the one it was made for). */
+static inline bool rn_kept_shows(const rn_kept *k, const void *kept_key, const void *key,
+                                 size_t n) {
+    return k->valid && !memcmp(kept_key, key, n);
+}
+
+/* Declared: graph pass `pass` rewrites the image this sub-frame, so until it has run the image
+ * shows no key (valid again in rn_kept_finish). */
+static inline void rn_kept_rewrite(rn_kept *k, rn_kept_frame *f, uint32_t pass) {
+    f->pass = pass;
+    f->valid_before = k->valid;
+    k->valid = false;
+}
+
+/* After the sub-frame: true when its rewrite ran, the image left sampleable (the graph's export
+ * layout) and showing key, copied into kept_key; a rewrite the graph culled (nobody read the
+ * image) left it, and its validity, as they were. False too when there was no rewrite. */
+static inline bool rn_kept_finish(rn_kept *k, const rn_kept_frame *f, const rn_graph *g,
+                                  void *kept_key, const void *key, size_t n) {
+    if (f->pass == RN_GRAPH_NONE) return false;
+    if (!rn_graph_pass_kept(g, f->pass)) {
+        k->valid = f->valid_before;
+        return false;
+    }
+    k->layout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
+    k->valid = true;
+    memcpy(kept_key, key, n);
+    return true;
+}
+
+/* The image is gone (or about to be remade): nothing kept. */
+static inline void rn_kept_drop(rn_kept *k) {
+    k->valid = false;
+    k->layout = VK_IMAGE_LAYOUT_UNDEFINED;
+}
 
 #endif
