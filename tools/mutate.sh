@@ -5,7 +5,7 @@
 # missed with the time each took. Exit status 0 only when every chosen mutation was caught and
 # the named tests pass on the unmutated copy.
 #
-#   sh tools/mutate.sh              every mutation (133: about 25 minutes here)
+#   sh tools/mutate.sh              every mutation (134: about 25 minutes here)
 #   sh tools/mutate.sh --quick      those marked "Quick: yes" (36; what CI runs: about 6 minutes)
 #   sh tools/mutate.sh NAME...      the named ones (file names without .patch)
 #   sh tools/mutate.sh --list       list them with their tests

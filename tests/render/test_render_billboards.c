@@ -377,9 +377,12 @@ static void cache_lens_only(void) {
         "preset=puddle&width=160&height=90",
         "preset=street&width=162&height=90",
     };
-    for (size_t i = 0; i < sizeof moved / sizeof moved[0]; i++)
+    /* each against the base frame just kept (not against the row before it) */
+    for (size_t i = 0; i < sizeof moved / sizeof moved[0]; i++) {
+        bb_renders(BB_BASE, NULL);
         NC_CHECKF(bb_renders(moved[i], NULL) == 1, "%s did not trace the billboards once",
                   moved[i]);
+    }
     NC_CHECK(bb_renders(BB_BASE "&effects=-billboard_reflections", NULL) == 0);
     /* new billboards: traced again */
     NC_CHECK(bb_renders(BB_BASE, NULL) == 1);
